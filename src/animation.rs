@@ -1,0 +1,202 @@
+//! glTF animation clips and their sampling into a pose.
+//!
+//! Sampling follows the specification's appendix C: STEP holds the previous key, LINEAR lerps
+//! translations and scales and slerps rotations, CUBICSPLINE evaluates the Hermite spline with
+//! tangents scaled by the key interval. Times outside the keys clamp to the first or last key.
+
+use glam::{Quat, Vec3, Vec4};
+
+use crate::pose::Pose;
+
+/// Which node property a channel drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Property {
+    /// `translation`.
+    Translation,
+    /// `rotation`.
+    Rotation,
+    /// `scale`.
+    Scale,
+}
+
+/// How a sampler interpolates between keys.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Hold the previous key.
+    Step,
+    /// Linear (spherical for rotations).
+    Linear,
+    /// Cubic Hermite spline with in/out tangents stored beside each key.
+    CubicSpline,
+}
+
+/// One animated property of one node.
+#[derive(Debug, Clone)]
+pub struct Channel {
+    /// Skeleton index of the node.
+    pub node: usize,
+    /// The driven property.
+    pub property: Property,
+    /// The interpolation.
+    pub interpolation: Interpolation,
+    /// Key times in seconds, strictly increasing.
+    pub times: Vec<f32>,
+    /// Key values: 3 or 4 floats per key, or three such groups (in-tangent, value, out-tangent)
+    /// per key for CUBICSPLINE.
+    pub values: Vec<f32>,
+}
+
+/// A named animation clip.
+#[derive(Debug, Clone)]
+pub struct Animation {
+    /// The clip's name, empty when none.
+    pub name: String,
+    /// The channels that drive node transforms (morph-weight channels are not kept).
+    pub channels: Vec<Channel>,
+}
+
+impl Animation {
+    /// The clip's length: the last key time over all channels.
+    pub fn duration(&self) -> f32 {
+        self.channels
+            .iter()
+            .filter_map(|c| c.times.last().copied())
+            .fold(0.0, f32::max)
+    }
+
+    /// Overwrites the animated properties of `pose` with their values at `time` seconds.
+    pub fn sample_into(&self, time: f32, pose: &mut Pose) {
+        for c in &self.channels {
+            let local = &mut pose.locals[c.node];
+            match c.property {
+                Property::Translation => local.translation = c.sample(time).truncate(),
+                Property::Scale => local.scale = c.sample(time).truncate(),
+                Property::Rotation => {
+                    let q = Quat::from_vec4(c.sample(time));
+                    local.rotation = if q.length_squared() > 0.0 {
+                        q.normalize()
+                    } else {
+                        Quat::IDENTITY
+                    };
+                }
+            }
+        }
+    }
+}
+
+impl Channel {
+    fn width(&self) -> usize {
+        match self.property {
+            Property::Rotation => 4,
+            _ => 3,
+        }
+    }
+
+    /// Element `k` of a group of `width` floats, as a Vec4 (w = 0 for 3-vectors).
+    fn element(&self, k: usize) -> Vec4 {
+        let w = self.width();
+        let s = &self.values[k * w..k * w + w];
+        Vec4::new(s[0], s[1], s[2], if w == 4 { s[3] } else { 0.0 })
+    }
+
+    /// The value of key `k` (skipping cubic-spline tangents).
+    fn key(&self, k: usize) -> Vec4 {
+        match self.interpolation {
+            Interpolation::CubicSpline => self.element(3 * k + 1),
+            _ => self.element(k),
+        }
+    }
+
+    /// The channel's value at `time`.
+    pub fn sample(&self, time: f32) -> Vec4 {
+        let times = &self.times;
+        let last = times.len() - 1;
+        if time <= times[0] || last == 0 {
+            return self.key(0);
+        }
+        if time >= times[last] {
+            return self.key(last);
+        }
+        // times[k] <= time < times[k+1]
+        let k = times.partition_point(|&t| t <= time) - 1;
+        let dt = times[k + 1] - times[k];
+        let u = (time - times[k]) / dt;
+        match self.interpolation {
+            Interpolation::Step => self.key(k),
+            Interpolation::Linear => {
+                let (a, b) = (self.key(k), self.key(k + 1));
+                if self.property == Property::Rotation {
+                    Vec4::from(Quat::from_vec4(a).normalize().slerp(Quat::from_vec4(b).normalize(), u))
+                } else {
+                    a.lerp(b, u)
+                }
+            }
+            Interpolation::CubicSpline => {
+                let p0 = self.element(3 * k + 1);
+                let m0 = self.element(3 * k + 2) * dt;
+                let p1 = self.element(3 * (k + 1) + 1);
+                let m1 = self.element(3 * (k + 1)) * dt;
+                let (u2, u3) = (u * u, u * u * u);
+                p0 * (2.0 * u3 - 3.0 * u2 + 1.0)
+                    + m0 * (u3 - 2.0 * u2 + u)
+                    + p1 * (-2.0 * u3 + 3.0 * u2)
+                    + m1 * (u3 - u2)
+            }
+        }
+    }
+}
+
+/// A 3-vector sample as a Vec3 (helper for tests and callers).
+pub fn as_vec3(v: Vec4) -> Vec3 {
+    v.truncate()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn channel(property: Property, interpolation: Interpolation, times: &[f32], values: &[f32]) -> Channel {
+        Channel {
+            node: 0,
+            property,
+            interpolation,
+            times: times.to_vec(),
+            values: values.to_vec(),
+        }
+    }
+
+    #[test]
+    fn linear_step_and_clamping() {
+        let c = channel(Property::Translation, Interpolation::Linear, &[1.0, 3.0], &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0]);
+        assert_eq!(as_vec3(c.sample(2.0)), Vec3::new(2.0, 1.0, 0.0));
+        assert_eq!(as_vec3(c.sample(0.0)), Vec3::ZERO);
+        assert_eq!(as_vec3(c.sample(9.0)), Vec3::new(4.0, 2.0, 0.0));
+        let s = channel(Property::Translation, Interpolation::Step, &[1.0, 3.0], &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0]);
+        assert_eq!(as_vec3(s.sample(2.9)), Vec3::ZERO);
+    }
+
+    #[test]
+    fn rotations_slerp_at_constant_angular_speed() {
+        let q1 = Quat::from_rotation_y(2.0);
+        let v: Vec<f32> = [Quat::IDENTITY, q1].iter().flat_map(|q| q.to_array()).collect();
+        let c = channel(Property::Rotation, Interpolation::Linear, &[0.0, 1.0], &v);
+        let q = Quat::from_vec4(c.sample(0.25));
+        assert!(q.angle_between(Quat::from_rotation_y(0.5)) < 1e-5);
+    }
+
+    #[test]
+    fn cubic_spline_passes_through_keys_and_follows_tangents() {
+        // One axis: p0 = 0 with out-tangent 1, p1 = 1 with in-tangent 1, keys 2 s apart.
+        let v = [
+            0.0, 0.0, 0.0, /* in */ 0.0, 0.0, 0.0, /* value */ 1.0, 0.0, 0.0, /* out */
+            1.0, 0.0, 0.0, /* in */ 1.0, 0.0, 0.0, /* value */ 0.0, 0.0, 0.0, /* out */
+        ];
+        let c = channel(Property::Translation, Interpolation::CubicSpline, &[0.0, 2.0], &v);
+        assert_eq!(c.sample(0.0).x, 0.0);
+        assert_eq!(c.sample(2.0).x, 1.0);
+        // Tangents scale by dt (m0 = m1 = 2): p(u) = h01(u) + 2·h10(u) + 2·h11(u) at u = 0.25.
+        let u: f32 = 0.25;
+        let expect = (-2.0 * u.powi(3) + 3.0 * u * u) + 2.0 * (u.powi(3) - 2.0 * u * u + u) + 2.0 * (u.powi(3) - u * u);
+        assert!((c.sample(0.5).x - expect).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,24 @@
+//! rigpose poses glTF skinned characters: forward kinematics, skinning and lossless posed glTF
+//! output.
+//!
+//! The crate follows a Model/Data split: a [`Rig`] is built once from a file by [`gltf_io`] and
+//! never changes; a [`Pose`] and [`WorldTransforms`] hold per-call state; algorithms such as
+//! [`forward_kinematics`] and [`skin_vertices`] are plain functions of the two.
+#![warn(missing_docs)]
+
+pub mod animation;
+pub mod fk;
+pub mod gltf_io;
+pub mod mesh;
+pub mod pose;
+pub mod rig;
+pub mod skeleton;
+pub mod skin;
+pub mod transform;
+
+pub use fk::{forward_kinematics, forward_kinematics_subtree};
+pub use pose::{Pose, WorldTransforms};
+pub use rig::{Bounds, MeshInstance, Rig};
+pub use skeleton::Skeleton;
+pub use skin::{skin_vertices, Skin, SkinnedVertices};
+pub use transform::Trs;

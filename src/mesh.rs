@@ -1,0 +1,159 @@
+//! Mesh geometry and materials as the runtime needs them: decoded, validated, triangle lists.
+
+use glam::{Vec2, Vec3, Vec4};
+
+/// Four joint influences of one vertex set (`JOINTS_n` / `WEIGHTS_n`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct InfluenceSet {
+    /// Joint indices into the skin's `joints` list.
+    pub joints: Vec<[u16; 4]>,
+    /// Weights, renormalised so that all sets of a vertex sum to 1.
+    pub weights: Vec<[f32; 4]>,
+}
+
+/// All joint influences of a primitive: one set per `JOINTS_n`/`WEIGHTS_n` pair (4 influences
+/// each).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Influences {
+    /// The sets, in attribute order (`_0`, `_1`, ...).
+    pub sets: Vec<InfluenceSet>,
+    /// Vertices whose weights are all zero: they have no valid skinning transform and keep their
+    /// bind position.
+    pub unweighted: Vec<u32>,
+}
+
+impl Influences {
+    /// The largest number of non-zero weights on one vertex.
+    pub fn max_influences(&self) -> usize {
+        let Some(first) = self.sets.first() else {
+            return 0;
+        };
+        (0..first.weights.len())
+            .map(|v| {
+                self.sets
+                    .iter()
+                    .map(|s| s.weights[v].iter().filter(|&&w| w > 0.0).count())
+                    .sum::<usize>()
+            })
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// The largest joint index used with a non-zero weight, if any.
+    pub fn max_joint(&self) -> Option<u16> {
+        self.sets
+            .iter()
+            .flat_map(|s| s.joints.iter().zip(&s.weights))
+            .flat_map(|(j, w)| j.iter().zip(w).filter(|(_, &w)| w > 0.0).map(|(&j, _)| j))
+            .max()
+    }
+}
+
+/// How a primitive's vertices were assembled in the file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Topology {
+    /// Triangles (lists, strips and fans are all turned into lists).
+    Triangles,
+    /// Points or lines: skinned, but not drawn as surfaces.
+    PointsOrLines,
+}
+
+/// One mesh primitive with its vertex attributes decoded to floats.
+#[derive(Debug, Clone)]
+pub struct Primitive {
+    /// `POSITION`, in the mesh's bind space.
+    pub positions: Vec<Vec3>,
+    /// `NORMAL`, if present.
+    pub normals: Option<Vec<Vec3>>,
+    /// `TANGENT` (xyz direction, w handedness), if present.
+    pub tangents: Option<Vec<Vec4>>,
+    /// `TEXCOORD_0`, if present.
+    pub uv0: Option<Vec<Vec2>>,
+    /// `COLOR_0` as RGBA, if present.
+    pub colors: Option<Vec<Vec4>>,
+    /// Joint influences, if the primitive has `JOINTS_0`/`WEIGHTS_0`.
+    pub influences: Option<Influences>,
+    /// Triangle list (empty for points and lines).
+    pub triangles: Vec<[u32; 3]>,
+    /// What the file's `mode` was.
+    pub topology: Topology,
+    /// Index into [`crate::Rig::materials`], if any.
+    pub material: Option<usize>,
+}
+
+/// A glTF mesh: a list of primitives.
+#[derive(Debug, Clone)]
+pub struct Mesh {
+    /// The mesh's name, empty when none.
+    pub name: String,
+    /// The primitives.
+    pub primitives: Vec<Primitive>,
+}
+
+/// Texture wrap mode (glTF sampler `wrapS`/`wrapT`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wrap {
+    /// 10497, the default.
+    Repeat,
+    /// 33071.
+    ClampToEdge,
+    /// 33648.
+    MirroredRepeat,
+}
+
+/// A reference from a material to an image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextureRef {
+    /// Index into [`crate::Rig::images`].
+    pub image: usize,
+    /// Which `TEXCOORD_n` set the texture reads.
+    pub tex_coord: u32,
+    /// Horizontal wrap.
+    pub wrap_s: Wrap,
+    /// Vertical wrap.
+    pub wrap_t: Wrap,
+}
+
+/// How a material's alpha is interpreted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AlphaMode {
+    /// Alpha ignored.
+    Opaque,
+    /// Alpha compared against the cutoff.
+    Mask(f32),
+    /// Alpha blended.
+    Blend,
+}
+
+/// The parts of a glTF material a preview needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    /// The material's name, empty when none.
+    pub name: String,
+    /// `baseColorFactor` (linear RGBA).
+    pub base_color: Vec4,
+    /// `baseColorTexture`, if any.
+    pub base_color_texture: Option<TextureRef>,
+    /// Alpha handling.
+    pub alpha_mode: AlphaMode,
+    /// Whether back faces are drawn.
+    pub double_sided: bool,
+}
+
+/// An image as the file stores it, decoded only when a renderer needs it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImageData {
+    /// The MIME type if the file states it.
+    pub mime_type: Option<String>,
+    /// Where the encoded bytes are.
+    pub source: ImageSource,
+}
+
+/// Where an image's encoded bytes live.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ImageSource {
+    /// Embedded in a buffer view or a data URI.
+    Embedded(Vec<u8>),
+    /// An external file, resolved against the glTF file's folder.
+    File(std::path::PathBuf),
+}

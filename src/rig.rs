@@ -1,0 +1,91 @@
+//! The immutable rig built once from a file: skeleton, skins, meshes, materials, animations.
+//!
+//! Nothing here knows about glTF types; [`crate::gltf_io`] builds a `Rig` and every algorithm
+//! takes `&Rig` plus explicit per-call state, so one rig can serve many threads.
+
+use glam::Vec3;
+
+use crate::animation::Animation;
+use crate::mesh::{ImageData, Material, Mesh};
+use crate::skeleton::Skeleton;
+use crate::skin::Skin;
+
+/// A node that draws a mesh, possibly skinned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MeshInstance {
+    /// Skeleton index of the node.
+    pub node: usize,
+    /// Index into [`Rig::meshes`].
+    pub mesh: usize,
+    /// Index into [`Rig::skins`] when the node is skinned.
+    pub skin: Option<usize>,
+}
+
+/// An axis-aligned box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Smallest corner.
+    pub min: Vec3,
+    /// Largest corner.
+    pub max: Vec3,
+}
+
+impl Bounds {
+    /// The box around `points`, or `None` if there are none.
+    pub fn of(points: impl IntoIterator<Item = Vec3>) -> Option<Bounds> {
+        let mut it = points.into_iter();
+        let first = it.next()?;
+        let (min, max) = it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p)));
+        Some(Bounds { min, max })
+    }
+
+    /// The union of two boxes.
+    pub fn union(self, other: Bounds) -> Bounds {
+        Bounds {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
+    }
+
+    /// The largest side of the box.
+    pub fn max_extent(&self) -> f32 {
+        (self.max - self.min).max_element()
+    }
+}
+
+/// A loaded character: everything that does not change while posing.
+#[derive(Debug, Clone)]
+pub struct Rig {
+    /// Every node of the file, parent before child.
+    pub skeleton: Skeleton,
+    /// Skins in file order.
+    pub skins: Vec<Skin>,
+    /// Meshes in file order.
+    pub meshes: Vec<Mesh>,
+    /// The nodes that draw meshes, in skeleton order.
+    pub instances: Vec<MeshInstance>,
+    /// Materials in file order.
+    pub materials: Vec<Material>,
+    /// Images in file order (encoded).
+    pub images: Vec<ImageData>,
+    /// Animations in file order.
+    pub animations: Vec<Animation>,
+}
+
+impl Rig {
+    /// The index of the skin called `name`, or with index `name` when it is a number.
+    pub fn find_skin(&self, name: &str) -> Option<usize> {
+        if let Ok(i) = name.parse::<usize>() {
+            return (i < self.skins.len()).then_some(i);
+        }
+        self.skins.iter().position(|s| s.name == name)
+    }
+
+    /// The index of the animation called `name`, or with index `name` when it is a number.
+    pub fn find_animation(&self, name: &str) -> Option<usize> {
+        if let Ok(i) = name.parse::<usize>() {
+            return (i < self.animations.len()).then_some(i);
+        }
+        self.animations.iter().position(|a| a.name == name)
+    }
+}

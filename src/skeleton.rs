@@ -1,0 +1,264 @@
+//! The immutable node hierarchy of a rig, flattened parent-before-child.
+//!
+//! glTF lists nodes in any order and `skin.joints` often lists children first, so the hierarchy
+//! is sorted once, at build time, into a depth-first order in which every parent precedes its
+//! children (as ozz-animation's `Skeleton::build` does). Forward kinematics is then one forward
+//! loop, and each node's subtree is a contiguous range. Every node takes part, not only joints:
+//! the specification makes non-joint nodes between and above joints part of the joints' globals.
+
+use crate::transform::Trs;
+
+/// Marks a node without a parent in [`Skeleton::parents`].
+pub const NO_PARENT: u32 = u32::MAX;
+
+/// One node as the importer hands it over, before sorting.
+#[derive(Debug, Clone)]
+pub struct RawNode {
+    /// The node's name; empty when the file gives none.
+    pub name: String,
+    /// Indices (in the raw list) of the node's children.
+    pub children: Vec<usize>,
+    /// The node's local transform in the file (its rest transform).
+    pub rest: Trs,
+}
+
+/// Why a raw hierarchy cannot become a skeleton.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum BuildError {
+    /// A child index is not a node.
+    #[error("nodes[{parent}].children: node {child} does not exist")]
+    MissingChild {
+        /// The parent's raw index.
+        parent: usize,
+        /// The missing child's raw index.
+        child: usize,
+    },
+    /// A node is listed as the child of two parents (or twice by one).
+    #[error("nodes[{child}]: the node has two parents ({first} and {second}); glTF nodes form a forest")]
+    TwoParents {
+        /// The child's raw index.
+        child: usize,
+        /// One parent.
+        first: usize,
+        /// The other parent.
+        second: usize,
+    },
+    /// The hierarchy has a cycle.
+    #[error("nodes[{node}]: the node is its own ancestor (the hierarchy has a cycle)")]
+    Cycle {
+        /// A node on the cycle.
+        node: usize,
+    },
+}
+
+/// The rig's nodes in parent-before-child order, as structure of arrays for fast loops.
+#[derive(Debug, Clone)]
+pub struct Skeleton {
+    parents: Vec<u32>,
+    subtree_end: Vec<u32>,
+    depths: Vec<u32>,
+    rest: Vec<Trs>,
+    names: Vec<String>,
+    source: Vec<u32>,
+    by_source: Vec<u32>,
+}
+
+impl Skeleton {
+    /// Sorts `raw` depth-first (roots in index order, children in listed order) and checks it is
+    /// a forest.
+    pub fn build(raw: &[RawNode]) -> Result<Skeleton, BuildError> {
+        let n = raw.len();
+        let mut parent_of = vec![usize::MAX; n];
+        for (p, node) in raw.iter().enumerate() {
+            for &c in &node.children {
+                if c >= n {
+                    return Err(BuildError::MissingChild { parent: p, child: c });
+                }
+                if parent_of[c] != usize::MAX {
+                    return Err(BuildError::TwoParents {
+                        child: c,
+                        first: parent_of[c],
+                        second: p,
+                    });
+                }
+                parent_of[c] = p;
+            }
+        }
+        let mut order = Vec::with_capacity(n);
+        let mut by_source = vec![NO_PARENT; n];
+        let mut stack = Vec::new();
+        for root in (0..n).filter(|&i| parent_of[i] == usize::MAX) {
+            stack.push(root);
+            while let Some(i) = stack.pop() {
+                by_source[i] = order.len() as u32;
+                order.push(i);
+                stack.extend(raw[i].children.iter().rev());
+            }
+        }
+        if order.len() < n {
+            // Every node left out lies on a cycle (or below one): no root reaches it.
+            let node = (0..n).find(|&i| by_source[i] == NO_PARENT).unwrap_or(0);
+            return Err(BuildError::Cycle { node });
+        }
+        let parents: Vec<u32> = order
+            .iter()
+            .map(|&i| match parent_of[i] {
+                usize::MAX => NO_PARENT,
+                p => by_source[p],
+            })
+            .collect();
+        let mut depths = vec![0u32; n];
+        for i in 0..n {
+            if parents[i] != NO_PARENT {
+                depths[i] = depths[parents[i] as usize] + 1;
+            }
+        }
+        // In depth-first order a subtree is contiguous; it ends where depth falls back.
+        let mut subtree_end = vec![n as u32; n];
+        let mut open: Vec<usize> = Vec::new();
+        for i in 0..n {
+            while let Some(&top) = open.last() {
+                if depths[top] >= depths[i] {
+                    subtree_end[top] = i as u32;
+                    open.pop();
+                } else {
+                    break;
+                }
+            }
+            open.push(i);
+        }
+        Ok(Skeleton {
+            subtree_end,
+            depths,
+            rest: order.iter().map(|&i| raw[i].rest).collect(),
+            names: order.iter().map(|&i| raw[i].name.clone()).collect(),
+            source: order.iter().map(|&i| i as u32).collect(),
+            by_source,
+            parents,
+        })
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.parents.len()
+    }
+
+    /// Whether the skeleton has no nodes.
+    pub fn is_empty(&self) -> bool {
+        self.parents.is_empty()
+    }
+
+    /// Parent of each node ([`NO_PARENT`] for roots); always smaller than the node's index.
+    pub fn parents(&self) -> &[u32] {
+        &self.parents
+    }
+
+    /// The parent of node `i`, if any.
+    pub fn parent(&self, i: usize) -> Option<usize> {
+        match self.parents[i] {
+            NO_PARENT => None,
+            p => Some(p as usize),
+        }
+    }
+
+    /// Node `i` and its descendants are the index range `i..subtree_end(i)`.
+    pub fn subtree_end(&self, i: usize) -> usize {
+        self.subtree_end[i] as usize
+    }
+
+    /// Depth of node `i` (roots are 0).
+    pub fn depth(&self, i: usize) -> usize {
+        self.depths[i] as usize
+    }
+
+    /// Rest (file) local transform of every node.
+    pub fn rest(&self) -> &[Trs] {
+        &self.rest
+    }
+
+    /// Name of node `i` (empty when the file gives none).
+    pub fn name(&self, i: usize) -> &str {
+        &self.names[i]
+    }
+
+    /// The index the node had in the source (the glTF `nodes` array).
+    pub fn source_index(&self, i: usize) -> usize {
+        self.source[i] as usize
+    }
+
+    /// The skeleton index of source node `source`.
+    pub fn from_source(&self, source: usize) -> usize {
+        self.by_source[source] as usize
+    }
+
+    /// Whether `ancestor` is `node` or one of its ancestors.
+    pub fn is_ancestor_or_self(&self, ancestor: usize, node: usize) -> bool {
+        ancestor <= node && node < self.subtree_end(ancestor)
+    }
+
+    /// The lowest common ancestor of `nodes`, or `None` if they lie in different trees.
+    pub fn common_ancestor(&self, nodes: &[usize]) -> Option<usize> {
+        let (&first, rest) = nodes.split_first()?;
+        let mut lca = first;
+        for &n in rest {
+            while !self.is_ancestor_or_self(lca, n) {
+                lca = self.parent(lca)?;
+            }
+        }
+        Some(lca)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn raw(children: &[&[usize]]) -> Vec<RawNode> {
+        children
+            .iter()
+            .enumerate()
+            .map(|(i, c)| RawNode {
+                name: format!("n{i}"),
+                children: c.to_vec(),
+                rest: Trs::IDENTITY,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn children_listed_before_parents_are_sorted_parent_first() {
+        // 0 is a leaf under 2, 1 under 0, 2 is the root: file order is child-first.
+        let s = Skeleton::build(&raw(&[&[1], &[], &[0, 3], &[]])).unwrap();
+        let order: Vec<usize> = (0..4).map(|i| s.source_index(i)).collect();
+        assert_eq!(order, vec![2, 0, 1, 3]);
+        for i in 0..4 {
+            if let Some(p) = s.parent(i) {
+                assert!(p < i);
+            }
+        }
+        assert_eq!(s.subtree_end(0), 4);
+        assert_eq!(s.subtree_end(1), 3);
+        assert_eq!(s.depth(2), 2);
+        let (n1, n3) = (s.from_source(1), s.from_source(3));
+        assert_eq!(s.common_ancestor(&[n1, n3]), Some(0));
+        assert_eq!(s.common_ancestor(&[n1, s.from_source(0)]), Some(s.from_source(0)));
+    }
+
+    #[test]
+    fn forests_cycles_and_double_parents_are_told_apart() {
+        let s = Skeleton::build(&raw(&[&[], &[]])).unwrap();
+        assert_eq!(s.common_ancestor(&[0, 1]), None);
+        assert_eq!(
+            Skeleton::build(&raw(&[&[1], &[0]])).unwrap_err(),
+            BuildError::Cycle { node: 0 }
+        );
+        assert!(matches!(
+            Skeleton::build(&raw(&[&[2], &[2], &[]])).unwrap_err(),
+            BuildError::TwoParents { child: 2, .. }
+        ));
+        assert!(matches!(
+            Skeleton::build(&raw(&[&[5]])).unwrap_err(),
+            BuildError::MissingChild { child: 5, .. }
+        ));
+    }
+}

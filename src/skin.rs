@@ -1,0 +1,153 @@
+//! Skins and linear blend skinning.
+//!
+//! glTF defines the skinned position of a vertex as Σ wᵢ · (world(jointᵢ) · IBMᵢ) · v: only the
+//! joints' world transforms count, never the transform of the node that instantiates the mesh.
+//! Normals use the inverse transpose of the blended matrix, so non-uniform scale keeps them
+//! perpendicular to the surface.
+
+use glam::{Affine3A, Mat3A, Vec3, Vec3A};
+
+use crate::mesh::Influences;
+use crate::pose::WorldTransforms;
+
+/// A glTF skin: joints (skeleton node indices) and their inverse bind matrices.
+#[derive(Debug, Clone)]
+pub struct Skin {
+    /// The skin's name, empty when none.
+    pub name: String,
+    /// Skeleton node index of each joint, in the file's `skin.joints` order.
+    pub joints: Vec<usize>,
+    /// `joint_from_bind` for each joint: identity when the file has no IBM accessor.
+    pub inverse_bind: Vec<Affine3A>,
+    /// The skeleton root: the `skeleton` node if the file sets it, otherwise the lowest common
+    /// ancestor of the joints (possibly a non-joint node); `None` if the joints share no root.
+    pub root: Option<usize>,
+}
+
+impl Skin {
+    /// Fills `out` with the joint matrices world(joint)·IBM.
+    pub fn joint_matrices(&self, world: &WorldTransforms, out: &mut Vec<Affine3A>) {
+        out.clear();
+        out.extend(
+            self.joints
+                .iter()
+                .zip(&self.inverse_bind)
+                .map(|(&j, ibm)| world.matrices[j] * *ibm),
+        );
+    }
+}
+
+/// Output buffers of [`skin_vertices`].
+#[derive(Debug, Clone, Default)]
+pub struct SkinnedVertices {
+    /// Skinned positions in world (scene) space.
+    pub positions: Vec<Vec3>,
+    /// Skinned unit normals, empty when the input had none.
+    pub normals: Vec<Vec3>,
+}
+
+/// Linear blend skinning of positions (and normals, if given) with any number of influence sets.
+///
+/// `joint_matrices` must cover every joint index in `influences` (the loader checks this).
+/// Vertices with no weights keep their bind-space position, as the loader warned.
+pub fn skin_vertices(
+    influences: &Influences,
+    joint_matrices: &[Affine3A],
+    positions: &[Vec3],
+    normals: Option<&[Vec3]>,
+    out: &mut SkinnedVertices,
+) {
+    let n = positions.len();
+    out.positions.resize(n, Vec3::ZERO);
+    out.normals.resize(normals.map_or(0, |_| n), Vec3::ZERO);
+    for v in 0..n {
+        let m = blend(influences, joint_matrices, v);
+        out.positions[v] = m.transform_point3(positions[v]);
+        if let Some(normals) = normals {
+            out.normals[v] = transform_normal(&m.matrix3, normals[v]);
+        }
+    }
+    for &v in &influences.unweighted {
+        let v = v as usize;
+        out.positions[v] = positions[v];
+        if let Some(normals) = normals {
+            out.normals[v] = normals[v];
+        }
+    }
+}
+
+/// The weighted sum of a vertex's joint matrices.
+#[inline(always)]
+fn blend(influences: &Influences, joint_matrices: &[Affine3A], v: usize) -> Affine3A {
+    let (mut x, mut y, mut z, mut t) = (Vec3A::ZERO, Vec3A::ZERO, Vec3A::ZERO, Vec3A::ZERO);
+    for set in &influences.sets {
+        let joints = set.joints[v];
+        let weights = set.weights[v];
+        for k in 0..4 {
+            let w = weights[k];
+            let m = &joint_matrices[joints[k] as usize];
+            x += m.matrix3.x_axis * w;
+            y += m.matrix3.y_axis * w;
+            z += m.matrix3.z_axis * w;
+            t += m.translation * w;
+        }
+    }
+    Affine3A {
+        matrix3: Mat3A::from_cols(x, y, z),
+        translation: t,
+    }
+}
+
+/// Transforms a normal by the inverse transpose of `m`, computed from its cofactors (no
+/// division, so a singular blend gives a zero normal instead of NaN), and renormalises.
+#[inline(always)]
+pub fn transform_normal(m: &Mat3A, n: Vec3) -> Vec3 {
+    let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
+    let (bc, ca, ab) = (b.cross(c), c.cross(a), a.cross(b));
+    // Columns of det·M⁻ᵀ; the determinant's sign keeps mirrored normals pointing outward.
+    let sign = a.dot(bc).signum();
+    let r = (bc * n.x + ca * n.y + ab * n.z) * sign;
+    Vec3::from(r.normalize_or_zero())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::InfluenceSet;
+    use glam::Quat;
+
+    #[test]
+    fn normals_follow_the_inverse_transpose_under_non_uniform_scale() {
+        // Scaling x by 2 tilts a 45° normal toward y: M⁻ᵀ n ∝ (0.5, 1, 0).
+        let m = Mat3A::from_diagonal(Vec3::new(2.0, 1.0, 1.0));
+        let n = transform_normal(&m, Vec3::new(1.0, 1.0, 0.0).normalize());
+        assert!((n - Vec3::new(0.5, 1.0, 0.0).normalize()).length() < 1e-6, "{n}");
+        // A mirror keeps the normal on the mirrored surface's outside.
+        let mirror = Mat3A::from_diagonal(Vec3::new(-1.0, 1.0, 1.0));
+        let n = transform_normal(&mirror, Vec3::X);
+        assert!((n - Vec3::NEG_X).length() < 1e-6, "{n}");
+    }
+
+    #[test]
+    fn blend_of_two_joints_interpolates_and_unweighted_vertices_stay() {
+        let joints = [
+            Affine3A::from_translation(Vec3::new(1.0, 0.0, 0.0)),
+            Affine3A::from_quat(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2)),
+        ];
+        let infl = Influences {
+            sets: vec![InfluenceSet {
+                joints: vec![[0, 1, 0, 0], [0, 0, 0, 0]],
+                weights: vec![[0.25, 0.75, 0.0, 0.0], [0.0; 4]],
+            }],
+            unweighted: vec![1],
+        };
+        let pos = [Vec3::X, Vec3::new(5.0, 5.0, 5.0)];
+        let mut out = SkinnedVertices::default();
+        skin_vertices(&infl, &joints, &pos, Some(&[Vec3::Z, Vec3::Y]), &mut out);
+        // 0.25·(2,0,0) + 0.75·(0,1,0)
+        assert!((out.positions[0] - Vec3::new(0.5, 0.75, 0.0)).length() < 1e-6);
+        assert_eq!(out.positions[1], pos[1]);
+        assert!((out.normals[0] - Vec3::Z).length() < 1e-6);
+        assert_eq!(out.normals[1], Vec3::Y);
+    }
+}
