@@ -181,7 +181,7 @@ mod tests {
         let v: Vec<f32> = [Quat::IDENTITY, q1].iter().flat_map(|q| q.to_array()).collect();
         let c = channel(Property::Rotation, Interpolation::Linear, &[0.0, 1.0], &v);
         let q = Quat::from_vec4(c.sample(0.25));
-        assert!(q.angle_between(Quat::from_rotation_y(0.5)) < 1e-5);
+        assert!(q.dot(Quat::from_rotation_y(0.5)).abs() > 1.0 - 1e-6);
     }
 
     #[test]

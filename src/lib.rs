@@ -7,11 +7,16 @@
 #![warn(missing_docs)]
 
 pub mod animation;
+pub mod atomic;
 pub mod fk;
+pub mod geometry;
 pub mod gltf_io;
+pub mod inspect;
 pub mod mesh;
 pub mod pose;
+pub mod pose_file;
 pub mod rig;
+pub mod sample;
 pub mod skeleton;
 pub mod skin;
 pub mod transform;

@@ -4,8 +4,12 @@
 mod accessor;
 mod container;
 mod error;
+mod json_edit;
 mod load;
+mod write;
 
 pub use container::{write_glb, Container, ContainerKind};
 pub use error::{GltfError, Location};
 pub use load::{load, load_bytes, GltfFile};
+pub(crate) use load::without_position;
+pub use write::{kind_for_path, posed_bytes, write_posed, WriteOptions, WriteSummary};

@@ -1,0 +1,148 @@
+//! Pose edits shared by `pose` and `inspect`: a pose file and the quick command-line forms.
+
+use std::io::Read;
+use std::path::PathBuf;
+
+use clap::Args as ClapArgs;
+use glam::{Quat, Vec3};
+
+use super::CliError;
+use rigpose::gltf_io::GltfFile;
+use rigpose::pose_file::{euler_deg, parse_pose, JointOp, NameOrIndex, NamedOp, PoseEdits};
+use rigpose::Pose;
+
+/// Where a pose comes from.
+#[derive(Debug, Clone, ClapArgs)]
+pub struct PoseArgs {
+    /// Pose file (JSON, version 1); `-` reads standard input.
+    #[arg(long, value_name = "FILE")]
+    pub pose: Option<PathBuf>,
+    /// Rotate a joint in its local frame by Euler XYZ degrees (R = R_base·Rx·Ry·Rz). Repeatable.
+    #[arg(long, value_name = "JOINT=RX,RY,RZ")]
+    pub rotate: Vec<String>,
+    /// Replace a joint's local rotation by a quaternion. Repeatable.
+    #[arg(long = "set-rotation", value_name = "JOINT=X,Y,Z,W")]
+    pub set_rotation: Vec<String>,
+    /// Move the skeleton root by this world-space offset.
+    #[arg(long = "root-offset", value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub root_offset: Option<String>,
+    /// Start from this animation (name or index) instead of the rest pose.
+    #[arg(long, value_name = "NAME")]
+    pub animation: Option<String>,
+    /// Time in seconds at which to sample --animation.
+    #[arg(long, value_name = "T", requires = "animation")]
+    pub time: Option<f32>,
+    /// Skin whose joints the names refer to (name or index; default 0).
+    #[arg(long, value_name = "SKIN")]
+    pub skin: Option<String>,
+}
+
+fn numbers<const N: usize>(option: &str, text: &str, values: &str) -> Result<[f32; N], CliError> {
+    let values: Vec<f32> = values
+        .split(',')
+        .map(|s| s.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| CliError::from(format!("{option} {text}: expected {N} comma-separated numbers")))?;
+    let array: [f32; N] = values
+        .try_into()
+        .map_err(|_| CliError::from(format!("{option} {text}: expected {N} comma-separated numbers")))?;
+    if array.iter().any(|v| !v.is_finite()) {
+        return Err(format!("{option} {text}: numbers must be finite").into());
+    }
+    Ok(array)
+}
+
+fn joint_and_values<'a>(option: &str, text: &'a str) -> Result<(&'a str, &'a str), CliError> {
+    text.rsplit_once('=')
+        .filter(|(j, _)| !j.is_empty())
+        .ok_or_else(|| format!("{option} {text}: expected JOINT=values").into())
+}
+
+impl PoseArgs {
+    /// Whether any edit was given.
+    pub fn is_empty(&self) -> bool {
+        self.pose.is_none()
+            && self.rotate.is_empty()
+            && self.set_rotation.is_empty()
+            && self.root_offset.is_none()
+            && self.animation.is_none()
+    }
+
+    /// Collects the file's and the command line's edits, file first.
+    pub fn edits(&self) -> Result<PoseEdits, CliError> {
+        let mut edits = match &self.pose {
+            Some(path) => {
+                let (name, text) = if path.as_os_str() == "-" {
+                    let mut s = String::new();
+                    std::io::stdin()
+                        .read_to_string(&mut s)
+                        .map_err(|e| format!("<stdin>: cannot read the pose: {e}"))?;
+                    ("<stdin>".to_string(), s)
+                } else {
+                    let text = std::fs::read_to_string(path)
+                        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+                    (path.display().to_string(), text)
+                };
+                let spec = parse_pose(&name, &text)?;
+                if spec.ik.is_some() {
+                    return Err(format!("{name}: ik: this rigpose does not solve IK yet; remove the \"ik\" section").into());
+                }
+                spec.to_edits(&name)?
+            }
+            None => PoseEdits {
+                source_name: "command line".into(),
+                ..Default::default()
+            },
+        };
+        let mut cli = PoseEdits {
+            source_name: "command line".into(),
+            ..Default::default()
+        };
+        for r in &self.rotate {
+            let (joint, values) = joint_and_values("--rotate", r)?;
+            let q = euler_deg(numbers::<3>("--rotate", r, values)?, "XYZ")?;
+            cli.joints.push(named(joint, JointOp::Rotate(q), "--rotate", r));
+        }
+        for r in &self.set_rotation {
+            let (joint, values) = joint_and_values("--set-rotation", r)?;
+            let q = Quat::from_array(numbers::<4>("--set-rotation", r, values)?);
+            if q.length_squared() < 1e-12 {
+                return Err(format!("--set-rotation {r}: the quaternion must be non-zero").into());
+            }
+            cli.joints.push(named(joint, JointOp::Set(q.normalize()), "--set-rotation", r));
+        }
+        if let Some(o) = &self.root_offset {
+            cli.root_offset = Vec3::from(numbers::<3>("--root-offset", o, o)?);
+        }
+        if let Some(a) = &self.animation {
+            cli.base = Some((name_or_index(a), self.time.unwrap_or(0.0)));
+        }
+        cli.skin = self.skin.as_deref().map(name_or_index);
+        edits = edits.then(cli);
+        Ok(edits)
+    }
+
+    /// Builds the pose for a loaded file.
+    pub fn pose(&self, file: &GltfFile) -> Result<Pose, CliError> {
+        if self.is_empty() && self.skin.is_none() {
+            return Ok(Pose::rest(&file.rig.skeleton));
+        }
+        let edits = self.edits()?;
+        edits.apply(&file.rig).map_err(|e| {
+            // A pose file error names the pose file; say which model it was applied to.
+            CliError::from(format!("{e} (posing {})", file.path.display()))
+        })
+    }
+}
+
+fn name_or_index(s: &str) -> NameOrIndex {
+    s.parse().map(NameOrIndex::Index).unwrap_or_else(|_| NameOrIndex::Name(s.to_string()))
+}
+
+fn named(joint: &str, op: JointOp, option: &str, text: &str) -> NamedOp {
+    NamedOp {
+        joint: joint.to_string(),
+        op,
+        origin: ("command line".into(), format!("{option} {text}")),
+    }
+}

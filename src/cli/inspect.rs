@@ -1,0 +1,105 @@
+//! `rigpose inspect`: describe a model's skins, joints, meshes and animations.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args as ClapArgs;
+
+use super::edits::PoseArgs;
+use super::{warn, CliError};
+use rigpose::gltf_io::load;
+use rigpose::inspect::{inspect, Report, BIND_ERROR_FLAG};
+
+/// Arguments of `rigpose inspect`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// The model (.gltf or .glb).
+    pub model: PathBuf,
+    #[command(flatten)]
+    pub edits: PoseArgs,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `rigpose inspect`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let file = load(&args.model)?;
+    for w in &file.warnings {
+        warn(w);
+    }
+    let pose = args.edits.pose(&file)?;
+    let report = inspect(&file.rig, &pose);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", text(&args.model.display().to_string(), &report));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn v3(v: [f32; 3]) -> String {
+    format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
+}
+
+fn text(name: &str, r: &Report) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "{name}");
+    for skin in &r.skins {
+        let root = skin.root_node.map_or("none (joints share no root)".to_string(), |n| format!("node {n}"));
+        let _ = writeln!(s, "skin {} {:?}: {} joints, root {root}", skin.index, skin.name, skin.joints.len());
+        let flagged = skin.joints.iter().filter(|j| j.bind_error > BIND_ERROR_FLAG).count();
+        for j in &skin.joints_in_tree_order() {
+            let flag = if j.bind_error > BIND_ERROR_FLAG {
+                format!("  bind error {:.3e}", j.bind_error)
+            } else {
+                String::new()
+            };
+            let _ = writeln!(
+                s,
+                "  {:indent$}{} [{}] node {} at {}{flag}",
+                "",
+                j.name,
+                j.index,
+                j.node,
+                v3(j.world_position),
+                indent = 2 * j.depth
+            );
+        }
+        if flagged > 0 {
+            let _ = writeln!(
+                s,
+                "  {flagged} joint(s) whose rest pose differs from the bind pose (|world·IBM − I| > {BIND_ERROR_FLAG})"
+            );
+        }
+    }
+    for m in &r.meshes {
+        let users: Vec<String> = m
+            .instances
+            .iter()
+            .map(|i| match i.skin {
+                Some(k) => format!("node {} (skin {k})", i.node),
+                None => format!("node {}", i.node),
+            })
+            .collect();
+        let users = if users.is_empty() { "no node".to_string() } else { users.join(", ") };
+        let _ = writeln!(
+            s,
+            "mesh {} {:?}: {} primitive(s), {} vertices, {} triangles, max {} influences; drawn by {users}",
+            m.index, m.name, m.primitives, m.vertices, m.triangles, m.max_influences
+        );
+    }
+    for a in &r.animations {
+        let _ = writeln!(s, "animation {} {:?}: {:.3} s, {} channels", a.index, a.name, a.duration, a.channels);
+    }
+    match &r.bounds {
+        Some(b) => {
+            let _ = writeln!(s, "bounds {} .. {}, size {:.4}", v3(b.min), v3(b.max), r.height);
+        }
+        None => {
+            let _ = writeln!(s, "bounds: none");
+        }
+    }
+    s
+}

@@ -1,0 +1,74 @@
+//! Command-line front end: one module per subcommand, each turning raw arguments into checked
+//! library calls.
+
+mod edits;
+mod inspect;
+mod pose;
+mod sample;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Pose glTF skinned characters from the command line.
+#[derive(Debug, Parser)]
+#[command(name = "rigpose", version, about, max_term_width = 100)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Pose a model with FK edits and write the posed glTF/GLB.
+    Pose(pose::Args),
+    /// Describe skins, joint trees, bind checks, meshes and animations.
+    Inspect(inspect::Args),
+    /// Write the project's generated sample rig.
+    Sample(sample::Args),
+}
+
+/// An error to report on stderr, with the exit code to use.
+#[derive(Debug)]
+pub struct CliError {
+    message: String,
+}
+
+impl<E: std::fmt::Display> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError {
+            message: e.to_string(),
+        }
+    }
+}
+
+/// Prints a warning line.
+pub fn warn(message: &str) {
+    eprintln!("rigpose: warning: {message}");
+}
+
+/// Runs the command line and returns the process exit code.
+pub fn run() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Pose(args) => pose::run(args),
+        Command::Inspect(args) => inspect::run(args),
+        Command::Sample(args) => sample::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            // One line: the library's messages already name the file and the place.
+            let line = e.message.replace('\n', " ");
+            eprintln!("rigpose: error: {line}");
+            ExitCode::from(2)
+        }
+    }
+}

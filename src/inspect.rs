@@ -1,0 +1,243 @@
+//! What `rigpose inspect` reports: skins and joint trees, bind checks, meshes, animations,
+//! bounds. The report is plain data (serialisable), built from a rig and a pose.
+
+use glam::{Affine3A, Quat, Vec3};
+use serde::Serialize;
+
+use crate::fk::forward_kinematics;
+use crate::geometry::{character_height, posed_bounds};
+use crate::pose::{Pose, WorldTransforms};
+use crate::rig::Rig;
+
+/// Bind errors above this (relative to the character's size for translations) are flagged.
+pub const BIND_ERROR_FLAG: f32 = 1e-3;
+
+/// The whole report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Skins with their joints.
+    pub skins: Vec<SkinReport>,
+    /// Meshes.
+    pub meshes: Vec<MeshReport>,
+    /// Animations.
+    pub animations: Vec<AnimationReport>,
+    /// Bounds of the posed geometry in world space.
+    pub bounds: Option<BoundsReport>,
+    /// The largest side of `bounds`: the unit of relative tolerances.
+    pub height: f32,
+}
+
+/// One skin.
+#[derive(Debug, Clone, Serialize)]
+pub struct SkinReport {
+    /// Position in the file's `skins`.
+    pub index: usize,
+    /// The skin's name.
+    pub name: String,
+    /// glTF node index of the skeleton root, if the joints have one.
+    pub root_node: Option<usize>,
+    /// Joints in `skin.joints` order.
+    pub joints: Vec<JointReport>,
+}
+
+impl SkinReport {
+    /// The joints depth-first from the root (children after their parent, in list order).
+    pub fn joints_in_tree_order(&self) -> Vec<&JointReport> {
+        let mut out = Vec::with_capacity(self.joints.len());
+        let mut stack: Vec<&JointReport> = self.joints.iter().filter(|j| j.parent.is_none()).rev().collect();
+        while let Some(j) = stack.pop() {
+            out.push(j);
+            stack.extend(self.joints.iter().filter(|c| c.parent == Some(j.index)).rev());
+        }
+        out
+    }
+}
+
+/// One joint of a skin.
+#[derive(Debug, Clone, Serialize)]
+pub struct JointReport {
+    /// Position in `skin.joints`.
+    pub index: usize,
+    /// The node's name.
+    pub name: String,
+    /// glTF node index.
+    pub node: usize,
+    /// Index (in `skin.joints`) of the nearest ancestor that is a joint of this skin.
+    pub parent: Option<usize>,
+    /// Number of joint ancestors in this skin.
+    pub depth: usize,
+    /// Largest element of |world·IBM − I| at rest (translations divided by the character's
+    /// size): 0 when the rest pose is the bind pose.
+    pub bind_error: f32,
+    /// World position in the reported pose.
+    pub world_position: [f32; 3],
+    /// World rotation `[x, y, z, w]` in the reported pose.
+    pub world_rotation: [f32; 4],
+}
+
+/// One mesh.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeshReport {
+    /// Position in the file's `meshes`.
+    pub index: usize,
+    /// The mesh's name.
+    pub name: String,
+    /// Number of primitives.
+    pub primitives: usize,
+    /// Vertices over all primitives.
+    pub vertices: usize,
+    /// Triangles over all primitives.
+    pub triangles: usize,
+    /// Most non-zero weights on one vertex.
+    pub max_influences: usize,
+    /// glTF nodes that draw the mesh, with their skin.
+    pub instances: Vec<InstanceReport>,
+}
+
+/// A node that draws a mesh.
+#[derive(Debug, Clone, Serialize)]
+pub struct InstanceReport {
+    /// glTF node index.
+    pub node: usize,
+    /// Skin index, if skinned.
+    pub skin: Option<usize>,
+}
+
+/// One animation.
+#[derive(Debug, Clone, Serialize)]
+pub struct AnimationReport {
+    /// Position in the file's `animations`.
+    pub index: usize,
+    /// The animation's name.
+    pub name: String,
+    /// Last key time in seconds.
+    pub duration: f32,
+    /// Number of node channels.
+    pub channels: usize,
+}
+
+/// An axis-aligned box.
+#[derive(Debug, Clone, Serialize)]
+pub struct BoundsReport {
+    /// Smallest corner.
+    pub min: [f32; 3],
+    /// Largest corner.
+    pub max: [f32; 3],
+}
+
+/// Builds the report for `rig` in `pose`.
+pub fn inspect(rig: &Rig, pose: &Pose) -> Report {
+    let skeleton = &rig.skeleton;
+    let mut rest_world = WorldTransforms::new(skeleton);
+    forward_kinematics(skeleton, &Pose::rest(skeleton), &mut rest_world);
+    let rest_height = character_height(posed_bounds(rig, &rest_world));
+    let mut world = WorldTransforms::new(skeleton);
+    forward_kinematics(skeleton, pose, &mut world);
+    let bounds = posed_bounds(rig, &world);
+    let skins = rig
+        .skins
+        .iter()
+        .enumerate()
+        .map(|(index, skin)| {
+            let joints = skin
+                .joints
+                .iter()
+                .enumerate()
+                .map(|(k, &node)| {
+                    let mut parent = None;
+                    let mut depth = 0;
+                    let mut up = skeleton.parent(node);
+                    while let Some(a) = up {
+                        if let Some(pos) = skin.joints.iter().position(|&j| j == a) {
+                            parent = parent.or(Some(pos));
+                            depth += 1;
+                        }
+                        up = skeleton.parent(a);
+                    }
+                    let m = world.matrices[node];
+                    let (_, rotation, _) = m.to_scale_rotation_translation();
+                    JointReport {
+                        index: k,
+                        name: skeleton.name(node).to_string(),
+                        node: skeleton.source_index(node),
+                        parent,
+                        depth,
+                        bind_error: bind_error(&(rest_world.matrices[node] * skin.inverse_bind[k]), rest_height),
+                        world_position: Vec3::from(m.translation).to_array(),
+                        world_rotation: canonical(rotation).to_array(),
+                    }
+                })
+                .collect();
+            SkinReport {
+                index,
+                name: skin.name.clone(),
+                root_node: skin.root.map(|r| skeleton.source_index(r)),
+                joints,
+            }
+        })
+        .collect();
+    let meshes = rig
+        .meshes
+        .iter()
+        .enumerate()
+        .map(|(index, mesh)| MeshReport {
+            index,
+            name: mesh.name.clone(),
+            primitives: mesh.primitives.len(),
+            vertices: mesh.primitives.iter().map(|p| p.positions.len()).sum(),
+            triangles: mesh.primitives.iter().map(|p| p.triangles.len()).sum(),
+            max_influences: mesh
+                .primitives
+                .iter()
+                .filter_map(|p| p.influences.as_ref().map(|i| i.max_influences()))
+                .max()
+                .unwrap_or(0),
+            instances: rig
+                .instances
+                .iter()
+                .filter(|i| i.mesh == index)
+                .map(|i| InstanceReport {
+                    node: skeleton.source_index(i.node),
+                    skin: i.skin,
+                })
+                .collect(),
+        })
+        .collect();
+    let animations = rig
+        .animations
+        .iter()
+        .enumerate()
+        .map(|(index, a)| AnimationReport {
+            index,
+            name: a.name.clone(),
+            duration: a.duration(),
+            channels: a.channels.len(),
+        })
+        .collect();
+    Report {
+        skins,
+        meshes,
+        animations,
+        height: character_height(bounds),
+        bounds: bounds.map(|b| BoundsReport {
+            min: b.min.to_array(),
+            max: b.max.to_array(),
+        }),
+    }
+}
+
+/// Largest deviation of `m` from the identity; translations relative to `size`.
+fn bind_error(m: &Affine3A, size: f32) -> f32 {
+    let linear = (m.matrix3 - glam::Mat3A::IDENTITY).to_cols_array();
+    let linear = linear.iter().fold(0.0f32, |a, v| a.max(v.abs()));
+    linear.max(m.translation.abs().max_element() / size)
+}
+
+/// The quaternion with w ≥ 0 (q and −q are the same rotation).
+fn canonical(q: Quat) -> Quat {
+    if q.w < 0.0 {
+        -q
+    } else {
+        q
+    }
+}

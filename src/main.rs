@@ -1,0 +1,9 @@
+//! The `rigpose` command: parses arguments, calls the library, prints results.
+//!
+//! Exit codes: 0 success, 1 a difference was found (diff/check), 2 an error.
+
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::run()
+}
