@@ -1,0 +1,102 @@
+//! Hot-path benchmarks: forward kinematics, skinning, loading.
+//!
+//! Run with `cargo bench --bench core`. Targets (issue #2): FK of a 60+ joint skeleton under
+//! 1 µs; skinning 100k vertices × 4 influences under 1 ms on one core; loading dominated by
+//! reading the file.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use glam::{Affine3A, Quat, Vec3};
+use rigpose::mesh::{InfluenceSet, Influences};
+use rigpose::skeleton::RawNode;
+use rigpose::{forward_kinematics, skin_vertices, Pose, Skeleton, SkinnedVertices, Trs, WorldTransforms};
+
+/// A 63-node branching skeleton: a 5-joint spine, 4 limbs of 12 joints, 5 fingers per hand.
+fn skeleton() -> Skeleton {
+    let mut raw: Vec<RawNode> = Vec::new();
+    let add = |raw: &mut Vec<RawNode>, parent: Option<usize>, i: usize| {
+        let idx = raw.len();
+        raw.push(RawNode {
+            name: format!("j{idx}"),
+            children: vec![],
+            rest: Trs {
+                translation: Vec3::new(0.01 * i as f32, 0.1, 0.0),
+                rotation: Quat::from_euler(glam::EulerRot::XYZ, 0.1 * i as f32, 0.05, -0.02 * i as f32),
+                scale: Vec3::ONE,
+            },
+        });
+        if let Some(p) = parent {
+            raw[p].children.push(idx);
+        }
+        idx
+    };
+    let mut spine = add(&mut raw, None, 0);
+    for i in 0..4 {
+        spine = add(&mut raw, Some(spine), i);
+    }
+    for limb in 0..4 {
+        let mut j = spine;
+        for i in 0..12 {
+            j = add(&mut raw, Some(j), limb + i);
+        }
+        if limb < 2 {
+            for f in 0..5 {
+                let _ = add(&mut raw, Some(j), f);
+            }
+        }
+    }
+    Skeleton::build(&raw).unwrap()
+}
+
+fn bench_fk(c: &mut Criterion) {
+    let s = skeleton();
+    assert!(s.len() >= 60);
+    let pose = Pose::rest(&s);
+    let mut world = WorldTransforms::new(&s);
+    c.bench_function(&format!("fk/{}_joints", s.len()), |b| {
+        b.iter(|| forward_kinematics(&s, black_box(&pose), &mut world))
+    });
+}
+
+fn bench_skinning(c: &mut Criterion) {
+    let n = 100_000;
+    let joints: Vec<Affine3A> = (0..64)
+        .map(|i| Affine3A::from_rotation_translation(Quat::from_rotation_y(i as f32 * 0.1), Vec3::splat(i as f32)))
+        .collect();
+    let influences = Influences {
+        sets: vec![InfluenceSet {
+            joints: (0..n).map(|v| [(v % 64) as u16, ((v * 7) % 64) as u16, ((v * 13) % 64) as u16, ((v * 31) % 64) as u16]).collect(),
+            weights: (0..n).map(|_| [0.4, 0.3, 0.2, 0.1]).collect(),
+        }],
+        unweighted: vec![],
+    };
+    let positions: Vec<Vec3> = (0..n).map(|v| Vec3::new(v as f32 * 1e-3, 1.0, 0.5)).collect();
+    let normals: Vec<Vec3> = (0..n).map(|_| Vec3::Y).collect();
+    let mut out = SkinnedVertices::default();
+    c.bench_function("skin/100k_x4/positions", |b| {
+        b.iter(|| skin_vertices(&influences, &joints, black_box(&positions), None, &mut out))
+    });
+    c.bench_function("skin/100k_x4/positions_normals", |b| {
+        b.iter(|| skin_vertices(&influences, &joints, black_box(&positions), Some(&normals), &mut out))
+    });
+}
+
+fn bench_load(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models/humanoid_basic.glb");
+    if !path.exists() {
+        return;
+    }
+    c.bench_function("load/read_only/humanoid_basic", |b| b.iter(|| std::fs::read(black_box(&path)).unwrap()));
+    c.bench_function("load/full/humanoid_basic", |b| {
+        b.iter(|| rigpose::gltf_io::load(black_box(&path)).unwrap())
+    });
+    let bytes = std::fs::read(&path).unwrap();
+    c.bench_function("load/parse_only/humanoid_basic", |b| {
+        b.iter_batched(|| bytes.clone(), |bytes| rigpose::gltf_io::load_bytes(&path, bytes).unwrap(), BatchSize::SmallInput)
+    });
+}
+
+criterion_group!(benches, bench_fk, bench_skinning, bench_load);
+criterion_main!(benches);

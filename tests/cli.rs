@@ -1,0 +1,195 @@
+//! The command line: exit codes, one-line errors naming file and place, atomic outputs.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::{shared_models, write_gltf, Builder, U8};
+use serde_json::json;
+
+struct Run {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn rigpose(args: &[&str]) -> Run {
+    let out = Command::new(env!("CARGO_BIN_EXE_rigpose")).args(args).output().unwrap();
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+fn humanoid() -> String {
+    shared_models().join("humanoid_basic.glb").display().to_string()
+}
+
+/// Runs `pose` with `args`, expects exit 2 with exactly one stderr line containing every
+/// `needle`, and no output file.
+#[track_caller]
+fn assert_pose_error(model: &str, extra: &[&str], needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.glb");
+    let out_s = out.display().to_string();
+    let mut args = vec!["pose", model, "-o", &out_s];
+    args.extend_from_slice(extra);
+    let r = rigpose(&args);
+    assert_eq!(r.code, 2, "exit code for {args:?}: {}", r.stderr);
+    let lines: Vec<&str> = r.stderr.lines().filter(|l| !l.starts_with("rigpose: warning")).collect();
+    assert_eq!(lines.len(), 1, "one error line expected: {}", r.stderr);
+    assert!(lines[0].starts_with("rigpose: error: "), "{}", lines[0]);
+    for n in needles {
+        assert!(lines[0].contains(n), "{:?} not in {:?}", n, lines[0]);
+    }
+    assert!(!r.stderr.contains("panicked"));
+    assert!(!out.exists(), "an output was written despite the error");
+    let leftovers: Vec<PathBuf> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().path()).collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+/// A valid little skinned file whose document `tweak` may break.
+fn small_file(tweak: impl FnOnce(&mut serde_json::Value)) -> (tempfile::TempDir, PathBuf) {
+    let mut b = Builder::default();
+    let pos = b.floats("VEC3", &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    let joints = b.ints("VEC4", U8, &[0; 12], false);
+    let weights = b.floats("VEC4", &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    let indices = b.ints("SCALAR", common::U16, &[0, 1, 2], false);
+    let mut doc = b.document(json!({
+        "nodes": [{"mesh": 0, "skin": 0}, {"name": "hips"}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos, "JOINTS_0": joints, "WEIGHTS_0": weights}, "indices": indices}]}],
+        "skins": [{"joints": [1]}],
+        "scenes": [{"nodes": [0, 1]}]
+    }));
+    tweak(&mut doc);
+    write_gltf(&doc)
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+#[test]
+fn missing_and_non_gltf_files() {
+    assert_pose_error("/nonexistent/model.glb", &[], &["/nonexistent/model.glb", "cannot read"]);
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("image.glb");
+    std::fs::write(&png, b"\x89PNG\r\n\x1a\n0000").unwrap();
+    assert_pose_error(&s(&png), &[], &["image.glb", "not a glTF file"]);
+}
+
+#[test]
+fn truncated_glb() {
+    let bytes = std::fs::read(humanoid()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let cut = dir.path().join("cut.glb");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    assert_pose_error(&s(&cut), &[], &["cut.glb", "GLB header", "truncated"]);
+}
+
+#[test]
+fn broken_documents_name_the_place() {
+    let (_d, p) = small_file(|d| d["accessors"][0]["count"] = json!(1000));
+    assert_pose_error(&s(&p), &[], &["case.gltf", "accessors[0]", "out of range"]);
+    let (_d, p) = small_file(|d| d["meshes"][0]["primitives"][0]["indices"] = json!(99));
+    assert_pose_error(&s(&p), &[], &["meshes[0].primitives[0].indices", "index out of range"]);
+    let (_d, p) = small_file(|d| d["buffers"][0]["uri"] = json!("missing.bin"));
+    assert_pose_error(&s(&p), &[], &["buffers[0].uri", "missing.bin"]);
+    let (_d, p) = small_file(|d| d["nodes"][1]["translation"] = json!([1e39, 0, 0]));
+    assert_pose_error(&s(&p), &[], &["nodes[1]", "non-finite"]);
+    let (_d, p) = small_file(|d| d["skins"][0]["joints"] = json!([1, 1]));
+    assert_pose_error(&s(&p), &[], &["skins[0].joints[1]", "twice"]);
+    let (_d, p) = small_file(|d| {
+        d.as_object_mut().unwrap().remove("skins");
+        d["nodes"][0].as_object_mut().unwrap().remove("skin");
+    });
+    assert_pose_error(&s(&p), &[], &["no skin"]);
+}
+
+#[test]
+fn out_of_range_vertex_indices_and_nan_in_buffers() {
+    // Index 7 in a 3-vertex primitive: patch the index buffer bytes.
+    let mut b = Builder::default();
+    let pos = b.floats("VEC3", &[0.0, 0.0, 0.0, 1.0, 0.0, f32::NAN, 0.0, 1.0, 0.0]);
+    let indices = b.ints("SCALAR", common::U16, &[0, 1, 7], false);
+    let doc = b.document(json!({
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos}, "indices": indices}]}]
+    }));
+    let (_d, p) = write_gltf(&doc);
+    assert_pose_error(&s(&p), &[], &["accessors[0]", "element 1", "non-finite"]);
+}
+
+#[test]
+fn malformed_json_reports_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.gltf");
+    std::fs::write(&p, "{\n  \"asset\": {\"version\": \"2.0\"},\n  \"nodes\": [ {\"name\": 3,} ]\n}").unwrap();
+    assert_pose_error(&s(&p), &[], &["bad.gltf", "line 3, column"]);
+}
+
+#[test]
+fn pose_file_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let pose = dir.path().join("p.json");
+    std::fs::write(&pose, "{ \"joints\": { \"uper_arm.L\": { \"rotate\": { \"quat\": [0, 0, 0, 1] } } } }").unwrap();
+    assert_pose_error(&humanoid(), &["--pose", &s(&pose)], &["p.json", "joints.\"uper_arm.L\".rotate", "closest: upper_arm.L"]);
+    std::fs::write(&pose, "{ \"joints\": {\n \"spine.006\": { \"rotate\": { \"quat\": [0, 0, 0 1] } } } }").unwrap();
+    assert_pose_error(&humanoid(), &["--pose", &s(&pose)], &["p.json", "line 2, column"]);
+    std::fs::write(&pose, "{ \"version\": 2 }").unwrap();
+    assert_pose_error(&humanoid(), &["--pose", &s(&pose)], &["version 2 is not supported"]);
+    assert_pose_error(&humanoid(), &["--rotate", "head=1,2"], &["--rotate head=1,2", "3 comma-separated numbers"]);
+    assert_pose_error(&humanoid(), &["--animation", "Walk"], &["no animation \"Walk\""]);
+}
+
+#[test]
+fn the_input_is_not_overwritten_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("m.glb");
+    std::fs::copy(humanoid(), &model).unwrap();
+    let before = std::fs::read(&model).unwrap();
+    let r = rigpose(&["pose", &s(&model), "--rotate", "spine.006=0,30,0", "-o", &s(&model)]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("refusing to overwrite the input"), "{}", r.stderr);
+    assert_eq!(std::fs::read(&model).unwrap(), before);
+    let r = rigpose(&["pose", &s(&model), "--rotate", "spine.006=0,30,0", "-o", &s(&model), "--force"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_ne!(std::fs::read(&model).unwrap(), before);
+}
+
+#[test]
+fn pose_and_inspect_agree_on_the_written_pose() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("posed.gltf");
+    let pose = dir.path().join("pose.json");
+    std::fs::write(
+        &pose,
+        r#"{ "version": 1, "root": { "translation": [0, 0.1, 0] },
+             "joints": { "upper_arm.L": { "rotate": { "euler_deg": [0, 0, -60], "order": "XYZ" } },
+                         "forearm.L": { "rotate": { "axis": [1, 0, 0], "angle_deg": 45 } } } }"#,
+    )
+    .unwrap();
+    let r = rigpose(&["pose", &humanoid(), "--pose", &s(&pose), "-o", &s(&out)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let posed = rigpose(&["inspect", &s(&out), "--json"]);
+    let direct = rigpose(&["inspect", &humanoid(), "--pose", &s(&pose), "--json"]);
+    assert_eq!(posed.code, 0);
+    let a: serde_json::Value = serde_json::from_str(&posed.stdout).unwrap();
+    let b: serde_json::Value = serde_json::from_str(&direct.stdout).unwrap();
+    let ja = a["skins"][0]["joints"].as_array().unwrap();
+    let jb = b["skins"][0]["joints"].as_array().unwrap();
+    assert_eq!(ja.len(), 29);
+    for (x, y) in ja.iter().zip(jb) {
+        for k in 0..3 {
+            let (p, q) = (x["world_position"][k].as_f64().unwrap(), y["world_position"][k].as_f64().unwrap());
+            assert!((p - q).abs() < 1e-6, "{} {p} vs {q}", x["name"]);
+        }
+    }
+    // The root moved up by 0.1 in world space.
+    let rest = rigpose(&["inspect", &humanoid(), "--json"]);
+    let c: serde_json::Value = serde_json::from_str(&rest.stdout).unwrap();
+    let y = |v: &serde_json::Value| v["skins"][0]["joints"][0]["world_position"][1].as_f64().unwrap();
+    assert!((y(&a) - y(&c) - 0.1).abs() < 1e-5);
+}

@@ -1,0 +1,140 @@
+//! Helpers shared by the integration tests: the shared real rigs, and a tiny builder of
+//! hand-written glTF files for the specification's edge cases.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use base64::Engine as _;
+use serde_json::{json, Value};
+
+/// The folder of real rigs shared with the project (`../shared/models`).
+pub fn shared_models() -> PathBuf {
+    let dir = std::env::var_os("RIGPOSE_SHARED_MODELS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"));
+    assert!(dir.is_dir(), "the shared rigs are missing: {} (set RIGPOSE_SHARED_MODELS)", dir.display());
+    dir
+}
+
+/// Every glTF/GLB file in the shared rigs, sorted.
+pub fn shared_model_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(shared_models())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("glb" | "gltf")))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 5, "expected the shared rigs, found {files:?}");
+    files
+}
+
+/// A glTF document under construction with one embedded (data-URI) buffer.
+#[derive(Default)]
+pub struct Builder {
+    pub bin: Vec<u8>,
+    pub views: Vec<Value>,
+    pub accessors: Vec<Value>,
+}
+
+/// glTF component types.
+pub const F32: u32 = 5126;
+pub const U8: u32 = 5121;
+pub const U16: u32 = 5123;
+pub const U32: u32 = 5125;
+
+impl Builder {
+    fn push_bytes(&mut self, bytes: &[u8]) -> usize {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        let offset = self.bin.len();
+        self.bin.extend_from_slice(bytes);
+        self.views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()}));
+        self.views.len() - 1
+    }
+
+    /// Adds an accessor of floats.
+    pub fn floats(&mut self, kind: &str, values: &[f32]) -> usize {
+        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let n = components(kind);
+        let view = self.push_bytes(&bytes);
+        let mut acc = json!({"bufferView": view, "componentType": F32, "count": values.len() / n, "type": kind});
+        if kind == "VEC3" {
+            let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+            for c in values.chunks(3) {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(c[k]);
+                    hi[k] = hi[k].max(c[k]);
+                }
+            }
+            acc["min"] = json!(lo);
+            acc["max"] = json!(hi);
+        }
+        self.accessors.push(acc);
+        self.accessors.len() - 1
+    }
+
+    /// Adds an accessor of unsigned integers of `component` type (optionally normalized).
+    pub fn ints(&mut self, kind: &str, component: u32, values: &[u32], normalized: bool) -> usize {
+        let bytes: Vec<u8> = values
+            .iter()
+            .flat_map(|&v| match component {
+                U8 => vec![v as u8],
+                U16 => (v as u16).to_le_bytes().to_vec(),
+                _ => v.to_le_bytes().to_vec(),
+            })
+            .collect();
+        let view = self.push_bytes(&bytes);
+        let mut acc = json!({"bufferView": view, "componentType": component, "count": values.len() / components(kind), "type": kind});
+        if normalized {
+            acc["normalized"] = json!(true);
+        }
+        self.accessors.push(acc);
+        self.accessors.len() - 1
+    }
+
+    /// The finished document with `extra` members (nodes, meshes, skins, ...) merged in.
+    pub fn document(&self, extra: Value) -> Value {
+        let uri = format!(
+            "data:application/octet-stream;base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(&self.bin)
+        );
+        let mut doc = json!({
+            "asset": {"version": "2.0"},
+            "buffers": [{"byteLength": self.bin.len(), "uri": uri}],
+            "bufferViews": self.views,
+            "accessors": self.accessors,
+        });
+        for (k, v) in extra.as_object().unwrap() {
+            doc[k] = v.clone();
+        }
+        doc
+    }
+}
+
+fn components(kind: &str) -> usize {
+    match kind {
+        "SCALAR" => 1,
+        "VEC2" => 2,
+        "VEC3" => 3,
+        "VEC4" | "MAT2" => 4,
+        "MAT3" => 9,
+        "MAT4" => 16,
+        _ => panic!("bad type {kind}"),
+    }
+}
+
+/// Writes `doc` as a .gltf into a fresh temporary folder and returns (folder, path).
+pub fn write_gltf(doc: &Value) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("case.gltf");
+    std::fs::write(&path, serde_json::to_vec_pretty(doc).unwrap()).unwrap();
+    (dir, path)
+}
+
+/// Asserts two floats vectors agree within `tol`, printing the first difference.
+#[track_caller]
+pub fn assert_close(a: glam::Vec3, b: glam::Vec3, tol: f32, what: &str) {
+    let d = (a - b).length();
+    assert!(d <= tol, "{what}: {a} vs {b} differ by {d} > {tol}");
+}
