@@ -60,11 +60,31 @@ pub fn skin_vertices(
     let n = positions.len();
     out.positions.resize(n, Vec3::ZERO);
     out.normals.resize(normals.map_or(0, |_| n), Vec3::ZERO);
-    for v in 0..n {
-        let m = blend(influences, joint_matrices, v);
-        out.positions[v] = m.transform_point3(positions[v]);
-        if let Some(normals) = normals {
-            out.normals[v] = transform_normal(&m.matrix3, normals[v]);
+    match (influences.sets.as_slice(), normals) {
+        // The common case, one set of four: iterators let the compiler drop bounds checks.
+        ([set], None) => {
+            let sources = positions.iter().zip(set.joints.iter().zip(&set.weights));
+            for (dst, (&p, (j, w))) in out.positions.iter_mut().zip(sources) {
+                *dst = blend4(joint_matrices, j, w).transform_point3(p);
+            }
+        }
+        ([set], Some(normals)) => {
+            let sources = positions.iter().zip(normals).zip(set.joints.iter().zip(&set.weights));
+            let targets = out.positions.iter_mut().zip(out.normals.iter_mut());
+            for ((dp, dn), ((&p, &nrm), (j, w))) in targets.zip(sources) {
+                let m = blend4(joint_matrices, j, w);
+                *dp = m.transform_point3(p);
+                *dn = transform_normal(&m.matrix3, nrm);
+            }
+        }
+        _ => {
+            for v in 0..n {
+                let m = blend(influences, joint_matrices, v);
+                out.positions[v] = m.transform_point3(positions[v]);
+                if let Some(normals) = normals {
+                    out.normals[v] = transform_normal(&m.matrix3, normals[v]);
+                }
+            }
         }
     }
     for &v in &influences.unweighted {
@@ -76,26 +96,36 @@ pub fn skin_vertices(
     }
 }
 
-/// The weighted sum of a vertex's joint matrices.
+/// The weighted sum of four joint matrices.
+#[inline(always)]
+fn blend4(joint_matrices: &[Affine3A], joints: &[u16; 4], weights: &[f32; 4]) -> Affine3A {
+    let m = [
+        &joint_matrices[joints[0] as usize],
+        &joint_matrices[joints[1] as usize],
+        &joint_matrices[joints[2] as usize],
+        &joint_matrices[joints[3] as usize],
+    ];
+    let [w0, w1, w2, w3] = *weights;
+    let col = |f: fn(&Affine3A) -> Vec3A| f(m[0]) * w0 + f(m[1]) * w1 + f(m[2]) * w2 + f(m[3]) * w3;
+    Affine3A {
+        matrix3: Mat3A::from_cols(col(|a| a.matrix3.x_axis), col(|a| a.matrix3.y_axis), col(|a| a.matrix3.z_axis)),
+        translation: col(|a| a.translation),
+    }
+}
+
+/// The weighted sum of a vertex's joint matrices over any number of sets.
 #[inline(always)]
 fn blend(influences: &Influences, joint_matrices: &[Affine3A], v: usize) -> Affine3A {
-    let (mut x, mut y, mut z, mut t) = (Vec3A::ZERO, Vec3A::ZERO, Vec3A::ZERO, Vec3A::ZERO);
+    let mut acc = Affine3A {
+        matrix3: Mat3A::ZERO,
+        translation: Vec3A::ZERO,
+    };
     for set in &influences.sets {
-        let joints = set.joints[v];
-        let weights = set.weights[v];
-        for k in 0..4 {
-            let w = weights[k];
-            let m = &joint_matrices[joints[k] as usize];
-            x += m.matrix3.x_axis * w;
-            y += m.matrix3.y_axis * w;
-            z += m.matrix3.z_axis * w;
-            t += m.translation * w;
-        }
+        let m = blend4(joint_matrices, &set.joints[v], &set.weights[v]);
+        acc.matrix3 += m.matrix3;
+        acc.translation += m.translation;
     }
-    Affine3A {
-        matrix3: Mat3A::from_cols(x, y, z),
-        translation: t,
-    }
+    acc
 }
 
 /// Transforms a normal by the inverse transpose of `m`, computed from its cofactors (no

@@ -214,13 +214,71 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
         assert_eq!(back.container.kind, other);
         let (bytes_back, _) = posed_bytes(&back, &Pose::rest(&back.rig.skeleton), file.container.kind, false).unwrap();
         let (posed, _) = posed_bytes(&file, &pose, file.container.kind, false).unwrap();
-        let (mut a, abin) = json_and_bin(&path, posed);
-        let (mut b, bbin) = json_and_bin(&path, bytes_back);
-        // Buffer 0's data URI may change its MIME type on the way; its bytes are compared below.
+        let (mut a, _) = json_and_bin(&path, posed.clone());
+        let (mut b, _) = json_and_bin(&path, bytes_back.clone());
+        // Buffers may be merged into the BIN chunk on the way, so the buffer layout changes;
+        // everything else in the JSON must not, and every accessor must read the same.
         for v in [&mut a, &mut b] {
-            v["buffers"][0].as_object_mut().unwrap().remove("uri");
+            let o = v.as_object_mut().unwrap();
+            o.remove("buffers");
+            o.remove("bufferViews");
         }
         assert_eq!(a, b, "{}: JSON changed through the round trip", path.display());
-        assert_eq!(abin, bbin.map(|mut v| { v.truncate(abin.as_ref().map_or(0, |x| x.len())); v }));
+        let ra = rigpose::gltf_io::load_bytes(&path, posed).unwrap().rig;
+        let rb = rigpose::gltf_io::load_bytes(&path, bytes_back).unwrap().rig;
+        for (ma, mb) in ra.meshes.iter().zip(&rb.meshes) {
+            for (pa, pb) in ma.primitives.iter().zip(&mb.primitives) {
+                assert_eq!(pa.positions, pb.positions);
+                assert_eq!(pa.normals, pb.normals);
+                assert_eq!(pa.influences, pb.influences);
+                assert_eq!(pa.triangles, pb.triangles);
+            }
+        }
+        for (sa, sb) in ra.skins.iter().zip(&rb.skins) {
+            assert_eq!(sa.inverse_bind, sb.inverse_bind);
+        }
+        for (aa, ab) in ra.animations.iter().zip(&rb.animations) {
+            for (ca, cb) in aa.channels.iter().zip(&ab.channels) {
+                assert_eq!((&ca.times, &ca.values), (&cb.times, &cb.values));
+            }
+        }
+    }
+}
+
+#[test]
+fn baking_reproduces_the_skinned_pose_as_static_geometry() {
+    use rigpose::geometry::{instance_geometry, GeometryScratch};
+    for path in shared_model_files() {
+        let file = load(&path).unwrap();
+        let rig = &file.rig;
+        let mut pose = Pose::rest(&rig.skeleton);
+        for (k, &j) in rig.skins[0].joints.iter().enumerate() {
+            pose.locals[j].rotation *= glam::Quat::from_rotation_x(0.2 + 0.05 * k as f32);
+        }
+        let mut world = WorldTransforms::new(&rig.skeleton);
+        forward_kinematics(&rig.skeleton, &pose, &mut world);
+        let height = character_height(posed_bounds(rig, &world));
+        for kind in [ContainerKind::Glb, ContainerKind::Json] {
+            let (bytes, summary) = posed_bytes(&file, &pose, kind, true).unwrap();
+            assert_eq!(summary.baked_instances, rig.instances.iter().filter(|i| i.skin.is_some()).count());
+            let baked = rigpose::gltf_io::load_bytes(&path, bytes).unwrap();
+            assert!(baked.rig.instances.iter().all(|i| i.skin.is_none()), "{}: still skinned", path.display());
+            let mut baked_world = WorldTransforms::new(&baked.rig.skeleton);
+            forward_kinematics(&baked.rig.skeleton, &Pose::rest(&baked.rig.skeleton), &mut baked_world);
+            let mut scratch = GeometryScratch::default();
+            for (a, b) in rig.instances.iter().zip(&baked.rig.instances) {
+                let (mut pa, mut pb) = (Vec::new(), Vec::new());
+                instance_geometry(rig, &world, a, &mut scratch, &mut pa);
+                instance_geometry(&baked.rig, &baked_world, b, &mut scratch, &mut pb);
+                for (x, y) in pa.iter().zip(&pb) {
+                    for (p, q) in x.positions.iter().zip(&y.positions) {
+                        assert_close(*p, *q, 1e-5 * height, &format!("{} baked", path.display()));
+                    }
+                    for (p, q) in x.normals.iter().zip(&y.normals) {
+                        assert_close(*p, *q, 1e-4, &format!("{} baked normal", path.display()));
+                    }
+                }
+            }
+        }
     }
 }

@@ -212,8 +212,16 @@ pub fn read_f32(
     };
     if let Some(view) = accessor.view() {
         let w = window(file, doc, buffers, &path, view.index(), accessor.offset(), count, elem, true)?;
-        for i in 0..w.count {
-            decode_into(&w, &mut out[i * n..(i + 1) * n], i);
+        if t == DataType::F32 && w.stride == elem {
+            // Tightly packed floats (the usual layout): one straight, vectorisable copy.
+            let bytes = &w.bytes[..count * elem];
+            for (dst, b) in out.iter_mut().zip(bytes.chunks_exact(4)) {
+                *dst = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+            }
+        } else {
+            for i in 0..w.count {
+                decode_into(&w, &mut out[i * n..(i + 1) * n], i);
+            }
         }
     }
     if let Some(sparse) = accessor.sparse() {
@@ -306,10 +314,26 @@ pub fn read_u32(
     let mut out = vec![0u32; count * n];
     if let Some(view) = accessor.view() {
         let w = window(file, doc, buffers, &path, view.index(), accessor.offset(), count, elem, true)?;
-        for i in 0..w.count {
-            let e = w.element(i);
-            for (c, &o) in offsets.iter().enumerate() {
-                out[i * n + c] = decode_u32(&e[o..], t).unwrap_or(0);
+        let size = component_size(t);
+        if w.stride == elem && offsets.len() * size == elem {
+            let bytes = &w.bytes[..count * elem];
+            match t {
+                DataType::U8 => out.iter_mut().zip(bytes).for_each(|(d, &b)| *d = b as u32),
+                DataType::U16 => out
+                    .iter_mut()
+                    .zip(bytes.chunks_exact(2))
+                    .for_each(|(d, b)| *d = u16::from_le_bytes([b[0], b[1]]) as u32),
+                _ => out
+                    .iter_mut()
+                    .zip(bytes.chunks_exact(4))
+                    .for_each(|(d, b)| *d = u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            }
+        } else {
+            for i in 0..w.count {
+                let e = w.element(i);
+                for (c, &o) in offsets.iter().enumerate() {
+                    out[i * n + c] = decode_u32(&e[o..], t).unwrap_or(0);
+                }
             }
         }
     }

@@ -306,6 +306,17 @@ impl Edits {
     }
 
 
+    /// Applies the edits, which must all lie inside `span`, to that part of `text` alone.
+    pub fn apply_within(self, text: &str, span: Range<usize>) -> String {
+        let start = span.start;
+        let mut shifted = Edits::default();
+        for (r, t) in self.list {
+            debug_assert!(r.start >= span.start && r.end <= span.end);
+            shifted.list.push((r.start - start..r.end - start, t));
+        }
+        shifted.apply(&text[span])
+    }
+
     /// Applies the edits to `text`; spans must not overlap.
     pub fn apply(mut self, text: &str) -> String {
         self.list.sort_by_key(|(r, _)| (r.start, r.end));

@@ -100,6 +100,8 @@ pub fn posed_bytes(
         summary.moved_nodes += 1;
     }
     let mut bin: Option<Vec<u8>> = file.container.bin_bytes().map(<[u8]>::to_vec);
+    // Set when a .gltf becomes a .glb: the new `buffers` array, written once BIN is final.
+    let mut packed: Option<PackedBuffers> = None;
     let buffers = root.member("buffers").map(|m| &m.value);
     let buffer0 = buffers.and_then(|b| b.element(0));
     match (file.container.kind, kind) {
@@ -117,20 +119,19 @@ pub fn posed_bytes(
             bin = None;
         }
         (ContainerKind::Json, ContainerKind::Glb) => {
-            if let Some(b0) = buffer0 {
-                if let Some(uri) = b0.member("uri") {
-                    let uri_text: String = serde_json::from_str(&text[uri.value.span.clone()]).unwrap_or_default();
-                    let data = read_uri(&file.path, "buffers[0].uri", &uri_text)?;
-                    let len = declared_length(text, b0).min(data.len());
-                    bin = Some(data[..len].to_vec());
-                    edits.remove_member(b0, "uri");
-                }
+            if let Some(p) = pack_buffers_for_glb(file, text, &root, &mut edits)? {
+                bin = Some(p.0);
+                packed = Some(p.1);
             }
         }
         _ => {}
     }
     if bake {
-        summary.baked_instances = bake_into(file, pose, text, &root, &mut edits, kind, &mut bin)?;
+        summary.baked_instances = bake_into(file, pose, text, &root, &mut edits, kind, &mut bin, packed.is_none())?;
+    }
+    if let (Some(p), Some(buffers)) = (packed, root.member("buffers")) {
+        let len = bin.as_ref().map_or(0, Vec::len);
+        edits.replace(&buffers.value, p.render(text, len));
     }
     let unchanged = edits.is_empty() && kind == file.container.kind;
     if unchanged {
@@ -150,6 +151,87 @@ pub fn posed_bytes(
         ContainerKind::Json => new_json.into_bytes(),
     };
     Ok((bytes, summary))
+}
+
+/// The `buffers` array of a .gltf turned .glb: buffer 0 (members kept, `uri` dropped) and the
+/// external buffers that stay outside the BIN chunk.
+struct PackedBuffers {
+    first: Node,
+    kept: Vec<String>,
+}
+
+impl PackedBuffers {
+    /// The array's text once the BIN chunk is `bin_len` bytes long.
+    fn render(&self, text: &str, bin_len: usize) -> String {
+        let mut e = Edits::default();
+        e.remove_member(&self.first, "uri");
+        e.set_member(text, &self.first, "byteLength", bin_len.to_string());
+        let span = self.first.span.clone();
+        // The edits lie inside buffer 0's span, so applying them to that slice alone is enough.
+        let shifted = e.apply_within(text, span);
+        let mut list = vec![shifted];
+        list.extend(self.kept.iter().cloned());
+        format!("[{}]", list.join(","))
+    }
+}
+
+/// For a .gltf written as .glb: buffer 0 and every data-URI buffer move into the BIN chunk (the
+/// validator warns about data URIs inside a GLB), buffer views are re-pointed at the merged
+/// buffer, and external buffers stay external.
+fn pack_buffers_for_glb(
+    file: &GltfFile,
+    text: &str,
+    root: &Node,
+    edits: &mut Edits,
+) -> Result<Option<(Vec<u8>, PackedBuffers)>, GltfError> {
+    let Some(buffers) = root.member("buffers").map(|m| &m.value) else {
+        return Ok(None);
+    };
+    let Some(first) = buffers.element(0) else {
+        return Ok(None);
+    };
+    let uri_of = |b: &Node| -> Option<String> {
+        b.member("uri").and_then(|u| serde_json::from_str(&text[u.value.span.clone()]).ok())
+    };
+    let mut bin = Vec::new();
+    // Old buffer index -> (new index, byte offset inside it).
+    let mut map = Vec::new();
+    let mut kept = Vec::new();
+    for (i, b) in buffers.elements().iter().enumerate() {
+        let uri = uri_of(b);
+        let merge = i == 0 || uri.as_deref().is_some_and(|u| u.starts_with("data:"));
+        if !merge {
+            kept.push(text[b.span.clone()].to_string());
+            map.push((kept.len(), 0));
+            continue;
+        }
+        let data = match &uri {
+            Some(u) => read_uri(&file.path, &format!("buffers[{i}].uri"), u)?,
+            None => Vec::new(),
+        };
+        bin.resize(bin.len().div_ceil(16) * 16, 0);
+        map.push((0, bin.len()));
+        let len = declared_length(text, b).min(data.len());
+        bin.extend_from_slice(&data[..len]);
+    }
+    if let Some(views) = root.member("bufferViews").map(|m| &m.value) {
+        for view in views.elements() {
+            let Some(b) = view.member("buffer") else { continue };
+            let old: usize = text[b.value.span.clone()].trim().parse().unwrap_or(0);
+            let Some(&(new, offset)) = map.get(old) else { continue };
+            if new != old {
+                edits.replace(&b.value, new.to_string());
+            }
+            if offset != 0 {
+                let start: usize = view
+                    .member("byteOffset")
+                    .and_then(|m| text[m.value.span.clone()].trim().parse().ok())
+                    .unwrap_or(0);
+                edits.set_member(text, view, "byteOffset", (start + offset).to_string());
+            }
+        }
+    }
+    Ok(Some((bin, PackedBuffers { first: first.clone(), kept })))
 }
 
 fn declared_length(text: &str, buffer: &Node) -> usize {
@@ -249,6 +331,7 @@ fn copy_resources(
 }
 
 /// Appends baked static copies of every skinned mesh instance; returns how many.
+#[allow(clippy::too_many_arguments)]
 fn bake_into(
     file: &GltfFile,
     pose: &Pose,
@@ -257,6 +340,7 @@ fn bake_into(
     edits: &mut Edits,
     kind: ContainerKind,
     bin: &mut Option<Vec<u8>>,
+    write_buffer_length: bool,
 ) -> Result<usize, GltfError> {
     let rig = &file.rig;
     let mut world = WorldTransforms::new(&rig.skeleton);
@@ -306,7 +390,7 @@ fn bake_into(
             };
             let positions: Vec<Vec3> = geometry.positions.iter().map(|&v| local_from_world.transform_point3(v)).collect();
             let position_accessor = n_acc + accessors.len();
-            push_vec3_accessor(&mut data, &mut accessors, &mut views, n_views, buffer_index, base, &positions, true);
+            push_vec3_accessor(&mut data, &mut accessors, &mut views, n_views, buffer_index, &positions, true);
             attributes.insert("POSITION".into(), position_accessor.into());
             if !geometry.normals.is_empty() {
                 let normals: Vec<Vec3> = geometry
@@ -315,7 +399,7 @@ fn bake_into(
                     .map(|&n| crate::skin::transform_normal(&local_from_world.matrix3, n))
                     .collect();
                 let normal_accessor = n_acc + accessors.len();
-                push_vec3_accessor(&mut data, &mut accessors, &mut views, n_views, buffer_index, base, &normals, false);
+                push_vec3_accessor(&mut data, &mut accessors, &mut views, n_views, buffer_index, &normals, false);
                 attributes.insert("NORMAL".into(), normal_accessor.into());
             }
             // Skin attributes no longer apply; tangents are regenerated by viewers (the
@@ -346,6 +430,7 @@ fn bake_into(
         ContainerKind::Glb => {
             let buffer0 = root.member("buffers").and_then(|b| b.value.element(0));
             match buffer0 {
+                Some(_) if !write_buffer_length => {}
                 Some(b0) => edits.set_member(text, b0, "byteLength", data.len().to_string()),
                 None => edits.set_member(text, root, "buffers", format!("[{{\"byteLength\":{}}}]", data.len())),
             }
@@ -374,7 +459,6 @@ fn push_vec3_accessor(
     views: &mut Vec<String>,
     first_view: usize,
     buffer: usize,
-    base: usize,
     values: &[Vec3],
     with_bounds: bool,
 ) {
@@ -385,7 +469,6 @@ fn push_vec3_accessor(
         }
     }
     let length = data.len() - offset;
-    let _ = base;
     views.push(format!(
         "{{\"buffer\":{buffer},\"byteOffset\":{offset},\"byteLength\":{length},\"target\":34962}}"
     ));
