@@ -11,7 +11,9 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use glam::{Affine3A, Quat, Vec3};
 use rigpose::mesh::{InfluenceSet, Influences};
 use rigpose::skeleton::RawNode;
-use rigpose::{forward_kinematics, skin_vertices, Pose, Skeleton, SkinnedVertices, Trs, WorldTransforms};
+use rigpose::{
+    forward_kinematics, skin_vertices, Pose, Skeleton, SkinnedVertices, Trs, WorldTransforms,
+};
 
 /// A 63-node branching skeleton: a 5-joint spine, 4 limbs of 12 joints, 5 fingers per hand.
 fn skeleton() -> Skeleton {
@@ -23,7 +25,12 @@ fn skeleton() -> Skeleton {
             children: vec![],
             rest: Trs {
                 translation: Vec3::new(0.01 * i as f32, 0.1, 0.0),
-                rotation: Quat::from_euler(glam::EulerRot::XYZ, 0.1 * i as f32, 0.05, -0.02 * i as f32),
+                rotation: Quat::from_euler(
+                    glam::EulerRot::XYZ,
+                    0.1 * i as f32,
+                    0.05,
+                    -0.02 * i as f32,
+                ),
                 scale: Vec3::ONE,
             },
         });
@@ -63,23 +70,47 @@ fn bench_fk(c: &mut Criterion) {
 fn bench_skinning(c: &mut Criterion) {
     let n = 100_000;
     let joints: Vec<Affine3A> = (0..64)
-        .map(|i| Affine3A::from_rotation_translation(Quat::from_rotation_y(i as f32 * 0.1), Vec3::splat(i as f32)))
+        .map(|i| {
+            Affine3A::from_rotation_translation(
+                Quat::from_rotation_y(i as f32 * 0.1),
+                Vec3::splat(i as f32),
+            )
+        })
         .collect();
     let influences = Influences {
         sets: vec![InfluenceSet {
-            joints: (0..n).map(|v| [(v % 64) as u16, ((v * 7) % 64) as u16, ((v * 13) % 64) as u16, ((v * 31) % 64) as u16]).collect(),
+            joints: (0..n)
+                .map(|v| {
+                    [
+                        (v % 64) as u16,
+                        ((v * 7) % 64) as u16,
+                        ((v * 13) % 64) as u16,
+                        ((v * 31) % 64) as u16,
+                    ]
+                })
+                .collect(),
             weights: (0..n).map(|_| [0.4, 0.3, 0.2, 0.1]).collect(),
         }],
         unweighted: vec![],
     };
-    let positions: Vec<Vec3> = (0..n).map(|v| Vec3::new(v as f32 * 1e-3, 1.0, 0.5)).collect();
+    let positions: Vec<Vec3> = (0..n)
+        .map(|v| Vec3::new(v as f32 * 1e-3, 1.0, 0.5))
+        .collect();
     let normals: Vec<Vec3> = (0..n).map(|_| Vec3::Y).collect();
     let mut out = SkinnedVertices::default();
     c.bench_function("skin/100k_x4/positions", |b| {
         b.iter(|| skin_vertices(&influences, &joints, black_box(&positions), None, &mut out))
     });
     c.bench_function("skin/100k_x4/positions_normals", |b| {
-        b.iter(|| skin_vertices(&influences, &joints, black_box(&positions), Some(&normals), &mut out))
+        b.iter(|| {
+            skin_vertices(
+                &influences,
+                &joints,
+                black_box(&positions),
+                Some(&normals),
+                &mut out,
+            )
+        })
     });
 }
 
@@ -88,13 +119,19 @@ fn bench_load(c: &mut Criterion) {
     if !path.exists() {
         return;
     }
-    c.bench_function("load/read_only/humanoid_basic", |b| b.iter(|| std::fs::read(black_box(&path)).unwrap()));
+    c.bench_function("load/read_only/humanoid_basic", |b| {
+        b.iter(|| std::fs::read(black_box(&path)).unwrap())
+    });
     c.bench_function("load/full/humanoid_basic", |b| {
         b.iter(|| rigpose::gltf_io::load(black_box(&path)).unwrap())
     });
     let bytes = std::fs::read(&path).unwrap();
     c.bench_function("load/parse_only/humanoid_basic", |b| {
-        b.iter_batched(|| bytes.clone(), |bytes| rigpose::gltf_io::load_bytes(&path, bytes).unwrap(), BatchSize::SmallInput)
+        b.iter_batched(
+            || bytes.clone(),
+            |bytes| rigpose::gltf_io::load_bytes(&path, bytes).unwrap(),
+            BatchSize::SmallInput,
+        )
     });
 }
 

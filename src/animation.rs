@@ -126,7 +126,11 @@ impl Channel {
             Interpolation::Linear => {
                 let (a, b) = (self.key(k), self.key(k + 1));
                 if self.property == Property::Rotation {
-                    Vec4::from(Quat::from_vec4(a).normalize().slerp(Quat::from_vec4(b).normalize(), u))
+                    Vec4::from(
+                        Quat::from_vec4(a)
+                            .normalize()
+                            .slerp(Quat::from_vec4(b).normalize(), u),
+                    )
                 } else {
                     a.lerp(b, u)
                 }
@@ -155,7 +159,12 @@ pub fn as_vec3(v: Vec4) -> Vec3 {
 mod tests {
     use super::*;
 
-    fn channel(property: Property, interpolation: Interpolation, times: &[f32], values: &[f32]) -> Channel {
+    fn channel(
+        property: Property,
+        interpolation: Interpolation,
+        times: &[f32],
+        values: &[f32],
+    ) -> Channel {
         Channel {
             node: 0,
             property,
@@ -167,18 +176,31 @@ mod tests {
 
     #[test]
     fn linear_step_and_clamping() {
-        let c = channel(Property::Translation, Interpolation::Linear, &[1.0, 3.0], &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0]);
+        let c = channel(
+            Property::Translation,
+            Interpolation::Linear,
+            &[1.0, 3.0],
+            &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0],
+        );
         assert_eq!(as_vec3(c.sample(2.0)), Vec3::new(2.0, 1.0, 0.0));
         assert_eq!(as_vec3(c.sample(0.0)), Vec3::ZERO);
         assert_eq!(as_vec3(c.sample(9.0)), Vec3::new(4.0, 2.0, 0.0));
-        let s = channel(Property::Translation, Interpolation::Step, &[1.0, 3.0], &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0]);
+        let s = channel(
+            Property::Translation,
+            Interpolation::Step,
+            &[1.0, 3.0],
+            &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0],
+        );
         assert_eq!(as_vec3(s.sample(2.9)), Vec3::ZERO);
     }
 
     #[test]
     fn rotations_slerp_at_constant_angular_speed() {
         let q1 = Quat::from_rotation_y(2.0);
-        let v: Vec<f32> = [Quat::IDENTITY, q1].iter().flat_map(|q| q.to_array()).collect();
+        let v: Vec<f32> = [Quat::IDENTITY, q1]
+            .iter()
+            .flat_map(|q| q.to_array())
+            .collect();
         let c = channel(Property::Rotation, Interpolation::Linear, &[0.0, 1.0], &v);
         let q = Quat::from_vec4(c.sample(0.25));
         assert!(q.dot(Quat::from_rotation_y(0.5)).abs() > 1.0 - 1e-6);
@@ -188,15 +210,24 @@ mod tests {
     fn cubic_spline_passes_through_keys_and_follows_tangents() {
         // One axis: p0 = 0 with out-tangent 1, p1 = 1 with in-tangent 1, keys 2 s apart.
         let v = [
-            0.0, 0.0, 0.0, /* in */ 0.0, 0.0, 0.0, /* value */ 1.0, 0.0, 0.0, /* out */
-            1.0, 0.0, 0.0, /* in */ 1.0, 0.0, 0.0, /* value */ 0.0, 0.0, 0.0, /* out */
+            0.0, 0.0, 0.0, /* in */ 0.0, 0.0, 0.0, /* value */ 1.0, 0.0,
+            0.0, /* out */
+            1.0, 0.0, 0.0, /* in */ 1.0, 0.0, 0.0, /* value */ 0.0, 0.0,
+            0.0, /* out */
         ];
-        let c = channel(Property::Translation, Interpolation::CubicSpline, &[0.0, 2.0], &v);
+        let c = channel(
+            Property::Translation,
+            Interpolation::CubicSpline,
+            &[0.0, 2.0],
+            &v,
+        );
         assert_eq!(c.sample(0.0).x, 0.0);
         assert_eq!(c.sample(2.0).x, 1.0);
         // Tangents scale by dt (m0 = m1 = 2): p(u) = h01(u) + 2·h10(u) + 2·h11(u) at u = 0.25.
         let u: f32 = 0.25;
-        let expect = (-2.0 * u.powi(3) + 3.0 * u * u) + 2.0 * (u.powi(3) - 2.0 * u * u + u) + 2.0 * (u.powi(3) - u * u);
+        let expect = (-2.0 * u.powi(3) + 3.0 * u * u)
+            + 2.0 * (u.powi(3) - 2.0 * u * u + u)
+            + 2.0 * (u.powi(3) - u * u);
         assert!((c.sample(0.5).x - expect).abs() < 1e-6);
     }
 }

@@ -24,7 +24,12 @@ pub fn forward_kinematics_subtree(
     world: &mut WorldTransforms,
     root: usize,
 ) {
-    update_range(skeleton, pose, &mut world.matrices, root..skeleton.subtree_end(root));
+    update_range(
+        skeleton,
+        pose,
+        &mut world.matrices,
+        root..skeleton.subtree_end(root),
+    );
 }
 
 #[inline]
@@ -83,7 +88,10 @@ mod tests {
         let expected = [[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 2.0], [1.0, 3.0]];
         for (m, e) in w.matrices.iter().zip(expected) {
             let t = m.translation;
-            assert!((t.x - e[0]).abs() < 1e-6 && (t.y - e[1]).abs() < 1e-6, "{t} vs {e:?}");
+            assert!(
+                (t.x - e[0]).abs() < 1e-6 && (t.y - e[1]).abs() < 1e-6,
+                "{t} vs {e:?}"
+            );
         }
         // Q_4 is the sum of all angles about z: 0°, so the last frame's x axis is world x.
         let x4 = w.matrices[4].transform_vector3(Vec3::X);
@@ -101,10 +109,10 @@ mod tests {
         let mut w = WorldTransforms::new(&s);
         forward_kinematics(&s, &p, &mut w);
         let (mut q, mut pos) = (Quat::IDENTITY, Vec3::ZERO);
-        for i in 0..5 {
+        for (i, angle) in angles.iter().enumerate() {
             let l = if i == 0 { Vec3::ZERO } else { Vec3::X };
             pos += q * l;
-            q *= Quat::from_rotation_z(angles[i]);
+            q *= Quat::from_rotation_z(*angle);
             assert!((Vec3::from(w.matrices[i].translation) - pos).length() < 1e-5);
             let (_, rot, _) = w.matrices[i].to_scale_rotation_translation();
             assert!(rot.dot(q).abs() > 1.0 - 1e-6);

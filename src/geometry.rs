@@ -38,10 +38,18 @@ pub fn instance_geometry(
             ),
             _ => {
                 dst.positions.clear();
-                dst.positions.extend(prim.positions.iter().map(|&p| node_world.transform_point3(p)));
+                dst.positions.extend(
+                    prim.positions
+                        .iter()
+                        .map(|&p| node_world.transform_point3(p)),
+                );
                 dst.normals.clear();
                 if let Some(normals) = &prim.normals {
-                    dst.normals.extend(normals.iter().map(|&n| transform_normal(&node_world.matrix3, n)));
+                    dst.normals.extend(
+                        normals
+                            .iter()
+                            .map(|&n| transform_normal(&node_world.matrix3, n)),
+                    );
                 }
             }
         }

@@ -44,10 +44,20 @@ impl SkinReport {
     /// The joints depth-first from the root (children after their parent, in list order).
     pub fn joints_in_tree_order(&self) -> Vec<&JointReport> {
         let mut out = Vec::with_capacity(self.joints.len());
-        let mut stack: Vec<&JointReport> = self.joints.iter().filter(|j| j.parent.is_none()).rev().collect();
+        let mut stack: Vec<&JointReport> = self
+            .joints
+            .iter()
+            .filter(|j| j.parent.is_none())
+            .rev()
+            .collect();
         while let Some(j) = stack.pop() {
             out.push(j);
-            stack.extend(self.joints.iter().filter(|c| c.parent == Some(j.index)).rev());
+            stack.extend(
+                self.joints
+                    .iter()
+                    .filter(|c| c.parent == Some(j.index))
+                    .rev(),
+            );
         }
         out
     }
@@ -134,46 +144,12 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> Report {
     let mut world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, pose, &mut world);
     let bounds = posed_bounds(rig, &world);
-    let skins = rig
-        .skins
-        .iter()
-        .enumerate()
-        .map(|(index, skin)| {
-            let joints = skin
-                .joints
-                .iter()
-                .enumerate()
-                .map(|(k, &node)| {
-                    let mut parent = None;
-                    let mut depth = 0;
-                    let mut up = skeleton.parent(node);
-                    while let Some(a) = up {
-                        if let Some(pos) = skin.joints.iter().position(|&j| j == a) {
-                            parent = parent.or(Some(pos));
-                            depth += 1;
-                        }
-                        up = skeleton.parent(a);
-                    }
-                    let m = world.matrices[node];
-                    let (_, rotation, _) = m.to_scale_rotation_translation();
-                    JointReport {
-                        index: k,
-                        name: skeleton.name(node).to_string(),
-                        node: skeleton.source_index(node),
-                        parent,
-                        depth,
-                        bind_error: bind_error(&(rest_world.matrices[node] * skin.inverse_bind[k]), rest_height),
-                        world_position: Vec3::from(m.translation).to_array(),
-                        world_rotation: canonical(rotation).to_array(),
-                    }
-                })
-                .collect();
-            SkinReport {
-                index,
-                name: skin.name.clone(),
-                root_node: skin.root.map(|r| skeleton.source_index(r)),
-                joints,
-            }
+    let skins = (0..rig.skins.len())
+        .map(|index| SkinReport {
+            index,
+            name: rig.skins[index].name.clone(),
+            root_node: rig.skins[index].root.map(|r| skeleton.source_index(r)),
+            joints: joint_reports(rig, index, &rest_world, rest_height, &world),
         })
         .collect();
     let meshes = rig
@@ -224,6 +200,61 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> Report {
             max: b.max.to_array(),
         }),
     }
+}
+
+/// The joints of skin `skin` in `skin.joints` order, with world values from `world` and bind
+/// errors from `rest_world`.
+pub fn joint_reports(
+    rig: &Rig,
+    skin: usize,
+    rest_world: &WorldTransforms,
+    rest_height: f32,
+    world: &WorldTransforms,
+) -> Vec<JointReport> {
+    let skeleton = &rig.skeleton;
+    let skin = &rig.skins[skin];
+    skin.joints
+        .iter()
+        .enumerate()
+        .map(|(k, &node)| {
+            let mut parent = None;
+            let mut depth = 0;
+            let mut up = skeleton.parent(node);
+            while let Some(a) = up {
+                if let Some(pos) = skin.joints.iter().position(|&j| j == a) {
+                    parent = parent.or(Some(pos));
+                    depth += 1;
+                }
+                up = skeleton.parent(a);
+            }
+            let m = world.matrices[node];
+            let (_, rotation, _) = m.to_scale_rotation_translation();
+            JointReport {
+                index: k,
+                name: skeleton.name(node).to_string(),
+                node: skeleton.source_index(node),
+                parent,
+                depth,
+                bind_error: bind_error(
+                    &(rest_world.matrices[node] * skin.inverse_bind[k]),
+                    rest_height,
+                ),
+                world_position: Vec3::from(m.translation).to_array(),
+                world_rotation: canonical(rotation).to_array(),
+            }
+        })
+        .collect()
+}
+
+/// The joints of skin `skin` in `pose` (as in [`inspect`]).
+pub fn joints_in_pose(rig: &Rig, skin: usize, pose: &Pose) -> Vec<JointReport> {
+    let skeleton = &rig.skeleton;
+    let mut rest_world = WorldTransforms::new(skeleton);
+    forward_kinematics(skeleton, &Pose::rest(skeleton), &mut rest_world);
+    let rest_height = character_height(posed_bounds(rig, &rest_world));
+    let mut world = WorldTransforms::new(skeleton);
+    forward_kinematics(skeleton, pose, &mut world);
+    joint_reports(rig, skin, &rest_world, rest_height, &world)
 }
 
 /// Largest deviation of `m` from the identity; translations relative to `size`.

@@ -11,6 +11,7 @@ pub mod atomic;
 pub mod fk;
 pub mod geometry;
 pub mod gltf_io;
+pub mod ik;
 pub mod inspect;
 pub mod mesh;
 pub mod pose;

@@ -18,6 +18,8 @@ use glam::{Quat, Vec3};
 use serde::Deserialize;
 
 use crate::fk::forward_kinematics;
+use crate::ik::spec::IkSpec;
+use crate::ik::{self, IkParams, IkProblem, SolveReport, Workspace};
 use crate::pose::{Pose, WorldTransforms};
 use crate::rig::Rig;
 
@@ -112,8 +114,8 @@ pub struct PoseSpec {
     /// Per-joint edits by joint (node) name.
     #[serde(default)]
     pub joints: BTreeMap<String, JointSpec>,
-    /// Inverse kinematics targets (handled by the IK solvers).
-    pub ik: Option<serde_json::Value>,
+    /// Inverse kinematics, applied after `base` and the joint edits.
+    pub ik: Option<IkSpec>,
 }
 
 /// One edit of a joint's local rotation.
@@ -138,6 +140,21 @@ pub struct PoseEdits {
     pub joints: Vec<NamedOp>,
     /// Where the edits came from, for messages about `skin` and `base`.
     pub source_name: String,
+    /// Inverse kinematics to run after the edits, with the name of its source.
+    pub ik: Option<(IkSpec, String)>,
+}
+
+/// The result of the IK step of a pose.
+#[derive(Debug, Clone)]
+pub struct IkOutcome {
+    /// The resolved problem.
+    pub problem: IkProblem,
+    /// The settings used.
+    pub params: IkParams,
+    /// The skin whose joints the targets name.
+    pub skin: usize,
+    /// What the solver did.
+    pub report: SolveReport,
 }
 
 /// A joint edit with the joint's name and the place that asked for it.
@@ -156,7 +173,10 @@ pub fn parse_pose(source_name: &str, text: &str) -> Result<PoseSpec, PoseError> 
     serde_json::from_str(text).map_err(|e| PoseError {
         source_name: source_name.to_string(),
         location: format!("line {}, column {}", e.line(), e.column()),
-        problem: format!("invalid pose file: {}", crate::gltf_io::without_position(&e)),
+        problem: format!(
+            "invalid pose file: {}",
+            crate::gltf_io::without_position(&e)
+        ),
     })
 }
 
@@ -169,7 +189,10 @@ impl PoseSpec {
             problem,
         };
         if let Some(v) = self.version.filter(|&v| v != 1) {
-            return Err(err("version".into(), format!("pose file version {v} is not supported (this rigpose reads version 1)")));
+            return Err(err(
+                "version".into(),
+                format!("pose file version {v} is not supported (this rigpose reads version 1)"),
+            ));
         }
         let mut joints = Vec::new();
         for (name, spec) in &self.joints {
@@ -179,13 +202,18 @@ impl PoseSpec {
                 let q = rot.to_quat().map_err(|p| err(location.clone(), p))?;
                 joints.push(NamedOp {
                     joint: name.clone(),
-                    op: if kind == "set" { JointOp::Set(q) } else { JointOp::Rotate(q) },
+                    op: if kind == "set" {
+                        JointOp::Set(q)
+                    } else {
+                        JointOp::Rotate(q)
+                    },
                     origin: (source_name.to_string(), location),
                 });
             }
         }
         let root_offset = match &self.root {
-            Some(r) => finite3(r.translation).ok_or_else(|| err("root.translation".into(), "non-finite value".into()))?,
+            Some(r) => finite3(r.translation)
+                .ok_or_else(|| err("root.translation".into(), "non-finite value".into()))?,
             None => Vec3::ZERO,
         };
         if let Some(b) = &self.base {
@@ -199,6 +227,7 @@ impl PoseSpec {
             root_offset,
             joints,
             source_name: source_name.to_string(),
+            ik: self.ik.clone().map(|ik| (ik, source_name.to_string())),
         })
     }
 }
@@ -211,9 +240,15 @@ fn finite3(v: [f32; 3]) -> Option<Vec3> {
 impl RotationSpec {
     /// The rotation as a unit quaternion, or why it is not one.
     pub fn to_quat(&self) -> Result<Quat, String> {
-        let forms = [self.quat.is_some(), self.euler_deg.is_some(), self.axis.is_some() || self.angle_deg.is_some()];
+        let forms = [
+            self.quat.is_some(),
+            self.euler_deg.is_some(),
+            self.axis.is_some() || self.angle_deg.is_some(),
+        ];
         if forms.iter().filter(|&&f| f).count() != 1 {
-            return Err("give exactly one of \"quat\", \"euler_deg\" or \"axis\" with \"angle_deg\"".into());
+            return Err(
+                "give exactly one of \"quat\", \"euler_deg\" or \"axis\" with \"angle_deg\"".into(),
+            );
         }
         if self.order.is_some() && self.euler_deg.is_none() {
             return Err("\"order\" goes with \"euler_deg\"".into());
@@ -257,11 +292,15 @@ pub fn euler_deg(angles: [f32; 3], order: &str) -> Result<Quat, String> {
         })
         .collect::<Option<_>>()
         .filter(|a: &Vec<usize>| a.len() == 3 && a.contains(&0) && a.contains(&1) && a.contains(&2))
-        .ok_or_else(|| format!("Euler order {order:?} must be a permutation of XYZ (XYZ, XZY, YXZ, YZX, ZXY, ZYX)"))?;
+        .ok_or_else(|| {
+            format!(
+                "Euler order {order:?} must be a permutation of XYZ (XYZ, XZY, YXZ, YZX, ZXY, ZYX)"
+            )
+        })?;
     let unit = [Vec3::X, Vec3::Y, Vec3::Z];
-    Ok(axes
-        .iter()
-        .fold(Quat::IDENTITY, |q, &a| q * Quat::from_axis_angle(unit[a], v[a].to_radians())))
+    Ok(axes.iter().fold(Quat::IDENTITY, |q, &a| {
+        q * Quat::from_axis_angle(unit[a], v[a].to_radians())
+    }))
 }
 
 impl PoseEdits {
@@ -276,7 +315,76 @@ impl PoseEdits {
         }
         self.root_offset += other.root_offset;
         self.joints.extend(other.joints);
+        if let Some((extra, source)) = other.ik {
+            self.ik = Some(match self.ik.take() {
+                None => (extra, source),
+                Some((mut ik, first)) => {
+                    ik.targets.extend(extra.targets);
+                    ik.solver = extra.solver.or(ik.solver);
+                    ik.jacobian = extra.jacobian.or(ik.jacobian);
+                    (ik, first)
+                }
+            });
+        }
         self
+    }
+
+    /// Builds the pose on `rig` and then runs the IK section, if any.
+    pub fn apply_with_ik(&self, rig: &Rig) -> Result<(Pose, Option<IkOutcome>), PoseError> {
+        let mut pose = self.apply(rig)?;
+        let Some((spec, source)) = &self.ik else {
+            return Ok((pose, None));
+        };
+        let skin = self.skin_index(rig)?;
+        let (problem, params) = spec.resolve(rig, skin, &pose, source)?;
+        let mut ws = Workspace::new(&rig.skeleton, &problem);
+        let report =
+            ik::solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws).map_err(|e| {
+                PoseError {
+                    source_name: source.clone(),
+                    location: "ik".into(),
+                    problem: e.to_string(),
+                }
+            })?;
+        Ok((
+            pose,
+            Some(IkOutcome {
+                problem,
+                params,
+                skin,
+                report,
+            }),
+        ))
+    }
+
+    /// The skin the edits refer to.
+    pub fn skin_index(&self, rig: &Rig) -> Result<usize, PoseError> {
+        let err = |problem: String| PoseError {
+            source_name: self.source_name.clone(),
+            location: "skin".into(),
+            problem,
+        };
+        if rig.skins.is_empty() {
+            return Err(err("the model has no skin to pose".into()));
+        }
+        match &self.skin {
+            None => Ok(0),
+            Some(NameOrIndex::Index(i)) if *i < rig.skins.len() => Ok(*i),
+            Some(s) => {
+                let names: Vec<String> = rig
+                    .skins
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| format!("{i} {:?}", s.name))
+                    .collect();
+                let found = match s {
+                    NameOrIndex::Name(n) => rig.skins.iter().position(|k| &k.name == n),
+                    NameOrIndex::Index(_) => None,
+                };
+                found
+                    .ok_or_else(|| err(format!("no skin {s}; the model has: {}", names.join(", "))))
+            }
+        }
     }
 
     /// Builds the pose these edits describe on `rig`.
@@ -286,21 +394,7 @@ impl PoseEdits {
             location: location.to_string(),
             problem,
         };
-        if rig.skins.is_empty() {
-            return Err(err("skin", "the model has no skin to pose".into()));
-        }
-        let skin_index = match &self.skin {
-            None => 0,
-            Some(NameOrIndex::Index(i)) if *i < rig.skins.len() => *i,
-            Some(s) => {
-                let names: Vec<String> = rig.skins.iter().enumerate().map(|(i, s)| format!("{i} {:?}", s.name)).collect();
-                let found = match s {
-                    NameOrIndex::Name(n) => rig.skins.iter().position(|k| &k.name == n),
-                    NameOrIndex::Index(_) => None,
-                };
-                found.ok_or_else(|| err("skin", format!("no skin {s}; the model has: {}", names.join(", "))))?
-            }
-        };
+        let skin_index = self.skin_index(rig)?;
         let skin = &rig.skins[skin_index];
         let mut pose = Pose::rest(&rig.skeleton);
         if let Some((anim, time)) = &self.base {
@@ -309,9 +403,21 @@ impl PoseEdits {
                 NameOrIndex::Name(n) => rig.animations.iter().position(|a| &a.name == n),
             };
             let index = index.ok_or_else(|| {
-                let names: Vec<String> = rig.animations.iter().enumerate().map(|(i, a)| format!("{i} {:?}", a.name)).collect();
-                let have = if names.is_empty() { "none".to_string() } else { names.join(", ") };
-                err("base.animation", format!("no animation {anim}; the model has: {have}"))
+                let names: Vec<String> = rig
+                    .animations
+                    .iter()
+                    .enumerate()
+                    .map(|(i, a)| format!("{i} {:?}", a.name))
+                    .collect();
+                let have = if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                };
+                err(
+                    "base.animation",
+                    format!("no animation {anim}; the model has: {have}"),
+                )
             })?;
             rig.animations[index].sample_into(*time, &mut pose);
         }
@@ -329,7 +435,10 @@ impl PoseEdits {
         }
         if self.root_offset != Vec3::ZERO {
             let Some(root) = skin.root else {
-                return Err(err("root", format!("skin {skin_index} has no common root to move")));
+                return Err(err(
+                    "root",
+                    format!("skin {skin_index} has no common root to move"),
+                ));
             };
             let delta = match rig.skeleton.parent(root) {
                 None => self.root_offset,
@@ -338,7 +447,10 @@ impl PoseEdits {
                     forward_kinematics(&rig.skeleton, &pose, &mut world);
                     let m = world.matrices[parent].matrix3;
                     if m.determinant().abs() < 1e-12 {
-                        return Err(err("root", "the root's parent has a singular transform".into()));
+                        return Err(err(
+                            "root",
+                            "the root's parent has a singular transform".into(),
+                        ));
                     }
                     Vec3::from(m.inverse() * glam::Vec3A::from(self.root_offset))
                 }
@@ -353,7 +465,11 @@ impl PoseEdits {
 /// closest names.
 pub fn find_joint(rig: &Rig, skin: usize, name: &str) -> Result<usize, String> {
     let joints = &rig.skins[skin].joints;
-    let matches: Vec<usize> = joints.iter().copied().filter(|&j| rig.skeleton.name(j) == name).collect();
+    let matches: Vec<usize> = joints
+        .iter()
+        .copied()
+        .filter(|&j| rig.skeleton.name(j) == name)
+        .collect();
     match matches.as_slice() {
         [one] => Ok(*one),
         [] => {
@@ -363,10 +479,16 @@ pub fn find_joint(rig: &Rig, skin: usize, name: &str) -> Result<usize, String> {
             Err(if other {
                 format!("node {name:?} is not a joint of skin {skin}")
             } else {
-                format!("unknown joint {name:?} in skin {skin}; closest: {}", close.join(", "))
+                format!(
+                    "unknown joint {name:?} in skin {skin}; closest: {}",
+                    close.join(", ")
+                )
             })
         }
-        _ => Err(format!("{} joints of skin {skin} are named {name:?}; rename them to pose them by name", matches.len())),
+        _ => Err(format!(
+            "{} joints of skin {skin} are named {name:?}; rename them to pose them by name",
+            matches.len()
+        )),
     }
 }
 
@@ -421,17 +543,35 @@ mod tests {
 
     #[test]
     fn rotation_forms_are_exclusive_and_checked() {
-        let both = RotationSpec { quat: Some([0.0, 0.0, 0.0, 1.0]), euler_deg: Some([0.0; 3]), ..Default::default() };
+        let both = RotationSpec {
+            quat: Some([0.0, 0.0, 0.0, 1.0]),
+            euler_deg: Some([0.0; 3]),
+            ..Default::default()
+        };
         assert!(both.to_quat().is_err());
-        let zero = RotationSpec { quat: Some([0.0; 4]), ..Default::default() };
+        let zero = RotationSpec {
+            quat: Some([0.0; 4]),
+            ..Default::default()
+        };
         assert!(zero.to_quat().is_err());
-        let aa = RotationSpec { axis: Some([0.0, 2.0, 0.0]), angle_deg: Some(90.0), ..Default::default() };
-        assert!(same_rotation(aa.to_quat().unwrap(), Quat::from_rotation_y(std::f32::consts::FRAC_PI_2)));
+        let aa = RotationSpec {
+            axis: Some([0.0, 2.0, 0.0]),
+            angle_deg: Some(90.0),
+            ..Default::default()
+        };
+        assert!(same_rotation(
+            aa.to_quat().unwrap(),
+            Quat::from_rotation_y(std::f32::consts::FRAC_PI_2)
+        ));
     }
 
     #[test]
     fn syntax_errors_carry_line_and_column() {
-        let e = parse_pose("p.json", "{\n  \"joints\": {\n    \"a\": { \"rotat\": {} } } }").unwrap_err();
+        let e = parse_pose(
+            "p.json",
+            "{\n  \"joints\": {\n    \"a\": { \"rotat\": {} } } }",
+        )
+        .unwrap_err();
         assert_eq!(e.location, "line 3, column 18");
         assert!(e.problem.contains("unknown field `rotat`"), "{}", e.problem);
     }
@@ -439,6 +579,9 @@ mod tests {
     #[test]
     fn closest_names_rank_by_edit_distance() {
         let names = ["upper_arm.L", "upper_arm.R", "forearm.L", "head"];
-        assert_eq!(closest("uper_arm.L", &names, 2), vec!["upper_arm.L", "upper_arm.R"]);
+        assert_eq!(
+            closest("uper_arm.L", &names, 2),
+            vec!["upper_arm.L", "upper_arm.R"]
+        );
     }
 }

@@ -34,7 +34,9 @@ pub enum BuildError {
         child: usize,
     },
     /// A node is listed as the child of two parents (or twice by one).
-    #[error("nodes[{child}]: the node has two parents ({first} and {second}); glTF nodes form a forest")]
+    #[error(
+        "nodes[{child}]: the node has two parents ({first} and {second}); glTF nodes form a forest"
+    )]
     TwoParents {
         /// The child's raw index.
         child: usize,
@@ -72,7 +74,10 @@ impl Skeleton {
         for (p, node) in raw.iter().enumerate() {
             for &c in &node.children {
                 if c >= n {
-                    return Err(BuildError::MissingChild { parent: p, child: c });
+                    return Err(BuildError::MissingChild {
+                        parent: p,
+                        child: c,
+                    });
                 }
                 if parent_of[c] != usize::MAX {
                     return Err(BuildError::TwoParents {
@@ -241,7 +246,10 @@ mod tests {
         assert_eq!(s.depth(2), 2);
         let (n1, n3) = (s.from_source(1), s.from_source(3));
         assert_eq!(s.common_ancestor(&[n1, n3]), Some(0));
-        assert_eq!(s.common_ancestor(&[n1, s.from_source(0)]), Some(s.from_source(0)));
+        assert_eq!(
+            s.common_ancestor(&[n1, s.from_source(0)]),
+            Some(s.from_source(0))
+        );
     }
 
     #[test]

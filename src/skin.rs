@@ -69,7 +69,10 @@ pub fn skin_vertices(
             }
         }
         ([set], Some(normals)) => {
-            let sources = positions.iter().zip(normals).zip(set.joints.iter().zip(&set.weights));
+            let sources = positions
+                .iter()
+                .zip(normals)
+                .zip(set.joints.iter().zip(&set.weights));
             let targets = out.positions.iter_mut().zip(out.normals.iter_mut());
             for ((dp, dn), ((&p, &nrm), (j, w))) in targets.zip(sources) {
                 let m = blend4(joint_matrices, j, w);
@@ -108,7 +111,11 @@ fn blend4(joint_matrices: &[Affine3A], joints: &[u16; 4], weights: &[f32; 4]) ->
     let [w0, w1, w2, w3] = *weights;
     let col = |f: fn(&Affine3A) -> Vec3A| f(m[0]) * w0 + f(m[1]) * w1 + f(m[2]) * w2 + f(m[3]) * w3;
     Affine3A {
-        matrix3: Mat3A::from_cols(col(|a| a.matrix3.x_axis), col(|a| a.matrix3.y_axis), col(|a| a.matrix3.z_axis)),
+        matrix3: Mat3A::from_cols(
+            col(|a| a.matrix3.x_axis),
+            col(|a| a.matrix3.y_axis),
+            col(|a| a.matrix3.z_axis),
+        ),
         translation: col(|a| a.translation),
     }
 }
@@ -151,7 +158,10 @@ mod tests {
         // Scaling x by 2 tilts a 45° normal toward y: M⁻ᵀ n ∝ (0.5, 1, 0).
         let m = Mat3A::from_diagonal(Vec3::new(2.0, 1.0, 1.0));
         let n = transform_normal(&m, Vec3::new(1.0, 1.0, 0.0).normalize());
-        assert!((n - Vec3::new(0.5, 1.0, 0.0).normalize()).length() < 1e-6, "{n}");
+        assert!(
+            (n - Vec3::new(0.5, 1.0, 0.0).normalize()).length() < 1e-6,
+            "{n}"
+        );
         // A mirror keeps the normal on the mirrored surface's outside.
         let mirror = Mat3A::from_diagonal(Vec3::new(-1.0, 1.0, 1.0));
         let n = transform_normal(&mirror, Vec3::X);

@@ -15,7 +15,10 @@ struct Run {
 }
 
 fn rigpose(args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_rigpose")).args(args).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
+        .args(args)
+        .output()
+        .unwrap();
     Run {
         code: out.status.code().unwrap_or(-1),
         stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -24,7 +27,10 @@ fn rigpose(args: &[&str]) -> Run {
 }
 
 fn humanoid() -> String {
-    shared_models().join("humanoid_basic.glb").display().to_string()
+    shared_models()
+        .join("humanoid_basic.glb")
+        .display()
+        .to_string()
 }
 
 /// Runs `pose` with `args`, expects exit 2 with exactly one stderr line containing every
@@ -38,7 +44,11 @@ fn assert_pose_error(model: &str, extra: &[&str], needles: &[&str]) {
     args.extend_from_slice(extra);
     let r = rigpose(&args);
     assert_eq!(r.code, 2, "exit code for {args:?}: {}", r.stderr);
-    let lines: Vec<&str> = r.stderr.lines().filter(|l| !l.starts_with("rigpose: warning")).collect();
+    let lines: Vec<&str> = r
+        .stderr
+        .lines()
+        .filter(|l| !l.starts_with("rigpose: warning"))
+        .collect();
     assert_eq!(lines.len(), 1, "one error line expected: {}", r.stderr);
     assert!(lines[0].starts_with("rigpose: error: "), "{}", lines[0]);
     for n in needles {
@@ -46,7 +56,10 @@ fn assert_pose_error(model: &str, extra: &[&str], needles: &[&str]) {
     }
     assert!(!r.stderr.contains("panicked"));
     assert!(!out.exists(), "an output was written despite the error");
-    let leftovers: Vec<PathBuf> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().path()).collect();
+    let leftovers: Vec<PathBuf> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
 
@@ -55,7 +68,10 @@ fn small_file(tweak: impl FnOnce(&mut serde_json::Value)) -> (tempfile::TempDir,
     let mut b = Builder::default();
     let pos = b.floats("VEC3", &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
     let joints = b.ints("VEC4", U8, &[0; 12], false);
-    let weights = b.floats("VEC4", &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    let weights = b.floats(
+        "VEC4",
+        &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+    );
     let indices = b.ints("SCALAR", common::U16, &[0, 1, 2], false);
     let mut doc = b.document(json!({
         "nodes": [{"mesh": 0, "skin": 0}, {"name": "hips"}],
@@ -73,7 +89,11 @@ fn s(p: &Path) -> String {
 
 #[test]
 fn missing_and_non_gltf_files() {
-    assert_pose_error("/nonexistent/model.glb", &[], &["/nonexistent/model.glb", "cannot read"]);
+    assert_pose_error(
+        "/nonexistent/model.glb",
+        &[],
+        &["/nonexistent/model.glb", "cannot read"],
+    );
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("image.glb");
     std::fs::write(&png, b"\x89PNG\r\n\x1a\n0000").unwrap();
@@ -94,7 +114,11 @@ fn broken_documents_name_the_place() {
     let (_d, p) = small_file(|d| d["accessors"][0]["count"] = json!(1000));
     assert_pose_error(&s(&p), &[], &["case.gltf", "accessors[0]", "out of range"]);
     let (_d, p) = small_file(|d| d["meshes"][0]["primitives"][0]["indices"] = json!(99));
-    assert_pose_error(&s(&p), &[], &["meshes[0].primitives[0].indices", "index out of range"]);
+    assert_pose_error(
+        &s(&p),
+        &[],
+        &["meshes[0].primitives[0].indices", "index out of range"],
+    );
     let (_d, p) = small_file(|d| d["buffers"][0]["uri"] = json!("missing.bin"));
     assert_pose_error(&s(&p), &[], &["buffers[0].uri", "missing.bin"]);
     let (_d, p) = small_file(|d| d["nodes"][1]["translation"] = json!([1e39, 0, 0]));
@@ -126,7 +150,11 @@ fn out_of_range_vertex_indices_and_nan_in_buffers() {
 fn malformed_json_reports_line_and_column() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("bad.gltf");
-    std::fs::write(&p, "{\n  \"asset\": {\"version\": \"2.0\"},\n  \"nodes\": [ {\"name\": 3,} ]\n}").unwrap();
+    std::fs::write(
+        &p,
+        "{\n  \"asset\": {\"version\": \"2.0\"},\n  \"nodes\": [ {\"name\": 3,} ]\n}",
+    )
+    .unwrap();
     assert_pose_error(&s(&p), &[], &["bad.gltf", "line 3, column"]);
 }
 
@@ -134,14 +162,46 @@ fn malformed_json_reports_line_and_column() {
 fn pose_file_errors() {
     let dir = tempfile::tempdir().unwrap();
     let pose = dir.path().join("p.json");
-    std::fs::write(&pose, "{ \"joints\": { \"uper_arm.L\": { \"rotate\": { \"quat\": [0, 0, 0, 1] } } } }").unwrap();
-    assert_pose_error(&humanoid(), &["--pose", &s(&pose)], &["p.json", "joints.\"uper_arm.L\".rotate", "closest: upper_arm.L"]);
-    std::fs::write(&pose, "{ \"joints\": {\n \"spine.006\": { \"rotate\": { \"quat\": [0, 0, 0 1] } } } }").unwrap();
-    assert_pose_error(&humanoid(), &["--pose", &s(&pose)], &["p.json", "line 2, column"]);
+    std::fs::write(
+        &pose,
+        "{ \"joints\": { \"uper_arm.L\": { \"rotate\": { \"quat\": [0, 0, 0, 1] } } } }",
+    )
+    .unwrap();
+    assert_pose_error(
+        &humanoid(),
+        &["--pose", &s(&pose)],
+        &[
+            "p.json",
+            "joints.\"uper_arm.L\".rotate",
+            "closest: upper_arm.L",
+        ],
+    );
+    std::fs::write(
+        &pose,
+        "{ \"joints\": {\n \"spine.006\": { \"rotate\": { \"quat\": [0, 0, 0 1] } } } }",
+    )
+    .unwrap();
+    assert_pose_error(
+        &humanoid(),
+        &["--pose", &s(&pose)],
+        &["p.json", "line 2, column"],
+    );
     std::fs::write(&pose, "{ \"version\": 2 }").unwrap();
-    assert_pose_error(&humanoid(), &["--pose", &s(&pose)], &["version 2 is not supported"]);
-    assert_pose_error(&humanoid(), &["--rotate", "head=1,2"], &["--rotate head=1,2", "3 comma-separated numbers"]);
-    assert_pose_error(&humanoid(), &["--animation", "Walk"], &["no animation \"Walk\""]);
+    assert_pose_error(
+        &humanoid(),
+        &["--pose", &s(&pose)],
+        &["version 2 is not supported"],
+    );
+    assert_pose_error(
+        &humanoid(),
+        &["--rotate", "head=1,2"],
+        &["--rotate head=1,2", "3 comma-separated numbers"],
+    );
+    assert_pose_error(
+        &humanoid(),
+        &["--animation", "Walk"],
+        &["no animation \"Walk\""],
+    );
 }
 
 #[test]
@@ -150,11 +210,30 @@ fn the_input_is_not_overwritten_without_force() {
     let model = dir.path().join("m.glb");
     std::fs::copy(humanoid(), &model).unwrap();
     let before = std::fs::read(&model).unwrap();
-    let r = rigpose(&["pose", &s(&model), "--rotate", "spine.006=0,30,0", "-o", &s(&model)]);
+    let r = rigpose(&[
+        "pose",
+        &s(&model),
+        "--rotate",
+        "spine.006=0,30,0",
+        "-o",
+        &s(&model),
+    ]);
     assert_eq!(r.code, 2);
-    assert!(r.stderr.contains("refusing to overwrite the input"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("refusing to overwrite the input"),
+        "{}",
+        r.stderr
+    );
     assert_eq!(std::fs::read(&model).unwrap(), before);
-    let r = rigpose(&["pose", &s(&model), "--rotate", "spine.006=0,30,0", "-o", &s(&model), "--force"]);
+    let r = rigpose(&[
+        "pose",
+        &s(&model),
+        "--rotate",
+        "spine.006=0,30,0",
+        "-o",
+        &s(&model),
+        "--force",
+    ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert_ne!(std::fs::read(&model).unwrap(), before);
 }
@@ -183,13 +262,113 @@ fn pose_and_inspect_agree_on_the_written_pose() {
     assert_eq!(ja.len(), 29);
     for (x, y) in ja.iter().zip(jb) {
         for k in 0..3 {
-            let (p, q) = (x["world_position"][k].as_f64().unwrap(), y["world_position"][k].as_f64().unwrap());
+            let (p, q) = (
+                x["world_position"][k].as_f64().unwrap(),
+                y["world_position"][k].as_f64().unwrap(),
+            );
             assert!((p - q).abs() < 1e-6, "{} {p} vs {q}", x["name"]);
         }
     }
     // The root moved up by 0.1 in world space.
     let rest = rigpose(&["inspect", &humanoid(), "--json"]);
     let c: serde_json::Value = serde_json::from_str(&rest.stdout).unwrap();
-    let y = |v: &serde_json::Value| v["skins"][0]["joints"][0]["world_position"][1].as_f64().unwrap();
+    let y = |v: &serde_json::Value| {
+        v["skins"][0]["joints"][0]["world_position"][1]
+            .as_f64()
+            .unwrap()
+    };
     assert!((y(&a) - y(&c) - 0.1).abs() < 1e-5);
+}
+
+#[test]
+fn ik_targets_are_reached_by_the_written_file_and_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ik.glb");
+    let report = dir.path().join("report.json");
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let r = rigpose(&[
+        "pose",
+        &s(&sample),
+        "--target",
+        "hand.L=0.5,1.3,0.3",
+        "--target",
+        "foot.R=-0.1,0.05,0.2",
+        "-o",
+        &s(&out),
+        "--report",
+        &s(&report),
+        "--json",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let rep: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let stdout: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(rep["solver"], "dls");
+    assert_eq!(rep["converged"], true);
+    assert_eq!(stdout["targets"], rep["targets"]);
+    for key in [
+        "iterations",
+        "stop_reason",
+        "time_us",
+        "height",
+        "targets",
+        "joints",
+    ] {
+        assert!(rep.get(key).is_some(), "report lacks {key}");
+    }
+    // The file itself reaches the targets: read it back and look at the joints.
+    let posed = rigpose(&["inspect", &s(&out), "--json"]);
+    let joints: serde_json::Value = serde_json::from_str(&posed.stdout).unwrap();
+    let height = rep["height"].as_f64().unwrap();
+    for (name, goal) in [("hand.L", [0.5, 1.3, 0.3]), ("foot.R", [-0.1, 0.05, 0.2])] {
+        let j = joints["skins"][0]["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|j| j["name"] == name)
+            .unwrap();
+        let d: f64 = (0..3)
+            .map(|k| (j["world_position"][k].as_f64().unwrap() - goal[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(
+            d <= 1e-4 * height,
+            "{name} is {d} from its target in the written file"
+        );
+    }
+}
+
+#[test]
+fn unreachable_ik_warns_and_strict_exits_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("far.glb");
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let args = [
+        "pose",
+        &s(&sample),
+        "--target",
+        "hand.L=5,1.3,0.3",
+        "-o",
+        &s(&out),
+    ];
+    let r = rigpose(&args);
+    assert_eq!(r.code, 0);
+    assert!(
+        r.stderr.contains("warning: IK did not converge"),
+        "{}",
+        r.stderr
+    );
+    let mut strict = args.to_vec();
+    strict.push("--strict");
+    assert_eq!(rigpose(&strict).code, 3);
+    assert_pose_error(
+        &s(&sample),
+        &["--target", "hand.L=0,1,0", "--solver", "newton"],
+        &["unknown solver \"newton\""],
+    );
+    assert_pose_error(
+        &s(&sample),
+        &["--target", "hnd.L=0,1,0"],
+        &["closest: hand.L"],
+    );
 }

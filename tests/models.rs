@@ -22,7 +22,9 @@ fn bind_pose(rig: &rigpose::Rig, skin: usize) -> (Pose, bool) {
     for &k in &order {
         let j = skin.joints[k];
         let target = skin.inverse_bind[k].inverse();
-        let parent = s.parent(j).map_or(Affine3A::IDENTITY, |p| world.matrices[p]);
+        let parent = s
+            .parent(j)
+            .map_or(Affine3A::IDENTITY, |p| world.matrices[p]);
         pose.locals[j] = Trs::from_affine(&(parent.inverse() * target));
         forward_kinematics(s, &pose, &mut world);
     }
@@ -41,7 +43,13 @@ fn skin_with(rig: &rigpose::Rig, instance: usize, joints: &[Affine3A]) -> Vec<Sk
         .iter()
         .map(|p| {
             let mut out = SkinnedVertices::default();
-            skin_vertices(p.influences.as_ref().unwrap(), joints, &p.positions, p.normals.as_deref(), &mut out);
+            skin_vertices(
+                p.influences.as_ref().unwrap(),
+                joints,
+                &p.positions,
+                p.normals.as_deref(),
+                &mut out,
+            );
             out
         })
         .collect()
@@ -57,9 +65,13 @@ fn skinned(rig: &rigpose::Rig, pose: &Pose, instance: usize) -> Vec<SkinnedVerti
 
 fn assert_reproduces(rig: &rigpose::Rig, instance: usize, out: &[SkinnedVertices], what: &str) {
     let mesh = &rig.meshes[rig.instances[instance].mesh];
-    let size = rigpose::Bounds::of(mesh.primitives.iter().flat_map(|p| p.positions.iter().copied()))
-        .unwrap()
-        .max_extent();
+    let size = rigpose::Bounds::of(
+        mesh.primitives
+            .iter()
+            .flat_map(|p| p.positions.iter().copied()),
+    )
+    .unwrap()
+    .max_extent();
     for (prim, out) in mesh.primitives.iter().zip(out) {
         for (v, (a, b)) in prim.positions.iter().zip(&out.positions).enumerate() {
             assert_close(*a, *b, 1e-5 * size, &format!("{what} vertex {v}"));
@@ -73,7 +85,11 @@ fn every_shared_rig_loads_with_its_skins_and_meshes() {
         let file = load(&path).unwrap_or_else(|e| panic!("{e}"));
         let rig = &file.rig;
         assert!(!rig.skins.is_empty(), "{}: no skin", path.display());
-        assert!(rig.instances.iter().any(|i| i.skin.is_some()), "{}: no skinned instance", path.display());
+        assert!(
+            rig.instances.iter().any(|i| i.skin.is_some()),
+            "{}: no skinned instance",
+            path.display()
+        );
         for s in 0..rig.skeleton.len() {
             if let Some(p) = rig.skeleton.parent(s) {
                 assert!(p < s, "{}: parent after child", path.display());
@@ -88,7 +104,12 @@ fn bind_pose_skinning_reproduces_the_bind_mesh_on_every_shared_rig() {
     for path in shared_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
-        for (i, inst) in rig.instances.iter().enumerate().filter(|(_, i)| i.skin.is_some()) {
+        for (i, inst) in rig
+            .instances
+            .iter()
+            .enumerate()
+            .filter(|(_, i)| i.skin.is_some())
+        {
             let skin = &rig.skins[inst.skin.unwrap()];
             // Joint worlds at the bind matrices' inverses: joint matrices are identities.
             let mut world = WorldTransforms::new(&rig.skeleton);
@@ -97,11 +118,21 @@ fn bind_pose_skinning_reproduces_the_bind_mesh_on_every_shared_rig() {
             }
             let mut joints = Vec::new();
             skin.joint_matrices(&world, &mut joints);
-            assert_reproduces(rig, i, &skin_with(rig, i, &joints), &path.display().to_string());
+            assert_reproduces(
+                rig,
+                i,
+                &skin_with(rig, i, &joints),
+                &path.display().to_string(),
+            );
             // The same through FK, where node TRS can express the bind pose.
             let (pose, exact) = bind_pose(rig, inst.skin.unwrap());
             if exact {
-                assert_reproduces(rig, i, &skinned(rig, &pose, i), &format!("{} (FK)", path.display()));
+                assert_reproduces(
+                    rig,
+                    i,
+                    &skinned(rig, &pose, i),
+                    &format!("{} (FK)", path.display()),
+                );
                 through_fk += 1;
             }
         }
@@ -118,12 +149,20 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
         let report = rigpose::inspect::inspect(rig, &Pose::rest(&rig.skeleton));
-        let rest_is_bind = report.skins.iter().all(|s| s.joints.iter().all(|j| j.bind_error < 1e-5));
+        let rest_is_bind = report
+            .skins
+            .iter()
+            .all(|s| s.joints.iter().all(|j| j.bind_error < 1e-5));
         if !rest_is_bind {
             continue;
         }
         let rest = Pose::rest(&rig.skeleton);
-        for (i, inst) in rig.instances.iter().enumerate().filter(|(_, i)| i.skin.is_some()) {
+        for (i, inst) in rig
+            .instances
+            .iter()
+            .enumerate()
+            .filter(|(_, i)| i.skin.is_some())
+        {
             let mesh = &rig.meshes[inst.mesh];
             for (prim, out) in mesh.primitives.iter().zip(skinned(rig, &rest, i)) {
                 for (a, b) in prim.positions.iter().zip(&out.positions) {
@@ -133,14 +172,23 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
         }
         checked.push(path.file_name().unwrap().to_string_lossy().into_owned());
     }
-    assert!(checked.iter().any(|n| n == "humanoid_basic.glb"), "checked only {checked:?}");
+    assert!(
+        checked.iter().any(|n| n == "humanoid_basic.glb"),
+        "checked only {checked:?}"
+    );
 }
 
 #[test]
 fn an_empty_pose_reproduces_every_shared_rig_byte_for_byte() {
     for path in shared_model_files() {
         let file = load(&path).unwrap();
-        let (bytes, summary) = posed_bytes(&file, &Pose::rest(&file.rig.skeleton), file.container.kind, false).unwrap();
+        let (bytes, summary) = posed_bytes(
+            &file,
+            &Pose::rest(&file.rig.skeleton),
+            file.container.kind,
+            false,
+        )
+        .unwrap();
         assert_eq!(summary.moved_nodes, 0);
         assert!(bytes == file.container.bytes, "{} changed", path.display());
     }
@@ -149,7 +197,10 @@ fn an_empty_pose_reproduces_every_shared_rig_byte_for_byte() {
 /// Splits a written file into its JSON value and buffer bytes.
 fn json_and_bin(path: &std::path::Path, bytes: Vec<u8>) -> (serde_json::Value, Option<Vec<u8>>) {
     let c = rigpose::gltf_io::Container::parse(path, bytes).unwrap();
-    (serde_json::from_slice(c.json_bytes()).unwrap(), c.bin_bytes().map(<[u8]>::to_vec))
+    (
+        serde_json::from_slice(c.json_bytes()).unwrap(),
+        c.bin_bytes().map(<[u8]>::to_vec),
+    )
 }
 
 #[test]
@@ -163,7 +214,7 @@ fn a_posed_file_differs_only_in_the_moved_nodes_trs_and_reaches_the_pose() {
         let mut moved = Vec::new();
         for (k, &j) in skin.joints.iter().enumerate().step_by(2) {
             let axis = Vec3::new(1.0, k as f32, 0.5).normalize();
-            pose.locals[j].rotation = pose.locals[j].rotation * glam::Quat::from_axis_angle(axis, 0.3 + k as f32 * 0.1);
+            pose.locals[j].rotation *= glam::Quat::from_axis_angle(axis, 0.3 + k as f32 * 0.1);
             moved.push(rig.skeleton.source_index(j));
         }
         if let Some(r) = skin.root {
@@ -176,24 +227,43 @@ fn a_posed_file_differs_only_in_the_moved_nodes_trs_and_reaches_the_pose() {
         assert_eq!(summary.moved_nodes, moved.len());
         let (mut before, bin_before) = json_and_bin(&path, file.container.bytes.clone());
         let (mut after, bin_after) = json_and_bin(&path, bytes.clone());
-        assert_eq!(bin_before, bin_after, "{}: BIN chunk changed", path.display());
+        assert_eq!(
+            bin_before,
+            bin_after,
+            "{}: BIN chunk changed",
+            path.display()
+        );
         for &n in &moved {
             for key in ["translation", "rotation", "scale", "matrix"] {
                 before["nodes"][n].as_object_mut().unwrap().remove(key);
                 after["nodes"][n].as_object_mut().unwrap().remove(key);
             }
         }
-        assert_eq!(before, after, "{}: more than the moved nodes' TRS changed", path.display());
+        assert_eq!(
+            before,
+            after,
+            "{}: more than the moved nodes' TRS changed",
+            path.display()
+        );
 
         // The written file, read back, has exactly the pose's world transforms.
         let reread = rigpose::gltf_io::load_bytes(&path, bytes).unwrap();
         let mut w1 = WorldTransforms::new(&rig.skeleton);
         let mut w2 = WorldTransforms::new(&rig.skeleton);
         forward_kinematics(&rig.skeleton, &pose, &mut w1);
-        forward_kinematics(&reread.rig.skeleton, &Pose::rest(&reread.rig.skeleton), &mut w2);
+        forward_kinematics(
+            &reread.rig.skeleton,
+            &Pose::rest(&reread.rig.skeleton),
+            &mut w2,
+        );
         let height = character_height(posed_bounds(rig, &w1));
         for &j in &skin.joints {
-            assert_close(w1.matrices[j].translation.into(), w2.matrices[j].translation.into(), 1e-6 * height, &path.display().to_string());
+            assert_close(
+                w1.matrices[j].translation.into(),
+                w2.matrices[j].translation.into(),
+                1e-6 * height,
+                &path.display().to_string(),
+            );
         }
     }
 }
@@ -212,7 +282,13 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
         let (converted, _) = posed_bytes(&file, &pose, other, false).unwrap();
         let back = rigpose::gltf_io::load_bytes(&path, converted).unwrap();
         assert_eq!(back.container.kind, other);
-        let (bytes_back, _) = posed_bytes(&back, &Pose::rest(&back.rig.skeleton), file.container.kind, false).unwrap();
+        let (bytes_back, _) = posed_bytes(
+            &back,
+            &Pose::rest(&back.rig.skeleton),
+            file.container.kind,
+            false,
+        )
+        .unwrap();
         let (posed, _) = posed_bytes(&file, &pose, file.container.kind, false).unwrap();
         let (mut a, _) = json_and_bin(&path, posed.clone());
         let (mut b, _) = json_and_bin(&path, bytes_back.clone());
@@ -223,7 +299,12 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
             o.remove("buffers");
             o.remove("bufferViews");
         }
-        assert_eq!(a, b, "{}: JSON changed through the round trip", path.display());
+        assert_eq!(
+            a,
+            b,
+            "{}: JSON changed through the round trip",
+            path.display()
+        );
         let ra = rigpose::gltf_io::load_bytes(&path, posed).unwrap().rig;
         let rb = rigpose::gltf_io::load_bytes(&path, bytes_back).unwrap().rig;
         for (ma, mb) in ra.meshes.iter().zip(&rb.meshes) {
@@ -260,11 +341,22 @@ fn baking_reproduces_the_skinned_pose_as_static_geometry() {
         let height = character_height(posed_bounds(rig, &world));
         for kind in [ContainerKind::Glb, ContainerKind::Json] {
             let (bytes, summary) = posed_bytes(&file, &pose, kind, true).unwrap();
-            assert_eq!(summary.baked_instances, rig.instances.iter().filter(|i| i.skin.is_some()).count());
+            assert_eq!(
+                summary.baked_instances,
+                rig.instances.iter().filter(|i| i.skin.is_some()).count()
+            );
             let baked = rigpose::gltf_io::load_bytes(&path, bytes).unwrap();
-            assert!(baked.rig.instances.iter().all(|i| i.skin.is_none()), "{}: still skinned", path.display());
+            assert!(
+                baked.rig.instances.iter().all(|i| i.skin.is_none()),
+                "{}: still skinned",
+                path.display()
+            );
             let mut baked_world = WorldTransforms::new(&baked.rig.skeleton);
-            forward_kinematics(&baked.rig.skeleton, &Pose::rest(&baked.rig.skeleton), &mut baked_world);
+            forward_kinematics(
+                &baked.rig.skeleton,
+                &Pose::rest(&baked.rig.skeleton),
+                &mut baked_world,
+            );
             let mut scratch = GeometryScratch::default();
             for (a, b) in rig.instances.iter().zip(&baked.rig.instances) {
                 let (mut pa, mut pb) = (Vec::new(), Vec::new());

@@ -23,15 +23,26 @@ fn the_committed_sample_is_what_the_generator_writes() {
 fn every_sample_pose_applies_and_the_wave_raises_the_left_hand() {
     let file = load(&root().join("samples/humanoid.glb")).unwrap();
     let rig = &file.rig;
-    let hand = (0..rig.skeleton.len()).find(|&i| rig.skeleton.name(i) == "hand.L").unwrap();
+    let hand = (0..rig.skeleton.len())
+        .find(|&i| rig.skeleton.name(i) == "hand.L")
+        .unwrap();
     let mut rest = WorldTransforms::new(&rig.skeleton);
-    forward_kinematics(&rig.skeleton, &rigpose::Pose::rest(&rig.skeleton), &mut rest);
+    forward_kinematics(
+        &rig.skeleton,
+        &rigpose::Pose::rest(&rig.skeleton),
+        &mut rest,
+    );
     let mut seen = 0;
     for entry in std::fs::read_dir(root().join("samples/poses")).unwrap() {
         let path = entry.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
         let name = path.display().to_string();
-        let pose = parse_pose(&name, &text).unwrap().to_edits(&name).unwrap().apply(rig).unwrap();
+        let pose = parse_pose(&name, &text)
+            .unwrap()
+            .to_edits(&name)
+            .unwrap()
+            .apply(rig)
+            .unwrap();
         let mut world = WorldTransforms::new(&rig.skeleton);
         forward_kinematics(&rig.skeleton, &pose, &mut world);
         if path.file_name().unwrap() == "wave.json" {

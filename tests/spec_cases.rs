@@ -12,13 +12,29 @@ use serde_json::json;
 /// A two-triangle strip of four vertices along +y, weighted to joint 0 at the bottom and joint 1
 /// at the top.
 fn strip(b: &mut Builder) -> serde_json::Value {
-    let pos = b.floats("VEC3", &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]);
-    let joints = b.ints("VEC4", U8, &[0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0], false);
-    let weights = b.floats("VEC4", &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    let pos = b.floats(
+        "VEC3",
+        &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0],
+    );
+    let joints = b.ints(
+        "VEC4",
+        U8,
+        &[0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0],
+        false,
+    );
+    let weights = b.floats(
+        "VEC4",
+        &[
+            1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
+        ],
+    );
     json!({"attributes": {"POSITION": pos, "JOINTS_0": joints, "WEIGHTS_0": weights}, "mode": 5})
 }
 
-fn world_positions(path: &std::path::Path, pose: impl Fn(&rigpose::Rig, &mut Pose)) -> Vec<Vec<Vec3>> {
+fn world_positions(
+    path: &std::path::Path,
+    pose: impl Fn(&rigpose::Rig, &mut Pose),
+) -> Vec<Vec<Vec3>> {
     let file = load(path).unwrap_or_else(|e| panic!("{e}"));
     let rig = &file.rig;
     let mut p = Pose::rest(&rig.skeleton);
@@ -37,7 +53,9 @@ fn world_positions(path: &std::path::Path, pose: impl Fn(&rigpose::Rig, &mut Pos
 }
 
 fn node_named(rig: &rigpose::Rig, name: &str) -> usize {
-    (0..rig.skeleton.len()).find(|&i| rig.skeleton.name(i) == name).unwrap()
+    (0..rig.skeleton.len())
+        .find(|&i| rig.skeleton.name(i) == name)
+        .unwrap()
 }
 
 #[test]
@@ -62,7 +80,10 @@ fn missing_inverse_bind_matrices_mean_identity() {
     assert_close(pos[0][2], Vec3::new(0.0, 2.0, 0.0), 1e-6, "top vertex");
     // A triangle strip of 4 vertices gives 2 triangles with alternating winding.
     let file = load(&path).unwrap();
-    assert_eq!(file.rig.meshes[0].primitives[0].triangles, vec![[0, 1, 2], [2, 1, 3]]);
+    assert_eq!(
+        file.rig.meshes[0].primitives[0].triangles,
+        vec![[0, 1, 2], [2, 1, 3]]
+    );
 }
 
 #[test]
@@ -94,8 +115,18 @@ fn the_skinned_mesh_nodes_own_transform_is_ignored_and_non_joint_nodes_count() {
     let pos = world_positions(&path, |_, _| {});
     // j1's world: rotate 90° about z, then translate (0,1,0) in the rotated frame = (-1,0,0).
     // Vertex (0,1,0) bound at j1's bind (0,1,0) → local (0,0,0) → world (-1,0,0).
-    assert_close(pos[0][2], Vec3::new(-1.0, 0.0, 0.0), 1e-6, "vertex under j1");
-    assert_close(pos[0][3], Vec3::new(-1.0, 1.0, 0.0), 1e-6, "second vertex under j1");
+    assert_close(
+        pos[0][2],
+        Vec3::new(-1.0, 0.0, 0.0),
+        1e-6,
+        "vertex under j1",
+    );
+    assert_close(
+        pos[0][3],
+        Vec3::new(-1.0, 1.0, 0.0),
+        1e-6,
+        "second vertex under j1",
+    );
     assert_close(pos[0][1], Vec3::new(1.0, 0.0, 0.0), 1e-6, "vertex under j0");
     let file = load(&path).unwrap();
     // The skin's root is the joints' lowest common ancestor.
@@ -128,19 +159,34 @@ fn joints_listed_children_first_and_matrix_nodes() {
     let mut world = WorldTransforms::new(&rig.skeleton);
     forward_kinematics(&rig.skeleton, &Pose::rest(&rig.skeleton), &mut world);
     // j0: rotate 90° about z then translate (2,0,0); j1 one unit along j0's y = world -x.
-    assert_close(world.matrices[j1].translation.into(), Vec3::new(1.0, 0.0, 0.0), 1e-6, "j1");
+    assert_close(
+        world.matrices[j1].translation.into(),
+        Vec3::new(1.0, 0.0, 0.0),
+        1e-6,
+        "j1",
+    );
 
     // Posing the matrix node writes TRS instead of the matrix.
     let mut pose = Pose::rest(&rig.skeleton);
     pose.locals[j0].rotation = Quat::from_rotation_z(0.3) * pose.locals[j0].rotation;
-    let (bytes, _) = rigpose::gltf_io::posed_bytes(&file, &pose, file.container.kind, false).unwrap();
+    let (bytes, _) =
+        rigpose::gltf_io::posed_bytes(&file, &pose, file.container.kind, false).unwrap();
     let out: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
     let node = &out["nodes"][1];
     assert!(node.get("matrix").is_none(), "{node}");
     assert_eq!(node["translation"], json!([2, 0, 0]));
     let q = &node["rotation"];
-    let q = Quat::from_xyzw(q[0].as_f64().unwrap() as f32, q[1].as_f64().unwrap() as f32, q[2].as_f64().unwrap() as f32, q[3].as_f64().unwrap() as f32);
-    assert!(q.dot(Quat::from_rotation_z(0.3 + std::f32::consts::FRAC_PI_2)).abs() > 1.0 - 1e-6);
+    let q = Quat::from_xyzw(
+        q[0].as_f64().unwrap() as f32,
+        q[1].as_f64().unwrap() as f32,
+        q[2].as_f64().unwrap() as f32,
+        q[3].as_f64().unwrap() as f32,
+    );
+    assert!(
+        q.dot(Quat::from_rotation_z(0.3 + std::f32::consts::FRAC_PI_2))
+            .abs()
+            > 1.0 - 1e-6
+    );
 }
 
 #[test]
@@ -166,7 +212,12 @@ fn a_skin_shared_by_two_meshes_poses_both() {
     });
     assert_eq!(pos.len(), 2);
     for p in &pos {
-        assert_close(p[0], Vec3::new(0.0, 0.0, 7.0), 1e-6, "both meshes follow the shared skin");
+        assert_close(
+            p[0],
+            Vec3::new(0.0, 0.0, 7.0),
+            1e-6,
+            "both meshes follow the shared skin",
+        );
         assert_close(p[3], Vec3::new(1.0, 2.0, 7.0), 1e-6, "top vertex");
     }
 }
@@ -174,10 +225,23 @@ fn a_skin_shared_by_two_meshes_poses_both() {
 #[test]
 fn normalized_integer_weights_fans_and_unnormalised_sums() {
     let mut b = Builder::default();
-    let pos = b.floats("VEC3", &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0]);
-    let joints = b.ints("VEC4", U16, &[0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0], false);
+    let pos = b.floats(
+        "VEC3",
+        &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0],
+    );
+    let joints = b.ints(
+        "VEC4",
+        U16,
+        &[0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0],
+        false,
+    );
     // u8 normalized weights: 128/255 + 64/255 (sums to 192/255 ≠ 1 → renormalised to 2/3, 1/3).
-    let weights = b.ints("VEC4", U8, &[128, 64, 0, 0, 255, 0, 0, 0, 0, 255, 0, 0, 0, 0, 0, 0], true);
+    let weights = b.ints(
+        "VEC4",
+        U8,
+        &[128, 64, 0, 0, 255, 0, 0, 0, 0, 255, 0, 0, 0, 0, 0, 0],
+        true,
+    );
     let doc = b.document(json!({
         "nodes": [
             {"name": "mesh", "mesh": 0, "skin": 0},
@@ -191,15 +255,28 @@ fn normalized_integer_weights_fans_and_unnormalised_sums() {
     let (_dir, path) = write_gltf(&doc);
     let file = load(&path).unwrap();
     assert_eq!(file.warnings.len(), 2, "{:?}", file.warnings);
-    assert!(file.warnings[0].contains("1 of 4 vertices have weights not summing to 1"), "{}", file.warnings[0]);
-    assert!(file.warnings[1].contains("1 vertices have no joint weights"), "{}", file.warnings[1]);
+    assert!(
+        file.warnings[0].contains("1 of 4 vertices have weights not summing to 1"),
+        "{}",
+        file.warnings[0]
+    );
+    assert!(
+        file.warnings[1].contains("1 vertices have no joint weights"),
+        "{}",
+        file.warnings[1]
+    );
     let prim = &file.rig.meshes[0].primitives[0];
     // A fan of 4 vertices: (1,2,0), (2,3,0).
     assert_eq!(prim.triangles, vec![[1, 2, 0], [2, 3, 0]]);
     let pos = world_positions(&path, |_, _| {});
     assert_close(pos[0][0], Vec3::new(0.0, 0.0, 1.0), 1e-5, "2/3·0 + 1/3·3");
     assert_close(pos[0][2], Vec3::new(1.0, 1.0, 3.0), 1e-6, "fully on j1");
-    assert_close(pos[0][3], Vec3::new(0.0, 1.0, 0.0), 1e-6, "unweighted vertex keeps its bind position");
+    assert_close(
+        pos[0][3],
+        Vec3::new(0.0, 1.0, 0.0),
+        1e-6,
+        "unweighted vertex keeps its bind position",
+    );
 }
 
 #[test]
@@ -222,5 +299,10 @@ fn eight_influences_use_both_joint_sets() {
     }));
     let (_dir, path) = write_gltf(&doc);
     let pos = world_positions(&path, |_, _| {});
-    assert_close(pos[0][0], Vec3::new(1.0, 2.0, 0.0), 1e-6, "half on each set");
+    assert_close(
+        pos[0][0],
+        Vec3::new(1.0, 2.0, 0.0),
+        1e-6,
+        "half on each set",
+    );
 }

@@ -8,7 +8,10 @@ use glam::{Quat, Vec3};
 
 use super::CliError;
 use rigpose::gltf_io::GltfFile;
-use rigpose::pose_file::{euler_deg, parse_pose, JointOp, NameOrIndex, NamedOp, PoseEdits};
+use rigpose::ik::spec::{IkSpec, TargetSpec};
+use rigpose::pose_file::{
+    euler_deg, parse_pose, IkOutcome, JointOp, NameOrIndex, NamedOp, PoseEdits,
+};
 use rigpose::Pose;
 
 /// Where a pose comes from.
@@ -35,6 +38,15 @@ pub struct PoseArgs {
     /// Skin whose joints the names refer to (name or index; default 0).
     #[arg(long, value_name = "SKIN")]
     pub skin: Option<String>,
+    /// IK target: move a joint to this world position (repeatable; adds to the file's targets).
+    #[arg(long, value_name = "JOINT=X,Y,Z", allow_hyphen_values = true)]
+    pub target: Vec<String>,
+    /// IK solver: dls (default), gauss-newton, jt, ccd, fabrik, two-bone.
+    #[arg(long, value_name = "NAME")]
+    pub solver: Option<String>,
+    /// Jacobian used by the Jacobian solvers: analytic (default) or fd (finite differences).
+    #[arg(long, value_name = "KIND")]
+    pub jacobian: Option<String>,
 }
 
 fn numbers<const N: usize>(option: &str, text: &str, values: &str) -> Result<[f32; N], CliError> {
@@ -42,10 +54,16 @@ fn numbers<const N: usize>(option: &str, text: &str, values: &str) -> Result<[f3
         .split(',')
         .map(|s| s.trim().parse::<f32>())
         .collect::<Result<_, _>>()
-        .map_err(|_| CliError::from(format!("{option} {text}: expected {N} comma-separated numbers")))?;
-    let array: [f32; N] = values
-        .try_into()
-        .map_err(|_| CliError::from(format!("{option} {text}: expected {N} comma-separated numbers")))?;
+        .map_err(|_| {
+            CliError::from(format!(
+                "{option} {text}: expected {N} comma-separated numbers"
+            ))
+        })?;
+    let array: [f32; N] = values.try_into().map_err(|_| {
+        CliError::from(format!(
+            "{option} {text}: expected {N} comma-separated numbers"
+        ))
+    })?;
     if array.iter().any(|v| !v.is_finite()) {
         return Err(format!("{option} {text}: numbers must be finite").into());
     }
@@ -66,6 +84,7 @@ impl PoseArgs {
             && self.set_rotation.is_empty()
             && self.root_offset.is_none()
             && self.animation.is_none()
+            && self.target.is_empty()
     }
 
     /// Collects the file's and the command line's edits, file first.
@@ -83,11 +102,7 @@ impl PoseArgs {
                         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
                     (path.display().to_string(), text)
                 };
-                let spec = parse_pose(&name, &text)?;
-                if spec.ik.is_some() {
-                    return Err(format!("{name}: ik: this rigpose does not solve IK yet; remove the \"ik\" section").into());
-                }
-                spec.to_edits(&name)?
+                parse_pose(&name, &text)?.to_edits(&name)?
             }
             None => PoseEdits {
                 source_name: "command line".into(),
@@ -101,7 +116,8 @@ impl PoseArgs {
         for r in &self.rotate {
             let (joint, values) = joint_and_values("--rotate", r)?;
             let q = euler_deg(numbers::<3>("--rotate", r, values)?, "XYZ")?;
-            cli.joints.push(named(joint, JointOp::Rotate(q), "--rotate", r));
+            cli.joints
+                .push(named(joint, JointOp::Rotate(q), "--rotate", r));
         }
         for r in &self.set_rotation {
             let (joint, values) = joint_and_values("--set-rotation", r)?;
@@ -109,7 +125,12 @@ impl PoseArgs {
             if q.length_squared() < 1e-12 {
                 return Err(format!("--set-rotation {r}: the quaternion must be non-zero").into());
             }
-            cli.joints.push(named(joint, JointOp::Set(q.normalize()), "--set-rotation", r));
+            cli.joints.push(named(
+                joint,
+                JointOp::Set(q.normalize()),
+                "--set-rotation",
+                r,
+            ));
         }
         if let Some(o) = &self.root_offset {
             cli.root_offset = Vec3::from(numbers::<3>("--root-offset", o, o)?);
@@ -118,17 +139,35 @@ impl PoseArgs {
             cli.base = Some((name_or_index(a), self.time.unwrap_or(0.0)));
         }
         cli.skin = self.skin.as_deref().map(name_or_index);
+        if !self.target.is_empty() || self.solver.is_some() || self.jacobian.is_some() {
+            let mut ik = IkSpec {
+                solver: self.solver.clone(),
+                jacobian: self.jacobian.clone(),
+                ..Default::default()
+            };
+            for t in &self.target {
+                let (joint, values) = joint_and_values("--target", t)?;
+                ik.targets.push(TargetSpec {
+                    joint: joint.to_string(),
+                    position: numbers::<3>("--target", t, values)?,
+                    weight: None,
+                    rotation: None,
+                    rotation_weight: None,
+                });
+            }
+            cli.ik = Some((ik, "command line".into()));
+        }
         edits = edits.then(cli);
         Ok(edits)
     }
 
-    /// Builds the pose for a loaded file.
-    pub fn pose(&self, file: &GltfFile) -> Result<Pose, CliError> {
-        if self.is_empty() && self.skin.is_none() {
-            return Ok(Pose::rest(&file.rig.skeleton));
+    /// Builds the pose for a loaded file, running IK when the edits ask for it.
+    pub fn pose(&self, file: &GltfFile) -> Result<(Pose, Option<IkOutcome>), CliError> {
+        if self.is_empty() && self.skin.is_none() && self.solver.is_none() {
+            return Ok((Pose::rest(&file.rig.skeleton), None));
         }
         let edits = self.edits()?;
-        edits.apply(&file.rig).map_err(|e| {
+        edits.apply_with_ik(&file.rig).map_err(|e| {
             // A pose file error names the pose file; say which model it was applied to.
             CliError::from(format!("{e} (posing {})", file.path.display()))
         })
@@ -136,7 +175,9 @@ impl PoseArgs {
 }
 
 fn name_or_index(s: &str) -> NameOrIndex {
-    s.parse().map(NameOrIndex::Index).unwrap_or_else(|_| NameOrIndex::Name(s.to_string()))
+    s.parse()
+        .map(NameOrIndex::Index)
+        .unwrap_or_else(|_| NameOrIndex::Name(s.to_string()))
 }
 
 fn named(joint: &str, op: JointOp, option: &str, text: &str) -> NamedOp {

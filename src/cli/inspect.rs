@@ -28,7 +28,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
-    let pose = args.edits.pose(&file)?;
+    let (pose, _) = args.edits.pose(&file)?;
     let report = inspect(&file.rig, &pose);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -47,9 +47,23 @@ fn text(name: &str, r: &Report) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "{name}");
     for skin in &r.skins {
-        let root = skin.root_node.map_or("none (joints share no root)".to_string(), |n| format!("node {n}"));
-        let _ = writeln!(s, "skin {} {:?}: {} joints, root {root}", skin.index, skin.name, skin.joints.len());
-        let flagged = skin.joints.iter().filter(|j| j.bind_error > BIND_ERROR_FLAG).count();
+        let root = skin
+            .root_node
+            .map_or("none (joints share no root)".to_string(), |n| {
+                format!("node {n}")
+            });
+        let _ = writeln!(
+            s,
+            "skin {} {:?}: {} joints, root {root}",
+            skin.index,
+            skin.name,
+            skin.joints.len()
+        );
+        let flagged = skin
+            .joints
+            .iter()
+            .filter(|j| j.bind_error > BIND_ERROR_FLAG)
+            .count();
         for j in &skin.joints_in_tree_order() {
             let flag = if j.bind_error > BIND_ERROR_FLAG {
                 format!("  bind error {:.3e}", j.bind_error)
@@ -83,7 +97,11 @@ fn text(name: &str, r: &Report) -> String {
                 None => format!("node {}", i.node),
             })
             .collect();
-        let users = if users.is_empty() { "no node".to_string() } else { users.join(", ") };
+        let users = if users.is_empty() {
+            "no node".to_string()
+        } else {
+            users.join(", ")
+        };
         let _ = writeln!(
             s,
             "mesh {} {:?}: {} primitive(s), {} vertices, {} triangles, max {} influences; drawn by {users}",
@@ -91,11 +109,21 @@ fn text(name: &str, r: &Report) -> String {
         );
     }
     for a in &r.animations {
-        let _ = writeln!(s, "animation {} {:?}: {:.3} s, {} channels", a.index, a.name, a.duration, a.channels);
+        let _ = writeln!(
+            s,
+            "animation {} {:?}: {:.3} s, {} channels",
+            a.index, a.name, a.duration, a.channels
+        );
     }
     match &r.bounds {
         Some(b) => {
-            let _ = writeln!(s, "bounds {} .. {}, size {:.4}", v3(b.min), v3(b.max), r.height);
+            let _ = writeln!(
+                s,
+                "bounds {} .. {}, size {:.4}",
+                v3(b.min),
+                v3(b.max),
+                r.height
+            );
         }
         None => {
             let _ = writeln!(s, "bounds: none");

@@ -1,6 +1,7 @@
 //! Command-line front end: one module per subcommand, each turning raw arguments into checked
 //! library calls.
 
+mod bench_ik;
 mod edits;
 mod inspect;
 mod pose;
@@ -26,6 +27,9 @@ enum Command {
     Inspect(inspect::Args),
     /// Write the project's generated sample rig.
     Sample(sample::Args),
+    /// Benchmark the IK solvers on random reachable problems (TRAC-IK style).
+    #[command(name = "bench-ik")]
+    BenchIk(bench_ik::Args),
 }
 
 /// An error to report on stderr, with the exit code to use.
@@ -61,6 +65,7 @@ pub fn run() -> ExitCode {
         Command::Pose(args) => pose::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Sample(args) => sample::run(args),
+        Command::BenchIk(args) => bench_ik::run(args),
     };
     match result {
         Ok(code) => code,

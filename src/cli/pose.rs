@@ -28,18 +28,39 @@ pub struct Args {
     /// Print nothing but errors and warnings.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Write the IK report (JSON) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// Print the IK report (JSON) on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Exit with code 3 when IK does not reach every target.
+    #[arg(long)]
+    pub strict: bool,
 }
+
+/// Exit code when `--strict` and a target was not reached.
+const EXIT_UNREACHED: u8 = 3;
 
 /// Runs `rigpose pose`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let file = load(&args.model)?;
     if file.rig.skins.is_empty() {
-        return Err(format!("{}: skins: the model has no skin; rigpose poses skinned characters", args.model.display()).into());
+        return Err(format!(
+            "{}: skins: the model has no skin; rigpose poses skinned characters",
+            args.model.display()
+        )
+        .into());
     }
     for w in &file.warnings {
         warn(w);
     }
-    let pose = args.edits.pose(&file)?;
+    let (pose, ik) = args.edits.pose(&file)?;
+    if (args.report.is_some() || args.json) && ik.is_none() {
+        return Err(
+            "--report and --json describe an IK solve: give --target or an \"ik\" section".into(),
+        );
+    }
     let options = WriteOptions {
         bake: args.bake,
         force: args.force,
@@ -59,6 +80,47 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         for c in &summary.copied_resources {
             eprintln!("copied {} beside the output", c.display());
         }
+    }
+    let Some(outcome) = ik else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    let report = rigpose::ik::report::build(&file.rig, &outcome, &pose);
+    let text = serde_json::to_string_pretty(&report)?;
+    if let Some(path) = &args.report {
+        rigpose::atomic::write_atomically(path, format!("{text}\n").as_bytes())
+            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+    }
+    if args.json {
+        println!("{text}");
+    }
+    let r = &outcome.report;
+    if !r.converged {
+        let worst = report
+            .targets
+            .iter()
+            .max_by(|a, b| a.error.total_cmp(&b.error));
+        let detail = worst.map_or(String::new(), |t| {
+            format!(
+                "; worst {} off by {:.3e} (tolerance {:.3e})",
+                t.joint, t.error, report.tolerance
+            )
+        });
+        warn(&format!(
+            "IK did not converge after {} iterations: {}{detail}",
+            r.iterations,
+            r.stop_reason.describe()
+        ));
+        if args.strict {
+            return Ok(ExitCode::from(EXIT_UNREACHED));
+        }
+    } else if !args.quiet {
+        eprintln!(
+            "IK ({}) reached {} target(s) in {} iterations, {:.0} µs",
+            report.solver,
+            report.targets.len(),
+            r.iterations,
+            r.time_us
+        );
     }
     Ok(ExitCode::SUCCESS)
 }

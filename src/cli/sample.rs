@@ -11,7 +11,12 @@ use super::CliError;
 #[derive(Debug, ClapArgs)]
 pub struct Args {
     /// Output file (.glb).
-    #[arg(short, long, value_name = "OUT", default_value = "samples/humanoid.glb")]
+    #[arg(
+        short,
+        long,
+        value_name = "OUT",
+        default_value = "samples/humanoid.glb"
+    )]
     pub output: PathBuf,
 }
 

@@ -49,7 +49,11 @@ fn component_offsets(d: Dimensions, t: DataType) -> Vec<usize> {
         other => (1, component_count(other)),
     };
     let column_stride = (rows * size).div_ceil(4) * 4;
-    let column_stride = if columns == 1 { rows * size } else { column_stride };
+    let column_stride = if columns == 1 {
+        rows * size
+    } else {
+        column_stride
+    };
     (0..columns)
         .flat_map(|c| (0..rows).map(move |r| c * column_stride + r * size))
         .collect()
@@ -124,10 +128,13 @@ fn window<'b>(
     elem: usize,
     allow_stride: bool,
 ) -> Result<Window<'b>, GltfError> {
-    let view = doc
-        .views()
-        .nth(view_index)
-        .ok_or_else(|| GltfError::at(file, path, format!("bufferView {view_index} does not exist")))?;
+    let view = doc.views().nth(view_index).ok_or_else(|| {
+        GltfError::at(
+            file,
+            path,
+            format!("bufferView {view_index} does not exist"),
+        )
+    })?;
     let buffer = view.buffer().index();
     let data = &buffers.data[buffer];
     let view_end = view.offset().checked_add(view.length());
@@ -211,7 +218,17 @@ pub fn read_f32(
         }
     };
     if let Some(view) = accessor.view() {
-        let w = window(file, doc, buffers, &path, view.index(), accessor.offset(), count, elem, true)?;
+        let w = window(
+            file,
+            doc,
+            buffers,
+            &path,
+            view.index(),
+            accessor.offset(),
+            count,
+            elem,
+            true,
+        )?;
         if t == DataType::F32 && w.stride == elem {
             // Tightly packed floats (the usual layout): one straight, vectorisable copy.
             let bytes = &w.bytes[..count * elem];
@@ -262,7 +279,9 @@ pub fn read_f32(
                 return Err(GltfError::at(
                     file,
                     ipath,
-                    format!("sparse index {target} at position {k} is out of range (count {count})"),
+                    format!(
+                        "sparse index {target} at position {k} is out of range (count {count})"
+                    ),
                 ));
             }
             decode_into(&vw, &mut out[target * n..(target + 1) * n], k);
@@ -272,7 +291,11 @@ pub fn read_f32(
         return Err(GltfError::at(
             file,
             path,
-            format!("element {} holds a non-finite value ({})", bad / n, out[bad]),
+            format!(
+                "element {} holds a non-finite value ({})",
+                bad / n,
+                out[bad]
+            ),
         ));
     }
     Ok(out)
@@ -313,7 +336,17 @@ pub fn read_u32(
     let count = accessor.count();
     let mut out = vec![0u32; count * n];
     if let Some(view) = accessor.view() {
-        let w = window(file, doc, buffers, &path, view.index(), accessor.offset(), count, elem, true)?;
+        let w = window(
+            file,
+            doc,
+            buffers,
+            &path,
+            view.index(),
+            accessor.offset(),
+            count,
+            elem,
+            true,
+        )?;
         let size = component_size(t);
         if w.stride == elem && offsets.len() * size == elem {
             let bytes = &w.bytes[..count * elem];
@@ -354,7 +387,10 @@ mod tests {
     #[test]
     fn matrix_columns_of_small_components_are_padded() {
         // MAT2 of u8: each 2-byte column padded to 4 bytes.
-        assert_eq!(component_offsets(Dimensions::Mat2, DataType::U8), vec![0, 1, 4, 5]);
+        assert_eq!(
+            component_offsets(Dimensions::Mat2, DataType::U8),
+            vec![0, 1, 4, 5]
+        );
         // MAT3 of u16: each 6-byte column padded to 8 bytes.
         assert_eq!(
             component_offsets(Dimensions::Mat3, DataType::U16),
@@ -368,7 +404,10 @@ mod tests {
     fn normalized_integers_dequantise_per_specification() {
         assert_eq!(decode_f32(&[255], DataType::U8, true), 1.0);
         assert_eq!(decode_f32(&[0x80], DataType::I8, true), -1.0);
-        assert_eq!(decode_f32(&65535u16.to_le_bytes(), DataType::U16, true), 1.0);
+        assert_eq!(
+            decode_f32(&65535u16.to_le_bytes(), DataType::U16, true),
+            1.0
+        );
         assert!((decode_f32(&16384i16.to_le_bytes(), DataType::I16, true) - 0.500015).abs() < 1e-6);
         assert_eq!(decode_f32(&[7], DataType::U8, false), 7.0);
     }

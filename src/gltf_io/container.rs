@@ -86,7 +86,10 @@ fn parse_glb(file: &Path, bytes: Vec<u8>) -> Result<Container, GltfError> {
     if bytes.len() < HEADER_LEN {
         return truncated(
             "GLB header",
-            format!("truncated: the file has {} bytes, the header alone needs 12", bytes.len()),
+            format!(
+                "truncated: the file has {} bytes, the header alone needs 12",
+                bytes.len()
+            ),
         );
     }
     let version = read_u32(&bytes, 4);
@@ -168,10 +171,8 @@ pub fn write_glb(json: &[u8], bin: Option<&[u8]>) -> Vec<u8> {
     let pad = |n: usize| (4 - n % 4) % 4;
     let json_len = json.len() + pad(json.len());
     let bin_len = bin.map(|b| b.len() + pad(b.len()));
-    let total = HEADER_LEN
-        + CHUNK_HEADER_LEN
-        + json_len
-        + bin_len.map_or(0, |n| CHUNK_HEADER_LEN + n);
+    let total =
+        HEADER_LEN + CHUNK_HEADER_LEN + json_len + bin_len.map_or(0, |n| CHUNK_HEADER_LEN + n);
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(GLB_MAGIC);
     out.extend_from_slice(&2u32.to_le_bytes());

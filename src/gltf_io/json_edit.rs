@@ -86,12 +86,18 @@ impl Node {
 
 /// Scans `text` into a span tree.
 pub fn parse(text: &str) -> Result<Node, SyntaxError> {
-    let mut p = Parser { s: text.as_bytes(), i: 0 };
+    let mut p = Parser {
+        s: text.as_bytes(),
+        i: 0,
+    };
     p.ws();
     let node = p.value()?;
     p.ws();
     if p.i != p.s.len() {
-        return Err(SyntaxError { offset: p.i, expected: "end of text" });
+        return Err(SyntaxError {
+            offset: p.i,
+            expected: "end of text",
+        });
     }
     Ok(node)
 }
@@ -109,7 +115,10 @@ impl Parser<'_> {
     }
 
     fn fail<T>(&self, expected: &'static str) -> Result<T, SyntaxError> {
-        Err(SyntaxError { offset: self.i, expected })
+        Err(SyntaxError {
+            offset: self.i,
+            expected,
+        })
     }
 
     fn eat(&mut self, c: u8, expected: &'static str) -> Result<(), SyntaxError> {
@@ -132,7 +141,12 @@ impl Parser<'_> {
             }
             Some(_) => {
                 let s = self.i;
-                while self.i < self.s.len() && !matches!(self.s[self.i], b',' | b'}' | b']' | b' ' | b'\t' | b'\n' | b'\r') {
+                while self.i < self.s.len()
+                    && !matches!(
+                        self.s[self.i],
+                        b',' | b'}' | b']' | b' ' | b'\t' | b'\n' | b'\r'
+                    )
+                {
                     self.i += 1;
                 }
                 if self.i == s {
@@ -142,7 +156,10 @@ impl Parser<'_> {
             }
             None => return self.fail("a value"),
         };
-        Ok(Node { span: start..self.i, kind })
+        Ok(Node {
+            span: start..self.i,
+            kind,
+        })
     }
 
     fn object(&mut self) -> Result<Kind, SyntaxError> {
@@ -162,7 +179,12 @@ impl Parser<'_> {
             self.eat(b':', "':'")?;
             self.ws();
             let value = self.value()?;
-            members.push(Member { key, key_start, key_end, value });
+            members.push(Member {
+                key,
+                key_start,
+                key_end,
+                value,
+            });
             self.ws();
             match self.s.get(self.i) {
                 Some(b',') => self.i += 1,
@@ -277,7 +299,8 @@ impl Edits {
                 let sep = separator(text, object, members);
                 let colon = &text[last.key_end..last.value.span.start];
                 let at = last.value.span.end;
-                self.list.push((at..at, format!("{sep}{key_json}{colon}{value}")));
+                self.list
+                    .push((at..at, format!("{sep}{key_json}{colon}{value}")));
             }
         }
     }
@@ -299,12 +322,19 @@ impl Edits {
                 (last.span.end, sep)
             }
         };
-        let sep = if items.len() >= 2 { lead.clone() } else { ",".to_string() };
-        let mut s = if items.is_empty() { String::new() } else { lead };
+        let sep = if items.len() >= 2 {
+            lead.clone()
+        } else {
+            ",".to_string()
+        };
+        let mut s = if items.is_empty() {
+            String::new()
+        } else {
+            lead
+        };
         s.push_str(&values.join(&sep));
         self.list.push((at..at, s));
     }
-
 
     /// Applies the edits, which must all lie inside `span`, to that part of `text` alone.
     pub fn apply_within(self, text: &str, span: Range<usize>) -> String {
@@ -371,7 +401,12 @@ mod tests {
         let a = nodes.element(0).unwrap();
         e.set_member(text, a, "rotation", float_array(&[0.5, 0.5, 0.5, 0.5]));
         e.set_member(text, a, "translation", float_array(&[1.0, 2.0, 3.0]));
-        e.set_member(text, nodes.element(1).unwrap(), "scale", float_array(&[2.0, 2.0, 2.0]));
+        e.set_member(
+            text,
+            nodes.element(1).unwrap(),
+            "scale",
+            float_array(&[2.0, 2.0, 2.0]),
+        );
         let out = e.apply(text);
         assert_eq!(
             out,
@@ -383,7 +418,11 @@ mod tests {
     #[test]
     fn members_are_removed_with_their_commas() {
         for (text, key, expect) in [
-            ("{\"a\":1,\"matrix\":[1],\"b\":2}", "matrix", "{\"a\":1,\"b\":2}"),
+            (
+                "{\"a\":1,\"matrix\":[1],\"b\":2}",
+                "matrix",
+                "{\"a\":1,\"b\":2}",
+            ),
             ("{\"a\":1, \"matrix\":[1]}", "matrix", "{\"a\":1}"),
             ("{ \"matrix\":[1] }", "matrix", "{  }"),
         ] {
@@ -411,7 +450,11 @@ mod tests {
     fn floats_round_trip_exactly() {
         for v in [0.1f32, 1.0, -0.0, 1e-30, 123456.79, f32::MAX, 0.70710677] {
             let s = format_f32(v);
-            assert_eq!(s.parse::<f32>().unwrap(), if v == 0.0 { 0.0 } else { v }, "{s}");
+            assert_eq!(
+                s.parse::<f32>().unwrap(),
+                if v == 0.0 { 0.0 } else { v },
+                "{s}"
+            );
         }
         assert_eq!(format_f32(1.0), "1");
         assert_eq!(format_f32(-0.0), "0");

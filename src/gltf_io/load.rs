@@ -89,7 +89,10 @@ pub(crate) fn parse_document(file: &Path, json: &[u8]) -> Result<Document, GltfE
         return Err(GltfError::at(
             file,
             "asset.version",
-            format!("glTF version {:?} is not supported (only 2.x)", root.asset.version),
+            format!(
+                "glTF version {:?} is not supported (only 2.x)",
+                root.asset.version
+            ),
         ));
     }
     let mut errors = Vec::new();
@@ -105,7 +108,11 @@ pub(crate) fn parse_document(file: &Path, json: &[u8]) -> Result<Document, GltfE
                 .trim_end_matches(']')
                 .parse()
                 .unwrap_or(usize::MAX);
-            let name = root.extensions_required.get(index).map(String::as_str).unwrap_or("");
+            let name = root
+                .extensions_required
+                .get(index)
+                .map(String::as_str)
+                .unwrap_or("");
             if UNDECODABLE_EXTENSIONS.contains(&name) {
                 return Err(GltfError::at(
                     file,
@@ -157,7 +164,9 @@ fn resolve_buffers<'a>(
                     ))
                 }
             },
-            gltf::buffer::Source::Uri(uri) => Cow::Owned(read_uri(file, &format!("{path}.uri"), uri)?),
+            gltf::buffer::Source::Uri(uri) => {
+                Cow::Owned(read_uri(file, &format!("{path}.uri"), uri)?)
+            }
         };
         if bytes.len() < buffer.length() {
             return Err(GltfError::at(
@@ -182,7 +191,11 @@ pub(crate) fn read_uri(file: &Path, path: &str, uri: &str) -> Result<Vec<u8>, Gl
             return Err(GltfError::at(file, path, "malformed data URI: no ','"));
         };
         if !header.ends_with(";base64") {
-            return Err(GltfError::at(file, path, "only base64 data URIs are supported"));
+            return Err(GltfError::at(
+                file,
+                path,
+                "only base64 data URIs are supported",
+            ));
         }
         return base64::engine::general_purpose::STANDARD
             .decode(payload.trim())
@@ -283,7 +296,9 @@ impl Importer<'_, '_> {
                     let q = Quat::from_array(rotation);
                     let s = Vec3::from(scale);
                     if !(t.is_finite() && q.is_finite() && s.is_finite()) {
-                        return Err(self.err(path, "non-finite value in translation, rotation or scale"));
+                        return Err(
+                            self.err(path, "non-finite value in translation, rotation or scale")
+                        );
                     }
                     if q.length_squared() < 1e-12 {
                         return Err(self.err(format!("{path}.rotation"), "zero-length quaternion"));
@@ -312,7 +327,10 @@ impl Importer<'_, '_> {
         let mut skins = Vec::new();
         for skin in self.doc.skins() {
             let path = format!("skins[{}]", skin.index());
-            let joints: Vec<usize> = skin.joints().map(|j| skeleton.from_source(j.index())).collect();
+            let joints: Vec<usize> = skin
+                .joints()
+                .map(|j| skeleton.from_source(j.index()))
+                .collect();
             if joints.is_empty() {
                 return Err(self.err(format!("{path}.joints"), "the skin has no joints"));
             }
@@ -335,7 +353,10 @@ impl Importer<'_, '_> {
                     if !joints.iter().all(|&j| skeleton.is_ancestor_or_self(r, j)) {
                         self.warn(
                             &format!("{path}.skeleton"),
-                            format!("node {} is not a common root of the joints; using it anyway", node.index()),
+                            format!(
+                                "node {} is not a common root of the joints; using it anyway",
+                                node.index()
+                            ),
                         );
                     }
                     Some(r)
@@ -358,7 +379,12 @@ impl Importer<'_, '_> {
         Ok(skins)
     }
 
-    fn inverse_binds(&self, path: &str, index: usize, joints: usize) -> Result<Vec<Affine3A>, GltfError> {
+    fn inverse_binds(
+        &self,
+        path: &str,
+        index: usize,
+        joints: usize,
+    ) -> Result<Vec<Affine3A>, GltfError> {
         let acc = self.doc.accessors().nth(index).expect("validated index");
         if acc.dimensions() != Dimensions::Mat4 || acc.data_type() != DataType::F32 {
             return Err(self.err(
@@ -369,7 +395,10 @@ impl Importer<'_, '_> {
         if acc.count() < joints {
             return Err(self.err(
                 format!("{path}.inverseBindMatrices"),
-                format!("accessor {index} has {} matrices for {joints} joints", acc.count()),
+                format!(
+                    "accessor {index} has {} matrices for {joints} joints",
+                    acc.count()
+                ),
             ));
         }
         let data = self.floats(index)?;
@@ -382,7 +411,9 @@ impl Importer<'_, '_> {
                 if (row - Vec4::W).abs().max_element() > 1e-5 {
                     return Err(self.err(
                         format!("accessors[{index}]"),
-                        format!("matrix {k} is not affine: last row is {row}, expected (0, 0, 0, 1)"),
+                        format!(
+                            "matrix {k} is not affine: last row is {row}, expected (0, 0, 0, 1)"
+                        ),
                     ));
                 }
                 Ok(Affine3A::from_mat4(m))
@@ -395,15 +426,15 @@ impl Importer<'_, '_> {
             .materials()
             .map(|m| {
                 let pbr = m.pbr_metallic_roughness();
-                let base_color_texture = pbr.base_color_texture().and_then(|info| {
+                let base_color_texture = pbr.base_color_texture().map(|info| {
                     let tex = info.texture();
                     let sampler = tex.sampler();
-                    Some(TextureRef {
+                    TextureRef {
                         image: tex.source().index(),
                         tex_coord: info.tex_coord(),
                         wrap_s: wrap(sampler.wrap_s()),
                         wrap_t: wrap(sampler.wrap_t()),
-                    })
+                    }
                 });
                 Material {
                     name: m.name().unwrap_or("").to_string(),
@@ -411,7 +442,9 @@ impl Importer<'_, '_> {
                     base_color_texture,
                     alpha_mode: match m.alpha_mode() {
                         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
-                        gltf::material::AlphaMode::Mask => AlphaMode::Mask(m.alpha_cutoff().unwrap_or(0.5)),
+                        gltf::material::AlphaMode::Mask => {
+                            AlphaMode::Mask(m.alpha_cutoff().unwrap_or(0.5))
+                        }
                         gltf::material::AlphaMode::Blend => AlphaMode::Blend,
                     },
                     double_sided: m.double_sided(),
@@ -434,7 +467,10 @@ impl Importer<'_, '_> {
                             "the buffer view lies outside its buffer",
                         ));
                     };
-                    (ImageSource::Embedded(bytes.to_vec()), Some(mime_type.to_string()))
+                    (
+                        ImageSource::Embedded(bytes.to_vec()),
+                        Some(mime_type.to_string()),
+                    )
                 }
                 gltf::image::Source::Uri { uri, mime_type } => {
                     let source = if uri.starts_with("data:") {
@@ -485,14 +521,22 @@ impl Importer<'_, '_> {
         if !dims.contains(&acc.dimensions()) {
             return Err(self.err(
                 apath,
-                format!("accessor {} is {:?}, expected one of {dims:?}", acc.index(), acc.dimensions()),
+                format!(
+                    "accessor {} is {:?}, expected one of {dims:?}",
+                    acc.index(),
+                    acc.dimensions()
+                ),
             ));
         }
         if let Some(n) = vertices {
             if acc.count() != n {
                 return Err(self.err(
                     apath,
-                    format!("accessor {} has {} elements but POSITION has {n}", acc.index(), acc.count()),
+                    format!(
+                        "accessor {} has {} elements but POSITION has {n}",
+                        acc.index(),
+                        acc.count()
+                    ),
                 ));
             }
         }
@@ -502,18 +546,24 @@ impl Importer<'_, '_> {
 
     fn primitive(&mut self, path: &str, prim: &gltf::Primitive) -> Result<Primitive, GltfError> {
         use gltf::Semantic as S;
-        let positions: Vec<Vec3> = match self.attribute(path, prim, &S::Positions, &[Dimensions::Vec3], None)? {
-            Some((p, _)) => p.chunks_exact(3).map(Vec3::from_slice).collect(),
-            None => {
-                self.warn(path, "no POSITION attribute; the primitive is skipped");
-                Vec::new()
-            }
-        };
+        let positions: Vec<Vec3> =
+            match self.attribute(path, prim, &S::Positions, &[Dimensions::Vec3], None)? {
+                Some((p, _)) => p.chunks_exact(3).map(Vec3::from_slice).collect(),
+                None => {
+                    self.warn(path, "no POSITION attribute; the primitive is skipped");
+                    Vec::new()
+                }
+            };
         let n = Some(positions.len());
         let vec3s = |v: Vec<f32>| v.chunks_exact(3).map(Vec3::from_slice).collect::<Vec<_>>();
         let normals = self
             .attribute(path, prim, &S::Normals, &[Dimensions::Vec3], n)?
-            .map(|(v, _)| vec3s(v).into_iter().map(|n| n.normalize_or_zero()).collect());
+            .map(|(v, _)| {
+                vec3s(v)
+                    .into_iter()
+                    .map(|n| n.normalize_or_zero())
+                    .collect()
+            });
         let tangents = self
             .attribute(path, prim, &S::Tangents, &[Dimensions::Vec4], n)?
             .map(|(v, _)| v.chunks_exact(4).map(Vec4::from_slice).collect());
@@ -521,7 +571,13 @@ impl Importer<'_, '_> {
             .attribute(path, prim, &S::TexCoords(0), &[Dimensions::Vec2], n)?
             .map(|(v, _)| v.chunks_exact(2).map(Vec2::from_slice).collect());
         let colors = self
-            .attribute(path, prim, &S::Colors(0), &[Dimensions::Vec3, Dimensions::Vec4], n)?
+            .attribute(
+                path,
+                prim,
+                &S::Colors(0),
+                &[Dimensions::Vec3, Dimensions::Vec4],
+                n,
+            )?
             .map(|(v, w)| {
                 v.chunks_exact(w)
                     .map(|c| Vec4::new(c[0], c[1], c[2], if w == 4 { c[3] } else { 1.0 }))
@@ -542,7 +598,12 @@ impl Importer<'_, '_> {
         })
     }
 
-    fn influences(&mut self, path: &str, prim: &gltf::Primitive, n: usize) -> Result<Option<Influences>, GltfError> {
+    fn influences(
+        &mut self,
+        path: &str,
+        prim: &gltf::Primitive,
+        n: usize,
+    ) -> Result<Option<Influences>, GltfError> {
         use gltf::Semantic as S;
         let mut sets = Vec::new();
         for set in 0u32.. {
@@ -557,19 +618,33 @@ impl Importer<'_, '_> {
                 }
                 (Some(j), Some(_)) => {
                     let jpath = format!("{path}.attributes.JOINTS_{set}");
-                    if j.dimensions() != Dimensions::Vec4 || !matches!(j.data_type(), DataType::U8 | DataType::U16) {
-                        return Err(self.err(jpath, "JOINTS must be VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT"));
+                    if j.dimensions() != Dimensions::Vec4
+                        || !matches!(j.data_type(), DataType::U8 | DataType::U16)
+                    {
+                        return Err(self.err(
+                            jpath,
+                            "JOINTS must be VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT",
+                        ));
                     }
                     if j.count() != n {
-                        return Err(self.err(jpath, format!("{} elements but POSITION has {n}", j.count())));
+                        return Err(self.err(
+                            jpath,
+                            format!("{} elements but POSITION has {n}", j.count()),
+                        ));
                     }
                     let jv = accessor::read_u32(self.file, self.doc, self.buffers, j.index())?;
                     let (wv, _) = self
                         .attribute(path, prim, &S::Weights(set), &[Dimensions::Vec4], Some(n))?
                         .expect("present");
                     sets.push(InfluenceSet {
-                        joints: jv.chunks_exact(4).map(|c| [c[0] as u16, c[1] as u16, c[2] as u16, c[3] as u16]).collect(),
-                        weights: wv.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect(),
+                        joints: jv
+                            .chunks_exact(4)
+                            .map(|c| [c[0] as u16, c[1] as u16, c[2] as u16, c[3] as u16])
+                            .collect(),
+                        weights: wv
+                            .chunks_exact(4)
+                            .map(|c| [c[0], c[1], c[2], c[3]])
+                            .collect(),
                     });
                 }
             }
@@ -577,7 +652,10 @@ impl Importer<'_, '_> {
         if sets.is_empty() {
             return Ok(None);
         }
-        let mut infl = Influences { sets, unweighted: Vec::new() };
+        let mut infl = Influences {
+            sets,
+            unweighted: Vec::new(),
+        };
         self.normalise_weights(path, &mut infl, n);
         Ok(Some(infl))
     }
@@ -622,11 +700,19 @@ impl Importer<'_, '_> {
         }
         if !infl.unweighted.is_empty() {
             let count = infl.unweighted.len();
-            self.warn(path, format!("{count} vertices have no joint weights; they keep their bind position"));
+            self.warn(
+                path,
+                format!("{count} vertices have no joint weights; they keep their bind position"),
+            );
         }
     }
 
-    fn triangles(&self, path: &str, prim: &gltf::Primitive, n: usize) -> Result<(Vec<[u32; 3]>, Topology), GltfError> {
+    fn triangles(
+        &self,
+        path: &str,
+        prim: &gltf::Primitive,
+        n: usize,
+    ) -> Result<(Vec<[u32; 3]>, Topology), GltfError> {
         let indices: Vec<u32> = match prim.indices() {
             Some(acc) => {
                 let ipath = format!("{path}.indices");
@@ -645,7 +731,10 @@ impl Importer<'_, '_> {
             None => (0..n as u32).collect(),
         };
         let tris = match prim.mode() {
-            Mode::Triangles => indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            Mode::Triangles => indices
+                .chunks_exact(3)
+                .map(|c| [c[0], c[1], c[2]])
+                .collect(),
             // glTF 2.0, section 3.7.2.1: strips alternate winding, fans share vertex 0.
             Mode::TriangleStrip => (0..indices.len().saturating_sub(2))
                 .map(|i| {
@@ -664,7 +753,12 @@ impl Importer<'_, '_> {
         Ok((tris, Topology::Triangles))
     }
 
-    fn instances(&mut self, skeleton: &Skeleton, skins: &[Skin], meshes: &[Mesh]) -> Result<Vec<MeshInstance>, GltfError> {
+    fn instances(
+        &mut self,
+        skeleton: &Skeleton,
+        skins: &[Skin],
+        meshes: &[Mesh],
+    ) -> Result<Vec<MeshInstance>, GltfError> {
         let mut instances = Vec::new();
         for node in self.doc.nodes() {
             let Some(mesh) = node.mesh() else { continue };
@@ -674,13 +768,18 @@ impl Importer<'_, '_> {
                 if m.primitives.iter().all(|p| p.influences.is_none()) {
                     self.warn(
                         &format!("nodes[{}].skin", node.index()),
-                        format!("mesh {} has no JOINTS/WEIGHTS; it is drawn unskinned", mesh.index()),
+                        format!(
+                            "mesh {} has no JOINTS/WEIGHTS; it is drawn unskinned",
+                            mesh.index()
+                        ),
                     );
                     skin = None;
                 } else {
                     let joints = skins[s].joints.len();
                     for (p, prim) in m.primitives.iter().enumerate() {
-                        let Some(infl) = &prim.influences else { continue };
+                        let Some(infl) = &prim.influences else {
+                            continue;
+                        };
                         if let Some(max) = infl.max_joint().filter(|&j| j as usize >= joints) {
                             return Err(self.err(
                                 format!("meshes[{}].primitives[{p}].attributes.JOINTS_0", mesh.index()),
@@ -721,19 +820,35 @@ impl Importer<'_, '_> {
                 let times = self.floats(sampler.input().index())?;
                 let values = self.floats(sampler.output().index())?;
                 let width = if property == Property::Rotation { 4 } else { 3 };
-                let per_key = if interpolation == Interpolation::CubicSpline { 3 * width } else { width };
+                let per_key = if interpolation == Interpolation::CubicSpline {
+                    3 * width
+                } else {
+                    width
+                };
                 if times.is_empty() {
                     self.warn(&path, "the sampler has no keys; channel ignored");
                     continue;
                 }
                 if times.windows(2).any(|w| w[1] <= w[0]) {
-                    self.warn(&path, "key times are not strictly increasing; channel ignored");
+                    self.warn(
+                        &path,
+                        "key times are not strictly increasing; channel ignored",
+                    );
                     continue;
                 }
                 if values.len() != times.len() * per_key {
                     return Err(self.err(
-                        format!("animations[{}].samplers[{}].output", anim.index(), sampler.index()),
-                        format!("{} floats for {} keys, expected {}", values.len(), times.len(), times.len() * per_key),
+                        format!(
+                            "animations[{}].samplers[{}].output",
+                            anim.index(),
+                            sampler.index()
+                        ),
+                        format!(
+                            "{} floats for {} keys, expected {}",
+                            values.len(),
+                            times.len(),
+                            times.len() * per_key
+                        ),
                     ));
                 }
                 channels.push(Channel {

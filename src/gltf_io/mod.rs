@@ -10,6 +10,6 @@ mod write;
 
 pub use container::{write_glb, Container, ContainerKind};
 pub use error::{GltfError, Location};
-pub use load::{load, load_bytes, GltfFile};
 pub(crate) use load::without_position;
+pub use load::{load, load_bytes, GltfFile};
 pub use write::{kind_for_path, posed_bytes, write_posed, WriteOptions, WriteSummary};

@@ -61,7 +61,11 @@ pub fn write_posed(
     options: WriteOptions,
 ) -> Result<WriteSummary, GltfError> {
     let kind = kind_for_path(output).ok_or_else(|| {
-        GltfError::container(output, "output name", "the output must end in .glb or .gltf")
+        GltfError::container(
+            output,
+            "output name",
+            "the output must end in .glb or .gltf",
+        )
     })?;
     if !options.force && same_file(&file.path, output) {
         return Err(GltfError::container(
@@ -86,7 +90,11 @@ pub fn posed_bytes(
     let text = std::str::from_utf8(file.container.json_bytes())
         .map_err(|e| GltfError::at(&file.path, "JSON", format!("the JSON is not UTF-8: {e}")))?;
     let root = json_edit::parse(text).map_err(|e| {
-        GltfError::at(&file.path, "JSON", format!("byte {}: expected {}", e.offset, e.expected))
+        GltfError::at(
+            &file.path,
+            "JSON",
+            format!("byte {}: expected {}", e.offset, e.expected),
+        )
     })?;
     let mut edits = Edits::default();
     let mut summary = WriteSummary::default();
@@ -127,7 +135,16 @@ pub fn posed_bytes(
         _ => {}
     }
     if bake {
-        summary.baked_instances = bake_into(file, pose, text, &root, &mut edits, kind, &mut bin, packed.is_none())?;
+        summary.baked_instances = bake_into(
+            file,
+            pose,
+            text,
+            &root,
+            &mut edits,
+            kind,
+            &mut bin,
+            packed.is_none(),
+        )?;
     }
     if let (Some(p), Some(buffers)) = (packed, root.member("buffers")) {
         let len = bin.as_ref().map_or(0, Vec::len);
@@ -191,7 +208,8 @@ fn pack_buffers_for_glb(
         return Ok(None);
     };
     let uri_of = |b: &Node| -> Option<String> {
-        b.member("uri").and_then(|u| serde_json::from_str(&text[u.value.span.clone()]).ok())
+        b.member("uri")
+            .and_then(|u| serde_json::from_str(&text[u.value.span.clone()]).ok())
     };
     let mut bin = Vec::new();
     // Old buffer index -> (new index, byte offset inside it).
@@ -216,9 +234,13 @@ fn pack_buffers_for_glb(
     }
     if let Some(views) = root.member("bufferViews").map(|m| &m.value) {
         for view in views.elements() {
-            let Some(b) = view.member("buffer") else { continue };
+            let Some(b) = view.member("buffer") else {
+                continue;
+            };
             let old: usize = text[b.value.span.clone()].trim().parse().unwrap_or(0);
-            let Some(&(new, offset)) = map.get(old) else { continue };
+            let Some(&(new, offset)) = map.get(old) else {
+                continue;
+            };
             if new != old {
                 edits.replace(&b.value, new.to_string());
             }
@@ -231,7 +253,13 @@ fn pack_buffers_for_glb(
             }
         }
     }
-    Ok(Some((bin, PackedBuffers { first: first.clone(), kept })))
+    Ok(Some((
+        bin,
+        PackedBuffers {
+            first: first.clone(),
+            kept,
+        },
+    )))
 }
 
 fn declared_length(text: &str, buffer: &Node) -> usize {
@@ -246,19 +274,39 @@ fn write_trs(edits: &mut Edits, text: &str, node: &Node, new: &Trs, rest: &Trs) 
     if node.member("matrix").is_some() {
         edits.remove_member(node, "matrix");
         if new.translation != Vec3::ZERO {
-            edits.set_member(text, node, "translation", float_array(&new.translation.to_array()));
+            edits.set_member(
+                text,
+                node,
+                "translation",
+                float_array(&new.translation.to_array()),
+            );
         }
-        edits.set_member(text, node, "rotation", float_array(&new.rotation.to_array()));
+        edits.set_member(
+            text,
+            node,
+            "rotation",
+            float_array(&new.rotation.to_array()),
+        );
         if new.scale != Vec3::ONE {
             edits.set_member(text, node, "scale", float_array(&new.scale.to_array()));
         }
         return;
     }
     if new.translation != rest.translation {
-        edits.set_member(text, node, "translation", float_array(&new.translation.to_array()));
+        edits.set_member(
+            text,
+            node,
+            "translation",
+            float_array(&new.translation.to_array()),
+        );
     }
     if new.rotation != rest.rotation {
-        edits.set_member(text, node, "rotation", float_array(&new.rotation.to_array()));
+        edits.set_member(
+            text,
+            node,
+            "rotation",
+            float_array(&new.rotation.to_array()),
+        );
     }
     if new.scale != rest.scale {
         edits.set_member(text, node, "scale", float_array(&new.scale.to_array()));
@@ -284,7 +332,9 @@ fn external_uris(file: &GltfFile, kind: ContainerKind) -> Vec<(String, String)> 
             uris.push((format!("images[{}].uri", i.index()), uri.to_string()));
         }
     }
-    uris.retain(|(_, u)| !u.starts_with("data:") && !u.contains("://") && !Path::new(u).is_absolute());
+    uris.retain(|(_, u)| {
+        !u.starts_with("data:") && !u.contains("://") && !Path::new(u).is_absolute()
+    });
     uris
 }
 
@@ -296,7 +346,10 @@ fn copy_resources(
     force: bool,
 ) -> Result<Vec<PathBuf>, GltfError> {
     let dir_of = |p: &Path| {
-        let d = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let d = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         d.canonicalize().unwrap_or_else(|_| d.to_path_buf())
     };
     if dir_of(&file.path) == dir_of(output) {
@@ -307,7 +360,11 @@ fn copy_resources(
         let src = resolve_relative(&file.path, &uri);
         let dst = resolve_relative(output, &uri);
         let data = std::fs::read(&src).map_err(|e| {
-            GltfError::at(&file.path, &path, format!("cannot read referenced file {}: {e}", src.display()))
+            GltfError::at(
+                &file.path,
+                &path,
+                format!("cannot read referenced file {}: {e}", src.display()),
+            )
         })?;
         if let Ok(existing) = std::fs::read(&dst) {
             if existing == data {
@@ -322,7 +379,8 @@ fn copy_resources(
             }
         }
         if let Some(parent) = dst.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| GltfError::io(parent, "cannot create folder", e))?;
+            std::fs::create_dir_all(parent)
+                .map_err(|e| GltfError::io(parent, "cannot create folder", e))?;
         }
         write_atomically(&dst, &data).map_err(|e| GltfError::io(&dst, "cannot write", e))?;
         copied.push(dst);
@@ -347,7 +405,11 @@ fn bake_into(
     forward_kinematics(&rig.skeleton, pose, &mut world);
     let array_len = |key: &str| root.member(key).map_or(0, |m| m.value.elements().len());
     let (mut accessors, mut views, mut meshes) = (Vec::new(), Vec::new(), Vec::new());
-    let (n_acc, n_views, n_meshes) = (array_len("accessors"), array_len("bufferViews"), array_len("meshes"));
+    let (n_acc, n_views, n_meshes) = (
+        array_len("accessors"),
+        array_len("bufferViews"),
+        array_len("meshes"),
+    );
     // GLB output appends to the BIN chunk (buffer 0); .gltf output gets a new data-URI buffer.
     let (buffer_index, mut data, base) = match kind {
         ContainerKind::Glb => {
@@ -385,12 +447,28 @@ fn bake_into(
             continue;
         };
         for (p, geometry) in prims.iter().enumerate() {
-            let Some(attributes) = json_prims.get_mut(p).and_then(|jp| jp.get_mut("attributes")).and_then(|a| a.as_object_mut()) else {
+            let Some(attributes) = json_prims
+                .get_mut(p)
+                .and_then(|jp| jp.get_mut("attributes"))
+                .and_then(|a| a.as_object_mut())
+            else {
                 continue;
             };
-            let positions: Vec<Vec3> = geometry.positions.iter().map(|&v| local_from_world.transform_point3(v)).collect();
+            let positions: Vec<Vec3> = geometry
+                .positions
+                .iter()
+                .map(|&v| local_from_world.transform_point3(v))
+                .collect();
             let position_accessor = n_acc + accessors.len();
-            push_vec3_accessor(&mut data, &mut accessors, &mut views, n_views, buffer_index, &positions, true);
+            push_vec3_accessor(
+                &mut data,
+                &mut accessors,
+                &mut views,
+                n_views,
+                buffer_index,
+                &positions,
+                true,
+            );
             attributes.insert("POSITION".into(), position_accessor.into());
             if !geometry.normals.is_empty() {
                 let normals: Vec<Vec3> = geometry
@@ -399,12 +477,22 @@ fn bake_into(
                     .map(|&n| crate::skin::transform_normal(&local_from_world.matrix3, n))
                     .collect();
                 let normal_accessor = n_acc + accessors.len();
-                push_vec3_accessor(&mut data, &mut accessors, &mut views, n_views, buffer_index, &normals, false);
+                push_vec3_accessor(
+                    &mut data,
+                    &mut accessors,
+                    &mut views,
+                    n_views,
+                    buffer_index,
+                    &normals,
+                    false,
+                );
                 attributes.insert("NORMAL".into(), normal_accessor.into());
             }
             // Skin attributes no longer apply; tangents are regenerated by viewers (the
             // specification asks for MikkTSpace when TANGENT is absent).
-            attributes.retain(|k, _| !(k.starts_with("JOINTS_") || k.starts_with("WEIGHTS_") || k == "TANGENT"));
+            attributes.retain(|k, _| {
+                !(k.starts_with("JOINTS_") || k.starts_with("WEIGHTS_") || k == "TANGENT")
+            });
         }
         let new_mesh = n_meshes + meshes.len();
         meshes.push(mesh.to_string());
@@ -416,11 +504,17 @@ fn bake_into(
     }
     if baked == 0 {
         if kind == ContainerKind::Glb {
-            *bin = Some(data[..base].to_vec()).filter(|d| !d.is_empty()).or(bin.take());
+            *bin = Some(data[..base].to_vec())
+                .filter(|d| !d.is_empty())
+                .or(bin.take());
         }
         return Ok(0);
     }
-    for (key, items) in [("accessors", &accessors), ("bufferViews", &views), ("meshes", &meshes)] {
+    for (key, items) in [
+        ("accessors", &accessors),
+        ("bufferViews", &views),
+        ("meshes", &meshes),
+    ] {
         match root.member(key) {
             Some(m) => edits.append_elements(text, &m.value, items),
             None => edits.set_member(text, root, key, format!("[{}]", items.join(","))),
@@ -432,7 +526,12 @@ fn bake_into(
             match buffer0 {
                 Some(_) if !write_buffer_length => {}
                 Some(b0) => edits.set_member(text, b0, "byteLength", data.len().to_string()),
-                None => edits.set_member(text, root, "buffers", format!("[{{\"byteLength\":{}}}]", data.len())),
+                None => edits.set_member(
+                    text,
+                    root,
+                    "buffers",
+                    format!("[{{\"byteLength\":{}}}]", data.len()),
+                ),
             }
             *bin = Some(data);
         }
@@ -475,7 +574,11 @@ fn push_vec3_accessor(
     let view = first_view + views.len() - 1;
     let bounds = if with_bounds {
         Bounds::of(values.iter().copied()).map(|b| {
-            format!(",\"min\":{},\"max\":{}", float_array(&b.min.to_array()), float_array(&b.max.to_array()))
+            format!(
+                ",\"min\":{},\"max\":{}",
+                float_array(&b.min.to_array()),
+                float_array(&b.max.to_array())
+            )
         })
     } else {
         None

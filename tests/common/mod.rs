@@ -12,7 +12,11 @@ pub fn shared_models() -> PathBuf {
     let dir = std::env::var_os("RIGPOSE_SHARED_MODELS")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"));
-    assert!(dir.is_dir(), "the shared rigs are missing: {} (set RIGPOSE_SHARED_MODELS)", dir.display());
+    assert!(
+        dir.is_dir(),
+        "the shared rigs are missing: {} (set RIGPOSE_SHARED_MODELS)",
+        dir.display()
+    );
     dir
 }
 
@@ -24,7 +28,10 @@ pub fn shared_model_files() -> Vec<PathBuf> {
         .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("glb" | "gltf")))
         .collect();
     files.sort();
-    assert!(files.len() >= 5, "expected the shared rigs, found {files:?}");
+    assert!(
+        files.len() >= 5,
+        "expected the shared rigs, found {files:?}"
+    );
     files
 }
 
@@ -49,7 +56,8 @@ impl Builder {
         }
         let offset = self.bin.len();
         self.bin.extend_from_slice(bytes);
-        self.views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()}));
+        self.views
+            .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()}));
         self.views.len() - 1
     }
 

@@ -1,0 +1,169 @@
+//! Joint limits enforced by projection: after every step the local rotation is replaced by the
+//! nearest rotation (in the limit's own coordinates) that satisfies the limit.
+//!
+//! Limits are relative to the rest rotation, R_local = R_rest·R_offset, so a limit reads the same
+//! whatever the rig's bone-roll convention. Hinges keep only the twist about their axis; cones
+//! use the swing–twist decomposition about their axis; Euler boxes clamp each angle (the
+//! decomposition is unique away from the middle angle's ±90°).
+
+use glam::{EulerRot, Quat, Vec3};
+
+use super::problem::Limit;
+
+/// Splits `q` into swing·twist with the twist about unit `axis`.
+pub fn swing_twist(q: Quat, axis: Vec3) -> (Quat, Quat) {
+    let v = Vec3::new(q.x, q.y, q.z);
+    let p = axis * v.dot(axis);
+    let twist = Quat::from_xyzw(p.x, p.y, p.z, q.w);
+    let twist = if twist.length_squared() < 1e-12 {
+        Quat::IDENTITY
+    } else {
+        twist.normalize()
+    };
+    (q * twist.inverse(), twist)
+}
+
+/// The signed angle of a twist quaternion about `axis`, in (−π, π].
+pub fn twist_angle(twist: Quat, axis: Vec3) -> f32 {
+    let s = Vec3::new(twist.x, twist.y, twist.z).dot(axis);
+    let angle = 2.0 * s.atan2(twist.w);
+    wrap(angle)
+}
+
+fn wrap(a: f32) -> f32 {
+    let pi = std::f32::consts::PI;
+    if a > pi {
+        a - 2.0 * pi
+    } else if a <= -pi {
+        a + 2.0 * pi
+    } else {
+        a
+    }
+}
+
+/// The three Euler angles (x, y, z) of `q` in `order`.
+pub fn euler_angles(q: Quat, order: EulerRot) -> Vec3 {
+    let (a, b, c) = q.to_euler(order);
+    let mut out = Vec3::ZERO;
+    for (k, v) in order_axes(order).into_iter().zip([a, b, c]) {
+        out[k] = v;
+    }
+    out
+}
+
+/// The quaternion of Euler angles (x, y, z) in `order`.
+pub fn from_euler_angles(angles: Vec3, order: EulerRot) -> Quat {
+    let [i, j, k] = order_axes(order);
+    Quat::from_euler(order, angles[i], angles[j], angles[k])
+}
+
+/// The axis indices in composition order.
+pub fn order_axes(order: EulerRot) -> [usize; 3] {
+    match order {
+        EulerRot::XYZ => [0, 1, 2],
+        EulerRot::XZY => [0, 2, 1],
+        EulerRot::YXZ => [1, 0, 2],
+        EulerRot::YZX => [1, 2, 0],
+        EulerRot::ZXY => [2, 0, 1],
+        EulerRot::ZYX => [2, 1, 0],
+        _ => [0, 1, 2],
+    }
+}
+
+impl Limit {
+    /// The nearest allowed offset rotation to `offset` (both relative to rest).
+    pub fn project(&self, offset: Quat) -> Quat {
+        match *self {
+            Limit::Hinge { axis, min, max } => {
+                let (_, twist) = swing_twist(offset, axis);
+                Quat::from_axis_angle(axis, twist_angle(twist, axis).clamp(min, max))
+            }
+            Limit::Cone {
+                axis,
+                max_swing,
+                twist_min,
+                twist_max,
+            } => {
+                let (swing, twist) = swing_twist(offset, axis);
+                let twist = Quat::from_axis_angle(
+                    axis,
+                    twist_angle(twist, axis).clamp(twist_min, twist_max),
+                );
+                let swing = if swing.w < 0.0 { -swing } else { swing };
+                let angle = 2.0 * swing.w.clamp(-1.0, 1.0).acos();
+                let swing = if angle > max_swing {
+                    let v = Vec3::new(swing.x, swing.y, swing.z);
+                    let dir = v.normalize_or_zero();
+                    if dir == Vec3::ZERO {
+                        Quat::IDENTITY
+                    } else {
+                        Quat::from_axis_angle(dir, max_swing)
+                    }
+                } else {
+                    swing
+                };
+                swing * twist
+            }
+            Limit::Euler { order, min, max } => {
+                let angles = euler_angles(offset, order).clamp(min, max);
+                from_euler_angles(angles, order)
+            }
+        }
+    }
+
+    /// Whether `offset` satisfies the limit within `eps` radians.
+    pub fn holds(&self, offset: Quat, eps: f32) -> bool {
+        // |q·p| = cos(θ/2) for the angle θ between two rotations.
+        self.project(offset).dot(offset).abs() >= (0.5 * eps).cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hinge_keeps_only_the_twist_and_clamps_it() {
+        let l = Limit::Hinge {
+            axis: Vec3::X,
+            min: 0.0,
+            max: 1.0,
+        };
+        let q = Quat::from_rotation_x(1.5) * Quat::from_rotation_y(0.3);
+        let p = l.project(q);
+        assert!(p.dot(Quat::from_rotation_x(1.0)).abs() > 1.0 - 1e-6, "{p}");
+        let inside = Quat::from_rotation_x(0.4);
+        assert!(l.project(inside).dot(inside).abs() > 1.0 - 1e-6);
+    }
+
+    #[test]
+    fn cone_limits_swing_and_twist_separately() {
+        let l = Limit::Cone {
+            axis: Vec3::Y,
+            max_swing: 0.5,
+            twist_min: -0.2,
+            twist_max: 0.2,
+        };
+        let q = Quat::from_rotation_z(1.2) * Quat::from_rotation_y(0.9);
+        let p = l.project(q);
+        let (swing, twist) = swing_twist(p, Vec3::Y);
+        assert!((twist_angle(twist, Vec3::Y) - 0.2).abs() < 1e-5);
+        assert!((swing.angle_between(Quat::IDENTITY) - 0.5).abs() < 1e-4);
+        assert!(l.holds(p, 1e-4));
+        assert!(!l.holds(q, 1e-4));
+    }
+
+    #[test]
+    fn euler_boxes_clamp_each_angle() {
+        let l = Limit::Euler {
+            order: EulerRot::XYZ,
+            min: Vec3::splat(-0.3),
+            max: Vec3::splat(0.3),
+        };
+        let q = from_euler_angles(Vec3::new(0.5, -0.1, -0.9), EulerRot::XYZ);
+        let a = euler_angles(l.project(q), EulerRot::XYZ);
+        assert!((a - Vec3::new(0.3, -0.1, -0.3)).length() < 1e-5, "{a}");
+        let zyx = from_euler_angles(Vec3::new(0.1, 0.2, 0.3), EulerRot::ZYX);
+        assert!((euler_angles(zyx, EulerRot::ZYX) - Vec3::new(0.1, 0.2, 0.3)).length() < 1e-5);
+    }
+}

@@ -1,0 +1,157 @@
+//! Random reachable IK problems in the TRAC-IK style: random joint rotations (within limits) and
+//! a random root offset give, by FK, targets that some pose is known to reach; the solver then
+//! starts from the rest pose.
+//!
+//! A small SplitMix64 generator keeps the problems identical on every machine and run (a
+//! benchmark or a test failure can be replayed from its seed).
+
+use glam::{Quat, Vec3};
+
+use super::problem::{IkProblem, Target};
+use crate::fk::forward_kinematics;
+use crate::pose::{Pose, WorldTransforms};
+use crate::rig::Rig;
+
+/// SplitMix64 (Steele, Lea & Flood 2014).
+#[derive(Debug, Clone)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    /// Uniform in [a, b).
+    pub fn range(&mut self, a: f32, b: f32) -> f32 {
+        a + (b - a) * self.unit()
+    }
+
+    /// A uniformly distributed unit vector.
+    pub fn direction(&mut self) -> Vec3 {
+        let z = self.range(-1.0, 1.0);
+        let phi = self.range(0.0, std::f32::consts::TAU);
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    }
+}
+
+/// The end effectors of skin `skin` used by random problems: the hands and feet when the rig
+/// names them (`hand`/`foot` with a side), otherwise the four leaf joints farthest from the root.
+pub fn end_effectors(rig: &Rig, skin: usize) -> Vec<usize> {
+    let s = &rig.skeleton;
+    let joints = &rig.skins[skin].joints;
+    let named: Vec<usize> = joints
+        .iter()
+        .copied()
+        .filter(|&j| {
+            let n = s.name(j).to_ascii_lowercase();
+            (n.starts_with("hand") || n.starts_with("foot"))
+                && !n.contains("end")
+                && !n.contains("_ik")
+        })
+        .collect();
+    if named.len() == 4 {
+        return named;
+    }
+    let is_joint = |i: usize| joints.contains(&i);
+    let mut world = WorldTransforms::new(s);
+    forward_kinematics(s, &Pose::rest(s), &mut world);
+    let root = rig.skins[skin].root.unwrap_or(joints[0]);
+    let origin = Vec3::from(world.matrices[root].translation);
+    let mut leaves: Vec<(f32, usize)> = joints
+        .iter()
+        .copied()
+        .filter(|&j| !(j + 1..s.subtree_end(j)).any(is_joint))
+        .map(|j| {
+            (
+                (Vec3::from(world.matrices[j].translation) - origin).length(),
+                j,
+            )
+        })
+        .collect();
+    leaves.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    leaves.into_iter().take(4).map(|(_, j)| j).collect()
+}
+
+/// Settings of random problems.
+#[derive(Debug, Clone, Copy)]
+pub struct RandomSettings {
+    /// Largest random rotation per joint, radians.
+    pub max_angle: f32,
+    /// Largest root offset, in heights (0 disables root translation).
+    pub root_offset: f32,
+}
+
+impl Default for RandomSettings {
+    fn default() -> Self {
+        RandomSettings {
+            max_angle: 0.6,
+            root_offset: 0.1,
+        }
+    }
+}
+
+/// Fills `problem.targets` (one per effector) from a random pose of the joints of `skin`; the
+/// returned pose is the one that reaches them. `problem` supplies limits and locks.
+pub fn random_problem(
+    rig: &Rig,
+    skin: usize,
+    effectors: &[usize],
+    base: &IkProblem,
+    settings: RandomSettings,
+    rng: &mut SplitMix64,
+) -> (IkProblem, Pose) {
+    let s = &rig.skeleton;
+    let mut pose = Pose::rest(s);
+    for &j in &rig.skins[skin].joints {
+        if base.locked[j] {
+            continue;
+        }
+        let q = Quat::from_axis_angle(rng.direction(), rng.range(0.0, settings.max_angle));
+        let local = pose.locals[j].rotation * q;
+        pose.locals[j].rotation = match &base.limits[j] {
+            Some(limit) => {
+                base.rest_rotations[j] * limit.project(base.rest_rotations[j].inverse() * local)
+            }
+            None => local,
+        };
+    }
+    let mut world = WorldTransforms::new(s);
+    if let Some(root) = base.root {
+        let offset = rng.direction() * rng.range(0.0, settings.root_offset) * base.height;
+        forward_kinematics(s, &pose, &mut world);
+        let local = match s.parent(root) {
+            Some(p) => Vec3::from(world.matrices[p].matrix3.inverse() * glam::Vec3A::from(offset)),
+            None => offset,
+        };
+        pose.locals[root].translation += local;
+    }
+    forward_kinematics(s, &pose, &mut world);
+    let mut problem = base.clone();
+    problem.targets = effectors
+        .iter()
+        .map(|&e| Target {
+            node: e,
+            position: Vec3::from(world.matrices[e].translation),
+            rotation: None,
+            weight: 1.0,
+            rotation_weight: 0.1,
+        })
+        .collect();
+    (problem, pose)
+}

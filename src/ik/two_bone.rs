@@ -1,0 +1,115 @@
+//! The analytic two-bone solver: for a chain upper → middle → end with exactly two moving joints,
+//! the law of cosines gives the middle joint's bend, and the pole (or the chain's current bend
+//! plane when there is none) fixes the plane.
+//!
+//! The target distance is clamped to [|a − b|, a + b] (bone lengths a, b), so an unreachable goal
+//! straightens the limb toward it instead of failing. Each joint then turns by the shortest arc
+//! onto its new bone direction, keeping its twist. Targets are solved one after another.
+
+use glam::{Quat, Vec3};
+
+use super::ccd::rotate_joint_world;
+use super::workspace::{world_rotation, Workspace};
+use super::{IkError, IkParams, IkProblem, StopReason};
+use crate::fk::forward_kinematics;
+use crate::pose::Pose;
+use crate::skeleton::Skeleton;
+
+/// Runs the analytic solver; returns (iterations = 1, stop reason).
+pub fn solve(
+    skeleton: &Skeleton,
+    problem: &IkProblem,
+    params: &IkParams,
+    pose: &mut Pose,
+    ws: &mut Workspace,
+) -> Result<(usize, StopReason), IkError> {
+    let _ = params;
+    if problem.root.is_some() {
+        return Err(IkError::NotTwoBone {
+            node: problem.targets[0].node,
+            why: "the analytic solver does not move the root; disable root_translation",
+        });
+    }
+    let moving = |j: usize| problem.movable[j] && !problem.locked[j];
+    for t in &problem.targets {
+        let mid = skeleton
+            .parent(t.node)
+            .filter(|&m| moving(m))
+            .ok_or(IkError::NotTwoBone {
+                node: t.node,
+                why: "its parent is not a moving joint",
+            })?;
+        let upper = skeleton
+            .parent(mid)
+            .filter(|&u| moving(u))
+            .ok_or(IkError::NotTwoBone {
+                node: t.node,
+                why: "its grandparent is not a moving joint",
+            })?;
+        forward_kinematics(skeleton, pose, &mut ws.world);
+        let p = |ws: &Workspace, i: usize| Vec3::from(ws.world.matrices[i].translation);
+        let (pu, pm, pe) = (p(ws, upper), p(ws, mid), p(ws, t.node));
+        let (a, b) = ((pm - pu).length(), (pe - pm).length());
+        let to_goal = t.position - pu;
+        let d = to_goal
+            .length()
+            .clamp((a - b).abs() + 1e-6 * (a + b), (a + b) * (1.0 - 1e-6));
+        let dir = to_goal.normalize_or_zero();
+        if dir == Vec3::ZERO || a <= 0.0 || b <= 0.0 {
+            continue;
+        }
+        // The bend plane: from the pole if given, else the current middle joint.
+        let hint = problem
+            .poles
+            .iter()
+            .find(|(m, _)| *m == mid)
+            .map_or(pm, |(_, pole)| *pole);
+        let mut side = (hint - pu) - dir * (hint - pu).dot(dir);
+        if side.length_squared() < 1e-12 {
+            side = dir.any_orthonormal_vector();
+        }
+        let side = side.normalize();
+        // Law of cosines: angle at the upper joint between the goal line and the upper bone.
+        let cos_alpha = ((a * a + d * d - b * b) / (2.0 * a * d)).clamp(-1.0, 1.0);
+        let alpha = cos_alpha.acos();
+        let new_mid = pu + (dir * alpha.cos() + side * alpha.sin()) * a;
+        let new_end = pu + dir * d;
+        rotate_joint_world(
+            skeleton,
+            problem,
+            pose,
+            ws,
+            upper,
+            Quat::from_rotation_arc((pm - pu) / a, (new_mid - pu) / a),
+        );
+        let (pm, pe) = (p(ws, mid), p(ws, t.node));
+        let (from, to) = (
+            (pe - pm).normalize_or_zero(),
+            (new_end - pm).normalize_or_zero(),
+        );
+        if from != Vec3::ZERO && to != Vec3::ZERO {
+            rotate_joint_world(
+                skeleton,
+                problem,
+                pose,
+                ws,
+                mid,
+                Quat::from_rotation_arc(from, to),
+            );
+        }
+        if let Some(goal) = t.rotation {
+            if moving(t.node) {
+                let current = world_rotation(&ws.world.matrices[t.node]);
+                rotate_joint_world(
+                    skeleton,
+                    problem,
+                    pose,
+                    ws,
+                    t.node,
+                    goal * current.inverse(),
+                );
+            }
+        }
+    }
+    Ok((1, StopReason::Reached))
+}
