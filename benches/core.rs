@@ -1,4 +1,4 @@
-//! Hot-path benchmarks: forward kinematics, skinning, loading.
+//! Hot-path benchmarks: forward kinematics, skinning, loading, the IK solver loop.
 //!
 //! Run with `cargo bench --bench core`. Targets (issue #2): FK of a 60+ joint skeleton under
 //! 1 µs; skinning 100k vertices × 4 influences under 1 ms on one core; loading dominated by
@@ -135,5 +135,40 @@ fn bench_load(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_fk, bench_skinning, bench_load);
+fn bench_ik(c: &mut Criterion) {
+    use rigpose::ik::random::{end_effectors, random_problem, RandomSettings, SplitMix64};
+    use rigpose::ik::{solve, spec::open_problem, IkParams, Workspace};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let rig = rigpose::gltf_io::load(&path).unwrap().rig;
+    let base = open_problem(&rig, 0, true);
+    let effectors = end_effectors(&rig, 0);
+    let mut rng = SplitMix64::new(1);
+    let problems: Vec<_> = (0..64)
+        .map(|_| {
+            random_problem(
+                &rig,
+                0,
+                &effectors,
+                &base,
+                RandomSettings::default(),
+                &mut rng,
+            )
+            .0
+        })
+        .collect();
+    let mut ws = Workspace::new(&rig.skeleton, &problems[0]);
+    let rest = Pose::rest(&rig.skeleton);
+    let mut pose = rest.clone();
+    let params = IkParams::default();
+    let mut k = 0;
+    c.bench_function("ik/dls/humanoid_4_limbs_and_root", |b| {
+        b.iter(|| {
+            pose.locals.clone_from(&rest.locals);
+            k = (k + 1) % problems.len();
+            solve(&rig.skeleton, &problems[k], &params, &mut pose, &mut ws).unwrap()
+        })
+    });
+}
+
+criterion_group!(benches, bench_fk, bench_skinning, bench_load, bench_ik);
 criterion_main!(benches);

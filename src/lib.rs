@@ -8,6 +8,7 @@
 
 pub mod animation;
 pub mod atomic;
+pub mod diff;
 pub mod fk;
 pub mod geometry;
 pub mod gltf_io;

@@ -2,6 +2,7 @@
 //! library calls.
 
 mod bench_ik;
+mod diff;
 mod edits;
 mod inspect;
 mod pose;
@@ -27,6 +28,8 @@ enum Command {
     Inspect(inspect::Args),
     /// Write the project's generated sample rig.
     Sample(sample::Args),
+    /// Compare two PNGs perceptually; exit 1 when they differ.
+    Diff(diff::Args),
     /// Benchmark the IK solvers on random reachable problems (TRAC-IK style).
     #[command(name = "bench-ik")]
     BenchIk(bench_ik::Args),
@@ -66,6 +69,7 @@ pub fn run() -> ExitCode {
         Command::Inspect(args) => inspect::run(args),
         Command::Sample(args) => sample::run(args),
         Command::BenchIk(args) => bench_ik::run(args),
+        Command::Diff(args) => diff::run(args),
     };
     match result {
         Ok(code) => code,

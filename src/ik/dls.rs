@@ -191,9 +191,10 @@ fn offset_norm(
         .sum()
 }
 
-/// y = (JJᵀ + μI)⁻¹ r, δ = Jᵀ y.
+/// y = (JJᵀ + μI)⁻¹ r, δ = Jᵀ y. Leaves the undamped JJᵀ in `a_m2` for the null-space pull.
 fn task_step(ws: &mut Workspace, mu: f64) -> bool {
-    ws.a_m.gemm(1.0, &ws.j, &ws.jt, 0.0);
+    ws.a_m2.gemm(1.0, &ws.j, &ws.jt, 0.0);
+    ws.a_m.copy_from(&ws.a_m2);
     for i in 0..ws.a_m.nrows() {
         ws.a_m[(i, i)] += mu;
     }
@@ -205,12 +206,11 @@ fn task_step(ws: &mut Workspace, mu: f64) -> bool {
     true
 }
 
-/// δ += (I − Jᵀ(JJᵀ + εI)⁻¹J)·(−β·(θ − θ_ref)).
+/// δ += (I − Jᵀ(JJᵀ + εI)⁻¹J)·(−β·(θ − θ_ref)); expects JJᵀ in `a_m2` (from [`task_step`]).
 fn null_space_pull(ws: &mut Workspace, beta: f64) {
     for (z, o) in ws.z.iter_mut().zip(&ws.offsets) {
         *z = -beta * o;
     }
-    ws.a_m2.gemm(1.0, &ws.j, &ws.jt, 0.0);
     let eps = 1e-9 * (1.0 + ws.a_m2.trace());
     for i in 0..ws.a_m2.nrows() {
         ws.a_m2[(i, i)] += eps;

@@ -1,0 +1,132 @@
+//! `rigpose diff`: compare two PNGs perceptually (pixelmatch's measure).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::Args as ClapArgs;
+
+use super::CliError;
+use rigpose::diff::{diff, DiffOptions, Image, Tolerance};
+
+/// Arguments of `rigpose diff`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// The expected (golden) image.
+    pub expected: PathBuf,
+    /// The actual image.
+    pub actual: PathBuf,
+    /// Write the diff image here (differences red, anti-aliasing yellow, the rest faded grey).
+    #[arg(short, long, value_name = "DIFF.png")]
+    pub output: Option<PathBuf>,
+    /// Per-pixel colour threshold in [0, 1]; smaller is stricter.
+    #[arg(long, default_value_t = 0.1)]
+    pub threshold: f64,
+    /// Count anti-aliased pixels as differences.
+    #[arg(long)]
+    pub include_aa: bool,
+    /// Most differing pixels that still match.
+    #[arg(long, default_value_t = 0)]
+    pub max_diff_pixels: u64,
+    /// Most differing pixels that still match, in percent of the image.
+    #[arg(long)]
+    pub max_diff_percent: Option<f64>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Decodes a PNG (or any format the `image` crate reads) to RGBA8.
+pub fn read_rgba(path: &Path) -> Result<image::RgbaImage, CliError> {
+    let reader = image::ImageReader::open(path)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let reader = reader
+        .with_guessed_format()
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let img = reader
+        .decode()
+        .map_err(|e| format!("{}: not a readable image: {e}", path.display()))?;
+    Ok(img.into_rgba8())
+}
+
+/// Runs `rigpose diff`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    if !(0.0..=1.0).contains(&args.threshold) {
+        return Err(format!("--threshold {}: must be between 0 and 1", args.threshold).into());
+    }
+    let (a, b) = rayon::join(|| read_rgba(&args.expected), || read_rgba(&args.actual));
+    let (a, b) = (a?, b?);
+    if a.dimensions() != b.dimensions() {
+        let message = format!(
+            "images differ in size: {} is {}x{}, {} is {}x{}",
+            args.expected.display(),
+            a.width(),
+            a.height(),
+            args.actual.display(),
+            b.width(),
+            b.height()
+        );
+        if args.json {
+            println!(
+                "{}",
+                serde_json::json!({ "match": false, "reason": message })
+            );
+        } else {
+            println!("{message}");
+        }
+        return Ok(ExitCode::from(1));
+    }
+    let tolerance = Tolerance {
+        options: DiffOptions {
+            threshold: args.threshold,
+            include_aa: args.include_aa,
+        },
+        max_diff_pixels: args.max_diff_pixels,
+        max_diff_percent: args.max_diff_percent,
+    };
+    let ia = Image {
+        width: a.width(),
+        height: a.height(),
+        rgba: a.as_raw(),
+    };
+    let ib = Image {
+        width: b.width(),
+        height: b.height(),
+        rgba: b.as_raw(),
+    };
+    let mut out = args.output.as_ref().map(|_| vec![0u8; a.as_raw().len()]);
+    let stats = diff(&ia, &ib, &tolerance.options, out.as_deref_mut());
+    let matched = tolerance.accepts(&stats);
+    if let (Some(path), Some(pixels)) = (&args.output, out) {
+        write_png(path, a.width(), a.height(), pixels)?;
+    }
+    if args.json {
+        let mut v = serde_json::to_value(stats)?;
+        v["match"] = matched.into();
+        println!("{v}");
+    } else {
+        println!(
+            "{}: {} of {} pixels differ ({:.4}%), {} anti-aliased, max delta {:.4}",
+            if matched { "match" } else { "differ" },
+            stats.diff_pixels,
+            stats.width as u64 * stats.height as u64,
+            stats.diff_percent,
+            stats.aa_pixels,
+            stats.max_delta
+        );
+    }
+    Ok(ExitCode::from(if matched { 0 } else { 1 }))
+}
+
+/// Encodes RGBA8 pixels as PNG and writes them atomically.
+pub fn write_png(path: &Path, width: u32, height: u32, pixels: Vec<u8>) -> Result<(), CliError> {
+    let img = image::RgbaImage::from_raw(width, height, pixels)
+        .ok_or("internal error: pixel buffer size")?;
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )?;
+    rigpose::atomic::write_atomically(path, &bytes)
+        .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+    Ok(())
+}

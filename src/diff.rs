@@ -1,0 +1,479 @@
+//! Perceptual image comparison, compatible with pixelmatch (mapbox/pixelmatch).
+//!
+//! Two pixels differ when their YIQ colour distance (alpha blended over white) exceeds
+//! `35215 · threshold²` — the same measure, constants and anti-aliasing detector as pixelmatch,
+//! so counts agree with it on the same images. A differing pixel is counted as anti-aliasing
+//! (and not as a difference, unless `include_aa`) when it looks like an edge pixel in either
+//! image: few identical neighbours, and darkest and brightest neighbours that each have many
+//! identical siblings in both images (Vyšniauskas 2009).
+//!
+//! Rows are compared in parallel; every row's result depends only on the inputs, so counts and
+//! the diff image are identical whatever the thread count.
+
+use rayon::prelude::*;
+
+/// Largest possible YIQ delta (black against white), pixelmatch's normaliser.
+const MAX_YIQ_DELTA: f64 = 35215.0;
+
+/// Comparison settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiffOptions {
+    /// Matching threshold in [0, 1]; smaller is stricter. Default 0.1 (pixelmatch's).
+    pub threshold: f64,
+    /// Count anti-aliased pixels as differences.
+    pub include_aa: bool,
+}
+
+impl Default for DiffOptions {
+    fn default() -> Self {
+        DiffOptions {
+            threshold: 0.1,
+            include_aa: false,
+        }
+    }
+}
+
+/// What a comparison found.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct DiffStats {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Pixels that differ (anti-aliasing excluded unless asked).
+    pub diff_pixels: u64,
+    /// Differing pixels classified as anti-aliasing.
+    pub aa_pixels: u64,
+    /// `diff_pixels` as a percentage of all pixels.
+    pub diff_percent: f64,
+    /// The largest colour distance found, normalised to [0, 1] like the threshold.
+    pub max_delta: f64,
+}
+
+/// RGBA8 pixels, row-major.
+#[derive(Debug, Clone, Copy)]
+pub struct Image<'a> {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width · height · 4` bytes.
+    pub rgba: &'a [u8],
+}
+
+#[inline]
+fn blend(c: f64, a: f64) -> f64 {
+    255.0 + (c - 255.0) * a
+}
+
+#[inline]
+fn rgb2y(r: f64, g: f64, b: f64) -> f64 {
+    r * 0.298_895_31 + g * 0.586_622_47 + b * 0.114_482_23
+}
+
+#[inline]
+fn rgb2i(r: f64, g: f64, b: f64) -> f64 {
+    r * 0.595_977_99 - g * 0.274_176_10 - b * 0.321_801_89
+}
+
+#[inline]
+fn rgb2q(r: f64, g: f64, b: f64) -> f64 {
+    r * 0.211_470_17 - g * 0.522_617_11 + b * 0.311_146_94
+}
+
+#[inline]
+fn pixel(img: &[u8], i: usize) -> [u8; 4] {
+    [img[i], img[i + 1], img[i + 2], img[i + 3]]
+}
+
+/// pixelmatch's `colorDelta`: signed squared YIQ distance (negative when the first is brighter),
+/// or only the brightness difference with `y_only`.
+fn color_delta(a: [u8; 4], b: [u8; 4], y_only: bool) -> f64 {
+    if a == b {
+        return 0.0;
+    }
+    let unpremultiply = |p: [u8; 4]| {
+        let (r, g, b, al) = (p[0] as f64, p[1] as f64, p[2] as f64, p[3] as f64);
+        if al < 255.0 {
+            let al = al / 255.0;
+            (blend(r, al), blend(g, al), blend(b, al))
+        } else {
+            (r, g, b)
+        }
+    };
+    let (r1, g1, b1) = unpremultiply(a);
+    let (r2, g2, b2) = unpremultiply(b);
+    let y1 = rgb2y(r1, g1, b1);
+    let y2 = rgb2y(r2, g2, b2);
+    let y = y1 - y2;
+    if y_only {
+        return y;
+    }
+    let i = rgb2i(r1, g1, b1) - rgb2i(r2, g2, b2);
+    let q = rgb2q(r1, g1, b1) - rgb2q(r2, g2, b2);
+    let delta = 0.5053 * y * y + 0.299 * i * i + 0.1957 * q * q;
+    if y1 > y2 {
+        -delta
+    } else {
+        delta
+    }
+}
+
+/// The 3×3 neighbourhood bounds of (x, y), clipped to the image.
+fn neighbourhood(x: u32, y: u32, w: u32, h: u32) -> (u32, u32, u32, u32) {
+    (
+        x.saturating_sub(1),
+        y.saturating_sub(1),
+        (x + 1).min(w - 1),
+        (y + 1).min(h - 1),
+    )
+}
+
+/// Whether (x1, y1) has more than two identical neighbours.
+fn has_many_siblings(img: &Image, x1: u32, y1: u32) -> bool {
+    let (w, h) = (img.width, img.height);
+    let (x0, y0, x2, y2) = neighbourhood(x1, y1, w, h);
+    let me = pixel(img.rgba, ((y1 * w + x1) * 4) as usize);
+    let mut zeroes = (x1 == x0 || x1 == x2 || y1 == y0 || y1 == y2) as u32;
+    for x in x0..=x2 {
+        for y in y0..=y2 {
+            if x == x1 && y == y1 {
+                continue;
+            }
+            if pixel(img.rgba, ((y * w + x) * 4) as usize) == me {
+                zeroes += 1;
+            }
+            if zeroes > 2 {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// pixelmatch's anti-aliasing test for pixel (x1, y1) of `img` against `other`.
+fn antialiased(img: &Image, x1: u32, y1: u32, other: &Image) -> bool {
+    let (w, h) = (img.width, img.height);
+    let (x0, y0, x2, y2) = neighbourhood(x1, y1, w, h);
+    let me = pixel(img.rgba, ((y1 * w + x1) * 4) as usize);
+    let mut zeroes = (x1 == x0 || x1 == x2 || y1 == y0 || y1 == y2) as u32;
+    let (mut min, mut max) = (0.0f64, 0.0f64);
+    let (mut min_at, mut max_at) = ((0, 0), (0, 0));
+    for x in x0..=x2 {
+        for y in y0..=y2 {
+            if x == x1 && y == y1 {
+                continue;
+            }
+            let delta = color_delta(me, pixel(img.rgba, ((y * w + x) * 4) as usize), true);
+            if delta == 0.0 {
+                zeroes += 1;
+                if zeroes > 2 {
+                    return false;
+                }
+            } else if delta < min {
+                min = delta;
+                min_at = (x, y);
+            } else if delta > max {
+                max = delta;
+                max_at = (x, y);
+            }
+        }
+    }
+    if min == 0.0 || max == 0.0 {
+        return false;
+    }
+    (has_many_siblings(img, min_at.0, min_at.1) && has_many_siblings(other, min_at.0, min_at.1))
+        || (has_many_siblings(img, max_at.0, max_at.1)
+            && has_many_siblings(other, max_at.0, max_at.1))
+}
+
+/// pixelmatch's faded grey copy of a pixel (alpha 0.1).
+fn gray(p: [u8; 4]) -> [u8; 4] {
+    let v = blend(
+        rgb2y(p[0] as f64, p[1] as f64, p[2] as f64),
+        0.1 * p[3] as f64 / 255.0,
+    );
+    let v = v.round().clamp(0.0, 255.0) as u8;
+    [v, v, v, 255]
+}
+
+/// Compares two images of the same size; writes the diff image (red differences, yellow
+/// anti-aliasing, grey copy of `expected` elsewhere) into `output` when given.
+///
+/// Panics if the sizes differ or a buffer is not `width · height · 4` long (check first with
+/// [`same_size`]).
+pub fn diff(
+    expected: &Image,
+    actual: &Image,
+    options: &DiffOptions,
+    output: Option<&mut [u8]>,
+) -> DiffStats {
+    assert!(
+        same_size(expected, actual),
+        "images must have the same size"
+    );
+    let (w, h) = (expected.width, expected.height);
+    let row_bytes = (w * 4) as usize;
+    let max_delta = MAX_YIQ_DELTA * options.threshold * options.threshold;
+    let compare_row = |y: u32, out: Option<&mut [u8]>| -> (u64, u64, f64) {
+        let (mut diff_count, mut aa_count, mut worst) = (0u64, 0u64, 0.0f64);
+        let mut out = out;
+        for x in 0..w {
+            let i = ((y * w + x) * 4) as usize;
+            let (a, b) = (pixel(expected.rgba, i), pixel(actual.rgba, i));
+            let color = if a == b {
+                gray(a)
+            } else {
+                let delta = color_delta(a, b, false);
+                worst = worst.max(delta.abs());
+                if delta.abs() > max_delta {
+                    if !options.include_aa
+                        && (antialiased(expected, x, y, actual)
+                            || antialiased(actual, x, y, expected))
+                    {
+                        aa_count += 1;
+                        [255, 255, 0, 255]
+                    } else {
+                        diff_count += 1;
+                        [255, 0, 0, 255]
+                    }
+                } else {
+                    gray(a)
+                }
+            };
+            if let Some(out) = out.as_deref_mut() {
+                let o = x as usize * 4;
+                out[o..o + 4].copy_from_slice(&color);
+            }
+        }
+        (diff_count, aa_count, worst)
+    };
+    let totals: Vec<(u64, u64, f64)> = match output {
+        Some(out) => out
+            .par_chunks_mut(row_bytes)
+            .enumerate()
+            .map(|(y, row)| compare_row(y as u32, Some(row)))
+            .collect(),
+        None => (0..h)
+            .into_par_iter()
+            .map(|y| compare_row(y, None))
+            .collect(),
+    };
+    let (diff_pixels, aa_pixels, worst) = totals
+        .iter()
+        .fold((0, 0, 0.0f64), |(d, a, m), &(rd, ra, rm)| {
+            (d + rd, a + ra, m.max(rm))
+        });
+    let pixels = (w as u64 * h as u64).max(1);
+    DiffStats {
+        width: w,
+        height: h,
+        diff_pixels,
+        aa_pixels,
+        diff_percent: 100.0 * diff_pixels as f64 / pixels as f64,
+        max_delta: (worst / MAX_YIQ_DELTA).sqrt(),
+    }
+}
+
+/// Whether two images have the same dimensions and well-formed buffers.
+pub fn same_size(a: &Image, b: &Image) -> bool {
+    let len = |i: &Image| i.width as usize * i.height as usize * 4;
+    a.width == b.width
+        && a.height == b.height
+        && a.rgba.len() == len(a)
+        && b.rgba.len() == len(b)
+        && a.width > 0
+        && a.height > 0
+}
+
+/// When two images count as matching.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Tolerance {
+    /// The per-pixel comparison.
+    pub options: DiffOptions,
+    /// Most differing pixels allowed (default 0).
+    pub max_diff_pixels: u64,
+    /// Most differing pixels allowed, in percent of the image (default: no limit).
+    pub max_diff_percent: Option<f64>,
+}
+
+impl Tolerance {
+    /// Whether `stats` are within this tolerance.
+    pub fn accepts(&self, stats: &DiffStats) -> bool {
+        stats.diff_pixels <= self.max_diff_pixels
+            || self
+                .max_diff_percent
+                .is_some_and(|p| stats.diff_percent <= p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn canvas(w: u32, h: u32, c: [u8; 4]) -> Vec<u8> {
+        c.iter()
+            .copied()
+            .cycle()
+            .take((w * h * 4) as usize)
+            .collect()
+    }
+
+    fn set(img: &mut [u8], w: u32, x: u32, y: u32, c: [u8; 4]) {
+        let i = ((y * w + x) * 4) as usize;
+        img[i..i + 4].copy_from_slice(&c);
+    }
+
+    #[test]
+    fn a_block_of_changed_pixels_is_counted_exactly() {
+        let (w, h) = (32, 24);
+        let a = canvas(w, h, [255, 255, 255, 255]);
+        let mut b = a.clone();
+        for y in 5..9 {
+            for x in 10..17 {
+                set(&mut b, w, x, y, [0, 0, 0, 255]);
+            }
+        }
+        let (ia, ib) = (
+            Image {
+                width: w,
+                height: h,
+                rgba: &a,
+            },
+            Image {
+                width: w,
+                height: h,
+                rgba: &b,
+            },
+        );
+        let mut out = vec![0; a.len()];
+        let s = diff(&ia, &ib, &DiffOptions::default(), Some(&mut out));
+        assert_eq!(s.diff_pixels, 28);
+        assert_eq!(s.aa_pixels, 0);
+        // Black on white is 0.966 of the largest YIQ distance (35215).
+        assert!((s.max_delta - 0.9659).abs() < 1e-3, "{}", s.max_delta);
+        assert_eq!(&out[((6 * w + 12) * 4) as usize..][..4], &[255, 0, 0, 255]);
+        // Unchanged white becomes pixelmatch's faded grey: blend(255, 0.1) = 255.
+        assert_eq!(&out[..4], &[255, 255, 255, 255]);
+        assert!(!Tolerance::default().accepts(&s));
+        assert!(Tolerance {
+            max_diff_pixels: 28,
+            ..Default::default()
+        }
+        .accepts(&s));
+    }
+
+    #[test]
+    fn small_colour_changes_stay_under_the_threshold() {
+        let (w, h) = (8, 8);
+        let a = canvas(w, h, [100, 120, 140, 255]);
+        let b = canvas(w, h, [103, 121, 140, 255]);
+        let s = diff(
+            &Image {
+                width: w,
+                height: h,
+                rgba: &a,
+            },
+            &Image {
+                width: w,
+                height: h,
+                rgba: &b,
+            },
+            &DiffOptions::default(),
+            None,
+        );
+        assert_eq!(s.diff_pixels, 0);
+        assert!(s.max_delta > 0.0 && s.max_delta < 0.1);
+        let strict = DiffOptions {
+            threshold: 0.005,
+            ..Default::default()
+        };
+        let s = diff(
+            &Image {
+                width: w,
+                height: h,
+                rgba: &a,
+            },
+            &Image {
+                width: w,
+                height: h,
+                rgba: &b,
+            },
+            &strict,
+            None,
+        );
+        assert_eq!(s.diff_pixels, 64);
+    }
+
+    #[test]
+    fn transparent_pixels_are_compared_over_white() {
+        let (w, h) = (4, 4);
+        let a = canvas(w, h, [0, 0, 0, 0]);
+        let b = canvas(w, h, [255, 255, 255, 255]);
+        let s = diff(
+            &Image {
+                width: w,
+                height: h,
+                rgba: &a,
+            },
+            &Image {
+                width: w,
+                height: h,
+                rgba: &b,
+            },
+            &DiffOptions::default(),
+            None,
+        );
+        assert_eq!(s.diff_pixels, 0, "transparent black over white is white");
+    }
+
+    #[test]
+    fn a_shifted_anti_aliased_edge_is_classified_as_aa() {
+        // A vertical edge black | grey ramp | white, moved by one pixel: the ramp pixels are
+        // anti-aliasing, not differences.
+        let (w, h) = (16, 16);
+        let edge = |shift: u32| {
+            let mut img = canvas(w, h, [255, 255, 255, 255]);
+            for y in 0..h {
+                for x in 0..w {
+                    let c = if x < 6 + shift {
+                        0
+                    } else if x == 6 + shift {
+                        128
+                    } else {
+                        255
+                    };
+                    set(&mut img, w, x, y, [c, c, c, 255]);
+                }
+            }
+            img
+        };
+        let (a, b) = (edge(0), edge(1));
+        let (ia, ib) = (
+            Image {
+                width: w,
+                height: h,
+                rgba: &a,
+            },
+            Image {
+                width: w,
+                height: h,
+                rgba: &b,
+            },
+        );
+        let s = diff(&ia, &ib, &DiffOptions::default(), None);
+        assert_eq!(s.diff_pixels + s.aa_pixels, 2 * h as u64);
+        assert!(s.aa_pixels > 0, "{s:?}");
+        let all = diff(
+            &ia,
+            &ib,
+            &DiffOptions {
+                include_aa: true,
+                ..Default::default()
+            },
+            None,
+        );
+        assert_eq!(all.diff_pixels, 2 * h as u64);
+        assert_eq!(all.aa_pixels, 0);
+    }
+}
