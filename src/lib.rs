@@ -15,6 +15,7 @@ pub mod inspect;
 pub mod mesh;
 pub mod pose;
 pub mod pose_file;
+pub mod render;
 pub mod rig;
 pub mod sample;
 pub mod skeleton;

@@ -70,6 +70,46 @@ pub struct Rig {
     pub images: Vec<ImageData>,
     /// Animations in file order.
     pub animations: Vec<Animation>,
+    /// Cameras in file order.
+    pub cameras: Vec<CameraInfo>,
+}
+
+/// A glTF camera and the node that places it (the camera looks down the node's -Z, +Y up).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraInfo {
+    /// The camera's name, empty when none.
+    pub name: String,
+    /// Skeleton index of the first node (in file order) that uses the camera; `None` if none does.
+    pub node: Option<usize>,
+    /// The projection as the file states it (unchecked: a renderer validates what it uses).
+    pub projection: CameraProjection,
+}
+
+/// A glTF camera projection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CameraProjection {
+    /// `camera.perspective`.
+    Perspective {
+        /// Vertical field of view in radians.
+        yfov: f32,
+        /// Width over height, when the file states it.
+        aspect_ratio: Option<f32>,
+        /// Distance of the near plane.
+        znear: f32,
+        /// Distance of the far plane; `None` for an infinite projection.
+        zfar: Option<f32>,
+    },
+    /// `camera.orthographic`.
+    Orthographic {
+        /// Half the view's width.
+        xmag: f32,
+        /// Half the view's height.
+        ymag: f32,
+        /// Distance of the near plane.
+        znear: f32,
+        /// Distance of the far plane.
+        zfar: f32,
+    },
 }
 
 impl Rig {

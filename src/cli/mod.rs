@@ -4,7 +4,9 @@
 mod edits;
 mod inspect;
 mod pose;
+mod render;
 mod sample;
+mod thumbnails;
 
 use std::process::ExitCode;
 
@@ -26,6 +28,10 @@ enum Command {
     Inspect(inspect::Args),
     /// Write the project's generated sample rig.
     Sample(sample::Args),
+    /// Render a PNG preview of a posed model.
+    Render(render::Args),
+    /// Render PNG thumbnails of every model in some folders, in parallel.
+    Thumbnails(thumbnails::Args),
 }
 
 /// An error to report on stderr, with the exit code to use.
@@ -61,6 +67,8 @@ pub fn run() -> ExitCode {
         Command::Pose(args) => pose::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Sample(args) => sample::run(args),
+        Command::Render(args) => render::run(args),
+        Command::Thumbnails(args) => thumbnails::run(args),
     };
     match result {
         Ok(code) => code,

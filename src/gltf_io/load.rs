@@ -23,7 +23,7 @@ use crate::mesh::{
     AlphaMode, ImageData, ImageSource, InfluenceSet, Influences, Material, Mesh, Primitive,
     TextureRef, Topology, Wrap,
 };
-use crate::rig::{MeshInstance, Rig};
+use crate::rig::{CameraInfo, CameraProjection, MeshInstance, Rig};
 use crate::skeleton::{RawNode, Skeleton};
 use crate::skin::Skin;
 use crate::transform::Trs;
@@ -251,6 +251,7 @@ impl Importer<'_, '_> {
         let meshes = self.meshes()?;
         let instances = self.instances(&skeleton, &skins, &meshes)?;
         let animations = self.animations(&skeleton)?;
+        let cameras = self.cameras(&skeleton);
         Ok(Rig {
             skeleton,
             skins,
@@ -259,7 +260,36 @@ impl Importer<'_, '_> {
             materials,
             images,
             animations,
+            cameras,
         })
+    }
+
+    fn cameras(&self, skeleton: &Skeleton) -> Vec<CameraInfo> {
+        self.doc
+            .cameras()
+            .map(|camera| CameraInfo {
+                name: camera.name().unwrap_or("").to_string(),
+                node: self
+                    .doc
+                    .nodes()
+                    .find(|n| n.camera().is_some_and(|c| c.index() == camera.index()))
+                    .map(|n| skeleton.from_source(n.index())),
+                projection: match camera.projection() {
+                    gltf::camera::Projection::Perspective(p) => CameraProjection::Perspective {
+                        yfov: p.yfov(),
+                        aspect_ratio: p.aspect_ratio(),
+                        znear: p.znear(),
+                        zfar: p.zfar(),
+                    },
+                    gltf::camera::Projection::Orthographic(o) => CameraProjection::Orthographic {
+                        xmag: o.xmag(),
+                        ymag: o.ymag(),
+                        znear: o.znear(),
+                        zfar: o.zfar(),
+                    },
+                },
+            })
+            .collect()
     }
 
     fn skeleton(&self) -> Result<Skeleton, GltfError> {

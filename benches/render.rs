@@ -1,0 +1,119 @@
+//! Preview rendering benchmarks, on one core (a one-thread rayon pool).
+//!
+//! Run with `cargo bench --bench render`. Targets (issue #4): 512×512 of a 30k-triangle mesh
+//! under 20 ms of rendering; cost linear in pixels and triangles. Each case renders the whole
+//! image: FK, skinning, setup, rasterisation, shading and compositing, but not PNG encoding.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use glam::{Vec3, Vec4};
+use rigpose::mesh::{AlphaMode, Material, Mesh, Primitive, Topology};
+use rigpose::render::{render, RenderOptions};
+use rigpose::skeleton::RawNode;
+use rigpose::{MeshInstance, Pose, Rig, Skeleton, Trs};
+
+/// A static UV sphere of `rings` × `segments` × 2 triangles.
+fn sphere(rings: u32, segments: u32) -> Rig {
+    let mut positions = Vec::new();
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for s in 0..=segments {
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            positions.push(Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ));
+        }
+    }
+    let row = segments + 1;
+    let mut triangles = Vec::new();
+    for r in 0..rings {
+        for s in 0..segments {
+            let (a, b, c, d) = (
+                r * row + s,
+                r * row + s + 1,
+                (r + 1) * row + s,
+                (r + 1) * row + s + 1,
+            );
+            triangles.push([a, b, c]);
+            triangles.push([b, d, c]);
+        }
+    }
+    let skeleton = Skeleton::build(&[RawNode {
+        name: "sphere".into(),
+        children: vec![],
+        rest: Trs::IDENTITY,
+    }])
+    .unwrap();
+    Rig {
+        skeleton,
+        skins: vec![],
+        meshes: vec![Mesh {
+            name: "sphere".into(),
+            primitives: vec![Primitive {
+                normals: Some(positions.clone()),
+                positions,
+                tangents: None,
+                uv0: None,
+                colors: None,
+                influences: None,
+                triangles,
+                topology: Topology::Triangles,
+                material: Some(0),
+            }],
+        }],
+        instances: vec![MeshInstance {
+            node: 0,
+            mesh: 0,
+            skin: None,
+        }],
+        materials: vec![Material {
+            name: "grey".into(),
+            base_color: Vec4::new(0.6, 0.6, 0.6, 1.0),
+            base_color_texture: None,
+            alpha_mode: AlphaMode::Opaque,
+            double_sided: false,
+        }],
+        images: vec![],
+        animations: vec![],
+        cameras: vec![],
+    }
+}
+
+fn bench_render(c: &mut Criterion) {
+    let one_core = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let humanoid = rigpose::gltf_io::load(&sample).unwrap().rig;
+    let sphere = sphere(100, 150);
+    assert_eq!(sphere.meshes[0].primitives[0].triangles.len(), 30_000);
+    let cases = [
+        ("humanoid_14.6k_tris/512x512", &humanoid, 512, 2),
+        ("humanoid_14.6k_tris/512x512_ssaa3", &humanoid, 512, 3),
+        ("humanoid_14.6k_tris/256x256", &humanoid, 256, 2),
+        ("sphere_30k_tris/512x512", &sphere, 512, 2),
+        ("sphere_30k_tris/1024x1024", &sphere, 1024, 2),
+    ];
+    let mut group = c.benchmark_group("render");
+    for (name, rig, size, ssaa) in cases {
+        let pose = Pose::rest(&rig.skeleton);
+        let options = RenderOptions {
+            width: size,
+            height: size,
+            ssaa,
+            ..RenderOptions::default()
+        };
+        group.bench_function(name, |b| {
+            one_core.install(|| b.iter(|| render(rig, black_box(&pose), &options).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_render);
+criterion_main!(benches);

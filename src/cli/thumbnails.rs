@@ -1,0 +1,215 @@
+//! `rigpose thumbnails`: render every model found under some folders, in parallel.
+//!
+//! Files render on a local rayon pool of `--jobs` threads; a file that fails is reported and
+//! skipped, never stopping the batch. Output names are the models' file stems, made unique in
+//! the (sorted, hence deterministic) order the files were found.
+
+use std::collections::HashSet;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args as ClapArgs;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use super::render::{write_png, RenderArgs};
+use super::CliError;
+use rigpose::gltf_io::load;
+use rigpose::render::{render, RenderOptions};
+use rigpose::Pose;
+
+/// Arguments of `rigpose thumbnails`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// Models, or folders searched recursively for .gltf and .glb files.
+    #[arg(required = true, value_name = "DIR_OR_FILE")]
+    pub inputs: Vec<PathBuf>,
+    /// Output folder (created if missing); each model becomes OUTDIR/<file stem>.png.
+    #[arg(short, long, value_name = "OUTDIR")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub render: RenderArgs,
+    /// Files rendered at once [default: the number of CPUs].
+    #[arg(short, long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Print nothing but the failures.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// Runs `rigpose thumbnails`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let options = args.render.to_options((256, 256))?;
+    let jobs = match args.jobs {
+        Some(0) => return Err("--jobs 0: expected at least 1".into()),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let files = find_models(&args.inputs)?;
+    if files.is_empty() {
+        return Err("no .gltf or .glb files found".into());
+    }
+    std::fs::create_dir_all(&args.output)
+        .map_err(|e| format!("{}: cannot create the folder: {e}", args.output.display()))?;
+    let outputs: Vec<PathBuf> = output_names(&files)
+        .into_iter()
+        .map(|n| args.output.join(n))
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| format!("cannot start {jobs} threads: {e}"))?;
+    let bar = if !args.quiet && std::io::stderr().is_terminal() {
+        let bar =
+            ProgressBar::with_draw_target(Some(files.len() as u64), ProgressDrawTarget::stderr());
+        if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} {elapsed} {wide_msg}")
+        {
+            bar.set_style(style);
+        }
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let start = Instant::now();
+    let results: Vec<Result<(), String>> = pool.install(|| {
+        files
+            .par_iter()
+            .zip(&outputs)
+            .map(|(model, out)| {
+                let result = thumbnail(model, out, &options);
+                bar.inc(1);
+                result
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let failed: Vec<&String> = results.iter().filter_map(|r| r.as_ref().err()).collect();
+    for message in &failed {
+        eprintln!("rigpose: error: {}", message.replace('\n', " "));
+    }
+    if !args.quiet {
+        let tail = if failed.is_empty() {
+            String::new()
+        } else {
+            format!("; {} failed", failed.len())
+        };
+        eprintln!(
+            "rendered {} of {} files in {:.2} s{tail}",
+            files.len() - failed.len(),
+            files.len(),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(if failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// Renders one model's rest pose to `out`; the message names the model.
+fn thumbnail(model: &Path, out: &Path, options: &RenderOptions) -> Result<(), String> {
+    let file = load(model).map_err(|e| e.to_string())?;
+    let pose = Pose::rest(&file.rig.skeleton);
+    let pixmap =
+        render(&file.rig, &pose, options).map_err(|e| format!("{}: {e}", model.display()))?;
+    write_png(&pixmap, out).map_err(|e| format!("{}: {}", model.display(), e.message))
+}
+
+fn is_model(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
+
+/// The files named, and the models under the folders named (recursively, sorted), each once.
+fn find_models(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CliError> {
+    let mut files = Vec::new();
+    for input in inputs {
+        let meta = std::fs::metadata(input).map_err(|e| format!("{}: {e}", input.display()))?;
+        if meta.is_dir() {
+            let mut found = Vec::new();
+            walk(input, &mut found)
+                .map_err(|e| format!("{}: cannot list: {e}", input.display()))?;
+            found.sort();
+            files.extend(found);
+        } else {
+            files.push(input.clone());
+        }
+    }
+    let mut seen = HashSet::new();
+    files.retain(|f| seen.insert(f.clone()));
+    Ok(files)
+}
+
+/// Collects the models under `dir`; symbolic links to folders are not followed (no cycles).
+fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    for entry in std::fs::read_dir(dir)? {
+        let entry = entry?;
+        let path = entry.path();
+        let kind = entry.file_type()?;
+        if kind.is_dir() {
+            walk(&path, out)?;
+        } else if is_model(&path) && (kind.is_file() || path.is_file()) {
+            out.push(path);
+        }
+    }
+    Ok(())
+}
+
+/// `<stem>.png` for each file; a stem seen before gets the first free `<stem>-N.png` (N ≥ 2).
+fn output_names(files: &[PathBuf]) -> Vec<String> {
+    let stem = |f: &PathBuf| {
+        f.file_stem()
+            .map_or_else(|| "model".to_string(), |s| s.to_string_lossy().into_owned())
+    };
+    let plain: HashSet<String> = files.iter().map(stem).collect();
+    let mut used = HashSet::new();
+    files
+        .iter()
+        .map(|f| {
+            let s = stem(f);
+            let name = if used.contains(&s) {
+                (2..)
+                    .map(|n| format!("{s}-{n}"))
+                    .find(|c| !used.contains(c) && !plain.contains(c))
+                    .expect("an unused name")
+            } else {
+                s
+            };
+            used.insert(name.clone());
+            format!("{name}.png")
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn duplicate_stems_get_numbered_names_that_no_other_file_takes() {
+        let files: Vec<PathBuf> = [
+            "a/hero.glb",
+            "b/hero.gltf",
+            "c/hero-2.glb",
+            "d/hero.glb",
+            "e/other.glb",
+        ]
+        .iter()
+        .map(PathBuf::from)
+        .collect();
+        assert_eq!(
+            output_names(&files),
+            [
+                "hero.png",
+                "hero-3.png",
+                "hero-2.png",
+                "hero-4.png",
+                "other.png"
+            ]
+        );
+    }
+}

@@ -1,0 +1,362 @@
+//! Cameras: where the preview looks from, how it projects, and automatic framing.
+//!
+//! An orbit camera is a yaw and a pitch around the character (glTF's front faces +Z, +Y is up).
+//! For that fixed view direction the framing solves exactly for the camera position that fits
+//! every posed vertex into the frustum shrunk by the margin: per image axis, the two planes of
+//! the frustum through the extreme points meet at the tightest apex, so the character fills the
+//! image as much as its silhouette allows (a bounding sphere would leave a thin figure small).
+//! Orthographic framing centres the extents of the projected points.
+//!
+//! A camera from the file uses its node's world transform (scale removed) and its projection;
+//! the image's aspect ratio wins over the file's `aspectRatio`, so the picture is never
+//! stretched, and the far plane is ignored (depth needs no far plane, see [`super::raster`]).
+//!
+//! Clip coordinates are `(x, y, d, w)`: `x/w` and `y/w` in [-1, 1] span the image, `d` is the
+//! distance in front of the camera (what the near plane clips), `w = d` for perspective and 1 for
+//! orthographic projections.
+
+use glam::{Affine3A, Mat3A, Quat, Vec3, Vec4};
+
+use crate::pose::WorldTransforms;
+use crate::rig::{CameraProjection, Rig};
+
+use super::RenderError;
+
+/// A preset view direction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum View {
+    /// From +Z, looking at the character's front.
+    Front,
+    /// From -Z.
+    Back,
+    /// From -X (the viewer's left in the front view; the character's right side).
+    Left,
+    /// From +X (the viewer's right in the front view; the character's left side).
+    Right,
+    /// From +Y, looking down, the character's front toward the bottom of the image.
+    Top,
+    /// From the front-right and a little above: yaw 30°, pitch 15°.
+    ThreeQuarter,
+}
+
+impl View {
+    /// The view's (yaw, pitch) in degrees: yaw turns the camera from +Z toward +X around +Y,
+    /// pitch raises it above the horizon.
+    pub fn yaw_pitch_deg(self) -> (f32, f32) {
+        match self {
+            View::Front => (0.0, 0.0),
+            View::Back => (180.0, 0.0),
+            View::Left => (-90.0, 0.0),
+            View::Right => (90.0, 0.0),
+            View::Top => (0.0, 90.0),
+            View::ThreeQuarter => (30.0, 15.0),
+        }
+    }
+}
+
+/// How an orbit camera projects.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Projection {
+    /// Perspective with this vertical field of view in degrees (more than 0, less than 180).
+    Perspective {
+        /// Vertical field of view in degrees.
+        fov_deg: f32,
+    },
+    /// Orthographic (parallel) projection.
+    Orthographic,
+}
+
+/// Which camera renders the image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CameraSpec {
+    /// A camera orbiting the character, framed automatically on the posed geometry.
+    Orbit {
+        /// Degrees from +Z toward +X around +Y.
+        yaw_deg: f32,
+        /// Degrees above the horizon (90 looks straight down).
+        pitch_deg: f32,
+        /// The projection.
+        projection: Projection,
+    },
+    /// Camera `n` of the file (`cameras[n]`), placed by the first node that uses it.
+    File(usize),
+}
+
+impl CameraSpec {
+    /// An orbit camera from a preset view.
+    pub fn view(view: View, projection: Projection) -> CameraSpec {
+        let (yaw_deg, pitch_deg) = view.yaw_pitch_deg();
+        CameraSpec::Orbit {
+            yaw_deg,
+            pitch_deg,
+            projection,
+        }
+    }
+}
+
+/// The default perspective field of view, degrees.
+pub const DEFAULT_FOV_DEG: f32 = 30.0;
+
+/// The key light's direction toward the light in camera space: above and to the left of the
+/// camera, so forms read without the flatness of a pure headlight.
+const KEY_LIGHT_CAMERA: Vec3 = Vec3::new(-0.35, 0.45, 1.0);
+
+/// A camera ready to project world points.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Camera {
+    /// `camera_from_world`, rigid; the camera looks down its -Z with +Y up.
+    camera_from_world: Affine3A,
+    /// Clip x = camera x · `scale.x` (and y likewise).
+    scale: [f32; 2],
+    /// Whether `w = d` (perspective) rather than 1.
+    pub perspective: bool,
+    /// Distance of the near plane.
+    pub near: f32,
+    /// Unit direction toward the key light, in world space.
+    pub light: Vec3,
+}
+
+impl Camera {
+    /// Builds the camera of `spec` for an image of `aspect` = width / height; `points` are the
+    /// world positions to frame (orbit cameras), `margin` the fraction of the image left free on
+    /// each side.
+    pub fn new(
+        spec: &CameraSpec,
+        rig: &Rig,
+        world: &WorldTransforms,
+        points: &[Vec3],
+        aspect: f32,
+        margin: f32,
+    ) -> Result<Camera, RenderError> {
+        match *spec {
+            CameraSpec::Orbit {
+                yaw_deg,
+                pitch_deg,
+                projection,
+            } => Ok(orbit(
+                yaw_deg, pitch_deg, projection, points, aspect, margin,
+            )),
+            CameraSpec::File(index) => from_file(rig, world, index, aspect),
+        }
+    }
+
+    /// The clip coordinates `(x, y, d, w)` of world point `p`.
+    #[inline]
+    pub fn clip(&self, p: Vec3) -> Vec4 {
+        let c = self.camera_from_world.transform_point3(p);
+        let d = -c.z;
+        let w = if self.perspective { d } else { 1.0 };
+        Vec4::new(c.x * self.scale[0], c.y * self.scale[1], d, w)
+    }
+}
+
+fn with_light(
+    camera_from_world: Affine3A,
+    scale: [f32; 2],
+    perspective: bool,
+    near: f32,
+) -> Camera {
+    let world_from_camera = camera_from_world.matrix3.transpose();
+    Camera {
+        camera_from_world,
+        scale,
+        perspective,
+        near,
+        light: (world_from_camera * KEY_LIGHT_CAMERA.normalize()).normalize(),
+    }
+}
+
+fn orbit(
+    yaw_deg: f32,
+    pitch_deg: f32,
+    projection: Projection,
+    points: &[Vec3],
+    aspect: f32,
+    margin: f32,
+) -> Camera {
+    // world_from_camera's rotation: a camera on +Z looking at -Z, raised by pitch, turned by yaw.
+    let rotation = Quat::from_rotation_y(yaw_deg.to_radians())
+        * Quat::from_rotation_x(-pitch_deg.to_radians());
+    let rotation = Mat3A::from_quat(rotation);
+    let to_camera_axes = rotation.transpose();
+    // The points in the camera's axes (origin not yet chosen).
+    let rotated = || points.iter().map(|&p| to_camera_axes * p);
+    let (lo, hi) = rotated().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(lo, hi), p| (lo.min(p), hi.max(p)),
+    );
+    let (lo, hi) = if points.is_empty() {
+        (Vec3::splat(-0.5), Vec3::splat(0.5))
+    } else {
+        (lo, hi)
+    };
+    let size = (hi - lo).max_element();
+    let size = if size > 0.0 && size.is_finite() {
+        size
+    } else {
+        1.0
+    };
+    let fill = 1.0 - 2.0 * margin;
+    let (eye, scale, perspective, near) = match projection {
+        Projection::Perspective { fov_deg } => {
+            let ty = (fov_deg.to_radians() * 0.5).tan();
+            let tx = ty * aspect;
+            // Per axis: the apex c with |p - c| <= t·(c_z - p_z) for every point, lowest c_z.
+            let fit = |t: f32, axis: fn(Vec3) -> f32| {
+                let t = t * fill;
+                let (a, b) = rotated().fold((f32::MIN, f32::MIN), |(a, b), p| {
+                    (a.max(p.z + axis(p) / t), b.max(p.z - axis(p) / t))
+                });
+                ((a + b) * 0.5, t * (a - b) * 0.5)
+            };
+            let (zx, cx) = fit(tx, |p| p.x);
+            let (zy, cy) = fit(ty, |p| p.y);
+            // Never closer than a little in front of the nearest point (a degenerate point set).
+            let cz = zx.max(zy).max(hi.z + 0.05 * size);
+            let nearest = rotated().map(|p| cz - p.z).fold(f32::MAX, f32::min);
+            let near = (0.5 * nearest).max(1e-4 * size);
+            (Vec3::new(cx, cy, cz), [1.0 / tx, 1.0 / ty], true, near)
+        }
+        Projection::Orthographic => {
+            let half = (hi - lo) * 0.5;
+            let half_h = half.y.max(half.x / aspect).max(1e-3 * size) / fill;
+            let centre = (lo + hi) * 0.5;
+            let eye = Vec3::new(centre.x, centre.y, hi.z + size);
+            (
+                eye,
+                [1.0 / (half_h * aspect), 1.0 / half_h],
+                false,
+                0.5 * size,
+            )
+        }
+    };
+    let world_from_camera = Affine3A::from_mat3_translation(rotation.into(), rotation * eye);
+    with_light(world_from_camera.inverse(), scale, perspective, near)
+}
+
+fn from_file(
+    rig: &Rig,
+    world: &WorldTransforms,
+    index: usize,
+    aspect: f32,
+) -> Result<Camera, RenderError> {
+    let info = rig.cameras.get(index).ok_or(RenderError::NoCamera {
+        index,
+        count: rig.cameras.len(),
+    })?;
+    let node = info.node.ok_or(RenderError::UnplacedCamera { index })?;
+    let bad = |problem: &str| RenderError::BadCamera {
+        index,
+        problem: problem.to_string(),
+    };
+    let (_, rotation, translation) = world.matrices[node].to_scale_rotation_translation();
+    if !(rotation.is_finite() && translation.is_finite()) || rotation.length_squared() < 1e-12 {
+        return Err(bad("its node's world transform is degenerate"));
+    }
+    let world_from_camera = Affine3A::from_rotation_translation(rotation.normalize(), translation);
+    let camera_from_world = world_from_camera.inverse();
+    match info.projection {
+        CameraProjection::Perspective { yfov, znear, .. } => {
+            if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
+                return Err(bad("perspective.yfov must be more than 0 and less than π"));
+            }
+            if !(znear > 0.0 && znear.is_finite()) {
+                return Err(bad("perspective.znear must be positive"));
+            }
+            let ty = (yfov * 0.5).tan();
+            Ok(with_light(
+                camera_from_world,
+                [1.0 / (ty * aspect), 1.0 / ty],
+                true,
+                znear,
+            ))
+        }
+        CameraProjection::Orthographic { ymag, znear, .. } => {
+            let ymag = ymag.abs();
+            if !(ymag > 0.0 && ymag.is_finite()) {
+                return Err(bad("orthographic.ymag must be non-zero"));
+            }
+            if !(znear >= 0.0 && znear.is_finite()) {
+                return Err(bad("orthographic.znear must not be negative"));
+            }
+            Ok(with_light(
+                camera_from_world,
+                [1.0 / (ymag * aspect), 1.0 / ymag],
+                false,
+                znear,
+            ))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ndc(c: &Camera, p: Vec3) -> (f32, f32) {
+        let q = c.clip(p);
+        (q.x / q.w, q.y / q.w)
+    }
+
+    fn box_corners(lo: Vec3, hi: Vec3) -> Vec<Vec3> {
+        (0..8)
+            .map(|i| {
+                Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn framing_touches_the_margin_on_the_tight_axis_and_keeps_every_point_inside() {
+        // A tall, thin box in centimetres, far from the origin.
+        let points = box_corners(Vec3::new(900.0, 0.0, -40.0), Vec3::new(960.0, 180.0, 40.0));
+        for projection in [
+            Projection::Perspective { fov_deg: 30.0 },
+            Projection::Orthographic,
+        ] {
+            for (yaw, pitch) in [(0.0, 0.0), (30.0, 15.0), (0.0, 90.0), (-135.0, -20.0)] {
+                let c = orbit(yaw, pitch, projection, &points, 1.0, 0.05);
+                let (mut max_x, mut max_y) = (0f32, 0f32);
+                for &p in &points {
+                    let (x, y) = ndc(&c, p);
+                    assert!(
+                        c.clip(p).z > c.near,
+                        "{projection:?} {yaw} {pitch}: behind the near plane"
+                    );
+                    max_x = max_x.max(x.abs());
+                    max_y = max_y.max(y.abs());
+                }
+                let widest = max_x.max(max_y);
+                assert!(
+                    (widest - 0.9).abs() < 1e-3,
+                    "{projection:?} {yaw} {pitch}: widest {widest}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn front_view_looks_down_minus_z_with_x_to_the_right() {
+        let points = box_corners(Vec3::splat(-1.0), Vec3::splat(1.0));
+        let c = orbit(0.0, 0.0, Projection::Orthographic, &points, 1.0, 0.0);
+        assert!(ndc(&c, Vec3::new(1.0, 0.0, 0.0)).0 > 0.5);
+        assert!(ndc(&c, Vec3::new(0.0, 1.0, 0.0)).1 > 0.5);
+        // +Z is toward the camera: closer, so a smaller distance.
+        assert!(c.clip(Vec3::Z).z < c.clip(Vec3::NEG_Z).z);
+        let right = orbit(90.0, 0.0, Projection::Orthographic, &points, 1.0, 0.0);
+        assert!(
+            right.clip(Vec3::X).z < right.clip(Vec3::NEG_X).z,
+            "the right view is on +X"
+        );
+        let top = orbit(0.0, 90.0, Projection::Orthographic, &points, 1.0, 0.0);
+        assert!(top.clip(Vec3::Y).z < top.clip(Vec3::NEG_Y).z);
+        assert!(
+            ndc(&top, Vec3::Z).1 < -0.5,
+            "the front is at the bottom of the top view"
+        );
+    }
+}

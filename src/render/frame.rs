@@ -1,0 +1,474 @@
+//! One frame: triangle setup for every draw, then bands of image rows rendered independently.
+//!
+//! Triangles are set up once (projected, clipped, culled, snapped) and listed in every band of
+//! [`BAND_ROWS`] pixel rows they touch. Each band then runs its own small pipeline on buffers
+//! that fit in cache: a visibility pass (depth and triangle id per sample, opaque and alpha-mask
+//! triangles in draw order, the first of equal depths winning), shading of the visible samples,
+//! blended triangles back to front over them (tested against, but not writing, depth), and the
+//! box downsample composited over the image. A band depends on nothing but its own rows and
+//! every sample is a pure function of its coordinates, so bands run in parallel (rayon) and the
+//! bytes never depend on the thread count or the schedule.
+//!
+//! Coverage and depth are always resolved per sample, which is what removes jagged edges. The
+//! shading rate adapts: a pixel whose samples all see the same triangle is shaded once, at its
+//! centre, with the texture's mip level for a whole pixel. Only pixels on silhouettes and
+//! triangle edges pay for every sample, so 2×2 or 3×3 supersampling costs little more than
+//! coverage (a 3× to 4× saving on a full frame). The trade-off, measured on the sample and the
+//! shared rigs at 3×3: smooth shading matches per-sample shading within 2 levels of 8 bits on
+//! all but about 0.01% of pixels; textures come out as the pixel's mip level rather than the
+//! mean of finer ones, a difference of a few levels on about 0.5% of a textured rig's pixels.
+
+use glam::{Vec3, Vec4};
+use rayon::prelude::*;
+use tiny_skia::Pixmap;
+
+use super::camera::Camera;
+use super::raster::{ClipVertex, ScreenVertex, Tri, Viewport};
+use super::scene::Draw;
+use super::shade::{Footprint, Shader, ENCODE_STEPS, LINEAR_TO_SRGB, SRGB_TO_LINEAR};
+use crate::mesh::AlphaMode;
+
+/// Pixel rows per band.
+const BAND_ROWS: u32 = 16;
+
+/// No triangle at this sample.
+const EMPTY: u32 = u32::MAX;
+
+/// Triangles of a frame, set up and binned.
+#[derive(Debug, Default)]
+struct Setup {
+    tris: Vec<Tri>,
+    corners: Vec<[Vec3; 3]>,
+    /// Per band: opaque and masked triangles in draw order.
+    opaque: Vec<Vec<u32>>,
+    /// Per band: blended triangles, farthest first.
+    blended: Vec<Vec<u32>>,
+}
+
+/// Per-vertex scratch of the setup, reused across draws.
+#[derive(Debug, Default)]
+struct VertexScratch {
+    clip: Vec<Vec4>,
+    outcode: Vec<u8>,
+    screen: Vec<ScreenVertex>,
+}
+
+/// Per-band sample buffers.
+#[derive(Debug, Default)]
+struct BandScratch {
+    depth: Vec<f32>,
+    ids: Vec<u32>,
+    color: Vec<Vec4>,
+}
+
+/// Draws `draws` seen by `camera` into `pixmap` with `ssaa`×`ssaa` samples per pixel,
+/// composited over what the pixmap holds.
+pub(crate) fn draw_meshes(draws: &[Draw], camera: &Camera, ssaa: u32, pixmap: &mut Pixmap) {
+    let (width, height) = (pixmap.width(), pixmap.height());
+    let viewport = Viewport {
+        width: width * ssaa,
+        height: height * ssaa,
+        perspective: camera.perspective,
+        near: camera.near,
+    };
+    let bands = height.div_ceil(BAND_ROWS) as usize;
+    let setup = set_up(draws, camera, &viewport, ssaa, bands);
+    let shader = Shader {
+        draws,
+        tris: &setup.tris,
+        corners: &setup.corners,
+        light: camera.light.into(),
+    };
+    let band_bytes = (BAND_ROWS * width * 4) as usize;
+    pixmap
+        .data_mut()
+        .par_chunks_mut(band_bytes)
+        .enumerate()
+        .for_each_init(BandScratch::default, |scratch, (band, rows)| {
+            render_band(&shader, &setup, band, rows, width, ssaa, scratch);
+        });
+}
+
+fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands: usize) -> Setup {
+    let mut s = Setup {
+        opaque: vec![Vec::new(); bands],
+        blended: vec![Vec::new(); bands],
+        ..Setup::default()
+    };
+    let mut v = VertexScratch::default();
+    let mut blended: Vec<(f32, u32)> = Vec::new();
+    for (d, draw) in draws.iter().enumerate() {
+        v.clip.clear();
+        v.clip
+            .extend(draw.positions.iter().map(|&p| camera.clip(p)));
+        v.outcode.clear();
+        v.outcode
+            .extend(v.clip.iter().map(|&c| viewport.outcode(c)));
+        v.screen.clear();
+        v.screen
+            .extend(v.clip.iter().zip(&v.outcode).map(|(&c, &o)| {
+                if o == 0 {
+                    viewport.project(c)
+                } else {
+                    ScreenVertex {
+                        x: 0.0,
+                        y: 0.0,
+                        z: 0.0,
+                        inv_w: 0.0,
+                    }
+                }
+            }));
+        let first = s.tris.len();
+        let target = Target {
+            draw,
+            index: d as u32,
+            viewport,
+            ssaa,
+        };
+        for &verts in draw.triangles {
+            let [a, b, c] = verts.map(|i| i as usize);
+            let codes = [v.outcode[a], v.outcode[b], v.outcode[c]];
+            if codes[0] & codes[1] & codes[2] != 0 {
+                continue;
+            }
+            let mirrored = draw.mirror.triangle(verts);
+            if codes[0] | codes[1] | codes[2] == 0 {
+                let screen = [v.screen[a], v.screen[b], v.screen[c]];
+                target.push(&mut s, screen, verts, mirrored, None);
+                continue;
+            }
+            let source = [
+                ClipVertex {
+                    clip: v.clip[a],
+                    bary: Vec3::X,
+                },
+                ClipVertex {
+                    clip: v.clip[b],
+                    bary: Vec3::Y,
+                },
+                ClipVertex {
+                    clip: v.clip[c],
+                    bary: Vec3::Z,
+                },
+            ];
+            let mut poly = [source[0]; 9];
+            let n = viewport.clip(source, codes[0] | codes[1] | codes[2], &mut poly);
+            for k in 1..n.saturating_sub(1) {
+                let corners = [poly[0], poly[k], poly[k + 1]];
+                let screen = corners.map(|p| viewport.project(p.clip));
+                target.push(
+                    &mut s,
+                    screen,
+                    verts,
+                    mirrored,
+                    Some(corners.map(|p| p.bary)),
+                );
+            }
+        }
+        if draw.alpha == AlphaMode::Blend {
+            blended.extend((first..s.tris.len()).map(|t| (s.tris[t].depth_key(), t as u32)));
+        }
+    }
+    // Bin: opaque triangles in draw order, blended ones farthest (smallest key) first.
+    let band_samples = BAND_ROWS * ssaa;
+    let bands_of = |tri: &Tri| {
+        (tri.rows.0 / band_samples) as usize..=((tri.rows.1 - 1) / band_samples) as usize
+    };
+    for (t, tri) in s.tris.iter().enumerate() {
+        if draws[tri.draw as usize].alpha != AlphaMode::Blend {
+            for b in bands_of(tri) {
+                s.opaque[b].push(t as u32);
+            }
+        }
+    }
+    blended.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    for &(_, t) in &blended {
+        for b in bands_of(&s.tris[t as usize]) {
+            s.blended[b].push(t);
+        }
+    }
+    s
+}
+
+/// Where the triangles of one draw go.
+struct Target<'a> {
+    draw: &'a Draw<'a>,
+    /// The draw's index.
+    index: u32,
+    viewport: &'a Viewport,
+    ssaa: u32,
+}
+
+impl Target<'_> {
+    /// Sets up one triangle of the draw, or a part of one clipped (`corners`: barycentric
+    /// coordinates of its corners in the `source` triangle), and keeps it unless it is culled.
+    fn push(
+        &self,
+        s: &mut Setup,
+        screen: [ScreenVertex; 3],
+        source: [u32; 3],
+        mirrored: bool,
+        corners: Option<[Vec3; 3]>,
+    ) {
+        let (draw, viewport, ssaa) = (self.draw, self.viewport, self.ssaa);
+        // glTF: counter-clockwise is front, unless the transform mirrors.
+        let keep = |counter_clockwise: bool| draw.double_sided || counter_clockwise != mirrored;
+        let Some((mut tri, counter_clockwise)) =
+            Tri::new(screen, source, viewport.width, viewport.height, keep)
+        else {
+            return;
+        };
+        let front = counter_clockwise != mirrored;
+        tri.draw = self.index;
+        // The vertices the weights refer to: swapped with the corners, or the source's own.
+        let swapped = counter_clockwise && corners.is_none();
+        if let Some(mut c) = corners {
+            if counter_clockwise {
+                c.swap(1, 2);
+            }
+            tri.verts = source;
+            tri.corners = s.corners.len() as u32;
+            s.corners.push(c);
+        }
+        let sign = |flip: bool| if flip { -1.0 } else { 1.0 };
+        tri.normal_sign = if draw.normals.is_some() {
+            // Vertex normals already point outward (skinning keeps them so under mirrors).
+            sign(!front)
+        } else {
+            // The geometric normal of the vertices in stored order, turned outward, then visible.
+            sign(swapped) * sign(mirrored) * sign(!front)
+        };
+        if let (Some(t), Some(uv)) = (&draw.texture, draw.uv) {
+            let at = |k: usize| match corners {
+                Some(c) => {
+                    uv[source[0] as usize] * c[k].x
+                        + uv[source[1] as usize] * c[k].y
+                        + uv[source[2] as usize] * c[k].z
+                }
+                None => uv[tri.verts[k] as usize],
+            };
+            let (w, h) = t.texture.size();
+            let texels = (at(1) - at(0)).perp_dot(at(2) - at(0)).abs() * w as f32 * h as f32;
+            let lod = 0.5 * (texels / tri.area()).max(f32::MIN_POSITIVE).log2();
+            tri.levels = [
+                t.texture.level_for(lod),
+                t.texture.level_for(lod + (ssaa as f32).log2()),
+            ];
+        }
+        s.tris.push(tri);
+    }
+}
+
+fn render_band(
+    shader: &Shader,
+    setup: &Setup,
+    band: usize,
+    out: &mut [u8],
+    width: u32,
+    ssaa: u32,
+    s: &mut BandScratch,
+) {
+    let row_samples = (width * ssaa) as usize;
+    let pixel_rows = out.len() as u32 / (width * 4);
+    let y0 = band as u32 * BAND_ROWS * ssaa;
+    let rows = y0..y0 + pixel_rows * ssaa;
+    let count = row_samples * (pixel_rows * ssaa) as usize;
+    s.depth.clear();
+    s.depth.resize(count, f32::NEG_INFINITY);
+    s.ids.clear();
+    s.ids.resize(count, EMPTY);
+    let (depth, ids) = (&mut s.depth, &mut s.ids);
+    for &t in &setup.opaque[band] {
+        let tri = &setup.tris[t as usize];
+        let cutoff = match shader.draws[tri.draw as usize].alpha {
+            AlphaMode::Mask(cutoff) => Some(cutoff),
+            _ => None,
+        };
+        tri.spans(rows.clone(), |y, span| {
+            let row = tri.row_depth(y);
+            let start = (y - y0) as usize * row_samples;
+            let range = start + span.start as usize..start + span.end as usize;
+            let samples = depth[range.clone()].iter_mut().zip(&mut ids[range]);
+            for (x, (d, id)) in span.zip(samples) {
+                let z = row.at(x);
+                if z > *d
+                    && cutoff.map_or(true, |c| {
+                        shader.alpha(t, x as f32 + 0.5, y as f32 + 0.5) >= c
+                    })
+                {
+                    *d = z;
+                    *id = t;
+                }
+            }
+        });
+    }
+    let ids = &s.ids[..];
+    let encode: &[u8] = &LINEAR_TO_SRGB;
+    let scale = 1.0 / (ssaa * ssaa) as f32;
+    if setup.blended[band].is_empty() {
+        for (py, row) in out.chunks_exact_mut(width as usize * 4).enumerate() {
+            for (px, pixel) in row.chunks_exact_mut(4).enumerate() {
+                let sum =
+                    match shade_pixel(shader, ids, row_samples, ssaa, px as u32, py as u32, y0) {
+                        Pixel::Empty => continue,
+                        Pixel::Uniform(c) => c,
+                        Pixel::Mixed => {
+                            let mut sum = Vec4::ZERO;
+                            for_samples(row_samples, ssaa, px as u32, py as u32, y0, |i, x, y| {
+                                if ids[i] != EMPTY {
+                                    sum += shader.shade(
+                                        ids[i],
+                                        x as f32 + 0.5,
+                                        y as f32 + 0.5,
+                                        Footprint::Sample,
+                                    );
+                                }
+                            });
+                            sum * scale
+                        }
+                    };
+                composite(pixel, sum, encode);
+            }
+        }
+        return;
+    }
+    s.color.clear();
+    s.color.resize(count, Vec4::ZERO);
+    let color = &mut s.color;
+    for py in 0..pixel_rows {
+        for px in 0..width {
+            let uniform = match shade_pixel(shader, ids, row_samples, ssaa, px, py, y0) {
+                Pixel::Empty => continue,
+                Pixel::Uniform(c) => Some(c),
+                Pixel::Mixed => None,
+            };
+            for_samples(row_samples, ssaa, px, py, y0, |i, x, y| {
+                color[i] = match (uniform, ids[i]) {
+                    (Some(c), _) => c,
+                    (None, EMPTY) => Vec4::ZERO,
+                    (None, t) => shader.shade(t, x as f32 + 0.5, y as f32 + 0.5, Footprint::Sample),
+                };
+            });
+        }
+    }
+    for &t in &setup.blended[band] {
+        setup.tris[t as usize].raster(rows.clone(), |x, y, z| {
+            let i = (y - y0) as usize * row_samples + x as usize;
+            if z > depth[i] {
+                let c = shader.shade(t, x as f32 + 0.5, y as f32 + 0.5, Footprint::Sample);
+                color[i] = c + color[i] * (1.0 - c.w);
+            }
+        });
+    }
+    for (py, row) in out.chunks_exact_mut(width as usize * 4).enumerate() {
+        for (px, pixel) in row.chunks_exact_mut(4).enumerate() {
+            let mut sum = Vec4::ZERO;
+            for_samples(row_samples, ssaa, px as u32, py as u32, y0, |i, _, _| {
+                sum += color[i]
+            });
+            if sum.w > 0.0 {
+                composite(pixel, sum * scale, encode);
+            }
+        }
+    }
+}
+
+/// What the opaque samples of a pixel show.
+enum Pixel {
+    /// No triangle.
+    Empty,
+    /// One triangle covers every sample: its colour at the pixel's centre.
+    Uniform(Vec4),
+    /// Several triangles or some background: shade each sample.
+    Mixed,
+}
+
+/// Shades pixel `(px, py)` of the band (rows from sample row `y0`) once if one triangle covers
+/// all its samples.
+#[inline]
+fn shade_pixel(
+    shader: &Shader,
+    ids: &[u32],
+    row_samples: usize,
+    ssaa: u32,
+    px: u32,
+    py: u32,
+    y0: u32,
+) -> Pixel {
+    let first = ids[(py * ssaa) as usize * row_samples + (px * ssaa) as usize];
+    let mut uniform = true;
+    for_samples(row_samples, ssaa, px, py, y0, |i, _, _| {
+        uniform &= ids[i] == first
+    });
+    match (uniform, first) {
+        (true, EMPTY) => Pixel::Empty,
+        (true, t) => {
+            let n = ssaa as f32;
+            Pixel::Uniform(shader.shade(
+                t,
+                (px as f32 + 0.5) * n,
+                y0 as f32 + (py as f32 + 0.5) * n,
+                Footprint::Pixel,
+            ))
+        }
+        (false, _) => Pixel::Mixed,
+    }
+}
+
+/// Calls `f(index, x, y)` for the samples of pixel `(px, py)` of a band starting at sample row
+/// `y0` (`py` counts from the band's first pixel row; `x`, `y` are image sample coordinates).
+#[inline(always)]
+fn for_samples(
+    row_samples: usize,
+    ssaa: u32,
+    px: u32,
+    py: u32,
+    y0: u32,
+    mut f: impl FnMut(usize, u32, u32),
+) {
+    for j in 0..ssaa {
+        let y = py * ssaa + j;
+        for i in 0..ssaa {
+            let x = px * ssaa + i;
+            f(y as usize * row_samples + x as usize, x, y0 + y);
+        }
+    }
+}
+
+/// Puts premultiplied linear colour `c` over the premultiplied sRGB pixel `dst`.
+#[inline(always)]
+fn composite(dst: &mut [u8], c: Vec4, encode: &[u8]) {
+    let srgb = |v: f32| encode[(v.clamp(0.0, 1.0) * ENCODE_STEPS as f32 + 0.5) as usize];
+    if c.w >= 1.0 {
+        dst.copy_from_slice(&[srgb(c.x), srgb(c.y), srgb(c.z), 255]);
+        return;
+    }
+    let bg = if dst[3] == 0 {
+        Vec4::ZERO
+    } else {
+        // Unpremultiply, decode, premultiply in linear light.
+        let a = dst[3] as u32;
+        let lin = |v: u8| SRGB_TO_LINEAR[((v as u32 * 255 + a / 2) / a).min(255) as usize];
+        let bg_a = a as f32 / 255.0;
+        Vec4::new(
+            lin(dst[0]) * bg_a,
+            lin(dst[1]) * bg_a,
+            lin(dst[2]) * bg_a,
+            bg_a,
+        )
+    };
+    let out = c + bg * (1.0 - c.w);
+    let alpha = (out.w.min(1.0) * 255.0 + 0.5) as u8;
+    if alpha == 0 {
+        dst.copy_from_slice(&[0, 0, 0, 0]);
+        return;
+    }
+    let straight = out.truncate() / out.w;
+    let premultiply = |v: f32| ((srgb(v) as u32 * alpha as u32 + 127) / 255) as u8;
+    dst.copy_from_slice(&[
+        premultiply(straight.x),
+        premultiply(straight.y),
+        premultiply(straight.z),
+        alpha,
+    ]);
+}

@@ -1,0 +1,301 @@
+//! Vector overlays drawn with tiny-skia: the ground grid under the mesh, the skeleton and the
+//! markers over it.
+//!
+//! Overlays are projected with the mesh's camera but drawn without depth: the skeleton and
+//! markers must stay visible inside the mesh (an x-ray view is what a pose check needs), and
+//! the grid is drawn first so the character hides it. Segments are clipped at the near plane
+//! in clip space and to a band around the image before tiny-skia sees them, so a camera inside
+//! the scene never produces wild coordinates. Sizes scale with the image (reference: 512 px).
+
+use glam::{Vec2, Vec3, Vec4};
+use tiny_skia::{Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
+
+use super::camera::Camera;
+use super::{Marker, MarkerKind};
+use crate::pose::WorldTransforms;
+use crate::rig::{Bounds, Rig};
+
+/// Outline colour of bones, joints and markers (sRGB, alpha).
+const OUTLINE: [u8; 4] = [28, 30, 36, 220];
+/// Bone colour.
+const BONE: [u8; 4] = [255, 150, 40, 255];
+/// Joint colour.
+const JOINT: [u8; 4] = [250, 250, 250, 255];
+/// Grid line colour.
+const GRID: [u8; 4] = [0, 0, 0, 46];
+
+fn rgba([r, g, b, a]: [u8; 4]) -> Color {
+    Color::from_rgba8(r, g, b, a)
+}
+
+/// Projects and clips world-space segments for one image.
+struct Projector<'a> {
+    camera: &'a Camera,
+    size: Vec2,
+}
+
+impl Projector<'_> {
+    fn pixel(&self, c: Vec4) -> Vec2 {
+        Vec2::new(
+            (c.x / c.w * 0.5 + 0.5) * self.size.x,
+            (0.5 - c.y / c.w * 0.5) * self.size.y,
+        )
+    }
+
+    /// A world point in pixels, if it lies in front of the near plane.
+    fn point(&self, p: Vec3) -> Option<Vec2> {
+        let c = self.camera.clip(p);
+        (c.z >= self.camera.near)
+            .then(|| self.pixel(c))
+            .filter(|q| self.near_image(*q))
+    }
+
+    fn near_image(&self, q: Vec2) -> bool {
+        q.cmpge(-self.size).all() && q.cmple(2.0 * self.size).all()
+    }
+
+    /// A world segment in pixels, clipped at the near plane and to a band of one image size
+    /// around the image.
+    fn segment(&self, a: Vec3, b: Vec3) -> Option<(Vec2, Vec2)> {
+        let (mut ca, mut cb) = (self.camera.clip(a), self.camera.clip(b));
+        let (da, db) = (ca.z - self.camera.near, cb.z - self.camera.near);
+        if da < 0.0 && db < 0.0 {
+            return None;
+        }
+        if da < 0.0 {
+            ca = ca + (cb - ca) * (da / (da - db));
+        } else if db < 0.0 {
+            cb = cb + (ca - cb) * (db / (db - da));
+        }
+        clip_to_rect(self.pixel(ca), self.pixel(cb), -self.size, 2.0 * self.size)
+    }
+}
+
+/// Liang–Barsky clipping of segment `a`–`b` to the box `lo`..`hi`.
+fn clip_to_rect(a: Vec2, b: Vec2, lo: Vec2, hi: Vec2) -> Option<(Vec2, Vec2)> {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    for (p, q) in [
+        (-d.x, a.x - lo.x),
+        (d.x, hi.x - a.x),
+        (-d.y, a.y - lo.y),
+        (d.y, hi.y - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    (t0 <= t1 && (a + d * t0).is_finite() && (a + d * t1).is_finite())
+        .then(|| (a + d * t0, a + d * t1))
+}
+
+fn paint(color: Color) -> Paint<'static> {
+    let mut p = Paint::default();
+    p.set_color(color);
+    p.anti_alias = true;
+    p
+}
+
+fn stroke(width: f32) -> Stroke {
+    Stroke {
+        width,
+        line_cap: LineCap::Round,
+        ..Stroke::default()
+    }
+}
+
+fn lines(segments: &[(Vec2, Vec2)]) -> Option<tiny_skia::Path> {
+    let mut pb = PathBuilder::new();
+    for (a, b) in segments {
+        pb.move_to(a.x, a.y);
+        pb.line_to(b.x, b.y);
+    }
+    pb.finish()
+}
+
+fn disc(pixmap: &mut Pixmap, at: Vec2, radius: f32, fill: Color, outline: f32) {
+    if let Some(c) = PathBuilder::from_circle(at.x, at.y, radius + outline) {
+        pixmap.fill_path(
+            &c,
+            &paint(rgba(OUTLINE)),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
+    }
+    if let Some(c) = PathBuilder::from_circle(at.x, at.y, radius) {
+        pixmap.fill_path(
+            &c,
+            &paint(fill),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
+    }
+}
+
+/// Overlay line widths and radii for an image: 1 at 512 pixels.
+fn scale(pixmap: &Pixmap) -> f32 {
+    (pixmap.width().min(pixmap.height()) as f32 / 512.0).max(0.4)
+}
+
+fn projector<'a>(pixmap: &Pixmap, camera: &'a Camera) -> Projector<'a> {
+    Projector {
+        camera,
+        size: Vec2::new(pixmap.width() as f32, pixmap.height() as f32),
+    }
+}
+
+/// A square grid on the plane y = `bounds.min.y`, centred under the bounds, about 1.5 times
+/// their largest side across, with a round spacing (1, 2 or 5 times a power of ten).
+pub(crate) fn grid(pixmap: &mut Pixmap, camera: &Camera, bounds: &Bounds) {
+    let size = bounds.max_extent();
+    let size = if size > 0.0 && size.is_finite() {
+        size
+    } else {
+        1.0
+    };
+    let raw = size / 5.0;
+    let magnitude = 10f32.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * magnitude)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * magnitude);
+    let centre = (bounds.min + bounds.max) * 0.5;
+    let (cx, cz) = (
+        (centre.x / step).round() * step,
+        (centre.z / step).round() * step,
+    );
+    let n = (0.75 * size / step).ceil() as i32;
+    let half = n as f32 * step;
+    let y = bounds.min.y;
+    let pr = projector(pixmap, camera);
+    let mut segments = Vec::with_capacity(4 * n as usize + 2);
+    for i in -n..=n {
+        let o = i as f32 * step;
+        segments.extend(pr.segment(
+            Vec3::new(cx + o, y, cz - half),
+            Vec3::new(cx + o, y, cz + half),
+        ));
+        segments.extend(pr.segment(
+            Vec3::new(cx - half, y, cz + o),
+            Vec3::new(cx + half, y, cz + o),
+        ));
+    }
+    if let Some(path) = lines(&segments) {
+        pixmap.stroke_path(
+            &path,
+            &paint(rgba(GRID)),
+            &stroke(1.2 * scale(pixmap)),
+            Transform::identity(),
+            None,
+        );
+    }
+}
+
+/// Every skin's bones (parent joint to child joint, skipping non-joint nodes between them) and
+/// joints.
+pub(crate) fn skeleton(pixmap: &mut Pixmap, camera: &Camera, rig: &Rig, world: &WorldTransforms) {
+    let s = scale(pixmap);
+    let pr = projector(pixmap, camera);
+    let position = |node: usize| Vec3::from(world.matrices[node].translation);
+    let mut is_joint = vec![false; rig.skeleton.len()];
+    let mut bones = Vec::new();
+    let mut joints = Vec::new();
+    for skin in &rig.skins {
+        is_joint.iter_mut().for_each(|j| *j = false);
+        for &j in &skin.joints {
+            is_joint[j] = true;
+        }
+        for &j in &skin.joints {
+            let mut parent = rig.skeleton.parent(j);
+            while let Some(p) = parent.filter(|&p| !is_joint[p]) {
+                parent = rig.skeleton.parent(p);
+            }
+            if let Some(p) = parent {
+                bones.extend(pr.segment(position(p), position(j)));
+            }
+            joints.extend(pr.point(position(j)));
+        }
+    }
+    if let Some(path) = lines(&bones) {
+        let width = 2.6 * s;
+        pixmap.stroke_path(
+            &path,
+            &paint(rgba(OUTLINE)),
+            &stroke(width + 2.0 * s),
+            Transform::identity(),
+            None,
+        );
+        pixmap.stroke_path(
+            &path,
+            &paint(rgba(BONE)),
+            &stroke(width),
+            Transform::identity(),
+            None,
+        );
+    }
+    for j in joints {
+        disc(pixmap, j, 3.2 * s, rgba(JOINT), 1.2 * s);
+    }
+}
+
+/// Markers: targets as rings with a centre dot, achieved positions as filled discs.
+pub(crate) fn markers(pixmap: &mut Pixmap, camera: &Camera, markers: &[Marker]) {
+    let s = scale(pixmap);
+    let pr = projector(pixmap, camera);
+    for m in markers {
+        let Some(at) = pr.point(m.position) else {
+            continue;
+        };
+        match m.kind {
+            MarkerKind::Target => {
+                if let Some(ring) = PathBuilder::from_circle(at.x, at.y, 7.0 * s) {
+                    let outline = stroke(4.6 * s);
+                    pixmap.stroke_path(
+                        &ring,
+                        &paint(rgba(OUTLINE)),
+                        &outline,
+                        Transform::identity(),
+                        None,
+                    );
+                    pixmap.stroke_path(
+                        &ring,
+                        &paint(m.color),
+                        &stroke(2.4 * s),
+                        Transform::identity(),
+                        None,
+                    );
+                }
+                disc(pixmap, at, 1.6 * s, m.color, 1.0 * s);
+            }
+            MarkerKind::Achieved => disc(pixmap, at, 4.0 * s, m.color, 1.2 * s),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_are_clipped_to_the_box() {
+        let (lo, hi) = (Vec2::ZERO, Vec2::splat(10.0));
+        let (a, b) = clip_to_rect(Vec2::new(-5.0, 5.0), Vec2::new(15.0, 5.0), lo, hi).unwrap();
+        assert_eq!((a, b), (Vec2::new(0.0, 5.0), Vec2::new(10.0, 5.0)));
+        assert!(clip_to_rect(Vec2::new(-5.0, -1.0), Vec2::new(15.0, -1.0), lo, hi).is_none());
+        assert!(
+            clip_to_rect(Vec2::new(-1e30, 5.0), Vec2::new(f32::INFINITY, 5.0), lo, hi).is_none()
+        );
+    }
+}

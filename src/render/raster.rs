@@ -1,0 +1,550 @@
+//! Triangle setup, clipping and scan conversion with exact edge functions.
+//!
+//! Vertices are snapped to a fixed-point grid of 1/256 sample and the three edge functions are
+//! evaluated in 64-bit integers, so coverage is exact: with the top-left fill rule a sample on
+//! an edge shared by two triangles belongs to exactly one of them, and a mesh has neither cracks
+//! nor double-blended seams. Each row's covered span is solved from the edge functions directly
+//! (one integer division per edge) instead of testing every sample of the bounding box.
+//!
+//! Sample space has its origin at the image's top-left corner, x right and y down, one unit per
+//! sample; sample `(i, j)` is centred at `(i + ½, j + ½)`. The depth key is affine in screen
+//! space and larger when nearer: 1/w for perspective, minus the distance for orthographic
+//! projections; no far plane is needed. Triangles crossing the near plane or a guard band of
+//! [`GUARD_BAND`] times the image (which bounds the fixed-point range) are clipped in clip
+//! space; an intersection on a shared edge is computed from the edge's endpoints in a canonical
+//! order, so neighbours agree on it bit for bit.
+
+use std::ops::Range;
+
+use glam::{Vec3, Vec3A, Vec4};
+
+/// Fractional bits of fixed-point sample coordinates.
+const SUB_BITS: u32 = 8;
+const ONE: i64 = 1 << SUB_BITS;
+const HALF: i64 = ONE / 2;
+
+/// How far outside the image (in image widths and heights from its centre, NDC units) geometry
+/// is kept before clipping: large enough that clipping is rare, small enough that 8192 pixels
+/// at 8× supersampling stay far inside 64-bit edge functions.
+pub(crate) const GUARD_BAND: f32 = 4.0;
+
+/// `Tri::corners` of a triangle that was not clipped.
+pub(crate) const NOT_CLIPPED: u32 = u32::MAX;
+
+/// A projected vertex in sample space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ScreenVertex {
+    /// Sample-space x.
+    pub x: f32,
+    /// Sample-space y (down).
+    pub y: f32,
+    /// Depth key (larger is nearer).
+    pub z: f32,
+    /// 1/w, for perspective-correct interpolation.
+    pub inv_w: f32,
+}
+
+/// The sample grid and the projection's kind.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Viewport {
+    /// Samples across.
+    pub width: u32,
+    /// Samples down.
+    pub height: u32,
+    /// Whether w is the distance (perspective) or 1 (orthographic).
+    pub perspective: bool,
+    /// Distance of the near plane.
+    pub near: f32,
+}
+
+/// Planes a clip-space point can lie outside of, as [`Viewport::outcode`] bits.
+const PLANES: usize = 5;
+
+impl Viewport {
+    /// Projects clip coordinates `(x, y, d, w)` (inside the near plane and guard band).
+    #[inline]
+    pub fn project(&self, c: Vec4) -> ScreenVertex {
+        let inv_w = 1.0 / c.w;
+        ScreenVertex {
+            x: (c.x * inv_w * 0.5 + 0.5) * self.width as f32,
+            y: (0.5 - c.y * inv_w * 0.5) * self.height as f32,
+            z: if self.perspective { inv_w } else { -c.z },
+            inv_w,
+        }
+    }
+
+    /// Bit `k` set when `c` lies outside plane `k` (near, then the guard band's four sides).
+    #[inline]
+    pub fn outcode(&self, c: Vec4) -> u8 {
+        (0..PLANES).fold(0, |code, k| {
+            code | (((self.distance(k, c) < 0.0) as u8) << k)
+        })
+    }
+
+    /// Signed distance-like value of `c` to plane `k`, non-negative inside.
+    #[inline]
+    fn distance(&self, k: usize, c: Vec4) -> f32 {
+        let g = GUARD_BAND * c.w;
+        match k {
+            0 => c.z - self.near,
+            1 => g - c.x,
+            2 => g + c.x,
+            3 => g - c.y,
+            _ => g + c.y,
+        }
+    }
+
+    /// Clips triangle `tri` (clip coordinates and barycentric coordinates in the source
+    /// triangle) against the planes in `outside` into the convex polygon `out`; returns its
+    /// vertex count (0, or 3 to 8).
+    pub fn clip(&self, tri: [ClipVertex; 3], outside: u8, out: &mut [ClipVertex; 9]) -> usize {
+        let mut scratch = [tri[0]; 9];
+        out[..3].copy_from_slice(&tri);
+        let mut n = 3;
+        for k in (0..PLANES).filter(|k| outside & (1 << k) != 0) {
+            scratch[..n].copy_from_slice(&out[..n]);
+            let mut m = 0;
+            for i in 0..n {
+                let (p, q) = (scratch[i], scratch[(i + 1) % n]);
+                let (dp, dq) = (self.distance(k, p.clip), self.distance(k, q.clip));
+                if dp >= 0.0 {
+                    out[m] = p;
+                    m += 1;
+                }
+                if (dp >= 0.0) != (dq >= 0.0) {
+                    out[m] = intersection(p, dp, q, dq);
+                    m += 1;
+                }
+            }
+            n = m;
+            if n < 3 {
+                return 0;
+            }
+        }
+        n
+    }
+}
+
+/// A sample-space coordinate in fixed point, rounded to the nearest step (halves up). Exact
+/// in f64, and free of the library call `f32::round` makes without SSE4.1.
+#[inline]
+fn snap(c: f32) -> i64 {
+    let v = c as f64 * ONE as f64 + 0.5;
+    let t = v as i64;
+    t - ((t as f64) > v) as i64
+}
+
+/// A vertex during clipping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ClipVertex {
+    /// Clip coordinates `(x, y, d, w)`.
+    pub clip: Vec4,
+    /// Barycentric coordinates in the source triangle.
+    pub bary: Vec3,
+}
+
+/// Where edge `p`–`q` crosses a plane, computed from the endpoints in a fixed order so that
+/// both triangles sharing the edge get the same point.
+fn intersection(p: ClipVertex, dp: f32, q: ClipVertex, dq: f32) -> ClipVertex {
+    let (a, da, b, db) = if p.clip.to_array() < q.clip.to_array() {
+        (p, dp, q, dq)
+    } else {
+        (q, dq, p, dp)
+    };
+    let t = da / (da - db);
+    ClipVertex {
+        clip: a.clip + (b.clip - a.clip) * t,
+        bary: a.bary + (b.bary - a.bary) * t,
+    }
+}
+
+/// A triangle set up for scan conversion and shading. Its fixed-point vertices are ordered so
+/// that the signed area is positive (clockwise on screen, y down).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tri {
+    x: [i32; 3],
+    y: [i32; 3],
+    /// Sample columns that can be covered, clamped to the image.
+    columns: (u32, u32),
+    /// Sample rows that can be covered, clamped to the image.
+    pub rows: (u32, u32),
+    /// Vertex 0 in sample space: the origin of the planes below.
+    pub origin: [f32; 2],
+    /// Value at the origin of (q, u1, u2), where q = Σ bᵢ/wᵢ over the screen-space barycentric
+    /// coordinates bᵢ and uₖ = bₖ/wₖ: all affine in screen space, and the perspective-correct
+    /// weight of vertex k is uₖ/q.
+    pub persp: Vec3A,
+    /// d/dx of (q, u1, u2).
+    pub persp_dx: Vec3A,
+    /// d/dy of (q, u1, u2).
+    pub persp_dy: Vec3A,
+    /// Depth key at the origin and its gradient.
+    z: [f32; 3],
+    /// Range of the depth key over the triangle (interpolation never leaves it).
+    z_range: [f32; 2],
+    /// Source vertex indices: in the order of the planes, or the source triangle's own when
+    /// clipped (then [`Tri::corners`] maps the planes to them).
+    pub verts: [u32; 3],
+    /// Index into the frame's draws.
+    pub draw: u32,
+    /// Index into the frame's clipped-corner table, or [`NOT_CLIPPED`].
+    pub corners: u32,
+    /// ±1: turns the interpolated or geometric normal toward the visible side.
+    pub normal_sign: f32,
+    /// Mip levels of the base colour texture for one sample's and one pixel's footprint.
+    pub levels: [u8; 2],
+}
+
+impl Tri {
+    /// Snaps and sets up a triangle whose samples fall in a `width` × `height` sample grid.
+    /// `keep(counter_clockwise)` decides, before the costly part, whether to go on: it learns
+    /// whether the vertices are counter-clockwise in y-up terms (glTF's front winding, before
+    /// any mirroring). Returns `None` when the triangle has no area, is not kept or covers no
+    /// sample's bounding box, otherwise the triangle (its vertices swapped into clockwise order
+    /// if need be) and that winding.
+    pub fn new(
+        mut v: [ScreenVertex; 3],
+        mut verts: [u32; 3],
+        width: u32,
+        height: u32,
+        keep: impl FnOnce(bool) -> bool,
+    ) -> Option<(Tri, bool)> {
+        let mut x = v.map(|p| snap(p.x));
+        let mut y = v.map(|p| snap(p.y));
+        let area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+        let counter_clockwise = area < 0;
+        if area == 0 || !keep(counter_clockwise) {
+            return None;
+        }
+        if counter_clockwise {
+            v.swap(1, 2);
+            verts.swap(1, 2);
+            x.swap(1, 2);
+            y.swap(1, 2);
+        }
+        // A sample is a candidate if its centre lies within the vertices' extent.
+        let first = |lo: i64| (lo - HALF + ONE - 1).div_euclid(ONE);
+        let end = |hi: i64| (hi - HALF).div_euclid(ONE) + 1;
+        let clamp = |s: i64, size: u32| s.clamp(0, size as i64) as u32;
+        let columns = (
+            clamp(first(*x.iter().min().expect("3")), width),
+            clamp(end(*x.iter().max().expect("3")), width),
+        );
+        let rows = (
+            clamp(first(*y.iter().min().expect("3")), height),
+            clamp(end(*y.iter().max().expect("3")), height),
+        );
+        if columns.0 >= columns.1 || rows.0 >= rows.1 {
+            return None;
+        }
+        // Planes from the snapped positions, in f64 and relative to vertex 0.
+        let unit = 1.0 / ONE as f64;
+        let (e1x, e1y) = ((x[1] - x[0]) as f64 * unit, (y[1] - y[0]) as f64 * unit);
+        let (e2x, e2y) = ((x[2] - x[0]) as f64 * unit, (y[2] - y[0]) as f64 * unit);
+        let den = e1x * e2y - e1y * e2x;
+        let l1 = [e2y / den, -e2x / den];
+        let l2 = [-e1y / den, e1x / den];
+        // A value with these vertex values, as (at the origin, d/dx, d/dy).
+        let plane = |a: f64, b: f64, c: f64| {
+            [
+                a,
+                l1[0] * (b - a) + l2[0] * (c - a),
+                l1[1] * (b - a) + l2[1] * (c - a),
+            ]
+        };
+        let z = plane(v[0].z as f64, v[1].z as f64, v[2].z as f64);
+        let iw = v.map(|p| p.inv_w as f64);
+        let q = plane(iw[0], iw[1], iw[2]);
+        let u1 = plane(0.0, iw[1], 0.0);
+        let u2 = plane(0.0, 0.0, iw[2]);
+        let column = |k: usize| Vec3A::new(q[k] as f32, u1[k] as f32, u2[k] as f32);
+        Some((
+            Tri {
+                x: x.map(|c| c as i32),
+                y: y.map(|c| c as i32),
+                columns,
+                rows,
+                origin: [x[0] as f32 / ONE as f32, y[0] as f32 / ONE as f32],
+                persp: column(0),
+                persp_dx: column(1),
+                persp_dy: column(2),
+                z: z.map(|c| c as f32),
+                z_range: [
+                    v[0].z.min(v[1].z).min(v[2].z),
+                    v[0].z.max(v[1].z).max(v[2].z),
+                ],
+                verts,
+                draw: 0,
+                corners: NOT_CLIPPED,
+                normal_sign: 1.0,
+                levels: [0, 0],
+            },
+            counter_clockwise,
+        ))
+    }
+
+    /// The triangle's area in samples².
+    pub fn area(&self) -> f32 {
+        let (x, y) = (self.x.map(|c| c as i64), self.y.map(|c| c as i64));
+        let twice = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+        (twice as f64 * 0.5 / (ONE * ONE) as f64) as f32
+    }
+
+    /// Mean depth key of the corners (for sorting blended triangles).
+    pub fn depth_key(&self) -> f32 {
+        0.5 * (self.z_range[0] + self.z_range[1])
+    }
+
+    /// Calls `f(y, x_start..x_end)` for the covered span of every row in `rows`, top to bottom.
+    #[inline]
+    pub fn spans(&self, rows: Range<u32>, mut f: impl FnMut(u32, Range<u32>)) {
+        let (x, y) = (self.x.map(|c| c as i64), self.y.map(|c| c as i64));
+        for sy in self.rows.0.max(rows.start)..self.rows.1.min(rows.end) {
+            let py = sy as i64 * ONE + HALF;
+            let (mut lo, mut hi) = (self.columns.0 as i64, self.columns.1 as i64);
+            for e in 0..3 {
+                let (ax, ay, bx, by) = (x[e], y[e], x[(e + 1) % 3], y[(e + 1) % 3]);
+                let (dx, dy) = (bx - ax, by - ay);
+                // Top-left rule: a sample exactly on a top or left edge is inside.
+                let bias = if dy < 0 || (dy == 0 && dx > 0) { 0 } else { -1 };
+                // Edge function at sample column s: base + step·s, inside when >= 0.
+                let step = -dy * ONE;
+                let base = -dy * (HALF - ax) + dx * (py - ay) + bias;
+                if step > 0 {
+                    lo = lo.max(-base.div_euclid(step));
+                } else if step < 0 {
+                    hi = hi.min(base.div_euclid(-step) + 1);
+                } else if base < 0 {
+                    hi = lo;
+                }
+            }
+            if lo < hi {
+                f(sy, lo as u32..hi as u32);
+            }
+        }
+    }
+
+    /// The depth key along row `sy`: `row.at(x)` for sample column x.
+    #[inline]
+    pub fn row_depth(&self, sy: u32) -> RowDepth {
+        let dy = sy as f32 + 0.5 - self.origin[1];
+        RowDepth {
+            base: self.z[0] + self.z[2] * dy,
+            slope: self.z[1],
+            origin: self.origin[0],
+            range: self.z_range,
+        }
+    }
+
+    /// Calls `f(x, y, depth)` for every covered sample in rows `rows`, row by row, left to right.
+    #[inline]
+    pub fn raster(&self, rows: Range<u32>, mut f: impl FnMut(u32, u32, f32)) {
+        self.spans(rows, |sy, span| {
+            let depth = self.row_depth(sy);
+            for sx in span {
+                f(sx, sy, depth.at(sx));
+            }
+        });
+    }
+}
+
+/// The depth key along one row of a triangle.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RowDepth {
+    base: f32,
+    slope: f32,
+    origin: f32,
+    range: [f32; 2],
+}
+
+impl RowDepth {
+    /// The depth key at sample column `sx`.
+    #[inline(always)]
+    pub fn at(&self, sx: u32) -> f32 {
+        (self.base + self.slope * (sx as f32 + 0.5 - self.origin))
+            .clamp(self.range[0], self.range[1])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f32, y: f32, z: f32) -> ScreenVertex {
+        ScreenVertex {
+            x,
+            y,
+            z,
+            inv_w: 1.0,
+        }
+    }
+
+    fn tri(a: ScreenVertex, b: ScreenVertex, c: ScreenVertex) -> Tri {
+        Tri::new([a, b, c], [0, 1, 2], 64, 64, |_| true)
+            .expect("a visible triangle")
+            .0
+    }
+
+    /// How many times each sample of a 64×64 grid is covered by `tris`.
+    fn coverage(tris: &[Tri]) -> Vec<u32> {
+        let mut count = vec![0u32; 64 * 64];
+        for t in tris {
+            t.raster(0..64, |x, y, _| count[(y * 64 + x) as usize] += 1);
+        }
+        count
+    }
+
+    #[test]
+    fn a_right_triangle_covers_the_samples_strictly_inside_plus_its_top_left_edges() {
+        // Legs of 8 along the axes: the 8 sample centres on the hypotenuse (a right edge) are
+        // out, the 28 below it are in.
+        let t = tri(v(0.0, 0.0, 0.0), v(8.0, 0.0, 0.0), v(0.0, 8.0, 0.0));
+        assert_eq!(coverage(&[t]).iter().sum::<u32>(), 28);
+        // The other half of the square gets the diagonal: 36.
+        let u = tri(v(8.0, 0.0, 0.0), v(8.0, 8.0, 0.0), v(0.0, 8.0, 0.0));
+        assert_eq!(coverage(&[u]).iter().sum::<u32>(), 36);
+        // Shifted by half a sample, the legs pass through sample centres: the left and top
+        // edges take them (8 + 7 + ... + 1 = 36), the hypotenuse does not.
+        let w = tri(v(0.5, 0.5, 0.0), v(8.5, 0.5, 0.0), v(0.5, 8.5, 0.0));
+        assert_eq!(coverage(&[w]).iter().sum::<u32>(), 36);
+    }
+
+    #[test]
+    fn triangles_sharing_edges_cover_every_sample_exactly_once() {
+        // A fan of awkward triangles around an off-grid centre, tiling an inner rectangle,
+        // with edges through sample centres and at arbitrary slopes, in both windings.
+        let c = v(31.5, 20.5, 0.0);
+        let ring = [
+            (3.0, 2.5),
+            (20.25, 2.5),
+            (60.5, 2.5),
+            (60.5, 30.0),
+            (60.5, 61.0),
+            (33.3, 61.0),
+            (3.0, 61.0),
+            (3.0, 40.5),
+        ]
+        .map(|(x, y)| v(x, y, 0.0));
+        let tris: Vec<Tri> = (0..ring.len())
+            .map(|i| {
+                let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+                if i % 2 == 0 {
+                    tri(c, a, b)
+                } else {
+                    tri(c, b, a)
+                }
+            })
+            .collect();
+        let count = coverage(&tris);
+        for sy in 0..64u32 {
+            for sx in 0..64u32 {
+                let (cx, cy) = (sx as f32 + 0.5, sy as f32 + 0.5);
+                let inside = (3.0..60.5).contains(&cx) && (2.5..61.0).contains(&cy);
+                assert_eq!(
+                    count[(sy * 64 + sx) as usize],
+                    inside as u32,
+                    "sample ({sx}, {sy})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn depth_interpolates_across_the_triangle_and_winding_is_reported() {
+        let (t, ccw) = Tri::new(
+            [v(0.0, 0.0, 1.0), v(16.0, 0.0, 1.0), v(0.0, 16.0, 0.0)],
+            [0, 1, 2],
+            64,
+            64,
+            |_| true,
+        )
+        .unwrap();
+        assert!(
+            !ccw,
+            "clockwise on a y-down screen is clockwise in y-up terms"
+        );
+        let mut depth = vec![f32::NAN; 64 * 64];
+        t.raster(0..64, |x, y, z| depth[(y * 64 + x) as usize] = z);
+        // z falls from 1 at the top edge to 0 at the bottom vertex, following y.
+        assert!((depth[0] - (1.0 - 0.5 / 16.0)).abs() < 1e-6);
+        assert!((depth[(10 * 64 + 2) as usize] - (1.0 - 10.5 / 16.0)).abs() < 1e-6);
+        let (u, ccw) = Tri::new(
+            [v(0.0, 0.0, 1.0), v(0.0, 16.0, 0.0), v(16.0, 0.0, 1.0)],
+            [0, 1, 2],
+            64,
+            64,
+            |_| true,
+        )
+        .unwrap();
+        assert!(ccw);
+        assert_eq!(u.verts, [0, 2, 1], "swapped into clockwise order");
+    }
+
+    #[test]
+    fn degenerate_and_off_screen_triangles_are_dropped() {
+        assert!(Tri::new(
+            [v(0.0, 0.0, 0.0), v(5.0, 5.0, 0.0), v(10.0, 10.0, 0.0)],
+            [0, 1, 2],
+            64,
+            64,
+            |_| true
+        )
+        .is_none());
+        assert!(Tri::new(
+            [v(-9.0, 0.0, 0.0), v(-1.0, 0.0, 0.0), v(-5.0, 9.0, 0.0)],
+            [0, 1, 2],
+            64,
+            64,
+            |_| true
+        )
+        .is_none());
+        assert!(Tri::new(
+            [v(1.1, 1.1, 0.0), v(1.4, 1.1, 0.0), v(1.1, 1.4, 0.0)],
+            [0, 1, 2],
+            64,
+            64,
+            |_| true
+        )
+        .is_none());
+    }
+
+    #[test]
+    fn clipping_at_the_near_plane_keeps_the_part_in_front_and_agrees_on_shared_edges() {
+        let vp = Viewport {
+            width: 64,
+            height: 64,
+            perspective: true,
+            near: 0.5,
+        };
+        let cv = |x: f32, y: f32, d: f32, bary: Vec3| ClipVertex {
+            clip: Vec4::new(x, y, d, d),
+            bary,
+        };
+        let (a, b) = (cv(0.0, 0.0, 2.0, Vec3::X), cv(0.3, 0.0, -1.0, Vec3::Y));
+        let c = cv(0.0, 0.3, 2.0, Vec3::Z);
+        let mut out = [a; 9];
+        let n = vp.clip([a, b, c], vp.outcode(b.clip), &mut out);
+        assert_eq!(n, 4);
+        for p in &out[..n] {
+            assert!(p.clip.z >= 0.5 - 1e-6);
+            assert!((p.bary.x + p.bary.y + p.bary.z - 1.0).abs() < 1e-6);
+        }
+        // The neighbour across a-b, listed the other way round, gets the same crossing point.
+        let d = cv(0.3, 0.3, 2.0, Vec3::Z);
+        let mut other = [a; 9];
+        let m = vp.clip([b, a, d], vp.outcode(b.clip), &mut other);
+        let crossing = |poly: &[ClipVertex]| {
+            poly.iter()
+                .find(|p| (p.clip.z - 0.5).abs() < 1e-6 && p.clip.y == 0.0)
+                .map(|p| p.clip)
+        };
+        assert_eq!(crossing(&out[..n]), crossing(&other[..m]));
+        // Entirely behind: nothing.
+        let behind = [
+            cv(0.0, 0.0, -1.0, Vec3::X),
+            cv(1.0, 0.0, -1.0, Vec3::Y),
+            cv(0.0, 1.0, -2.0, Vec3::Z),
+        ];
+        assert_eq!(vp.clip(behind, 1, &mut out), 0);
+    }
+}

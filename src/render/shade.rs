@@ -1,0 +1,205 @@
+//! Shading of one point: perspective-correct attributes, material colour and lighting.
+//!
+//! The rasteriser only finds which triangle is nearest at each sample (a visibility buffer);
+//! shading runs afterwards on what is visible (see [`super::frame`] for where), so hidden
+//! surfaces cost nothing to shade. Attributes come from planes that are affine in screen space
+//! (the barycentric coordinates divided by w) and one division, which a normal, needing only a
+//! direction, does without.
+//!
+//! Lighting is a preview's, not a physically based renderer's: a key light from just above and
+//! to the left of the camera (Lambert) plus a sky/ground hemisphere ambient, so silhouettes turn
+//! darker than the flat background and the form reads from any view. Everything is computed in
+//! linear light: glTF's factors and vertex colours are linear, textures are sRGB-encoded and
+//! decoded by [`SRGB_TO_LINEAR`]; the image is encoded back to sRGB by [`linear_to_srgb8`].
+
+use std::sync::LazyLock;
+
+use glam::{Vec3, Vec3A, Vec4};
+
+use super::raster::Tri;
+use super::scene::Draw;
+use crate::mesh::AlphaMode;
+
+/// The key light's strength.
+const KEY: f32 = 0.78;
+/// Ambient light from above (a normal pointing up receives this much).
+const SKY: f32 = 0.30;
+/// Ambient light from below.
+const GROUND: f32 = 0.10;
+
+/// sRGB 8-bit code to linear intensity.
+pub(crate) static SRGB_TO_LINEAR: LazyLock<[f32; 256]> = LazyLock::new(|| {
+    std::array::from_fn(|i| {
+        let c = i as f32 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    })
+});
+
+/// Entries of the linear-to-sRGB table: fine enough that neighbouring entries never skip an
+/// 8-bit code.
+pub(crate) const ENCODE_STEPS: usize = 4096;
+
+/// Linear intensity in steps of 1/[`ENCODE_STEPS`] to an sRGB 8-bit code.
+pub(crate) static LINEAR_TO_SRGB: LazyLock<Vec<u8>> = LazyLock::new(|| {
+    (0..=ENCODE_STEPS)
+        .map(|i| {
+            let l = i as f32 / ENCODE_STEPS as f32;
+            let c = if l <= 0.003_130_8 {
+                l * 12.92
+            } else {
+                1.055 * l.powf(1.0 / 2.4) - 0.055
+            };
+            (c * 255.0 + 0.5) as u8
+        })
+        .collect()
+});
+
+/// Linear intensity (clamped to [0, 1]) to an sRGB 8-bit code.
+#[inline]
+pub(crate) fn linear_to_srgb8(l: f32) -> u8 {
+    LINEAR_TO_SRGB[(l.clamp(0.0, 1.0) * ENCODE_STEPS as f32 + 0.5) as usize]
+}
+
+/// The area a shading result stands for, which picks the texture's mip level.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Footprint {
+    /// One sample.
+    Sample = 0,
+    /// A whole pixel (`ssaa`² samples).
+    Pixel = 1,
+}
+
+/// Shades the samples of a frame's triangles.
+pub(crate) struct Shader<'a> {
+    /// The frame's draws.
+    pub draws: &'a [Draw<'a>],
+    /// The frame's triangles.
+    pub tris: &'a [Tri],
+    /// Barycentric coordinates, in the source triangle, of the corners of clipped triangles.
+    pub corners: &'a [[Vec3; 3]],
+    /// Unit direction toward the key light, world space.
+    pub light: Vec3A,
+}
+
+impl Shader<'_> {
+    /// Perspective-correct weights of the triangle's source vertices at sample-space `(x, y)`,
+    /// scaled by a positive factor q (they sum to q), and q: a direction needs no division.
+    #[inline(always)]
+    fn scaled_weights(&self, tri: &Tri, x: f32, y: f32) -> (Vec3A, f32) {
+        let dx = x - tri.origin[0];
+        let dy = y - tri.origin[1];
+        let p = tri.persp + tri.persp_dx * dx + tri.persp_dy * dy;
+        let w = Vec3A::new(p.x - p.y - p.z, p.y, p.z);
+        let w = match self.corners.get(tri.corners as usize) {
+            Some([c0, c1, c2]) => {
+                Vec3A::from(*c0) * w.x + Vec3A::from(*c1) * w.y + Vec3A::from(*c2) * w.z
+            }
+            None => w,
+        };
+        (w, p.x)
+    }
+
+    /// Base colour (linear RGB, alpha) of draw `d` at scaled weights `(w, q)`.
+    #[inline(always)]
+    fn base_color(&self, d: &Draw, tri: &Tri, (w, q): (Vec3A, f32), footprint: Footprint) -> Vec4 {
+        let mut color = d.base_color;
+        if d.texture.is_none() && d.colors.is_none() {
+            return color;
+        }
+        let [a, b, c] = tri.verts.map(|v| v as usize);
+        let w = w * (1.0 / q);
+        if let (Some(t), Some(uv)) = (&d.texture, d.uv) {
+            let st = uv[a] * w.x + uv[b] * w.y + uv[c] * w.z;
+            color *= t
+                .texture
+                .sample(tri.levels[footprint as usize], st, t.wrap_s, t.wrap_t);
+        }
+        if let Some(colors) = d.colors {
+            color *= colors[a] * w.x + colors[b] * w.y + colors[c] * w.z;
+        }
+        color
+    }
+
+    /// The material's alpha at sample-space `(x, y)` (for alpha masks).
+    #[inline]
+    pub fn alpha(&self, t: u32, x: f32, y: f32) -> f32 {
+        let tri = &self.tris[t as usize];
+        let d = &self.draws[tri.draw as usize];
+        self.base_color(d, tri, self.scaled_weights(tri, x, y), Footprint::Sample)
+            .w
+    }
+
+    /// The lit colour of triangle `t` at sample-space `(x, y)`, texture filtered for
+    /// `footprint`: linear RGB premultiplied by alpha (alpha is 1 except for blended materials).
+    #[inline(always)]
+    pub fn shade(&self, t: u32, x: f32, y: f32, footprint: Footprint) -> Vec4 {
+        let tri = &self.tris[t as usize];
+        let d = &self.draws[tri.draw as usize];
+        let weights = self.scaled_weights(tri, x, y);
+        let w = weights.0;
+        let [a, b, c] = tri.verts.map(|v| v as usize);
+        let normal = match d.normals {
+            Some(n) => Vec3A::from(n[a]) * w.x + Vec3A::from(n[b]) * w.y + Vec3A::from(n[c]) * w.z,
+            None => {
+                let p = d.positions;
+                Vec3A::from(p[b] - p[a]).cross(Vec3A::from(p[c] - p[a]))
+            }
+        } * tri.normal_sign;
+        let base = self.base_color(d, tri, weights, footprint);
+        let rgb = base.truncate() * light(normal, self.light);
+        match d.alpha {
+            AlphaMode::Blend => {
+                let alpha = base.w.clamp(0.0, 1.0);
+                (rgb * alpha).extend(alpha)
+            }
+            AlphaMode::Opaque | AlphaMode::Mask(_) => rgb.extend(1.0),
+        }
+    }
+}
+
+/// The light reaching a surface with normal direction `n` (any length; a zero normal gets the
+/// mean ambient).
+#[inline(always)]
+fn light(n: Vec3A, key: Vec3A) -> f32 {
+    let length2 = n.length_squared();
+    let inv = if length2 > 0.0 {
+        1.0 / length2.sqrt()
+    } else {
+        0.0
+    };
+    let hemisphere = 0.5 + 0.5 * n.y * inv;
+    GROUND + (SKY - GROUND) * hemisphere + KEY * (n.dot(key) * inv).max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_tables_round_trip_every_code() {
+        for i in 0..=255u8 {
+            assert_eq!(linear_to_srgb8(SRGB_TO_LINEAR[i as usize]), i);
+        }
+        assert_eq!(linear_to_srgb8(-1.0), 0);
+        assert_eq!(linear_to_srgb8(7.0), 255);
+        assert_eq!(linear_to_srgb8(f32::NAN), 0);
+    }
+
+    #[test]
+    fn surfaces_facing_the_key_light_are_brightest_and_none_are_black() {
+        let key = Vec3A::Z;
+        let facing = light(key * 3.0, key);
+        let side = light(Vec3A::X, key);
+        let away = light(-key, key);
+        assert!(
+            facing > side && side >= away && away > 0.1,
+            "{facing} {side} {away}"
+        );
+        assert!(light(Vec3A::Y, key) > light(Vec3A::NEG_Y, key));
+        assert_eq!(light(Vec3A::ZERO, key), GROUND + 0.5 * (SKY - GROUND));
+    }
+}

@@ -1,0 +1,246 @@
+//! `rigpose render` and `rigpose thumbnails`: outputs, summaries, failures and exit codes.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::{shared_models, write_gltf, Builder};
+use serde_json::json;
+
+struct Run {
+    code: i32,
+    stderr: String,
+}
+
+fn rigpose(args: &[&str]) -> Run {
+    let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
+        .args(args)
+        .output()
+        .unwrap();
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+fn sample() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("samples/humanoid.glb")
+        .display()
+        .to_string()
+}
+
+fn png_size(path: &Path) -> (u32, u32) {
+    image::image_dimensions(path).unwrap()
+}
+
+#[test]
+fn render_writes_a_png_of_the_requested_size_the_same_every_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.png"), dir.path().join("b.png"));
+    let pose = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/poses/wave.json");
+    for out in [&a, &b] {
+        let args = [
+            "render",
+            &sample(),
+            "--pose",
+            &pose.display().to_string(),
+            "-o",
+            &out.display().to_string(),
+            "--size",
+            "96x64",
+            "--view",
+            "front",
+            "--skeleton",
+        ];
+        let r = rigpose(&args);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        assert!(r.stderr.starts_with("wrote "), "{}", r.stderr);
+    }
+    assert_eq!(png_size(&a), (96, 64));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}
+
+#[test]
+fn bad_render_arguments_are_one_line_errors_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.png").display().to_string();
+    let jpg = dir.path().join("out.jpg").display().to_string();
+    let model = sample();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--size", "0x0"],
+            "--size 0x0: each side must be 1 to 8192 pixels",
+        ),
+        (
+            vec!["--size", "9000x100"],
+            "--size 9000x100: each side must be 1 to 8192 pixels",
+        ),
+        (vec!["--size", "big"], "--size big: expected WIDTHxHEIGHT"),
+        (vec!["--ssaa", "0"], "--ssaa 0: expected 1 to 8"),
+        (vec!["--fov", "180"], "--fov 180: the field of view"),
+        (
+            vec!["--background", "red"],
+            "--background red: expected RRGGBB",
+        ),
+        (vec!["--camera", "0"], "camera 0: the file has 0 camera(s)"),
+    ];
+    for (extra, needle) in cases {
+        let mut args = vec!["render", &model, "-o", &out];
+        args.extend(extra);
+        let r = rigpose(&args);
+        assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
+        assert_eq!(r.stderr.lines().count(), 1, "{args:?}: {}", r.stderr);
+        assert!(
+            r.stderr.starts_with("rigpose: error: ") && r.stderr.contains(needle),
+            "{args:?}: {}",
+            r.stderr
+        );
+        assert!(!Path::new(&out).exists());
+    }
+    let r = rigpose(&["render", &model, "-o", &jpg]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("the output must be a .png file"),
+        "{}",
+        r.stderr
+    );
+    let missing = dir.path().join("missing.glb").display().to_string();
+    let r = rigpose(&["render", &missing, "-o", &out]);
+    assert_eq!((r.code, r.stderr.lines().count()), (2, 1), "{}", r.stderr);
+}
+
+#[test]
+fn thumbnails_render_every_model_skip_failures_and_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let models = dir.path().join("models");
+    std::fs::create_dir_all(models.join("more")).unwrap();
+    std::fs::copy(sample(), models.join("hero.glb")).unwrap();
+    std::fs::copy(sample(), models.join("more/hero.glb")).unwrap();
+    std::fs::copy(
+        shared_models().join("simple_skin.gltf"),
+        models.join("more/simple.gltf"),
+    )
+    .unwrap();
+    std::fs::write(models.join("broken.glb"), b"not a glb").unwrap();
+    std::fs::write(models.join("notes.txt"), b"ignored").unwrap();
+    let out = dir.path().join("thumbs");
+    let args = [
+        "thumbnails",
+        &models.display().to_string(),
+        "-o",
+        &out.display().to_string(),
+        "--size",
+        "64x48",
+        "--jobs",
+        "2",
+    ];
+    let r = rigpose(&args);
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    let lines: Vec<&str> = r.stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{}", r.stderr);
+    assert!(
+        lines[0].starts_with("rigpose: error: ") && lines[0].contains("broken.glb"),
+        "{}",
+        lines[0]
+    );
+    assert!(
+        lines[1].starts_with("rendered 3 of 4 files in ") && lines[1].ends_with(" s; 1 failed"),
+        "{}",
+        lines[1]
+    );
+    // Sorted: broken.glb, hero.glb, more/hero.glb, more/simple.gltf.
+    for name in ["hero.png", "hero-2.png", "simple.png"] {
+        assert_eq!(png_size(&out.join(name)), (64, 48), "{name}");
+    }
+    assert!(!out.join("broken.png").exists());
+}
+
+#[test]
+fn thumbnails_refuse_bad_arguments_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("thumbs").display().to_string();
+    let empty = dir.path().join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let missing = dir.path().join("missing").display().to_string();
+    for (args, needle) in [
+        (vec!["thumbnails", &missing, "-o", &out], "missing"),
+        (
+            vec!["thumbnails", empty.to_str().unwrap(), "-o", &out],
+            "no .gltf or .glb files found",
+        ),
+        (
+            vec!["thumbnails", &sample(), "-o", &out, "--jobs", "0"],
+            "--jobs 0",
+        ),
+        (
+            vec!["thumbnails", &sample(), "-o", &out, "--size", "0x5"],
+            "--size 0x5",
+        ),
+    ] {
+        let r = rigpose(&args);
+        assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
+        assert!(
+            r.stderr.starts_with("rigpose: error: ") && r.stderr.contains(needle),
+            "{args:?}: {}",
+            r.stderr
+        );
+    }
+}
+
+#[test]
+fn the_file_camera_is_used_and_bad_indices_are_refused() {
+    // A triangle facing +Z, a camera 3 units in front of it, and a camera no node uses.
+    let mut b = Builder::default();
+    let pos = b.floats("VEC3", &[-1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0, 0.0]);
+    let perspective = json!({"type": "perspective", "perspective": {"yfov": 0.9, "znear": 0.01}});
+    let doc = b.document(json!({
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1]}],
+        "nodes": [{"mesh": 0}, {"camera": 0, "translation": [0.0, 0.0, 3.0]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos}}]}],
+        "cameras": [perspective.clone(), perspective],
+    }));
+    let (dir, model) = write_gltf(&doc);
+    let model = model.display().to_string();
+    let out = dir.path().join("view.png");
+    let out_s = out.display().to_string();
+    let args = [
+        "render",
+        &model,
+        "-o",
+        &out_s,
+        "--size",
+        "32x32",
+        "--camera",
+        "0",
+        "--background",
+        "000000",
+    ];
+    let r = rigpose(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let img = image::open(&out).unwrap().to_rgba8();
+    assert!(
+        img.get_pixel(16, 16).0[0] > 100,
+        "the triangle is in the middle: {:?}",
+        img.get_pixel(16, 16)
+    );
+    assert_eq!(
+        img.get_pixel(0, 0).0,
+        [0, 0, 0, 255],
+        "and does not reach the corner"
+    );
+    for (n, needle) in [
+        ("1", "cameras[1]: no node uses the camera"),
+        ("2", "camera 2: the file has 2 camera(s)"),
+    ] {
+        let r = rigpose(&["render", &model, "-o", &out_s, "--camera", n]);
+        assert_eq!(r.code, 2, "{}", r.stderr);
+        assert!(r.stderr.contains(needle), "{}", r.stderr);
+    }
+    let r = rigpose(&[
+        "render", &model, "-o", &out_s, "--camera", "0", "--view", "front",
+    ]);
+    assert_eq!(r.code, 2, "--camera conflicts with --view: {}", r.stderr);
+}
