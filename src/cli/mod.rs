@@ -6,7 +6,9 @@ mod diff;
 mod edits;
 mod inspect;
 mod pose;
+mod render;
 mod sample;
+mod thumbnails;
 
 use std::process::ExitCode;
 
@@ -33,6 +35,10 @@ enum Command {
     /// Benchmark the IK solvers on random reachable problems (TRAC-IK style).
     #[command(name = "bench-ik")]
     BenchIk(bench_ik::Args),
+    /// Render a PNG preview of a posed model.
+    Render(render::Args),
+    /// Render PNG thumbnails of every model in some folders, in parallel.
+    Thumbnails(thumbnails::Args),
 }
 
 /// An error to report on stderr, with the exit code to use.
@@ -70,6 +76,8 @@ pub fn run() -> ExitCode {
         Command::Sample(args) => sample::run(args),
         Command::BenchIk(args) => bench_ik::run(args),
         Command::Diff(args) => diff::run(args),
+        Command::Render(args) => render::run(args),
+        Command::Thumbnails(args) => thumbnails::run(args),
     };
     match result {
         Ok(code) => code,

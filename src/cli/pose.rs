@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::Args as ClapArgs;
 
 use super::edits::PoseArgs;
+use super::render::{check_png_path, ik_markers, write_png, RenderArgs};
 use super::{warn, CliError};
 use rigpose::gltf_io::{load, write_posed, WriteOptions};
 
@@ -37,6 +38,11 @@ pub struct Args {
     /// Exit with code 3 when IK does not reach every target.
     #[arg(long)]
     pub strict: bool,
+    /// Also render a PNG preview of the pose (same options as `rigpose render`).
+    #[arg(long, value_name = "OUT.png")]
+    pub preview: Option<PathBuf>,
+    #[command(flatten)]
+    pub render: RenderArgs,
 }
 
 /// Exit code when `--strict` and a target was not reached.
@@ -44,6 +50,14 @@ const EXIT_UNREACHED: u8 = 3;
 
 /// Runs `rigpose pose`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    if let Some(p) = &args.preview {
+        check_png_path(p)?;
+    }
+    let render_options = args
+        .preview
+        .as_ref()
+        .map(|_| args.render.to_options((512, 512)))
+        .transpose()?;
     let file = load(&args.model)?;
     if file.rig.skins.is_empty() {
         return Err(format!(
@@ -65,7 +79,25 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         bake: args.bake,
         force: args.force,
     };
+    // Render before writing anything, so a failed preview leaves no output behind.
+    let preview = match (&args.preview, render_options) {
+        (Some(path), Some(mut render_options)) => {
+            if args.render.targets {
+                render_options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
+            }
+            let pixmap = rigpose::render::render(&file.rig, &pose, &render_options)
+                .map_err(|e| format!("{}: {e}", args.model.display()))?;
+            Some((path, pixmap))
+        }
+        _ => None,
+    };
     let summary = write_posed(&file, &pose, &args.output, options)?;
+    if let Some((path, pixmap)) = &preview {
+        write_png(pixmap, path)?;
+        if !args.quiet {
+            eprintln!("wrote {}", path.display());
+        }
+    }
     if !args.quiet {
         let baked = if args.bake {
             format!(", {} mesh instance(s) baked", summary.baked_instances)

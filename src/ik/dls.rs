@@ -20,7 +20,8 @@ use nalgebra::{linalg::Cholesky, DMatrix, DVector, Dyn};
 
 use super::problem::{Layout, Regularization};
 use super::workspace::{
-    analytic_jacobian, apply_step, finite_difference_jacobian, residuals, Workspace,
+    analytic_jacobian, apply_step_raw, finite_difference_jacobian, project_limits_tracking,
+    residuals, zero_frozen_columns, Workspace,
 };
 use super::{residuals_converged, trial_cost, IkParams, IkProblem, JacobianKind, StopReason};
 use crate::fk::forward_kinematics;
@@ -107,6 +108,7 @@ pub fn solve(
         iterations += 1;
         if need_jacobian {
             jacobian(skeleton, problem, params, pose, ws);
+            zero_frozen_columns(ws);
             problem.offset_from_reference(&ws.layout, pose, &ws.reference, &mut ws.offsets);
             for (o, s) in ws.offsets.iter_mut().zip(&ws.layout.scale) {
                 *o /= *s as f64;
@@ -129,7 +131,7 @@ pub fn solve(
         }
         clamp_step(&mut ws.delta);
         ws.trial.locals.clone_from(&pose.locals);
-        apply_step(
+        apply_step_raw(
             skeleton,
             problem,
             &ws.layout,
@@ -137,6 +139,7 @@ pub fn solve(
             &mut ws.trial,
             &ws.delta,
         );
+        project_limits_tracking(problem, &ws.layout, &mut ws.trial, &mut ws.blocked);
         let mut trial = trial_cost(skeleton, problem, ws);
         if penalty {
             trial += penalty_cost(
@@ -157,9 +160,14 @@ pub fn solve(
             mu = (mu * 0.5).max(MU_MIN);
             pull = 1.0;
             need_jacobian = true;
+            ws.frozen.iter_mut().for_each(|f| *f = false);
             if gain <= 1e-14 * (1.0 + cost) && ws.delta.amax() < 1e-7 {
                 return (iterations, StopReason::Stalled);
             }
+        } else if freeze_blocked(ws) {
+            // The limits cut the step: retry without the joints that sit at their limits
+            // (an active set), at the same damping.
+            need_jacobian = false;
         } else {
             mu *= 4.0;
             pull *= 0.5;
@@ -189,6 +197,22 @@ fn offset_norm(
         .zip(&layout.scale)
         .map(|(o, s)| (o / *s as f64).powi(2))
         .sum()
+}
+
+/// Freezes the joints whose limits cut the last trial step and drops their columns; false if
+/// there were none to freeze.
+fn freeze_blocked(ws: &mut Workspace) -> bool {
+    let mut any = false;
+    for k in 0..ws.frozen.len() {
+        if ws.blocked[k] && !ws.frozen[k] {
+            ws.frozen[k] = true;
+            any = true;
+        }
+    }
+    if any {
+        zero_frozen_columns(ws);
+    }
+    any
 }
 
 /// y = (JJᵀ + μI)⁻¹ r, δ = Jᵀ y. Leaves the undamped JJᵀ in `a_m2` for the null-space pull.

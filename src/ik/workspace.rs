@@ -56,6 +56,10 @@ pub struct Workspace {
     pub offsets: Vec<f64>,
     /// θ − θ_ref of a trial pose (n).
     pub offsets_trial: Vec<f64>,
+    /// Per entry of `layout.nodes`: the last trial step was cut by the joint's limit.
+    pub blocked: Vec<bool>,
+    /// Per entry of `layout.nodes`: the joint sits at its limit and is left out of the step.
+    pub frozen: Vec<bool>,
 }
 
 impl Workspace {
@@ -63,6 +67,7 @@ impl Workspace {
     pub fn new(skeleton: &Skeleton, problem: &IkProblem) -> Workspace {
         let layout = problem.layout(skeleton);
         let n = layout.dofs.len();
+        let nodes = layout.nodes.len();
         let m = residual_count(problem);
         Workspace {
             layout,
@@ -85,6 +90,8 @@ impl Workspace {
             z2: DVector::zeros(n),
             offsets: vec![0.0; n],
             offsets_trial: vec![0.0; n],
+            blocked: vec![false; nodes],
+            frozen: vec![false; nodes],
         }
     }
 
@@ -304,6 +311,38 @@ pub fn apply_step(
 ) {
     apply_step_raw(skeleton, problem, layout, world, pose, delta);
     project_limits(problem, layout, pose);
+}
+
+/// Projects the moving joints onto their limits and records, per layout node, whether the
+/// projection cut the rotation (the step pushed the joint against its limit).
+pub fn project_limits_tracking(
+    problem: &IkProblem,
+    layout: &Layout,
+    pose: &mut Pose,
+    blocked: &mut [bool],
+) {
+    for (k, &node) in layout.nodes.iter().enumerate() {
+        blocked[k] = false;
+        if let Some(limit) = &problem.limits[node] {
+            let rest = problem.rest_rotations[node];
+            let offset = rest.inverse() * pose.locals[node].rotation;
+            let projected = limit.project(offset);
+            blocked[k] = projected.dot(offset).abs() < 1.0 - 1e-9;
+            pose.locals[node].rotation = (rest * projected).normalize();
+        }
+    }
+}
+
+/// Zeroes the Jacobian columns of the frozen joints (their DoFs take no part in the step).
+pub fn zero_frozen_columns(ws: &mut Workspace) {
+    for (k, range) in ws.layout.node_dofs.iter().enumerate() {
+        if ws.frozen[k] {
+            for c in range.clone() {
+                ws.jt.row_mut(c).fill(0.0);
+                ws.j.column_mut(c).fill(0.0);
+            }
+        }
+    }
 }
 
 /// Projects the moving joints onto their limits.
