@@ -8,11 +8,13 @@
 
 pub mod animation;
 pub mod atomic;
+pub mod check;
 pub mod diff;
 pub mod fk;
 pub mod geometry;
 pub mod gltf_io;
 pub mod ik;
+pub mod image_io;
 pub mod inspect;
 pub mod mesh;
 pub mod pose;
@@ -22,6 +24,7 @@ pub mod rig;
 pub mod sample;
 pub mod skeleton;
 pub mod skin;
+pub mod testing;
 pub mod transform;
 
 pub use fk::{forward_kinematics, forward_kinematics_subtree};

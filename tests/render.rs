@@ -1,9 +1,9 @@
 //! Preview renders compared with committed golden images, and determinism.
 //!
-//! Goldens live in `tests/golden/render/<case>.png` (256×256, 2×2 supersampling). A pixel
-//! differs when one channel differs by more than [`CHANNEL_TOLERANCE`]; a case fails when more
-//! than [`PIXEL_TOLERANCE`] of its pixels differ, and then writes `<case>.actual.png` beside the
-//! golden. `RIGPOSE_BLESS=1 cargo test --test render` rewrites the goldens.
+//! Goldens live in `tests/golden/render/<case>.png` (256×256, 2×2 supersampling) and go through
+//! `rigpose::testing::check_golden`: pixelmatch's measure at threshold 0.1, at most
+//! [`PIXEL_PERCENT`] % of the pixels may differ; a failure writes `<case>.actual.png` and
+//! `<case>.diff.png` beside the golden. `RIGPOSE_BLESS=1 cargo test --test render` rewrites them.
 
 mod common;
 
@@ -15,8 +15,7 @@ use rigpose::pose_file::parse_pose;
 use rigpose::render::{render, CameraSpec, Projection, RenderOptions, View, DEFAULT_FOV_DEG};
 use rigpose::{Pose, Rig};
 
-const CHANNEL_TOLERANCE: u8 = 2;
-const PIXEL_TOLERANCE: f64 = 0.001;
+const PIXEL_PERCENT: f64 = 0.1;
 
 fn manifest() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -55,51 +54,29 @@ fn posed(rig: &Rig, pose_name: &str) -> Pose {
         .unwrap()
 }
 
-/// Compares `png` with the golden of `case`, or writes it when blessing.
+/// Compares `png` with the golden of `case` through the library's golden assertion
+/// (pixelmatch measure; `RIGPOSE_BLESS=1` writes the golden).
 #[track_caller]
 fn assert_golden(case: &str, png: &[u8]) {
-    let dir = manifest().join("tests/golden/render");
-    let golden_path = dir.join(format!("{case}.png"));
-    let actual_path = dir.join(format!("{case}.actual.png"));
-    if std::env::var_os("RIGPOSE_BLESS").is_some_and(|v| v == "1") {
-        std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(&golden_path, png).unwrap();
-        let _ = std::fs::remove_file(&actual_path);
-        return;
-    }
-    let Ok(golden) = image::open(&golden_path) else {
-        std::fs::write(&actual_path, png).unwrap();
-        panic!(
-            "{case}: no golden at {} (RIGPOSE_BLESS=1 writes it)",
-            golden_path.display()
-        );
+    let golden = manifest().join(format!("tests/golden/render/{case}.png"));
+    let img = image::load_from_memory(png).unwrap().into_rgba8();
+    let actual = rigpose::image_io::Rgba {
+        width: img.width(),
+        height: img.height(),
+        pixels: img.into_raw(),
     };
-    let golden = golden.to_rgba8();
-    let actual = image::load_from_memory(png).unwrap().to_rgba8();
-    assert_eq!(golden.dimensions(), actual.dimensions(), "{case}: size");
-    let mut first = None;
-    let mut differing = 0usize;
-    for (x, y, g) in golden.enumerate_pixels() {
-        let a = actual.get_pixel(x, y);
-        if g.0
-            .iter()
-            .zip(a.0)
-            .any(|(&g, a)| g.abs_diff(a) > CHANNEL_TOLERANCE)
-        {
-            differing += 1;
-            first.get_or_insert((x, y, g.0, a.0));
-        }
+    let tolerance = rigpose::diff::Tolerance {
+        max_diff_percent: Some(PIXEL_PERCENT),
+        ..Default::default()
+    };
+    if let Err(message) = rigpose::testing::check_golden(
+        &actual,
+        &golden,
+        tolerance,
+        rigpose::testing::bless_requested(),
+    ) {
+        panic!("{case}: {message}");
     }
-    let total = (golden.width() * golden.height()) as usize;
-    if differing as f64 > PIXEL_TOLERANCE * total as f64 {
-        std::fs::write(&actual_path, png).unwrap();
-        let (x, y, g, a) = first.unwrap();
-        panic!(
-            "{case}: {differing} of {total} pixels differ (first at ({x}, {y}): golden {g:?}, actual {a:?}); wrote {}",
-            actual_path.display()
-        );
-    }
-    let _ = std::fs::remove_file(&actual_path);
 }
 
 fn render_png(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Vec<u8> {

@@ -1,12 +1,13 @@
 //! `rigpose diff`: compare two PNGs perceptually (pixelmatch's measure).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args as ClapArgs;
 
 use super::CliError;
-use rigpose::diff::{diff, DiffOptions, Image, Tolerance};
+use rigpose::diff::{diff, DiffOptions, Tolerance};
+use rigpose::image_io::Rgba;
 
 /// Arguments of `rigpose diff`.
 #[derive(Debug, ClapArgs)]
@@ -35,35 +36,22 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Decodes a PNG (or any format the `image` crate reads) to RGBA8.
-pub fn read_rgba(path: &Path) -> Result<image::RgbaImage, CliError> {
-    let reader = image::ImageReader::open(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let reader = reader
-        .with_guessed_format()
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let img = reader
-        .decode()
-        .map_err(|e| format!("{}: not a readable image: {e}", path.display()))?;
-    Ok(img.into_rgba8())
-}
-
 /// Runs `rigpose diff`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if !(0.0..=1.0).contains(&args.threshold) {
         return Err(format!("--threshold {}: must be between 0 and 1", args.threshold).into());
     }
-    let (a, b) = rayon::join(|| read_rgba(&args.expected), || read_rgba(&args.actual));
+    let (a, b) = rayon::join(|| Rgba::read(&args.expected), || Rgba::read(&args.actual));
     let (a, b) = (a?, b?);
-    if a.dimensions() != b.dimensions() {
+    if (a.width, a.height) != (b.width, b.height) {
         let message = format!(
             "images differ in size: {} is {}x{}, {} is {}x{}",
             args.expected.display(),
-            a.width(),
-            a.height(),
+            a.width,
+            a.height,
             args.actual.display(),
-            b.width(),
-            b.height()
+            b.width,
+            b.height
         );
         if args.json {
             println!(
@@ -83,21 +71,16 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         max_diff_pixels: args.max_diff_pixels,
         max_diff_percent: args.max_diff_percent,
     };
-    let ia = Image {
-        width: a.width(),
-        height: a.height(),
-        rgba: a.as_raw(),
-    };
-    let ib = Image {
-        width: b.width(),
-        height: b.height(),
-        rgba: b.as_raw(),
-    };
-    let mut out = args.output.as_ref().map(|_| vec![0u8; a.as_raw().len()]);
-    let stats = diff(&ia, &ib, &tolerance.options, out.as_deref_mut());
+    let mut out = args.output.as_ref().map(|_| vec![0u8; a.pixels.len()]);
+    let stats = diff(&a.view(), &b.view(), &tolerance.options, out.as_deref_mut());
     let matched = tolerance.accepts(&stats);
     if let (Some(path), Some(pixels)) = (&args.output, out) {
-        write_png(path, a.width(), a.height(), pixels)?;
+        Rgba {
+            width: a.width,
+            height: a.height,
+            pixels,
+        }
+        .write_png(path)?;
     }
     if args.json {
         let mut v = serde_json::to_value(stats)?;
@@ -115,18 +98,4 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         );
     }
     Ok(ExitCode::from(if matched { 0 } else { 1 }))
-}
-
-/// Encodes RGBA8 pixels as PNG and writes them atomically.
-pub fn write_png(path: &Path, width: u32, height: u32, pixels: Vec<u8>) -> Result<(), CliError> {
-    let img = image::RgbaImage::from_raw(width, height, pixels)
-        .ok_or("internal error: pixel buffer size")?;
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )?;
-    rigpose::atomic::write_atomically(path, &bytes)
-        .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
-    Ok(())
 }

@@ -2,6 +2,7 @@
 //! library calls.
 
 mod bench_ik;
+mod check;
 mod diff;
 mod edits;
 mod inspect;
@@ -32,6 +33,8 @@ enum Command {
     Sample(sample::Args),
     /// Compare two PNGs perceptually; exit 1 when they differ.
     Diff(diff::Args),
+    /// Run a manifest of golden-image cases; exit 1 when any differs (--bless updates them).
+    Check(check::Args),
     /// Benchmark the IK solvers on random reachable problems (TRAC-IK style).
     #[command(name = "bench-ik")]
     BenchIk(bench_ik::Args),
@@ -76,6 +79,7 @@ pub fn run() -> ExitCode {
         Command::Sample(args) => sample::run(args),
         Command::BenchIk(args) => bench_ik::run(args),
         Command::Diff(args) => diff::run(args),
+        Command::Check(args) => check::run(args),
         Command::Render(args) => render::run(args),
         Command::Thumbnails(args) => thumbnails::run(args),
     };

@@ -1,0 +1,133 @@
+//! `rigpose check`: run a manifest of golden-image cases; `--bless` updates the goldens.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args as ClapArgs;
+use rayon::prelude::*;
+
+use super::CliError;
+use rigpose::check::{junit, load_manifest, run_case, select, CaseResult, Partition, Status};
+
+/// Arguments of `rigpose check`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// The manifest (TOML).
+    pub manifest: PathBuf,
+    /// Write the goldens of the failing or missing cases instead of failing.
+    #[arg(long)]
+    pub bless: bool,
+    /// Run only cases whose name contains this.
+    #[arg(long, value_name = "SUBSTR")]
+    pub filter: Option<String>,
+    /// Run one share of the cases: hash:K/N (stable under edits) or count:K/N.
+    #[arg(long, value_name = "hash:K/N|count:K/N")]
+    pub partition: Option<Partition>,
+    /// Parallel jobs (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Where ACTUAL and DIFF images of failing cases go.
+    #[arg(long, value_name = "DIR", default_value = "target/rigpose-check")]
+    pub out: PathBuf,
+    /// Write a JUnit XML report.
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// Print the results as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `rigpose check`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let manifest = load_manifest(&args.manifest)?;
+    let cases = select(&manifest.cases, args.filter.as_deref(), args.partition);
+    let jobs = args.jobs.unwrap_or(0);
+    if args.jobs == Some(0) {
+        return Err("--jobs must be at least 1".into());
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+    let bar = if std::io::stderr().is_terminal() && !args.json {
+        let bar = indicatif::ProgressBar::new(cases.len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(bar)
+    } else {
+        None
+    };
+    let start = Instant::now();
+    let results: Vec<CaseResult> = pool.install(|| {
+        cases
+            .par_iter()
+            .map(|case| {
+                let r = run_case(&manifest, case, &args.out, args.bless);
+                if let Some(bar) = &bar {
+                    bar.set_message(case.name.clone());
+                    bar.inc(1);
+                }
+                r
+            })
+            .collect()
+    });
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    if let Some(path) = &args.junit {
+        rigpose::atomic::write_atomically(path, junit(&results, seconds).as_bytes())
+            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+    }
+    let count = |s: Status| results.iter().filter(|r| r.status == s).count();
+    let (passed, failed, missing, blessed, errors) = (
+        count(Status::Pass),
+        count(Status::Fail),
+        count(Status::Missing),
+        count(Status::Blessed),
+        count(Status::Error),
+    );
+    if args.json {
+        let v = serde_json::json!({
+            "cases": results, "passed": passed, "failed": failed, "missing": missing,
+            "blessed": blessed, "errors": errors, "seconds": seconds,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        for r in &results {
+            match r.status {
+                Status::Pass => {}
+                Status::Blessed => println!("blessed {}: {}", r.name, r.message),
+                _ => {
+                    let files = [r.actual.as_ref(), r.diff.as_ref()]
+                        .iter()
+                        .flatten()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>();
+                    let files = if files.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" [{}]", files.join(", "))
+                    };
+                    println!("FAIL {}: {}{files}", r.name, r.message);
+                }
+            }
+        }
+        println!(
+            "{} case(s) in {seconds:.2} s: {passed} passed, {} failed{}",
+            results.len(),
+            failed + missing + errors,
+            if args.bless {
+                format!(", {blessed} blessed")
+            } else {
+                String::new()
+            }
+        );
+    }
+    Ok(ExitCode::from(if failed + missing + errors > 0 {
+        1
+    } else {
+        0
+    }))
+}
