@@ -531,7 +531,7 @@ mod tests {
         }
         assert_eq!(
             select(&all, Some("case-3"), None).len(),
-            11,
+            8,
             "case-3 and case-30..36"
         );
         assert!("hash:0/2".parse::<Partition>().is_err());
