@@ -170,5 +170,159 @@ fn bench_ik(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_fk, bench_skinning, bench_load, bench_ik);
+/// A 64-joint humanoid skeleton as one skin, no mesh (IK needs joints only): root, 5 spine
+/// joints, neck and head, arms of shoulder–upper arm–forearm–hand with five 4-joint fingers,
+/// legs of thigh–shin–foot–toe. Hands and feet are named so the benchmark targets them.
+fn humanoid64() -> rigpose::Rig {
+    let mut raw: Vec<RawNode> = Vec::new();
+    let mut add = |parent: Option<usize>, name: &str, offset: Vec3| {
+        let idx = raw.len();
+        raw.push(RawNode {
+            name: name.to_string(),
+            children: vec![],
+            rest: Trs {
+                translation: offset,
+                ..Trs::IDENTITY
+            },
+        });
+        if let Some(p) = parent {
+            raw[p].children.push(idx);
+        }
+        idx
+    };
+    let root = add(None, "root", Vec3::ZERO);
+    let mut spine = add(Some(root), "hips", Vec3::new(0.0, 0.95, 0.0));
+    for i in 0..4 {
+        spine = add(Some(spine), &format!("spine{i}"), Vec3::new(0.0, 0.12, 0.0));
+    }
+    let neck = add(Some(spine), "neck", Vec3::new(0.0, 0.08, 0.0));
+    add(Some(neck), "head", Vec3::new(0.0, 0.1, 0.0));
+    for (side, x) in [("L", 1.0f32), ("R", -1.0)] {
+        let shoulder = add(
+            Some(spine),
+            &format!("shoulder.{side}"),
+            Vec3::new(0.05 * x, 0.0, 0.0),
+        );
+        let upper = add(
+            Some(shoulder),
+            &format!("upper_arm.{side}"),
+            Vec3::new(0.13 * x, 0.0, 0.0),
+        );
+        let fore = add(
+            Some(upper),
+            &format!("forearm.{side}"),
+            Vec3::new(0.28 * x, 0.0, 0.0),
+        );
+        let hand = add(
+            Some(fore),
+            &format!("hand.{side}"),
+            Vec3::new(0.26 * x, 0.0, 0.0),
+        );
+        for f in 0..5 {
+            let mut j = add(
+                Some(hand),
+                &format!("finger{f}_0.{side}"),
+                Vec3::new(0.08 * x, 0.0, 0.02 * (f as f32 - 2.0)),
+            );
+            for k in 1..4 {
+                j = add(
+                    Some(j),
+                    &format!("finger{f}_{k}.{side}"),
+                    Vec3::new(0.03 * x, 0.0, 0.0),
+                );
+            }
+        }
+        let thigh = add(
+            Some(root),
+            &format!("thigh.{side}"),
+            Vec3::new(0.09 * x, 0.92, 0.0),
+        );
+        let shin = add(
+            Some(thigh),
+            &format!("shin.{side}"),
+            Vec3::new(0.0, -0.42, 0.0),
+        );
+        let foot = add(
+            Some(shin),
+            &format!("foot.{side}"),
+            Vec3::new(0.0, -0.42, 0.0),
+        );
+        add(
+            Some(foot),
+            &format!("toe.{side}"),
+            Vec3::new(0.0, -0.05, 0.13),
+        );
+    }
+    let skeleton = Skeleton::build(&raw).unwrap();
+    let n = skeleton.len();
+    assert!(n >= 60, "{n}");
+    rigpose::Rig {
+        skins: vec![rigpose::Skin {
+            name: "humanoid64".into(),
+            joints: (0..n).collect(),
+            inverse_bind: vec![Affine3A::IDENTITY; n],
+            root: Some(0),
+        }],
+        skeleton,
+        meshes: vec![],
+        instances: vec![],
+        materials: vec![],
+        images: vec![],
+        animations: vec![],
+        cameras: vec![],
+    }
+}
+
+fn bench_ik_60(c: &mut Criterion) {
+    use rigpose::ik::random::{end_effectors, random_problem, RandomSettings, SplitMix64};
+    use rigpose::ik::{bench, solve, spec::open_problem, IkParams, Workspace};
+    let rig = humanoid64();
+    let params = IkParams::default();
+    // The TRAC-IK style statistics on this rig, printed once beside the timing.
+    let stats = bench::run(&rig, 0, &params, 500, 1, true);
+    println!(
+        "ik/dls/humanoid64: {:.1}% of {} solved, median {} iterations, median {:.1} µs, p95 {:.1} µs",
+        stats.rate(),
+        stats.problems,
+        stats.median_iterations,
+        stats.median_us,
+        stats.p95_us
+    );
+    let base = open_problem(&rig, 0, true);
+    let effectors = end_effectors(&rig, 0);
+    let mut rng = SplitMix64::new(3);
+    let problems: Vec<_> = (0..64)
+        .map(|_| {
+            random_problem(
+                &rig,
+                0,
+                &effectors,
+                &base,
+                RandomSettings::default(),
+                &mut rng,
+            )
+            .0
+        })
+        .collect();
+    let mut ws = Workspace::new(&rig.skeleton, &problems[0]);
+    let rest = Pose::rest(&rig.skeleton);
+    let mut pose = rest.clone();
+    let mut k = 0;
+    c.bench_function("ik/dls/humanoid64_4_limbs_and_root", |b| {
+        b.iter(|| {
+            pose.locals.clone_from(&rest.locals);
+            k = (k + 1) % problems.len();
+            solve(&rig.skeleton, &problems[k], &params, &mut pose, &mut ws).unwrap()
+        })
+    });
+}
+
+criterion_group!(
+    benches,
+    bench_fk,
+    bench_skinning,
+    bench_load,
+    bench_ik,
+    bench_ik_60
+);
 criterion_main!(benches);

@@ -292,9 +292,7 @@ fn render_band(
             for (x, (d, id)) in span.zip(samples) {
                 let z = row.at(x);
                 if z > *d
-                    && cutoff.is_none_or(|c| {
-                        shader.alpha(t, x as f32 + 0.5, y as f32 + 0.5) >= c
-                    })
+                    && cutoff.is_none_or(|c| shader.alpha(t, x as f32 + 0.5, y as f32 + 0.5) >= c)
                 {
                     *d = z;
                     *id = t;
