@@ -135,18 +135,17 @@ fn bench_load(c: &mut Criterion) {
     });
 }
 
-fn bench_ik(c: &mut Criterion) {
+/// Times DLS solves from the rest pose over 64 random 4-limb + root problems of `rig`.
+fn bench_dls(c: &mut Criterion, name: &str, rig: &rigpose::Rig) {
     use rigpose::ik::random::{end_effectors, random_problem, RandomSettings, SplitMix64};
     use rigpose::ik::{solve, spec::open_problem, IkParams, Workspace};
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
-    let rig = rigpose::gltf_io::load(&path).unwrap().rig;
-    let base = open_problem(&rig, 0, true);
-    let effectors = end_effectors(&rig, 0);
+    let base = open_problem(rig, 0, true);
+    let effectors = end_effectors(rig, 0);
     let mut rng = SplitMix64::new(1);
     let problems: Vec<_> = (0..64)
         .map(|_| {
             random_problem(
-                &rig,
+                rig,
                 0,
                 &effectors,
                 &base,
@@ -161,13 +160,19 @@ fn bench_ik(c: &mut Criterion) {
     let mut pose = rest.clone();
     let params = IkParams::default();
     let mut k = 0;
-    c.bench_function("ik/dls/humanoid_4_limbs_and_root", |b| {
+    c.bench_function(name, |b| {
         b.iter(|| {
             pose.locals.clone_from(&rest.locals);
             k = (k + 1) % problems.len();
             solve(&rig.skeleton, &problems[k], &params, &mut pose, &mut ws).unwrap()
         })
     });
+}
+
+fn bench_ik(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let rig = rigpose::gltf_io::load(&path).unwrap().rig;
+    bench_dls(c, "ik/dls/humanoid_4_limbs_and_root", &rig);
 }
 
 /// A 64-joint humanoid skeleton as one skin, no mesh (IK needs joints only): root, 5 spine
@@ -274,12 +279,9 @@ fn humanoid64() -> rigpose::Rig {
 }
 
 fn bench_ik_60(c: &mut Criterion) {
-    use rigpose::ik::random::{end_effectors, random_problem, RandomSettings, SplitMix64};
-    use rigpose::ik::{bench, solve, spec::open_problem, IkParams, Workspace};
     let rig = humanoid64();
-    let params = IkParams::default();
     // The TRAC-IK style statistics on this rig, printed once beside the timing.
-    let stats = bench::run(&rig, 0, &params, 500, 1, true);
+    let stats = rigpose::ik::bench::run(&rig, 0, &rigpose::ik::IkParams::default(), 500, 1, true);
     println!(
         "ik/dls/humanoid64: {:.1}% of {} solved, median {} iterations, median {:.1} µs, p95 {:.1} µs",
         stats.rate(),
@@ -288,33 +290,7 @@ fn bench_ik_60(c: &mut Criterion) {
         stats.median_us,
         stats.p95_us
     );
-    let base = open_problem(&rig, 0, true);
-    let effectors = end_effectors(&rig, 0);
-    let mut rng = SplitMix64::new(3);
-    let problems: Vec<_> = (0..64)
-        .map(|_| {
-            random_problem(
-                &rig,
-                0,
-                &effectors,
-                &base,
-                RandomSettings::default(),
-                &mut rng,
-            )
-            .0
-        })
-        .collect();
-    let mut ws = Workspace::new(&rig.skeleton, &problems[0]);
-    let rest = Pose::rest(&rig.skeleton);
-    let mut pose = rest.clone();
-    let mut k = 0;
-    c.bench_function("ik/dls/humanoid64_4_limbs_and_root", |b| {
-        b.iter(|| {
-            pose.locals.clone_from(&rest.locals);
-            k = (k + 1) % problems.len();
-            solve(&rig.skeleton, &problems[k], &params, &mut pose, &mut ws).unwrap()
-        })
-    });
+    bench_dls(c, "ik/dls/humanoid64_4_limbs_and_root", &rig);
 }
 
 criterion_group!(

@@ -10,7 +10,7 @@
 use glam::{Quat, Vec3};
 
 use super::workspace::{world_rotation, Workspace};
-use super::{residuals_converged, IkParams, IkProblem, StopReason};
+use super::{residuals_converged, IkParams, IkProblem, StopReason, Target};
 use crate::fk::{forward_kinematics, forward_kinematics_subtree};
 use crate::pose::Pose;
 use crate::skeleton::Skeleton;
@@ -35,6 +35,27 @@ pub(crate) fn rotate_joint_world(
         *local = (rest * limit.project(rest.inverse() * *local)).normalize();
     }
     forward_kinematics_subtree(skeleton, pose, &mut ws.world, j);
+}
+
+/// Turns a target's own joint onto its rotation goal, if it has one and may move.
+pub(crate) fn match_rotation_goal(
+    skeleton: &Skeleton,
+    problem: &IkProblem,
+    pose: &mut Pose,
+    ws: &mut Workspace,
+    t: &Target,
+) {
+    if let (Some(goal), true) = (t.rotation, movable(problem, t.node)) {
+        let current = world_rotation(&ws.world.matrices[t.node]);
+        rotate_joint_world(
+            skeleton,
+            problem,
+            pose,
+            ws,
+            t.node,
+            goal * current.inverse(),
+        );
+    }
 }
 
 /// Moves the root by a world offset and refreshes FK.
@@ -144,19 +165,7 @@ pub fn solve(
                 }
                 joint = skeleton.parent(j);
             }
-            if let Some(goal) = t.rotation {
-                if movable(problem, t.node) {
-                    let current = world_rotation(&ws.world.matrices[t.node]);
-                    rotate_joint_world(
-                        skeleton,
-                        problem,
-                        pose,
-                        ws,
-                        t.node,
-                        goal * current.inverse(),
-                    );
-                }
-            }
+            match_rotation_goal(skeleton, problem, pose, ws, t);
         }
         let mut mean = Vec3::ZERO;
         let mut total = 0.0;

@@ -153,9 +153,7 @@ pub fn solve(
         }
         if trial.is_finite() && trial < cost {
             let gain = cost - trial;
-            std::mem::swap(pose, &mut ws.trial);
-            std::mem::swap(&mut ws.world, &mut ws.trial_world);
-            std::mem::swap(&mut ws.r, &mut ws.r_trial);
+            ws.accept_trial(pose);
             cost = trial;
             mu = (mu * 0.5).max(MU_MIN);
             pull = 1.0;

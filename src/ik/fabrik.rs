@@ -14,8 +14,8 @@
 use glam::{Mat3, Quat, Vec3};
 use nalgebra::Matrix3;
 
-use super::ccd::{rotate_joint_world, translate_root};
-use super::workspace::{world_rotation, Workspace};
+use super::ccd::{match_rotation_goal, rotate_joint_world, translate_root};
+use super::workspace::Workspace;
 use super::{residuals_converged, IkParams, IkProblem, StopReason};
 use crate::fk::forward_kinematics;
 use crate::pose::Pose;
@@ -142,20 +142,7 @@ pub fn solve(
             rotate_joint_world(skeleton, problem, pose, ws, i, q);
         }
         for t in &problem.targets {
-            if let (Some(goal), true) = (
-                t.rotation,
-                problem.movable[t.node] && !problem.locked[t.node],
-            ) {
-                let current = world_rotation(&ws.world.matrices[t.node]);
-                rotate_joint_world(
-                    skeleton,
-                    problem,
-                    pose,
-                    ws,
-                    t.node,
-                    goal * current.inverse(),
-                );
-            }
+            match_rotation_goal(skeleton, problem, pose, ws, t);
         }
         let total: f32 = problem
             .targets

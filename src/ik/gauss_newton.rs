@@ -57,9 +57,7 @@ pub fn solve(
             );
             let trial = trial_cost(skeleton, problem, ws);
             if trial.is_finite() && trial < cost {
-                std::mem::swap(pose, &mut ws.trial);
-                std::mem::swap(&mut ws.world, &mut ws.trial_world);
-                std::mem::swap(&mut ws.r, &mut ws.r_trial);
+                ws.accept_trial(pose);
                 cost = trial;
                 accepted = true;
                 break;

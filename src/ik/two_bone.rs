@@ -8,8 +8,8 @@
 
 use glam::{Quat, Vec3};
 
-use super::ccd::rotate_joint_world;
-use super::workspace::{world_rotation, Workspace};
+use super::ccd::{match_rotation_goal, rotate_joint_world};
+use super::workspace::Workspace;
 use super::{IkError, IkParams, IkProblem, StopReason};
 use crate::fk::forward_kinematics;
 use crate::pose::Pose;
@@ -97,19 +97,7 @@ pub fn solve(
                 Quat::from_rotation_arc(from, to),
             );
         }
-        if let Some(goal) = t.rotation {
-            if moving(t.node) {
-                let current = world_rotation(&ws.world.matrices[t.node]);
-                rotate_joint_world(
-                    skeleton,
-                    problem,
-                    pose,
-                    ws,
-                    t.node,
-                    goal * current.inverse(),
-                );
-            }
-        }
+        match_rotation_goal(skeleton, problem, pose, ws, t);
     }
     Ok((1, StopReason::Reached))
 }

@@ -95,6 +95,13 @@ impl Workspace {
         }
     }
 
+    /// Makes the trial pose (with its FK and residuals) the current one, by swapping buffers.
+    pub fn accept_trial(&mut self, pose: &mut Pose) {
+        std::mem::swap(pose, &mut self.trial);
+        std::mem::swap(&mut self.world, &mut self.trial_world);
+        std::mem::swap(&mut self.r, &mut self.r_trial);
+    }
+
     /// Number of unknowns.
     pub fn dofs(&self) -> usize {
         self.layout.dofs.len()
