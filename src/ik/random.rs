@@ -51,19 +51,21 @@ impl SplitMix64 {
 }
 
 /// The end effectors of skin `skin` used by random problems: the hands and feet when the rig
-/// names them (`hand`/`foot` with a side), otherwise the four leaf joints farthest from the root.
+/// names exactly four (any naming with `hand`/`foot` in it), otherwise the four leaf joints
+/// farthest from the root.
 pub fn end_effectors(rig: &Rig, skin: usize) -> Vec<usize> {
     let s = &rig.skeleton;
     let joints = &rig.skins[skin].joints;
+    // "hand.L", "LeftHand", "mixamorig:RightFoot", "foot_r": the topmost joint of each hand or
+    // foot chain (a finger such as "LeftHandIndex1" has a hand above it and is skipped).
+    let limb = |j: usize| {
+        let n = s.name(j).to_ascii_lowercase();
+        (n.contains("hand") || n.contains("foot")) && !n.contains("end") && !n.contains("ik")
+    };
     let named: Vec<usize> = joints
         .iter()
         .copied()
-        .filter(|&j| {
-            let n = s.name(j).to_ascii_lowercase();
-            (n.starts_with("hand") || n.starts_with("foot"))
-                && !n.contains("end")
-                && !n.contains("_ik")
-        })
+        .filter(|&j| limb(j) && !s.parent(j).is_some_and(limb))
         .collect();
     if named.len() == 4 {
         return named;
@@ -154,4 +156,82 @@ pub fn random_problem(
         })
         .collect();
     (problem, pose)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::skeleton::{RawNode, Skeleton};
+    use crate::transform::Trs;
+
+    #[test]
+    fn hands_and_feet_are_found_under_several_naming_schemes() {
+        let names = [
+            "Hips",
+            "LeftUpLeg",
+            "LeftFoot",
+            "LeftToeBase",
+            "RightFoot",
+            "Spine",
+            "LeftHand",
+            "LeftHandIndex1",
+            "RightHand",
+            "RightHandThumb1",
+        ];
+        let parents = [
+            None,
+            Some(0),
+            Some(1),
+            Some(2),
+            Some(0),
+            Some(0),
+            Some(5),
+            Some(6),
+            Some(5),
+            Some(8),
+        ];
+        let mut raw: Vec<RawNode> = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| RawNode {
+                name: n.to_string(),
+                children: vec![],
+                rest: Trs {
+                    translation: glam::Vec3::new(0.0, i as f32 * 0.1, 0.0),
+                    ..Trs::IDENTITY
+                },
+            })
+            .collect();
+        for (i, p) in parents.iter().enumerate() {
+            if let Some(p) = p {
+                raw[*p].children.push(i);
+            }
+        }
+        let skeleton = Skeleton::build(&raw).unwrap();
+        let n = skeleton.len();
+        let rig = Rig {
+            skins: vec![crate::skin::Skin {
+                name: String::new(),
+                joints: (0..n).collect(),
+                inverse_bind: vec![glam::Affine3A::IDENTITY; n],
+                root: Some(0),
+            }],
+            skeleton,
+            meshes: vec![],
+            instances: vec![],
+            materials: vec![],
+            images: vec![],
+            animations: vec![],
+            cameras: vec![],
+        };
+        let mut found: Vec<&str> = end_effectors(&rig, 0)
+            .iter()
+            .map(|&j| rig.skeleton.name(j))
+            .collect();
+        found.sort();
+        assert_eq!(
+            found,
+            vec!["LeftFoot", "LeftHand", "RightFoot", "RightHand"]
+        );
+    }
 }
