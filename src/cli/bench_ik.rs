@@ -49,11 +49,14 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             .collect::<Result<_, _>>()?
     };
     let effectors = rigpose::ik::random::end_effectors(&file.rig, 0);
-    let names: Vec<&str> = effectors
+    let names: Vec<String> = effectors
         .iter()
-        .map(|&e| file.rig.skeleton.name(e))
+        .map(|&e| match file.rig.skeleton.name(e) {
+            "" => format!("node {}", file.rig.skeleton.source_index(e)),
+            name => name.to_string(),
+        })
         .collect();
-    println!(
+    outln!(
         "{}: {} joints, targets {}{}, {} problems, seed {}",
         args.model.display(),
         file.rig.skins[0].joints.len(),
@@ -62,8 +65,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         args.count,
         args.seed
     );
-    println!("| solver | solved | median iterations | p95 iterations | median time | p95 time |");
-    println!("|---|---|---|---|---|---|");
+    outln!("| solver | solved | median iterations | p95 iterations | median time | p95 time |");
+    outln!("|---|---|---|---|---|---|");
     for solver in solvers {
         // The analytic two-bone solver cannot move the root.
         let root = !args.fixed_root && solver != SolverKind::TwoBone;
@@ -73,7 +76,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             ..Default::default()
         };
         let r = bench::run(&file.rig, 0, &params, args.count, args.seed, root);
-        println!(
+        outln!(
             "| {}{} | {:.1}% | {} | {} | {:.1} µs | {:.1} µs |",
             solver.name(),
             if root || args.fixed_root {

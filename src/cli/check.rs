@@ -93,12 +93,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             "cases": results, "passed": passed, "failed": failed, "missing": missing,
             "blessed": blessed, "errors": errors, "seconds": seconds,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         for r in &results {
             match r.status {
                 Status::Pass => {}
-                Status::Blessed => println!("blessed {}: {}", r.name, r.message),
+                Status::Blessed => outln!("blessed {}: {}", r.name, r.message),
                 _ => {
                     let files = [r.actual.as_ref(), r.diff.as_ref()]
                         .iter()
@@ -110,11 +110,11 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                     } else {
                         format!(" [{}]", files.join(", "))
                     };
-                    println!("FAIL {}: {}{files}", r.name, r.message);
+                    outln!("FAIL {}: {}{files}", r.name, r.message);
                 }
             }
         }
-        println!(
+        outln!(
             "{} case(s) in {seconds:.2} s: {passed} passed, {} failed{}",
             results.len(),
             failed + missing + errors,

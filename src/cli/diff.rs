@@ -54,12 +54,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             b.height
         );
         if args.json {
-            println!(
+            outln!(
                 "{}",
                 serde_json::json!({ "match": false, "reason": message })
             );
         } else {
-            println!("{message}");
+            outln!("{message}");
         }
         return Ok(ExitCode::from(1));
     }
@@ -85,9 +85,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if args.json {
         let mut v = serde_json::to_value(stats)?;
         v["match"] = matched.into();
-        println!("{v}");
+        outln!("{v}");
     } else {
-        println!(
+        outln!(
             "{}: {} of {} pixels differ ({:.4}%), {} anti-aliased, max delta {:.4}",
             if matched { "match" } else { "differ" },
             stats.diff_pixels,

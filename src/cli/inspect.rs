@@ -31,9 +31,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let (pose, _) = args.edits.pose(&file)?;
     let report = inspect(&file.rig, &pose);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", text(&args.model.display().to_string(), &report));
+        out!("{}", text(&args.model.display().to_string(), &report));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,6 +1,17 @@
 //! Command-line front end: one module per subcommand, each turning raw arguments into checked
 //! library calls.
 
+/// `println!` that ends the process quietly when stdout is closed early (`rigpose … | head`)
+/// instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => { $crate::cli::write_stdout(format_args!($($t)*), true) };
+}
+
+/// `print!` with the same broken-pipe handling as `outln!`.
+macro_rules! out {
+    ($($t:tt)*) => { $crate::cli::write_stdout(format_args!($($t)*), false) };
+}
+
 mod bench_ik;
 mod check;
 mod diff;
@@ -55,6 +66,27 @@ impl<E: std::fmt::Display> From<E> for CliError {
         CliError {
             message: e.to_string(),
         }
+    }
+}
+
+/// Writes to stdout; a closed pipe ends the process with success (the reader has what it
+/// wanted), any other write error with exit code 2.
+pub fn write_stdout(args: std::fmt::Arguments, newline: bool) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let written = out.write_fmt(args).and_then(|_| {
+        if newline {
+            out.write_all(b"\n")
+        } else {
+            Ok(())
+        }
+    });
+    if let Err(e) = written {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("rigpose: error: cannot write to standard output: {e}");
+        std::process::exit(2);
     }
 }
 

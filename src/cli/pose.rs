@@ -123,7 +123,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
     }
     if args.json {
-        println!("{text}");
+        outln!("{text}");
     }
     let r = &outcome.report;
     if !r.converged {
