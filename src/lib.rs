@@ -1,9 +1,11 @@
-//! rigpose poses glTF skinned characters: forward kinematics, skinning and lossless posed glTF
-//! output.
+//! rigpose poses glTF skinned characters: forward kinematics, skinning, multi-target inverse
+//! kinematics ([`ik`]), lossless posed glTF output ([`gltf_io`]), software-rendered previews
+//! ([`render`]) and golden-image regression testing ([`diff`], [`check`], [`testing`]).
 //!
 //! The crate follows a Model/Data split: a [`Rig`] is built once from a file by [`gltf_io`] and
-//! never changes; a [`Pose`] and [`WorldTransforms`] hold per-call state; algorithms such as
-//! [`forward_kinematics`] and [`skin_vertices`] are plain functions of the two.
+//! never changes; a [`Pose`], [`WorldTransforms`] and solver workspaces hold per-call state;
+//! algorithms such as [`forward_kinematics`], [`skin_vertices`] and [`ik::solve`] are plain
+//! functions of the two, so one rig can serve many threads.
 #![warn(missing_docs)]
 
 pub mod animation;

@@ -2,14 +2,16 @@
 //!
 //! ```no_run
 //! # let pixmap = tiny_skia::Pixmap::new(8, 8).unwrap();
-//! rigpose::testing::assert_golden(&pixmap, "tests/golden/x.png", rigpose::diff::Tolerance::default());
+//! use rigpose::testing::{assert_golden, Tolerance};
+//! assert_golden(&pixmap, "tests/golden/x.png", Tolerance::default());
 //! ```
 //! On a mismatch the assertion writes `x.actual.png` and `x.diff.png` beside the golden and
 //! fails naming them; with `RIGPOSE_BLESS=1` in the environment it writes the golden instead.
 
 use std::path::{Path, PathBuf};
 
-use crate::diff::{diff, Tolerance};
+use crate::diff::diff;
+pub use crate::diff::Tolerance;
 use crate::image_io::Rgba;
 
 /// The sibling of `golden` with `suffix` in place of `.png` (`x.png` → `x.actual.png`).
