@@ -121,17 +121,19 @@ fn window<'b>(
     file: &Path,
     doc: &Document,
     buffers: &'b Buffers,
-    path: &str,
+    (accessor, part): (usize, &'static str),
     view_index: usize,
     offset: usize,
     count: usize,
     elem: usize,
     allow_stride: bool,
 ) -> Result<Window<'b>, GltfError> {
+    // The JSON path is only formatted for an error: loading reads hundreds of accessors.
+    let path = || format!("accessors[{accessor}]{part}");
     let view = doc.views().nth(view_index).ok_or_else(|| {
         GltfError::at(
             file,
-            path,
+            path(),
             format!("bufferView {view_index} does not exist"),
         )
     })?;
@@ -156,7 +158,10 @@ fn window<'b>(
                 return Err(GltfError::at(
                     file,
                     format!("bufferViews[{view_index}].byteStride"),
-                    format!("stride {s} is smaller than the {elem}-byte element of {path}"),
+                    format!(
+                        "stride {s} is smaller than the {elem}-byte element of {}",
+                        path()
+                    ),
                 ));
             }
             s
@@ -175,7 +180,7 @@ fn window<'b>(
     if needed > view.length() {
         return Err(GltfError::at(
             file,
-            path,
+            path(),
             format!(
                 "out of range: {count} elements from byte offset {offset} need {needed} bytes but bufferView {view_index} has {}",
                 view.length()
@@ -198,11 +203,11 @@ pub fn read_f32(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<f32>, GltfError> {
-    let path = format!("accessors[{index}]");
+    let path = || format!("accessors[{index}]");
     let accessor = doc
         .accessors()
         .nth(index)
-        .ok_or_else(|| GltfError::at(file, &path, "the accessor does not exist"))?;
+        .ok_or_else(|| GltfError::at(file, path(), "the accessor does not exist"))?;
     let t = accessor.data_type();
     let d = accessor.dimensions();
     let n = component_count(d);
@@ -222,7 +227,7 @@ pub fn read_f32(
             file,
             doc,
             buffers,
-            &path,
+            (index, ""),
             view.index(),
             accessor.offset(),
             count,
@@ -249,24 +254,24 @@ pub fn read_f32(
             gltf::accessor::sparse::IndexType::U16 => DataType::U16,
             gltf::accessor::sparse::IndexType::U32 => DataType::U32,
         };
-        let ipath = format!("{path}.sparse.indices");
+
         let iw = window(
             file,
             doc,
             buffers,
-            &ipath,
+            (index, ".sparse.indices"),
             sparse.indices().view().index(),
             sparse.indices().offset(),
             sparse_count,
             component_size(index_type),
             false,
         )?;
-        let vpath = format!("{path}.sparse.values");
+
         let vw = window(
             file,
             doc,
             buffers,
-            &vpath,
+            (index, ".sparse.values"),
             sparse.values().view().index(),
             sparse.values().offset(),
             sparse_count,
@@ -278,7 +283,7 @@ pub fn read_f32(
             if target >= count {
                 return Err(GltfError::at(
                     file,
-                    ipath,
+                    format!("{}.sparse.indices", path()),
                     format!(
                         "sparse index {target} at position {k} is out of range (count {count})"
                     ),
@@ -290,7 +295,7 @@ pub fn read_f32(
     if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
         return Err(GltfError::at(
             file,
-            path,
+            path(),
             format!(
                 "element {} holds a non-finite value ({})",
                 bad / n,
@@ -308,23 +313,23 @@ pub fn read_u32(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<u32>, GltfError> {
-    let path = format!("accessors[{index}]");
+    let path = || format!("accessors[{index}]");
     let accessor = doc
         .accessors()
         .nth(index)
-        .ok_or_else(|| GltfError::at(file, &path, "the accessor does not exist"))?;
+        .ok_or_else(|| GltfError::at(file, path(), "the accessor does not exist"))?;
     let t = accessor.data_type();
     if !matches!(t, DataType::U8 | DataType::U16 | DataType::U32) {
         return Err(GltfError::at(
             file,
-            format!("{path}.componentType"),
+            format!("{}.componentType", path()),
             format!("expected an unsigned integer type, found {t:?}"),
         ));
     }
     if accessor.normalized() {
         return Err(GltfError::at(
             file,
-            format!("{path}.normalized"),
+            format!("{}.normalized", path()),
             "integer indices must not be normalized",
         ));
     }
@@ -340,7 +345,7 @@ pub fn read_u32(
             file,
             doc,
             buffers,
-            &path,
+            (index, ""),
             view.index(),
             accessor.offset(),
             count,

@@ -547,10 +547,10 @@ impl Importer<'_, '_> {
         let Some(acc) = prim.get(semantic) else {
             return Ok(None);
         };
-        let apath = format!("{path}.attributes.{}", semantic.to_string());
+        let apath = || format!("{path}.attributes.{}", semantic.to_string());
         if !dims.contains(&acc.dimensions()) {
             return Err(self.err(
-                apath,
+                apath(),
                 format!(
                     "accessor {} is {:?}, expected one of {dims:?}",
                     acc.index(),
@@ -561,7 +561,7 @@ impl Importer<'_, '_> {
         if let Some(n) = vertices {
             if acc.count() != n {
                 return Err(self.err(
-                    apath,
+                    apath(),
                     format!(
                         "accessor {} has {} elements but POSITION has {n}",
                         acc.index(),
