@@ -4,7 +4,7 @@
 //! translations and scales and slerps rotations, CUBICSPLINE evaluates the Hermite spline with
 //! tangents scaled by the key interval. Times outside the keys clamp to the first or last key.
 
-use glam::{Quat, Vec3, Vec4};
+use glam::{Quat, Vec4};
 
 use crate::pose::Pose;
 
@@ -150,14 +150,10 @@ impl Channel {
     }
 }
 
-/// A 3-vector sample as a Vec3 (helper for tests and callers).
-pub fn as_vec3(v: Vec4) -> Vec3 {
-    v.truncate()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
 
     fn channel(
         property: Property,
@@ -182,16 +178,16 @@ mod tests {
             &[1.0, 3.0],
             &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0],
         );
-        assert_eq!(as_vec3(c.sample(2.0)), Vec3::new(2.0, 1.0, 0.0));
-        assert_eq!(as_vec3(c.sample(0.0)), Vec3::ZERO);
-        assert_eq!(as_vec3(c.sample(9.0)), Vec3::new(4.0, 2.0, 0.0));
+        assert_eq!(c.sample(2.0).truncate(), Vec3::new(2.0, 1.0, 0.0));
+        assert_eq!(c.sample(0.0).truncate(), Vec3::ZERO);
+        assert_eq!(c.sample(9.0).truncate(), Vec3::new(4.0, 2.0, 0.0));
         let s = channel(
             Property::Translation,
             Interpolation::Step,
             &[1.0, 3.0],
             &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0],
         );
-        assert_eq!(as_vec3(s.sample(2.9)), Vec3::ZERO);
+        assert_eq!(s.sample(2.9).truncate(), Vec3::ZERO);
     }
 
     #[test]

@@ -1287,12 +1287,4 @@ mod tests {
             hi.x - lo.x
         );
     }
-
-    /// Writes the sample to `$RIGPOSE_SAMPLE_OUT` when set, e.g. to run the glTF validator on it.
-    #[test]
-    fn write_sample_if_requested() {
-        if let Some(path) = std::env::var_os("RIGPOSE_SAMPLE_OUT") {
-            std::fs::write(path, humanoid_glb()).expect("sample written");
-        }
-    }
 }
