@@ -295,7 +295,7 @@ fn locked_joints_stay_put_and_stiff_joints_move_less() {
     let params = IkParams::default();
     let mut free = rest.clone();
     solve(&rig.skeleton, &problem, &params, &mut free, &mut ws).unwrap();
-    let chest = node(rig_ref(&rig), "chest");
+    let chest = node(&rig, "chest");
     assert!(
         free.locals[chest]
             .rotation
@@ -340,10 +340,6 @@ fn locked_joints_stay_put_and_stiff_joints_move_less() {
         angle(&pose),
         angle(&free)
     );
-}
-
-fn rig_ref(rig: &Rig) -> &Rig {
-    rig
 }
 
 #[test]

@@ -195,6 +195,38 @@ fn window<'b>(
     })
 }
 
+/// An accessor looked up by index, with the layout of its elements.
+struct Layout<'a> {
+    accessor: gltf::Accessor<'a>,
+    t: DataType,
+    /// Components per element.
+    n: usize,
+    /// Byte offset of each component inside an element.
+    offsets: Vec<usize>,
+    /// Bytes per element.
+    elem: usize,
+    count: usize,
+}
+
+fn layout<'a>(file: &Path, doc: &'a Document, index: usize) -> Result<Layout<'a>, GltfError> {
+    let accessor = doc.accessors().nth(index).ok_or_else(|| {
+        GltfError::at(
+            file,
+            format!("accessors[{index}]"),
+            "the accessor does not exist",
+        )
+    })?;
+    let (t, d) = (accessor.data_type(), accessor.dimensions());
+    Ok(Layout {
+        t,
+        n: component_count(d),
+        offsets: component_offsets(d, t),
+        elem: element_size(d, t),
+        count: accessor.count(),
+        accessor,
+    })
+}
+
 /// Reads accessor `index` as `count × components` floats (row of components per element,
 /// matrices column-major), dequantising normalised integers and applying sparse values.
 pub fn read_f32(
@@ -204,17 +236,15 @@ pub fn read_f32(
     index: usize,
 ) -> Result<Vec<f32>, GltfError> {
     let path = || format!("accessors[{index}]");
-    let accessor = doc
-        .accessors()
-        .nth(index)
-        .ok_or_else(|| GltfError::at(file, path(), "the accessor does not exist"))?;
-    let t = accessor.data_type();
-    let d = accessor.dimensions();
-    let n = component_count(d);
-    let offsets = component_offsets(d, t);
-    let elem = element_size(d, t);
+    let Layout {
+        accessor,
+        t,
+        n,
+        offsets,
+        elem,
+        count,
+    } = layout(file, doc, index)?;
     let normalized = accessor.normalized();
-    let count = accessor.count();
     let mut out = vec![0.0f32; count * n];
     let decode_into = |w: &Window, dst: &mut [f32], i: usize| {
         let e = w.element(i);
@@ -314,11 +344,14 @@ pub fn read_u32(
     index: usize,
 ) -> Result<Vec<u32>, GltfError> {
     let path = || format!("accessors[{index}]");
-    let accessor = doc
-        .accessors()
-        .nth(index)
-        .ok_or_else(|| GltfError::at(file, path(), "the accessor does not exist"))?;
-    let t = accessor.data_type();
+    let Layout {
+        accessor,
+        t,
+        n,
+        offsets,
+        elem,
+        count,
+    } = layout(file, doc, index)?;
     if !matches!(t, DataType::U8 | DataType::U16 | DataType::U32) {
         return Err(GltfError::at(
             file,
@@ -334,11 +367,6 @@ pub fn read_u32(
         ));
     }
     // Integer values decode exactly through f32 only up to 2^24; decode them directly instead.
-    let d = accessor.dimensions();
-    let n = component_count(d);
-    let offsets = component_offsets(d, t);
-    let elem = element_size(d, t);
-    let count = accessor.count();
     let mut out = vec![0u32; count * n];
     if let Some(view) = accessor.view() {
         let w = window(

@@ -311,26 +311,14 @@ impl Edits {
             return;
         }
         let items = array.elements();
-        let (at, lead) = match items.last() {
+        // Copy the separator between the last two elements (",\n    "), else a plain comma.
+        let sep = match items {
+            [.., a, b] => text[a.span.end..b.span.start].to_string(),
+            _ => ",".to_string(),
+        };
+        let (at, mut s) = match items.last() {
             None => (array.span.start + 1, String::new()),
-            Some(last) => {
-                let sep = if items.len() >= 2 {
-                    text[items[items.len() - 2].span.end..last.span.start].to_string()
-                } else {
-                    ",".to_string()
-                };
-                (last.span.end, sep)
-            }
-        };
-        let sep = if items.len() >= 2 {
-            lead.clone()
-        } else {
-            ",".to_string()
-        };
-        let mut s = if items.is_empty() {
-            String::new()
-        } else {
-            lead
+            Some(last) => (last.span.end, sep.clone()),
         };
         s.push_str(&values.join(&sep));
         self.list.push((at..at, s));

@@ -45,6 +45,8 @@ pub struct GltfFile {
     pub rig: Rig,
     /// Problems that did not stop loading (one line each, file name included).
     pub warnings: Vec<String>,
+    /// The validated document, kept for the writer (resource URIs).
+    pub(crate) document: Document,
 }
 
 /// Reads and validates `path`.
@@ -72,6 +74,7 @@ pub fn load_bytes(path: &Path, bytes: Vec<u8>) -> Result<GltfFile, GltfError> {
         container,
         rig,
         warnings,
+        document,
     })
 }
 

@@ -315,9 +315,7 @@ fn write_trs(edits: &mut Edits, text: &str, node: &Node, new: &Trs, rest: &Trs) 
 
 /// Relative URIs of external buffers and images that the output must be able to find.
 fn external_uris(file: &GltfFile, kind: ContainerKind) -> Vec<(String, String)> {
-    let Ok(doc) = super::load::parse_document(&file.path, file.container.json_bytes()) else {
-        return Vec::new();
-    };
+    let doc = &file.document;
     let mut uris = Vec::new();
     for b in doc.buffers() {
         if let gltf::buffer::Source::Uri(uri) = b.source() {

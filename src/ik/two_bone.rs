@@ -19,11 +19,10 @@ use crate::skeleton::Skeleton;
 pub fn solve(
     skeleton: &Skeleton,
     problem: &IkProblem,
-    params: &IkParams,
+    _params: &IkParams,
     pose: &mut Pose,
     ws: &mut Workspace,
 ) -> Result<(usize, StopReason), IkError> {
-    let _ = params;
     if problem.root.is_some() {
         return Err(IkError::NotTwoBone {
             node: problem.targets[0].node,
