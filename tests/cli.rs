@@ -372,3 +372,35 @@ fn unreachable_ik_warns_and_strict_exits_3() {
         &["closest: hand.L"],
     );
 }
+
+#[test]
+fn external_buffers_are_copied_beside_an_output_in_another_folder() {
+    let (src, path) = small_file(|_| {});
+    // Move the data-URI buffer out to a file next to the model.
+    let mut doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    let uri = doc["buffers"][0]["uri"].as_str().unwrap().to_string();
+    let data = base64::Engine::decode(
+        &base64::engine::general_purpose::STANDARD,
+        uri.split_once(',').unwrap().1,
+    )
+    .unwrap();
+    std::fs::write(src.path().join("mesh data.bin"), &data).unwrap();
+    doc["buffers"][0]["uri"] = json!("mesh%20data.bin");
+    std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+    let out_dir = tempfile::tempdir().unwrap();
+    let out = out_dir.path().join("posed.gltf");
+    let r = rigpose(&["pose", &s(&path), "--rotate", "hips=0,30,0", "-o", &s(&out)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(
+        std::fs::read(out_dir.path().join("mesh data.bin")).unwrap(),
+        data
+    );
+    // The output loads on its own from the new folder.
+    assert_eq!(rigpose(&["inspect", &s(&out)]).code, 0);
+    // A different file already there is not replaced without --force.
+    std::fs::write(out_dir.path().join("mesh data.bin"), b"other").unwrap();
+    let r = rigpose(&["pose", &s(&path), "-o", &s(&out)]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("--force"), "{}", r.stderr);
+}
