@@ -115,10 +115,8 @@ fn bench_skinning(c: &mut Criterion) {
 }
 
 fn bench_load(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models/humanoid_basic.glb");
-    if !path.exists() {
-        return;
-    }
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/models/humanoid_basic.glb");
     c.bench_function("load/read_only/humanoid_basic", |b| {
         b.iter(|| std::fs::read(black_box(&path)).unwrap())
     });

@@ -5,7 +5,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{shared_models, write_gltf, Builder, U8};
+use common::{fixture_models, write_gltf, Builder, U8};
 use serde_json::json;
 
 struct Run {
@@ -27,7 +27,7 @@ fn rigpose(args: &[&str]) -> Run {
 }
 
 fn humanoid() -> String {
-    shared_models()
+    fixture_models()
         .join("humanoid_basic.glb")
         .display()
         .to_string()

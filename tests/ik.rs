@@ -1,11 +1,11 @@
-//! Inverse kinematics on the shared rigs and the sample: Jacobians, solve rates, limits,
+//! Inverse kinematics on the fixture rigs and the sample: Jacobians, solve rates, limits,
 //! regularisation, locks, every solver, unreachable targets, and the CLI.
 
 mod common;
 
 use std::path::Path;
 
-use common::shared_model_files;
+use common::fixture_model_files;
 use glam::{Quat, Vec3};
 use rigpose::gltf_io::load;
 use rigpose::ik::random::{end_effectors, random_problem, RandomSettings, SplitMix64};
@@ -39,8 +39,8 @@ fn position(rig: &Rig, pose: &Pose, n: usize) -> Vec3 {
 }
 
 #[test]
-fn analytic_jacobians_match_finite_differences_on_every_shared_rig() {
-    for path in shared_model_files() {
+fn analytic_jacobians_match_finite_differences_on_every_fixture_rig() {
+    for path in fixture_model_files() {
         let rig = load(&path).unwrap().rig;
         let base = open_problem(&rig, 0, true);
         let effectors = end_effectors(&rig, 0);
@@ -95,7 +95,7 @@ fn dls_reaches_random_reachable_hand_and_foot_targets_with_root_translation() {
     let mut total = 0;
     let mut solved = 0;
     let params = IkParams::default();
-    for path in shared_model_files() {
+    for path in fixture_model_files() {
         let rig = load(&path).unwrap().rig;
         let base = open_problem(&rig, 0, true);
         let effectors = end_effectors(&rig, 0);

@@ -1,8 +1,8 @@
-//! Tests on the real rigs in ../shared/models (Blender and assimp exports, messy weights).
+//! Tests on the real rigs in tests/fixtures/models (Blender and assimp exports, messy weights).
 
 mod common;
 
-use common::{assert_close, shared_model_files};
+use common::{assert_close, fixture_model_files};
 use glam::{Affine3A, Vec3};
 use rigpose::geometry::{character_height, posed_bounds};
 use rigpose::gltf_io::{load, posed_bytes, ContainerKind};
@@ -80,8 +80,8 @@ fn assert_reproduces(rig: &rigpose::Rig, instance: usize, out: &[SkinnedVertices
 }
 
 #[test]
-fn every_shared_rig_loads_with_its_skins_and_meshes() {
-    for path in shared_model_files() {
+fn every_fixture_rig_loads_with_its_skins_and_meshes() {
+    for path in fixture_model_files() {
         let file = load(&path).unwrap_or_else(|e| panic!("{e}"));
         let rig = &file.rig;
         assert!(!rig.skins.is_empty(), "{}: no skin", path.display());
@@ -99,9 +99,9 @@ fn every_shared_rig_loads_with_its_skins_and_meshes() {
 }
 
 #[test]
-fn bind_pose_skinning_reproduces_the_bind_mesh_on_every_shared_rig() {
+fn bind_pose_skinning_reproduces_the_bind_mesh_on_every_fixture_rig() {
     let mut through_fk = 0;
-    for path in shared_model_files() {
+    for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
         for (i, inst) in rig
@@ -145,7 +145,7 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
     // Blender's exporter writes IBMs that invert the rest pose: there the rest pose must skin to
     // the stored mesh. (The assimp conversions bind elsewhere; the test above covers them.)
     let mut checked = Vec::new();
-    for path in shared_model_files() {
+    for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
         let report = rigpose::inspect::inspect(rig, &Pose::rest(&rig.skeleton));
@@ -179,8 +179,8 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
 }
 
 #[test]
-fn an_empty_pose_reproduces_every_shared_rig_byte_for_byte() {
-    for path in shared_model_files() {
+fn an_empty_pose_reproduces_every_fixture_rig_byte_for_byte() {
+    for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let (bytes, summary) = posed_bytes(
             &file,
@@ -205,7 +205,7 @@ fn json_and_bin(path: &std::path::Path, bytes: Vec<u8>) -> (serde_json::Value, O
 
 #[test]
 fn a_posed_file_differs_only_in_the_moved_nodes_trs_and_reaches_the_pose() {
-    for path in shared_model_files() {
+    for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
         let skin = &rig.skins[0];
@@ -270,7 +270,7 @@ fn a_posed_file_differs_only_in_the_moved_nodes_trs_and_reaches_the_pose() {
 
 #[test]
 fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
-    for path in shared_model_files() {
+    for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let mut pose = Pose::rest(&file.rig.skeleton);
         let j = file.rig.skins[0].joints[0];
@@ -329,7 +329,7 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
 #[test]
 fn baking_reproduces_the_skinned_pose_as_static_geometry() {
     use rigpose::geometry::{instance_geometry, GeometryScratch};
-    for path in shared_model_files() {
+    for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
         let mut pose = Pose::rest(&rig.skeleton);

@@ -9,7 +9,7 @@ mod common;
 
 use std::path::Path;
 
-use common::shared_model_files;
+use common::fixture_model_files;
 use rigpose::gltf_io::load;
 use rigpose::pose_file::parse_pose;
 use rigpose::render::{render, CameraSpec, Projection, RenderOptions, View, DEFAULT_FOV_DEG};
@@ -117,8 +117,8 @@ fn the_sample_in_its_poses_matches_the_goldens() {
 }
 
 #[test]
-fn the_shared_rigs_match_the_goldens() {
-    for path in shared_model_files() {
+fn the_fixture_rigs_match_the_goldens() {
+    for path in fixture_model_files() {
         let rig = load(&path).unwrap().rig;
         let pose = Pose::rest(&rig.skeleton);
         let stem = path.file_stem().unwrap().to_string_lossy().into_owned();

@@ -5,7 +5,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use common::{shared_models, write_gltf, Builder};
+use common::{fixture_models, write_gltf, Builder};
 use serde_json::json;
 
 struct Run {
@@ -119,7 +119,7 @@ fn thumbnails_render_every_model_skip_failures_and_exit_1() {
     std::fs::copy(sample(), models.join("hero.glb")).unwrap();
     std::fs::copy(sample(), models.join("more/hero.glb")).unwrap();
     std::fs::copy(
-        shared_models().join("simple_skin.gltf"),
+        fixture_models().join("simple_skin.gltf"),
         models.join("more/simple.gltf"),
     )
     .unwrap();

@@ -1,5 +1,5 @@
-//! Helpers shared by the integration tests: the shared real rigs, and a tiny builder of
-//! hand-written glTF files for the specification's edge cases.
+//! Helpers shared by the integration tests: the real rigs copied into `tests/fixtures/models`, and
+//! a tiny builder of hand-written glTF files for the specification's edge cases.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -7,30 +7,24 @@ use std::path::PathBuf;
 use base64::Engine as _;
 use serde_json::{json, Value};
 
-/// The folder of real rigs shared with the project (`../shared/models`).
-pub fn shared_models() -> PathBuf {
-    let dir = std::env::var_os("RIGPOSE_SHARED_MODELS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models"));
-    assert!(
-        dir.is_dir(),
-        "the shared rigs are missing: {} (set RIGPOSE_SHARED_MODELS)",
-        dir.display()
-    );
-    dir
+/// The folder of real rigs (Blender and assimp exports) committed with their attribution in
+/// `tests/fixtures/models/SOURCES.md`.
+pub fn fixture_models() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/models")
 }
 
-/// Every glTF/GLB file in the shared rigs, sorted.
-pub fn shared_model_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(shared_models())
-        .unwrap()
+/// Every glTF/GLB file of the fixture rigs, sorted.
+pub fn fixture_model_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(fixture_models())
+        .expect("tests/fixtures/models is part of the repository")
         .map(|e| e.unwrap().path())
         .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("glb" | "gltf")))
         .collect();
     files.sort();
-    assert!(
-        files.len() >= 5,
-        "expected the shared rigs, found {files:?}"
+    assert_eq!(
+        files.len(),
+        5,
+        "expected the five fixture rigs, found {files:?}"
     );
     files
 }
