@@ -9,8 +9,8 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use glam::{Affine3A, Quat, Vec3};
-use rigpose::mesh::{InfluenceSet, Influences};
-use rigpose::skeleton::RawNode;
+use rigpose::model::mesh::{InfluenceSet, Influences};
+use rigpose::model::skeleton::RawNode;
 use rigpose::{
     forward_kinematics, skin_vertices, Pose, Skeleton, SkinnedVertices, Trs, WorldTransforms,
 };

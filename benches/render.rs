@@ -9,9 +9,9 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::{Vec3, Vec4};
-use rigpose::mesh::{AlphaMode, Material, Mesh, Primitive, Topology};
+use rigpose::model::mesh::{AlphaMode, Material, Mesh, Primitive, Topology};
+use rigpose::model::skeleton::RawNode;
 use rigpose::render::{render, RenderOptions};
-use rigpose::skeleton::RawNode;
 use rigpose::{MeshInstance, Pose, Rig, Skeleton, Trs};
 
 /// A static UV sphere of `rings` × `segments` × 2 triangles.

@@ -27,7 +27,7 @@ use serde::Deserialize;
 
 use crate::diff::{diff, DiffOptions, DiffStats, Tolerance};
 use crate::image_io::Rgba;
-use crate::pose::Pose;
+use crate::model::pose::Pose;
 use crate::render::{render, CameraSpec, Projection, RenderOptions, View, DEFAULT_FOV_DEG};
 
 /// Settings a case may give, and `[defaults]` may give for all.

@@ -4,10 +4,10 @@
 use glam::{Affine3A, Quat, Vec3};
 use serde::Serialize;
 
-use crate::fk::forward_kinematics;
-use crate::geometry::{character_height, posed_bounds};
-use crate::pose::{Pose, WorldTransforms};
-use crate::rig::Rig;
+use crate::model::fk::forward_kinematics;
+use crate::model::geometry::{character_height, posed_bounds};
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::Rig;
 
 /// Bind errors above this (relative to the character's size for translations) are flagged.
 pub const BIND_ERROR_FLAG: f32 = 1e-3;

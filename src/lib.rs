@@ -8,30 +8,20 @@
 //! functions of the two, so one rig can serve many threads.
 #![warn(missing_docs)]
 
-pub mod animation;
 pub mod atomic;
 pub mod check;
 pub mod diff;
-pub mod fk;
-pub mod geometry;
 pub mod gltf_io;
 pub mod ik;
 pub mod image_io;
 pub mod inspect;
-pub mod mesh;
-pub mod pose;
+pub mod model;
 pub mod pose_file;
 pub mod render;
-pub mod rig;
 pub mod sample;
-pub mod skeleton;
-pub mod skin;
 pub mod testing;
-pub mod transform;
 
-pub use fk::{forward_kinematics, forward_kinematics_subtree};
-pub use pose::{Pose, WorldTransforms};
-pub use rig::{Bounds, MeshInstance, Rig};
-pub use skeleton::Skeleton;
-pub use skin::{skin_vertices, Skin, SkinnedVertices};
-pub use transform::Trs;
+pub use model::{
+    forward_kinematics, forward_kinematics_subtree, skin_vertices, Bounds, MeshInstance, Pose, Rig,
+    Skeleton, Skin, SkinnedVertices, Trs, WorldTransforms,
+};

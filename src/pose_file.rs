@@ -17,11 +17,11 @@ use std::collections::BTreeMap;
 use glam::{Quat, Vec3};
 use serde::Deserialize;
 
-use crate::fk::forward_kinematics;
 use crate::ik::spec::IkSpec;
 use crate::ik::{self, IkParams, IkProblem, SolveReport, Workspace};
-use crate::pose::{Pose, WorldTransforms};
-use crate::rig::Rig;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::Rig;
 
 /// A problem with a pose file or a command-line edit.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

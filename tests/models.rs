@@ -4,8 +4,8 @@ mod common;
 
 use common::{assert_close, fixture_model_files};
 use glam::{Affine3A, Vec3};
-use rigpose::geometry::{character_height, posed_bounds};
 use rigpose::gltf_io::{load, posed_bytes, ContainerKind};
+use rigpose::model::geometry::{character_height, posed_bounds};
 use rigpose::{forward_kinematics, skin_vertices, Pose, SkinnedVertices, Trs, WorldTransforms};
 
 /// The pose in which every joint's world transform is the inverse of its bind matrix, found
@@ -328,7 +328,7 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
 
 #[test]
 fn baking_reproduces_the_skinned_pose_as_static_geometry() {
-    use rigpose::geometry::{instance_geometry, GeometryScratch};
+    use rigpose::model::geometry::{instance_geometry, GeometryScratch};
     for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;

@@ -4,8 +4,8 @@ mod common;
 
 use common::{assert_close, write_gltf, Builder, U16, U8};
 use glam::{Quat, Vec3};
-use rigpose::geometry::{instance_geometry, GeometryScratch};
 use rigpose::gltf_io::load;
+use rigpose::model::geometry::{instance_geometry, GeometryScratch};
 use rigpose::{forward_kinematics, Pose, WorldTransforms};
 use serde_json::json;
 

@@ -18,15 +18,15 @@ use gltf::Document;
 use super::accessor::{self, Buffers};
 use super::container::Container;
 use super::error::{GltfError, Location};
-use crate::animation::{Animation, Channel, Interpolation, Property};
-use crate::mesh::{
+use crate::model::animation::{Animation, Channel, Interpolation, Property};
+use crate::model::mesh::{
     AlphaMode, ImageData, ImageSource, InfluenceSet, Influences, Material, Mesh, Primitive,
     TextureRef, Topology, Wrap,
 };
-use crate::rig::{CameraInfo, CameraProjection, MeshInstance, Rig};
-use crate::skeleton::{RawNode, Skeleton};
-use crate::skin::Skin;
-use crate::transform::Trs;
+use crate::model::rig::{CameraInfo, CameraProjection, MeshInstance, Rig};
+use crate::model::skeleton::{RawNode, Skeleton};
+use crate::model::skin::Skin;
+use crate::model::transform::Trs;
 
 /// Extensions that change how geometry is stored; rigpose cannot decode them.
 const UNDECODABLE_EXTENSIONS: &[&str] = &["KHR_draco_mesh_compression", "EXT_meshopt_compression"];

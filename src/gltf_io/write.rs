@@ -17,12 +17,12 @@ use super::error::GltfError;
 use super::json_edit::{self, float_array, Edits, Node};
 use super::load::{read_uri, resolve_relative, GltfFile};
 use crate::atomic::{same_file, write_atomically};
-use crate::fk::forward_kinematics;
-use crate::geometry::{instance_geometry, GeometryScratch};
-use crate::pose::{Pose, WorldTransforms};
-use crate::rig::Bounds;
-use crate::skin::SkinnedVertices;
-use crate::transform::Trs;
+use crate::model::fk::forward_kinematics;
+use crate::model::geometry::{instance_geometry, GeometryScratch};
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::Bounds;
+use crate::model::skin::SkinnedVertices;
+use crate::model::transform::Trs;
 
 /// How to write a posed file.
 #[derive(Debug, Clone, Copy, Default)]
@@ -472,7 +472,7 @@ fn bake_into(
                 let normals: Vec<Vec3> = geometry
                     .normals
                     .iter()
-                    .map(|&n| crate::skin::transform_normal(&local_from_world.matrix3, n))
+                    .map(|&n| crate::model::skin::transform_normal(&local_from_world.matrix3, n))
                     .collect();
                 let normal_accessor = n_acc + accessors.len();
                 push_vec3_accessor(

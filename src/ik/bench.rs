@@ -4,8 +4,8 @@
 use super::random::{end_effectors, random_problem, RandomSettings, SplitMix64};
 use super::spec::open_problem;
 use super::{solve, IkParams, SolverKind, Workspace};
-use crate::pose::Pose;
-use crate::rig::Rig;
+use crate::model::pose::Pose;
+use crate::model::rig::Rig;
 
 /// Results for one solver.
 #[derive(Debug, Clone, PartialEq)]

@@ -11,9 +11,9 @@ use glam::{Quat, Vec3};
 
 use super::workspace::{world_rotation, Workspace};
 use super::{residuals_converged, IkParams, IkProblem, StopReason, Target};
-use crate::fk::{forward_kinematics, forward_kinematics_subtree};
-use crate::pose::Pose;
-use crate::skeleton::Skeleton;
+use crate::model::fk::{forward_kinematics, forward_kinematics_subtree};
+use crate::model::pose::Pose;
+use crate::model::skeleton::Skeleton;
 
 /// Turns joint `j` of `pose` by world rotation `q` (about the joint's origin), projects its
 /// limit and refreshes the FK of its subtree.

@@ -24,9 +24,9 @@ use super::workspace::{
     residuals, zero_frozen_columns, Workspace,
 };
 use super::{residuals_converged, trial_cost, IkParams, IkProblem, JacobianKind, StopReason};
-use crate::fk::forward_kinematics;
-use crate::pose::Pose;
-use crate::skeleton::Skeleton;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::Pose;
+use crate::model::skeleton::Skeleton;
 
 const MU_MIN: f64 = 1e-9;
 const MU_MAX: f64 = 1e8;

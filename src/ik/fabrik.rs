@@ -17,9 +17,9 @@ use nalgebra::Matrix3;
 use super::ccd::{match_rotation_goal, rotate_joint_world, translate_root};
 use super::workspace::Workspace;
 use super::{residuals_converged, IkParams, IkProblem, StopReason};
-use crate::fk::forward_kinematics;
-use crate::pose::Pose;
-use crate::skeleton::Skeleton;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::Pose;
+use crate::model::skeleton::Skeleton;
 
 const NONE: usize = usize::MAX;
 

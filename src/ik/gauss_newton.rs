@@ -8,9 +8,9 @@
 use super::dls::{cholesky_solve, clamp_step, jacobian};
 use super::workspace::{apply_step, residuals, Workspace};
 use super::{residuals_converged, trial_cost, IkParams, IkProblem, StopReason};
-use crate::fk::forward_kinematics;
-use crate::pose::Pose;
-use crate::skeleton::Skeleton;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::Pose;
+use crate::model::skeleton::Skeleton;
 
 /// Runs Gauss–Newton; returns (iterations, stop reason).
 pub fn solve(

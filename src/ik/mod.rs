@@ -39,9 +39,9 @@ use serde::Serialize;
 pub use problem::{Dof, IkProblem, Layout, Limit, Regularization, Target};
 pub use workspace::Workspace;
 
-use crate::fk::forward_kinematics;
-use crate::pose::Pose;
-use crate::skeleton::Skeleton;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::Pose;
+use crate::model::skeleton::Skeleton;
 use workspace::{residuals, world_rotation};
 
 /// Which solver to run.
@@ -274,7 +274,10 @@ pub fn solve(
 }
 
 /// Per-target errors of the pose whose world transforms are `world`.
-pub fn evaluate(problem: &IkProblem, world: &crate::pose::WorldTransforms) -> Vec<TargetResult> {
+pub fn evaluate(
+    problem: &IkProblem,
+    world: &crate::model::pose::WorldTransforms,
+) -> Vec<TargetResult> {
     problem
         .targets
         .iter()
@@ -306,7 +309,7 @@ pub fn within_tolerance(problem: &IkProblem, params: &IkParams, results: &[Targe
 pub(crate) fn residuals_converged(
     problem: &IkProblem,
     params: &IkParams,
-    world: &crate::pose::WorldTransforms,
+    world: &crate::model::pose::WorldTransforms,
 ) -> bool {
     let tol = params.tolerance * problem.height;
     problem.targets.iter().all(|t| {

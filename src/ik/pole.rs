@@ -9,9 +9,9 @@ use glam::{Quat, Vec3};
 
 use super::problem::IkProblem;
 use super::workspace::world_rotation;
-use crate::fk::forward_kinematics;
-use crate::pose::{Pose, WorldTransforms};
-use crate::skeleton::Skeleton;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::skeleton::Skeleton;
 
 /// The end effector of the chain bent at `mid`: the first target at or below it.
 pub fn chain_end(skeleton: &Skeleton, problem: &IkProblem, mid: usize) -> Option<usize> {

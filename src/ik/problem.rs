@@ -10,8 +10,8 @@
 
 use glam::{EulerRot, Quat, Vec3};
 
-use crate::pose::Pose;
-use crate::skeleton::Skeleton;
+use crate::model::pose::Pose;
+use crate::model::skeleton::Skeleton;
 
 /// A world-space goal for one node.
 #[derive(Debug, Clone, Copy, PartialEq)]

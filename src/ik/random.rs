@@ -8,9 +8,9 @@
 use glam::{Quat, Vec3};
 
 use super::problem::{IkProblem, Target};
-use crate::fk::forward_kinematics;
-use crate::pose::{Pose, WorldTransforms};
-use crate::rig::Rig;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::Rig;
 
 /// SplitMix64 (Steele, Lea & Flood 2014).
 #[derive(Debug, Clone)]
@@ -161,8 +161,8 @@ pub fn random_problem(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::skeleton::{RawNode, Skeleton};
-    use crate::transform::Trs;
+    use crate::model::skeleton::{RawNode, Skeleton};
+    use crate::model::transform::Trs;
 
     #[test]
     fn hands_and_feet_are_found_under_several_naming_schemes() {
@@ -210,7 +210,7 @@ mod tests {
         let skeleton = Skeleton::build(&raw).unwrap();
         let n = skeleton.len();
         let rig = Rig {
-            skins: vec![crate::skin::Skin {
+            skins: vec![crate::model::skin::Skin {
                 name: String::new(),
                 joints: (0..n).collect(),
                 inverse_bind: vec![glam::Affine3A::IDENTITY; n],

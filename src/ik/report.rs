@@ -4,9 +4,9 @@
 use serde::Serialize;
 
 use crate::inspect::{joints_in_pose, JointReport};
-use crate::pose::Pose;
+use crate::model::pose::Pose;
+use crate::model::rig::Rig;
 use crate::pose_file::IkOutcome;
-use crate::rig::Rig;
 
 /// One target's result.
 #[derive(Debug, Clone, Serialize)]

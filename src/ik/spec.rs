@@ -18,11 +18,11 @@ use serde::Deserialize;
 
 use super::problem::{IkProblem, Limit, Regularization, Target};
 use super::{IkParams, JacobianKind, SolverKind};
-use crate::fk::forward_kinematics;
-use crate::geometry::{character_height, posed_bounds};
-use crate::pose::{Pose, WorldTransforms};
+use crate::model::fk::forward_kinematics;
+use crate::model::geometry::{character_height, posed_bounds};
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::Rig;
 use crate::pose_file::{find_joint, PoseError, RotationSpec};
-use crate::rig::Rig;
 
 /// One target as written.
 #[derive(Debug, Clone, PartialEq, Deserialize)]

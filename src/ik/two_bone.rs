@@ -11,9 +11,9 @@ use glam::{Quat, Vec3};
 use super::ccd::{match_rotation_goal, rotate_joint_world};
 use super::workspace::Workspace;
 use super::{IkError, IkParams, IkProblem, StopReason};
-use crate::fk::forward_kinematics;
-use crate::pose::Pose;
-use crate::skeleton::Skeleton;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::Pose;
+use crate::model::skeleton::Skeleton;
 
 /// Runs the analytic solver; returns (iterations = 1, stop reason).
 pub fn solve(

@@ -10,9 +10,9 @@ use glam::{Affine3A, Quat, Vec3};
 use nalgebra::{DMatrix, DVector};
 
 use super::problem::{from_rotation_vector, rotation_vector, Dof, IkProblem, Layout};
-use crate::fk::forward_kinematics;
-use crate::pose::{Pose, WorldTransforms};
-use crate::skeleton::Skeleton;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::skeleton::Skeleton;
 
 /// Buffers reused across iterations and solves.
 #[derive(Debug, Clone)]

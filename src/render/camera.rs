@@ -17,8 +17,8 @@
 
 use glam::{Affine3A, Mat3A, Quat, Vec3, Vec4};
 
-use crate::pose::WorldTransforms;
-use crate::rig::{CameraProjection, Rig};
+use crate::model::pose::WorldTransforms;
+use crate::model::rig::{CameraProjection, Rig};
 
 use super::RenderError;
 

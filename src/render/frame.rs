@@ -26,7 +26,7 @@ use super::camera::Camera;
 use super::raster::{ClipVertex, ScreenVertex, Tri, Viewport};
 use super::scene::Draw;
 use super::shade::{Footprint, Shader, ENCODE_STEPS, LINEAR_TO_SRGB, SRGB_TO_LINEAR};
-use crate::mesh::AlphaMode;
+use crate::model::mesh::AlphaMode;
 
 /// Pixel rows per band.
 const BAND_ROWS: u32 = 16;

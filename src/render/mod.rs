@@ -26,9 +26,9 @@ use tiny_skia::{Color, Pixmap};
 
 pub use camera::{CameraSpec, Projection, View, DEFAULT_FOV_DEG};
 
-use crate::fk::forward_kinematics;
-use crate::pose::{Pose, WorldTransforms};
-use crate::rig::{Bounds, Rig};
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::{Bounds, Rig};
 
 /// The largest image side accepted, in pixels.
 pub const MAX_SIZE: u32 = 8192;
@@ -275,10 +275,10 @@ pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Pixmap,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{AlphaMode, Material, Mesh, Primitive, Topology};
-    use crate::rig::{CameraInfo, CameraProjection, MeshInstance};
-    use crate::skeleton::{RawNode, Skeleton};
-    use crate::transform::Trs;
+    use crate::model::mesh::{AlphaMode, Material, Mesh, Primitive, Topology};
+    use crate::model::rig::{CameraInfo, CameraProjection, MeshInstance};
+    use crate::model::skeleton::{RawNode, Skeleton};
+    use crate::model::transform::Trs;
     use glam::{Quat, Vec4};
 
     /// A square of side `2·half` in the plane z = `z`, counter-clockwise seen from +Z unless

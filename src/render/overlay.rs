@@ -12,8 +12,8 @@ use tiny_skia::{Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, Tr
 
 use super::camera::Camera;
 use super::{Marker, MarkerKind};
-use crate::pose::WorldTransforms;
-use crate::rig::{Bounds, Rig};
+use crate::model::pose::WorldTransforms;
+use crate::model::rig::{Bounds, Rig};
 
 /// Outline colour of bones, joints and markers (sRGB, alpha).
 const OUTLINE: [u8; 4] = [28, 30, 36, 220];

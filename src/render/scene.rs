@@ -11,11 +11,11 @@ use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec4};
 
 use super::texture::Texture;
 use super::RenderError;
-use crate::geometry::{instance_geometry, GeometryScratch};
-use crate::mesh::{AlphaMode, Influences, Primitive, Topology, Wrap};
-use crate::pose::WorldTransforms;
-use crate::rig::Rig;
-use crate::skin::SkinnedVertices;
+use crate::model::geometry::{instance_geometry, GeometryScratch};
+use crate::model::mesh::{AlphaMode, Influences, Primitive, Topology, Wrap};
+use crate::model::pose::WorldTransforms;
+use crate::model::rig::Rig;
+use crate::model::skin::SkinnedVertices;
 
 /// Which vertices of a primitive are mirrored by their transform.
 #[derive(Debug, Clone)]
@@ -207,7 +207,7 @@ fn skinned_mirror(infl: &Influences, joints: &[Affine3A], vertices: usize) -> Mi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::InfluenceSet;
+    use crate::model::mesh::InfluenceSet;
 
     #[test]
     fn a_skin_mirrors_the_vertices_its_mirroring_joints_dominate() {

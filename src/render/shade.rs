@@ -18,7 +18,7 @@ use glam::{Vec3, Vec3A, Vec4};
 
 use super::raster::Tri;
 use super::scene::Draw;
-use crate::mesh::AlphaMode;
+use crate::model::mesh::AlphaMode;
 
 /// The key light's strength.
 const KEY: f32 = 0.78;

@@ -10,7 +10,7 @@
 use glam::{Vec2, Vec4};
 
 use super::shade::{linear_to_srgb8, SRGB_TO_LINEAR};
-use crate::mesh::{ImageData, ImageSource, Wrap};
+use crate::model::mesh::{ImageData, ImageSource, Wrap};
 
 /// One mip level.
 #[derive(Debug, Clone)]

@@ -7,8 +7,8 @@
 
 use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 
-use crate::mesh::Influences;
-use crate::pose::WorldTransforms;
+use crate::model::mesh::Influences;
+use crate::model::pose::WorldTransforms;
 
 /// A glTF skin: joints (skeleton node indices) and their inverse bind matrices.
 #[derive(Debug, Clone)]
@@ -150,7 +150,7 @@ pub fn transform_normal(m: &Mat3A, n: Vec3) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::InfluenceSet;
+    use crate::model::mesh::InfluenceSet;
     use glam::Quat;
 
     #[test]

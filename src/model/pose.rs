@@ -2,8 +2,8 @@
 
 use glam::Affine3A;
 
-use crate::skeleton::Skeleton;
-use crate::transform::Trs;
+use crate::model::skeleton::Skeleton;
+use crate::model::transform::Trs;
 
 /// The local transform of every node of a skeleton, in skeleton order.
 #[derive(Debug, Clone, PartialEq)]

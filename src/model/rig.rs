@@ -5,10 +5,10 @@
 
 use glam::Vec3;
 
-use crate::animation::Animation;
-use crate::mesh::{ImageData, Material, Mesh};
-use crate::skeleton::Skeleton;
-use crate::skin::Skin;
+use crate::model::animation::Animation;
+use crate::model::mesh::{ImageData, Material, Mesh};
+use crate::model::skeleton::Skeleton;
+use crate::model::skin::Skin;
 
 /// A node that draws a mesh, possibly skinned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

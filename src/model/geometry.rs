@@ -3,9 +3,9 @@
 
 use glam::{Affine3A, Vec3};
 
-use crate::pose::WorldTransforms;
-use crate::rig::{Bounds, MeshInstance, Rig};
-use crate::skin::{skin_vertices, transform_normal, SkinnedVertices};
+use crate::model::pose::WorldTransforms;
+use crate::model::rig::{Bounds, MeshInstance, Rig};
+use crate::model::skin::{skin_vertices, transform_normal, SkinnedVertices};
 
 /// Reusable buffers for [`instance_geometry`].
 #[derive(Debug, Default)]

@@ -6,7 +6,7 @@
 
 use glam::{Quat, Vec4};
 
-use crate::pose::Pose;
+use crate::model::pose::Pose;
 
 /// Which node property a channel drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -8,8 +8,8 @@
 
 use glam::Affine3A;
 
-use crate::pose::{Pose, WorldTransforms};
-use crate::skeleton::{Skeleton, NO_PARENT};
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::skeleton::{Skeleton, NO_PARENT};
 
 /// Computes every node's world transform from `pose`.
 pub fn forward_kinematics(skeleton: &Skeleton, pose: &Pose, world: &mut WorldTransforms) {
@@ -56,8 +56,8 @@ fn update_range(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::skeleton::RawNode;
-    use crate::transform::Trs;
+    use crate::model::skeleton::RawNode;
+    use crate::model::transform::Trs;
     use glam::{Quat, Vec3};
     use std::f32::consts::FRAC_PI_2;
 

@@ -6,7 +6,7 @@
 //! loop, and each node's subtree is a contiguous range. Every node takes part, not only joints:
 //! the specification makes non-joint nodes between and above joints part of the joints' globals.
 
-use crate::transform::Trs;
+use crate::model::transform::Trs;
 
 /// Marks a node without a parent in [`Skeleton::parents`].
 pub const NO_PARENT: u32 = u32::MAX;
