@@ -1,6 +1,7 @@
 //! rigpose poses glTF skinned characters: forward kinematics, skinning, multi-target inverse
 //! kinematics ([`ik`]), lossless posed glTF output ([`gltf_io`]), software-rendered previews
-//! ([`render`]) and golden-image regression testing ([`diff`], [`check`], [`testing`]).
+//! ([`render`]) and golden-image regression testing ([`diff`], [`check`], [`testing`]); BVH motion
+//! files are read, posed by FK and written by [`bvh`].
 //!
 //! The crate follows a Model/Data split: a [`Rig`] is built once from a file by [`gltf_io`] and
 //! never changes; a [`Pose`], [`WorldTransforms`] and solver workspaces hold per-call state;
@@ -9,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod atomic;
+pub mod bvh;
 pub mod check;
 pub mod diff;
 pub mod gltf_io;

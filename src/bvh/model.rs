@@ -1,0 +1,106 @@
+//! A BVH file as rigpose's runtime model: a [`Skeleton`] and one [`Pose`] per frame, so code
+//! written for glTF rigs (drawing bones, retargeting, FK) runs on BVH motion unchanged.
+//!
+//! Every joint becomes a node whose rest transform is its `OFFSET` (identity rotation, unit
+//! scale), and every End Site becomes a leaf node named `<joint>_end` (Blender's name for the tip
+//! objects it creates), so the last bone of each chain has a direction. A frame's pose sets each
+//! joint's local translation to l_i (position channels or `OFFSET`) and its rotation to R_i, so
+//! [`forward_kinematics`](crate::forward_kinematics) gives the same world positions as the BVH's
+//! own FK, in `f32`.
+
+use glam::DVec3;
+
+use super::document::Bvh;
+use super::error::FrameOutOfRange;
+use crate::model::pose::Pose;
+use crate::model::skeleton::{RawNode, Skeleton};
+use crate::model::transform::Trs;
+
+/// A BVH hierarchy as a rigpose skeleton, with the node of each joint and End Site.
+#[derive(Debug, Clone)]
+pub struct BvhSkeleton {
+    /// The nodes: joints and End Sites.
+    pub skeleton: Skeleton,
+    /// Skeleton index of each BVH joint, in file order.
+    pub joint_nodes: Vec<usize>,
+    /// Skeleton index of each End Site, in file order.
+    pub end_site_nodes: Vec<usize>,
+}
+
+fn trs(translation: DVec3) -> Trs {
+    Trs {
+        translation: translation.as_vec3(),
+        ..Trs::IDENTITY
+    }
+}
+
+impl Bvh {
+    /// The hierarchy as a [`Skeleton`] whose rest pose is the BVH rest pose (`OFFSET`s).
+    pub fn to_skeleton(&self) -> BvhSkeleton {
+        let n = self.joints.len();
+        let mut raw: Vec<RawNode> = self
+            .joints
+            .iter()
+            .map(|j| RawNode {
+                name: j.name.clone(),
+                children: Vec::new(),
+                rest: trs(j.offset),
+            })
+            .collect();
+        for (i, j) in self.joints.iter().enumerate() {
+            if let Some(p) = j.parent {
+                raw[p].children.push(i);
+            }
+        }
+        for (k, e) in self.end_sites.iter().enumerate() {
+            raw[e.parent].children.push(n + k);
+            raw.push(RawNode {
+                name: format!("{}_end", self.joints[e.parent].name),
+                children: Vec::new(),
+                rest: trs(e.offset),
+            });
+        }
+        // Parents are always earlier joints and every node has one parent: a forest.
+        let skeleton = Skeleton::build(&raw).expect("a BVH hierarchy is a forest");
+        BvhSkeleton {
+            joint_nodes: (0..n).map(|i| skeleton.from_source(i)).collect(),
+            end_site_nodes: (0..self.end_sites.len())
+                .map(|k| skeleton.from_source(n + k))
+                .collect(),
+            skeleton,
+        }
+    }
+
+    /// Frame `frame` as a pose of `skeleton` (which must come from this file's
+    /// [`to_skeleton`](Bvh::to_skeleton)); `pose` is resized to fit.
+    pub fn pose_into(
+        &self,
+        skeleton: &BvhSkeleton,
+        frame: usize,
+        pose: &mut Pose,
+    ) -> Result<(), FrameOutOfRange> {
+        let row = self.frame(frame)?;
+        pose.locals.clear();
+        pose.locals.extend_from_slice(skeleton.skeleton.rest());
+        for (i, &node) in skeleton
+            .joint_nodes
+            .iter()
+            .enumerate()
+            .take(self.joints.len())
+        {
+            pose.locals[node] = Trs {
+                translation: self.local_translation(i, row).as_vec3(),
+                rotation: self.local_rotation(i, row).as_quat().normalize(),
+                scale: glam::Vec3::ONE,
+            };
+        }
+        Ok(())
+    }
+
+    /// Frame `frame` as a pose of `skeleton` (from this file's [`to_skeleton`](Bvh::to_skeleton)).
+    pub fn pose(&self, skeleton: &BvhSkeleton, frame: usize) -> Result<Pose, FrameOutOfRange> {
+        let mut pose = Pose { locals: Vec::new() };
+        self.pose_into(skeleton, frame, &mut pose)?;
+        Ok(pose)
+    }
+}

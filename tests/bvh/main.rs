@@ -1,0 +1,39 @@
+//! BVH tests: reading (layouts real files use, error positions), FK against Blender's importer
+//! and a hand-written FK, writing and reading back (ours and Blender's), and a seeded mutation
+//! test of the reader. Everything read comes from `tests/fixtures`, so a bare clone passes.
+
+mod blender;
+mod errors;
+mod read;
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use rigpose::bvh::{self, Bvh};
+
+/// A file of `tests/fixtures/bvh`.
+pub fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/bvh")
+        .join(name)
+}
+
+/// Reads a BVH fixture.
+pub fn read_fixture(name: &str) -> Bvh {
+    let path = fixture(name);
+    bvh::read(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Parses BVH text named `test.bvh`, panicking with the message on failure.
+pub fn parse(text: &str) -> Bvh {
+    bvh::parse(text, Path::new("test.bvh")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The largest distance between two equally long lists of points.
+pub fn worst_distance(a: &[DVec3], b: &[DVec3]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| p.distance(*q))
+        .fold(0.0, f64::max)
+}
