@@ -10,6 +10,7 @@
 //! - [`Bvh::to_skeleton`] and [`Bvh::pose`] give a [`Skeleton`](crate::Skeleton) and
 //!   [`Pose`](crate::Pose), so the rest of rigpose runs on BVH as on a glTF rig.
 //! - [`Bvh::summary`] is what `inspect` reports ([`Summary`], serialisable to JSON).
+//! - [`write`] turns a skeleton and poses back into BVH text ([`WriteOptions`]).
 //!
 //! Conventions (all as Blender's importer reads files, which the tests check against): rotation
 //! channels apply in written order as intrinsic rotations in degrees; position channels replace
@@ -23,6 +24,7 @@ mod lex;
 mod model;
 mod parse;
 mod summary;
+mod write;
 
 pub use channel::{Axis, Channel, RotationOrder, UnknownOrder};
 pub use document::{Bvh, EndSite, Joint};
@@ -31,3 +33,4 @@ pub use fk::BvhWorld;
 pub use model::BvhSkeleton;
 pub use parse::{parse, parse_bytes, read};
 pub use summary::{EndSiteSummary, JointSummary, Summary};
+pub use write::{write, PositionChannels, WriteError, WriteOptions, WrittenBvh};

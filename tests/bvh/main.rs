@@ -5,6 +5,7 @@
 mod blender;
 mod errors;
 mod read;
+mod write;
 
 use std::path::{Path, PathBuf};
 
