@@ -4,6 +4,7 @@
 
 mod blender;
 mod errors;
+mod fuzz;
 mod read;
 mod write;
 
