@@ -10,7 +10,7 @@
 //! - [`Bvh::to_skeleton`] and [`Bvh::pose`] give a [`Skeleton`](crate::Skeleton) and
 //!   [`Pose`](crate::Pose), so the rest of rigpose runs on BVH as on a glTF rig.
 //! - [`Bvh::summary`] is what `inspect` reports ([`Summary`], serialisable to JSON).
-//! - [`write`] turns a skeleton and poses back into BVH text ([`WriteOptions`]).
+//! - [`write()`] turns a skeleton and poses back into BVH text ([`WriteOptions`]).
 //!
 //! Conventions (all as Blender's importer reads files, which the tests check against): rotation
 //! channels apply in written order as intrinsic rotations in degrees; position channels replace

@@ -53,7 +53,7 @@ pub enum PositionChannels {
     All,
 }
 
-/// How [`write`] lays the file out.
+/// How [`write()`] lays the file out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct WriteOptions {
     /// The rotation channel order of every joint (default `ZXY`, as CMU).
