@@ -12,6 +12,7 @@ pub mod atomic;
 pub mod check;
 pub mod diff;
 pub mod gltf_io;
+pub mod humanoid;
 pub mod ik;
 pub mod image_io;
 pub mod inspect;
