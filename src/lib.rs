@@ -19,6 +19,7 @@ pub mod inspect;
 pub mod model;
 pub mod pose_file;
 pub mod render;
+pub mod rig_diff;
 pub mod sample;
 pub mod testing;
 
