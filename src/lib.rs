@@ -21,6 +21,7 @@ pub mod pose_file;
 pub mod render;
 pub mod rig_diff;
 pub mod sample;
+pub mod snapshot;
 pub mod testing;
 
 pub use model::{
