@@ -14,13 +14,16 @@ pub mod bvh;
 pub mod check;
 pub mod diff;
 pub mod gltf_io;
+pub mod humanoid;
 pub mod ik;
 pub mod image_io;
 pub mod inspect;
 pub mod model;
 pub mod pose_file;
 pub mod render;
+pub mod rig_diff;
 pub mod sample;
+pub mod snapshot;
 pub mod testing;
 
 pub use model::{
