@@ -105,3 +105,35 @@ fn rigs_that_are_not_humanoids_map_no_limbs() {
         );
     }
 }
+
+#[test]
+fn cmu_mocap_names_map_every_required_bone() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh");
+    let bvh = rigpose::bvh::read(&path).unwrap();
+    let tree = JointTree::from_bvh(&bvh);
+    let map = HumanoidMap::detect(&tree);
+    let want = [
+        (HumanBone::Hips, "Hips"),
+        (HumanBone::Spine, "LowerBack"),
+        (HumanBone::Chest, "Spine"),
+        (HumanBone::UpperChest, "Spine1"),
+        (HumanBone::Neck, "Neck"),
+        (HumanBone::Head, "Head"),
+        (HumanBone::LeftShoulder, "LeftShoulder"),
+        (HumanBone::LeftUpperArm, "LeftArm"),
+        (HumanBone::LeftLowerArm, "LeftForeArm"),
+        (HumanBone::LeftHand, "LeftHand"),
+        (HumanBone::RightHand, "RightHand"),
+        (HumanBone::LeftUpperLeg, "LeftUpLeg"),
+        (HumanBone::LeftLowerLeg, "LeftLeg"),
+        (HumanBone::LeftFoot, "LeftFoot"),
+        (HumanBone::LeftToes, "LeftToeBase"),
+        (HumanBone::RightUpperLeg, "RightUpLeg"),
+        (HumanBone::RightLowerLeg, "RightLeg"),
+        (HumanBone::RightFoot, "RightFoot"),
+    ];
+    for (bone, joint) in want {
+        assert_eq!(name(&tree, &map, bone).as_deref(), Some(joint), "{bone}");
+    }
+    assert!(map.missing_required().is_empty());
+}

@@ -70,6 +70,18 @@ impl JointTree {
         }
     }
 
+    /// The joints of a BVH hierarchy (ids are BVH joint indices; End Sites are left out), with
+    /// the rest positions of its OFFSETs.
+    pub fn from_bvh(bvh: &crate::bvh::Bvh) -> JointTree {
+        let joints = bvh.joints();
+        JointTree {
+            ids: (0..joints.len()).collect(),
+            names: joints.iter().map(|j| j.name().to_string()).collect(),
+            parents: joints.iter().map(|j| j.parent()).collect(),
+            rest_positions: bvh.rest_positions().iter().map(|p| p.as_vec3()).collect(),
+        }
+    }
+
     /// Number of joints.
     pub fn len(&self) -> usize {
         self.names.len()
