@@ -21,6 +21,7 @@ pub mod inspect;
 pub mod model;
 pub mod pose_file;
 pub mod render;
+pub mod retarget;
 pub mod rig_diff;
 pub mod sample;
 pub mod snapshot;

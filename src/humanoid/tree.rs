@@ -6,6 +6,7 @@ use glam::Vec3;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
+use crate::model::skeleton::Skeleton;
 
 /// Joints with their hierarchy and rest positions; `parents[i] < i` is not required.
 #[derive(Debug, Clone)]
@@ -34,8 +35,12 @@ impl JointTree {
     /// The joints of `rig`'s skin `skin` (parents are the nearest ancestors that are joints of
     /// the same skin), with rest positions from forward kinematics of the rest pose.
     pub fn from_skin(rig: &Rig, skin: usize) -> JointTree {
-        let joints = &rig.skins[skin].joints;
-        let skeleton = &rig.skeleton;
+        JointTree::from_nodes(&rig.skeleton, &rig.skins[skin].joints)
+    }
+
+    /// The nodes `joints` of `skeleton` as a tree: each joint's parent is its nearest ancestor
+    /// among `joints`; ids are the skeleton indices.
+    pub fn from_nodes(skeleton: &Skeleton, joints: &[usize]) -> JointTree {
         let mut tree_index = vec![usize::MAX; skeleton.len()];
         for (k, &node) in joints.iter().enumerate() {
             tree_index[node] = k;
@@ -54,7 +59,7 @@ impl JointTree {
             }
         }
         JointTree {
-            ids: joints.clone(),
+            ids: joints.to_vec(),
             names: joints
                 .iter()
                 .map(|&n| skeleton.name(n).to_string())

@@ -1,0 +1,313 @@
+//! Retargeting keeps bone directions: between identical rigs, across rest poses (T to A),
+//! across up axes, and from CMU mocap onto the sample.
+
+use std::path::Path;
+
+use glam::{Quat, Vec3};
+
+use super::*;
+use crate::model::skeleton::RawNode;
+use crate::model::transform::Trs;
+
+fn sample() -> crate::model::rig::Rig {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    crate::gltf_io::load(&p).unwrap().rig
+}
+
+fn node(s: &Skeleton, name: &str) -> usize {
+    (0..s.len()).find(|&i| s.name(i) == name).unwrap()
+}
+
+/// A copy of `s` whose raw nodes went through `edit` (source order kept).
+fn edited(s: &Skeleton, edit: impl FnOnce(&mut Vec<RawNode>)) -> Skeleton {
+    let n = s.len();
+    let mut raw: Vec<RawNode> = (0..n)
+        .map(|src| {
+            let i = s.from_source(src);
+            RawNode {
+                name: s.name(i).to_string(),
+                children: Vec::new(),
+                rest: s.rest()[i],
+            }
+        })
+        .collect();
+    for i in 0..n {
+        if let Some(p) = s.parent(i) {
+            raw[s.source_index(p)].children.push(s.source_index(i));
+        }
+    }
+    edit(&mut raw);
+    Skeleton::build(&raw).unwrap()
+}
+
+fn world(s: &Skeleton, pose: &Pose) -> WorldTransforms {
+    let mut w = WorldTransforms::new(s);
+    forward_kinematics(s, pose, &mut w);
+    w
+}
+
+const LIMBS: &[(HumanBone, HumanBone)] = &[
+    (HumanBone::LeftUpperArm, HumanBone::LeftLowerArm),
+    (HumanBone::LeftLowerArm, HumanBone::LeftHand),
+    (HumanBone::RightUpperArm, HumanBone::RightLowerArm),
+    (HumanBone::RightLowerArm, HumanBone::RightHand),
+    (HumanBone::LeftUpperLeg, HumanBone::LeftLowerLeg),
+    (HumanBone::LeftLowerLeg, HumanBone::LeftFoot),
+    (HumanBone::RightUpperLeg, HumanBone::RightLowerLeg),
+    (HumanBone::RightLowerLeg, HumanBone::RightFoot),
+];
+
+/// The worst angle (degrees) between a limb bone's direction in the source (turned into target
+/// axes by `frame`) and in the target; asserts every limb bone was compared.
+fn worst_direction_error(
+    src: (&Skeleton, &HumanoidMap, &Pose),
+    tgt: (&Skeleton, &HumanoidMap, &Pose),
+    frame: Quat,
+) -> f32 {
+    let (ws, wt) = (world(src.0, src.2), world(tgt.0, tgt.2));
+    let dir = |w: &WorldTransforms, m: &HumanoidMap, a: HumanBone, b: HumanBone| {
+        (Vec3::from(w.matrices[m.get(b).unwrap()].translation)
+            - Vec3::from(w.matrices[m.get(a).unwrap()].translation))
+        .normalize()
+    };
+    let mut worst = 0.0f32;
+    let mut compared = 0;
+    for &(a, b) in LIMBS {
+        let ds = frame * dir(&ws, src.1, a, b);
+        let dt = dir(&wt, tgt.1, a, b);
+        worst = worst.max(ds.dot(dt).clamp(-1.0, 1.0).acos().to_degrees());
+        compared += 1;
+    }
+    assert_eq!(compared, 8);
+    worst
+}
+
+fn some_pose(s: &Skeleton) -> Pose {
+    let mut pose = Pose::rest(s);
+    let turns = [
+        ("upper_arm.L", Vec3::new(0.3, 0.2, -0.9)),
+        ("forearm.L", Vec3::new(0.0, -1.2, 0.0)),
+        ("upper_arm.R", Vec3::new(-0.5, 0.0, 0.7)),
+        ("thigh.L", Vec3::new(-0.8, 0.0, 0.1)),
+        ("shin.L", Vec3::new(1.1, 0.0, 0.0)),
+        ("thigh.R", Vec3::new(0.4, 0.3, 0.0)),
+        ("spine", Vec3::new(0.1, 0.3, 0.0)),
+        ("hips", Vec3::new(0.0, 0.6, 0.1)),
+    ];
+    for (name, v) in turns {
+        let i = node(s, name);
+        pose.locals[i].rotation *= Quat::from_scaled_axis(v);
+    }
+    let hips = node(s, "hips");
+    pose.locals[hips].translation += Vec3::new(0.1, -0.05, 0.2);
+    pose
+}
+
+#[test]
+fn between_identical_rigs_the_pose_is_copied() {
+    let rig = sample();
+    let s = &rig.skeleton;
+    let map = detect_map(s, &rig.skins[0].joints);
+    let r = Retargeter::new(
+        Character {
+            skeleton: s,
+            map: &map,
+        },
+        Character {
+            skeleton: s,
+            map: &map,
+        },
+    )
+    .unwrap();
+    assert_eq!(r.frame(), Quat::IDENTITY);
+    assert!((r.hip_scale() - 1.0).abs() < 1e-5);
+    let pose = some_pose(s);
+    let out = r.retarget(s, s, &pose).unwrap();
+    let (wa, wb) = (world(s, &pose), world(s, &out));
+    let mut compared = 0;
+    for &n in &rig.skins[0].joints {
+        let d = (Vec3::from(wa.matrices[n].translation) - Vec3::from(wb.matrices[n].translation))
+            .length();
+        assert!(d < 1e-4, "{}: {d}", s.name(n));
+        compared += 1;
+    }
+    assert_eq!(compared, 25);
+}
+
+#[test]
+fn a_t_pose_source_drives_an_a_pose_target_by_bone_direction() {
+    let rig = sample();
+    let s = &rig.skeleton;
+    let map = detect_map(s, &rig.skins[0].joints);
+    // The target rests in an A-pose, arms 45° down, and is 20% smaller.
+    let target = edited(s, |raw| {
+        for (name, sign) in [("upper_arm.L", -1.0f32), ("upper_arm.R", 1.0)] {
+            let k = raw.iter().position(|r| r.name == name).unwrap();
+            raw[k].rest.rotation = Quat::from_rotation_z(sign * 45f32.to_radians());
+        }
+        for r in raw.iter_mut() {
+            r.rest.translation *= 0.8;
+        }
+    });
+    let tmap = detect_map(
+        &target,
+        &rig.skins[0]
+            .joints
+            .iter()
+            .map(|&n| target.from_source(s.source_index(n)))
+            .collect::<Vec<_>>(),
+    );
+    let r = Retargeter::new(
+        Character {
+            skeleton: s,
+            map: &map,
+        },
+        Character {
+            skeleton: &target,
+            map: &tmap,
+        },
+    )
+    .unwrap();
+    assert!((r.hip_scale() - 0.8).abs() < 1e-3, "{}", r.hip_scale());
+    for pose in [Pose::rest(s), some_pose(s)] {
+        let out = r.retarget(s, &target, &pose).unwrap();
+        let err = worst_direction_error((s, &map, &pose), (&target, &tmap, &out), r.frame());
+        assert!(err < 0.05, "worst bone direction error {err}°");
+    }
+}
+
+#[test]
+fn a_z_up_source_is_turned_into_the_targets_y_up() {
+    let rig = sample();
+    let s = &rig.skeleton;
+    let map = detect_map(s, &rig.skins[0].joints);
+    // The source is the sample under a root that turns it Z-up (as Blender-native data is).
+    let zup = edited(s, |raw| {
+        let roots: Vec<usize> = (0..raw.len())
+            .filter(|&i| !raw.iter().any(|r| r.children.contains(&i)))
+            .collect();
+        raw.push(RawNode {
+            name: "Armature".into(),
+            children: roots,
+            rest: Trs {
+                rotation: Quat::from_rotation_x(90f32.to_radians()),
+                ..Trs::IDENTITY
+            },
+        });
+    });
+    let joints: Vec<usize> = rig.skins[0]
+        .joints
+        .iter()
+        .map(|&n| zup.from_source(s.source_index(n)))
+        .collect();
+    let zmap = detect_map(&zup, &joints);
+    let r = Retargeter::new(
+        Character {
+            skeleton: &zup,
+            map: &zmap,
+        },
+        Character {
+            skeleton: s,
+            map: &map,
+        },
+    )
+    .unwrap();
+    assert!(
+        r.frame()
+            .angle_between(Quat::from_rotation_x(-90f32.to_radians()))
+            < 1e-4,
+        "{:?}",
+        r.frame()
+    );
+    let mut pose = Pose::rest(&zup);
+    let src = some_pose(s);
+    for i in 0..s.len() {
+        pose.locals[zup.from_source(s.source_index(i))] = src.locals[i];
+    }
+    let out = r.retarget(&zup, s, &pose).unwrap();
+    let err = worst_direction_error((&zup, &zmap, &pose), (s, &map, &out), r.frame());
+    assert!(err < 0.05, "{err}°");
+}
+
+#[test]
+fn cmu_mocap_drives_the_sample_within_three_degrees() {
+    let rig = sample();
+    let s = &rig.skeleton;
+    let map = detect_map(s, &rig.skins[0].joints);
+    let bvh = crate::bvh::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh"),
+    )
+    .unwrap();
+    let bs = bvh.to_skeleton();
+    let bmap = detect_map(&bs.skeleton, &bs.joint_nodes);
+    let r = Retargeter::new(
+        Character {
+            skeleton: &bs.skeleton,
+            map: &bmap,
+        },
+        Character {
+            skeleton: s,
+            map: &map,
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        r.frame(),
+        Quat::IDENTITY,
+        "CMU and glTF are both Y-up, facing +Z"
+    );
+    let mut scratch = RetargetScratch::default();
+    let mut out = Pose::rest(s);
+    let mut worst = 0.0f32;
+    let mut frames = 0;
+    for f in (0..bvh.frame_count()).step_by(97) {
+        let pose = bvh.pose(&bs, f).unwrap();
+        r.retarget_into(&bs.skeleton, s, &pose, &mut scratch, &mut out)
+            .unwrap();
+        worst = worst.max(worst_direction_error(
+            (&bs.skeleton, &bmap, &pose),
+            (s, &map, &out),
+            r.frame(),
+        ));
+        frames += 1;
+    }
+    assert!(frames >= 28);
+    eprintln!("CMU 01_01 → sample, worst limb direction error over {frames} frames: {worst}°");
+    assert!(worst < 3.0, "worst limb direction error {worst}°");
+}
+
+#[test]
+fn cmu_mocap_drives_the_rigify_export_within_three_degrees() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/models/humanoid_basic.glb");
+    let rig = crate::gltf_io::load(&p).unwrap().rig;
+    let s = &rig.skeleton;
+    let map = detect_map(s, &rig.skins[0].joints);
+    let bvh = crate::bvh::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh"),
+    )
+    .unwrap();
+    let bs = bvh.to_skeleton();
+    let bmap = detect_map(&bs.skeleton, &bs.joint_nodes);
+    let r = Retargeter::new(
+        Character {
+            skeleton: &bs.skeleton,
+            map: &bmap,
+        },
+        Character {
+            skeleton: s,
+            map: &map,
+        },
+    )
+    .unwrap();
+    let mut worst = 0.0f32;
+    for f in (0..bvh.frame_count()).step_by(131) {
+        let pose = bvh.pose(&bs, f).unwrap();
+        let out = r.retarget(&bs.skeleton, s, &pose).unwrap();
+        worst = worst.max(worst_direction_error(
+            (&bs.skeleton, &bmap, &pose),
+            (s, &map, &out),
+            r.frame(),
+        ));
+    }
+    assert!(worst < 3.0, "worst limb direction error {worst}°");
+}
