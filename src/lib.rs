@@ -10,6 +10,7 @@
 
 pub mod atomic;
 pub mod check;
+pub mod codec;
 pub mod diff;
 pub mod gltf_io;
 pub mod ik;
