@@ -12,6 +12,7 @@
 pub mod atomic;
 pub mod bvh;
 pub mod check;
+pub mod codec;
 pub mod diff;
 pub mod gltf_io;
 pub mod humanoid;
