@@ -104,7 +104,8 @@ human_bones! {
 }
 
 /// Which side of the body a bone is on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Side {
     /// The character's left (+X for a glTF character facing +Z).
     Left,

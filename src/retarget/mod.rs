@@ -25,6 +25,8 @@
 //! are approximate. Bones that have no mapped child (hands without fingers, the head) get no
 //! rest alignment, only the carried motion. Fingers are retargeted when both sides map them.
 
+pub mod contacts;
+
 use glam::{Mat3, Quat, Vec3};
 
 use crate::humanoid::{HumanBone, HumanoidMap, JointTree};
