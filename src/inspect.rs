@@ -43,21 +43,20 @@ pub struct SkinReport {
 impl SkinReport {
     /// The joints depth-first from the root (children after their parent, in list order).
     pub fn joints_in_tree_order(&self) -> Vec<&JointReport> {
+        // Children lists built once: linear in the joints, however deep the tree.
+        let mut children: Vec<Vec<&JointReport>> = vec![Vec::new(); self.joints.len()];
+        let mut roots = Vec::new();
+        for j in &self.joints {
+            match j.parent.filter(|&p| p < children.len()) {
+                Some(p) => children[p].push(j),
+                None => roots.push(j),
+            }
+        }
         let mut out = Vec::with_capacity(self.joints.len());
-        let mut stack: Vec<&JointReport> = self
-            .joints
-            .iter()
-            .filter(|j| j.parent.is_none())
-            .rev()
-            .collect();
+        let mut stack: Vec<&JointReport> = roots.into_iter().rev().collect();
         while let Some(j) = stack.pop() {
             out.push(j);
-            stack.extend(
-                self.joints
-                    .iter()
-                    .filter(|c| c.parent == Some(j.index))
-                    .rev(),
-            );
+            stack.extend(children[j.index].iter().rev());
         }
         out
     }
@@ -213,20 +212,12 @@ pub fn joint_reports(
 ) -> Vec<JointReport> {
     let skeleton = &rig.skeleton;
     let skin = &rig.skins[skin];
+    let tree = skin.joint_tree(skeleton);
     skin.joints
         .iter()
         .enumerate()
         .map(|(k, &node)| {
-            let mut parent = None;
-            let mut depth = 0;
-            let mut up = skeleton.parent(node);
-            while let Some(a) = up {
-                if let Some(pos) = skin.joints.iter().position(|&j| j == a) {
-                    parent = parent.or(Some(pos));
-                    depth += 1;
-                }
-                up = skeleton.parent(a);
-            }
+            let (parent, depth) = (tree.parents[k], tree.depths[k]);
             let m = world.matrices[node];
             let (_, rotation, _) = m.to_scale_rotation_translation();
             JointReport {

@@ -419,7 +419,9 @@ impl PoseEdits {
                     format!("no animation {anim}; the model has: {have}"),
                 )
             })?;
-            rig.animations[index].sample_into(*time, &mut pose);
+            rig.animations[index]
+                .sample_into(*time, &mut pose)
+                .map_err(|e| err("base.time", e.to_string()))?;
         }
         for op in &self.joints {
             let node = find_joint(rig, skin_index, &op.joint).map_err(|problem| PoseError {

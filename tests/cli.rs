@@ -117,7 +117,10 @@ fn broken_documents_name_the_place() {
     assert_pose_error(
         &s(&p),
         &[],
-        &["meshes[0].primitives[0].indices", "index out of range"],
+        &[
+            "meshes[0].primitives[0].indices",
+            "index 99 is out of range",
+        ],
     );
     let (_d, p) = small_file(|d| d["buffers"][0]["uri"] = json!("missing.bin"));
     assert_pose_error(&s(&p), &[], &["buffers[0].uri", "missing.bin"]);

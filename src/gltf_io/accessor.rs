@@ -1,25 +1,86 @@
 //! Bounds-checked accessor decoding for every component type glTF allows.
 //!
 //! Accessors are read into flat `f32` or `u32` vectors after checking, once, that every byte they
-//! touch lies inside its buffer view and buffer. Normalised integers are dequantised with the
-//! specification's formulas, sparse substitutions are applied, and non-finite floats are
-//! rejected, so nothing past this module ever sees a malformed number or an out-of-range read.
+//! touch lies inside its buffer view and buffer, and before anything is allocated: a declared
+//! count is believed only once the bytes that hold it are known to exist. An accessor without a
+//! `bufferView` reads as zeros (within a budget, since its size costs the file nothing), and
+//! `sparse` substitutions apply on top. Normalised integers are dequantised with the
+//! specification's formulas and non-finite floats are rejected, so nothing past this module
+//! ever sees a malformed number or an out-of-range read.
 
-use std::path::Path;
-
-use gltf::accessor::{DataType, Dimensions};
-use gltf::Document;
-
+use super::document;
 use super::error::GltfError;
+use super::resources::Data;
 
-/// Buffer contents, indexed like the document's `buffers` array.
-pub struct Buffers<'a> {
-    /// One slice per buffer, at least `byteLength` long.
-    pub data: Vec<std::borrow::Cow<'a, [u8]>>,
+/// A glTF `componentType`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum DataType {
+    I8,
+    U8,
+    I16,
+    U16,
+    U32,
+    F32,
+}
+
+impl DataType {
+    /// The type for a `componentType` code, if it is one glTF allows.
+    pub fn from_code(code: usize) -> Option<DataType> {
+        Some(match code {
+            5120 => DataType::I8,
+            5121 => DataType::U8,
+            5122 => DataType::I16,
+            5123 => DataType::U16,
+            5125 => DataType::U32,
+            5126 => DataType::F32,
+            _ => return None,
+        })
+    }
+}
+
+/// A glTF accessor `type`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Dimensions {
+    Scalar,
+    Vec2,
+    Vec3,
+    Vec4,
+    Mat2,
+    Mat3,
+    Mat4,
+}
+
+impl Dimensions {
+    /// The dimensions for a `type` string, if it is one glTF allows.
+    pub fn from_name(name: &str) -> Option<Dimensions> {
+        Some(match name {
+            "SCALAR" => Dimensions::Scalar,
+            "VEC2" => Dimensions::Vec2,
+            "VEC3" => Dimensions::Vec3,
+            "VEC4" => Dimensions::Vec4,
+            "MAT2" => Dimensions::Mat2,
+            "MAT3" => Dimensions::Mat3,
+            "MAT4" => Dimensions::Mat4,
+            _ => return None,
+        })
+    }
+
+    /// The name the file uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            Dimensions::Scalar => "SCALAR",
+            Dimensions::Vec2 => "VEC2",
+            Dimensions::Vec3 => "VEC3",
+            Dimensions::Vec4 => "VEC4",
+            Dimensions::Mat2 => "MAT2",
+            Dimensions::Mat3 => "MAT3",
+            Dimensions::Mat4 => "MAT4",
+        }
+    }
 }
 
 /// Number of components of an accessor type.
-pub fn component_count(d: Dimensions) -> usize {
+pub(crate) fn component_count(d: Dimensions) -> usize {
     match d {
         Dimensions::Scalar => 1,
         Dimensions::Vec2 => 2,
@@ -48,11 +109,10 @@ fn component_offsets(d: Dimensions, t: DataType) -> Vec<usize> {
         Dimensions::Mat4 => (4, 4),
         other => (1, component_count(other)),
     };
-    let column_stride = (rows * size).div_ceil(4) * 4;
     let column_stride = if columns == 1 {
         rows * size
     } else {
-        column_stride
+        (rows * size).div_ceil(4) * 4
     };
     (0..columns)
         .flat_map(|c| (0..rows).map(move |r| c * column_stride + r * size))
@@ -101,7 +161,8 @@ fn decode_u32(bytes: &[u8], t: DataType) -> Option<u32> {
     })
 }
 
-/// A checked window onto the bytes of one accessor (or one sparse part).
+/// A checked window onto the bytes of one accessor (or one sparse part): `count` elements of
+/// `elem` bytes, `stride` apart, all inside `bytes`.
 struct Window<'b> {
     bytes: &'b [u8],
     stride: usize,
@@ -116,11 +177,8 @@ impl<'b> Window<'b> {
 
 /// Checks that `count` elements of `elem` bytes at `offset` in view `view_index` fit, and
 /// returns the window.
-#[allow(clippy::too_many_arguments)]
 fn window<'b>(
-    file: &Path,
-    doc: &Document,
-    buffers: &'b Buffers,
+    data: &Data<'b>,
     (accessor, part): (usize, &'static str),
     view_index: usize,
     offset: usize,
@@ -130,33 +188,18 @@ fn window<'b>(
 ) -> Result<Window<'b>, GltfError> {
     // The JSON path is only formatted for an error: loading reads hundreds of accessors.
     let path = || format!("accessors[{accessor}]{part}");
-    let view = doc.views().nth(view_index).ok_or_else(|| {
+    let view = data.root.buffer_views.get(view_index).ok_or_else(|| {
         GltfError::at(
-            file,
+            data.file,
             path(),
             format!("bufferView {view_index} does not exist"),
         )
     })?;
-    let buffer = view.buffer().index();
-    let data = &buffers.data[buffer];
-    let view_end = view.offset().checked_add(view.length());
-    if view_end.is_none_or(|end| end > data.len()) {
-        return Err(GltfError::at(
-            file,
-            format!("bufferViews[{view_index}]"),
-            format!(
-                "bytes {}..{} lie outside buffer {buffer} ({} bytes)",
-                view.offset(),
-                view.offset().saturating_add(view.length()),
-                data.len()
-            ),
-        ));
-    }
-    let stride = match view.stride() {
+    let stride = match view.byte_stride {
         Some(s) if allow_stride => {
             if s < elem {
                 return Err(GltfError::at(
-                    file,
+                    data.file,
                     format!("bufferViews[{view_index}].byteStride"),
                     format!(
                         "stride {s} is smaller than the {elem}-byte element of {}",
@@ -169,7 +212,7 @@ fn window<'b>(
         _ => elem,
     };
     let needed = if count == 0 {
-        0
+        offset
     } else {
         stride
             .checked_mul(count - 1)
@@ -177,19 +220,19 @@ fn window<'b>(
             .and_then(|n| n.checked_add(offset))
             .unwrap_or(usize::MAX)
     };
-    if needed > view.length() {
+    if needed > view.byte_length {
         return Err(GltfError::at(
-            file,
+            data.file,
             path(),
             format!(
                 "out of range: {count} elements from byte offset {offset} need {needed} bytes but bufferView {view_index} has {}",
-                view.length()
+                view.byte_length
             ),
         ));
     }
-    let start = view.offset() + offset;
+    let bytes = data.view(view_index)?;
     Ok(Window {
-        bytes: &data[start..view.offset() + view.length()],
+        bytes: &bytes[offset..],
         stride,
         count,
     })
@@ -197,7 +240,7 @@ fn window<'b>(
 
 /// An accessor looked up by index, with the layout of its elements.
 struct Layout<'a> {
-    accessor: gltf::Accessor<'a>,
+    accessor: &'a document::Accessor,
     t: DataType,
     /// Components per element.
     n: usize,
@@ -208,62 +251,137 @@ struct Layout<'a> {
     count: usize,
 }
 
-fn layout<'a>(file: &Path, doc: &'a Document, index: usize) -> Result<Layout<'a>, GltfError> {
-    let accessor = doc.accessors().nth(index).ok_or_else(|| {
+/// The accessor's component type and dimensions (checked by validation, so never `None` for a
+/// validated document).
+pub(crate) fn kind_of(accessor: &document::Accessor) -> Option<(DataType, Dimensions)> {
+    Some((
+        DataType::from_code(accessor.component_type)?,
+        Dimensions::from_name(&accessor.kind)?,
+    ))
+}
+
+fn layout<'a>(data: &Data<'a>, index: usize) -> Result<Layout<'a>, GltfError> {
+    let accessor = data.root.accessors.get(index).ok_or_else(|| {
         GltfError::at(
-            file,
+            data.file,
             format!("accessors[{index}]"),
             "the accessor does not exist",
         )
     })?;
-    let (t, d) = (accessor.data_type(), accessor.dimensions());
+    let (t, d) = kind_of(accessor).ok_or_else(|| {
+        GltfError::at(
+            data.file,
+            format!("accessors[{index}]"),
+            "invalid componentType or type",
+        )
+    })?;
     Ok(Layout {
         t,
         n: component_count(d),
         offsets: component_offsets(d, t),
         elem: element_size(d, t),
-        count: accessor.count(),
+        count: accessor.count,
         accessor,
     })
 }
 
+/// The checked window of an accessor's own elements, or `None` without a `bufferView` (after
+/// reserving the zeros it reads as). Called before the output is allocated.
+fn main_window<'b>(
+    data: &Data<'b>,
+    index: usize,
+    l: &Layout,
+    out_bytes: usize,
+) -> Result<Option<Window<'b>>, GltfError> {
+    match l.accessor.buffer_view {
+        Some(view) => window(
+            data,
+            (index, ""),
+            view,
+            l.accessor.byte_offset,
+            l.count,
+            l.elem,
+            true,
+        )
+        .map(Some),
+        None => {
+            data.reserve_unbacked(index, out_bytes)?;
+            Ok(None)
+        }
+    }
+}
+
+/// The sparse part of an accessor: checked windows of its indices and values.
+fn sparse_windows<'b>(
+    data: &Data<'b>,
+    index: usize,
+    l: &Layout,
+) -> Result<Option<(Window<'b>, DataType, Window<'b>)>, GltfError> {
+    let Some(sparse) = &l.accessor.sparse else {
+        return Ok(None);
+    };
+    let path = || format!("accessors[{index}].sparse");
+    if sparse.count > l.count {
+        return Err(GltfError::at(
+            data.file,
+            format!("{}.count", path()),
+            format!(
+                "{} sparse elements for an accessor of {}",
+                sparse.count, l.count
+            ),
+        ));
+    }
+    let index_type = match DataType::from_code(sparse.indices.component_type) {
+        Some(t @ (DataType::U8 | DataType::U16 | DataType::U32)) => t,
+        _ => {
+            return Err(GltfError::at(
+                data.file,
+                format!("{}.indices.componentType", path()),
+                "sparse indices must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT",
+            ))
+        }
+    };
+    let iw = window(
+        data,
+        (index, ".sparse.indices"),
+        sparse.indices.buffer_view,
+        sparse.indices.byte_offset,
+        sparse.count,
+        component_size(index_type),
+        false,
+    )?;
+    let vw = window(
+        data,
+        (index, ".sparse.values"),
+        sparse.values.buffer_view,
+        sparse.values.byte_offset,
+        sparse.count,
+        l.elem,
+        false,
+    )?;
+    Ok(Some((iw, index_type, vw)))
+}
+
 /// Reads accessor `index` as `count × components` floats (row of components per element,
 /// matrices column-major), dequantising normalised integers and applying sparse values.
-pub fn read_f32(
-    file: &Path,
-    doc: &Document,
-    buffers: &Buffers,
-    index: usize,
-) -> Result<Vec<f32>, GltfError> {
+pub(crate) fn read_f32(data: &Data, index: usize) -> Result<Vec<f32>, GltfError> {
     let path = || format!("accessors[{index}]");
-    let Layout {
-        accessor,
-        t,
-        n,
-        offsets,
-        elem,
-        count,
-    } = layout(file, doc, index)?;
-    let normalized = accessor.normalized();
-    let mut out = vec![0.0f32; count * n];
+    let l = layout(data, index)?;
+    let (t, n, count, elem) = (l.t, l.n, l.count, l.elem);
+    let len = count.saturating_mul(n);
+    let main = main_window(data, index, &l, len.saturating_mul(4))?;
+    let sparse = sparse_windows(data, index, &l)?;
+    // Every byte this allocation stands for has been checked to exist (or was budgeted).
+    let mut out = vec![0.0f32; len];
+    let normalized = l.accessor.normalized;
+    let offsets = &l.offsets;
     let decode_into = |w: &Window, dst: &mut [f32], i: usize| {
         let e = w.element(i);
         for (c, &o) in offsets.iter().enumerate() {
             dst[c] = decode_f32(&e[o..], t, normalized);
         }
     };
-    if let Some(view) = accessor.view() {
-        let w = window(
-            file,
-            doc,
-            buffers,
-            (index, ""),
-            view.index(),
-            accessor.offset(),
-            count,
-            elem,
-            true,
-        )?;
+    if let Some(w) = main {
         if t == DataType::F32 && w.stride == elem {
             // Tightly packed floats (the usual layout): one straight, vectorisable copy.
             let bytes = &w.bytes[..count * elem];
@@ -276,43 +394,12 @@ pub fn read_f32(
             }
         }
     }
-    if let Some(sparse) = accessor.sparse() {
-        let sparse_count = sparse.count();
-        let it = sparse.indices().index_type();
-        let index_type = match it {
-            gltf::accessor::sparse::IndexType::U8 => DataType::U8,
-            gltf::accessor::sparse::IndexType::U16 => DataType::U16,
-            gltf::accessor::sparse::IndexType::U32 => DataType::U32,
-        };
-
-        let iw = window(
-            file,
-            doc,
-            buffers,
-            (index, ".sparse.indices"),
-            sparse.indices().view().index(),
-            sparse.indices().offset(),
-            sparse_count,
-            component_size(index_type),
-            false,
-        )?;
-
-        let vw = window(
-            file,
-            doc,
-            buffers,
-            (index, ".sparse.values"),
-            sparse.values().view().index(),
-            sparse.values().offset(),
-            sparse_count,
-            elem,
-            false,
-        )?;
-        for k in 0..sparse_count {
+    if let Some((iw, index_type, vw)) = sparse {
+        for k in 0..iw.count {
             let target = decode_u32(iw.element(k), index_type).unwrap_or(u32::MAX) as usize;
             if target >= count {
                 return Err(GltfError::at(
-                    file,
+                    data.file,
                     format!("{}.sparse.indices", path()),
                     format!(
                         "sparse index {target} at position {k} is out of range (count {count})"
@@ -324,7 +411,7 @@ pub fn read_f32(
     }
     if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
         return Err(GltfError::at(
-            file,
+            data.file,
             path(),
             format!(
                 "element {} holds a non-finite value ({})",
@@ -337,51 +424,32 @@ pub fn read_f32(
 }
 
 /// Reads an accessor of unsigned integers (indices, joint indices) as `u32`.
-pub fn read_u32(
-    file: &Path,
-    doc: &Document,
-    buffers: &Buffers,
-    index: usize,
-) -> Result<Vec<u32>, GltfError> {
+pub(crate) fn read_u32(data: &Data, index: usize) -> Result<Vec<u32>, GltfError> {
     let path = || format!("accessors[{index}]");
-    let Layout {
-        accessor,
-        t,
-        n,
-        offsets,
-        elem,
-        count,
-    } = layout(file, doc, index)?;
+    let l = layout(data, index)?;
+    let (t, n, count, elem) = (l.t, l.n, l.count, l.elem);
     if !matches!(t, DataType::U8 | DataType::U16 | DataType::U32) {
         return Err(GltfError::at(
-            file,
+            data.file,
             format!("{}.componentType", path()),
             format!("expected an unsigned integer type, found {t:?}"),
         ));
     }
-    if accessor.normalized() {
+    if l.accessor.normalized {
         return Err(GltfError::at(
-            file,
+            data.file,
             format!("{}.normalized", path()),
             "integer indices must not be normalized",
         ));
     }
+    let len = count.saturating_mul(n);
+    let main = main_window(data, index, &l, len.saturating_mul(4))?;
+    let sparse = sparse_windows(data, index, &l)?;
     // Integer values decode exactly through f32 only up to 2^24; decode them directly instead.
-    let mut out = vec![0u32; count * n];
-    if let Some(view) = accessor.view() {
-        let w = window(
-            file,
-            doc,
-            buffers,
-            (index, ""),
-            view.index(),
-            accessor.offset(),
-            count,
-            elem,
-            true,
-        )?;
+    let mut out = vec![0u32; len];
+    if let Some(w) = main {
         let size = component_size(t);
-        if w.stride == elem && offsets.len() * size == elem {
+        if w.stride == elem && l.offsets.len() * size == elem {
             let bytes = &w.bytes[..count * elem];
             match t {
                 DataType::U8 => out.iter_mut().zip(bytes).for_each(|(d, &b)| *d = b as u32),
@@ -397,17 +465,28 @@ pub fn read_u32(
         } else {
             for i in 0..w.count {
                 let e = w.element(i);
-                for (c, &o) in offsets.iter().enumerate() {
+                for (c, &o) in l.offsets.iter().enumerate() {
                     out[i * n + c] = decode_u32(&e[o..], t).unwrap_or(0);
                 }
             }
         }
     }
-    if accessor.sparse().is_some() {
-        // Sparse integer accessors are rare; the float path handles them exactly below 2^24.
-        let floats = read_f32(file, doc, buffers, index)?;
-        for (dst, v) in out.iter_mut().zip(floats) {
-            *dst = v as u32;
+    if let Some((iw, index_type, vw)) = sparse {
+        for k in 0..iw.count {
+            let target = decode_u32(iw.element(k), index_type).unwrap_or(u32::MAX) as usize;
+            if target >= count {
+                return Err(GltfError::at(
+                    data.file,
+                    format!("{}.sparse.indices", path()),
+                    format!(
+                        "sparse index {target} at position {k} is out of range (count {count})"
+                    ),
+                ));
+            }
+            let e = vw.element(k);
+            for (c, &o) in l.offsets.iter().enumerate() {
+                out[target * n + c] = decode_u32(&e[o..], t).unwrap_or(0);
+            }
         }
     }
     Ok(out)

@@ -21,6 +21,19 @@ pub enum GltfError {
         #[source]
         source: std::io::Error,
     },
+    /// A file the glTF names (a buffer or image) could not be read.
+    #[error("{}: {location}: cannot read {}: {source}", file.display(), resource.display())]
+    Resource {
+        /// The glTF file.
+        file: PathBuf,
+        /// Where the file names the resource (`buffers[1].uri`).
+        location: Location,
+        /// The resource's path.
+        resource: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
     /// The file is not valid glTF, or uses something rigpose cannot handle.
     #[error("{}: {location}: {problem}", file.display())]
     Invalid {
@@ -60,6 +73,15 @@ impl fmt::Display for Location {
 }
 
 impl GltfError {
+    /// The file the error is about.
+    pub fn file(&self) -> &Path {
+        match self {
+            GltfError::Io { file, .. }
+            | GltfError::Resource { file, .. }
+            | GltfError::Invalid { file, .. } => file,
+        }
+    }
+
     /// An invalid-file error at a JSON path.
     pub fn at(file: &Path, path: impl Into<String>, problem: impl Into<String>) -> Self {
         GltfError::Invalid {
@@ -75,6 +97,32 @@ impl GltfError {
             file: file.to_path_buf(),
             location: Location::Container(part),
             problem: problem.into(),
+        }
+    }
+
+    /// Adds which part of the file read the faulty data (`meshes[0].primitives[1].attributes.POSITION`)
+    /// to an accessor problem, so the message says who uses the accessor as well as what is
+    /// wrong with it.
+    pub(crate) fn used_by(self, user: impl FnOnce() -> String) -> Self {
+        match self {
+            GltfError::Invalid {
+                file,
+                location,
+                problem,
+            } => {
+                let user = user();
+                let problem = if location == Location::Json(user.clone()) {
+                    problem
+                } else {
+                    format!("{problem} (read for {user})")
+                };
+                GltfError::Invalid {
+                    file,
+                    location,
+                    problem,
+                }
+            }
+            other => other,
         }
     }
 

@@ -5,6 +5,10 @@
 //! So the original text is scanned once into a tree of byte spans, edits are expressed as
 //! replacements of spans, and everything between them is copied verbatim. New members copy the
 //! separator style (`", "` or `",\n    "`) of their neighbours.
+//!
+//! The scanner recurses once per nesting level, so nesting is limited to [`MAX_DEPTH`] levels
+//! (a clear error past that, never a stack overflow); the loader's own parser already stops at
+//! 128, so no file that loads comes near it.
 
 use std::ops::Range;
 
@@ -84,11 +88,15 @@ impl Node {
     }
 }
 
+/// Deepest nesting of arrays and objects [`parse`] accepts.
+pub const MAX_DEPTH: usize = 512;
+
 /// Scans `text` into a span tree.
 pub fn parse(text: &str) -> Result<Node, SyntaxError> {
     let mut p = Parser {
         s: text.as_bytes(),
         i: 0,
+        depth: 0,
     };
     p.ws();
     let node = p.value()?;
@@ -105,6 +113,7 @@ pub fn parse(text: &str) -> Result<Node, SyntaxError> {
 struct Parser<'a> {
     s: &'a [u8],
     i: usize,
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -133,8 +142,21 @@ impl Parser<'_> {
     fn value(&mut self) -> Result<Node, SyntaxError> {
         let start = self.i;
         let kind = match self.s.get(self.i) {
-            Some(b'{') => self.object()?,
-            Some(b'[') => self.array()?,
+            Some(b'{' | b'[') if self.depth >= MAX_DEPTH => {
+                return self.fail("at most 512 levels of nesting")
+            }
+            Some(b'{') => {
+                self.depth += 1;
+                let kind = self.object()?;
+                self.depth -= 1;
+                kind
+            }
+            Some(b'[') => {
+                self.depth += 1;
+                let kind = self.array()?;
+                self.depth -= 1;
+                kind
+            }
             Some(b'"') => {
                 self.string()?;
                 Kind::Scalar
@@ -239,7 +261,7 @@ impl Parser<'_> {
                 }
                 b'\\' => {
                     simple = false;
-                    self.i += 2;
+                    self.i = (self.i + 2).min(self.s.len());
                 }
                 _ => self.i += 1,
             }
@@ -446,6 +468,15 @@ mod tests {
         }
         assert_eq!(format_f32(1.0), "1");
         assert_eq!(format_f32(-0.0), "0");
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_stack_overflow() {
+        let deep = format!("{}{}", "[".repeat(100_000), "]".repeat(100_000));
+        let e = parse(&deep).unwrap_err();
+        assert_eq!(e.offset, MAX_DEPTH);
+        let ok = format!("{}{}", "[".repeat(MAX_DEPTH), "]".repeat(MAX_DEPTH));
+        assert!(parse(&ok).is_ok());
     }
 
     #[test]

@@ -8,6 +8,14 @@ use glam::{Quat, Vec4};
 
 use crate::model::pose::Pose;
 
+/// Why a clip cannot be sampled.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum SampleError {
+    /// The time is NaN or infinite.
+    #[error("time {0} is not a finite number of seconds")]
+    NonFiniteTime(f32),
+}
+
 /// Which node property a channel drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Property {
@@ -65,7 +73,12 @@ impl Animation {
     }
 
     /// Overwrites the animated properties of `pose` with their values at `time` seconds.
-    pub fn sample_into(&self, time: f32, pose: &mut Pose) {
+    ///
+    /// A time that is NaN or infinite is refused: it names no moment of the clip.
+    pub fn sample_into(&self, time: f32, pose: &mut Pose) -> Result<(), SampleError> {
+        if !time.is_finite() {
+            return Err(SampleError::NonFiniteTime(time));
+        }
         for c in &self.channels {
             let local = &mut pose.locals[c.node];
             match c.property {
@@ -81,6 +94,7 @@ impl Animation {
                 }
             }
         }
+        Ok(())
     }
 }
 
@@ -107,11 +121,11 @@ impl Channel {
         }
     }
 
-    /// The channel's value at `time`.
+    /// The channel's value at `time` (a NaN time gives the first key).
     pub fn sample(&self, time: f32) -> Vec4 {
         let times = &self.times;
-        let last = times.len() - 1;
-        if time <= times[0] || last == 0 {
+        let last = times.len().saturating_sub(1);
+        if time.is_nan() || time <= times[0] || last == 0 {
             return self.key(0);
         }
         if time >= times[last] {
@@ -188,6 +202,36 @@ mod tests {
             &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0],
         );
         assert_eq!(s.sample(2.9).truncate(), Vec3::ZERO);
+        // Issue 8: a NaN time once underflowed the key search.
+        assert_eq!(c.sample(f32::NAN).truncate(), Vec3::ZERO);
+    }
+
+    #[test]
+    fn non_finite_times_are_refused() {
+        let anim = Animation {
+            name: String::new(),
+            channels: vec![channel(
+                Property::Translation,
+                Interpolation::Linear,
+                &[0.0, 1.0],
+                &[0.0; 6],
+            )],
+        };
+        let skeleton =
+            crate::model::skeleton::Skeleton::build(&[crate::model::skeleton::RawNode {
+                name: "n".into(),
+                children: vec![],
+                rest: crate::model::transform::Trs::IDENTITY,
+            }])
+            .unwrap();
+        let mut pose = Pose::rest(&skeleton);
+        for t in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            assert!(matches!(
+                anim.sample_into(t, &mut pose),
+                Err(SampleError::NonFiniteTime(_))
+            ));
+        }
+        assert_eq!(anim.sample_into(0.5, &mut pose), Ok(()));
     }
 
     #[test]

@@ -112,6 +112,18 @@ pub struct TextureRef {
     pub wrap_s: Wrap,
     /// Vertical wrap.
     pub wrap_t: Wrap,
+    /// The image a texture extension (`EXT_texture_webp`, `KHR_texture_basisu`, ...) offers in
+    /// place of `image`, when the file has one; `image` is then the fallback `source`.
+    pub extension_image: Option<ExtensionImage>,
+}
+
+/// An image named by a texture extension rather than by the texture's `source`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExtensionImage {
+    /// The extension, such as `EXT_texture_webp`.
+    pub extension: String,
+    /// Index into [`crate::Rig::images`].
+    pub image: usize,
 }
 
 /// How a material's alpha is interpreted.
@@ -154,6 +166,11 @@ pub struct ImageData {
 pub enum ImageSource {
     /// Embedded in a buffer view or a data URI.
     Embedded(Vec<u8>),
-    /// An external file, resolved against the glTF file's folder.
+    /// An external file, resolved against the glTF file's folder (and checked to lie inside it
+    /// unless external resources were allowed). It may be missing: images are read only when a
+    /// renderer needs them.
     File(std::path::PathBuf),
+    /// No bytes can be had (no `uri` nor `bufferView`, or a buffer that cannot be read); the
+    /// reason, for the warning of whoever wanted the image.
+    Unavailable(String),
 }

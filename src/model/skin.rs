@@ -9,6 +9,7 @@ use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 
 use crate::model::mesh::Influences;
 use crate::model::pose::WorldTransforms;
+use crate::model::skeleton::Skeleton;
 
 /// A glTF skin: joints (skeleton node indices) and their inverse bind matrices.
 #[derive(Debug, Clone)]
@@ -34,6 +35,60 @@ impl Skin {
                 .zip(&self.inverse_bind)
                 .map(|(&j, ibm)| world.matrices[j] * *ibm),
         );
+    }
+}
+
+/// The joints of one skin as a tree of their own: for each joint (in `skin.joints` order) the
+/// nearest ancestor that is a joint of the same skin, and how many joint ancestors it has.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JointTree {
+    /// Index in `skin.joints` of each joint's nearest joint ancestor.
+    pub parents: Vec<Option<usize>>,
+    /// Number of joint ancestors of each joint.
+    pub depths: Vec<usize>,
+}
+
+impl Skin {
+    /// The skin's joint tree, in time linear in the skeleton's nodes: the skeleton is sorted
+    /// parent-before-child, so one forward pass carries each node's nearest joint ancestor and
+    /// joint depth down to its children (a 10 000-joint chain costs what 10 000 leaves do).
+    pub fn joint_tree(&self, skeleton: &Skeleton) -> JointTree {
+        const NONE: u32 = u32::MAX;
+        let n = skeleton.len();
+        let mut joint_of = vec![NONE; n];
+        for (k, &node) in self.joints.iter().enumerate() {
+            joint_of[node] = k as u32;
+        }
+        // For every node: its nearest joint ancestor-or-self, and joint ancestors-or-self.
+        let mut nearest = vec![NONE; n];
+        let mut depth = vec![0u32; n];
+        for i in 0..n {
+            let (up, up_depth) = match skeleton.parent(i) {
+                Some(p) => (nearest[p], depth[p]),
+                None => (NONE, 0),
+            };
+            if joint_of[i] != NONE {
+                nearest[i] = joint_of[i];
+                depth[i] = up_depth + 1;
+            } else {
+                nearest[i] = up;
+                depth[i] = up_depth;
+            }
+        }
+        let (mut parents, mut depths) = (Vec::new(), Vec::new());
+        for &node in &self.joints {
+            match skeleton.parent(node) {
+                Some(p) => {
+                    parents.push((nearest[p] != NONE).then_some(nearest[p] as usize));
+                    depths.push(depth[p] as usize);
+                }
+                None => {
+                    parents.push(None);
+                    depths.push(0);
+                }
+            }
+        }
+        JointTree { parents, depths }
     }
 }
 
@@ -152,6 +207,32 @@ mod tests {
     use super::*;
     use crate::model::mesh::InfluenceSet;
     use glam::Quat;
+
+    #[test]
+    fn joint_tree_skips_non_joint_nodes_and_counts_joint_ancestors() {
+        use crate::model::skeleton::RawNode;
+        use crate::model::transform::Trs;
+        // 0 → 1 → 2 → 3, and 1 → 4; joints are 3, 0, 4, 1 (child first), node 2 is no joint.
+        let children: [&[usize]; 5] = [&[1], &[2, 4], &[3], &[], &[]];
+        let raw: Vec<RawNode> = children
+            .iter()
+            .map(|c| RawNode {
+                name: String::new(),
+                children: c.to_vec(),
+                rest: Trs::IDENTITY,
+            })
+            .collect();
+        let s = Skeleton::build(&raw).unwrap();
+        let skin = Skin {
+            name: String::new(),
+            joints: [3, 0, 4, 1].iter().map(|&j| s.from_source(j)).collect(),
+            inverse_bind: vec![Affine3A::IDENTITY; 4],
+            root: None,
+        };
+        let tree = skin.joint_tree(&s);
+        assert_eq!(tree.parents, vec![Some(3), None, Some(3), Some(1)]);
+        assert_eq!(tree.depths, vec![2, 0, 2, 1]);
+    }
 
     #[test]
     fn normals_follow_the_inverse_transpose_under_non_uniform_scale() {

@@ -12,6 +12,9 @@ use glam::{Vec2, Vec4};
 use super::shade::{linear_to_srgb8, SRGB_TO_LINEAR};
 use crate::model::mesh::{ImageData, ImageSource, Wrap};
 
+/// Largest image file read for a texture (regular files only, never a device or FIFO).
+const MAX_IMAGE_FILE_BYTES: u64 = 256 << 20;
+
 /// One mip level.
 #[derive(Debug, Clone)]
 struct Level {
@@ -34,10 +37,11 @@ impl Texture {
         let bytes: &[u8] = match &image.source {
             ImageSource::Embedded(bytes) => bytes,
             ImageSource::File(path) => {
-                read = std::fs::read(path)
+                read = crate::gltf_io::read_image_file(path, MAX_IMAGE_FILE_BYTES)
                     .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
                 &read
             }
+            ImageSource::Unavailable(reason) => return Err(reason.clone()),
         };
         let decoded = image::load_from_memory(bytes).map_err(|e| format!("cannot decode: {e}"))?;
         let rgba = decoded.to_rgba8();

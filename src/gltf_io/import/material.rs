@@ -1,0 +1,165 @@
+//! Materials, textures and images, as far as a preview needs them.
+//!
+//! Images are never decoded here (the renderer decodes what it draws) and a missing or
+//! unreadable image never fails a load: `pose` needs no image at all. An image file is only
+//! located (inside the model's folder unless external resources are allowed); an embedded one is
+//! copied out of its buffer view; one whose bytes cannot be had is kept as
+//! [`ImageSource::Unavailable`] with the reason. A texture whose image comes from an extension
+//! uses that image when rigpose can decode its format, else the texture's `source`, else the
+//! material is drawn without it, with a warning.
+
+use glam::Vec4;
+
+use super::Importer;
+use crate::gltf_io::document;
+use crate::gltf_io::error::GltfError;
+use crate::gltf_io::extensions::texture_images;
+use crate::gltf_io::uri::{Resolver, Target};
+use crate::model::mesh::{
+    AlphaMode, ExtensionImage, ImageData, ImageSource, Material, TextureRef, Wrap,
+};
+
+/// Image formats the renderer can decode from a texture extension (none yet: WebP comes with
+/// issue 9).
+fn decodable(_extension: &str) -> bool {
+    false
+}
+
+impl Importer<'_> {
+    pub(super) fn materials(&mut self) -> Vec<Material> {
+        let root = self.data.root;
+        let mut transform_warned = false;
+        let mut materials = Vec::with_capacity(root.materials.len());
+        for (i, m) in root.materials.iter().enumerate() {
+            let pbr = m.pbr_metallic_roughness.as_ref();
+            let base_color_texture = pbr
+                .and_then(|p| p.base_color_texture.as_ref())
+                .and_then(|info| {
+                    if info.extensions.contains_key("KHR_texture_transform") && !transform_warned {
+                        transform_warned = true;
+                        self.warn(
+                            &format!("materials[{i}].pbrMetallicRoughness.baseColorTexture"),
+                            "KHR_texture_transform is not applied yet; previews may place this texture wrongly",
+                        );
+                    }
+                    self.texture(info)
+                });
+            materials.push(Material {
+                name: m.name.clone().unwrap_or_default(),
+                base_color: Vec4::from(pbr.and_then(|p| p.base_color_factor).unwrap_or([1.0; 4])),
+                base_color_texture,
+                alpha_mode: match m.alpha_mode.as_deref() {
+                    Some("MASK") => AlphaMode::Mask(m.alpha_cutoff.unwrap_or(0.5)),
+                    Some("BLEND") => AlphaMode::Blend,
+                    _ => AlphaMode::Opaque,
+                },
+                double_sided: m.double_sided,
+            });
+        }
+        materials
+    }
+
+    /// The texture a material's texture info points at, or `None` (with a warning) when it
+    /// has no image rigpose can use.
+    fn texture(&mut self, info: &document::TextureInfo) -> Option<TextureRef> {
+        let root = self.data.root;
+        let path = format!("textures[{}]", info.index);
+        let texture = &root.textures[info.index];
+        let mut extension_image = None;
+        for (extension, source) in texture_images(&texture.extensions) {
+            match source.filter(|&s| s < root.images.len()) {
+                Some(image) if extension_image.is_none() => {
+                    extension_image = Some(ExtensionImage {
+                        extension: extension.to_string(),
+                        image,
+                    })
+                }
+                Some(_) => {}
+                None => self.warn(
+                    &format!("{path}.extensions.{extension}.source"),
+                    "missing or out of range; ignored",
+                ),
+            }
+        }
+        let image = match (&extension_image, texture.source) {
+            (Some(e), _) if decodable(&e.extension) => e.image,
+            (_, Some(source)) => source,
+            (Some(e), None) => {
+                self.warn(
+                    &path,
+                    format!(
+                        "its image (images[{}]) comes from {}, which rigpose cannot decode yet, and it has no fallback source; drawn without it",
+                        e.image, e.extension
+                    ),
+                );
+                return None;
+            }
+            (None, None) => {
+                self.warn(
+                    &path,
+                    "the texture has no image rigpose can use; drawn without it",
+                );
+                return None;
+            }
+        };
+        let sampler = texture.sampler.map(|s| &root.samplers[s]);
+        let wrap = |w: Option<usize>| match w {
+            Some(33071) => Wrap::ClampToEdge,
+            Some(33648) => Wrap::MirroredRepeat,
+            _ => Wrap::Repeat,
+        };
+        Some(TextureRef {
+            image,
+            tex_coord: u32::try_from(info.tex_coord).unwrap_or(u32::MAX),
+            wrap_s: wrap(sampler.and_then(|s| s.wrap_s)),
+            wrap_t: wrap(sampler.and_then(|s| s.wrap_t)),
+            extension_image,
+        })
+    }
+
+    pub(super) fn images(&mut self) -> Result<Vec<ImageData>, GltfError> {
+        let root = self.data.root;
+        let mut images = Vec::with_capacity(root.images.len());
+        for (i, image) in root.images.iter().enumerate() {
+            let path = format!("images[{i}]");
+            let source = match (&image.uri, image.buffer_view) {
+                (Some(uri), _) => {
+                    let resolver = Resolver {
+                        model: self.data.file,
+                        allow_external: self.data.allow_external,
+                    };
+                    // A URI that reaches outside the folder is refused like a buffer's; a
+                    // malformed data URI only costs the image.
+                    match resolver.resolve(&format!("{path}.uri"), uri) {
+                        Ok(Target::Data(bytes)) => ImageSource::Embedded(bytes),
+                        Ok(Target::File(file)) => ImageSource::File(file),
+                        Err(e) if uri.starts_with("data:") => {
+                            self.unavailable(&path, e.to_string())
+                        }
+                        Err(e) => return Err(e),
+                    }
+                }
+                (None, Some(view)) => match self.data.view(view) {
+                    Ok(bytes) => ImageSource::Embedded(bytes.to_vec()),
+                    Err(e) => self.unavailable(&path, e.to_string()),
+                },
+                (None, None) => {
+                    self.unavailable(&path, "the image has neither uri nor bufferView".into())
+                }
+            };
+            images.push(ImageData {
+                mime_type: image.mime_type.clone(),
+                source,
+            });
+        }
+        Ok(images)
+    }
+
+    fn unavailable(&mut self, path: &str, reason: String) -> ImageSource {
+        self.warn(
+            path,
+            format!("{reason}; textures using it are drawn without it"),
+        );
+        ImageSource::Unavailable(reason)
+    }
+}

@@ -1,0 +1,439 @@
+//! Meshes: one at a time, each primitive's attributes decoded to floats, influences normalised,
+//! indices checked and assembled into triangles; then the nodes that draw them, with joint
+//! indices checked against every skin that uses a mesh.
+//!
+//! A primitive is decoded from its accessors by [`Importer::primitive`]. Geometry compression
+//! plugs in there: a primitive carrying `KHR_draco_mesh_compression` is decoded from its
+//! extension instead (issue 9); until then such a primitive loads only through the uncompressed
+//! fallback the specification allows, and is refused by name when it has none.
+
+use std::collections::BTreeMap;
+
+use glam::{Vec2, Vec3, Vec4};
+
+use super::Importer;
+use crate::gltf_io::accessor::{self, DataType, Dimensions};
+use crate::gltf_io::document;
+use crate::gltf_io::error::GltfError;
+use crate::model::mesh::{InfluenceSet, Influences, Mesh, Primitive, Topology};
+use crate::model::rig::MeshInstance;
+use crate::model::skeleton::Skeleton;
+use crate::model::skin::Skin;
+
+/// A skinned node that draws a mesh, and the size of its skin.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SkinUser {
+    pub node: usize,
+    pub skin: usize,
+    pub joints: usize,
+}
+
+impl SkinUser {
+    /// The node with the smallest skin among those that draw mesh `mesh`.
+    pub(crate) fn smallest(root: &document::Root, skins: &[Skin], mesh: usize) -> Option<SkinUser> {
+        root.nodes
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n.mesh == Some(mesh))
+            .filter_map(|(node, n)| {
+                let skin = n.skin?;
+                Some(SkinUser {
+                    node,
+                    skin,
+                    joints: skins.get(skin)?.joints.len(),
+                })
+            })
+            .min_by_key(|u| u.joints)
+    }
+}
+
+/// Weight sums further than this from 1 are reported (they are renormalised either way).
+const WEIGHT_SUM_TOLERANCE: f32 = 1e-3;
+
+/// The compression extension decoded per primitive (issue 9).
+const DRACO: &str = "KHR_draco_mesh_compression";
+
+impl Importer<'_> {
+    /// Decodes mesh `index` (which validation checked exists).
+    pub(crate) fn mesh(&mut self, index: usize) -> Result<Mesh, GltfError> {
+        let root = self.data.root;
+        let mesh = &root.meshes[index];
+        let mut primitives = Vec::with_capacity(mesh.primitives.len());
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let path = format!("meshes[{index}].primitives[{p}]");
+            primitives.push(self.primitive(&path, prim)?);
+        }
+        Ok(Mesh {
+            name: mesh.name.clone().unwrap_or_default(),
+            primitives,
+        })
+    }
+
+    /// Reads attribute `name` after checking its accessor type and vertex count.
+    fn attribute(
+        &self,
+        path: &str,
+        attributes: &BTreeMap<String, usize>,
+        name: &str,
+        dims: &[Dimensions],
+        vertices: Option<usize>,
+    ) -> Result<Option<(Vec<f32>, usize)>, GltfError> {
+        let Some(&index) = attributes.get(name) else {
+            return Ok(None);
+        };
+        let apath = || format!("{path}.attributes.{name}");
+        let acc = &self.root().accessors[index];
+        let (_, d) = accessor::kind_of(acc).ok_or_else(|| self.err(apath(), "invalid accessor"))?;
+        if !dims.contains(&d) {
+            let names: Vec<&str> = dims.iter().map(|d| d.name()).collect();
+            return Err(self.err(
+                apath(),
+                format!(
+                    "accessor {index} is {}, expected {}",
+                    d.name(),
+                    names.join(" or ")
+                ),
+            ));
+        }
+        if let Some(n) = vertices {
+            if acc.count != n {
+                return Err(self.err(
+                    apath(),
+                    format!(
+                        "accessor {index} has {} elements but POSITION has {n}",
+                        acc.count
+                    ),
+                ));
+            }
+        }
+        let values = accessor::read_f32(&self.data, index).map_err(|e| e.used_by(apath))?;
+        Ok(Some((values, accessor::component_count(d))))
+    }
+
+    pub(super) fn primitive(
+        &mut self,
+        path: &str,
+        prim: &document::Primitive,
+    ) -> Result<Primitive, GltfError> {
+        let a = &prim.attributes;
+        if prim.extensions.contains_key(DRACO) {
+            // Decoding from the extension comes with issue 9; the attributes' own accessors are
+            // the fallback, usable only if they hold data.
+            let backed = a
+                .get("POSITION")
+                .is_some_and(|&i| self.root().accessors[i].buffer_view.is_some());
+            if !backed {
+                return Err(self.err(
+                    format!("{path}.extensions.{DRACO}"),
+                    format!("{DRACO} is required by this primitive (it has no uncompressed fallback) and not supported"),
+                ));
+            }
+        }
+        let positions: Vec<Vec3> =
+            match self.attribute(path, a, "POSITION", &[Dimensions::Vec3], None)? {
+                Some((p, _)) => p.chunks_exact(3).map(Vec3::from_slice).collect(),
+                None => {
+                    self.warn(path, "no POSITION attribute; the primitive is skipped");
+                    Vec::new()
+                }
+            };
+        let n = Some(positions.len());
+        let normals = self
+            .attribute(path, a, "NORMAL", &[Dimensions::Vec3], n)?
+            .map(|(v, _)| {
+                v.chunks_exact(3)
+                    .map(|c| Vec3::from_slice(c).normalize_or_zero())
+                    .collect()
+            });
+        let tangents = self
+            .attribute(path, a, "TANGENT", &[Dimensions::Vec4], n)?
+            .map(|(v, _)| v.chunks_exact(4).map(Vec4::from_slice).collect());
+        let uv0 = self
+            .attribute(path, a, "TEXCOORD_0", &[Dimensions::Vec2], n)?
+            .map(|(v, _)| v.chunks_exact(2).map(Vec2::from_slice).collect());
+        let colors = self
+            .attribute(path, a, "COLOR_0", &[Dimensions::Vec3, Dimensions::Vec4], n)?
+            .map(|(v, w)| {
+                v.chunks_exact(w)
+                    .map(|c| Vec4::new(c[0], c[1], c[2], if w == 4 { c[3] } else { 1.0 }))
+                    .collect()
+            });
+        let influences = if positions.is_empty() {
+            None
+        } else {
+            self.influences(path, a, positions.len())?
+        };
+        let (triangles, topology) = if positions.is_empty() {
+            (Vec::new(), Topology::Triangles)
+        } else {
+            self.triangles(path, prim, positions.len())?
+        };
+        Ok(Primitive {
+            positions,
+            normals,
+            tangents,
+            uv0,
+            colors,
+            influences,
+            triangles,
+            topology,
+            material: prim.material,
+        })
+    }
+
+    fn influences(
+        &mut self,
+        path: &str,
+        a: &BTreeMap<String, usize>,
+        n: usize,
+    ) -> Result<Option<Influences>, GltfError> {
+        let mut sets = Vec::new();
+        for set in 0usize.. {
+            let (jname, wname) = (format!("JOINTS_{set}"), format!("WEIGHTS_{set}"));
+            match (a.get(&jname), a.get(&wname)) {
+                (None, None) => break,
+                (Some(_), None) | (None, Some(_)) => {
+                    return Err(self.err(
+                        format!("{path}.attributes"),
+                        format!("{jname} and {wname} must come in pairs"),
+                    ))
+                }
+                (Some(&j), Some(_)) => {
+                    let jpath = || format!("{path}.attributes.{jname}");
+                    let acc = &self.root().accessors[j];
+                    if !matches!(
+                        accessor::kind_of(acc),
+                        Some((DataType::U8 | DataType::U16, Dimensions::Vec4))
+                    ) {
+                        return Err(self.err(
+                            jpath(),
+                            "JOINTS must be VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT",
+                        ));
+                    }
+                    if acc.count != n {
+                        return Err(self.err(
+                            jpath(),
+                            format!("{} elements but POSITION has {n}", acc.count),
+                        ));
+                    }
+                    let jv = accessor::read_u32(&self.data, j).map_err(|e| e.used_by(jpath))?;
+                    let (wv, _) = self
+                        .attribute(path, a, &wname, &[Dimensions::Vec4], Some(n))?
+                        .unwrap_or_default();
+                    sets.push(InfluenceSet {
+                        joints: jv
+                            .chunks_exact(4)
+                            .map(|c| [c[0] as u16, c[1] as u16, c[2] as u16, c[3] as u16])
+                            .collect(),
+                        weights: wv
+                            .chunks_exact(4)
+                            .map(|c| [c[0], c[1], c[2], c[3]])
+                            .collect(),
+                    });
+                }
+            }
+        }
+        if sets.is_empty() {
+            return Ok(None);
+        }
+        let mut infl = Influences {
+            sets,
+            unweighted: Vec::new(),
+        };
+        self.normalise_weights(path, &mut infl, n);
+        Ok(Some(infl))
+    }
+
+    /// Makes every vertex's weights non-negative and sum to 1; warns once per primitive.
+    fn normalise_weights(&mut self, path: &str, infl: &mut Influences, n: usize) {
+        let (mut off, mut negative, mut worst) = (0usize, 0usize, 0f32);
+        for v in 0..n {
+            let mut sum = 0.0;
+            for set in &mut infl.sets {
+                for w in &mut set.weights[v] {
+                    if *w < 0.0 {
+                        negative += 1;
+                        *w = 0.0;
+                    }
+                    sum += *w;
+                }
+            }
+            if sum == 0.0 {
+                infl.unweighted.push(v as u32);
+                continue;
+            }
+            let deviation = (sum - 1.0).abs();
+            if deviation > WEIGHT_SUM_TOLERANCE {
+                off += 1;
+                worst = worst.max(deviation);
+            }
+            if sum != 1.0 {
+                for set in &mut infl.sets {
+                    for w in &mut set.weights[v] {
+                        *w /= sum;
+                    }
+                }
+            }
+        }
+        if off > 0 || negative > 0 {
+            self.warn(
+                path,
+                format!("{off} of {n} vertices have weights not summing to 1 (worst off by {worst:.3}){}; renormalised",
+                    if negative > 0 { format!(", {negative} negative weights set to 0") } else { String::new() }),
+            );
+        }
+        if !infl.unweighted.is_empty() {
+            let count = infl.unweighted.len();
+            self.warn(
+                path,
+                format!("{count} vertices have no joint weights; they keep their bind position"),
+            );
+        }
+    }
+
+    fn triangles(
+        &self,
+        path: &str,
+        prim: &document::Primitive,
+        n: usize,
+    ) -> Result<(Vec<[u32; 3]>, Topology), GltfError> {
+        let indices: Vec<u32> = match prim.indices {
+            Some(index) => {
+                let ipath = || format!("{path}.indices");
+                let acc = &self.root().accessors[index];
+                if accessor::kind_of(acc).map(|k| k.1) != Some(Dimensions::Scalar) {
+                    return Err(self.err(ipath(), "indices must be SCALAR"));
+                }
+                let idx = accessor::read_u32(&self.data, index).map_err(|e| e.used_by(ipath))?;
+                if let Some((k, &bad)) = idx.iter().enumerate().find(|(_, &i)| i as usize >= n) {
+                    return Err(self.err(
+                        format!("accessors[{index}]"),
+                        format!("index {bad} at position {k} is out of range: the primitive has {n} vertices (read for {})", ipath()),
+                    ));
+                }
+                idx
+            }
+            None => (0..n as u32).collect(),
+        };
+        // glTF 2.0, section 3.7.2.1: strips alternate winding, fans share vertex 0.
+        let tris = match prim.mode.unwrap_or(4) {
+            4 => indices
+                .chunks_exact(3)
+                .map(|c| [c[0], c[1], c[2]])
+                .collect(),
+            5 => (0..indices.len().saturating_sub(2))
+                .map(|i| {
+                    if i % 2 == 0 {
+                        [indices[i], indices[i + 1], indices[i + 2]]
+                    } else {
+                        [indices[i + 1], indices[i], indices[i + 2]]
+                    }
+                })
+                .collect(),
+            6 => (1..indices.len().saturating_sub(1))
+                .map(|i| [indices[i], indices[i + 1], indices[0]])
+                .collect(),
+            _ => return Ok((Vec::new(), Topology::PointsOrLines)),
+        };
+        Ok((tris, Topology::Triangles))
+    }
+
+    /// The nodes that draw meshes, in skeleton order. A skinned node's mesh has its joint
+    /// indices checked against the skin (see [`Importer::check_joints`]).
+    pub(super) fn instances(
+        &mut self,
+        skeleton: &Skeleton,
+        skins: &[Skin],
+        meshes: &mut [Mesh],
+    ) -> Result<Vec<MeshInstance>, GltfError> {
+        let mut instances = Vec::new();
+        for (i, node) in self.data.root.nodes.iter().enumerate() {
+            let Some(mesh) = node.mesh else { continue };
+            let mut skin = node.skin;
+            let decoded = !self.data.root.meshes[mesh].primitives.is_empty()
+                && !meshes[mesh].primitives.is_empty();
+            if skin.is_some()
+                && decoded
+                && meshes[mesh]
+                    .primitives
+                    .iter()
+                    .all(|p| p.influences.is_none())
+            {
+                self.warn(
+                    &format!("nodes[{i}].skin"),
+                    format!("mesh {mesh} has no JOINTS/WEIGHTS; it is drawn unskinned"),
+                );
+                skin = None;
+            }
+            instances.push(MeshInstance {
+                node: skeleton.from_source(i),
+                mesh,
+                skin,
+            });
+        }
+        // The smallest skin drawing each mesh: one pass over the nodes, whatever their number.
+        let mut smallest: Vec<Option<SkinUser>> = vec![None; meshes.len()];
+        for (i, node) in self.data.root.nodes.iter().enumerate() {
+            if let (Some(mesh), Some(skin)) = (node.mesh, node.skin) {
+                let user = SkinUser {
+                    node: i,
+                    skin,
+                    joints: skins[skin].joints.len(),
+                };
+                if smallest[mesh].is_none_or(|u| u.joints > user.joints) {
+                    smallest[mesh] = Some(user);
+                }
+            }
+        }
+        for (index, (mesh, user)) in meshes.iter_mut().zip(smallest).enumerate() {
+            if let Some(user) = user {
+                self.check_joints(index, mesh, user)?;
+            }
+        }
+        instances.sort_by_key(|i| i.node);
+        Ok(instances)
+    }
+
+    /// Checks that every joint index of mesh `index` with a non-zero weight lies inside every
+    /// skin of a node that draws the mesh. Indices with zero weight that lie outside (the
+    /// specification forbids them, but they change nothing) are set to 0, with a warning, so
+    /// skinning never reads past a skin's joint matrices.
+    pub(crate) fn check_joints(
+        &mut self,
+        index: usize,
+        mesh: &mut Mesh,
+        user: SkinUser,
+    ) -> Result<(), GltfError> {
+        let SkinUser { node, skin, joints } = user;
+        let mut cleared = 0usize;
+        for (p, prim) in mesh.primitives.iter_mut().enumerate() {
+            let Some(infl) = &mut prim.influences else {
+                continue;
+            };
+            for (s, set) in infl.sets.iter_mut().enumerate() {
+                for (v, (j, w)) in set.joints.iter_mut().zip(&set.weights).enumerate() {
+                    for (k, (j, &w)) in j.iter_mut().zip(w).enumerate() {
+                        if (*j as usize) < joints {
+                            continue;
+                        }
+                        if w > 0.0 {
+                            return Err(self.err(
+                                format!("meshes[{index}].primitives[{p}].attributes.JOINTS_{s}"),
+                                format!("vertex {v} component {k}: joint index {j} is out of range for skin {skin} used by node {node}, which has {joints} joints"),
+                            ));
+                        }
+                        *j = 0;
+                        cleared += 1;
+                    }
+                }
+            }
+        }
+        if cleared > 0 {
+            self.warn(
+                &format!("meshes[{index}]"),
+                format!("{cleared} joint indices with zero weight lie outside skin {skin} ({joints} joints); they are ignored"),
+            );
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,197 @@
+//! Turns a glTF file into a [`Rig`]: bytes → container → typed document → validation → import.
+//!
+//! Everything is checked here, once, so the runtime needs no further checks: JSON syntax (with
+//! line and column), the document's own validity (index ranges, enum values, with a JSON path),
+//! buffer and accessor bounds before any allocation, attribute types and counts, index ranges,
+//! joint indices against every skin that uses a mesh, finite numbers. Problems that do not stop
+//! loading (an image that cannot be found, a channel that animates through an extension) become
+//! warnings.
+//!
+//! Import is split by what it builds (skeleton, skins, meshes, materials, animations, cameras).
+//! Meshes are imported one at a time through [`GltfFile::decode_mesh`]'s entry, so a caller
+//! that needs no geometry can skip it ([`Geometry::Skip`]) and decoders of compressed geometry
+//! plug in per primitive (see `mesh.rs`).
+
+mod animation;
+mod camera;
+mod material;
+mod mesh;
+mod skeleton;
+mod skin;
+
+use std::path::{Path, PathBuf};
+
+use super::container::Container;
+use super::document::{self, Root};
+use super::error::GltfError;
+use super::options::{Geometry, LoadOptions};
+use super::resources::{Data, Store};
+use super::uri;
+use super::validate::validate;
+use crate::model::mesh::Mesh;
+use crate::model::rig::Rig;
+
+/// A glTF file loaded for posing: the rig plus what a lossless writer needs.
+#[derive(Debug)]
+pub struct GltfFile {
+    /// The path it was read from.
+    pub path: PathBuf,
+    /// The original bytes.
+    pub container: Container,
+    /// The rig built from it.
+    pub rig: Rig,
+    /// Problems that did not stop loading (one line each, file name included).
+    pub warnings: Vec<String>,
+    /// The validated document, kept for the writer (resource URIs) and for deferred decoding.
+    pub(crate) document: Root,
+    /// Buffers read so far.
+    pub(crate) store: Store,
+    /// The options it was loaded with.
+    pub(crate) options: LoadOptions,
+}
+
+/// Reads and validates `path` with the default [`LoadOptions`].
+pub fn load(path: &Path) -> Result<GltfFile, GltfError> {
+    load_with(path, &LoadOptions::default())
+}
+
+/// Reads and validates `path`.
+///
+/// Only a regular file is read, and a GLB only up to the length its header declares.
+pub fn load_with(path: &Path, options: &LoadOptions) -> Result<GltfFile, GltfError> {
+    let bytes = uri::read_model(path)?;
+    load_bytes_with(path, bytes, options)
+}
+
+/// Loads a file whose bytes are already in memory, with the default [`LoadOptions`]; `path`
+/// names it in messages and resolves relative URIs.
+pub fn load_bytes(path: &Path, bytes: Vec<u8>) -> Result<GltfFile, GltfError> {
+    load_bytes_with(path, bytes, &LoadOptions::default())
+}
+
+/// Loads a file whose bytes are already in memory; `path` names it in messages and resolves
+/// relative URIs.
+pub fn load_bytes_with(
+    path: &Path,
+    bytes: Vec<u8>,
+    options: &LoadOptions,
+) -> Result<GltfFile, GltfError> {
+    let container = Container::parse(path, bytes)?;
+    let document = document::parse(path, container.json_bytes())?;
+    validate(path, &document)?;
+    let store = Store::new(document.buffers.len());
+    let (rig, warnings) = {
+        let data = Data {
+            file: path,
+            root: &document,
+            container: &container,
+            store: &store,
+            allow_external: options.allow_external,
+        };
+        let mut importer = Importer {
+            data,
+            warnings: Vec::new(),
+        };
+        let rig = importer.import(options.geometry)?;
+        (rig, importer.warnings)
+    };
+    Ok(GltfFile {
+        path: path.to_path_buf(),
+        container,
+        rig,
+        warnings,
+        document,
+        store,
+        options: options.clone(),
+    })
+}
+
+impl GltfFile {
+    /// Decodes mesh `index` (as [`Geometry::Decode`] would have while loading), checking its
+    /// joint indices against the skins of the nodes that draw it. Returns the mesh and the
+    /// warnings its decoding raised. For files loaded with [`Geometry::Skip`].
+    pub fn decode_mesh(&self, index: usize) -> Result<(Mesh, Vec<String>), GltfError> {
+        let mut importer = Importer {
+            data: self.data(),
+            warnings: Vec::new(),
+        };
+        if index >= self.document.meshes.len() {
+            return Err(GltfError::at(
+                &self.path,
+                format!("meshes[{index}]"),
+                "the mesh does not exist",
+            ));
+        }
+        let mut mesh = importer.mesh(index)?;
+        if let Some(user) = mesh::SkinUser::smallest(&self.document, &self.rig.skins, index) {
+            importer.check_joints(index, &mut mesh, user)?;
+        }
+        Ok((mesh, importer.warnings))
+    }
+
+    /// Whether every mesh's geometry was decoded while loading.
+    pub fn geometry_decoded(&self) -> bool {
+        self.options.geometry == Geometry::Decode
+    }
+
+    pub(crate) fn data(&self) -> Data<'_> {
+        Data {
+            file: &self.path,
+            root: &self.document,
+            container: &self.container,
+            store: &self.store,
+            allow_external: self.options.allow_external,
+        }
+    }
+}
+
+/// The state of one import: where the bytes are, and the warnings so far.
+pub(crate) struct Importer<'a> {
+    pub data: Data<'a>,
+    pub warnings: Vec<String>,
+}
+
+impl Importer<'_> {
+    fn err(&self, path: impl Into<String>, problem: impl Into<String>) -> GltfError {
+        GltfError::at(self.data.file, path, problem)
+    }
+
+    fn warn(&mut self, path: &str, problem: impl std::fmt::Display) {
+        self.warnings
+            .push(format!("{}: {path}: {problem}", self.data.file.display()));
+    }
+
+    fn root(&self) -> &Root {
+        self.data.root
+    }
+
+    fn import(&mut self, geometry: Geometry) -> Result<Rig, GltfError> {
+        let skeleton = self.skeleton()?;
+        let skins = self.skins(&skeleton)?;
+        let images = self.images()?;
+        let materials = self.materials();
+        let mut meshes = Vec::with_capacity(self.root().meshes.len());
+        for index in 0..self.root().meshes.len() {
+            meshes.push(match geometry {
+                Geometry::Decode => self.mesh(index)?,
+                Geometry::Skip => Mesh {
+                    name: self.root().meshes[index].name.clone().unwrap_or_default(),
+                    primitives: Vec::new(),
+                },
+            });
+        }
+        let instances = self.instances(&skeleton, &skins, &mut meshes)?;
+        let animations = self.animations(&skeleton)?;
+        let cameras = self.cameras(&skeleton);
+        Ok(Rig {
+            skeleton,
+            skins,
+            meshes,
+            instances,
+            materials,
+            images,
+            animations,
+            cameras,
+        })
+    }
+}

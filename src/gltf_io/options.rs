@@ -1,0 +1,28 @@
+//! What the caller decides about loading: how far URIs may reach, and how much geometry to
+//! decode up front.
+
+/// How to load a glTF file. `LoadOptions::default()` is what every command uses unless told
+/// otherwise.
+#[derive(Debug, Clone, Default)]
+pub struct LoadOptions {
+    /// Read buffers and images that lie outside the model's folder: absolute paths, `file:`
+    /// URIs, and relative paths that climb out of the folder (`../x.bin`, or a symbolic link
+    /// that leads out). Default: `false`, so a model from an upload reads nothing but itself
+    /// and the files beside it. Remote URIs (`http:`) are never fetched.
+    pub allow_external: bool,
+    /// Which mesh geometry to decode while loading. Default: [`Geometry::Decode`].
+    pub geometry: Geometry,
+}
+
+/// Whether mesh geometry is decoded while loading.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Geometry {
+    /// Decode every mesh (vertices, influences, triangles) while loading, so the rig is ready
+    /// for skinning, bounds, rendering and baking.
+    #[default]
+    Decode,
+    /// Decode no mesh: `rig.meshes` keep their names but no primitives, and nothing a mesh
+    /// alone needs is read. For callers that only pose and write (FK and IK need no geometry);
+    /// [`crate::gltf_io::GltfFile::decode_mesh`] decodes one mesh later, on demand.
+    Skip,
+}

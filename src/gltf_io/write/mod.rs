@@ -1,0 +1,184 @@
+//! Writing a posed glTF that differs from its input only where the pose changed it.
+//!
+//! The input's JSON text is edited in place (see [`super::json_edit`]): the moved nodes get new
+//! `translation`/`rotation`/`scale` members (a `matrix` node is rewritten as TRS, since animated
+//! and posed nodes must not use `matrix`), and every other byte of the JSON and every buffer is
+//! copied. Writing a `.glb` from a `.gltf` (or the reverse) moves buffer 0 into or out of the
+//! BIN chunk and changes only that buffer's `uri`. `--bake` appends the skinned geometry as new
+//! accessors and meshes and points the skinned nodes at them.
+
+mod bake;
+mod buffers;
+mod resources;
+mod trs;
+
+use std::path::{Path, PathBuf};
+
+use base64::Engine as _;
+
+use super::container::{write_glb, ContainerKind};
+use super::error::GltfError;
+use super::import::GltfFile;
+use super::json_edit::{self, Edits};
+use crate::atomic::{same_file, write_atomically};
+use crate::model::pose::Pose;
+use bake::bake_into;
+use buffers::{declared_length, pack_buffers_for_glb, PackedBuffers};
+use resources::copy_resources;
+use trs::write_trs;
+
+/// How to write a posed file.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WriteOptions {
+    /// Replace skinned meshes by static meshes of the posed geometry.
+    pub bake: bool,
+    /// Allow overwriting the input file and differing resource files next to the output.
+    pub force: bool,
+}
+
+/// What [`write_posed`] did.
+#[derive(Debug, Clone, Default)]
+pub struct WriteSummary {
+    /// Number of nodes whose transform was written.
+    pub moved_nodes: usize,
+    /// Number of mesh instances baked.
+    pub baked_instances: usize,
+    /// External resources copied next to the output so it can find them.
+    pub copied_resources: Vec<PathBuf>,
+    /// Problems that did not stop writing (an image the output names that could not be copied).
+    pub warnings: Vec<String>,
+}
+
+/// The container an output path asks for, from its extension.
+pub fn kind_for_path(path: &Path) -> Option<ContainerKind> {
+    match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
+        "glb" => Some(ContainerKind::Glb),
+        "gltf" => Some(ContainerKind::Json),
+        _ => None,
+    }
+}
+
+/// Writes `pose` of `file` to `output` atomically.
+pub fn write_posed(
+    file: &GltfFile,
+    pose: &Pose,
+    output: &Path,
+    options: WriteOptions,
+) -> Result<WriteSummary, GltfError> {
+    let kind = kind_for_path(output).ok_or_else(|| {
+        GltfError::container(
+            output,
+            "output name",
+            "the output must end in .glb or .gltf",
+        )
+    })?;
+    if !options.force && same_file(&file.path, output) {
+        return Err(GltfError::container(
+            output,
+            "output name",
+            "refusing to overwrite the input; choose another output or pass --force",
+        ));
+    }
+    let (bytes, mut summary) = posed_bytes(file, pose, kind, options.bake)?;
+    summary.copied_resources =
+        copy_resources(file, output, kind, options.force, &mut summary.warnings)?;
+    write_atomically(output, &bytes).map_err(|e| GltfError::io(output, "cannot write", e))?;
+    Ok(summary)
+}
+
+/// The bytes of the posed file in container `kind`.
+pub fn posed_bytes(
+    file: &GltfFile,
+    pose: &Pose,
+    kind: ContainerKind,
+    bake: bool,
+) -> Result<(Vec<u8>, WriteSummary), GltfError> {
+    let text = std::str::from_utf8(file.container.json_bytes())
+        .map_err(|e| GltfError::at(&file.path, "JSON", format!("the JSON is not UTF-8: {e}")))?;
+    let root = json_edit::parse(text).map_err(|e| {
+        GltfError::at(
+            &file.path,
+            "JSON",
+            format!("byte {}: expected {}", e.offset, e.expected),
+        )
+    })?;
+    let mut edits = Edits::default();
+    let mut summary = WriteSummary::default();
+    let skeleton = &file.rig.skeleton;
+    let nodes = root.member("nodes").map(|m| &m.value);
+    for i in pose.moved_nodes(skeleton) {
+        let node = nodes
+            .and_then(|n| n.element(skeleton.source_index(i)))
+            .ok_or_else(|| GltfError::at(&file.path, "nodes", "node missing from the JSON"))?;
+        write_trs(&mut edits, text, node, &pose.locals[i], &skeleton.rest()[i]);
+        summary.moved_nodes += 1;
+    }
+    let mut bin: Option<Vec<u8>> = file.container.bin_bytes().map(<[u8]>::to_vec);
+    // Set when a .gltf becomes a .glb: the new `buffers` array, written once BIN is final.
+    let mut packed: Option<PackedBuffers> = None;
+    let buffers = root.member("buffers").map(|m| &m.value);
+    let buffer0 = buffers.and_then(|b| b.element(0));
+    match (file.container.kind, kind) {
+        (ContainerKind::Glb, ContainerKind::Json) => {
+            if let (Some(data), Some(b0)) = (&bin, buffer0) {
+                if b0.member("uri").is_none() {
+                    let len = declared_length(text, b0).min(data.len());
+                    let uri = format!(
+                        "\"data:application/octet-stream;base64,{}\"",
+                        base64::engine::general_purpose::STANDARD.encode(&data[..len])
+                    );
+                    edits.set_member(text, b0, "uri", uri);
+                }
+            }
+            bin = None;
+        }
+        (ContainerKind::Json, ContainerKind::Glb) => {
+            if let Some(p) = pack_buffers_for_glb(file, text, &root, &mut edits)? {
+                bin = Some(p.0);
+                packed = Some(p.1);
+            }
+        }
+        _ => {}
+    }
+    if bake && !file.geometry_decoded() {
+        return Err(GltfError::container(
+            &file.path,
+            "bake",
+            "baking needs the mesh geometry, which this file was loaded without (Geometry::Skip)",
+        ));
+    }
+    if bake {
+        summary.baked_instances = bake_into(
+            file,
+            pose,
+            text,
+            &root,
+            &mut edits,
+            kind,
+            &mut bin,
+            packed.is_none(),
+        )?;
+    }
+    if let (Some(p), Some(buffers)) = (packed, root.member("buffers")) {
+        let len = bin.as_ref().map_or(0, Vec::len);
+        edits.replace(&buffers.value, p.render(text, len));
+    }
+    let unchanged = edits.is_empty() && kind == file.container.kind;
+    if unchanged {
+        return Ok((file.container.bytes.clone(), summary));
+    }
+    let new_json = edits.apply(text);
+    let bytes = match kind {
+        ContainerKind::Glb => write_glb(new_json.as_bytes(), bin.as_deref()),
+        ContainerKind::Json if file.container.kind == ContainerKind::Json => {
+            // Keep anything around the JSON text (a byte-order mark, trailing whitespace).
+            let c = &file.container;
+            let mut out = c.bytes[..c.json.start].to_vec();
+            out.extend_from_slice(new_json.as_bytes());
+            out.extend_from_slice(&c.bytes[c.json.end..]);
+            out
+        }
+        ContainerKind::Json => new_json.into_bytes(),
+    };
+    Ok((bytes, summary))
+}

@@ -1,0 +1,104 @@
+//! External resources beside the output: an output written to another folder than its input
+//! gets copies of the buffer and image files it names, so it can find them.
+
+use std::path::{Path, PathBuf};
+
+use super::super::container::ContainerKind;
+use super::super::error::GltfError;
+use super::super::import::GltfFile;
+use super::super::uri::{folder_of, percent_decode, read_regular, read_resource, Resolver, Target};
+use crate::atomic::write_atomically;
+
+/// Relative URIs of external buffers and images that the output must be able to find, with
+/// how many bytes of each to copy at most.
+fn external_uris(file: &GltfFile, kind: ContainerKind) -> Vec<(String, String, u64)> {
+    let doc = &file.document;
+    let mut uris = Vec::new();
+    for (i, b) in doc.buffers.iter().enumerate() {
+        if let Some(uri) = &b.uri {
+            // Buffer 0 moves into the BIN chunk when writing a .glb.
+            if !(i == 0 && kind == ContainerKind::Glb) {
+                uris.push((
+                    format!("buffers[{i}].uri"),
+                    uri.clone(),
+                    b.byte_length as u64,
+                ));
+            }
+        }
+    }
+    for (i, image) in doc.images.iter().enumerate() {
+        if let Some(uri) = &image.uri {
+            uris.push((
+                format!("images[{i}].uri"),
+                uri.clone(),
+                MAX_IMAGE_COPY_BYTES,
+            ));
+        }
+    }
+    uris.retain(|(_, u, _)| {
+        !u.starts_with("data:") && !u.contains(':') && !Path::new(u).is_absolute()
+    });
+    uris
+}
+
+/// Largest image file copied beside an output.
+const MAX_IMAGE_COPY_BYTES: u64 = 1 << 30;
+
+/// Copies external resources next to `output` when it lies in another folder than the input.
+/// Buffers must be there; a missing image is skipped with a warning (posing never needs one).
+pub(super) fn copy_resources(
+    file: &GltfFile,
+    output: &Path,
+    kind: ContainerKind,
+    force: bool,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<PathBuf>, GltfError> {
+    let dir_of = |p: &Path| {
+        let d = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        d.canonicalize().unwrap_or_else(|_| d.to_path_buf())
+    };
+    if dir_of(&file.path) == dir_of(output) {
+        return Ok(Vec::new());
+    }
+    let resolver = Resolver {
+        model: &file.path,
+        allow_external: file.options.allow_external,
+    };
+    let mut copied = Vec::new();
+    for (at, uri, limit) in external_uris(file, kind) {
+        let Target::File(src) = resolver.resolve(&at, &uri)? else {
+            continue;
+        };
+        let dst = folder_of(output).join(percent_decode(&uri));
+        let data = match read_resource(&file.path, &at, &src, limit) {
+            Ok(data) => data,
+            Err(e) if at.starts_with("images") => {
+                warnings.push(format!("{e}; the output names it but it was not copied"));
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
+        if let Ok(existing) = read_regular(&dst, limit) {
+            if existing == data {
+                continue;
+            }
+            if !force {
+                return Err(GltfError::container(
+                    &dst,
+                    "resource copy",
+                    "a different file is already there; the output needs this resource; pass --force to replace it",
+                ));
+            }
+        }
+        if let Some(parent) = dst.parent() {
+            std::fs::create_dir_all(parent)
+                .map_err(|e| GltfError::io(parent, "cannot create folder", e))?;
+        }
+        write_atomically(&dst, &data).map_err(|e| GltfError::io(&dst, "cannot write", e))?;
+        copied.push(dst);
+    }
+    Ok(copied)
+}
