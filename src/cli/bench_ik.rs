@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::Args as ClapArgs;
 
 use super::CliError;
-use rigpose::gltf_io::load;
+use rigpose::gltf_io::load_with;
 use rigpose::ik::{bench, IkParams, SolverKind};
 
 /// Arguments of `rigpose bench-ik`.
@@ -14,6 +14,8 @@ use rigpose::ik::{bench, IkParams, SolverKind};
 pub struct Args {
     /// The model (.gltf or .glb).
     pub model: PathBuf,
+    #[command(flatten)]
+    pub load: super::load::LoadArgs,
     /// Number of random problems per solver.
     #[arg(long, default_value_t = 500)]
     pub count: usize,
@@ -33,7 +35,7 @@ pub struct Args {
 
 /// Runs `rigpose bench-ik`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
-    let file = load(&args.model)?;
+    let file = load_with(&args.model, &args.load.options())?;
     if file.rig.skins.is_empty() {
         return Err(format!("{}: skins: the model has no skin", args.model.display()).into());
     }

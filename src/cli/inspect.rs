@@ -7,7 +7,7 @@ use clap::Args as ClapArgs;
 
 use super::edits::PoseArgs;
 use super::{warn, CliError};
-use rigpose::gltf_io::load;
+use rigpose::gltf_io::load_with;
 use rigpose::inspect::{inspect, Report, BIND_ERROR_FLAG};
 
 /// Arguments of `rigpose inspect`.
@@ -17,6 +17,8 @@ pub struct Args {
     pub model: PathBuf,
     #[command(flatten)]
     pub edits: PoseArgs,
+    #[command(flatten)]
+    pub load: super::load::LoadArgs,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -24,7 +26,7 @@ pub struct Args {
 
 /// Runs `rigpose inspect`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
-    let file = load(&args.model)?;
+    let file = load_with(&args.model, &args.load.options())?;
     for w in &file.warnings {
         warn(w);
     }

@@ -17,6 +17,7 @@ mod check;
 mod diff;
 mod edits;
 mod inspect;
+mod load;
 mod pose;
 mod render;
 mod sample;

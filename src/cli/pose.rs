@@ -8,7 +8,7 @@ use clap::Args as ClapArgs;
 use super::edits::PoseArgs;
 use super::render::{check_png_path, ik_markers, write_png, RenderArgs};
 use super::{warn, CliError};
-use rigpose::gltf_io::{load, write_posed, WriteOptions};
+use rigpose::gltf_io::{load_with, write_posed, WriteOptions};
 
 /// Arguments of `rigpose pose`.
 #[derive(Debug, ClapArgs)]
@@ -17,6 +17,8 @@ pub struct Args {
     pub model: PathBuf,
     #[command(flatten)]
     pub edits: PoseArgs,
+    #[command(flatten)]
+    pub load: super::load::LoadArgs,
     /// Output file; .glb or .gltf decides the container.
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
@@ -58,7 +60,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         .as_ref()
         .map(|_| args.render.to_options((512, 512)))
         .transpose()?;
-    let file = load(&args.model)?;
+    let file = load_with(&args.model, &args.load.options())?;
     if file.rig.skins.is_empty() {
         return Err(format!(
             "{}: skins: the model has no skin; rigpose poses skinned characters",
@@ -112,6 +114,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         for c in &summary.copied_resources {
             eprintln!("copied {} beside the output", c.display());
         }
+    }
+    for w in &summary.warnings {
+        warn(w);
     }
     let Some(outcome) = ik else {
         return Ok(ExitCode::SUCCESS);

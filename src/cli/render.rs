@@ -9,7 +9,7 @@ use tiny_skia::{Color, Pixmap};
 
 use super::edits::PoseArgs;
 use super::{warn, CliError};
-use rigpose::gltf_io::load;
+use rigpose::gltf_io::load_with;
 use rigpose::pose_file::IkOutcome;
 use rigpose::render::{
     default_background, render, CameraSpec, Marker, MarkerKind, Projection, RenderOptions, View,
@@ -229,6 +229,8 @@ pub struct Args {
     pub model: PathBuf,
     #[command(flatten)]
     pub edits: PoseArgs,
+    #[command(flatten)]
+    pub load: super::load::LoadArgs,
     /// Output image (.png).
     #[arg(short, long, value_name = "OUT.png")]
     pub output: PathBuf,
@@ -243,7 +245,7 @@ pub struct Args {
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     check_png_path(&args.output)?;
     let options = args.render.to_options((512, 512))?;
-    let file = load(&args.model)?;
+    let file = load_with(&args.model, &args.load.options())?;
     for w in &file.warnings {
         warn(w);
     }

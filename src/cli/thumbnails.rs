@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use super::render::{write_png, RenderArgs};
 use super::CliError;
-use rigpose::gltf_io::load;
+use rigpose::gltf_io::{load_with, LoadOptions};
 use rigpose::render::{render, RenderOptions};
 use rigpose::Pose;
 
@@ -31,6 +31,8 @@ pub struct Args {
     pub output: PathBuf,
     #[command(flatten)]
     pub render: RenderArgs,
+    #[command(flatten)]
+    pub load: super::load::LoadArgs,
     /// Files rendered at once [default: the number of CPUs].
     #[arg(short, long, value_name = "N")]
     pub jobs: Option<usize>,
@@ -42,6 +44,7 @@ pub struct Args {
 /// Runs `rigpose thumbnails`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let options = args.render.to_options((256, 256))?;
+    let load_options = args.load.options();
     let jobs = match args.jobs {
         Some(0) => return Err("--jobs 0: expected at least 1".into()),
         Some(n) => n,
@@ -78,7 +81,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             .par_iter()
             .zip(&outputs)
             .map(|(model, out)| {
-                let result = thumbnail(model, out, &options);
+                let result = thumbnail(model, out, &options, &load_options);
                 bar.inc(1);
                 result
             })
@@ -110,8 +113,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
 }
 
 /// Renders one model's rest pose to `out`; the message names the model.
-fn thumbnail(model: &Path, out: &Path, options: &RenderOptions) -> Result<(), String> {
-    let file = load(model).map_err(|e| e.to_string())?;
+fn thumbnail(
+    model: &Path,
+    out: &Path,
+    options: &RenderOptions,
+    load_options: &LoadOptions,
+) -> Result<(), String> {
+    let file = load_with(model, load_options).map_err(|e| e.to_string())?;
     let pose = Pose::rest(&file.rig.skeleton);
     let pixmap =
         render(&file.rig, &pose, options).map_err(|e| format!("{}: {e}", model.display()))?;

@@ -129,14 +129,24 @@ impl Importer<'_> {
                 ));
             }
         }
-        let positions: Vec<Vec3> =
-            match self.attribute(path, a, "POSITION", &[Dimensions::Vec3], None)? {
-                Some((p, _)) => p.chunks_exact(3).map(Vec3::from_slice).collect(),
-                None => {
-                    self.warn(path, "no POSITION attribute; the primitive is skipped");
-                    Vec::new()
-                }
-            };
+        let Some((positions, _)) =
+            self.attribute(path, a, "POSITION", &[Dimensions::Vec3], None)?
+        else {
+            // glTF 2.0, section 3.7.2.1: without positions a client skips the primitive.
+            self.warn(path, "no POSITION attribute; the primitive is skipped");
+            return Ok(Primitive {
+                positions: Vec::new(),
+                normals: None,
+                tangents: None,
+                uv0: None,
+                colors: None,
+                influences: None,
+                triangles: Vec::new(),
+                topology: Topology::Triangles,
+                material: prim.material,
+            });
+        };
+        let positions: Vec<Vec3> = positions.chunks_exact(3).map(Vec3::from_slice).collect();
         let n = Some(positions.len());
         let normals = self
             .attribute(path, a, "NORMAL", &[Dimensions::Vec3], n)?
@@ -158,16 +168,8 @@ impl Importer<'_> {
                     .map(|c| Vec4::new(c[0], c[1], c[2], if w == 4 { c[3] } else { 1.0 }))
                     .collect()
             });
-        let influences = if positions.is_empty() {
-            None
-        } else {
-            self.influences(path, a, positions.len())?
-        };
-        let (triangles, topology) = if positions.is_empty() {
-            (Vec::new(), Topology::Triangles)
-        } else {
-            self.triangles(path, prim, positions.len())?
-        };
+        let influences = self.influences(path, a, positions.len())?;
+        let (triangles, topology) = self.triangles(path, prim, positions.len())?;
         Ok(Primitive {
             positions,
             normals,

@@ -1,0 +1,554 @@
+//! The loader on files the glTF 2.0 specification allows (each once refused or crashed on), on
+//! hostile files (huge counts, deep chains, devices, URIs that reach out of the folder), and the
+//! CLI's one-line errors for them. The small files live in tests/fixtures/spec (made by its
+//! make.py); the big and hostile ones are generated here.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use glam::Vec3;
+use rigpose::gltf_io::{
+    load, load_bytes, load_with, posed_bytes, Geometry, GltfError, LoadOptions, Location,
+};
+use rigpose::model::mesh::ImageSource;
+use rigpose::{forward_kinematics, Pose, WorldTransforms};
+use serde_json::{json, Value};
+
+fn spec(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/spec")
+        .join(name)
+}
+
+fn rigpose() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rigpose"))
+}
+
+/// Runs the CLI and asserts exit code 2 with one stderr line holding every `needle`.
+#[track_caller]
+fn assert_cli_error(args: &[&str], needles: &[&str]) {
+    let out = rigpose().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.contains("error")).collect();
+    assert_eq!(
+        errors.len(),
+        1,
+        "{args:?}: expected one error line: {stderr}"
+    );
+    for n in needles {
+        assert!(errors[0].contains(n), "{n:?} not in {:?}", errors[0]);
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+fn invalid(e: &GltfError) -> (&str, &str) {
+    match e {
+        GltfError::Invalid {
+            location: Location::Json(path),
+            problem,
+            ..
+        } => (path.as_str(), problem.as_str()),
+        other => panic!("expected an invalid-file error at a JSON path, got {other}"),
+    }
+}
+
+#[test]
+fn an_accessor_without_buffer_view_reads_as_zeros_under_its_sparse_values() {
+    let file = load(&spec("accessor_without_buffer_view.gltf")).unwrap();
+    let p = &file.rig.meshes[0].primitives[0].positions;
+    assert_eq!(p, &[Vec3::ZERO, Vec3::new(1.0, 2.0, 3.0), Vec3::ZERO]);
+}
+
+#[test]
+fn textures_from_extensions_fall_back_to_source_or_to_no_texture() {
+    let file = load(&spec("texture_from_extension.gltf")).unwrap();
+    let with_fallback = file.rig.materials[0].base_color_texture.as_ref().unwrap();
+    assert_eq!(with_fallback.image, 0);
+    let ext = with_fallback.extension_image.as_ref().unwrap();
+    assert_eq!((ext.extension.as_str(), ext.image), ("EXT_texture_webp", 1));
+    assert!(file.rig.materials[1].base_color_texture.is_none());
+    let warning = file
+        .warnings
+        .iter()
+        .find(|w| w.contains("textures[1]"))
+        .expect("a warning for the texture without a usable image");
+    assert!(
+        warning.contains("KHR_texture_basisu") && warning.contains("images[2]"),
+        "{warning}"
+    );
+    // The .webp and .ktx2 files do not exist: images are only located, never read, at load.
+    assert!(matches!(file.rig.images[1].source, ImageSource::File(_)));
+}
+
+#[test]
+fn pointer_channels_are_kept_not_sampled_and_said_once() {
+    let path = spec("animation_pointer.gltf");
+    let file = load(&path).unwrap();
+    let anim = &file.rig.animations[0];
+    assert_eq!(anim.channels.len(), 1, "only the node channel is sampled");
+    let said: Vec<&String> = file
+        .warnings
+        .iter()
+        .filter(|w| w.contains("KHR_animation_pointer"))
+        .collect();
+    assert_eq!(said.len(), 1, "{:?}", file.warnings);
+    // Sampling the base pose moves the tip; the pointer channel is ignored.
+    let mut pose = Pose::rest(&file.rig.skeleton);
+    anim.sample_into(1.0, &mut pose).unwrap();
+    let tip = file.rig.skeleton.from_source(1);
+    assert_eq!(pose.locals[tip].translation, Vec3::new(0.0, 2.0, 0.0));
+    // An unchanged pose writes the file back byte for byte, the pointer channel included.
+    let rest = Pose::rest(&file.rig.skeleton);
+    let (bytes, _) = posed_bytes(&file, &rest, file.container.kind, false).unwrap();
+    assert_eq!(bytes, std::fs::read(&path).unwrap());
+}
+
+#[test]
+fn integers_as_floats_empty_scenes_empty_images_and_missing_positions_load() {
+    let file = load(&spec("lenient_values.gltf")).unwrap();
+    assert_eq!(file.rig.skins[0].joints.len(), 2);
+    assert_eq!(file.rig.meshes[0].primitives[0].positions.len(), 3);
+    assert!(matches!(
+        file.rig.images[0].source,
+        ImageSource::Unavailable(_)
+    ));
+    assert!(file.rig.meshes[1].primitives[0].positions.is_empty());
+    for needle in ["images[0]", "no POSITION"] {
+        assert!(
+            file.warnings.iter().any(|w| w.contains(needle)),
+            "{needle}: {:?}",
+            file.warnings
+        );
+    }
+}
+
+#[test]
+fn a_buffer_without_data_may_be_absent_until_something_needs_it() {
+    load(&spec("unused_buffer_without_data.gltf")).unwrap();
+    let e = load(&spec("needed_buffer_without_data.gltf")).unwrap_err();
+    let (path, problem) = invalid(&e);
+    assert_eq!(path, "buffers[1]");
+    assert!(problem.contains("no data"), "{problem}");
+    assert!(
+        problem.contains("meshes[0].primitives[0].attributes.POSITION"),
+        "{problem}"
+    );
+}
+
+#[test]
+fn a_glb_whose_buffer_is_a_data_uri_loads() {
+    let file = load(&spec("glb_with_data_uri_buffer.glb")).unwrap();
+    assert_eq!(file.rig.meshes[0].primitives[0].positions.len(), 3);
+}
+
+#[test]
+fn required_extensions_that_change_nothing_we_draw_load() {
+    let file = load(&spec("required_extensions.gltf")).unwrap();
+    let p = &file.rig.meshes[0].primitives[0].positions;
+    assert_eq!(p[1], Vec3::X, "normalized shorts dequantise to 1");
+    let e = load(&spec("draco_required.gltf")).unwrap_err();
+    let (path, problem) = invalid(&e);
+    assert_eq!(path, "extensionsRequired[0]");
+    assert_eq!(
+        problem,
+        "KHR_draco_mesh_compression is required by this file and not supported"
+    );
+}
+
+/// The skinned triangle of the fixtures as a JSON value, to break in tests.
+fn triangle() -> Value {
+    serde_json::from_slice(&std::fs::read(spec("animation_pointer.gltf")).unwrap()).unwrap()
+}
+
+fn load_json(doc: &Value) -> Result<rigpose::gltf_io::GltfFile, GltfError> {
+    load_bytes(Path::new("case.gltf"), serde_json::to_vec(doc).unwrap())
+}
+
+#[test]
+fn hostile_documents_fail_with_the_place_and_the_problem() {
+    type Break = fn(&mut Value);
+    let cases: &[(&str, Break, &str, &str)] = &[
+        (
+            "POSITION out of range",
+            |d| d["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(99),
+            "meshes[0].primitives[0].attributes.POSITION",
+            "index 99 is out of range",
+        ),
+        (
+            "target.node out of range",
+            |d| d["animations"][0]["channels"][0]["target"]["node"] = json!(1000),
+            "animations[0].channels[0].target.node",
+            "out of range",
+        ),
+        (
+            "sparse count 0 with a huge offset",
+            |d| {
+                d["accessors"][0]["sparse"] = json!({"count": 0,
+                    "indices": {"bufferView": 0, "byteOffset": 4_000_000_000u64, "componentType": 5123},
+                    "values": {"bufferView": 0}});
+            },
+            "accessors[0].sparse.indices",
+            "out of range",
+        ),
+        (
+            "2^31 vertices",
+            |d| d["accessors"][0]["count"] = json!(1u64 << 31),
+            "accessors[0]",
+            "out of range",
+        ),
+        (
+            "2^30 inverse bind matrices",
+            |d| d["accessors"][3]["count"] = json!(1u64 << 30),
+            "accessors[3]",
+            "out of range",
+        ),
+        (
+            "2^30 key times",
+            |d| d["accessors"][4]["count"] = json!(1u64 << 30),
+            "accessors[4]",
+            "out of range",
+        ),
+        (
+            "2^30 zeros without a bufferView",
+            |d| {
+                d["accessors"][0]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("bufferView");
+                d["accessors"][0]["count"] = json!(1u64 << 30);
+            },
+            "accessors[0]",
+            "no bufferView",
+        ),
+        (
+            "unknown path: ignored, so the file loads",
+            |d| d["animations"][0]["channels"][0]["target"]["path"] = json!("foo"),
+            "",
+            "",
+        ),
+        (
+            "an integer that is not one",
+            |d| d["accessors"][0]["count"] = json!(2.5),
+            "accessors[0].count",
+            "invalid value",
+        ),
+        (
+            "a stride smaller than the element",
+            |d| d["bufferViews"][0]["byteStride"] = json!(4),
+            "bufferViews[0].byteStride",
+            "smaller",
+        ),
+        (
+            "a URI that splits a character",
+            |d| d["buffers"][0]["uri"] = json!("%aé.bin"),
+            "buffers[0].uri",
+            "%aé.bin",
+        ),
+    ];
+    for (what, breaks, path, problem) in cases {
+        let mut doc = triangle();
+        breaks(&mut doc);
+        let start = Instant::now();
+        let result = load_json(&doc);
+        assert!(start.elapsed() < Duration::from_secs(2), "{what}: too slow");
+        if path.is_empty() {
+            let file = result.unwrap_or_else(|e| panic!("{what}: {e}"));
+            assert!(!file.warnings.is_empty(), "{what}: no warning");
+            continue;
+        }
+        let e = match result {
+            Ok(_) => panic!("{what}: loaded"),
+            Err(e) => e,
+        };
+        let text = e.to_string();
+        assert!(
+            text.contains(path) && text.contains(problem),
+            "{what}: {text}"
+        );
+    }
+}
+
+#[test]
+fn joint_indices_beyond_the_skin_are_errors_with_weight_and_cleared_without() {
+    let mut doc = triangle();
+    // Component 2 of vertex 0 names joint 200 of a 2-joint skin.
+    let bytes = |d: &Value| {
+        let uri = d["buffers"][0]["uri"].as_str().unwrap().to_string();
+        use base64::Engine as _;
+        base64::engine::general_purpose::STANDARD
+            .decode(uri.split_once(',').unwrap().1)
+            .unwrap()
+    };
+    let set = |d: &mut Value, bin: &[u8]| {
+        use base64::Engine as _;
+        d["buffers"][0]["uri"] = json!(format!(
+            "data:application/octet-stream;base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(bin)
+        ));
+    };
+    let mut bin = bytes(&doc);
+    bin[36 + 2] = 200;
+    set(&mut doc, &bin);
+    // Weight of component 2 is 0 in the fixture: cleared with a warning, and inspect works.
+    let file = load_json(&doc).unwrap();
+    assert!(file.warnings.iter().any(|w| w.contains("zero weight")));
+    let report = rigpose::inspect::inspect(&file.rig, &Pose::rest(&file.rig.skeleton));
+    assert_eq!(report.meshes[0].vertices, 3);
+    // With a weight it is an error naming the component.
+    let w = 48 + 8; // vertex 0, component 2 of WEIGHTS_0
+    bin[w..w + 4].copy_from_slice(&0.25f32.to_le_bytes());
+    set(&mut doc, &bin);
+    let e = load_json(&doc).unwrap_err().to_string();
+    assert!(
+        e.contains("JOINTS_0") && e.contains("component 2") && e.contains("joint index 200"),
+        "{e}"
+    );
+}
+
+/// A glTF of `n` nodes in one parent chain; the first `joints` of them form one skin, and a
+/// triangle skinned to the last joint hangs at the end.
+fn chain(n: usize, joints: usize) -> Value {
+    let mut doc = triangle();
+    let mut nodes: Vec<Value> = (0..n)
+        .map(|i| {
+            let mut node = json!({"translation": [0.0, 1.0, 0.0]});
+            if i + 1 < n {
+                node["children"] = json!([i + 1]);
+            }
+            node
+        })
+        .collect();
+    nodes.push(json!({"mesh": 0, "skin": 0}));
+    doc["nodes"] = json!(nodes);
+    doc["scenes"] = json!([{"nodes": [0, n]}]);
+    doc["skins"] = json!([{"joints": (0..joints).rev().collect::<Vec<_>>()}]);
+    doc.as_object_mut().unwrap().remove("animations");
+    doc
+}
+
+#[test]
+fn a_100_000_node_chain_loads_poses_and_renders() {
+    let doc = chain(100_000, 2);
+    let start = Instant::now();
+    let file = load_json(&doc).unwrap();
+    let rig = &file.rig;
+    let mut world = WorldTransforms::new(&rig.skeleton);
+    forward_kinematics(&rig.skeleton, &Pose::rest(&rig.skeleton), &mut world);
+    let leaf = rig.skeleton.from_source(99_999);
+    assert_eq!(world.matrices[leaf].translation.y, 100_000.0);
+    let options = rigpose::render::RenderOptions {
+        width: 32,
+        height: 32,
+        ..Default::default()
+    };
+    rigpose::render::render(rig, &Pose::rest(&rig.skeleton), &options).unwrap();
+    assert!(
+        start.elapsed() < Duration::from_secs(30),
+        "{:?}",
+        start.elapsed()
+    );
+}
+
+#[test]
+fn a_10_000_joint_chain_in_one_skin_loads_and_inspects_in_linear_time() {
+    // Cubic costs took over 20 s in release for 10 000 joints; linear ones take milliseconds.
+    let time = |joints: usize| {
+        let doc = chain(joints, joints);
+        let start = Instant::now();
+        let file = load_json(&doc).unwrap();
+        let report = rigpose::inspect::inspect(&file.rig, &Pose::rest(&file.rig.skeleton));
+        let skin = &report.skins[0];
+        assert_eq!(skin.joints.len(), joints);
+        assert_eq!(skin.joints_in_tree_order().len(), joints);
+        let deepest = skin.joints.iter().map(|j| j.depth).max().unwrap();
+        assert_eq!(deepest, joints - 1);
+        start.elapsed()
+    };
+    let small = time(1_000);
+    let big = time(10_000);
+    assert!(big < Duration::from_secs(20), "{big:?}");
+    // Ten times the joints, allowing for noise: far from the 1000× of a cubic cost.
+    assert!(
+        big < small * 40 + Duration::from_millis(200),
+        "1 000 joints {small:?}, 10 000 joints {big:?}"
+    );
+}
+
+#[test]
+fn geometry_can_be_skipped_and_decoded_per_mesh() {
+    let path = spec("animation_pointer.gltf");
+    let options = LoadOptions {
+        geometry: Geometry::Skip,
+        ..Default::default()
+    };
+    let file = load_with(&path, &options).unwrap();
+    assert!(file.rig.meshes[0].primitives.is_empty());
+    assert_eq!(file.rig.instances.len(), 1);
+    let (mesh, _) = file.decode_mesh(0).unwrap();
+    assert_eq!(mesh.primitives[0].positions.len(), 3);
+    let rest = Pose::rest(&file.rig.skeleton);
+    assert!(posed_bytes(&file, &rest, file.container.kind, true).is_err());
+    posed_bytes(&file, &rest, file.container.kind, false).unwrap();
+}
+
+/// A folder holding the triangle with its buffer in `triangle.bin`, and the .gltf.
+fn with_external_buffer(uri: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let models = dir.path().join("models");
+    std::fs::create_dir(&models).unwrap();
+    let mut doc = triangle();
+    let data = {
+        use base64::Engine as _;
+        let uri = doc["buffers"][0]["uri"].as_str().unwrap().to_string();
+        base64::engine::general_purpose::STANDARD
+            .decode(uri.split_once(',').unwrap().1)
+            .unwrap()
+    };
+    std::fs::write(dir.path().join("outside.bin"), &data).unwrap();
+    std::fs::write(models.join("triangle.bin"), &data).unwrap();
+    doc["buffers"][0]["uri"] = json!(uri);
+    let path = models.join("m.gltf");
+    std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+    (dir, path)
+}
+
+#[test]
+fn uris_resolve_inside_the_model_folder_unless_allowed() {
+    let (_d, ok) = with_external_buffer("triangle.bin");
+    load(&ok).unwrap();
+    let allow = LoadOptions {
+        allow_external: true,
+        ..Default::default()
+    };
+    let (_d, up) = with_external_buffer("../outside.bin");
+    let e = load(&up).unwrap_err().to_string();
+    assert!(
+        e.contains("buffers[0].uri") && e.contains("../outside.bin"),
+        "{e}"
+    );
+    load_with(&up, &allow).unwrap();
+    let (d, link) = with_external_buffer("link.bin");
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(
+            d.path().join("outside.bin"),
+            d.path().join("models/link.bin"),
+        )
+        .unwrap();
+        let e = load(&link).unwrap_err().to_string();
+        assert!(e.contains("symbolic link"), "{e}");
+        load_with(&link, &allow).unwrap();
+    }
+    let (_d, abs) = with_external_buffer("/dev/zero");
+    let e = load(&abs).unwrap_err().to_string();
+    assert!(e.contains("absolute path"), "{e}");
+    // Allowed, /dev/zero is still not followed: it is no regular file.
+    let e = load_with(&abs, &allow).unwrap_err().to_string();
+    assert!(e.contains("character device"), "{e}");
+    assert_cli_error(
+        &["inspect", up.to_str().unwrap()],
+        &["m.gltf", "buffers[0].uri", "--allow-external"],
+    );
+    let out = rigpose()
+        .args(["inspect", up.to_str().unwrap(), "--allow-external"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn only_regular_files_are_read() {
+    assert_cli_error(
+        &["inspect", "/dev/urandom"],
+        &["/dev/urandom", "character device"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    assert_cli_error(
+        &["inspect", dir.path().to_str().unwrap()],
+        &["not a regular file (a folder)"],
+    );
+    #[cfg(unix)]
+    {
+        let fifo = dir.path().join("pipe.glb");
+        let made = Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            assert_cli_error(&["inspect", fifo.to_str().unwrap()], &["pipe.glb", "FIFO"]);
+        }
+    }
+}
+
+#[test]
+fn a_glb_is_read_up_to_its_declared_length() {
+    let mut bytes = std::fs::read(spec("glb_with_data_uri_buffer.glb")).unwrap();
+    bytes.extend_from_slice(&[0xAB; 4096]);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("trailing.glb");
+    std::fs::write(&path, &bytes).unwrap();
+    let file = load(&path).unwrap();
+    assert_eq!(file.container.bytes.len(), bytes.len() - 4096);
+}
+
+#[test]
+fn the_cli_reports_hostile_files_on_one_line_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, doc: &Value| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, serde_json::to_vec(doc).unwrap()).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let mut huge = triangle();
+    huge["accessors"][0]["count"] = json!(1u64 << 31);
+    let huge = write("huge.gltf", &huge);
+    let draco = spec("draco_required.gltf");
+    let draco = draco.to_str().unwrap();
+    for command in ["inspect", "render", "pose"] {
+        let out = dir.path().join(format!(
+            "out.{}",
+            if command == "render" { "png" } else { "glb" }
+        ));
+        let out = out.to_str().unwrap();
+        let args = |model: &str| -> Vec<String> {
+            let mut a = vec![command.to_string(), model.to_string()];
+            if command != "inspect" {
+                a.extend(["-o".to_string(), out.to_string()]);
+            }
+            a
+        };
+        let run = |model: &str, needles: &[&str]| {
+            let a = args(model);
+            let a: Vec<&str> = a.iter().map(String::as_str).collect();
+            assert_cli_error(&a, needles);
+        };
+        run(&huge, &["huge.gltf", "accessors[0]", "out of range"]);
+        run(
+            draco,
+            &[
+                "draco_required.gltf",
+                "extensionsRequired[0]",
+                "not supported",
+            ],
+        );
+        assert!(!Path::new(out).exists(), "{command} left {out} behind");
+    }
+    // The same through the time option: a NaN time is refused, not a panic.
+    let pointer = spec("animation_pointer.gltf");
+    assert_cli_error(
+        &[
+            "inspect",
+            pointer.to_str().unwrap(),
+            "--animation",
+            "0",
+            "--time",
+            "nan",
+        ],
+        &["not a finite number"],
+    );
+}
