@@ -132,7 +132,12 @@ fn broken_documents_name_the_place() {
         d.as_object_mut().unwrap().remove("skins");
         d["nodes"][0].as_object_mut().unwrap().remove("skin");
     });
-    assert_pose_error(&s(&p), &[], &["no skin"]);
+    assert_pose_error(&s(&p), &["--rotate", "hip=0,0,10"], &["no skin"]);
+    // Without edits the file is written back as it is: every valid file poses with exit 0.
+    let out = p.with_extension("out.gltf");
+    let r = rigpose(&["pose", &s(&p), "-o", &s(&out), "--quiet"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&p).unwrap());
 }
 
 #[test]

@@ -40,6 +40,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Joint tree levels shown by indentation in the text report.
+const MAX_INDENT: usize = 64;
+
 fn v3(v: [f32; 3]) -> String {
     format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
 }
@@ -72,15 +75,22 @@ fn text(name: &str, r: &Report) -> String {
             } else {
                 String::new()
             };
+            // Indentation stops at MAX_INDENT levels: a 10 000-joint chain would otherwise print
+            // 100 MB of spaces. Deeper joints say their depth instead.
+            let deep = if j.depth > MAX_INDENT {
+                format!("(depth {}) ", j.depth)
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 s,
-                "  {:indent$}{} [{}] node {} at {}{flag}",
+                "  {:indent$}{deep}{} [{}] node {} at {}{flag}",
                 "",
                 j.name,
                 j.index,
                 j.node,
                 v3(j.world_position),
-                indent = 2 * j.depth
+                indent = 2 * j.depth.min(MAX_INDENT)
             );
         }
         if flagged > 0 {

@@ -61,7 +61,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         .map(|_| args.render.to_options((512, 512)))
         .transpose()?;
     let file = load_with(&args.model, &args.load.options())?;
-    if file.rig.skins.is_empty() {
+    // A file without a skin can still be written back (or converted, or baked as it is); only
+    // edits need joints.
+    if file.rig.skins.is_empty() && !args.edits.is_empty() {
         return Err(format!(
             "{}: skins: the model has no skin; rigpose poses skinned characters",
             args.model.display()

@@ -423,6 +423,51 @@ pub(crate) fn read_f32(data: &Data, index: usize) -> Result<Vec<f32>, GltfError>
     Ok(out)
 }
 
+/// Reads accessor `index`, of `N` components per element, as one array per element.
+///
+/// Tightly packed floats (the usual layout) decode straight from the bytes into the output, with
+/// no zero-filled intermediate; every other layout goes through [`read_f32`].
+pub(crate) fn read_arrays<const N: usize>(
+    data: &Data,
+    index: usize,
+) -> Result<Vec<[f32; N]>, GltfError> {
+    let l = layout(data, index)?;
+    if l.n != N {
+        return Err(GltfError::at(
+            data.file,
+            format!("accessors[{index}]"),
+            format!("expected {N} components per element, found {}", l.n),
+        ));
+    }
+    if l.t == DataType::F32 && l.accessor.sparse.is_none() {
+        if let Some(w) = main_window(data, index, &l, 0)?.filter(|w| w.stride == l.elem) {
+            let bytes = &w.bytes[..l.count * l.elem];
+            let out: Vec<[f32; N]> = bytes
+                .chunks_exact(4 * N)
+                .map(|e| std::array::from_fn(|c| f32_at(e, 4 * c)))
+                .collect();
+            if let Some(bad) = out.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+                return Err(GltfError::at(
+                    data.file,
+                    format!("accessors[{index}]"),
+                    format!("element {bad} holds a non-finite value ({:?})", out[bad]),
+                ));
+            }
+            return Ok(out);
+        }
+    }
+    let flat = read_f32(data, index)?;
+    Ok(flat
+        .chunks_exact(N)
+        .map(|c| std::array::from_fn(|k| c[k]))
+        .collect())
+}
+
+#[inline(always)]
+fn f32_at(bytes: &[u8], at: usize) -> f32 {
+    f32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
+}
+
 /// Reads an accessor of unsigned integers (indices, joint indices) as `u32`.
 pub(crate) fn read_u32(data: &Data, index: usize) -> Result<Vec<u32>, GltfError> {
     let path = || format!("accessors[{index}]");

@@ -100,6 +100,22 @@ impl GltfError {
         }
     }
 
+    /// The message without the file name in front: for a warning already about that file.
+    pub(crate) fn in_file(&self) -> String {
+        match self {
+            GltfError::Io { action, source, .. } => format!("{action}: {source}"),
+            GltfError::Resource {
+                location,
+                resource,
+                source,
+                ..
+            } => format!("{location}: cannot read {}: {source}", resource.display()),
+            GltfError::Invalid {
+                location, problem, ..
+            } => format!("{location}: {problem}"),
+        }
+    }
+
     /// Adds which part of the file read the faulty data (`meshes[0].primitives[1].attributes.POSITION`)
     /// to an accessor problem, so the message says who uses the accessor as well as what is
     /// wrong with it.

@@ -29,5 +29,5 @@ pub(crate) use document::without_position;
 pub use error::{GltfError, Location};
 pub use import::{load, load_bytes, load_bytes_with, load_with, GltfFile};
 pub use options::{Geometry, LoadOptions};
-pub use uri::read_image_file;
+pub(crate) use uri::read_image_file;
 pub use write::{kind_for_path, posed_bytes, write_posed, WriteOptions, WriteSummary};

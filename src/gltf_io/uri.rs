@@ -255,7 +255,7 @@ pub(crate) fn read_resource(
 }
 
 /// Reads an image file for a renderer: a regular file of at most `limit` bytes.
-pub fn read_image_file(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
+pub(crate) fn read_image_file(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
     let (_, len) = open_regular(path)?;
     if len > limit {
         return Err(std::io::Error::new(

@@ -141,7 +141,7 @@ impl Importer<'_> {
                 }
                 (None, Some(view)) => match self.data.view(view) {
                     Ok(bytes) => ImageSource::Embedded(bytes.to_vec()),
-                    Err(e) => self.unavailable(&path, e.to_string()),
+                    Err(e) => self.unavailable(&path, e.in_file()),
                 },
                 (None, None) => {
                     self.unavailable(&path, "the image has neither uri nor bufferView".into())

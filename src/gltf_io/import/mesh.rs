@@ -69,15 +69,15 @@ impl Importer<'_> {
         })
     }
 
-    /// Reads attribute `name` after checking its accessor type and vertex count.
-    fn attribute(
+    /// The accessor of attribute `name`, after checking its type and vertex count.
+    fn checked_attribute(
         &self,
         path: &str,
         attributes: &BTreeMap<String, usize>,
         name: &str,
         dims: &[Dimensions],
         vertices: Option<usize>,
-    ) -> Result<Option<(Vec<f32>, usize)>, GltfError> {
+    ) -> Result<Option<(usize, Dimensions)>, GltfError> {
         let Some(&index) = attributes.get(name) else {
             return Ok(None);
         };
@@ -106,8 +106,25 @@ impl Importer<'_> {
                 ));
             }
         }
-        let values = accessor::read_f32(&self.data, index).map_err(|e| e.used_by(apath))?;
-        Ok(Some((values, accessor::component_count(d))))
+        Ok(Some((index, d)))
+    }
+
+    /// Reads attribute `name` of `N` components (type and count checked) as arrays.
+    fn attribute<const N: usize>(
+        &self,
+        path: &str,
+        attributes: &BTreeMap<String, usize>,
+        name: &str,
+        dims: Dimensions,
+        vertices: Option<usize>,
+    ) -> Result<Option<Vec<[f32; N]>>, GltfError> {
+        let Some((index, _)) = self.checked_attribute(path, attributes, name, &[dims], vertices)?
+        else {
+            return Ok(None);
+        };
+        accessor::read_arrays::<N>(&self.data, index)
+            .map(Some)
+            .map_err(|e| e.used_by(|| format!("{path}.attributes.{name}")))
     }
 
     pub(super) fn primitive(
@@ -129,8 +146,7 @@ impl Importer<'_> {
                 ));
             }
         }
-        let Some((positions, _)) =
-            self.attribute(path, a, "POSITION", &[Dimensions::Vec3], None)?
+        let Some(positions) = self.attribute::<3>(path, a, "POSITION", Dimensions::Vec3, None)?
         else {
             // glTF 2.0, section 3.7.2.1: without positions a client skips the primitive.
             self.warn(path, "no POSITION attribute; the primitive is skipped");
@@ -146,28 +162,46 @@ impl Importer<'_> {
                 material: prim.material,
             });
         };
-        let positions: Vec<Vec3> = positions.chunks_exact(3).map(Vec3::from_slice).collect();
+        // Same size and alignment: these collects reuse the arrays' allocation.
+        let positions: Vec<Vec3> = positions.into_iter().map(Vec3::from_array).collect();
         let n = Some(positions.len());
         let normals = self
-            .attribute(path, a, "NORMAL", &[Dimensions::Vec3], n)?
-            .map(|(v, _)| {
-                v.chunks_exact(3)
-                    .map(|c| Vec3::from_slice(c).normalize_or_zero())
+            .attribute::<3>(path, a, "NORMAL", Dimensions::Vec3, n)?
+            .map(|v| {
+                v.into_iter()
+                    .map(|c| Vec3::from_array(c).normalize_or_zero())
                     .collect()
             });
         let tangents = self
-            .attribute(path, a, "TANGENT", &[Dimensions::Vec4], n)?
-            .map(|(v, _)| v.chunks_exact(4).map(Vec4::from_slice).collect());
+            .attribute::<4>(path, a, "TANGENT", Dimensions::Vec4, n)?
+            .map(|v| v.into_iter().map(Vec4::from_array).collect());
         let uv0 = self
-            .attribute(path, a, "TEXCOORD_0", &[Dimensions::Vec2], n)?
-            .map(|(v, _)| v.chunks_exact(2).map(Vec2::from_slice).collect());
-        let colors = self
-            .attribute(path, a, "COLOR_0", &[Dimensions::Vec3, Dimensions::Vec4], n)?
-            .map(|(v, w)| {
-                v.chunks_exact(w)
-                    .map(|c| Vec4::new(c[0], c[1], c[2], if w == 4 { c[3] } else { 1.0 }))
-                    .collect()
-            });
+            .attribute::<2>(path, a, "TEXCOORD_0", Dimensions::Vec2, n)?
+            .map(|v| v.into_iter().map(Vec2::from_array).collect());
+        let cpath = || format!("{path}.attributes.COLOR_0");
+        let colors = match self.checked_attribute(
+            path,
+            a,
+            "COLOR_0",
+            &[Dimensions::Vec3, Dimensions::Vec4],
+            n,
+        )? {
+            None => None,
+            Some((index, Dimensions::Vec4)) => Some(
+                accessor::read_arrays::<4>(&self.data, index)
+                    .map_err(|e| e.used_by(cpath))?
+                    .into_iter()
+                    .map(Vec4::from_array)
+                    .collect(),
+            ),
+            Some((index, _)) => Some(
+                accessor::read_arrays::<3>(&self.data, index)
+                    .map_err(|e| e.used_by(cpath))?
+                    .into_iter()
+                    .map(|c| Vec4::new(c[0], c[1], c[2], 1.0))
+                    .collect(),
+            ),
+        };
         let influences = self.influences(path, a, positions.len())?;
         let (triangles, topology) = self.triangles(path, prim, positions.len())?;
         Ok(Primitive {
@@ -219,18 +253,15 @@ impl Importer<'_> {
                         ));
                     }
                     let jv = accessor::read_u32(&self.data, j).map_err(|e| e.used_by(jpath))?;
-                    let (wv, _) = self
-                        .attribute(path, a, &wname, &[Dimensions::Vec4], Some(n))?
+                    let weights = self
+                        .attribute::<4>(path, a, &wname, Dimensions::Vec4, Some(n))?
                         .unwrap_or_default();
                     sets.push(InfluenceSet {
                         joints: jv
                             .chunks_exact(4)
                             .map(|c| [c[0] as u16, c[1] as u16, c[2] as u16, c[3] as u16])
                             .collect(),
-                        weights: wv
-                            .chunks_exact(4)
-                            .map(|c| [c[0], c[1], c[2], c[3]])
-                            .collect(),
+                        weights,
                     });
                 }
             }
@@ -413,6 +444,11 @@ impl Importer<'_> {
                 continue;
             };
             for (s, set) in infl.sets.iter_mut().enumerate() {
+                // The usual case, every index in range, costs one vectorisable pass.
+                let max = set.joints.iter().flatten().copied().max().unwrap_or(0);
+                if (max as usize) < joints {
+                    continue;
+                }
                 for (v, (j, w)) in set.joints.iter_mut().zip(&set.weights).enumerate() {
                     for (k, (j, &w)) in j.iter_mut().zip(w).enumerate() {
                         if (*j as usize) < joints {

@@ -1,0 +1,13 @@
+//! Bytes → PNG decode through the image reader `diff` and `check` use.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let dir = std::env::temp_dir().join(format!("rigpose-fuzz-{}", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let path = dir.join("case.png");
+    if std::fs::write(&path, data).is_ok() {
+        let _ = rigpose::image_io::Rgba::read(&path);
+    }
+});
