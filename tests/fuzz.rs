@@ -390,7 +390,8 @@ fn read_all(paths: &[PathBuf]) -> Vec<Vec<u8>> {
     paths.iter().map(|p| std::fs::read(p).unwrap()).collect()
 }
 
-/// What the loader target does with bytes: load, then FK, skinning and inspect of what loads.
+/// What the loader target does with bytes: load, then FK, skinning, inspect, sampling, the
+/// writer and a small render of what loads.
 fn load_and_use(bytes: &[u8]) -> bool {
     let path = Path::new("/nonexistent-fuzz-dir/case.glb");
     let Ok(file) = rigpose::gltf_io::load_bytes(path, bytes.to_vec()) else {
@@ -409,6 +410,31 @@ fn load_and_use(bytes: &[u8]) -> bool {
         let mut p = pose.clone();
         let _ = anim.sample_into(anim.duration() * 0.5, &mut p);
     }
+    // The writer: an unchanged pose must give the input back byte for byte; a moved node,
+    // the other container and a bake must not panic.
+    use rigpose::gltf_io::{posed_bytes, ContainerKind};
+    if let Ok((bytes, _)) = posed_bytes(&file, &pose, file.container.kind, false) {
+        assert_eq!(
+            bytes, file.container.bytes,
+            "an empty pose changed the file"
+        );
+    }
+    let mut moved = pose.clone();
+    if let Some(local) = moved.locals.first_mut() {
+        local.rotation = glam::Quat::from_rotation_y(0.5) * local.rotation;
+    }
+    for kind in [ContainerKind::Glb, ContainerKind::Json] {
+        let _ = posed_bytes(&file, &moved, kind, false);
+    }
+    let _ = posed_bytes(&file, &moved, file.container.kind, true);
+    // The renderer on whatever loaded, small and without supersampling to stay quick.
+    let options = rigpose::render::RenderOptions {
+        width: 16,
+        height: 16,
+        ssaa: 1,
+        ..Default::default()
+    };
+    let _ = rigpose::render::render(rig, &moved, &options);
     true
 }
 

@@ -1,4 +1,5 @@
-//! Bytes → glTF load, then FK, bounds, inspect and animation sampling of whatever loads.
+//! Bytes → glTF load, then FK, bounds, inspect, animation sampling, the writer (an empty pose
+//! must give the input back) and a small render of whatever loads.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -21,4 +22,25 @@ fuzz_target!(|data: &[u8]| {
         let mut p = pose.clone();
         let _ = anim.sample_into(anim.duration() * 0.5, &mut p);
     }
+    // The writer: an unchanged pose must give the input back byte for byte; a moved node,
+    // the other container and a bake must not panic.
+    use rigpose::gltf_io::{posed_bytes, ContainerKind};
+    if let Ok((bytes, _)) = posed_bytes(&file, &pose, file.container.kind, false) {
+        assert_eq!(bytes, file.container.bytes, "an empty pose changed the file");
+    }
+    let mut moved = pose.clone();
+    if let Some(local) = moved.locals.first_mut() {
+        local.rotation = glam::Quat::from_rotation_y(0.5) * local.rotation;
+    }
+    for kind in [ContainerKind::Glb, ContainerKind::Json] {
+        let _ = posed_bytes(&file, &moved, kind, false);
+    }
+    let _ = posed_bytes(&file, &moved, file.container.kind, true);
+    let options = rigpose::render::RenderOptions {
+        width: 16,
+        height: 16,
+        ssaa: 1,
+        ..Default::default()
+    };
+    let _ = rigpose::render::render(rig, &moved, &options);
 });

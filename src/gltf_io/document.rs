@@ -15,8 +15,9 @@
 //!   compressed geometry to come) read the ones they know and the rest costs nothing;
 //! - `extras`, `name`s the runtime does not need and unknown members are skipped.
 //!
-//! Nesting is bounded by serde_json's recursion limit (128 levels), so no input overflows the
-//! stack, and arrays grow as their elements are read, so no declared size allocates anything.
+//! No input overflows the stack: what is read (extension values included) is bounded by
+//! serde_json's recursion limit of 128 levels, and skipped members are scanned without
+//! recursion. Arrays grow as their elements are read, so no declared size allocates anything.
 
 use std::collections::BTreeMap;
 use std::path::Path;
