@@ -82,6 +82,20 @@ fn textures_from_extensions_fall_back_to_source_or_to_no_texture() {
     );
     // The .webp and .ktx2 files do not exist: images are only located, never read, at load.
     assert!(matches!(file.rig.images[1].source, ImageSource::File(_)));
+    // A remote image is never fetched, and costs only the image.
+    let mut doc: Value =
+        serde_json::from_slice(&std::fs::read(spec("texture_from_extension.gltf")).unwrap())
+            .unwrap();
+    doc["images"][0]["uri"] = json!("https://example.com/skin.png");
+    let file = load_json(&doc).unwrap();
+    assert!(matches!(
+        file.rig.images[0].source,
+        ImageSource::Unavailable(_)
+    ));
+    assert!(file
+        .warnings
+        .iter()
+        .any(|w| w.contains("images[0]") && w.contains("https")));
 }
 
 #[test]

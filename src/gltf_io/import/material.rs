@@ -14,7 +14,7 @@ use super::Importer;
 use crate::gltf_io::document;
 use crate::gltf_io::error::GltfError;
 use crate::gltf_io::extensions::texture_images;
-use crate::gltf_io::uri::{Resolver, Target};
+use crate::gltf_io::uri::{is_remote, Resolver, Target};
 use crate::model::mesh::{
     AlphaMode, ExtensionImage, ImageData, ImageSource, Material, TextureRef, Wrap,
 };
@@ -129,12 +129,12 @@ impl Importer<'_> {
                         allow_external: self.data.allow_external,
                     };
                     // A URI that reaches outside the folder is refused like a buffer's; a
-                    // malformed data URI only costs the image.
+                    // malformed data URI or a remote one (never fetched) only costs the image.
                     match resolver.resolve(&format!("{path}.uri"), uri) {
                         Ok(Target::Data(bytes)) => ImageSource::Embedded(bytes),
                         Ok(Target::File(file)) => ImageSource::File(file),
-                        Err(e) if uri.starts_with("data:") => {
-                            self.unavailable(&path, e.to_string())
+                        Err(e) if uri.starts_with("data:") || is_remote(uri) => {
+                            self.unavailable(&path, e.in_file())
                         }
                         Err(e) => return Err(e),
                     }
