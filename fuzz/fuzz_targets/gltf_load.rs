@@ -26,7 +26,10 @@ fuzz_target!(|data: &[u8]| {
     // the other container and a bake must not panic.
     use rigpose::gltf_io::{posed_bytes, ContainerKind};
     if let Ok((bytes, _)) = posed_bytes(&file, &pose, file.container.kind, false) {
-        assert_eq!(bytes, file.container.bytes, "an empty pose changed the file");
+        assert_eq!(
+            bytes, file.container.bytes,
+            "an empty pose changed the file"
+        );
     }
     let mut moved = pose.clone();
     if let Some(local) = moved.locals.first_mut() {

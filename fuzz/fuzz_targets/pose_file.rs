@@ -9,7 +9,9 @@ fn rig() -> &'static rigpose::Rig {
     static RIG: OnceLock<rigpose::Rig> = OnceLock::new();
     RIG.get_or_init(|| {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../samples/humanoid.glb");
-        rigpose::gltf_io::load(path.as_ref()).expect("the sample loads").rig
+        rigpose::gltf_io::load(path.as_ref())
+            .expect("the sample loads")
+            .rig
     })
 }
 

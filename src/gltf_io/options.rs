@@ -22,7 +22,10 @@ pub enum Geometry {
     #[default]
     Decode,
     /// Decode no mesh: `rig.meshes` keep their names but no primitives, and nothing a mesh
-    /// alone needs is read. For callers that only pose and write (FK and IK need no geometry);
-    /// [`crate::gltf_io::GltfFile::decode_mesh`] decodes one mesh later, on demand.
+    /// alone needs is read. `rig.instances` keep each node's skin as the file states it (the
+    /// check that a skinned mesh has JOINTS/WEIGHTS needs its geometry). For callers that only
+    /// pose and write (FK and IK need no geometry); [`crate::gltf_io::GltfFile::decode_mesh`]
+    /// decodes one mesh later, on demand, with the same checks. Baking needs the geometry and
+    /// refuses a file loaded this way.
     Skip,
 }

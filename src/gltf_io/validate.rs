@@ -23,11 +23,10 @@ struct Checker<'a> {
     root: &'a Root,
 }
 
-/// How many of each indexed thing the document has.
+/// The top-level arrays that indices point into.
 #[derive(Clone, Copy)]
 enum Array {
     Accessors,
-    Animations,
     Buffers,
     BufferViews,
     Cameras,
@@ -45,7 +44,6 @@ impl Array {
     fn name(self) -> &'static str {
         match self {
             Array::Accessors => "accessors",
-            Array::Animations => "animations",
             Array::Buffers => "buffers",
             Array::BufferViews => "bufferViews",
             Array::Cameras => "cameras",
@@ -66,7 +64,6 @@ impl Checker<'_> {
         let r = self.root;
         match a {
             Array::Accessors => r.accessors.len(),
-            Array::Animations => r.animations.len(),
             Array::Buffers => r.buffers.len(),
             Array::BufferViews => r.buffer_views.len(),
             Array::Cameras => r.cameras.len(),
@@ -309,7 +306,6 @@ impl Checker<'_> {
             )?;
             self.opt(|| format!("textures[{i}].source"), Array::Images, t.source)?;
         }
-        let _ = Array::Animations;
         Ok(())
     }
 }
