@@ -7,7 +7,7 @@ use clap::Args as ClapArgs;
 
 use super::edits::PoseArgs;
 use super::{warn, CliError};
-use rigpose::gltf_io::load;
+use rigpose::gltf_io::load_with;
 use rigpose::inspect::{inspect, Report, BIND_ERROR_FLAG};
 
 /// Arguments of `rigpose inspect`.
@@ -17,6 +17,8 @@ pub struct Args {
     pub model: PathBuf,
     #[command(flatten)]
     pub edits: PoseArgs,
+    #[command(flatten)]
+    pub load: super::load::LoadArgs,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -24,7 +26,7 @@ pub struct Args {
 
 /// Runs `rigpose inspect`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
-    let file = load(&args.model)?;
+    let file = load_with(&args.model, &args.load.options())?;
     for w in &file.warnings {
         warn(w);
     }
@@ -37,6 +39,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// Joint tree levels shown by indentation in the text report.
+const MAX_INDENT: usize = 64;
 
 fn v3(v: [f32; 3]) -> String {
     format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
@@ -70,15 +75,22 @@ fn text(name: &str, r: &Report) -> String {
             } else {
                 String::new()
             };
+            // Indentation stops at MAX_INDENT levels: a 10 000-joint chain would otherwise print
+            // 100 MB of spaces. Deeper joints say their depth instead.
+            let deep = if j.depth > MAX_INDENT {
+                format!("(depth {}) ", j.depth)
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 s,
-                "  {:indent$}{} [{}] node {} at {}{flag}",
+                "  {:indent$}{deep}{} [{}] node {} at {}{flag}",
                 "",
                 j.name,
                 j.index,
                 j.node,
                 v3(j.world_position),
-                indent = 2 * j.depth
+                indent = 2 * j.depth.min(MAX_INDENT)
             );
         }
         if flagged > 0 {

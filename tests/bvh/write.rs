@@ -457,7 +457,8 @@ fn an_fbx_conversion_with_two_roots_under_a_scaled_armature_exports_its_clip() {
     let poses: Vec<Pose> = (0..frames)
         .map(|k| {
             let mut p = Pose::rest(&rig.skeleton);
-            clip.sample_into(clip.duration() * k as f32 / (frames - 1) as f32, &mut p);
+            clip.sample_into(clip.duration() * k as f32 / (frames - 1) as f32, &mut p)
+                .unwrap();
             p
         })
         .collect();
