@@ -22,6 +22,7 @@ use crate::ik::{self, IkParams, IkProblem, SolveReport, Workspace};
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
+use crate::model::rotation::{EulerOrder, EulerOrderError};
 
 /// A problem with a pose file or a command-line edit.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -281,26 +282,8 @@ pub fn euler_deg(angles: [f32; 3], order: &str) -> Result<Quat, String> {
     if !v.is_finite() {
         return Err("non-finite Euler angle".into());
     }
-    let upper = order.to_ascii_uppercase();
-    let axes: Vec<usize> = upper
-        .chars()
-        .map(|c| match c {
-            'X' => Some(0),
-            'Y' => Some(1),
-            'Z' => Some(2),
-            _ => None,
-        })
-        .collect::<Option<_>>()
-        .filter(|a: &Vec<usize>| a.len() == 3 && a.contains(&0) && a.contains(&1) && a.contains(&2))
-        .ok_or_else(|| {
-            format!(
-                "Euler order {order:?} must be a permutation of XYZ (XYZ, XZY, YXZ, YZX, ZXY, ZYX)"
-            )
-        })?;
-    let unit = [Vec3::X, Vec3::Y, Vec3::Z];
-    Ok(axes.iter().fold(Quat::IDENTITY, |q, &a| {
-        q * Quat::from_axis_angle(unit[a], v[a].to_radians())
-    }))
+    let order: EulerOrder = order.parse().map_err(|e: EulerOrderError| e.to_string())?;
+    Ok(order.to_quat(v.map(f32::to_radians)))
 }
 
 impl PoseEdits {

@@ -164,7 +164,7 @@ fn limited_problem(rig: &Rig) -> IkProblem {
     }
     for spine in ["spine", "chest", "upper_chest"] {
         p.limits[node(rig, spine)] = Some(Limit::Euler {
-            order: glam::EulerRot::XYZ,
+            order: rigpose::model::rotation::EulerOrder::XYZ,
             min: Vec3::new(deg(-20.0), deg(-15.0), deg(-10.0)),
             max: Vec3::new(deg(30.0), deg(15.0), deg(10.0)),
         });

@@ -6,7 +6,7 @@
 //! use the swing–twist decomposition about their axis; Euler boxes clamp each angle (the
 //! decomposition is unique away from the middle angle's ±90°).
 
-use glam::{EulerRot, Quat, Vec3};
+use glam::{Quat, Vec3};
 
 use super::problem::Limit;
 
@@ -38,35 +38,6 @@ fn wrap(a: f32) -> f32 {
         a + 2.0 * pi
     } else {
         a
-    }
-}
-
-/// The three Euler angles (x, y, z) of `q` in `order`.
-pub fn euler_angles(q: Quat, order: EulerRot) -> Vec3 {
-    let (a, b, c) = q.to_euler(order);
-    let mut out = Vec3::ZERO;
-    for (k, v) in order_axes(order).into_iter().zip([a, b, c]) {
-        out[k] = v;
-    }
-    out
-}
-
-/// The quaternion of Euler angles (x, y, z) in `order`.
-pub fn from_euler_angles(angles: Vec3, order: EulerRot) -> Quat {
-    let [i, j, k] = order_axes(order);
-    Quat::from_euler(order, angles[i], angles[j], angles[k])
-}
-
-/// The axis indices in composition order.
-pub fn order_axes(order: EulerRot) -> [usize; 3] {
-    match order {
-        EulerRot::XYZ => [0, 1, 2],
-        EulerRot::XZY => [0, 2, 1],
-        EulerRot::YXZ => [1, 0, 2],
-        EulerRot::YZX => [1, 2, 0],
-        EulerRot::ZXY => [2, 0, 1],
-        EulerRot::ZYX => [2, 1, 0],
-        _ => [0, 1, 2],
     }
 }
 
@@ -104,10 +75,7 @@ impl Limit {
                 };
                 swing * twist
             }
-            Limit::Euler { order, min, max } => {
-                let angles = euler_angles(offset, order).clamp(min, max);
-                from_euler_angles(angles, order)
-            }
+            Limit::Euler { order, min, max } => order.to_quat(order.angles(offset).clamp(min, max)),
         }
     }
 
@@ -121,6 +89,7 @@ impl Limit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::rotation::EulerOrder;
 
     #[test]
     fn hinge_keeps_only_the_twist_and_clamps_it() {
@@ -156,14 +125,12 @@ mod tests {
     #[test]
     fn euler_boxes_clamp_each_angle() {
         let l = Limit::Euler {
-            order: EulerRot::XYZ,
+            order: EulerOrder::XYZ,
             min: Vec3::splat(-0.3),
             max: Vec3::splat(0.3),
         };
-        let q = from_euler_angles(Vec3::new(0.5, -0.1, -0.9), EulerRot::XYZ);
-        let a = euler_angles(l.project(q), EulerRot::XYZ);
+        let q = EulerOrder::XYZ.to_quat(Vec3::new(0.5, -0.1, -0.9));
+        let a = EulerOrder::XYZ.angles(l.project(q));
         assert!((a - Vec3::new(0.3, -0.1, -0.3)).length() < 1e-5, "{a}");
-        let zyx = from_euler_angles(Vec3::new(0.1, 0.2, 0.3), EulerRot::ZYX);
-        assert!((euler_angles(zyx, EulerRot::ZYX) - Vec3::new(0.1, 0.2, 0.3)).length() < 1e-5);
     }
 }

@@ -8,9 +8,10 @@
 //! increments are applied in the joint's own frame, R_local ← R_local·exp(δ), so there is no
 //! Euler parameterisation and no gimbal lock.
 
-use glam::{EulerRot, Quat, Vec3};
+use glam::{Quat, Vec3};
 
 use crate::model::pose::Pose;
+use crate::model::rotation::{rotation_vector, EulerOrder};
 use crate::model::skeleton::Skeleton;
 
 /// A world-space goal for one node.
@@ -56,7 +57,7 @@ pub enum Limit {
     /// two free axes make a universal joint.
     Euler {
         /// Composition order (first axis applied leftmost: XYZ is Rx·Ry·Rz).
-        order: EulerRot,
+        order: EulerOrder,
         /// Smallest angle per axis x, y, z.
         min: Vec3,
         /// Largest angle per axis x, y, z.
@@ -207,43 +208,5 @@ fn free_axes(limit: Option<&Limit>) -> Vec<Vec3> {
             .map(|k| [Vec3::X, Vec3::Y, Vec3::Z][k])
             .collect(),
         _ => vec![Vec3::X, Vec3::Y, Vec3::Z],
-    }
-}
-
-/// The rotation vector (axis × angle, angle in [0, π]) of a unit quaternion.
-pub fn rotation_vector(q: Quat) -> Vec3 {
-    let q = if q.w < 0.0 { -q } else { q };
-    let v = Vec3::new(q.x, q.y, q.z);
-    let s = v.length();
-    if s < 1e-8 {
-        return v * 2.0;
-    }
-    v * (2.0 * s.atan2(q.w) / s)
-}
-
-/// The unit quaternion of a rotation vector.
-pub fn from_rotation_vector(v: Vec3) -> Quat {
-    let angle = v.length();
-    if angle < 1e-12 {
-        return Quat::from_xyzw(v.x * 0.5, v.y * 0.5, v.z * 0.5, 1.0).normalize();
-    }
-    Quat::from_axis_angle(v / angle, angle)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rotation_vectors_round_trip() {
-        for v in [
-            Vec3::new(0.1, -0.2, 0.3),
-            Vec3::new(2.0, 1.0, -0.5),
-            Vec3::ZERO,
-            Vec3::new(1e-9, 0.0, 0.0),
-        ] {
-            let back = rotation_vector(from_rotation_vector(v));
-            assert!((back - v).length() < 1e-5, "{v} -> {back}");
-        }
     }
 }

@@ -13,7 +13,7 @@
 
 use std::collections::BTreeMap;
 
-use glam::{EulerRot, Vec3};
+use glam::Vec3;
 use serde::Deserialize;
 
 use super::problem::{IkProblem, Limit, Regularization, Target};
@@ -22,6 +22,7 @@ use crate::model::fk::forward_kinematics;
 use crate::model::geometry::{character_height, posed_bounds};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
+use crate::model::rotation::EulerOrder;
 use crate::pose_file::{find_joint, PoseError, RotationSpec};
 
 /// One target as written.
@@ -134,18 +135,6 @@ fn unit(v: [f32; 3]) -> Option<Vec3> {
     (v.is_finite() && v.length_squared() > 1e-12).then(|| v.normalize())
 }
 
-fn euler_order(order: &str) -> Option<EulerRot> {
-    Some(match order.to_ascii_uppercase().as_str() {
-        "XYZ" => EulerRot::XYZ,
-        "XZY" => EulerRot::XZY,
-        "YXZ" => EulerRot::YXZ,
-        "YZX" => EulerRot::YZX,
-        "ZXY" => EulerRot::ZXY,
-        "ZYX" => EulerRot::ZYX,
-        _ => return None,
-    })
-}
-
 impl LimitSpec {
     fn to_limit(&self) -> Result<Limit, String> {
         let r = |d: f32| d.to_radians();
@@ -181,10 +170,12 @@ impl LimitSpec {
                 })
             }
             (None, None, Some(e)) => {
-                let order_name = e.order.as_deref().unwrap_or("XYZ");
-                let order = euler_order(order_name).ok_or_else(|| {
-                    format!("Euler order {order_name:?} must be a permutation of XYZ")
-                })?;
+                let order: EulerOrder = e
+                    .order
+                    .as_deref()
+                    .unwrap_or("XYZ")
+                    .parse()
+                    .map_err(|e: crate::model::rotation::EulerOrderError| e.to_string())?;
                 let (min, max) = (Vec3::from(e.min_deg), Vec3::from(e.max_deg));
                 if !(min.cmple(max).all() && min.is_finite() && max.is_finite()) {
                     return Err("each min_deg must be finite and not exceed its max_deg".into());

@@ -6,12 +6,14 @@
 //! damping, tolerances and the root-translation unknowns are scale-free (assimp rigs measure in
 //! centimetres with scales of 100).
 
-use glam::{Affine3A, Quat, Vec3};
+use glam::Vec3;
 use nalgebra::{DMatrix, DVector};
 
-use super::problem::{from_rotation_vector, rotation_vector, Dof, IkProblem, Layout};
+use super::problem::{Dof, IkProblem, Layout};
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
+pub(crate) use crate::model::rotation::world_rotation;
+use crate::model::rotation::{from_rotation_vector, rotation_vector};
 use crate::model::skeleton::Skeleton;
 
 /// Buffers reused across iterations and solves.
@@ -115,16 +117,6 @@ pub fn residual_count(problem: &IkProblem) -> usize {
         .iter()
         .map(|t| if t.rotation.is_some() { 6 } else { 3 })
         .sum()
-}
-
-/// The world rotation of a node (scale removed).
-pub fn world_rotation(m: &Affine3A) -> Quat {
-    let (_, r, _) = m.to_scale_rotation_translation();
-    if r.is_finite() {
-        r.normalize()
-    } else {
-        Quat::IDENTITY
-    }
 }
 
 /// Fills `out` with r = x̃ − f(θ) for the pose whose world transforms are `world`; returns ½‖r‖².

@@ -8,6 +8,7 @@ pub mod geometry;
 pub mod mesh;
 pub mod pose;
 pub mod rig;
+pub mod rotation;
 pub mod skeleton;
 pub mod skin;
 pub mod transform;

@@ -1,0 +1,200 @@
+//! Rotation maths shared by pose files, posing and IK: Euler orders (parsed in one place),
+//! rotation vectors (axis × angle), and the rotation part of a world transform.
+//!
+//! Euler angles are intrinsic Tait–Bryan angles: order `XYZ` means R = Rx·Ry·Rz, the course's
+//! R_ix·R_iy·R_iz (applied to a vector, Z acts first). Angles are always given per axis
+//! (x, y, z), whatever the order they are composed in.
+
+use glam::{Affine3A, EulerRot, Quat, Vec3};
+
+/// One of the six orders in which three Euler angles about X, Y and Z compose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EulerOrder {
+    /// R = Rx·Ry·Rz.
+    XYZ,
+    /// R = Rx·Rz·Ry.
+    XZY,
+    /// R = Ry·Rx·Rz.
+    YXZ,
+    /// R = Ry·Rz·Rx.
+    YZX,
+    /// R = Rz·Rx·Ry.
+    ZXY,
+    /// R = Rz·Ry·Rx.
+    ZYX,
+}
+
+/// A text that names no Euler order.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("Euler order {text:?} must be a permutation of XYZ (XYZ, XZY, YXZ, YZX, ZXY, ZYX)")]
+pub struct EulerOrderError {
+    /// The text as given.
+    pub text: String,
+}
+
+impl EulerOrder {
+    /// Every order, `XYZ` first.
+    pub const ALL: [EulerOrder; 6] = [
+        EulerOrder::XYZ,
+        EulerOrder::XZY,
+        EulerOrder::YXZ,
+        EulerOrder::YZX,
+        EulerOrder::ZXY,
+        EulerOrder::ZYX,
+    ];
+
+    /// The order's name, such as `"XYZ"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            EulerOrder::XYZ => "XYZ",
+            EulerOrder::XZY => "XZY",
+            EulerOrder::YXZ => "YXZ",
+            EulerOrder::YZX => "YZX",
+            EulerOrder::ZXY => "ZXY",
+            EulerOrder::ZYX => "ZYX",
+        }
+    }
+
+    /// The axis indices (0 = x, 1 = y, 2 = z) in composition order.
+    pub fn axes(self) -> [usize; 3] {
+        match self {
+            EulerOrder::XYZ => [0, 1, 2],
+            EulerOrder::XZY => [0, 2, 1],
+            EulerOrder::YXZ => [1, 0, 2],
+            EulerOrder::YZX => [1, 2, 0],
+            EulerOrder::ZXY => [2, 0, 1],
+            EulerOrder::ZYX => [2, 1, 0],
+        }
+    }
+
+    fn glam(self) -> EulerRot {
+        match self {
+            EulerOrder::XYZ => EulerRot::XYZ,
+            EulerOrder::XZY => EulerRot::XZY,
+            EulerOrder::YXZ => EulerRot::YXZ,
+            EulerOrder::YZX => EulerRot::YZX,
+            EulerOrder::ZXY => EulerRot::ZXY,
+            EulerOrder::ZYX => EulerRot::ZYX,
+        }
+    }
+
+    /// The rotation of angles `(x, y, z)` in radians composed in this order.
+    pub fn to_quat(self, angles: Vec3) -> Quat {
+        let unit = [Vec3::X, Vec3::Y, Vec3::Z];
+        self.axes().iter().fold(Quat::IDENTITY, |q, &a| {
+            q * Quat::from_axis_angle(unit[a], angles[a])
+        })
+    }
+
+    /// The angles `(x, y, z)` in radians of `q` in this order (unique away from the middle
+    /// angle's ±90°).
+    pub fn angles(self, q: Quat) -> Vec3 {
+        let (a, b, c) = q.to_euler(self.glam());
+        let mut out = Vec3::ZERO;
+        for (k, v) in self.axes().into_iter().zip([a, b, c]) {
+            out[k] = v;
+        }
+        out
+    }
+}
+
+impl std::str::FromStr for EulerOrder {
+    type Err = EulerOrderError;
+
+    /// Parses an order name, in either case (`"XYZ"`, `"zyx"`).
+    fn from_str(text: &str) -> Result<EulerOrder, EulerOrderError> {
+        EulerOrder::ALL
+            .into_iter()
+            .find(|o| o.name().eq_ignore_ascii_case(text))
+            .ok_or_else(|| EulerOrderError {
+                text: text.to_string(),
+            })
+    }
+}
+
+impl std::fmt::Display for EulerOrder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The rotation vector (axis × angle, angle in [0, π]) of a unit quaternion.
+pub fn rotation_vector(q: Quat) -> Vec3 {
+    let q = if q.w < 0.0 { -q } else { q };
+    let v = Vec3::new(q.x, q.y, q.z);
+    let s = v.length();
+    if s < 1e-8 {
+        return v * 2.0;
+    }
+    v * (2.0 * s.atan2(q.w) / s)
+}
+
+/// The unit quaternion of a rotation vector.
+pub fn from_rotation_vector(v: Vec3) -> Quat {
+    let angle = v.length();
+    if angle < 1e-12 {
+        return Quat::from_xyzw(v.x * 0.5, v.y * 0.5, v.z * 0.5, 1.0).normalize();
+    }
+    Quat::from_axis_angle(v / angle, angle)
+}
+
+/// The rotation part of a world transform, scale removed (identity when the matrix is
+/// degenerate).
+pub fn world_rotation(m: &Affine3A) -> Quat {
+    let (_, r, _) = m.to_scale_rotation_translation();
+    if r.is_finite() {
+        r.normalize()
+    } else {
+        Quat::IDENTITY
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn same_rotation(a: Quat, b: Quat) -> bool {
+        a.dot(b).abs() > 1.0 - 1e-6
+    }
+
+    #[test]
+    fn xyz_is_rx_ry_rz_and_every_order_round_trips() {
+        let v = Vec3::new(30f32, 40.0, 50.0).map(f32::to_radians);
+        let expect =
+            Quat::from_rotation_x(v.x) * Quat::from_rotation_y(v.y) * Quat::from_rotation_z(v.z);
+        let q = EulerOrder::XYZ.to_quat(v);
+        assert!(same_rotation(q, expect), "{q} vs {expect}");
+        let zyx =
+            Quat::from_rotation_z(v.z) * Quat::from_rotation_y(v.y) * Quat::from_rotation_x(v.x);
+        let q = EulerOrder::ZYX.to_quat(v);
+        assert!(same_rotation(q, zyx), "{q} vs {zyx}");
+        for order in EulerOrder::ALL {
+            let back = order.angles(order.to_quat(v));
+            assert!((back - v).length() < 1e-5, "{order}: {v} -> {back}");
+            assert_eq!(order.name().parse::<EulerOrder>(), Ok(order));
+        }
+    }
+
+    #[test]
+    fn order_names_parse_in_either_case_and_others_are_refused() {
+        assert_eq!("zyx".parse::<EulerOrder>(), Ok(EulerOrder::ZYX));
+        for bad in ["XXY", "XY", "XYZW", "", "abc"] {
+            let e = bad.parse::<EulerOrder>().unwrap_err();
+            assert_eq!(e.text, bad);
+            assert!(e.to_string().contains("permutation of XYZ"), "{e}");
+        }
+    }
+
+    #[test]
+    fn rotation_vectors_round_trip() {
+        for v in [
+            Vec3::new(0.1, -0.2, 0.3),
+            Vec3::new(2.0, 1.0, -0.5),
+            Vec3::ZERO,
+            Vec3::new(1e-9, 0.0, 0.0),
+        ] {
+            let back = rotation_vector(from_rotation_vector(v));
+            assert!((back - v).length() < 1e-5, "{v} -> {back}");
+        }
+    }
+}
