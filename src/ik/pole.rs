@@ -58,15 +58,26 @@ pub fn apply_poles(
     }
 }
 
-/// The rotation about the axis root→effector that brings `mid` into the plane of `pole`.
+/// A chain whose middle joint lies closer than this fraction of the upper bone's length to the
+/// root–effector line is straight: it has no bend for the pole to orient (the direction of so
+/// small an offset is rounding noise, and turning it onto the pole could twist the limb by up
+/// to 180°).
+const STRAIGHT: f32 = 1e-3;
+
+/// The rotation about the axis root→effector that brings `mid` into the plane of `pole`; the
+/// identity when the chain is straight or the pole lies on the axis.
 pub fn swivel(root: Vec3, mid: Vec3, end: Vec3, pole: Vec3) -> Quat {
     let axis = (end - root).normalize_or_zero();
     if axis == Vec3::ZERO {
         return Quat::IDENTITY;
     }
-    let flat = |v: Vec3| (v - axis * v.dot(axis)).normalize_or_zero();
-    let (from, to) = (flat(mid - root), flat(pole - root));
-    if from == Vec3::ZERO || to == Vec3::ZERO {
+    let off_axis = |v: Vec3| v - axis * v.dot(axis);
+    let bend = off_axis(mid - root);
+    if bend.length() <= STRAIGHT * (mid - root).length() {
+        return Quat::IDENTITY;
+    }
+    let (from, to) = (bend.normalize(), off_axis(pole - root).normalize_or_zero());
+    if to == Vec3::ZERO {
         return Quat::IDENTITY;
     }
     let angle = from.cross(to).dot(axis).atan2(from.dot(to));
@@ -89,5 +100,22 @@ mod tests {
         let m = q * mid;
         assert!((q * end - end).length() < 1e-6);
         assert!(m.y > 0.29 && m.z.abs() < 1e-5, "{m}");
+    }
+
+    #[test]
+    fn a_straight_chain_is_not_swivelled_by_rounding_noise() {
+        // The middle joint 3e-5 off the line of a 0.84 m chain: no bend to orient.
+        let (root, end) = (Vec3::ZERO, Vec3::new(0.0, -0.84, 0.0));
+        let mid = Vec3::new(3e-5, -0.42, 0.0);
+        let q = swivel(root, mid, end, Vec3::new(0.0, -0.4, 1.0));
+        assert_eq!(q, Quat::IDENTITY, "swivel {q} of a straight chain");
+        // A real bend is turned toward the pole.
+        let bent = Vec3::new(0.05, -0.42, 0.0);
+        let q = swivel(root, bent, end, Vec3::new(0.0, -0.4, 1.0));
+        let angle = q.to_axis_angle().1;
+        assert!(
+            (angle - std::f32::consts::FRAC_PI_2).abs() < 1e-4,
+            "angle {angle}"
+        );
     }
 }
