@@ -135,23 +135,10 @@ fn bench_load(c: &mut Criterion) {
 
 /// Times DLS solves from the rest pose over 64 random 4-limb + root problems of `rig`.
 fn bench_dls(c: &mut Criterion, name: &str, rig: &rigpose::Rig) {
-    use rigpose::ik::random::{end_effectors, random_problem, RandomSettings, SplitMix64};
-    use rigpose::ik::{solve, spec::open_problem, IkParams, Workspace};
-    let base = open_problem(rig, 0, true);
-    let effectors = end_effectors(rig, 0);
-    let mut rng = SplitMix64::new(1);
-    let problems: Vec<_> = (0..64)
-        .map(|_| {
-            random_problem(
-                rig,
-                0,
-                &effectors,
-                &base,
-                RandomSettings::default(),
-                &mut rng,
-            )
-            .0
-        })
+    use rigpose::ik::{solve, IkBenchmark, IkParams, Workspace};
+    let bench = IkBenchmark::new(rig, 0, 64, 1, true).unwrap();
+    let problems: Vec<_> = (0..bench.len())
+        .map(|k| bench.problem(k).unwrap())
         .collect();
     let mut ws = Workspace::new(&rig.skeleton, &problems[0]);
     let rest = Pose::rest(&rig.skeleton);
@@ -279,7 +266,9 @@ fn humanoid64() -> rigpose::Rig {
 fn bench_ik_60(c: &mut Criterion) {
     let rig = humanoid64();
     // The TRAC-IK style statistics on this rig, printed once beside the timing.
-    let stats = rigpose::ik::bench::run(&rig, 0, &rigpose::ik::IkParams::default(), 500, 1, true);
+    let stats = rigpose::ik::IkBenchmark::new(&rig, 0, 500, 1, true)
+        .unwrap()
+        .run(&rig, &rigpose::ik::IkParams::default());
     println!(
         "ik/dls/humanoid64: {:.1}% of {} solved, median {} iterations, median {:.1} µs, p95 {:.1} µs",
         stats.rate(),

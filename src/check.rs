@@ -432,10 +432,13 @@ fn render_case(manifest: &Manifest, case: &Case, options: &RenderOptions) -> Res
             let name = path.display().to_string();
             let text =
                 std::fs::read_to_string(&path).map_err(|e| format!("{name}: cannot read: {e}"))?;
-            let edits = crate::pose_file::parse_pose(&name, &text)
-                .and_then(|s| s.to_edits(&name))
-                .map_err(|e| e.to_string())?;
-            edits.apply_with_ik(&file.rig).map_err(|e| e.to_string())?.0
+            let edits = crate::posing::PoseEdits::from(
+                crate::pose_file::parse_pose(&name, &text).map_err(|e| e.to_string())?,
+            );
+            edits
+                .apply_with_ik(&file.rig)
+                .map_err(|e| crate::ErrorChain(&e).to_string())?
+                .0
         }
     };
     let pixmap =

@@ -5,7 +5,7 @@ use glam::{Affine3A, Quat, Vec3};
 use serde::Serialize;
 
 use crate::model::fk::forward_kinematics;
-use crate::model::geometry::{character_height, posed_bounds};
+use crate::model::geometry::{character_size, posed_bounds};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 
@@ -140,7 +140,7 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> Report {
     let skeleton = &rig.skeleton;
     let mut rest_world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, &Pose::rest(skeleton), &mut rest_world);
-    let rest_height = character_height(posed_bounds(rig, &rest_world));
+    let rest_height = character_size(posed_bounds(rig, &rest_world));
     let mut world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, pose, &mut world);
     let bounds = posed_bounds(rig, &world);
@@ -194,7 +194,7 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> Report {
         skins,
         meshes,
         animations,
-        height: character_height(bounds),
+        height: character_size(bounds),
         bounds: bounds.map(|b| BoundsReport {
             min: b.min.to_array(),
             max: b.max.to_array(),
@@ -251,7 +251,7 @@ pub fn joints_in_pose(rig: &Rig, skin: usize, pose: &Pose) -> Vec<JointReport> {
     let skeleton = &rig.skeleton;
     let mut rest_world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, &Pose::rest(skeleton), &mut rest_world);
-    let rest_height = character_height(posed_bounds(rig, &rest_world));
+    let rest_height = character_size(posed_bounds(rig, &rest_world));
     let mut world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, pose, &mut world);
     joint_reports(rig, skin, &rest_world, rest_height, &world)

@@ -1,5 +1,5 @@
-//! Inverse kinematics on the fixture rigs and the sample: Jacobians, solve rates, limits,
-//! regularisation, locks, every solver, unreachable targets, and the CLI.
+//! Inverse kinematics through the public API on the fixture rigs and the sample: solve rates,
+//! limits, regularisation, locks, every solver, unreachable targets, and every invalid input.
 
 mod common;
 
@@ -8,12 +8,11 @@ use std::path::Path;
 use common::fixture_model_files;
 use glam::{Quat, Vec3};
 use rigpose::gltf_io::load;
-use rigpose::ik::random::{end_effectors, random_problem, RandomSettings, SplitMix64};
-use rigpose::ik::spec::open_problem;
-use rigpose::ik::workspace::{analytic_jacobian, finite_difference_jacobian};
 use rigpose::ik::{
-    solve, IkParams, IkProblem, Limit, Regularization, SolverKind, Target, Workspace,
+    solve, IkBenchmark, IkError, IkParams, IkProblem, IkProblemBuilder, IkTarget, JointLimit,
+    LimitProblem, NodeRole, PoseProblem, Regularization, SolverKind, StopReason, Workspace,
 };
+use rigpose::model::rotation::EulerOrder;
 use rigpose::{forward_kinematics, Pose, Rig, WorldTransforms};
 
 fn sample() -> Rig {
@@ -38,56 +37,17 @@ fn position(rig: &Rig, pose: &Pose, n: usize) -> Vec3 {
     world(rig, pose).matrices[n].translation.into()
 }
 
-#[test]
-fn analytic_jacobians_match_finite_differences_on_every_fixture_rig() {
-    for path in fixture_model_files() {
-        let rig = load(&path).unwrap().rig;
-        let base = open_problem(&rig, 0, true);
-        let effectors = end_effectors(&rig, 0);
-        let mut rng = SplitMix64::new(7);
-        let (mut problem, _) = random_problem(
-            &rig,
-            0,
-            &effectors,
-            &base,
-            RandomSettings::default(),
-            &mut rng,
-        );
-        // A rotation goal too, so the orientation rows are checked.
-        problem.targets[0].rotation = Some(Quat::from_rotation_y(0.4));
-        // Evaluate at a random (non-rest) pose.
-        let (_, pose) = random_problem(
-            &rig,
-            0,
-            &effectors,
-            &base,
-            RandomSettings::default(),
-            &mut rng,
-        );
-        let mut ws = Workspace::new(&rig.skeleton, &problem);
-        forward_kinematics(&rig.skeleton, &pose, &mut ws.world);
-        analytic_jacobian(&rig.skeleton, &problem, &pose, &mut ws);
-        let analytic = ws.jt.clone();
-        finite_difference_jacobian(&rig.skeleton, &problem, &pose, &mut ws);
-        let fd = ws.jt.clone();
-        assert!(
-            analytic.ncols() >= 6 && analytic.nrows() >= 6,
-            "{}: {:?}",
-            path.display(),
-            analytic.shape()
-        );
-        let worst = (&analytic - &fd).amax();
-        assert!(
-            worst < 2e-3,
-            "{}: analytic and finite-difference Jacobians differ by {worst}",
-            path.display()
-        );
-        assert!(
-            analytic.amax() > 0.1,
-            "{}: Jacobian is all zeros",
-            path.display()
-        );
-    }
+/// The fractional part of k·φ: a low-discrepancy sequence in [0, 1) for deterministic cases.
+fn golden(k: usize) -> f32 {
+    (k as f32 * 0.618_034).fract()
+}
+
+/// A unit direction spread over the sphere as `k` grows.
+fn direction(k: usize) -> Vec3 {
+    let z = 2.0 * golden(k) - 1.0;
+    let phi = std::f32::consts::TAU * golden(3 * k + 1);
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
 }
 
 #[test]
@@ -97,31 +57,29 @@ fn dls_reaches_random_reachable_hand_and_foot_targets_with_root_translation() {
     let params = IkParams::default();
     for path in fixture_model_files() {
         let rig = load(&path).unwrap().rig;
-        let base = open_problem(&rig, 0, true);
-        let effectors = end_effectors(&rig, 0);
-        assert!(!effectors.is_empty());
-        let mut rng = SplitMix64::new(2024);
+        let bench = IkBenchmark::new(&rig, 0, 100, 2024, true).unwrap();
+        assert!(!bench.effectors().is_empty(), "{}", path.display());
         let mut ws = None;
-        for _ in 0..100 {
-            let (problem, _) = random_problem(
-                &rig,
-                0,
-                &effectors,
-                &base,
-                RandomSettings::default(),
-                &mut rng,
-            );
+        for k in 0..bench.len() {
+            let problem = bench.problem(k).unwrap();
             let ws = ws.get_or_insert_with(|| Workspace::new(&rig.skeleton, &problem));
             let mut pose = Pose::rest(&rig.skeleton);
             let report = solve(&rig.skeleton, &problem, &params, &mut pose, ws).unwrap();
             total += 1;
+            assert_eq!(report.targets.len(), problem.targets().len());
             if report.converged {
                 solved += 1;
-                // Converged means within 1e-4 × height, measured on the final pose.
-                for (t, r) in problem.targets.iter().zip(&report.targets) {
+                // Converged means within 1e-4 × size, measured on the final pose.
+                for (t, r) in problem.targets().iter().zip(&report.targets) {
                     let p = position(&rig, &pose, t.node);
-                    assert!((p - t.position).length() <= 1e-4 * problem.height + 1e-7);
-                    assert!((r.achieved - p).length() < 1e-5 * problem.height);
+                    let d = (p - t.position).length();
+                    assert!(
+                        d <= 1e-4 * problem.size() + 1e-7,
+                        "{}: converged, but {d} from the goal",
+                        path.display()
+                    );
+                    let seen = (r.achieved - p).length();
+                    assert!(seen < 1e-5 * problem.size(), "reported {seen} off");
                 }
             }
             assert!(pose
@@ -135,92 +93,101 @@ fn dls_reaches_random_reachable_hand_and_foot_targets_with_root_translation() {
 }
 
 /// Limits on the sample's arms, legs and spine.
-fn limited_problem(rig: &Rig) -> IkProblem {
-    let mut p = open_problem(rig, 0, true);
+fn limited(rig: &Rig, root: bool) -> IkProblemBuilder<'_> {
     let deg = |d: f32| d.to_radians();
+    let mut b = IkProblem::builder(rig, 0).root_translation(root);
     for side in ["L", "R"] {
-        p.limits[node(rig, &format!("forearm.{side}"))] = Some(Limit::Hinge {
-            axis: Vec3::Z,
-            min: deg(-10.0),
-            max: deg(140.0),
-        });
-        p.limits[node(rig, &format!("shin.{side}"))] = Some(Limit::Hinge {
-            axis: Vec3::X,
-            min: 0.0,
-            max: deg(150.0),
-        });
-        p.limits[node(rig, &format!("upper_arm.{side}"))] = Some(Limit::Cone {
-            axis: Vec3::X,
-            max_swing: deg(80.0),
-            twist_min: deg(-45.0),
-            twist_max: deg(45.0),
-        });
-        p.limits[node(rig, &format!("thigh.{side}"))] = Some(Limit::Cone {
-            axis: Vec3::NEG_Y,
-            max_swing: deg(90.0),
-            twist_min: deg(-30.0),
-            twist_max: deg(30.0),
-        });
+        b = b
+            .limit(
+                node(rig, &format!("forearm.{side}")),
+                JointLimit::Hinge {
+                    axis: Vec3::Z,
+                    min: deg(-10.0),
+                    max: deg(140.0),
+                },
+            )
+            .limit(
+                node(rig, &format!("shin.{side}")),
+                JointLimit::Hinge {
+                    axis: Vec3::X,
+                    min: 0.0,
+                    max: deg(150.0),
+                },
+            )
+            .limit(
+                node(rig, &format!("upper_arm.{side}")),
+                JointLimit::Cone {
+                    axis: Vec3::X,
+                    max_swing: deg(80.0),
+                    twist_min: deg(-45.0),
+                    twist_max: deg(45.0),
+                },
+            )
+            .limit(
+                node(rig, &format!("thigh.{side}")),
+                JointLimit::Cone {
+                    axis: Vec3::NEG_Y,
+                    max_swing: deg(90.0),
+                    twist_min: deg(-30.0),
+                    twist_max: deg(30.0),
+                },
+            );
     }
     for spine in ["spine", "chest", "upper_chest"] {
-        p.limits[node(rig, spine)] = Some(Limit::Euler {
-            order: rigpose::model::rotation::EulerOrder::XYZ,
-            min: Vec3::new(deg(-20.0), deg(-15.0), deg(-10.0)),
-            max: Vec3::new(deg(30.0), deg(15.0), deg(10.0)),
-        });
+        b = b.limit(
+            node(rig, spine),
+            JointLimit::Euler {
+                order: EulerOrder::XYZ,
+                min: Vec3::new(deg(-20.0), deg(-15.0), deg(-10.0)),
+                max: Vec3::new(deg(30.0), deg(15.0), deg(10.0)),
+            },
+        );
     }
-    p
+    b
 }
 
 #[test]
 fn limits_hold_in_every_output_of_every_solver() {
     let rig = sample();
-    let base = limited_problem(&rig);
-    let effectors = end_effectors(&rig, 0);
+    let rest = Pose::rest(&rig.skeleton);
+    let mut checked = 0;
     for solver in SolverKind::ALL {
-        let mut base = base.clone();
-        if solver == SolverKind::TwoBone {
-            base.root = None;
-        }
-        let mut rng = SplitMix64::new(99);
-        for case in 0..8 {
-            // Wide random targets: some unreachable within the limits.
-            let settings = RandomSettings {
-                max_angle: 1.6,
-                root_offset: 0.2,
-            };
-            let (problem, _) = random_problem(
-                &rig,
-                0,
-                &effectors,
-                &open_problem(&rig, 0, base.root.is_some()),
-                settings,
-                &mut rng,
-            );
-            let problem = IkProblem {
-                targets: problem.targets,
-                ..base.clone()
-            };
+        let root = solver.moves_root();
+        let base = limited(&rig, root).build().unwrap();
+        let reachable = IkBenchmark::new(&rig, 0, 8, 99, root).unwrap();
+        for case in 0..reachable.len() {
+            // Random reachable targets pushed 2.5 times as far from rest: some are out of reach
+            // within the limits.
+            let targets = reachable.problem(case).unwrap().targets().to_vec();
+            let wide = targets.iter().map(|t| {
+                let at_rest = position(&rig, &rest, t.node);
+                IkTarget::new(t.node, at_rest + (t.position - at_rest) * 2.5)
+            });
+            let problem = base.with_targets(wide).unwrap();
             let mut ws = Workspace::new(&rig.skeleton, &problem);
-            let mut pose = Pose::rest(&rig.skeleton);
+            let mut pose = rest.clone();
             let params = IkParams {
                 solver,
                 ..Default::default()
             };
-            let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws);
-            let Ok(report) = report else { continue };
+            let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws)
+                .unwrap_or_else(|e| panic!("{solver:?} case {case}: {e}"));
             assert!(report.targets.iter().all(|t| t.error.is_finite()));
-            for (j, limit) in problem.limits.iter().enumerate() {
-                let Some(limit) = limit else { continue };
-                let offset = problem.rest_rotations[j].inverse() * pose.locals[j].rotation;
+            let mut limits = 0;
+            for (j, limit) in problem.limits() {
+                let offset = problem.rest_rotation(j).inverse() * pose.locals[j].rotation;
                 assert!(
                     limit.holds(offset, 1e-3),
                     "{solver:?} case {case}: {} violates {limit:?}",
                     rig.skeleton.name(j)
                 );
+                limits += 1;
             }
+            assert_eq!(limits, 11, "the limits of the problem");
+            checked += 1;
         }
     }
+    assert_eq!(checked, 6 * 8, "every solver, every case");
 }
 
 /// Sum of rotation angles between two poses.
@@ -234,22 +201,21 @@ fn distance(a: &Pose, b: &Pose) -> f32 {
         .sum()
 }
 
-fn hand_target(rig: &Rig, offset: Vec3) -> Target {
+fn hand_target(rig: &Rig, offset: Vec3) -> IkTarget {
     let hand = node(rig, "hand.L");
-    Target {
-        node: hand,
-        position: position(rig, &Pose::rest(&rig.skeleton), hand) + offset,
-        rotation: None,
-        weight: 1.0,
-        rotation_weight: 0.1,
-    }
+    IkTarget::new(
+        hand,
+        position(rig, &Pose::rest(&rig.skeleton), hand) + offset,
+    )
 }
 
 #[test]
 fn more_regularization_changes_the_pose_less() {
     let rig = sample();
-    let mut problem = open_problem(&rig, 0, false);
-    problem.targets = vec![hand_target(&rig, Vec3::new(-0.2, -0.3, 0.25))];
+    let problem = IkProblem::builder(&rig, 0)
+        .target(hand_target(&rig, Vec3::new(-0.2, -0.3, 0.25)))
+        .build()
+        .unwrap();
     let rest = Pose::rest(&rig.skeleton);
     let mut ws = Workspace::new(&rig.skeleton, &problem);
     for mode in [Regularization::Penalty, Regularization::NullSpace] {
@@ -288,31 +254,37 @@ fn more_regularization_changes_the_pose_less() {
 #[test]
 fn locked_joints_stay_put_and_stiff_joints_move_less() {
     let rig = sample();
-    let mut problem = open_problem(&rig, 0, false);
-    problem.targets = vec![hand_target(&rig, Vec3::new(-0.25, 0.2, 0.3))];
+    let target = hand_target(&rig, Vec3::new(-0.25, 0.2, 0.3));
+    let builder = || IkProblem::builder(&rig, 0).target(target);
+    let problem = builder().build().unwrap();
     let rest = Pose::rest(&rig.skeleton);
     let mut ws = Workspace::new(&rig.skeleton, &problem);
     let params = IkParams::default();
     let mut free = rest.clone();
     solve(&rig.skeleton, &problem, &params, &mut free, &mut ws).unwrap();
     let chest = node(&rig, "chest");
-    assert!(
-        free.locals[chest]
+    let angle = |p: &Pose| {
+        p.locals[chest]
             .rotation
             .angle_between(rest.locals[chest].rotation)
-            > 1e-3,
-        "the chest should help when free"
+    };
+    assert!(
+        angle(&free) > 1e-3,
+        "the chest should help when free: {}",
+        angle(&free)
     );
 
-    let mut locked = problem.clone();
-    for name in ["chest", "spine", "upper_chest"] {
-        locked.locked[node(&rig, name)] = true;
-    }
+    let spine = ["chest", "spine", "upper_chest"];
+    let locked = spine
+        .iter()
+        .fold(builder(), |b, name| b.lock(node(&rig, name)))
+        .build()
+        .unwrap();
     let mut ws = Workspace::new(&rig.skeleton, &locked);
     let mut pose = rest.clone();
     let report = solve(&rig.skeleton, &locked, &params, &mut pose, &mut ws).unwrap();
-    assert!(report.converged);
-    for name in ["chest", "spine", "upper_chest"] {
+    assert!(report.converged, "{report:?}");
+    for name in spine {
         assert_eq!(
             pose.locals[node(&rig, name)],
             rest.locals[node(&rig, name)],
@@ -320,20 +292,11 @@ fn locked_joints_stay_put_and_stiff_joints_move_less() {
         );
     }
 
-    let mut stiff = problem.clone();
-    stiff.stiffness[chest] = 50.0;
+    let stiff = builder().stiffness(chest, 50.0).build().unwrap();
     let mut ws = Workspace::new(&rig.skeleton, &stiff);
     let mut pose = rest.clone();
-    assert!(
-        solve(&rig.skeleton, &stiff, &params, &mut pose, &mut ws)
-            .unwrap()
-            .converged
-    );
-    let angle = |p: &Pose| {
-        p.locals[chest]
-            .rotation
-            .angle_between(rest.locals[chest].rotation)
-    };
+    let report = solve(&rig.skeleton, &stiff, &params, &mut pose, &mut ws).unwrap();
+    assert!(report.converged, "{report:?}");
     assert!(
         angle(&pose) < 0.5 * angle(&free),
         "stiff chest moved {} vs free {}",
@@ -348,7 +311,6 @@ fn every_solver_reaches_single_chain_targets() {
     let upper = node(&rig, "upper_arm.L");
     let fore = node(&rig, "forearm.L");
     let hand = node(&rig, "hand.L");
-    let mut rng = SplitMix64::new(5);
     for solver in SolverKind::ALL {
         let params = IkParams {
             solver,
@@ -357,20 +319,17 @@ fn every_solver_reaches_single_chain_targets() {
         };
         let mut reached = 0;
         let cases = 20;
-        for _ in 0..cases {
+        for case in 0..cases {
             // Bend only the arm: the two-bone solver's own chain, reachable by all.
             let mut goal_pose = Pose::rest(&rig.skeleton);
             goal_pose.locals[upper].rotation =
-                Quat::from_axis_angle(rng.direction(), rng.range(0.2, 1.2));
-            goal_pose.locals[fore].rotation = Quat::from_rotation_z(rng.range(0.3, 1.8));
-            let mut problem = open_problem(&rig, 0, false);
-            problem.targets = vec![Target {
-                node: hand,
-                position: position(&rig, &goal_pose, hand),
-                rotation: None,
-                weight: 1.0,
-                rotation_weight: 0.1,
-            }];
+                Quat::from_axis_angle(direction(case), 0.2 + golden(case + 7));
+            goal_pose.locals[fore].rotation =
+                Quat::from_rotation_z(0.3 + 1.5 * golden(2 * case + 3));
+            let problem = IkProblem::builder(&rig, 0)
+                .target(IkTarget::new(hand, position(&rig, &goal_pose, hand)))
+                .build()
+                .unwrap();
             let mut ws = Workspace::new(&rig.skeleton, &problem);
             let mut pose = Pose::rest(&rig.skeleton);
             let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
@@ -388,24 +347,21 @@ fn unreachable_targets_straighten_the_limb_toward_them_without_nan() {
     let rig = sample();
     let (upper, hand) = (node(&rig, "upper_arm.L"), node(&rig, "hand.L"));
     let goal = Vec3::new(3.0, 2.5, 1.0);
-    let mut problem = open_problem(&rig, 0, false);
-    for name in [
+    let problem = [
         "root",
         "hips",
         "spine",
         "chest",
         "upper_chest",
         "shoulder.L",
-    ] {
-        problem.locked[node(&rig, name)] = true;
-    }
-    problem.targets = vec![Target {
-        node: hand,
-        position: goal,
-        rotation: None,
-        weight: 1.0,
-        rotation_weight: 0.1,
-    }];
+    ]
+    .iter()
+    .fold(IkProblem::builder(&rig, 0), |b, name| {
+        b.lock(node(&rig, name))
+    })
+    .target(IkTarget::new(hand, goal))
+    .build()
+    .unwrap();
     // Gauss–Newton has no adaptive damping and may stop short near the singularity (documented).
     for solver in [
         SolverKind::Dls,
@@ -417,19 +373,13 @@ fn unreachable_targets_straighten_the_limb_toward_them_without_nan() {
         let mut pose = Pose::rest(&rig.skeleton);
         // Start bent, so straightening is the solver's work.
         pose.locals[node(&rig, "forearm.L")].rotation = Quat::from_rotation_z(1.0);
-        let report = solve(
-            &rig.skeleton,
-            &problem,
-            &IkParams {
-                solver,
-                ..Default::default()
-            },
-            &mut pose,
-            &mut ws,
-        )
-        .unwrap();
+        let params = IkParams {
+            solver,
+            ..Default::default()
+        };
+        let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
         assert!(!report.converged);
-        assert_ne!(report.stop_reason, rigpose::ik::StopReason::Reached);
+        assert_ne!(report.stop_reason, StopReason::Reached);
         let (pu, ph) = (position(&rig, &pose, upper), position(&rig, &pose, hand));
         let along = (ph - pu).normalize().dot((goal - pu).normalize());
         assert!(
@@ -438,9 +388,347 @@ fn unreachable_targets_straighten_the_limb_toward_them_without_nan() {
         );
         let rest = Pose::rest(&rig.skeleton);
         let reach = (position(&rig, &rest, hand) - position(&rig, &rest, upper)).length();
+        let length = (ph - pu).length();
         assert!(
-            (ph - pu).length() > 0.995 * reach,
-            "{solver:?}: the arm is not straight"
+            length > 0.995 * reach,
+            "{solver:?}: the arm is not straight ({length} of {reach})"
         );
     }
+}
+
+#[test]
+fn many_targets_solve_in_the_unknowns_form_without_an_m_by_m_matrix() {
+    // 400 targets (1200 residual rows) on the sample's 25 joints: the system is n × n, n the
+    // unknowns, so memory and time do not grow with the square of the targets.
+    let rig = sample();
+    let rest = Pose::rest(&rig.skeleton);
+    let joints = rig.skins[0].joints.clone();
+    let targets = |count: usize| {
+        (0..count).map(|k| {
+            let j = joints[1 + k % (joints.len() - 1)];
+            IkTarget::new(j, position(&rig, &rest, j) + direction(k) * 0.03)
+        })
+    };
+    let problem = IkProblem::builder(&rig, 0)
+        .root_translation(true)
+        .targets(targets(400))
+        .build()
+        .unwrap();
+    let mut ws = Workspace::new(&rig.skeleton, &problem);
+    let unknowns = 3 + 3 * joints.len();
+    assert!(
+        ws.system_size() <= unknowns,
+        "a {0}×{0} system for at most {1} unknowns",
+        ws.system_size(),
+        unknowns
+    );
+    let mut pose = rest.clone();
+    let params = IkParams::default();
+    let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+    assert_eq!(report.targets.len(), 400);
+    // Conflicting goals: the best compromise is a small, finite error everywhere.
+    let worst = report.targets.iter().map(|t| t.error).fold(0.0, f32::max);
+    assert!(worst.is_finite() && worst < 0.1, "worst error {worst}");
+    // Two targets (6 rows) keep the rows form.
+    let few = IkProblem::builder(&rig, 0)
+        .targets(targets(2))
+        .build()
+        .unwrap();
+    assert_eq!(Workspace::new(&rig.skeleton, &few).system_size(), 6);
+}
+
+/// The index of an [`IkError`]'s variant; exhaustive, so a new variant needs a case below.
+fn variant(e: &IkError) -> usize {
+    match e {
+        IkError::NoTargets => 0,
+        IkError::NothingToMove => 1,
+        IkError::NotTwoBone { .. } => 2,
+        IkError::NoSuchSkin { .. } => 3,
+        IkError::NodeOutOfRange { .. } => 4,
+        IkError::NonFiniteTarget { .. } => 5,
+        IkError::BadTargetRotation { .. } => 6,
+        IkError::BadWeight { .. } => 7,
+        IkError::BadLimit { .. } => 8,
+        IkError::BadStiffness { .. } => 9,
+        IkError::BadPole { .. } => 10,
+        IkError::BadSize(_) => 11,
+        IkError::NoRoot { .. } => 12,
+        IkError::BadParameter { .. } => 13,
+        IkError::WrongSkeleton { .. } => 14,
+        IkError::WorkspaceMismatch { .. } => 15,
+        IkError::NoProblems => 16,
+        IkError::BadPose(_) => 17,
+    }
+}
+
+/// Every [`IkError`] the public API can return, each from the input that causes it.
+#[test]
+fn every_invalid_input_is_an_ik_error_not_a_panic() {
+    let rig = sample();
+    let s = &rig.skeleton;
+    let hand = node(&rig, "hand.L");
+    let target = IkTarget::new(hand, Vec3::new(0.5, 1.3, 0.3));
+    let b = || IkProblem::builder(&rig, 0).target(target);
+    let good = b().build().unwrap();
+    let params = IkParams::default();
+    let solve_with = |problem: &IkProblem, params: &IkParams| {
+        let mut ws = Workspace::new(s, problem);
+        solve(s, problem, params, &mut Pose::rest(s), &mut ws)
+    };
+    let mut rootless = rig.clone();
+    rootless.skins[0].root = None;
+    let other = load(&common::fixture_models().join("humanoid_basic.glb"))
+        .unwrap()
+        .rig;
+    let hinge = |axis: Vec3, min: f32, max: f32| JointLimit::Hinge { axis, min, max };
+    let cone = JointLimit::Cone {
+        axis: Vec3::X,
+        max_swing: -1.0,
+        twist_min: 0.0,
+        twist_max: 0.0,
+    };
+    let all_locked = rig.skins[0]
+        .joints
+        .iter()
+        .fold(b(), |b, &j| b.lock(j))
+        .build()
+        .unwrap();
+    let two_bone = IkParams {
+        solver: SolverKind::TwoBone,
+        ..Default::default()
+    };
+    let hips = IkProblem::builder(&rig, 0)
+        .target(IkTarget::new(node(&rig, "hips"), Vec3::ZERO))
+        .build()
+        .unwrap();
+    let mut wide = Pose::rest(s);
+    wide.locals.pop();
+    let mut nan = Pose::rest(s);
+    nan.locals[3].rotation = Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0);
+    let mut ws_small = Workspace::new(s, &good);
+    let two = b()
+        .target(IkTarget::new(node(&rig, "hand.R"), Vec3::ONE))
+        .build()
+        .unwrap();
+
+    let cases: Vec<(&str, Result<_, IkError>, IkError)> = vec![
+        (
+            "no targets",
+            solve_with(&IkProblem::builder(&rig, 0).build().unwrap(), &params),
+            IkError::NoTargets,
+        ),
+        (
+            "everything locked",
+            solve_with(&all_locked, &params),
+            IkError::NothingToMove,
+        ),
+        (
+            "two-bone on the hips",
+            solve_with(&hips, &two_bone),
+            IkError::NotTwoBone {
+                node: node(&rig, "hips"),
+                why: "its grandparent is not a moving joint",
+            },
+        ),
+        (
+            "skin 5",
+            IkProblem::builder(&rig, 5).build().map(|_| unreachable!()),
+            IkError::NoSuchSkin { skin: 5, skins: 1 },
+        ),
+        (
+            "target node 999",
+            b().target(IkTarget::new(999, Vec3::ZERO))
+                .build()
+                .map(|_| unreachable!()),
+            IkError::NodeOutOfRange {
+                role: NodeRole::Target(1),
+                node: 999,
+                nodes: s.len(),
+            },
+        ),
+        (
+            "limit node 999",
+            b().limit(999, hinge(Vec3::X, 0.0, 1.0))
+                .build()
+                .map(|_| unreachable!()),
+            IkError::NodeOutOfRange {
+                role: NodeRole::Limit,
+                node: 999,
+                nodes: s.len(),
+            },
+        ),
+        (
+            "NaN target",
+            b().target(IkTarget::new(hand, Vec3::NAN))
+                .build()
+                .map(|_| unreachable!()),
+            IkError::NonFiniteTarget { target: 1 },
+        ),
+        (
+            "zero rotation goal",
+            b().target(IkTarget {
+                rotation: Some(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0)),
+                ..target
+            })
+            .build()
+            .map(|_| unreachable!()),
+            IkError::BadTargetRotation { target: 1 },
+        ),
+        (
+            "negative weight",
+            b().target(IkTarget {
+                weight: -1.0,
+                ..target
+            })
+            .build()
+            .map(|_| unreachable!()),
+            IkError::BadWeight {
+                target: 1,
+                what: "weight",
+                value: -1.0,
+            },
+        ),
+        (
+            "hinge axis of length 2",
+            b().limit(hand, hinge(Vec3::X * 2.0, 0.0, 1.0))
+                .build()
+                .map(|_| unreachable!()),
+            IkError::BadLimit {
+                node: hand,
+                problem: LimitProblem::AxisNotUnit,
+            },
+        ),
+        (
+            "hinge with min > max",
+            b().limit(hand, hinge(Vec3::X, 1.0, 0.0))
+                .build()
+                .map(|_| unreachable!()),
+            IkError::BadLimit {
+                node: hand,
+                problem: LimitProblem::EmptyRange,
+            },
+        ),
+        (
+            "negative cone",
+            b().limit(hand, cone).build().map(|_| unreachable!()),
+            IkError::BadLimit {
+                node: hand,
+                problem: LimitProblem::BadCone,
+            },
+        ),
+        (
+            "zero stiffness",
+            b().stiffness(hand, 0.0).build().map(|_| unreachable!()),
+            IkError::BadStiffness {
+                node: hand,
+                value: 0.0,
+            },
+        ),
+        (
+            "pole without a target below",
+            b().pole(node(&rig, "shin.L"), Vec3::ONE)
+                .build()
+                .map(|_| unreachable!()),
+            IkError::BadPole {
+                node: node(&rig, "shin.L"),
+                why: "a pole needs a target below its middle joint",
+            },
+        ),
+        (
+            "size 0",
+            b().size(0.0).build().map(|_| unreachable!()),
+            IkError::BadSize(0.0),
+        ),
+        (
+            "root translation without a root",
+            IkProblem::builder(&rootless, 0)
+                .root_translation(true)
+                .build()
+                .map(|_| unreachable!()),
+            IkError::NoRoot { skin: 0 },
+        ),
+        (
+            "NaN tolerance",
+            solve_with(
+                &good,
+                &IkParams {
+                    tolerance: f32::NAN,
+                    ..Default::default()
+                },
+            ),
+            IkError::BadParameter {
+                name: "tolerance",
+                value: f32::NAN,
+            },
+        ),
+        (
+            "another rig's skeleton",
+            {
+                let mut ws = Workspace::new(&other.skeleton, &good);
+                solve(
+                    &other.skeleton,
+                    &good,
+                    &params,
+                    &mut Pose::rest(&other.skeleton),
+                    &mut ws,
+                )
+            },
+            IkError::WrongSkeleton {
+                expected: s.len(),
+                found: other.skeleton.len(),
+            },
+        ),
+        (
+            "a workspace for one target",
+            solve(s, &two, &params, &mut Pose::rest(s), &mut ws_small),
+            IkError::WorkspaceMismatch {
+                workspace: String::new(),
+                problem: String::new(),
+            },
+        ),
+        (
+            "a pose of another length",
+            {
+                let mut ws = Workspace::new(s, &good);
+                solve(s, &good, &params, &mut wide, &mut ws)
+            },
+            IkError::BadPose(PoseProblem::Length {
+                pose: s.len() - 1,
+                nodes: s.len(),
+            }),
+        ),
+        (
+            "a NaN in the pose",
+            {
+                let mut ws = Workspace::new(s, &good);
+                solve(s, &good, &params, &mut nan, &mut ws)
+            },
+            IkError::BadPose(PoseProblem::NotFinite { node: 3 }),
+        ),
+        (
+            "a benchmark of no problems",
+            IkBenchmark::new(&rig, 0, 0, 1, true).map(|_| unreachable!()),
+            IkError::NoProblems,
+        ),
+    ];
+    let mut variants = std::collections::BTreeSet::new();
+    for (what, got, expected) in cases {
+        let got = got.map(|_| ()).expect_err(what);
+        match (&got, &expected) {
+            // The shapes are spelled out by the workspace; the variant is what matters.
+            (IkError::WorkspaceMismatch { .. }, IkError::WorkspaceMismatch { .. }) => {}
+            // NaN is not equal to itself.
+            (IkError::BadParameter { name, value }, IkError::BadParameter { name: n, .. }) => {
+                assert!(name == n && value.is_nan(), "{what}: {got}")
+            }
+            _ => assert_eq!(got, expected, "{what}"),
+        }
+        assert!(!got.to_string().is_empty());
+        variants.insert(variant(&got));
+    }
+    assert_eq!(
+        variants.into_iter().collect::<Vec<_>>(),
+        (0..18).collect::<Vec<_>>(),
+        "every IkError variant has a case"
+    );
 }

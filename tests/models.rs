@@ -2,10 +2,10 @@
 
 mod common;
 
-use common::{assert_close, fixture_model_files};
+use common::{assert_approx_eq, fixture_model_files};
 use glam::{Affine3A, Vec3};
 use rigpose::gltf_io::{load, posed_bytes, ContainerKind};
-use rigpose::model::geometry::{character_height, posed_bounds};
+use rigpose::model::geometry::{character_size, posed_bounds};
 use rigpose::{forward_kinematics, skin_vertices, Pose, SkinnedVertices, Trs, WorldTransforms};
 
 /// The pose in which every joint's world transform is the inverse of its bind matrix, found
@@ -74,7 +74,7 @@ fn assert_reproduces(rig: &rigpose::Rig, instance: usize, out: &[SkinnedVertices
     .max_extent();
     for (prim, out) in mesh.primitives.iter().zip(out) {
         for (v, (a, b)) in prim.positions.iter().zip(&out.positions).enumerate() {
-            assert_close(*a, *b, 1e-5 * size, &format!("{what} vertex {v}"));
+            assert_approx_eq(*a, *b, 1e-5 * size, format!("{what} vertex {v}"));
         }
     }
 }
@@ -166,7 +166,7 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
             let mesh = &rig.meshes[inst.mesh];
             for (prim, out) in mesh.primitives.iter().zip(skinned(rig, &rest, i)) {
                 for (a, b) in prim.positions.iter().zip(&out.positions) {
-                    assert_close(*a, *b, 1e-5 * report.height, &path.display().to_string());
+                    assert_approx_eq(*a, *b, 1e-5 * report.height, path.display().to_string());
                 }
             }
         }
@@ -256,13 +256,13 @@ fn a_posed_file_differs_only_in_the_moved_nodes_trs_and_reaches_the_pose() {
             &Pose::rest(&reread.rig.skeleton),
             &mut w2,
         );
-        let height = character_height(posed_bounds(rig, &w1));
+        let height = character_size(posed_bounds(rig, &w1));
         for &j in &skin.joints {
-            assert_close(
-                w1.matrices[j].translation.into(),
-                w2.matrices[j].translation.into(),
+            assert_approx_eq(
+                w1.matrices[j].translation,
+                w2.matrices[j].translation,
                 1e-6 * height,
-                &path.display().to_string(),
+                path.display().to_string(),
             );
         }
     }
@@ -338,7 +338,7 @@ fn baking_reproduces_the_skinned_pose_as_static_geometry() {
         }
         let mut world = WorldTransforms::new(&rig.skeleton);
         forward_kinematics(&rig.skeleton, &pose, &mut world);
-        let height = character_height(posed_bounds(rig, &world));
+        let height = character_size(posed_bounds(rig, &world));
         for kind in [ContainerKind::Glb, ContainerKind::Json] {
             let (bytes, summary) = posed_bytes(&file, &pose, kind, true).unwrap();
             assert_eq!(
@@ -364,10 +364,15 @@ fn baking_reproduces_the_skinned_pose_as_static_geometry() {
                 instance_geometry(&baked.rig, &baked_world, b, &mut scratch, &mut pb);
                 for (x, y) in pa.iter().zip(&pb) {
                     for (p, q) in x.positions.iter().zip(&y.positions) {
-                        assert_close(*p, *q, 1e-5 * height, &format!("{} baked", path.display()));
+                        assert_approx_eq(
+                            *p,
+                            *q,
+                            1e-5 * height,
+                            format!("{} baked", path.display()),
+                        );
                     }
                     for (p, q) in x.normals.iter().zip(&y.normals) {
-                        assert_close(*p, *q, 1e-4, &format!("{} baked normal", path.display()));
+                        assert_approx_eq(*p, *q, 1e-4, format!("{} baked normal", path.display()));
                     }
                 }
             }

@@ -12,6 +12,7 @@ use std::path::Path;
 use common::fixture_model_files;
 use rigpose::gltf_io::load;
 use rigpose::pose_file::parse_pose;
+use rigpose::posing::PoseEdits;
 use rigpose::render::{render, CameraSpec, Projection, RenderOptions, View, DEFAULT_FOV_DEG};
 use rigpose::{Pose, Rig};
 
@@ -46,10 +47,7 @@ fn posed(rig: &Rig, pose_name: &str) -> Pose {
         .join(format!("{pose_name}.json"));
     let text = std::fs::read_to_string(&path).unwrap();
     let name = path.display().to_string();
-    parse_pose(&name, &text)
-        .unwrap()
-        .to_edits(&name)
-        .unwrap()
+    PoseEdits::from(parse_pose(&name, &text).unwrap())
         .apply(rig)
         .unwrap()
 }

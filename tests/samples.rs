@@ -4,6 +4,7 @@ use std::path::Path;
 
 use rigpose::gltf_io::load;
 use rigpose::pose_file::parse_pose;
+use rigpose::posing::PoseEdits;
 use rigpose::{forward_kinematics, WorldTransforms};
 
 fn root() -> &'static Path {
@@ -37,10 +38,7 @@ fn every_sample_pose_applies_and_the_wave_raises_the_left_hand() {
         let path = entry.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
         let name = path.display().to_string();
-        let pose = parse_pose(&name, &text)
-            .unwrap()
-            .to_edits(&name)
-            .unwrap()
+        let pose = PoseEdits::from(parse_pose(&name, &text).unwrap())
             .apply(rig)
             .unwrap();
         let mut world = WorldTransforms::new(&rig.skeleton);

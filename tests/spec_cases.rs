@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{assert_close, write_gltf, Builder, U16, U8};
+use common::{assert_approx_eq, write_gltf, Builder, U16, U8};
 use glam::{Quat, Vec3};
 use rigpose::gltf_io::load;
 use rigpose::model::geometry::{instance_geometry, GeometryScratch};
@@ -76,8 +76,8 @@ fn missing_inverse_bind_matrices_mean_identity() {
     }));
     let (_dir, path) = write_gltf(&doc);
     let pos = world_positions(&path, |_, _| {});
-    assert_close(pos[0][0], Vec3::ZERO, 1e-6, "bottom vertex");
-    assert_close(pos[0][2], Vec3::new(0.0, 2.0, 0.0), 1e-6, "top vertex");
+    assert_approx_eq(pos[0][0], Vec3::ZERO, 1e-6, "bottom vertex");
+    assert_approx_eq(pos[0][2], Vec3::new(0.0, 2.0, 0.0), 1e-6, "top vertex");
     // A triangle strip of 4 vertices gives 2 triangles with alternating winding.
     let file = load(&path).unwrap();
     assert_eq!(
@@ -115,19 +115,19 @@ fn the_skinned_mesh_nodes_own_transform_is_ignored_and_non_joint_nodes_count() {
     let pos = world_positions(&path, |_, _| {});
     // j1's world: rotate 90° about z, then translate (0,1,0) in the rotated frame = (-1,0,0).
     // Vertex (0,1,0) bound at j1's bind (0,1,0) → local (0,0,0) → world (-1,0,0).
-    assert_close(
+    assert_approx_eq(
         pos[0][2],
         Vec3::new(-1.0, 0.0, 0.0),
         1e-6,
         "vertex under j1",
     );
-    assert_close(
+    assert_approx_eq(
         pos[0][3],
         Vec3::new(-1.0, 1.0, 0.0),
         1e-6,
         "second vertex under j1",
     );
-    assert_close(pos[0][1], Vec3::new(1.0, 0.0, 0.0), 1e-6, "vertex under j0");
+    assert_approx_eq(pos[0][1], Vec3::new(1.0, 0.0, 0.0), 1e-6, "vertex under j0");
     let file = load(&path).unwrap();
     // The skin's root is the joints' lowest common ancestor.
     assert_eq!(file.rig.skins[0].root, Some(node_named(&file.rig, "j0")));
@@ -159,7 +159,7 @@ fn joints_listed_children_first_and_matrix_nodes() {
     let mut world = WorldTransforms::new(&rig.skeleton);
     forward_kinematics(&rig.skeleton, &Pose::rest(&rig.skeleton), &mut world);
     // j0: rotate 90° about z then translate (2,0,0); j1 one unit along j0's y = world -x.
-    assert_close(
+    assert_approx_eq(
         world.matrices[j1].translation.into(),
         Vec3::new(1.0, 0.0, 0.0),
         1e-6,
@@ -212,13 +212,13 @@ fn a_skin_shared_by_two_meshes_poses_both() {
     });
     assert_eq!(pos.len(), 2);
     for p in &pos {
-        assert_close(
+        assert_approx_eq(
             p[0],
             Vec3::new(0.0, 0.0, 7.0),
             1e-6,
             "both meshes follow the shared skin",
         );
-        assert_close(p[3], Vec3::new(1.0, 2.0, 7.0), 1e-6, "top vertex");
+        assert_approx_eq(p[3], Vec3::new(1.0, 2.0, 7.0), 1e-6, "top vertex");
     }
 }
 
@@ -269,9 +269,9 @@ fn normalized_integer_weights_fans_and_unnormalised_sums() {
     // A fan of 4 vertices: (1,2,0), (2,3,0).
     assert_eq!(prim.triangles, vec![[1, 2, 0], [2, 3, 0]]);
     let pos = world_positions(&path, |_, _| {});
-    assert_close(pos[0][0], Vec3::new(0.0, 0.0, 1.0), 1e-5, "2/3·0 + 1/3·3");
-    assert_close(pos[0][2], Vec3::new(1.0, 1.0, 3.0), 1e-6, "fully on j1");
-    assert_close(
+    assert_approx_eq(pos[0][0], Vec3::new(0.0, 0.0, 1.0), 1e-5, "2/3·0 + 1/3·3");
+    assert_approx_eq(pos[0][2], Vec3::new(1.0, 1.0, 3.0), 1e-6, "fully on j1");
+    assert_approx_eq(
         pos[0][3],
         Vec3::new(0.0, 1.0, 0.0),
         1e-6,
@@ -299,7 +299,7 @@ fn eight_influences_use_both_joint_sets() {
     }));
     let (_dir, path) = write_gltf(&doc);
     let pos = world_positions(&path, |_, _| {});
-    assert_close(
+    assert_approx_eq(
         pos[0][0],
         Vec3::new(1.0, 2.0, 0.0),
         1e-6,

@@ -7,7 +7,7 @@ use clap::Args as ClapArgs;
 
 use super::CliError;
 use rigpose::gltf_io::load;
-use rigpose::ik::{bench, IkParams, SolverKind};
+use rigpose::ik::{IkBenchmark, IkParams, SolverKind};
 
 /// Arguments of `rigpose bench-ik`.
 #[derive(Debug, ClapArgs)]
@@ -48,8 +48,16 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             })
             .collect::<Result<_, _>>()?
     };
-    let effectors = rigpose::ik::random::end_effectors(&file.rig, 0);
-    let names: Vec<String> = effectors
+    let with_root = IkBenchmark::new(&file.rig, 0, args.count, args.seed, !args.fixed_root)?;
+    let fixed_root = if args.fixed_root {
+        None
+    } else {
+        Some(IkBenchmark::new(
+            &file.rig, 0, args.count, args.seed, false,
+        )?)
+    };
+    let names: Vec<String> = with_root
+        .effectors()
         .iter()
         .map(|&e| match file.rig.skeleton.name(e) {
             "" => format!("node {}", file.rig.skeleton.source_index(e)),
@@ -75,7 +83,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             max_iterations: args.max_iterations,
             ..Default::default()
         };
-        let r = bench::run(&file.rig, 0, &params, args.count, args.seed, root);
+        let bench = if root {
+            &with_root
+        } else {
+            fixed_root.as_ref().unwrap_or(&with_root)
+        };
+        let r = bench.run(&file.rig, &params);
         outln!(
             "| {}{} | {:.1}% | {} | {} | {:.1} µs | {:.1} µs |",
             solver.name(),

@@ -8,11 +8,13 @@ use glam::{Quat, Vec3};
 
 use super::CliError;
 use rigpose::gltf_io::GltfFile;
-use rigpose::ik::spec::{IkSpec, TargetSpec};
+use rigpose::ik::{IkTarget, JacobianKind, SolverKind};
+use rigpose::model::rotation::EulerOrder;
 use rigpose::pose_file::{
-    euler_deg, parse_pose, IkOutcome, JointOp, NameOrIndex, NamedOp, PoseEdits,
+    euler_deg, parse_pose, IkSection, JointOp, NameOrIndex, Named, NamedTarget,
 };
-use rigpose::Pose;
+use rigpose::posing::{IkOutcome, NamedOp, PoseEdits};
+use rigpose::{ErrorChain, Pose};
 
 /// Where a pose comes from.
 #[derive(Debug, Clone, ClapArgs)]
@@ -102,20 +104,14 @@ impl PoseArgs {
                         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
                     (path.display().to_string(), text)
                 };
-                parse_pose(&name, &text)?.to_edits(&name)?
+                PoseEdits::from(parse_pose(&name, &text)?)
             }
-            None => PoseEdits {
-                source_name: "command line".into(),
-                ..Default::default()
-            },
+            None => PoseEdits::new("command line"),
         };
-        let mut cli = PoseEdits {
-            source_name: "command line".into(),
-            ..Default::default()
-        };
+        let mut cli = PoseEdits::new("command line");
         for r in &self.rotate {
             let (joint, values) = joint_and_values("--rotate", r)?;
-            let q = euler_deg(numbers::<3>("--rotate", r, values)?, "XYZ")?;
+            let q = euler_deg(numbers::<3>("--rotate", r, values)?, EulerOrder::XYZ)?;
             cli.joints
                 .push(named(joint, JointOp::Rotate(q), "--rotate", r));
         }
@@ -136,23 +132,42 @@ impl PoseArgs {
             cli.root_offset = Vec3::from(numbers::<3>("--root-offset", o, o)?);
         }
         if let Some(a) = &self.animation {
-            cli.base = Some((name_or_index(a), self.time.unwrap_or(0.0)));
+            cli.base = Some((NameOrIndex::parse(a), self.time.unwrap_or(0.0)));
         }
-        cli.skin = self.skin.as_deref().map(name_or_index);
+        cli.skin = self.skin.as_deref().map(NameOrIndex::parse);
         if !self.target.is_empty() || self.solver.is_some() || self.jacobian.is_some() {
-            let mut ik = IkSpec {
-                solver: self.solver.clone(),
-                jacobian: self.jacobian.clone(),
+            let mut ik = IkSection {
+                solver: self
+                    .solver
+                    .as_deref()
+                    .map(|s| {
+                        SolverKind::from_name(s).ok_or_else(|| {
+                            CliError::from(format!("--solver: unknown solver {s:?}"))
+                        })
+                    })
+                    .transpose()?,
+                jacobian: self
+                    .jacobian
+                    .as_deref()
+                    .map(|s| {
+                        JacobianKind::from_name(s).ok_or_else(|| {
+                            CliError::from(format!("--jacobian: unknown kind {s:?}"))
+                        })
+                    })
+                    .transpose()?,
                 ..Default::default()
             };
             for t in &self.target {
                 let (joint, values) = joint_and_values("--target", t)?;
-                ik.targets.push(TargetSpec {
+                ik.targets.push(Named {
                     joint: joint.to_string(),
-                    position: numbers::<3>("--target", t, values)?,
-                    weight: None,
-                    rotation: None,
-                    rotation_weight: None,
+                    location: format!("--target {t}"),
+                    value: NamedTarget {
+                        position: Vec3::from(numbers::<3>("--target", t, values)?),
+                        rotation: None,
+                        weight: IkTarget::DEFAULT_WEIGHT,
+                        rotation_weight: IkTarget::DEFAULT_ROTATION_WEIGHT,
+                    },
                 });
             }
             cli.ik = Some((ik, "command line".into()));
@@ -169,15 +184,13 @@ impl PoseArgs {
         let edits = self.edits()?;
         edits.apply_with_ik(&file.rig).map_err(|e| {
             // A pose file error names the pose file; say which model it was applied to.
-            CliError::from(format!("{e} (posing {})", file.path.display()))
+            CliError::from(format!(
+                "{} (posing {})",
+                ErrorChain(&e),
+                file.path.display()
+            ))
         })
     }
-}
-
-fn name_or_index(s: &str) -> NameOrIndex {
-    s.parse()
-        .map(NameOrIndex::Index)
-        .unwrap_or_else(|_| NameOrIndex::Name(s.to_string()))
 }
 
 fn named(joint: &str, op: JointOp, option: &str, text: &str) -> NamedOp {

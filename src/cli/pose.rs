@@ -116,7 +116,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let Some(outcome) = ik else {
         return Ok(ExitCode::SUCCESS);
     };
-    let report = rigpose::ik::report::build(&file.rig, &outcome, &pose);
+    let report = rigpose::posing::ik_report(&file.rig, &outcome, &pose);
     let text = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &args.report {
         rigpose::atomic::write_atomically(path, format!("{text}\n").as_bytes())

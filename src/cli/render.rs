@@ -10,7 +10,7 @@ use tiny_skia::{Color, Pixmap};
 use super::edits::PoseArgs;
 use super::{warn, CliError};
 use rigpose::gltf_io::load;
-use rigpose::pose_file::IkOutcome;
+use rigpose::posing::IkOutcome;
 use rigpose::render::{
     default_background, render, CameraSpec, Marker, MarkerKind, Projection, RenderOptions, View,
     DEFAULT_FOV_DEG, DEFAULT_SSAA, MAX_SIZE, MAX_SSAA,
@@ -199,9 +199,14 @@ pub fn check_png_path(path: &Path) -> Result<(), CliError> {
 /// Markers for an IK solve: each target as a ring, the position reached as a dot (green when
 /// within tolerance, red when not).
 pub fn ik_markers(outcome: &IkOutcome) -> Vec<Marker> {
-    let tol = outcome.params.tolerance * outcome.problem.height;
+    let tol = outcome.tolerance();
     let mut markers = Vec::new();
-    for (t, r) in outcome.problem.targets.iter().zip(&outcome.report.targets) {
+    for (t, r) in outcome
+        .problem
+        .targets()
+        .iter()
+        .zip(&outcome.report.targets)
+    {
         let reached = r.error <= tol;
         markers.push(Marker {
             position: t.position,

@@ -9,81 +9,19 @@
 
 use glam::{Quat, Vec3};
 
-use super::workspace::{world_rotation, Workspace};
-use super::{residuals_converged, IkParams, IkProblem, StopReason, Target};
-use crate::model::fk::{forward_kinematics, forward_kinematics_subtree};
+use super::params::{IkParams, StopReason};
+use super::problem::IkProblem;
+use super::residual::converged;
+use super::step::{match_rotation_goal, rotate_joint_world, translate_root, NO_PROGRESS};
+use super::workspace::Workspace;
+use crate::model::fk::forward_kinematics;
 use crate::model::pose::Pose;
 use crate::model::skeleton::Skeleton;
 
-/// Turns joint `j` of `pose` by world rotation `q` (about the joint's origin), projects its
-/// limit and refreshes the FK of its subtree.
-pub(crate) fn rotate_joint_world(
-    skeleton: &Skeleton,
-    problem: &IkProblem,
-    pose: &mut Pose,
-    ws: &mut Workspace,
-    j: usize,
-    q: Quat,
-) {
-    let qp = skeleton
-        .parent(j)
-        .map_or(Quat::IDENTITY, |p| world_rotation(&ws.world.matrices[p]));
-    let local = &mut pose.locals[j].rotation;
-    *local = (qp.inverse() * q * qp * *local).normalize();
-    if let Some(limit) = &problem.limits[j] {
-        let rest = problem.rest_rotations[j];
-        *local = (rest * limit.project(rest.inverse() * *local)).normalize();
-    }
-    forward_kinematics_subtree(skeleton, pose, &mut ws.world, j);
-}
-
-/// Turns a target's own joint onto its rotation goal, if it has one and may move.
-pub(crate) fn match_rotation_goal(
-    skeleton: &Skeleton,
-    problem: &IkProblem,
-    pose: &mut Pose,
-    ws: &mut Workspace,
-    t: &Target,
-) {
-    if let (Some(goal), true) = (t.rotation, movable(problem, t.node)) {
-        let current = world_rotation(&ws.world.matrices[t.node]);
-        rotate_joint_world(
-            skeleton,
-            problem,
-            pose,
-            ws,
-            t.node,
-            goal * current.inverse(),
-        );
-    }
-}
-
-/// Moves the root by a world offset and refreshes FK.
-pub(crate) fn translate_root(
-    skeleton: &Skeleton,
-    problem: &IkProblem,
-    pose: &mut Pose,
-    ws: &mut Workspace,
-    offset: Vec3,
-) {
-    let Some(root) = problem.root else { return };
-    let local = match skeleton.parent(root) {
-        Some(p) => {
-            let m = ws.world.matrices[p].matrix3;
-            if m.determinant().abs() < 1e-20 {
-                return;
-            }
-            Vec3::from(m.inverse() * glam::Vec3A::from(offset))
-        }
-        None => offset,
-    };
-    pose.locals[root].translation += local;
-    forward_kinematics(skeleton, pose, &mut ws.world);
-}
-
-fn movable(problem: &IkProblem, j: usize) -> bool {
-    problem.movable[j] && !problem.locked[j]
-}
+/// The angle (radians) by which a stalled chain is bent to leave the straight-chain fixed point.
+const KICK_ANGLE: f32 = 0.05;
+/// Share of the mean remaining position error the root moves by after each sweep.
+const ROOT_SHARE: f32 = 0.5;
 
 /// How often a stalled CCD bends its chains before giving up.
 const MAX_KICKS: usize = 20;
@@ -101,7 +39,7 @@ fn bend_unmet_chains(
 ) {
     for t in &problem.targets {
         let pe = Vec3::from(ws.world.matrices[t.node].translation);
-        if (pe - t.position).length() <= params.tolerance * problem.height {
+        if (pe - t.position).length() <= params.tolerance * problem.size {
             continue;
         }
         let chain = || {
@@ -109,7 +47,7 @@ fn bend_unmet_chains(
                 skeleton.parent(t.node).and_then(|p| skeleton.parent(p)),
                 |&j| skeleton.parent(j),
             )
-            .filter(|&j| movable(problem, j))
+            .filter(|&j| problem.is_free(j))
         };
         let length = chain().count();
         if let Some(j) = chain().nth(kick % length.max(1)) {
@@ -119,16 +57,16 @@ fn bend_unmet_chains(
                 skeleton,
                 problem,
                 pose,
-                ws,
+                &mut ws.world,
                 j,
-                Quat::from_axis_angle(axis, 0.05),
+                Quat::from_axis_angle(axis, KICK_ANGLE),
             );
         }
     }
 }
 
 /// Runs CCD; returns (iterations, stop reason).
-pub fn solve(
+pub(crate) fn solve(
     skeleton: &Skeleton,
     problem: &IkProblem,
     params: &IkParams,
@@ -139,13 +77,13 @@ pub fn solve(
     let mut previous = f32::INFINITY;
     let mut kicks = 0;
     for it in 0..params.max_iterations {
-        if residuals_converged(problem, params, &ws.world) {
+        if converged(problem, params, &ws.world) {
             return (it, StopReason::Reached);
         }
         for t in &problem.targets {
             let mut joint = skeleton.parent(t.node);
             while let Some(j) = joint {
-                if movable(problem, j) {
+                if problem.is_free(j) {
                     let pj = Vec3::from(ws.world.matrices[j].translation);
                     let pe = Vec3::from(ws.world.matrices[t.node].translation);
                     let (from, to) = (
@@ -157,7 +95,7 @@ pub fn solve(
                             skeleton,
                             problem,
                             pose,
-                            ws,
+                            &mut ws.world,
                             j,
                             Quat::from_rotation_arc(from, to),
                         );
@@ -165,7 +103,7 @@ pub fn solve(
                 }
                 joint = skeleton.parent(j);
             }
-            match_rotation_goal(skeleton, problem, pose, ws, t);
+            match_rotation_goal(skeleton, problem, pose, &mut ws.world, t);
         }
         let mut mean = Vec3::ZERO;
         let mut total = 0.0;
@@ -179,11 +117,11 @@ pub fn solve(
                 skeleton,
                 problem,
                 pose,
-                ws,
-                mean * (0.5 / problem.targets.len() as f32),
+                &mut ws.world,
+                mean * (ROOT_SHARE / problem.targets.len() as f32),
             );
         }
-        if (previous - total).abs() <= 1e-9 * problem.height {
+        if (previous - total).abs() <= NO_PROGRESS * problem.size {
             // A straight chain pointing at a goal it overshoots is a fixed point of CCD: no
             // joint can aim better. Bend each unmet chain a little and go on.
             if kicks == MAX_KICKS {

@@ -14,9 +14,11 @@
 use glam::{Mat3, Quat, Vec3};
 use nalgebra::Matrix3;
 
-use super::ccd::{match_rotation_goal, rotate_joint_world, translate_root};
+use super::params::{IkParams, StopReason};
+use super::problem::IkProblem;
+use super::residual::converged;
+use super::step::{match_rotation_goal, rotate_joint_world, translate_root, NO_PROGRESS};
 use super::workspace::Workspace;
-use super::{residuals_converged, IkParams, IkProblem, StopReason};
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::Pose;
 use crate::model::skeleton::Skeleton;
@@ -24,7 +26,7 @@ use crate::model::skeleton::Skeleton;
 const NONE: usize = usize::MAX;
 
 /// Runs FABRIK; returns (iterations, stop reason).
-pub fn solve(
+pub(crate) fn solve(
     skeleton: &Skeleton,
     problem: &IkProblem,
     params: &IkParams,
@@ -40,7 +42,7 @@ pub fn solve(
         goal[t.node] = Some(t.position);
         let mut j = skeleton.parent(t.node);
         while let Some(a) = j {
-            if problem.movable[a] && !problem.locked[a] {
+            if problem.is_free(a) {
                 in_tree[a] = true;
             }
             j = skeleton.parent(a);
@@ -79,7 +81,7 @@ pub fn solve(
     }
     let mut previous = f32::INFINITY;
     for it in 0..params.max_iterations {
-        if residuals_converged(problem, params, &ws.world) {
+        if converged(problem, params, &ws.world) {
             return (it, StopReason::Reached);
         }
         // Forward stage: effectors to goals, then each parent at bone length from its children.
@@ -116,9 +118,9 @@ pub fn solve(
         for &i in &nodes {
             if tree_parent[i] == NONE && problem.root.is_some() {
                 let offset = backward[i] - pos(ws, i);
-                translate_root(skeleton, problem, pose, ws, offset);
+                translate_root(skeleton, problem, pose, &mut ws.world, offset);
             }
-            if children[i].is_empty() || !problem.movable[i] || problem.locked[i] {
+            if children[i].is_empty() || !problem.is_free(i) {
                 continue;
             }
             let pi = pos(ws, i);
@@ -139,17 +141,17 @@ pub fn solve(
                         .map(|&c| (pos(ws, c) - pi, backward[c] - backward[i])),
                 )
             };
-            rotate_joint_world(skeleton, problem, pose, ws, i, q);
+            rotate_joint_world(skeleton, problem, pose, &mut ws.world, i, q);
         }
         for t in &problem.targets {
-            match_rotation_goal(skeleton, problem, pose, ws, t);
+            match_rotation_goal(skeleton, problem, pose, &mut ws.world, t);
         }
         let total: f32 = problem
             .targets
             .iter()
             .map(|t| (t.position - pos(ws, t.node)).length())
             .sum();
-        if (previous - total).abs() <= 1e-9 * problem.height {
+        if (previous - total).abs() <= NO_PROGRESS * problem.size {
             return (it + 1, StopReason::Stalled);
         }
         previous = total;

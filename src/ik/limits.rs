@@ -8,7 +8,7 @@
 
 use glam::{Quat, Vec3};
 
-use super::problem::Limit;
+use super::problem::JointLimit;
 
 /// Splits `q` into swing·twist with the twist about unit `axis`.
 pub fn swing_twist(q: Quat, axis: Vec3) -> (Quat, Quat) {
@@ -41,15 +41,15 @@ fn wrap(a: f32) -> f32 {
     }
 }
 
-impl Limit {
+impl JointLimit {
     /// The nearest allowed offset rotation to `offset` (both relative to rest).
     pub fn project(&self, offset: Quat) -> Quat {
         match *self {
-            Limit::Hinge { axis, min, max } => {
+            JointLimit::Hinge { axis, min, max } => {
                 let (_, twist) = swing_twist(offset, axis);
                 Quat::from_axis_angle(axis, twist_angle(twist, axis).clamp(min, max))
             }
-            Limit::Cone {
+            JointLimit::Cone {
                 axis,
                 max_swing,
                 twist_min,
@@ -75,7 +75,9 @@ impl Limit {
                 };
                 swing * twist
             }
-            Limit::Euler { order, min, max } => order.to_quat(order.angles(offset).clamp(min, max)),
+            JointLimit::Euler { order, min, max } => {
+                order.to_quat(order.angles(offset).clamp(min, max))
+            }
         }
     }
 
@@ -93,7 +95,7 @@ mod tests {
 
     #[test]
     fn hinge_keeps_only_the_twist_and_clamps_it() {
-        let l = Limit::Hinge {
+        let l = JointLimit::Hinge {
             axis: Vec3::X,
             min: 0.0,
             max: 1.0,
@@ -107,7 +109,7 @@ mod tests {
 
     #[test]
     fn cone_limits_swing_and_twist_separately() {
-        let l = Limit::Cone {
+        let l = JointLimit::Cone {
             axis: Vec3::Y,
             max_swing: 0.5,
             twist_min: -0.2,
@@ -124,7 +126,7 @@ mod tests {
 
     #[test]
     fn euler_boxes_clamp_each_angle() {
-        let l = Limit::Euler {
+        let l = JointLimit::Euler {
             order: EulerOrder::XYZ,
             min: Vec3::splat(-0.3),
             max: Vec3::splat(0.3),

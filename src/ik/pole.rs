@@ -8,34 +8,24 @@
 use glam::{Quat, Vec3};
 
 use super::problem::IkProblem;
-use super::workspace::world_rotation;
+use super::step::limit_rotation;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rotation::world_rotation;
 use crate::model::skeleton::Skeleton;
 
-/// The end effector of the chain bent at `mid`: the first target at or below it.
-pub fn chain_end(skeleton: &Skeleton, problem: &IkProblem, mid: usize) -> Option<usize> {
-    problem
-        .targets
-        .iter()
-        .map(|t| t.node)
-        .filter(|&n| n != mid && skeleton.is_ancestor_or_self(mid, n))
-        .min_by_key(|&n| skeleton.depth(n))
-}
-
 /// Applies every pole of `problem` to `pose`; `world` is scratch.
-pub fn apply_poles(
+pub(crate) fn apply_poles(
     skeleton: &Skeleton,
     problem: &IkProblem,
     pose: &mut Pose,
     world: &mut WorldTransforms,
 ) {
     for &(mid, pole) in &problem.poles {
-        let (Some(upper), Some(end)) = (skeleton.parent(mid), chain_end(skeleton, problem, mid))
-        else {
+        let (Some(upper), Some(end)) = (skeleton.parent(mid), problem.chain_end(mid)) else {
             continue;
         };
-        if problem.locked[upper] || !problem.movable[upper] {
+        if !problem.is_free(upper) {
             continue;
         }
         forward_kinematics(skeleton, pose, world);
@@ -49,12 +39,8 @@ pub fn apply_poles(
         let qp = skeleton
             .parent(upper)
             .map_or(Quat::IDENTITY, |pp| world_rotation(&world.matrices[pp]));
-        let local = &mut pose.locals[upper].rotation;
-        *local = (qp.inverse() * q * qp * *local).normalize();
-        if let Some(limit) = &problem.limits[upper] {
-            let rest = problem.rest_rotations[upper];
-            *local = rest * limit.project(rest.inverse() * *local);
-        }
+        let local = (qp.inverse() * q * qp * pose.locals[upper].rotation).normalize();
+        pose.locals[upper].rotation = limit_rotation(problem, upper, local).0;
     }
 }
 
@@ -66,7 +52,7 @@ const STRAIGHT: f32 = 1e-3;
 
 /// The rotation about the axis root→effector that brings `mid` into the plane of `pole`; the
 /// identity when the chain is straight or the pole lies on the axis.
-pub fn swivel(root: Vec3, mid: Vec3, end: Vec3, pole: Vec3) -> Quat {
+fn swivel(root: Vec3, mid: Vec3, end: Vec3, pole: Vec3) -> Quat {
     let axis = (end - root).normalize_or_zero();
     if axis == Vec3::ZERO {
         return Quat::IDENTITY;
@@ -98,8 +84,9 @@ mod tests {
         let pole = Vec3::new(0.5, 2.0, 0.0);
         let q = swivel(root, mid, end, pole);
         let m = q * mid;
-        assert!((q * end - end).length() < 1e-6);
-        assert!(m.y > 0.29 && m.z.abs() < 1e-5, "{m}");
+        let moved = (q * end - end).length();
+        assert!(moved < 1e-6, "the end moved by {moved}");
+        assert!(m.y > 0.29 && m.z.abs() < 1e-5, "the middle is at {m}");
     }
 
     #[test]

@@ -7,23 +7,25 @@
 
 use glam::{Quat, Vec3};
 
-use super::problem::{IkProblem, Target};
+use super::error::IkError;
+use super::problem::{IkProblem, IkTarget};
+use super::step::limit_rotation;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 
 /// SplitMix64 (Steele, Lea & Flood 2014).
 #[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
+pub(crate) struct SplitMix64(u64);
 
 impl SplitMix64 {
     /// A generator from a seed.
-    pub fn new(seed: u64) -> Self {
+    pub(crate) fn new(seed: u64) -> Self {
         SplitMix64(seed)
     }
 
     /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
+    pub(crate) fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -32,17 +34,17 @@ impl SplitMix64 {
     }
 
     /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f32 {
+    pub(crate) fn unit(&mut self) -> f32 {
         (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
     }
 
     /// Uniform in [a, b).
-    pub fn range(&mut self, a: f32, b: f32) -> f32 {
+    pub(crate) fn range(&mut self, a: f32, b: f32) -> f32 {
         a + (b - a) * self.unit()
     }
 
     /// A uniformly distributed unit vector.
-    pub fn direction(&mut self) -> Vec3 {
+    pub(crate) fn direction(&mut self) -> Vec3 {
         let z = self.range(-1.0, 1.0);
         let phi = self.range(0.0, std::f32::consts::TAU);
         let r = (1.0 - z * z).max(0.0).sqrt();
@@ -53,7 +55,7 @@ impl SplitMix64 {
 /// The end effectors of skin `skin` used by random problems: the hands and feet when the rig
 /// names exactly four (any naming with `hand`/`foot` in it), otherwise the four leaf joints
 /// farthest from the root.
-pub fn end_effectors(rig: &Rig, skin: usize) -> Vec<usize> {
+pub(crate) fn end_effectors(rig: &Rig, skin: usize) -> Vec<usize> {
     let s = &rig.skeleton;
     let joints = &rig.skins[skin].joints;
     // "hand.L", "LeftHand", "mixamorig:RightFoot", "foot_r": the topmost joint of each hand or
@@ -90,72 +92,63 @@ pub fn end_effectors(rig: &Rig, skin: usize) -> Vec<usize> {
     leaves.into_iter().take(4).map(|(_, j)| j).collect()
 }
 
+/// The default largest random rotation per joint: 0.6 rad (34°).
+pub(crate) const MAX_ANGLE: f32 = 0.6;
+/// The default largest random root offset: a tenth of the character's size.
+pub(crate) const ROOT_OFFSET: f32 = 0.1;
+
 /// Settings of random problems.
 #[derive(Debug, Clone, Copy)]
-pub struct RandomSettings {
+pub(crate) struct RandomSettings {
     /// Largest random rotation per joint, radians.
     pub max_angle: f32,
-    /// Largest root offset, in heights (0 disables root translation).
+    /// Largest root offset, in character sizes (0 disables root translation).
     pub root_offset: f32,
 }
 
 impl Default for RandomSettings {
     fn default() -> Self {
         RandomSettings {
-            max_angle: 0.6,
-            root_offset: 0.1,
+            max_angle: MAX_ANGLE,
+            root_offset: ROOT_OFFSET,
         }
     }
 }
 
-/// Fills `problem.targets` (one per effector) from a random pose of the joints of `skin`; the
-/// returned pose is the one that reaches them. `problem` supplies limits and locks.
-pub fn random_problem(
+/// A problem like `base` with one target per effector, from a random pose of the joints of
+/// `skin` (within `base`'s limits and locks); also returns the pose that reaches the targets.
+pub(crate) fn random_problem(
     rig: &Rig,
     skin: usize,
     effectors: &[usize],
     base: &IkProblem,
     settings: RandomSettings,
     rng: &mut SplitMix64,
-) -> (IkProblem, Pose) {
+) -> Result<(IkProblem, Pose), IkError> {
     let s = &rig.skeleton;
     let mut pose = Pose::rest(s);
     for &j in &rig.skins[skin].joints {
-        if base.locked[j] {
+        if !base.is_free(j) {
             continue;
         }
         let q = Quat::from_axis_angle(rng.direction(), rng.range(0.0, settings.max_angle));
-        let local = pose.locals[j].rotation * q;
-        pose.locals[j].rotation = match &base.limits[j] {
-            Some(limit) => {
-                base.rest_rotations[j] * limit.project(base.rest_rotations[j].inverse() * local)
-            }
-            None => local,
-        };
+        pose.locals[j].rotation = limit_rotation(base, j, pose.locals[j].rotation * q).0;
     }
     let mut world = WorldTransforms::new(s);
-    if let Some(root) = base.root {
-        let offset = rng.direction() * rng.range(0.0, settings.root_offset) * base.height;
+    if let Some(root) = base.root() {
+        let offset = rng.direction() * rng.range(0.0, settings.root_offset) * base.size();
         forward_kinematics(s, &pose, &mut world);
-        let local = match s.parent(root) {
-            Some(p) => Vec3::from(world.matrices[p].matrix3.inverse() * glam::Vec3A::from(offset)),
-            None => offset,
-        };
-        pose.locals[root].translation += local;
+        if let Some(local) = world.offset_in_parent_frame(s, root, offset) {
+            pose.locals[root].translation += local;
+        }
     }
     forward_kinematics(s, &pose, &mut world);
-    let mut problem = base.clone();
-    problem.targets = effectors
-        .iter()
-        .map(|&e| Target {
-            node: e,
-            position: Vec3::from(world.matrices[e].translation),
-            rotation: None,
-            weight: 1.0,
-            rotation_weight: 0.1,
-        })
-        .collect();
-    (problem, pose)
+    let problem = base.with_targets(
+        effectors
+            .iter()
+            .map(|&e| IkTarget::new(e, Vec3::from(world.matrices[e].translation))),
+    )?;
+    Ok((problem, pose))
 }
 
 #[cfg(test)]

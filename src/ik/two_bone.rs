@@ -8,18 +8,19 @@
 
 use glam::{Quat, Vec3};
 
-use super::ccd::{match_rotation_goal, rotate_joint_world};
+use super::error::IkError;
+use super::params::StopReason;
+use super::problem::IkProblem;
+use super::step::{match_rotation_goal, rotate_joint_world};
 use super::workspace::Workspace;
-use super::{IkError, IkParams, IkProblem, StopReason};
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::Pose;
 use crate::model::skeleton::Skeleton;
 
 /// Runs the analytic solver; returns (iterations = 1, stop reason).
-pub fn solve(
+pub(crate) fn solve(
     skeleton: &Skeleton,
     problem: &IkProblem,
-    _params: &IkParams,
     pose: &mut Pose,
     ws: &mut Workspace,
 ) -> Result<(usize, StopReason), IkError> {
@@ -29,7 +30,7 @@ pub fn solve(
             why: "the analytic solver does not move the root; disable root_translation",
         });
     }
-    let moving = |j: usize| problem.movable[j] && !problem.locked[j];
+    let moving = |j: usize| problem.is_free(j);
     for t in &problem.targets {
         let mid = skeleton
             .parent(t.node)
@@ -77,7 +78,7 @@ pub fn solve(
             skeleton,
             problem,
             pose,
-            ws,
+            &mut ws.world,
             upper,
             Quat::from_rotation_arc((pm - pu) / a, (new_mid - pu) / a),
         );
@@ -91,12 +92,12 @@ pub fn solve(
                 skeleton,
                 problem,
                 pose,
-                ws,
+                &mut ws.world,
                 mid,
                 Quat::from_rotation_arc(from, to),
             );
         }
-        match_rotation_goal(skeleton, problem, pose, ws, t);
+        match_rotation_goal(skeleton, problem, pose, &mut ws.world, t);
     }
     Ok((1, StopReason::Reached))
 }

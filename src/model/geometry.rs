@@ -74,7 +74,7 @@ pub fn posed_bounds(rig: &Rig, world: &WorldTransforms) -> Option<Bounds> {
 
 /// The character's size used for relative tolerances: the largest side of its posed bounds
 /// (1 when the rig has no extent at all).
-pub fn character_height(bounds: Option<Bounds>) -> f32 {
+pub fn character_size(bounds: Option<Bounds>) -> f32 {
     bounds
         .map(|b| b.max_extent())
         .filter(|&h| h > 0.0 && h.is_finite())

@@ -1,6 +1,6 @@
 //! Per-call pose state, kept apart from the immutable rig (Pinocchio's Model/Data split).
 
-use glam::Affine3A;
+use glam::{Affine3A, Vec3, Vec3A};
 
 use crate::model::skeleton::Skeleton;
 use crate::model::transform::Trs;
@@ -43,6 +43,30 @@ impl WorldTransforms {
     pub fn new(skeleton: &Skeleton) -> WorldTransforms {
         WorldTransforms {
             matrices: vec![Affine3A::IDENTITY; skeleton.len()],
+        }
+    }
+}
+
+/// A linear map whose determinant is at most this (in absolute value) counts as singular: it has
+/// no usable inverse.
+pub const SINGULAR_DETERMINANT: f32 = 1e-20;
+
+impl WorldTransforms {
+    /// `offset`, a vector in world space, expressed in the frame of `node`'s parent (the frame of
+    /// the node's local translation); `None` when the parent's transform is singular.
+    pub fn offset_in_parent_frame(
+        &self,
+        skeleton: &Skeleton,
+        node: usize,
+        offset: Vec3,
+    ) -> Option<Vec3> {
+        match skeleton.parent(node) {
+            None => Some(offset),
+            Some(p) => {
+                let m = self.matrices[p].matrix3;
+                (m.determinant().abs() > SINGULAR_DETERMINANT)
+                    .then(|| Vec3::from(m.inverse() * Vec3A::from(offset)))
+            }
         }
     }
 }

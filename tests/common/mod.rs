@@ -4,6 +4,10 @@
 
 use std::path::PathBuf;
 
+pub mod approx;
+#[allow(unused_imports)]
+pub use approx::assert_approx_eq;
+
 use base64::Engine as _;
 use serde_json::{json, Value};
 
@@ -132,11 +136,4 @@ pub fn write_gltf(doc: &Value) -> (tempfile::TempDir, PathBuf) {
     let path = dir.path().join("case.gltf");
     std::fs::write(&path, serde_json::to_vec_pretty(doc).unwrap()).unwrap();
     (dir, path)
-}
-
-/// Asserts two floats vectors agree within `tol`, printing the first difference.
-#[track_caller]
-pub fn assert_close(a: glam::Vec3, b: glam::Vec3, tol: f32, what: &str) {
-    let d = (a - b).length();
-    assert!(d <= tol, "{what}: {a} vs {b} differ by {d} > {tol}");
 }

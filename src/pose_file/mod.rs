@@ -1,0 +1,27 @@
+//! The pose file (JSON, version 1): its types, its reading, and what can be wrong with it on
+//! its own. Applying it to a rig (names, animations, IK) is [`crate::posing`]'s work.
+//!
+//! A pose starts from a base (the rest pose, or an animation sampled at a time), then applies
+//! per-joint edits in the joint's own local frame (`rotate`: R_local = R_base·ΔR, as a DCC's pose
+//! mode does; `set`: R_local = R), then offsets the skeleton root in world space, then runs IK.
+//!
+//! ```json
+//! { "version": 1, "skin": 0,
+//!   "base": { "animation": "Walk", "time": 0.5 },
+//!   "root": { "translation": [0.0, 0.1, 0.0] },
+//!   "joints": { "upper_arm.L": { "rotate": { "euler_deg": [0, 0, -60], "order": "XYZ" } } } }
+//! ```
+
+mod error;
+mod file;
+mod ik;
+mod rotation;
+
+pub use error::{PoseFileError, RotationError, ValueProblem};
+pub use file::{
+    parse_pose, BaseSpec, JointEdit, JointOp, JointSpec, NameOrIndex, PoseFile, PoseSpec, RootSpec,
+};
+pub use ik::{
+    ConeSpec, EulerSpec, HingeSpec, IkSection, IkSpec, LimitSpec, Named, NamedTarget, TargetSpec,
+};
+pub use rotation::{euler_deg, RotationSpec};

@@ -1,0 +1,138 @@
+//! A rotation as pose files write it: a quaternion, Euler angles in degrees with an order, or an
+//! axis and an angle.
+
+use glam::{Quat, Vec3};
+use serde::Deserialize;
+
+use super::error::RotationError;
+use crate::model::rotation::EulerOrder;
+
+/// A rotation in one of three notations; exactly one must be given.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RotationSpec {
+    /// Quaternion `[x, y, z, w]` (normalised on use).
+    pub quat: Option<[f32; 4]>,
+    /// Euler angles `[x, y, z]` in degrees.
+    pub euler_deg: Option<[f32; 3]>,
+    /// Euler order: "XYZ" (default) means R = Rx·Ry·Rz; any permutation of X, Y, Z.
+    pub order: Option<String>,
+    /// Rotation axis (normalised on use).
+    pub axis: Option<[f32; 3]>,
+    /// Angle about `axis`, in degrees.
+    pub angle_deg: Option<f32>,
+}
+
+impl RotationSpec {
+    /// The rotation as a unit quaternion, or why it is not one.
+    pub fn to_quat(&self) -> Result<Quat, RotationError> {
+        let forms = [
+            self.quat.is_some(),
+            self.euler_deg.is_some(),
+            self.axis.is_some() || self.angle_deg.is_some(),
+        ];
+        if forms.iter().filter(|&&f| f).count() != 1 {
+            return Err(RotationError::Forms);
+        }
+        if self.order.is_some() && self.euler_deg.is_none() {
+            return Err(RotationError::OrderAlone);
+        }
+        if let Some(q) = self.quat {
+            let q = Quat::from_array(q);
+            if !q.is_finite() || q.length_squared() < 1e-12 {
+                return Err(RotationError::Quaternion);
+            }
+            return Ok(q.normalize());
+        }
+        if let Some(e) = self.euler_deg {
+            let order: EulerOrder = self.order.as_deref().unwrap_or("XYZ").parse()?;
+            return euler_deg(e, order);
+        }
+        let (Some(axis), Some(angle)) = (self.axis, self.angle_deg) else {
+            return Err(RotationError::AxisAlone);
+        };
+        let axis = Vec3::from(axis);
+        if !axis.is_finite() || axis.length_squared() < 1e-12 || !angle.is_finite() {
+            return Err(RotationError::AxisAngle);
+        }
+        Ok(Quat::from_axis_angle(axis.normalize(), angle.to_radians()))
+    }
+}
+
+/// Euler angles `[x, y, z]` in degrees composed in `order` ("XYZ" gives R = Rx·Ry·Rz).
+pub fn euler_deg(angles: [f32; 3], order: EulerOrder) -> Result<Quat, RotationError> {
+    let v = Vec3::from(angles);
+    if !v.is_finite() {
+        return Err(RotationError::EulerAngle);
+    }
+    Ok(order.to_quat(v.map(f32::to_radians)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn same_rotation(a: Quat, b: Quat) -> bool {
+        a.dot(b).abs() > 1.0 - 1e-6
+    }
+
+    #[test]
+    fn rotation_forms_are_exclusive_and_checked() {
+        let both = RotationSpec {
+            quat: Some([0.0, 0.0, 0.0, 1.0]),
+            euler_deg: Some([0.0; 3]),
+            ..Default::default()
+        };
+        assert_eq!(both.to_quat(), Err(RotationError::Forms));
+        let zero = RotationSpec {
+            quat: Some([0.0; 4]),
+            ..Default::default()
+        };
+        assert_eq!(zero.to_quat(), Err(RotationError::Quaternion));
+        let lone_order = RotationSpec {
+            quat: Some([0.0, 0.0, 0.0, 1.0]),
+            order: Some("XYZ".into()),
+            ..Default::default()
+        };
+        assert_eq!(lone_order.to_quat(), Err(RotationError::OrderAlone));
+        let bad_order = RotationSpec {
+            euler_deg: Some([0.0; 3]),
+            order: Some("XXY".into()),
+            ..Default::default()
+        };
+        assert!(matches!(bad_order.to_quat(), Err(RotationError::Order(_))));
+        let nan = RotationSpec {
+            euler_deg: Some([f32::NAN, 0.0, 0.0]),
+            ..Default::default()
+        };
+        assert_eq!(nan.to_quat(), Err(RotationError::EulerAngle));
+        let angle_alone = RotationSpec {
+            angle_deg: Some(3.0),
+            ..Default::default()
+        };
+        assert_eq!(angle_alone.to_quat(), Err(RotationError::AxisAlone));
+        let zero_axis = RotationSpec {
+            axis: Some([0.0; 3]),
+            angle_deg: Some(3.0),
+            ..Default::default()
+        };
+        assert_eq!(zero_axis.to_quat(), Err(RotationError::AxisAngle));
+        let aa = RotationSpec {
+            axis: Some([0.0, 2.0, 0.0]),
+            angle_deg: Some(90.0),
+            ..Default::default()
+        };
+        let q = aa.to_quat().unwrap();
+        let expect = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
+        assert!(same_rotation(q, expect), "{q} vs {expect}");
+    }
+
+    #[test]
+    fn euler_degrees_compose_in_the_given_order() {
+        let q = euler_deg([30.0, 40.0, 50.0], EulerOrder::ZYX).unwrap();
+        let expect = Quat::from_rotation_z(50f32.to_radians())
+            * Quat::from_rotation_y(40f32.to_radians())
+            * Quat::from_rotation_x(30f32.to_radians());
+        assert!(same_rotation(q, expect), "{q} vs {expect}");
+    }
+}
