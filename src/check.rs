@@ -133,21 +133,12 @@ pub fn settings(
 ) -> Result<(RenderOptions, Tolerance), String> {
     let pick = |a: &Option<_>, b: &Option<_>| a.clone().or(b.clone());
     let [width, height] = case.size.or(defaults.size).unwrap_or([256, 256]);
-    let view = match pick(&case.view, &defaults.view)
-        .as_deref()
-        .unwrap_or("three-quarter")
-    {
-        "front" => View::Front,
-        "back" => View::Back,
-        "left" => View::Left,
-        "right" => View::Right,
-        "top" => View::Top,
-        "three-quarter" => View::ThreeQuarter,
-        other => {
-            return Err(format!(
-                "unknown view {other:?} (front, back, left, right, top, three-quarter)"
-            ))
-        }
+    let view = match pick(&case.view, &defaults.view) {
+        None => View::ThreeQuarter,
+        Some(name) => View::from_name(&name).ok_or_else(|| {
+            let names: Vec<&str> = View::ALL.iter().map(|v| v.name()).collect();
+            format!("unknown view {name:?} ({})", names.join(", "))
+        })?,
     };
     let projection = if case.ortho.or(defaults.ortho).unwrap_or(false) {
         Projection::Orthographic
@@ -441,9 +432,9 @@ fn render_case(manifest: &Manifest, case: &Case, options: &RenderOptions) -> Res
                 .0
         }
     };
-    let pixmap =
+    let rendered =
         render(&file.rig, &pose, options).map_err(|e| format!("{}: {e}", model.display()))?;
-    Ok(Rgba::from_pixmap(&pixmap))
+    Ok(Rgba::from_pixmap(&rendered.pixmap))
 }
 
 /// A JUnit XML report of `results` (one test suite, one test case per case).

@@ -78,7 +78,11 @@ fn assert_golden(case: &str, png: &[u8]) {
 }
 
 fn render_png(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Vec<u8> {
-    render(rig, pose, options).unwrap().encode_png().unwrap()
+    render(rig, pose, options)
+        .unwrap()
+        .pixmap
+        .encode_png()
+        .unwrap()
 }
 
 #[test]

@@ -5,7 +5,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use common::{fixture_models, write_gltf, Builder};
+use common::{fixture_models, textured_square, write_gltf, Builder};
 use serde_json::json;
 
 struct Run {
@@ -243,4 +243,66 @@ fn the_file_camera_is_used_and_bad_indices_are_refused() {
         "render", &model, "-o", &out_s, "--camera", "0", "--view", "front",
     ]);
     assert_eq!(r.code, 2, "--camera conflicts with --view: {}", r.stderr);
+}
+
+#[test]
+fn a_missing_or_undecodable_texture_draws_the_mesh_untextured_with_one_warning() {
+    // An assimp export naming a default.bmp that is not there, and an image that is not one.
+    let garbage = format!(
+        "data:image/png;base64,{}",
+        base64::Engine::encode(&base64::engine::general_purpose::STANDARD, b"not a png")
+    );
+    for (image, needles) in [
+        (
+            json!({"uri": "default.bmp"}),
+            vec![
+                "images[0]",
+                "default.bmp",
+                "drawn without this texture",
+                "cannot read",
+            ],
+        ),
+        (
+            json!({"uri": garbage}),
+            vec![
+                "images[0]",
+                "embedded",
+                "drawn without this texture",
+                "cannot decode",
+            ],
+        ),
+    ] {
+        let (dir, model) = write_gltf(&textured_square(image));
+        let out = dir.path().join("square.png");
+        let r = rigpose(&[
+            "render",
+            &model.display().to_string(),
+            "-o",
+            &out.display().to_string(),
+            "--size",
+            "32x32",
+            "--view",
+            "front",
+            "--quiet",
+        ]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let warnings: Vec<&str> = r.stderr.lines().collect();
+        assert_eq!(warnings.len(), 1, "one warning: {}", r.stderr);
+        assert!(
+            warnings[0].starts_with("rigpose: warning: "),
+            "{}",
+            warnings[0]
+        );
+        for n in needles {
+            assert!(warnings[0].contains(n), "{n:?} not in {:?}", warnings[0]);
+        }
+        // The square is drawn in its base colour factor (red), without the texture.
+        let img = image::open(&out).unwrap().to_rgba8();
+        let [r_, g, _, _] = img.get_pixel(16, 16).0;
+        assert!(
+            r_ > 100 && g < r_ / 2,
+            "untextured red square: {:?}",
+            img.get_pixel(16, 16)
+        );
+    }
 }

@@ -85,9 +85,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             if args.render.targets {
                 render_options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
             }
-            let pixmap = rigpose::render::render(&file.rig, &pose, &render_options)
+            let rendered = rigpose::render::render(&file.rig, &pose, &render_options)
                 .map_err(|e| format!("{}: {e}", args.model.display()))?;
-            Some((path, pixmap))
+            for w in &rendered.warnings {
+                warn(&format!("{}: {w}", args.model.display()));
+            }
+            Some((path, rendered.pixmap))
         }
         _ => None,
     };

@@ -257,9 +257,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if args.render.targets {
         options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
     }
-    let pixmap =
+    let rendered =
         render(&file.rig, &pose, &options).map_err(|e| format!("{}: {e}", args.model.display()))?;
-    write_png(&pixmap, &args.output)?;
+    for w in &rendered.warnings {
+        warn(&format!("{}: {w}", args.model.display()));
+    }
+    write_png(&rendered.pixmap, &args.output)?;
     if !args.quiet {
         eprintln!(
             "wrote {} ({}x{})",

@@ -113,9 +113,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
 fn thumbnail(model: &Path, out: &Path, options: &RenderOptions) -> Result<(), String> {
     let file = load(model).map_err(|e| e.to_string())?;
     let pose = Pose::rest(&file.rig.skeleton);
-    let pixmap =
+    let rendered =
         render(&file.rig, &pose, options).map_err(|e| format!("{}: {e}", model.display()))?;
-    write_png(&pixmap, out).map_err(|e| format!("{}: {}", model.display(), e.message))
+    for w in &rendered.warnings {
+        super::warn(&format!("{}: {w}", model.display()));
+    }
+    write_png(&rendered.pixmap, out).map_err(|e| format!("{}: {}", model.display(), e.message))
 }
 
 fn is_model(path: &Path) -> bool {

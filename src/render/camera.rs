@@ -20,7 +20,7 @@ use glam::{Affine3A, Mat3A, Quat, Vec3, Vec4};
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::{CameraProjection, Rig};
 
-use super::RenderError;
+use super::error::RenderError;
 
 /// A preset view direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,6 +40,33 @@ pub enum View {
 }
 
 impl View {
+    /// Every view, in documentation order.
+    pub const ALL: [View; 6] = [
+        View::Front,
+        View::Back,
+        View::Left,
+        View::Right,
+        View::Top,
+        View::ThreeQuarter,
+    ];
+
+    /// The name used on the command line and in manifests, such as `three-quarter`.
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Front => "front",
+            View::Back => "back",
+            View::Left => "left",
+            View::Right => "right",
+            View::Top => "top",
+            View::ThreeQuarter => "three-quarter",
+        }
+    }
+
+    /// Parses a view's name.
+    pub fn from_name(name: &str) -> Option<View> {
+        View::ALL.into_iter().find(|v| v.name() == name)
+    }
+
     /// The view's (yaw, pitch) in degrees: yaw turns the camera from +Z toward +X around +Y,
     /// pitch raises it above the horizon.
     pub fn yaw_pitch_deg(self) -> (f32, f32) {

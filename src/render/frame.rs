@@ -23,9 +23,10 @@ use rayon::prelude::*;
 use tiny_skia::Pixmap;
 
 use super::camera::Camera;
+use super::color::{ENCODE_STEPS, LINEAR_TO_SRGB, SRGB_TO_LINEAR};
+use super::draw::Draw;
 use super::raster::{ClipVertex, ScreenVertex, Tri, Viewport};
-use super::scene::Draw;
-use super::shade::{Footprint, Shader, ENCODE_STEPS, LINEAR_TO_SRGB, SRGB_TO_LINEAR};
+use super::shade::{Footprint, Shader};
 use crate::model::mesh::AlphaMode;
 
 /// Pixel rows per band.

@@ -11,7 +11,7 @@ use glam::{Vec2, Vec3, Vec4};
 use tiny_skia::{Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
 use super::camera::Camera;
-use super::{Marker, MarkerKind};
+use super::options::{Marker, MarkerKind};
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::{Bounds, Rig};
 

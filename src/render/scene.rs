@@ -7,37 +7,16 @@
 //! blended joint matrix, which [`Mirror`] records only when some joint matrix actually mirrors
 //! (otherwise every blend of positive-determinant matrices is taken as positive, the usual case).
 
-use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec4};
+use glam::{Affine3A, Mat3A, Vec3, Vec4};
 
+use super::draw::{Draw, Mirror, TextureUse};
+use super::error::RenderWarning;
 use super::texture::Texture;
-use super::RenderError;
 use crate::model::geometry::{instance_geometry, GeometryScratch};
-use crate::model::mesh::{AlphaMode, Influences, Primitive, Topology, Wrap};
+use crate::model::mesh::{AlphaMode, Influences, Primitive, Topology};
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::Rig;
 use crate::model::skin::SkinnedVertices;
-
-/// Which vertices of a primitive are mirrored by their transform.
-#[derive(Debug, Clone)]
-pub(crate) enum Mirror {
-    /// All or none.
-    Uniform(bool),
-    /// Per vertex.
-    PerVertex(Vec<bool>),
-}
-
-impl Mirror {
-    /// Whether a triangle is mirrored: the majority of its vertices decides.
-    #[inline]
-    pub fn triangle(&self, [a, b, c]: [u32; 3]) -> bool {
-        match self {
-            Mirror::Uniform(m) => *m,
-            Mirror::PerVertex(v) => {
-                (v[a as usize] as u8 + v[b as usize] as u8 + v[c as usize] as u8) >= 2
-            }
-        }
-    }
-}
 
 /// One drawn primitive's posed geometry.
 #[derive(Debug)]
@@ -52,50 +31,20 @@ struct Part {
 #[derive(Debug)]
 pub(crate) struct Scene {
     parts: Vec<Part>,
-    /// Decoded images, by index into `rig.images`; `None` when no drawn material uses one.
-    textures: Vec<Option<Texture>>,
-}
-
-/// A base colour texture as a draw samples it.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct TextureUse<'a> {
-    pub texture: &'a Texture,
-    pub wrap_s: Wrap,
-    pub wrap_t: Wrap,
-}
-
-/// A primitive ready to rasterise and shade.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Draw<'a> {
-    /// World-space positions.
-    pub positions: &'a [Vec3],
-    /// World-space unit normals (flat shading without them).
-    pub normals: Option<&'a [Vec3]>,
-    /// `TEXCOORD_0`.
-    pub uv: Option<&'a [Vec2]>,
-    /// `COLOR_0` (linear RGBA).
-    pub colors: Option<&'a [Vec4]>,
-    /// The triangles.
-    pub triangles: &'a [[u32; 3]],
-    /// Which vertices are mirrored.
-    pub mirror: &'a Mirror,
-    /// `baseColorFactor`.
-    pub base_color: Vec4,
-    /// `baseColorTexture` when it reads `TEXCOORD_0` and the primitive has it.
-    pub texture: Option<TextureUse<'a>>,
-    /// Alpha mode.
-    pub alpha: AlphaMode,
-    /// Whether back faces are drawn.
-    pub double_sided: bool,
+    /// Decoded images, by index into `rig.images`: `None` when no drawn material uses one,
+    /// `Some(None)` when it could not be read or decoded (the mesh is drawn untextured).
+    textures: Vec<Option<Option<Texture>>>,
 }
 
 impl Scene {
-    /// Poses every mesh instance of `rig` and decodes the textures its materials use.
-    pub fn build(rig: &Rig, world: &WorldTransforms) -> Result<Scene, RenderError> {
+    /// Poses every mesh instance of `rig` and decodes the textures its materials use; a
+    /// texture that cannot be read or decoded is left out with one warning.
+    pub fn build(rig: &Rig, world: &WorldTransforms) -> (Scene, Vec<RenderWarning>) {
         let mut scratch = GeometryScratch::default();
         let mut joints = Vec::new();
         let mut parts = Vec::new();
-        let mut textures: Vec<Option<Texture>> = vec![None; rig.images.len()];
+        let mut textures: Vec<Option<Option<Texture>>> = vec![None; rig.images.len()];
+        let mut warnings = Vec::new();
         for (i, inst) in rig.instances.iter().enumerate() {
             let mut geometry = Vec::new();
             instance_geometry(rig, world, inst, &mut scratch, &mut geometry);
@@ -114,9 +63,18 @@ impl Scene {
                 };
                 if let Some(t) = texture_of(rig, prim) {
                     if textures[t].is_none() {
-                        let texture = Texture::decode(&rig.images[t])
-                            .map_err(|message| RenderError::Image { index: t, message })?;
-                        textures[t] = Some(texture);
+                        let decoded = Texture::decode(&rig.images[t]);
+                        textures[t] = Some(match decoded {
+                            Ok(texture) => Some(texture),
+                            Err(error) => {
+                                warnings.push(RenderWarning::Texture {
+                                    image: t,
+                                    image_source: rig.images[t].source.clone(),
+                                    error,
+                                });
+                                None
+                            }
+                        });
                     }
                 }
                 parts.push(Part {
@@ -127,7 +85,7 @@ impl Scene {
                 });
             }
         }
-        Ok(Scene { parts, textures })
+        (Scene { parts, textures }, warnings)
     }
 
     /// Every posed vertex position.
@@ -148,7 +106,7 @@ impl Scene {
                 let texture = texture_of(rig, prim).and_then(|t| {
                     let r = material?.base_color_texture.as_ref()?;
                     Some(TextureUse {
-                        texture: self.textures[t].as_ref()?,
+                        texture: self.textures[t].as_ref()?.as_ref()?,
                         wrap_s: r.wrap_s,
                         wrap_t: r.wrap_t,
                     })

@@ -10,14 +10,12 @@
 //! to the left of the camera (Lambert) plus a sky/ground hemisphere ambient, so silhouettes turn
 //! darker than the flat background and the form reads from any view. Everything is computed in
 //! linear light: glTF's factors and vertex colours are linear, textures are sRGB-encoded and
-//! decoded by [`SRGB_TO_LINEAR`]; the image is encoded back to sRGB by [`linear_to_srgb8`].
-
-use std::sync::LazyLock;
+//! decoded by [`super::color`]'s table; the image is encoded back to sRGB there too.
 
 use glam::{Vec3, Vec3A, Vec4};
 
+use super::draw::Draw;
 use super::raster::Tri;
-use super::scene::Draw;
 use crate::model::mesh::AlphaMode;
 
 /// The key light's strength.
@@ -26,43 +24,6 @@ const KEY: f32 = 0.78;
 const SKY: f32 = 0.30;
 /// Ambient light from below.
 const GROUND: f32 = 0.10;
-
-/// sRGB 8-bit code to linear intensity.
-pub(crate) static SRGB_TO_LINEAR: LazyLock<[f32; 256]> = LazyLock::new(|| {
-    std::array::from_fn(|i| {
-        let c = i as f32 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    })
-});
-
-/// Entries of the linear-to-sRGB table: fine enough that neighbouring entries never skip an
-/// 8-bit code.
-pub(crate) const ENCODE_STEPS: usize = 4096;
-
-/// Linear intensity in steps of 1/[`ENCODE_STEPS`] to an sRGB 8-bit code.
-pub(crate) static LINEAR_TO_SRGB: LazyLock<Vec<u8>> = LazyLock::new(|| {
-    (0..=ENCODE_STEPS)
-        .map(|i| {
-            let l = i as f32 / ENCODE_STEPS as f32;
-            let c = if l <= 0.003_130_8 {
-                l * 12.92
-            } else {
-                1.055 * l.powf(1.0 / 2.4) - 0.055
-            };
-            (c * 255.0 + 0.5) as u8
-        })
-        .collect()
-});
-
-/// Linear intensity (clamped to [0, 1]) to an sRGB 8-bit code.
-#[inline]
-pub(crate) fn linear_to_srgb8(l: f32) -> u8 {
-    LINEAR_TO_SRGB[(l.clamp(0.0, 1.0) * ENCODE_STEPS as f32 + 0.5) as usize]
-}
 
 /// The area a shading result stands for, which picks the texture's mip level.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -178,16 +139,6 @@ fn light(n: Vec3A, key: Vec3A) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn srgb_tables_round_trip_every_code() {
-        for i in 0..=255u8 {
-            assert_eq!(linear_to_srgb8(SRGB_TO_LINEAR[i as usize]), i);
-        }
-        assert_eq!(linear_to_srgb8(-1.0), 0);
-        assert_eq!(linear_to_srgb8(7.0), 255);
-        assert_eq!(linear_to_srgb8(f32::NAN), 0);
-    }
 
     #[test]
     fn surfaces_facing_the_key_light_are_brightest_and_none_are_black() {

@@ -9,7 +9,8 @@
 
 use glam::{Vec2, Vec4};
 
-use super::shade::{linear_to_srgb8, SRGB_TO_LINEAR};
+use super::color::{linear_to_srgb8, SRGB_TO_LINEAR};
+use super::error::TextureError;
 use crate::model::mesh::{ImageData, ImageSource, Wrap};
 
 /// One mip level.
@@ -29,21 +30,20 @@ pub(crate) struct Texture {
 
 impl Texture {
     /// Decodes `image` (PNG or JPEG, embedded or an external file).
-    pub fn decode(image: &ImageData) -> Result<Texture, String> {
+    pub fn decode(image: &ImageData) -> Result<Texture, TextureError> {
         let read;
         let bytes: &[u8] = match &image.source {
             ImageSource::Embedded(bytes) => bytes,
             ImageSource::File(path) => {
-                read = std::fs::read(path)
-                    .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+                read = std::fs::read(path).map_err(TextureError::Read)?;
                 &read
             }
         };
-        let decoded = image::load_from_memory(bytes).map_err(|e| format!("cannot decode: {e}"))?;
+        let decoded = ::image::load_from_memory(bytes).map_err(TextureError::Decode)?;
         let rgba = decoded.to_rgba8();
         let (width, height) = rgba.dimensions();
         if width == 0 || height == 0 {
-            return Err("the image is empty".into());
+            return Err(TextureError::Empty);
         }
         let texels = rgba.pixels().map(|p| p.0).collect();
         Ok(Texture::from_level(width, height, texels))

@@ -137,3 +137,26 @@ pub fn write_gltf(doc: &Value) -> (tempfile::TempDir, PathBuf) {
     std::fs::write(&path, serde_json::to_vec_pretty(doc).unwrap()).unwrap();
     (dir, path)
 }
+
+/// A square facing +Z with UVs and a base colour texture whose image is `image` (a member
+/// object such as `{"uri": "default.bmp"}`).
+pub fn textured_square(image: Value) -> Value {
+    let mut b = Builder::default();
+    let pos = b.floats(
+        "VEC3",
+        &[
+            -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
+        ],
+    );
+    let uv = b.floats("VEC2", &[0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    let indices = b.ints("SCALAR", U16, &[0, 1, 2, 0, 2, 3], false);
+    b.document(json!({
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos, "TEXCOORD_0": uv}, "indices": indices, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.2, 0.2, 1.0], "baseColorTexture": {"index": 0}}}],
+        "textures": [{"source": 0}],
+        "images": [image],
+    }))
+}

@@ -1,0 +1,565 @@
+//! The preview pipeline: FK, the posed scene, a camera framing it, rasterised meshes, then the
+//! vector overlays.
+
+use glam::Vec3;
+use tiny_skia::Pixmap;
+
+use super::camera::Camera;
+use super::error::{RenderError, RenderWarning};
+use super::frame::draw_meshes;
+use super::options::RenderOptions;
+use super::overlay::{grid, markers, skeleton};
+use super::scene::Scene;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::{Bounds, Rig};
+
+/// A rendered preview and what it had to draw around.
+#[derive(Debug)]
+pub struct Rendered {
+    /// The image (premultiplied RGBA).
+    pub pixmap: Pixmap,
+    /// Problems drawn around, such as a texture that could not be read (one per image).
+    pub warnings: Vec<RenderWarning>,
+}
+
+/// Renders `rig` in `pose`. Errors only on options out of range, a pose of another rig, or a
+/// file camera that cannot be used; a texture that cannot be read or decoded is left out with
+/// a warning in [`Rendered::warnings`].
+pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendered, RenderError> {
+    options.validate()?;
+    if pose.locals.len() != rig.skeleton.len() {
+        return Err(RenderError::PoseMismatch {
+            pose: pose.locals.len(),
+            rig: rig.skeleton.len(),
+        });
+    }
+    let mut world = WorldTransforms::new(&rig.skeleton);
+    forward_kinematics(&rig.skeleton, pose, &mut world);
+    let (scene, warnings) = Scene::build(rig, &world);
+    let draws = scene.draws(rig);
+
+    // Frame what is drawn: the geometry, or the joints (or nodes) when there is none.
+    let mut points: Vec<Vec3> = scene.positions().collect();
+    let node = |i: usize| Vec3::from(world.matrices[i].translation);
+    if points.is_empty() || options.skeleton {
+        points.extend(
+            rig.skins
+                .iter()
+                .flat_map(|s| s.joints.iter().map(|&j| node(j))),
+        );
+    }
+    if points.is_empty() {
+        points.extend((0..rig.skeleton.len()).map(node));
+    }
+    points.extend(options.markers.iter().map(|m| m.position));
+    points.retain(|p| p.is_finite());
+
+    let (width, height) = (options.width, options.height);
+    let aspect = width as f32 / height as f32;
+    let camera = Camera::new(
+        &options.camera,
+        rig,
+        &world,
+        &points,
+        aspect,
+        options.margin,
+    )?;
+    let mut pixmap = Pixmap::new(width, height).ok_or(RenderError::Size { width, height })?;
+    pixmap.fill(options.background);
+    if options.grid {
+        let geometry = Bounds::of(scene.positions()).or_else(|| Bounds::of(points.iter().copied()));
+        if let Some(bounds) = geometry {
+            grid(&mut pixmap, &camera, &bounds);
+        }
+    }
+    draw_meshes(&draws, &camera, options.ssaa, &mut pixmap);
+    if options.skeleton {
+        skeleton(&mut pixmap, &camera, rig, &world);
+    }
+    markers(&mut pixmap, &camera, &options.markers);
+    Ok(Rendered { pixmap, warnings })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::mesh::{AlphaMode, Material, Mesh, Primitive, Topology};
+    use crate::model::rig::{CameraInfo, CameraProjection, MeshInstance};
+    use crate::model::skeleton::{RawNode, Skeleton};
+    use crate::model::transform::Trs;
+    use crate::render::camera::{CameraSpec, Projection, View};
+    use crate::render::options::{default_background, Marker, MarkerKind};
+    use glam::{Quat, Vec4};
+    use tiny_skia::Color;
+
+    /// A square of side `2·half` in the plane z = `z`, counter-clockwise seen from +Z unless
+    /// `clockwise`.
+    fn square(half: f32, z: f32, clockwise: bool, material: usize) -> Primitive {
+        let positions = vec![
+            Vec3::new(-half, -half, z),
+            Vec3::new(half, -half, z),
+            Vec3::new(half, half, z),
+            Vec3::new(-half, half, z),
+        ];
+        let mut triangles = vec![[0, 1, 2], [0, 2, 3]];
+        if clockwise {
+            triangles.iter_mut().for_each(|t| t.swap(1, 2));
+        }
+        Primitive {
+            positions,
+            normals: None,
+            tangents: None,
+            uv0: None,
+            colors: None,
+            influences: None,
+            triangles,
+            topology: Topology::Triangles,
+            material: Some(material),
+        }
+    }
+
+    fn material(rgba: [f32; 4], alpha_mode: AlphaMode, double_sided: bool) -> Material {
+        Material {
+            name: String::new(),
+            base_color: Vec4::from(rgba),
+            base_color_texture: None,
+            alpha_mode,
+            double_sided,
+        }
+    }
+
+    /// A static rig: one node with transform `node`, one mesh of `primitives`.
+    fn rig(primitives: Vec<Primitive>, materials: Vec<Material>, node: Trs) -> Rig {
+        let skeleton = Skeleton::build(&[RawNode {
+            name: "node".into(),
+            children: vec![],
+            rest: node,
+        }])
+        .unwrap();
+        Rig {
+            skeleton,
+            skins: vec![],
+            meshes: vec![Mesh {
+                name: String::new(),
+                primitives,
+            }],
+            instances: vec![MeshInstance {
+                node: 0,
+                mesh: 0,
+                skin: None,
+            }],
+            materials,
+            images: vec![],
+            animations: vec![],
+            cameras: vec![],
+        }
+    }
+
+    fn red() -> Material {
+        material([1.0, 0.0, 0.0, 1.0], AlphaMode::Opaque, false)
+    }
+
+    fn blue() -> Material {
+        material([0.0, 0.0, 1.0, 1.0], AlphaMode::Opaque, false)
+    }
+
+    fn front_ortho(size: u32) -> RenderOptions {
+        RenderOptions {
+            width: size,
+            height: size,
+            camera: CameraSpec::view(View::Front, Projection::Orthographic),
+            ..RenderOptions::default()
+        }
+    }
+
+    /// The pixel at (x, y) as premultiplied RGBA.
+    fn pixel(p: &Pixmap, x: u32, y: u32) -> [u8; 4] {
+        let c = p.pixel(x, y).unwrap();
+        [c.red(), c.green(), c.blue(), c.alpha()]
+    }
+
+    fn draw(rig: &Rig, options: &RenderOptions) -> Pixmap {
+        render(rig, &Pose::rest(&rig.skeleton), options)
+            .unwrap()
+            .pixmap
+    }
+
+    fn background() -> [u8; 4] {
+        let c = default_background().to_color_u8();
+        [c.red(), c.green(), c.blue(), c.alpha()]
+    }
+
+    #[test]
+    fn the_nearer_of_two_overlapping_squares_wins_in_either_draw_order() {
+        for near_first in [false, true] {
+            // Red is nearer (+Z faces the front camera), blue behind and larger.
+            let (near, far) = (square(0.5, 0.5, false, 0), square(1.0, -0.5, false, 1));
+            let prims = if near_first {
+                vec![near, far]
+            } else {
+                vec![far, near]
+            };
+            let p = draw(
+                &rig(prims, vec![red(), blue()], Trs::IDENTITY),
+                &front_ortho(32),
+            );
+            let [r, _, b, _] = pixel(&p, 16, 16);
+            assert!(
+                r > 100 && b == 0,
+                "centre {:?} (near first: {near_first})",
+                pixel(&p, 16, 16)
+            );
+            let [r, _, b, _] = pixel(&p, 3, 16);
+            assert!(
+                b > 100 && r == 0,
+                "edge {:?} (near first: {near_first})",
+                pixel(&p, 3, 16)
+            );
+        }
+    }
+
+    #[test]
+    fn back_faces_are_culled_unless_double_sided_and_mirrors_flip_the_winding() {
+        let centre = |prim: Primitive, m: Material, node: Trs| {
+            pixel(
+                &draw(&rig(vec![prim], vec![m], node), &front_ortho(16)),
+                8,
+                8,
+            )
+        };
+        let mirror = Trs {
+            scale: Vec3::new(-1.0, 1.0, 1.0),
+            ..Trs::IDENTITY
+        };
+        assert_ne!(
+            centre(square(1.0, 0.0, false, 0), red(), Trs::IDENTITY),
+            background(),
+            "front face"
+        );
+        assert_eq!(
+            centre(square(1.0, 0.0, true, 0), red(), Trs::IDENTITY),
+            background(),
+            "back face"
+        );
+        let two_sided = material([1.0, 0.0, 0.0, 1.0], AlphaMode::Opaque, true);
+        let lit_back = centre(square(1.0, 0.0, true, 0), two_sided, Trs::IDENTITY);
+        assert!(
+            lit_back[0] > 150,
+            "a double-sided back face is drawn and lit from its visible side: {lit_back:?}"
+        );
+        assert_ne!(
+            centre(square(1.0, 0.0, false, 0), red(), mirror),
+            background(),
+            "mirrored front face"
+        );
+        assert_eq!(
+            centre(square(1.0, 0.0, true, 0), red(), mirror),
+            background(),
+            "mirrored back face"
+        );
+        // Turned half round, the back face is the one facing the camera.
+        let turned = Trs {
+            rotation: Quat::from_rotation_y(std::f32::consts::PI),
+            ..Trs::IDENTITY
+        };
+        assert_ne!(
+            centre(square(1.0, 0.0, true, 0), red(), turned),
+            background(),
+            "turned back face"
+        );
+    }
+
+    #[test]
+    fn alpha_masks_cut_and_blending_mixes_over_what_is_behind() {
+        let behind = square(1.0, -0.5, false, 0);
+        let masked = material([0.0, 0.0, 1.0, 0.4], AlphaMode::Mask(0.5), false);
+        let p = draw(
+            &rig(
+                vec![behind.clone(), square(0.5, 0.5, false, 1)],
+                vec![red(), masked],
+                Trs::IDENTITY,
+            ),
+            &front_ortho(32),
+        );
+        assert_eq!(pixel(&p, 16, 16)[2], 0, "alpha 0.4 is below the cutoff 0.5");
+        let kept = material([0.0, 0.0, 1.0, 0.6], AlphaMode::Mask(0.5), false);
+        let p = draw(
+            &rig(
+                vec![behind.clone(), square(0.5, 0.5, false, 1)],
+                vec![red(), kept],
+                Trs::IDENTITY,
+            ),
+            &front_ortho(32),
+        );
+        assert_eq!(
+            pixel(&p, 16, 16)[0],
+            0,
+            "alpha 0.6 passes the cutoff and hides red"
+        );
+        let glass = material([0.0, 0.0, 1.0, 0.5], AlphaMode::Blend, false);
+        // Blended first in the file, still drawn over the opaque square behind it.
+        let p = draw(
+            &rig(
+                vec![square(0.5, 0.5, false, 1), behind],
+                vec![red(), glass],
+                Trs::IDENTITY,
+            ),
+            &front_ortho(32),
+        );
+        let [r, _, b, a] = pixel(&p, 16, 16);
+        assert!(
+            r > 60 && b > 60 && a == 255,
+            "a mix of red and blue: {:?}",
+            [r, b, a]
+        );
+    }
+
+    #[test]
+    fn a_transparent_background_leaves_uncovered_pixels_clear_and_edges_partial() {
+        let options = RenderOptions {
+            background: Color::TRANSPARENT,
+            ssaa: 4,
+            ..front_ortho(32)
+        };
+        let tri = Primitive {
+            triangles: vec![[0, 1, 2]],
+            ..square(1.0, 0.0, false, 0)
+        };
+        let p = draw(&rig(vec![tri], vec![red()], Trs::IDENTITY), &options);
+        // The triangle is the lower right half of the image, below the rising diagonal.
+        assert_eq!(pixel(&p, 3, 3), [0, 0, 0, 0], "above the diagonal");
+        assert_eq!(pixel(&p, 28, 28)[3], 255, "inside");
+        let partial = (0..32)
+            .filter(|&i| (1..255).contains(&pixel(&p, i, 31 - i)[3]))
+            .count();
+        assert!(
+            partial > 20,
+            "the diagonal edge is anti-aliased: {partial} partial pixels"
+        );
+    }
+
+    #[test]
+    fn invalid_options_are_rejected() {
+        let r = rig(vec![square(1.0, 0.0, false, 0)], vec![red()], Trs::IDENTITY);
+        let pose = Pose::rest(&r.skeleton);
+        let orbit = |yaw_deg: f32, fov_deg: f32| CameraSpec::Orbit {
+            yaw_deg,
+            pitch_deg: 0.0,
+            projection: Projection::Perspective { fov_deg },
+        };
+        let marker = Marker {
+            position: Vec3::new(f32::NAN, 0.0, 0.0),
+            color: Color::BLACK,
+            kind: MarkerKind::Target,
+        };
+        let cases: Vec<(RenderOptions, RenderError)> = vec![
+            (
+                RenderOptions {
+                    width: 0,
+                    ..Default::default()
+                },
+                RenderError::Size {
+                    width: 0,
+                    height: 512,
+                },
+            ),
+            (
+                RenderOptions {
+                    height: 8193,
+                    ..Default::default()
+                },
+                RenderError::Size {
+                    width: 512,
+                    height: 8193,
+                },
+            ),
+            (
+                RenderOptions {
+                    ssaa: 0,
+                    ..Default::default()
+                },
+                RenderError::Ssaa(0),
+            ),
+            (
+                RenderOptions {
+                    ssaa: 9,
+                    ..Default::default()
+                },
+                RenderError::Ssaa(9),
+            ),
+            (
+                RenderOptions {
+                    margin: 0.5,
+                    ..Default::default()
+                },
+                RenderError::Margin(0.5),
+            ),
+            (
+                RenderOptions {
+                    camera: orbit(f32::NAN, 30.0),
+                    ..Default::default()
+                },
+                RenderError::Orbit("yaw and pitch must be finite"),
+            ),
+            (
+                RenderOptions {
+                    camera: orbit(0.0, 180.0),
+                    ..Default::default()
+                },
+                RenderError::Orbit("the field of view must be more than 0° and less than 180°"),
+            ),
+            (
+                RenderOptions {
+                    camera: CameraSpec::File(0),
+                    ..Default::default()
+                },
+                RenderError::NoCamera { index: 0, count: 0 },
+            ),
+            (
+                RenderOptions {
+                    markers: vec![marker],
+                    ..Default::default()
+                },
+                RenderError::Marker(0),
+            ),
+        ];
+        for (options, error) in cases {
+            assert_eq!(render(&r, &pose, &options).unwrap_err(), error);
+        }
+        let wrong_pose = Pose { locals: vec![] };
+        assert_eq!(
+            render(&r, &wrong_pose, &RenderOptions::default()).unwrap_err(),
+            RenderError::PoseMismatch { pose: 0, rig: 1 }
+        );
+    }
+
+    #[test]
+    fn a_file_camera_looks_down_its_node_minus_z_and_bad_ones_are_refused() {
+        // Two nodes: the square, and a camera 5 units in front of it looking back at it.
+        let skeleton = Skeleton::build(&[
+            RawNode {
+                name: "square".into(),
+                children: vec![],
+                rest: Trs::IDENTITY,
+            },
+            RawNode {
+                name: "camera".into(),
+                children: vec![],
+                rest: Trs {
+                    translation: Vec3::new(0.0, 0.0, 5.0),
+                    ..Trs::IDENTITY
+                },
+            },
+        ])
+        .unwrap();
+        let perspective = |yfov: f32| CameraProjection::Perspective {
+            yfov,
+            aspect_ratio: None,
+            znear: 0.1,
+            zfar: None,
+        };
+        let mut r = rig(vec![square(1.0, 0.0, false, 0)], vec![red()], Trs::IDENTITY);
+        r.skeleton = skeleton;
+        r.cameras = vec![
+            CameraInfo {
+                name: "view".into(),
+                node: Some(1),
+                projection: perspective(0.5),
+            },
+            CameraInfo {
+                name: "unplaced".into(),
+                node: None,
+                projection: perspective(0.5),
+            },
+            CameraInfo {
+                name: "flat".into(),
+                node: Some(1),
+                projection: perspective(0.0),
+            },
+        ];
+        let options = |n| RenderOptions {
+            width: 32,
+            height: 32,
+            camera: CameraSpec::File(n),
+            ..RenderOptions::default()
+        };
+        let p = draw(&r, &options(0));
+        // tan(0.25)·5 ≈ 1.28 > 1: the square fills most of the image but not its corners.
+        assert!(pixel(&p, 16, 16)[0] > 100);
+        assert_eq!(pixel(&p, 0, 0), background());
+        let pose = Pose::rest(&r.skeleton);
+        assert_eq!(
+            render(&r, &pose, &options(1)).unwrap_err(),
+            RenderError::UnplacedCamera { index: 1 }
+        );
+        assert!(matches!(
+            render(&r, &pose, &options(2)).unwrap_err(),
+            RenderError::BadCamera { index: 2, .. }
+        ));
+    }
+
+    #[test]
+    fn geometry_behind_the_camera_and_far_off_screen_is_clipped_not_drawn_wild() {
+        // A camera at the origin looking down -Z; a floor-like square reaching from behind the
+        // camera to far in front, and a huge wall in front (both need clipping).
+        let skeleton = Skeleton::build(&[
+            RawNode {
+                name: "mesh".into(),
+                children: vec![],
+                rest: Trs::IDENTITY,
+            },
+            RawNode {
+                name: "camera".into(),
+                children: vec![],
+                rest: Trs::IDENTITY,
+            },
+        ])
+        .unwrap();
+        let floor = Primitive {
+            positions: vec![
+                Vec3::new(-1.0, -1.0, 5.0),
+                Vec3::new(1.0, -1.0, 5.0),
+                Vec3::new(1.0, -1.0, -50.0),
+                Vec3::new(-1.0, -1.0, -50.0),
+            ],
+            // Counter-clockwise seen from above (+Y).
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            ..square(1.0, 0.0, false, 0)
+        };
+        let mut r = rig(
+            vec![floor, square(1.0e4, -100.0, false, 1)],
+            vec![red(), blue()],
+            Trs::IDENTITY,
+        );
+        r.skeleton = skeleton;
+        r.cameras = vec![CameraInfo {
+            name: String::new(),
+            node: Some(1),
+            projection: CameraProjection::Perspective {
+                yfov: 1.0,
+                aspect_ratio: None,
+                znear: 0.1,
+                zfar: None,
+            },
+        }];
+        let options = RenderOptions {
+            width: 32,
+            height: 32,
+            camera: CameraSpec::File(0),
+            ..RenderOptions::default()
+        };
+        let p = draw(&r, &options);
+        // The floor fills the bottom of the image up to its horizon, the wall the rest.
+        let [_, _, b, _] = pixel(&p, 16, 2);
+        assert!(b > 100, "wall at the top: {:?}", pixel(&p, 16, 2));
+        for y in [20, 31] {
+            let [red, _, blue, _] = pixel(&p, 16, y);
+            assert!(
+                red > 30 && blue == 0,
+                "floor at row {y}: {:?}",
+                pixel(&p, 16, y)
+            );
+        }
+    }
+}
