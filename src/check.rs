@@ -17,25 +17,35 @@
 //! view = "front"
 //! max_diff_percent = 0.05
 //! ```
-//! Paths are relative to the manifest. Cases run in parallel; results come back in manifest
-//! order and depend only on the inputs.
+//! Paths are relative to the manifest; a golden must lie inside the manifest's folder (a
+//! relative path without `..`), so blessing never writes elsewhere. Cases run in parallel;
+//! results come back in manifest order and depend only on the inputs. A case that cannot run
+//! (a model that does not load, a bad pose file) is an error case and the others still run.
 
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 use std::time::Instant;
 
 use serde::Deserialize;
 
-use crate::diff::{diff, DiffOptions, DiffStats, Tolerance};
-use crate::image_io::Rgba;
+use crate::gltf_io::GltfError;
+use crate::image::diff::{DiffOptions, DiffStats, Tolerance, ToleranceError};
+use crate::image::golden::{self, Evidence, GoldenError, Outcome};
+use crate::image::io::Rgba;
 use crate::model::pose::Pose;
-use crate::render::{render, CameraSpec, Projection, RenderOptions, View, DEFAULT_FOV_DEG};
+use crate::pose_file::{parse_pose, PoseFileError};
+use crate::posing::{PoseEdits, PosingError};
+use crate::render::{
+    render, CameraSpec, Projection, RenderError, RenderOptions, View, DEFAULT_FOV_DEG,
+    THUMBNAIL_SIZE,
+};
+use crate::ErrorChain;
 
 /// Settings a case may give, and `[defaults]` may give for all.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseSettings {
-    /// Image size `[w, h]` (default 256×256).
-    pub size: Option<[u32; 2]>,
+    /// Image size `[w, h]`: exactly two numbers (default 256×256).
+    pub size: Option<Vec<u32>>,
     /// View name: front, back, left, right, top, three-quarter (default three-quarter).
     pub view: Option<String>,
     /// Orthographic projection.
@@ -88,33 +98,134 @@ pub struct Manifest {
     pub dir: PathBuf,
 }
 
-/// Reads and checks a manifest; errors name the line and column.
-pub fn load_manifest(path: &Path) -> Result<Manifest, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let mut manifest: Manifest = toml::from_str(&text).map_err(|e| {
-        let at = e
-            .span()
-            .map(|s| line_column(&text, s.start))
-            .map_or(String::new(), |(l, c)| format!("line {l}, column {c}: "));
-        format!("{}: {at}{}", path.display(), e.message())
+/// A manifest that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ManifestError {
+    /// The file cannot be read.
+    #[error("{}: cannot read", path.display())]
+    Read {
+        /// The manifest.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not TOML, or not a manifest's shape.
+    #[error("{}: {}{message}", path.display(), at.map_or(String::new(), |(l, c)| format!("line {l}, column {c}: ")))]
+    Syntax {
+        /// The manifest.
+        path: PathBuf,
+        /// Line and column, when the parser knows them.
+        at: Option<(usize, usize)>,
+        /// What is wrong.
+        message: String,
+    },
+    /// No `[[case]]`.
+    #[error("{}: the manifest has no [[case]]", path.display())]
+    NoCases {
+        /// The manifest.
+        path: PathBuf,
+    },
+    /// Two cases share a name.
+    #[error("{}: case[{index}]: the name {name:?} is used twice", path.display())]
+    DuplicateName {
+        /// The manifest.
+        path: PathBuf,
+        /// The second case's position.
+        index: usize,
+        /// The name.
+        name: String,
+    },
+    /// A golden outside the manifest's folder.
+    #[error("{}: case {case:?}: golden {}: must be a relative path inside the manifest's folder (no leading / and no ..)", path.display(), golden.display())]
+    GoldenOutside {
+        /// The manifest.
+        path: PathBuf,
+        /// The case.
+        case: String,
+        /// The golden as written.
+        golden: PathBuf,
+    },
+    /// Settings that cannot be used, in `[defaults]` (`case` is `None`) or a case.
+    #[error("{}: {}", path.display(), case.as_ref().map_or("defaults".to_string(), |c| format!("case {c:?}")))]
+    Settings {
+        /// The manifest.
+        path: PathBuf,
+        /// The case, or `None` for `[defaults]`.
+        case: Option<String>,
+        /// What is wrong.
+        #[source]
+        problem: SettingsError,
+    },
+}
+
+/// Render or comparison settings that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SettingsError {
+    /// A size that is not two numbers.
+    #[error("size must be [width, height]: two numbers, not {0}")]
+    Size(usize),
+    /// An unknown view name.
+    #[error("unknown view {0:?} ({names})", names = View::ALL.map(View::name).join(", "))]
+    View(String),
+    /// A render option out of range.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// A tolerance out of range.
+    #[error(transparent)]
+    Tolerance(#[from] ToleranceError),
+}
+
+/// Whether `golden` is a relative path that stays inside its base folder.
+fn stays_inside(golden: &Path) -> bool {
+    golden
+        .components()
+        .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+        && golden
+            .components()
+            .any(|c| matches!(c, Component::Normal(_)))
+}
+
+/// Reads and checks a manifest; errors name the line and column, or the case and key.
+pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut manifest: Manifest = toml::from_str(&text).map_err(|e| ManifestError::Syntax {
+        path: path.to_path_buf(),
+        at: e.span().map(|s| line_column(&text, s.start)),
+        message: e.message().to_string(),
     })?;
     manifest.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let bad_settings = |case: Option<&Case>, problem| ManifestError::Settings {
+        path: path.to_path_buf(),
+        case: case.map(|c| c.name.clone()),
+        problem,
+    };
+    settings(&manifest.defaults, &CaseSettings::default()).map_err(|p| bad_settings(None, p))?;
+    if manifest.cases.is_empty() {
+        return Err(ManifestError::NoCases {
+            path: path.to_path_buf(),
+        });
+    }
     let mut seen = std::collections::HashSet::new();
     for (i, c) in manifest.cases.iter().enumerate() {
         if !seen.insert(c.name.as_str()) {
-            return Err(format!(
-                "{}: case[{i}]: the name {:?} is used twice",
-                path.display(),
-                c.name
-            ));
+            return Err(ManifestError::DuplicateName {
+                path: path.to_path_buf(),
+                index: i,
+                name: c.name.clone(),
+            });
         }
-        if let Err(e) = settings(&manifest.defaults, &c.settings) {
-            return Err(format!("{}: case {:?}: {e}", path.display(), c.name));
+        if !stays_inside(&c.golden) {
+            return Err(ManifestError::GoldenOutside {
+                path: path.to_path_buf(),
+                case: c.name.clone(),
+                golden: c.golden.clone(),
+            });
         }
-    }
-    if let Err(e) = settings(&manifest.defaults, &CaseSettings::default()) {
-        return Err(format!("{}: defaults: {e}", path.display()));
+        settings(&manifest.defaults, &c.settings).map_err(|p| bad_settings(Some(c), p))?;
     }
     Ok(manifest)
 }
@@ -130,15 +241,18 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 pub fn settings(
     defaults: &CaseSettings,
     case: &CaseSettings,
-) -> Result<(RenderOptions, Tolerance), String> {
+) -> Result<(RenderOptions, Tolerance), SettingsError> {
     let pick = |a: &Option<_>, b: &Option<_>| a.clone().or(b.clone());
-    let [width, height] = case.size.or(defaults.size).unwrap_or([256, 256]);
+    let (width, height) = match case.size.as_ref().or(defaults.size.as_ref()) {
+        None => (THUMBNAIL_SIZE, THUMBNAIL_SIZE),
+        Some(size) => match size[..] {
+            [w, h] => (w, h),
+            _ => return Err(SettingsError::Size(size.len())),
+        },
+    };
     let view = match pick(&case.view, &defaults.view) {
         None => View::ThreeQuarter,
-        Some(name) => View::from_name(&name).ok_or_else(|| {
-            let names: Vec<&str> = View::ALL.iter().map(|v| v.name()).collect();
-            format!("unknown view {name:?} ({})", names.join(", "))
-        })?,
+        Some(name) => View::from_name(&name).ok_or(SettingsError::View(name))?,
     };
     let projection = if case.ortho.or(defaults.ortho).unwrap_or(false) {
         Projection::Orthographic
@@ -157,11 +271,11 @@ pub fn settings(
         options.ssaa = s;
     }
     options.skeleton = case.skeleton.or(defaults.skeleton).unwrap_or(false);
-    options.validate().map_err(|e| e.to_string())?;
-    let threshold = case.threshold.or(defaults.threshold).unwrap_or(0.1);
-    if !(0.0..=1.0).contains(&threshold) {
-        return Err(format!("threshold {threshold} must be between 0 and 1"));
-    }
+    options.validate()?;
+    let threshold = case
+        .threshold
+        .or(defaults.threshold)
+        .unwrap_or(DiffOptions::DEFAULT_THRESHOLD);
     let tolerance = Tolerance {
         options: DiffOptions {
             threshold,
@@ -173,6 +287,7 @@ pub fn settings(
             .unwrap_or(0),
         max_diff_percent: case.max_diff_percent.or(defaults.max_diff_percent),
     };
+    tolerance.validate()?;
     Ok((options, tolerance))
 }
 
@@ -195,10 +310,15 @@ pub enum Partition {
     },
 }
 
+/// A partition that is not `hash:K/N` or `count:K/N` with 1 ≤ K ≤ N.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("partition {0:?} must be hash:K/N or count:K/N with 1 <= K <= N")]
+pub struct PartitionError(pub String);
+
 impl std::str::FromStr for Partition {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("partition {s:?} must be hash:K/N or count:K/N with 1 <= K <= N");
+    type Err = PartitionError;
+    fn from_str(s: &str) -> Result<Self, PartitionError> {
+        let bad = || PartitionError(s.to_string());
         let (kind, rest) = s.split_once(':').ok_or_else(bad)?;
         let (k, n) = rest.split_once('/').ok_or_else(bad)?;
         let (k, n): (u32, u32) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
@@ -272,12 +392,65 @@ pub struct CaseResult {
     pub actual: Option<PathBuf>,
     /// Where the diff image was written (failures only).
     pub diff: Option<PathBuf>,
+    /// What the render drew around (a texture it could not read), one sentence each.
+    pub warnings: Vec<String>,
     /// Wall time in milliseconds.
     pub time_ms: f64,
 }
 
+/// Why a case could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    /// Its settings are out of range.
+    #[error("settings")]
+    Settings(#[source] SettingsError),
+    /// The model does not load.
+    #[error("the model does not load")]
+    Model(#[source] GltfError),
+    /// The pose file cannot be read.
+    #[error("{}: cannot read", path.display())]
+    PoseRead {
+        /// The pose file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The pose file is not valid.
+    #[error("the pose file is not valid")]
+    PoseFile(#[source] PoseFileError),
+    /// The pose does not apply to the model.
+    #[error("the pose does not apply to {}", model.display())]
+    Posing {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: Box<PosingError>,
+    },
+    /// The render failed.
+    #[error("{}: cannot render", model.display())]
+    Render {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: RenderError,
+    },
+    /// The comparison failed.
+    #[error("golden {}", golden.display())]
+    Golden {
+        /// The golden.
+        golden: PathBuf,
+        /// Why.
+        #[source]
+        source: GoldenError,
+    },
+}
+
 /// Runs one case: render, compare, and write ACTUAL/DIFF under `out` on failure; with `bless`
-/// write the golden when it is missing or differs.
+/// write the golden when it is missing or differs. Never fails: a case that cannot run is an
+/// error case.
 pub fn run_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> CaseResult {
     let start = Instant::now();
     let golden = manifest.dir.join(&case.golden);
@@ -289,114 +462,96 @@ pub fn run_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> Ca
         golden: golden.clone(),
         actual: None,
         diff: None,
+        warnings: Vec::new(),
         time_ms: 0.0,
     };
-    let outcome = (|| -> Result<(), String> {
-        let (options, tolerance) = settings(&manifest.defaults, &case.settings)?;
-        let actual = render_case(manifest, case, &options)?;
-        let expected = match golden.exists() {
-            true => Some(Rgba::read(&golden)?),
-            false => None,
-        };
-        let safe = sanitize(&case.name);
-        let (actual_path, diff_path) = (
-            out.join(format!("{safe}.actual.png")),
-            out.join(format!("{safe}.diff.png")),
-        );
-        let write_failure =
-            |result: &mut CaseResult, diff_image: Option<Rgba>| -> Result<(), String> {
-                std::fs::create_dir_all(out)
-                    .map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
-                actual.write_png(&actual_path)?;
-                result.actual = Some(actual_path.clone());
-                if let Some(d) = diff_image {
-                    d.write_png(&diff_path)?;
-                    result.diff = Some(diff_path.clone());
-                }
-                Ok(())
-            };
-        let Some(expected) = expected else {
-            if bless {
-                return bless_golden(&mut result, &actual, &golden, "was missing");
-            }
-            result.status = Status::Missing;
-            result.message = format!(
-                "no golden at {}; run with --bless to create it",
-                golden.display()
-            );
-            return write_failure(&mut result, None);
-        };
-        if (expected.width, expected.height) != (actual.width, actual.height) {
-            if bless {
-                return bless_golden(&mut result, &actual, &golden, "had another size");
-            }
-            result.status = Status::Fail;
-            result.message = format!(
-                "size differs: golden {}x{}, render {}x{}",
-                expected.width, expected.height, actual.width, actual.height
-            );
-            return write_failure(&mut result, None);
-        }
-        let mut pixels = vec![0u8; actual.pixels.len()];
-        let stats = diff(
-            &expected.view(),
-            &actual.view(),
-            &tolerance.options,
-            Some(&mut pixels),
-        );
-        result.stats = Some(stats);
-        if tolerance.accepts(&stats) {
-            result.status = Status::Pass;
-            result.message = format!(
-                "{} pixels differ ({:.3}%)",
-                stats.diff_pixels, stats.diff_percent
-            );
-            return Ok(());
-        }
-        if bless {
-            return bless_golden(&mut result, &actual, &golden, "differed");
-        }
-        result.status = Status::Fail;
-        result.message = format!(
-            "{} pixels differ ({:.3}%), {} anti-aliased; allowed {}{}",
-            stats.diff_pixels,
-            stats.diff_percent,
-            stats.aa_pixels,
-            tolerance.max_diff_pixels,
-            tolerance
-                .max_diff_percent
-                .map_or(String::new(), |p| format!(" or {p}%"))
-        );
-        write_failure(
-            &mut result,
-            Some(Rgba {
-                width: actual.width,
-                height: actual.height,
-                pixels,
-            }),
-        )
-    })();
-    if let Err(e) = outcome {
+    if let Err(e) = compare_case(manifest, case, &golden, out, bless, &mut result) {
         result.status = Status::Error;
-        result.message = e;
+        result.message = ErrorChain(&e).to_string();
     }
     result.time_ms = start.elapsed().as_secs_f64() * 1e3;
     result
 }
 
-fn bless_golden(
-    result: &mut CaseResult,
-    actual: &Rgba,
+fn compare_case(
+    manifest: &Manifest,
+    case: &Case,
     golden: &Path,
-    why: &str,
-) -> Result<(), String> {
-    if let Some(dir) = golden.parent() {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
-    }
-    actual.write_png(golden)?;
-    result.status = Status::Blessed;
-    result.message = format!("golden written ({why})");
+    out: &Path,
+    bless: bool,
+    result: &mut CaseResult,
+) -> Result<(), CaseError> {
+    let (options, tolerance) =
+        settings(&manifest.defaults, &case.settings).map_err(CaseError::Settings)?;
+    let actual = render_case(manifest, case, &options, &mut result.warnings)?;
+    let safe = sanitize(&case.name);
+    let evidence = Evidence {
+        actual: out.join(format!("{safe}.actual.png")),
+        diff: out.join(format!("{safe}.diff.png")),
+    };
+    let outcome =
+        golden::compare(&actual, golden, &tolerance, bless, &evidence).map_err(|source| {
+            CaseError::Golden {
+                golden: golden.to_path_buf(),
+                source,
+            }
+        })?;
+    let (status, message) = match outcome {
+        Outcome::Pass(stats) => {
+            result.stats = Some(stats);
+            (
+                Status::Pass,
+                format!(
+                    "{} pixels differ ({:.3}%)",
+                    stats.diff_pixels, stats.diff_percent
+                ),
+            )
+        }
+        Outcome::Blessed(why) => (
+            Status::Blessed,
+            format!("golden written ({})", why.describe()),
+        ),
+        Outcome::Missing => {
+            result.actual = Some(evidence.actual);
+            (
+                Status::Missing,
+                format!(
+                    "no golden at {}; run with --bless to create it",
+                    golden.display()
+                ),
+            )
+        }
+        Outcome::OtherSize {
+            golden: (gw, gh),
+            actual: (aw, ah),
+        } => {
+            result.actual = Some(evidence.actual);
+            (
+                Status::Fail,
+                format!("size differs: golden {gw}x{gh}, render {aw}x{ah}"),
+            )
+        }
+        Outcome::Differs(stats) => {
+            result.stats = Some(stats);
+            result.actual = Some(evidence.actual);
+            result.diff = Some(evidence.diff);
+            (
+                Status::Fail,
+                format!(
+                    "{} pixels differ ({:.3}%), {} anti-aliased; allowed {}{}",
+                    stats.diff_pixels,
+                    stats.diff_percent,
+                    stats.aa_pixels,
+                    tolerance.max_diff_pixels,
+                    tolerance
+                        .max_diff_percent
+                        .map_or(String::new(), |p| format!(" or {p}%"))
+                ),
+            )
+        }
+    };
+    result.status = status;
+    result.message = message;
     Ok(())
 }
 
@@ -413,27 +568,43 @@ fn sanitize(name: &str) -> String {
         .collect()
 }
 
-fn render_case(manifest: &Manifest, case: &Case, options: &RenderOptions) -> Result<Rgba, String> {
+fn render_case(
+    manifest: &Manifest,
+    case: &Case,
+    options: &RenderOptions,
+    warnings: &mut Vec<String>,
+) -> Result<Rgba, CaseError> {
     let model = manifest.dir.join(&case.model);
-    let file = crate::gltf_io::load(&model).map_err(|e| e.to_string())?;
+    let file = crate::gltf_io::load(&model).map_err(CaseError::Model)?;
     let pose = match &case.pose {
         None => Pose::rest(&file.rig.skeleton),
         Some(p) => {
             let path = manifest.dir.join(p);
             let name = path.display().to_string();
-            let text =
-                std::fs::read_to_string(&path).map_err(|e| format!("{name}: cannot read: {e}"))?;
-            let edits = crate::posing::PoseEdits::from(
-                crate::pose_file::parse_pose(&name, &text).map_err(|e| e.to_string())?,
-            );
+            let text = std::fs::read_to_string(&path).map_err(|source| CaseError::PoseRead {
+                path: path.clone(),
+                source,
+            })?;
+            let edits = PoseEdits::from(parse_pose(&name, &text).map_err(CaseError::PoseFile)?);
             edits
                 .apply_with_ik(&file.rig)
-                .map_err(|e| crate::ErrorChain(&e).to_string())?
+                .map_err(|source| CaseError::Posing {
+                    model: model.clone(),
+                    source: Box::new(source),
+                })?
                 .0
         }
     };
-    let rendered =
-        render(&file.rig, &pose, options).map_err(|e| format!("{}: {e}", model.display()))?;
+    let rendered = render(&file.rig, &pose, options).map_err(|source| CaseError::Render {
+        model: model.clone(),
+        source,
+    })?;
+    warnings.extend(
+        rendered
+            .warnings
+            .iter()
+            .map(|w| format!("{}: {w}", model.display())),
+    );
     Ok(Rgba::from_pixmap(&rendered.pixmap))
 }
 
@@ -537,6 +708,16 @@ mod tests {
     }
 
     #[test]
+    fn goldens_must_stay_inside_the_manifests_folder() {
+        for ok in ["g.png", "golden/g.png", "./golden/g.png"] {
+            assert!(stays_inside(Path::new(ok)), "{ok}");
+        }
+        for bad in ["/tmp/g.png", "../g.png", "golden/../../g.png", "", "."] {
+            assert!(!stays_inside(Path::new(bad)), "{bad}");
+        }
+    }
+
+    #[test]
     fn junit_escapes_and_counts() {
         let r = CaseResult {
             name: "a<b".into(),
@@ -546,6 +727,7 @@ mod tests {
             golden: "g.png".into(),
             actual: Some("out/a.actual.png".into()),
             diff: None,
+            warnings: Vec::new(),
             time_ms: 12.0,
         };
         let x = junit(&[r], 0.5);

@@ -14,10 +14,9 @@ mod approx;
 
 pub mod atomic;
 pub mod check;
-pub mod diff;
 pub mod gltf_io;
 pub mod ik;
-pub mod image_io;
+pub mod image;
 pub mod inspect;
 pub mod model;
 pub mod pose_file;

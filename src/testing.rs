@@ -5,17 +5,20 @@
 //! use rigpose::testing::{assert_golden, Tolerance};
 //! assert_golden(&pixmap, "tests/golden/x.png", Tolerance::default());
 //! ```
-//! On a mismatch the assertion writes `x.actual.png` and `x.diff.png` beside the golden and
-//! fails naming them; with `RIGPOSE_BLESS=1` in the environment it writes the golden instead.
+//! On a mismatch the assertion writes `x.actual.png` (and, when pixels differ, `x.diff.png`)
+//! beside the golden, creating its folder if needed, and fails naming them; with
+//! `RIGPOSE_BLESS=1` in the environment it writes the golden instead (only when it is missing
+//! or differs).
 
 use std::path::{Path, PathBuf};
 
-use crate::diff::diff;
-pub use crate::diff::Tolerance;
-use crate::image_io::Rgba;
+pub use crate::image::diff::Tolerance;
+use crate::image::golden::{compare, Evidence, Outcome};
+use crate::image::io::Rgba;
+use crate::ErrorChain;
 
 /// The sibling of `golden` with `suffix` in place of `.png` (`x.png` → `x.actual.png`).
-pub fn sibling(golden: &Path, suffix: &str) -> PathBuf {
+fn sibling(golden: &Path, suffix: &str) -> PathBuf {
     let stem = golden
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -24,85 +27,43 @@ pub fn sibling(golden: &Path, suffix: &str) -> PathBuf {
 }
 
 /// Whether `RIGPOSE_BLESS=1` asks to update goldens.
-pub fn bless_requested() -> bool {
+fn bless_requested() -> bool {
     std::env::var_os("RIGPOSE_BLESS").is_some_and(|v| v == "1")
 }
 
-/// Compares `image` with the PNG at `golden` within `tolerance`, as described above.
+/// Compares `image` with the PNG at `golden` within `tolerance`, as described above; panics
+/// with the reason and the paths of the images written when they do not match.
 #[track_caller]
 pub fn assert_golden(image: &tiny_skia::Pixmap, golden: impl AsRef<Path>, tolerance: Tolerance) {
-    if let Err(message) = check_golden(
-        &Rgba::from_pixmap(image),
-        golden.as_ref(),
-        tolerance,
-        bless_requested(),
-    ) {
-        panic!("{message}");
-    }
-}
-
-/// The assertion's logic, returning the failure message instead of panicking.
-pub fn check_golden(
-    actual: &Rgba,
-    golden: &Path,
-    tolerance: Tolerance,
-    bless: bool,
-) -> Result<(), String> {
-    if bless {
-        if let Some(dir) = golden.parent() {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
-        }
-        return actual.write_png(golden);
-    }
-    let actual_path = sibling(golden, "actual");
-    let expected = match Rgba::read(golden) {
-        Ok(e) => e,
-        Err(e) => {
-            actual.write_png(&actual_path)?;
-            return Err(format!(
-                "{e}; the render is at {} (RIGPOSE_BLESS=1 writes the golden)",
-                actual_path.display()
-            ));
-        }
+    let golden = golden.as_ref();
+    let evidence = Evidence {
+        actual: sibling(golden, "actual"),
+        diff: sibling(golden, "diff"),
     };
-    if (expected.width, expected.height) != (actual.width, actual.height) {
-        actual.write_png(&actual_path)?;
-        return Err(format!(
-            "{}: the golden is {}x{} but the render is {}x{}; the render is at {}",
-            golden.display(),
-            expected.width,
-            expected.height,
-            actual.width,
-            actual.height,
-            actual_path.display()
-        ));
-    }
-    let mut out = vec![0u8; actual.pixels.len()];
-    let stats = diff(
-        &expected.view(),
-        &actual.view(),
-        &tolerance.options,
-        Some(&mut out),
-    );
-    if tolerance.accepts(&stats) {
-        return Ok(());
-    }
-    let diff_path = sibling(golden, "diff");
-    actual.write_png(&actual_path)?;
-    Rgba {
-        width: actual.width,
-        height: actual.height,
-        pixels: out,
-    }
-    .write_png(&diff_path)?;
-    Err(format!(
-        "{}: {} pixels differ ({:.3}%), {} anti-aliased; actual {}, diff {}",
+    let actual = Rgba::from_pixmap(image);
+    let outcome = match compare(&actual, golden, &tolerance, bless_requested(), &evidence) {
+        Ok(outcome) => outcome,
+        Err(e) => panic!("{}: {}", golden.display(), ErrorChain(&e)),
+    };
+    let (g, a, d) = (
         golden.display(),
-        stats.diff_pixels,
-        stats.diff_percent,
-        stats.aa_pixels,
-        actual_path.display(),
-        diff_path.display()
-    ))
+        evidence.actual.display(),
+        evidence.diff.display(),
+    );
+    match outcome {
+        Outcome::Pass(_) | Outcome::Blessed(_) => {}
+        Outcome::Missing => {
+            panic!("no golden at {g}; the render is at {a} (RIGPOSE_BLESS=1 writes the golden)")
+        }
+        Outcome::OtherSize {
+            golden: (gw, gh),
+            actual: (aw, ah),
+        } => {
+            panic!("{g}: the golden is {gw}x{gh} but the render is {aw}x{ah}; the render is at {a}")
+        }
+        Outcome::Differs(s) => panic!(
+            "{g}: {} pixels differ ({:.3}%), {} anti-aliased; actual {a}, diff {d}",
+            s.diff_pixels, s.diff_percent, s.aa_pixels
+        ),
+    }
 }

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use rigpose::image_io::Rgba;
+use rigpose::image::io::Rgba;
 
 fn rigpose(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
@@ -203,4 +203,159 @@ fn a_bad_manifest_is_exit_2_with_line_and_column() {
     let (code, _, stderr) = rigpose(&["check", &s(&m)]);
     assert_eq!(code, 2);
     assert!(stderr.contains("unknown view"), "{stderr}");
+}
+
+#[test]
+fn manifests_with_no_cases_bad_numbers_or_goldens_outside_are_refused_with_their_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    let case = |extra: &str| {
+        format!(
+            "[[case]]\nname = \"x\"\nmodel = {:?}\ngolden = \"g/x.png\"\n{extra}\n",
+            s(&sample())
+        )
+    };
+    let cases: Vec<(String, &str)> = vec![
+        ("[defaults]\nsize = [64, 64]\n".into(), "has no [[case]]"),
+        (
+            case("size = [1, 2, 3]"),
+            "case \"x\": size must be [width, height]: two numbers, not 3",
+        ),
+        (
+            case("max_diff_percent = nan"),
+            "max_diff_percent NaN must be a finite number >= 0",
+        ),
+        (
+            case("threshold = inf"),
+            "threshold inf must be between 0 and 1",
+        ),
+        (case("fov = nan"), "the field of view"),
+        (
+            format!(
+                "[[case]]\nname = \"x\"\nmodel = \"a.glb\"\ngolden = {:?}\n",
+                s(&dir.path().join("abs/g.png"))
+            ),
+            "must be a relative path inside the manifest's folder",
+        ),
+        (
+            "[[case]]\nname = \"x\"\nmodel = \"a.glb\"\ngolden = \"../up/g.png\"\n".into(),
+            "golden ../up/g.png: must be a relative path inside",
+        ),
+    ];
+    for (text, needle) in cases {
+        std::fs::write(&m, &text).unwrap();
+        for extra in [&[][..], &["--bless"][..]] {
+            let mut args = vec!["check", m.to_str().unwrap()];
+            args.extend_from_slice(extra);
+            let (code, _, stderr) = rigpose(&args);
+            assert_eq!(code, 2, "{text}: {stderr}");
+            assert_eq!(stderr.lines().count(), 1, "{stderr}");
+            assert!(
+                stderr.starts_with("rigpose: error: ")
+                    && stderr.contains("m.toml")
+                    && stderr.contains(needle),
+                "{needle:?} not in {stderr}"
+            );
+        }
+    }
+    // --bless wrote nothing anywhere: no folders beside the manifest or at the absolute path.
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("m.toml")]);
+}
+
+#[test]
+fn an_error_case_is_reported_and_the_other_cases_still_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("check.toml");
+    std::fs::write(
+        &m,
+        format!(
+            "[defaults]\nsize = [32, 32]\nssaa = 1\n\n[[case]]\nname = \"broken\"\nmodel = \"missing.glb\"\ngolden = \"g/broken.png\"\n\n[[case]]\nname = \"good\"\nmodel = {:?}\ngolden = \"g/good.png\"\n",
+            s(&sample())
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let (code, stdout, _) = rigpose(&["check", &s(&m), "--bless", "--out", &s(&out), "--json"]);
+    assert_eq!(code, 1, "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["errors"], 1);
+    assert_eq!(v["blessed"], 1);
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    assert_eq!(cases[0]["status"], "error");
+    let message = cases[0]["message"].as_str().unwrap();
+    assert!(message.contains("missing.glb"), "{message}");
+    assert!(dir.path().join("g/good.png").exists());
+}
+
+#[test]
+fn diff_refuses_bad_numbers_and_reports_a_size_mismatch_with_the_documented_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, small) = (dir.path().join("a.png"), dir.path().join("s.png"));
+    solid(40, 30, [255; 4]).write_png(&a).unwrap();
+    solid(20, 30, [255; 4]).write_png(&small).unwrap();
+    for (option, value, needle) in [
+        (
+            "--max-diff-percent",
+            "nan",
+            "--max-diff-percent NaN: must be a finite number >= 0",
+        ),
+        (
+            "--max-diff-percent",
+            "-1",
+            "--max-diff-percent -1: must be a finite number >= 0",
+        ),
+        (
+            "--threshold",
+            "nan",
+            "--threshold NaN: must be between 0 and 1",
+        ),
+        ("--threshold", "2", "--threshold 2: must be between 0 and 1"),
+    ] {
+        let (code, _, stderr) = rigpose(&["diff", &s(&a), &s(&a), option, value]);
+        assert_eq!(code, 2, "{option} {value}: {stderr}");
+        assert!(stderr.contains(needle), "{needle:?} not in {stderr}");
+    }
+    let (code, stdout, _) = rigpose(&["diff", &s(&a), &s(&small), "--json"]);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    for key in [
+        "width",
+        "height",
+        "diff_pixels",
+        "aa_pixels",
+        "diff_percent",
+        "max_delta",
+    ] {
+        assert!(v[key].is_null(), "{key} is not measured across sizes: {v}");
+    }
+    assert_eq!(v["match"], false);
+    assert_eq!(v["expected_size"], serde_json::json!([40, 30]));
+    assert_eq!(v["actual_size"], serde_json::json!([20, 30]));
+    assert!(v["reason"].as_str().unwrap().contains("differ in size"));
+    let (_, stdout, _) = rigpose(&["diff", &s(&a), &s(&a), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(
+        (v["match"].clone(), v["reason"].clone()),
+        (true.into(), serde_json::Value::Null)
+    );
+}
+
+#[test]
+fn assert_golden_into_a_missing_folder_fails_clearly_and_leaves_the_render_there() {
+    let dir = tempfile::tempdir().unwrap();
+    let golden = dir.path().join("not/yet/x.png");
+    let pixmap = tiny_skia::Pixmap::new(4, 4).unwrap();
+    let message = std::panic::catch_unwind(|| {
+        rigpose::testing::assert_golden(&pixmap, &golden, Default::default())
+    })
+    .unwrap_err();
+    let message = message.downcast_ref::<String>().unwrap();
+    assert!(message.starts_with("no golden at "), "{message}");
+    assert!(message.contains("RIGPOSE_BLESS=1"), "{message}");
+    assert!(dir.path().join("not/yet/x.actual.png").exists());
 }

@@ -1,7 +1,7 @@
 //! Preview renders compared with committed golden images, and determinism.
 //!
 //! Goldens live in `tests/golden/render/<case>.png` (256×256, 2×2 supersampling) and go through
-//! `rigpose::testing::check_golden`: pixelmatch's measure at threshold 0.1, at most
+//! `rigpose::testing::assert_golden`: pixelmatch's measure at threshold 0.1, at most
 //! [`PIXEL_PERCENT`] % of the pixels may differ; a failure writes `<case>.actual.png` and
 //! `<case>.diff.png` beside the golden. `RIGPOSE_BLESS=1 cargo test --test render` rewrites them.
 
@@ -52,37 +52,24 @@ fn posed(rig: &Rig, pose_name: &str) -> Pose {
         .unwrap()
 }
 
-/// Compares `png` with the golden of `case` through the library's golden assertion
+/// Compares a render with the golden of `case` through the library's golden assertion
 /// (pixelmatch measure; `RIGPOSE_BLESS=1` writes the golden).
 #[track_caller]
-fn assert_golden(case: &str, png: &[u8]) {
+fn assert_golden(case: &str, pixmap: &tiny_skia::Pixmap) {
     let golden = manifest().join(format!("tests/golden/render/{case}.png"));
-    let img = image::load_from_memory(png).unwrap().into_rgba8();
-    let actual = rigpose::image_io::Rgba {
-        width: img.width(),
-        height: img.height(),
-        pixels: img.into_raw(),
-    };
-    let tolerance = rigpose::diff::Tolerance {
+    let tolerance = rigpose::testing::Tolerance {
         max_diff_percent: Some(PIXEL_PERCENT),
         ..Default::default()
     };
-    if let Err(message) = rigpose::testing::check_golden(
-        &actual,
-        &golden,
-        tolerance,
-        rigpose::testing::bless_requested(),
-    ) {
-        panic!("{case}: {message}");
-    }
+    rigpose::testing::assert_golden(pixmap, golden, tolerance);
+}
+
+fn render_pixmap(rig: &Rig, pose: &Pose, options: &RenderOptions) -> tiny_skia::Pixmap {
+    render(rig, pose, options).unwrap().pixmap
 }
 
 fn render_png(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Vec<u8> {
-    render(rig, pose, options)
-        .unwrap()
-        .pixmap
-        .encode_png()
-        .unwrap()
+    render_pixmap(rig, pose, options).encode_png().unwrap()
 }
 
 #[test]
@@ -103,8 +90,8 @@ fn the_sample_in_its_poses_matches_the_goldens() {
         } else {
             "three-quarter"
         };
-        let png = render_png(&rig, &pose, &options(view, perspective()));
-        assert_golden(&format!("humanoid_{pose_name}_{view_name}"), &png);
+        let image = render_pixmap(&rig, &pose, &options(view, perspective()));
+        assert_golden(&format!("humanoid_{pose_name}_{view_name}"), &image);
     }
     // The overlays, once.
     let overlays = RenderOptions {
@@ -114,7 +101,7 @@ fn the_sample_in_its_poses_matches_the_goldens() {
     };
     assert_golden(
         "humanoid_crouch_overlays",
-        &render_png(&rig, &posed(&rig, "crouch"), &overlays),
+        &render_pixmap(&rig, &posed(&rig, "crouch"), &overlays),
     );
 }
 
@@ -124,10 +111,10 @@ fn the_fixture_rigs_match_the_goldens() {
         let rig = load(&path).unwrap().rig;
         let pose = Pose::rest(&rig.skeleton);
         let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
-        let three_quarter = render_png(&rig, &pose, &options(View::ThreeQuarter, perspective()));
+        let three_quarter = render_pixmap(&rig, &pose, &options(View::ThreeQuarter, perspective()));
         assert_golden(&format!("{stem}_three-quarter"), &three_quarter);
         // The orthographic front view shows the silhouette as the baked mesh projects.
-        let front = render_png(&rig, &pose, &options(View::Front, Projection::Orthographic));
+        let front = render_pixmap(&rig, &pose, &options(View::Front, Projection::Orthographic));
         assert_golden(&format!("{stem}_front_ortho"), &front);
     }
 }

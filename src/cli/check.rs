@@ -43,6 +43,16 @@ pub struct Args {
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let manifest = load_manifest(&args.manifest)?;
     let cases = select(&manifest.cases, args.filter.as_deref(), args.partition);
+    if let (Some(filter), true) = (&args.filter, cases.is_empty()) {
+        if select(&manifest.cases, Some(filter), None).is_empty() {
+            return Err(format!(
+                "--filter {filter}: matches none of the {} case(s) of {}",
+                manifest.cases.len(),
+                args.manifest.display()
+            )
+            .into());
+        }
+    }
     let jobs = args.jobs.unwrap_or(0);
     if args.jobs == Some(0) {
         return Err("--jobs must be at least 1".into());
@@ -74,6 +84,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     });
     if let Some(bar) = &bar {
         bar.finish_and_clear();
+    }
+    for w in results.iter().flat_map(|r| &r.warnings) {
+        super::warn(w);
     }
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.junit {

@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use clap::Args as ClapArgs;
 
 use super::CliError;
-use rigpose::diff::{diff, DiffOptions, Tolerance};
-use rigpose::image_io::Rgba;
+use rigpose::image::diff::{diff, DiffOptions, Tolerance, ToleranceError};
+use rigpose::image::io::Rgba;
 
 /// Arguments of `rigpose diff`.
 #[derive(Debug, ClapArgs)]
@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(short, long, value_name = "DIFF.png")]
     pub output: Option<PathBuf>,
     /// Per-pixel colour threshold in [0, 1]; smaller is stricter.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = DiffOptions::DEFAULT_THRESHOLD, allow_negative_numbers = true)]
     pub threshold: f64,
     /// Count anti-aliased pixels as differences.
     #[arg(long)]
@@ -29,7 +29,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub max_diff_pixels: u64,
     /// Most differing pixels that still match, in percent of the image.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_diff_percent: Option<f64>,
     /// Print the result as JSON.
     #[arg(long)]
@@ -38,11 +38,26 @@ pub struct Args {
 
 /// Runs `rigpose diff`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
-    if !(0.0..=1.0).contains(&args.threshold) {
-        return Err(format!("--threshold {}: must be between 0 and 1", args.threshold).into());
-    }
+    let tolerance = Tolerance {
+        options: DiffOptions {
+            threshold: args.threshold,
+            include_aa: args.include_aa,
+        },
+        max_diff_pixels: args.max_diff_pixels,
+        max_diff_percent: args.max_diff_percent,
+    };
+    tolerance.validate().map_err(|e| match e {
+        ToleranceError::Threshold(t) => format!("--threshold {t}: must be between 0 and 1"),
+        ToleranceError::Percent(p) => {
+            format!("--max-diff-percent {p}: must be a finite number >= 0")
+        }
+    })?;
     let (a, b) = rayon::join(|| Rgba::read(&args.expected), || Rgba::read(&args.actual));
     let (a, b) = (a?, b?);
+    let sizes = serde_json::json!({
+        "expected_size": [a.width, a.height],
+        "actual_size": [b.width, b.height],
+    });
     if (a.width, a.height) != (b.width, b.height) {
         let message = format!(
             "images differ in size: {} is {}x{}, {} is {}x{}",
@@ -54,23 +69,20 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             b.height
         );
         if args.json {
-            outln!(
-                "{}",
-                serde_json::json!({ "match": false, "reason": message })
-            );
+            // The documented fields, unmeasured (null): nothing is compared across sizes.
+            let mut v = serde_json::json!({
+                "width": null, "height": null, "diff_pixels": null, "aa_pixels": null,
+                "diff_percent": null, "max_delta": null, "match": false, "reason": message,
+            });
+            v.as_object_mut()
+                .unwrap()
+                .extend(sizes.as_object().unwrap().clone());
+            outln!("{v}");
         } else {
             outln!("{message}");
         }
         return Ok(ExitCode::from(1));
     }
-    let tolerance = Tolerance {
-        options: DiffOptions {
-            threshold: args.threshold,
-            include_aa: args.include_aa,
-        },
-        max_diff_pixels: args.max_diff_pixels,
-        max_diff_percent: args.max_diff_percent,
-    };
     let mut out = args.output.as_ref().map(|_| vec![0u8; a.pixels.len()]);
     let stats = diff(&a.view(), &b.view(), &tolerance.options, out.as_deref_mut());
     let matched = tolerance.accepts(&stats);
@@ -85,6 +97,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if args.json {
         let mut v = serde_json::to_value(stats)?;
         v["match"] = matched.into();
+        v["reason"] = serde_json::Value::Null;
+        v.as_object_mut()
+            .unwrap()
+            .extend(sizes.as_object().unwrap().clone());
         outln!("{v}");
     } else {
         outln!(

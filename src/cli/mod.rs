@@ -55,19 +55,26 @@ enum Command {
     Thumbnails(thumbnails::Args),
 }
 
-/// An error to report on stderr, with the exit code to use.
+/// An error to report on stderr as one line (the error and its causes, `a: b: c`), with the
+/// exit code it ends the process with.
 #[derive(Debug)]
 pub struct CliError {
-    message: String,
+    error: Box<dyn std::error::Error + Send + Sync>,
+    code: u8,
 }
 
-impl<E: std::fmt::Display> From<E> for CliError {
+/// Exit code of an error: bad arguments, input or output.
+pub const EXIT_ERROR: u8 = 2;
+
+impl<E: Into<Box<dyn std::error::Error + Send + Sync>>> From<E> for CliError {
     fn from(e: E) -> Self {
         CliError {
-            message: e.to_string(),
+            error: e.into(),
+            code: EXIT_ERROR,
         }
     }
 }
+
 
 /// Writes to stdout; a closed pipe ends the process with success (the reader has what it
 /// wanted), any other write error with exit code 2.
@@ -118,10 +125,9 @@ pub fn run() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            // One line: the library's messages already name the file and the place.
-            let line = e.message.replace('\n', " ");
-            eprintln!("rigpose: error: {line}");
-            ExitCode::from(2)
+            // One line: the library's messages name the file and the place, their causes follow.
+            eprintln!("rigpose: error: {}", rigpose::ErrorChain(&*e.error));
+            ExitCode::from(e.code)
         }
     }
 }

@@ -118,7 +118,8 @@ fn thumbnail(model: &Path, out: &Path, options: &RenderOptions) -> Result<(), St
     for w in &rendered.warnings {
         super::warn(&format!("{}: {w}", model.display()));
     }
-    write_png(&rendered.pixmap, out).map_err(|e| format!("{}: {}", model.display(), e.message))
+    write_png(&rendered.pixmap, out)
+        .map_err(|e| format!("{}: {}", model.display(), rigpose::ErrorChain(&*e.error)))
 }
 
 fn is_model(path: &Path) -> bool {

@@ -18,16 +18,22 @@ const MAX_YIQ_DELTA: f64 = 35215.0;
 /// Comparison settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiffOptions {
-    /// Matching threshold in [0, 1]; smaller is stricter. Default 0.1 (pixelmatch's).
+    /// Matching threshold in [0, 1]; smaller is stricter. Default
+    /// [`DiffOptions::DEFAULT_THRESHOLD`].
     pub threshold: f64,
-    /// Count anti-aliased pixels as differences.
+    /// Count anti-aliased pixels as differences. Default off.
     pub include_aa: bool,
+}
+
+impl DiffOptions {
+    /// 0.1, pixelmatch's default.
+    pub const DEFAULT_THRESHOLD: f64 = 0.1;
 }
 
 impl Default for DiffOptions {
     fn default() -> Self {
         DiffOptions {
-            threshold: 0.1,
+            threshold: Self::DEFAULT_THRESHOLD,
             include_aa: false,
         }
     }
@@ -291,13 +297,38 @@ pub fn same_size(a: &Image, b: &Image) -> bool {
 pub struct Tolerance {
     /// The per-pixel comparison.
     pub options: DiffOptions,
-    /// Most differing pixels allowed (default 0).
+    /// Most differing pixels allowed. Default 0.
     pub max_diff_pixels: u64,
-    /// Most differing pixels allowed, in percent of the image (default: no limit).
+    /// Most differing pixels allowed, in percent of the image (finite, ≥ 0). Default: none.
     pub max_diff_percent: Option<f64>,
 }
 
+/// A tolerance that cannot be used.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ToleranceError {
+    /// The threshold is outside [0, 1] (or NaN).
+    #[error("threshold {0} must be between 0 and 1")]
+    Threshold(f64),
+    /// The percentage is negative or not finite.
+    #[error("max_diff_percent {0} must be a finite number >= 0")]
+    Percent(f64),
+}
+
 impl Tolerance {
+    /// Checks the threshold and the percentage.
+    pub fn validate(&self) -> Result<(), ToleranceError> {
+        let t = self.options.threshold;
+        if !(0.0..=1.0).contains(&t) {
+            return Err(ToleranceError::Threshold(t));
+        }
+        if let Some(p) = self.max_diff_percent {
+            if !(p.is_finite() && p >= 0.0) {
+                return Err(ToleranceError::Percent(p));
+            }
+        }
+        Ok(())
+    }
+
     /// Whether `stats` are within this tolerance.
     pub fn accepts(&self, stats: &DiffStats) -> bool {
         stats.diff_pixels <= self.max_diff_pixels

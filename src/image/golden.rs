@@ -1,0 +1,220 @@
+//! The one compare-and-bless of a render against its golden PNG, used by `rigpose check` and by
+//! [`crate::testing::assert_golden`].
+//!
+//! Without bless, a render that does not match (or has no golden) leaves its evidence: the
+//! render as ACTUAL, and for a pixel difference the diff image as DIFF, at the paths the caller
+//! chooses (beside the golden for tests, under `--out` for `check`). With bless, the golden is
+//! written only when it is missing, unreadable, of another size or different, so blessing a
+//! passing suite changes no file.
+
+use std::path::{Path, PathBuf};
+
+use super::diff::{diff, DiffStats, Tolerance};
+use super::io::{ImageError, Rgba};
+
+/// Where a failing comparison writes its images.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Evidence {
+    /// The render.
+    pub actual: PathBuf,
+    /// The diff image.
+    pub diff: PathBuf,
+}
+
+/// Why a golden was written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum BlessReason {
+    Missing,
+    Unreadable,
+    OtherSize,
+    Differed,
+}
+
+impl BlessReason {
+    pub fn describe(self) -> &'static str {
+        match self {
+            BlessReason::Missing => "was missing",
+            BlessReason::Unreadable => "was not a readable image",
+            BlessReason::OtherSize => "had another size",
+            BlessReason::Differed => "differed",
+        }
+    }
+}
+
+/// How a comparison came out.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Outcome {
+    /// Within tolerance.
+    Pass(DiffStats),
+    /// The golden was written.
+    Blessed(BlessReason),
+    /// No golden; the render was written as ACTUAL.
+    Missing,
+    /// Sizes differ; the render was written as ACTUAL.
+    OtherSize {
+        /// The golden's width and height.
+        golden: (u32, u32),
+        /// The render's width and height.
+        actual: (u32, u32),
+    },
+    /// Pixels differ beyond the tolerance; ACTUAL and DIFF were written.
+    Differs(DiffStats),
+}
+
+/// A comparison that could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum GoldenError {
+    /// The golden exists but cannot be read (bless replaces it).
+    #[error("the golden cannot be used")]
+    Golden(#[source] ImageError),
+    /// A folder for the golden or the evidence cannot be created.
+    #[error("{}: cannot create the folder", path.display())]
+    Folder {
+        /// The folder.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The golden or the evidence cannot be written.
+    #[error("cannot write an image")]
+    Write(#[source] ImageError),
+}
+
+fn write(image: &Rgba, path: &Path) -> Result<(), GoldenError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| GoldenError::Folder {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+    }
+    image.write_png(path).map_err(GoldenError::Write)
+}
+
+/// Compares `actual` with the PNG at `golden` within `tolerance`; with `bless` writes the golden
+/// when it does not match, otherwise writes the evidence of a mismatch.
+pub(crate) fn compare(
+    actual: &Rgba,
+    golden: &Path,
+    tolerance: &Tolerance,
+    bless: bool,
+    evidence: &Evidence,
+) -> Result<Outcome, GoldenError> {
+    let bless_because = |reason| write(actual, golden).map(|()| Outcome::Blessed(reason));
+    if !golden.exists() {
+        if bless {
+            return bless_because(BlessReason::Missing);
+        }
+        write(actual, &evidence.actual)?;
+        return Ok(Outcome::Missing);
+    }
+    let expected = match Rgba::read(golden) {
+        Ok(e) => e,
+        Err(_) if bless => return bless_because(BlessReason::Unreadable),
+        Err(e) => return Err(GoldenError::Golden(e)),
+    };
+    if (expected.width, expected.height) != (actual.width, actual.height) {
+        if bless {
+            return bless_because(BlessReason::OtherSize);
+        }
+        write(actual, &evidence.actual)?;
+        return Ok(Outcome::OtherSize {
+            golden: (expected.width, expected.height),
+            actual: (actual.width, actual.height),
+        });
+    }
+    let mut pixels = vec![0u8; actual.pixels.len()];
+    let stats = diff(
+        &expected.view(),
+        &actual.view(),
+        &tolerance.options,
+        Some(&mut pixels),
+    );
+    if tolerance.accepts(&stats) {
+        return Ok(Outcome::Pass(stats));
+    }
+    if bless {
+        return bless_because(BlessReason::Differed);
+    }
+    write(actual, &evidence.actual)?;
+    let diff_image = Rgba {
+        width: actual.width,
+        height: actual.height,
+        pixels,
+    };
+    write(&diff_image, &evidence.diff)?;
+    Ok(Outcome::Differs(stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn solid(c: [u8; 4]) -> Rgba {
+        Rgba {
+            width: 8,
+            height: 4,
+            pixels: c.iter().copied().cycle().take(8 * 4 * 4).collect(),
+        }
+    }
+
+    #[test]
+    fn bless_writes_only_what_does_not_match_and_failures_leave_evidence() {
+        let dir = tempfile::tempdir().unwrap();
+        let golden = dir.path().join("new/folder/g.png");
+        let evidence = Evidence {
+            actual: dir.path().join("out/g.actual.png"),
+            diff: dir.path().join("out/g.diff.png"),
+        };
+        let white = solid([255; 4]);
+        let t = Tolerance::default();
+        // Missing: evidence into a folder that does not exist yet, then bless creates its own.
+        let o = compare(&white, &golden, &t, false, &evidence).unwrap();
+        assert_eq!(o, Outcome::Missing);
+        assert!(evidence.actual.exists() && !golden.exists());
+        let o = compare(&white, &golden, &t, true, &evidence).unwrap();
+        assert_eq!(o, Outcome::Blessed(BlessReason::Missing));
+        let written = std::fs::metadata(&golden).unwrap().modified().unwrap();
+        // Passing: bless touches nothing.
+        assert!(matches!(
+            compare(&white, &golden, &t, true, &evidence).unwrap(),
+            Outcome::Pass(_)
+        ));
+        assert_eq!(
+            std::fs::metadata(&golden).unwrap().modified().unwrap(),
+            written
+        );
+        // Differing: ACTUAL and DIFF.
+        std::fs::remove_file(&evidence.actual).unwrap();
+        let red = solid([255, 0, 0, 255]);
+        let o = compare(&red, &golden, &t, false, &evidence).unwrap();
+        assert!(
+            matches!(o, Outcome::Differs(s) if s.diff_pixels == 32),
+            "{o:?}"
+        );
+        assert!(evidence.actual.exists() && evidence.diff.exists());
+        // Another size.
+        let small = Rgba {
+            width: 2,
+            height: 2,
+            pixels: vec![255; 16],
+        };
+        let o = compare(&small, &golden, &t, false, &evidence).unwrap();
+        assert_eq!(
+            o,
+            Outcome::OtherSize {
+                golden: (8, 4),
+                actual: (2, 2)
+            }
+        );
+        // An unreadable golden is an error, and bless replaces it.
+        std::fs::write(&golden, b"not a png").unwrap();
+        assert!(matches!(
+            compare(&white, &golden, &t, false, &evidence),
+            Err(GoldenError::Golden(_))
+        ));
+        let o = compare(&white, &golden, &t, true, &evidence).unwrap();
+        assert_eq!(o, Outcome::Blessed(BlessReason::Unreadable));
+        assert_eq!(Rgba::read(&golden).unwrap(), white);
+    }
+}
