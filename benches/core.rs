@@ -9,11 +9,11 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use glam::{Affine3A, Quat, Vec3};
-use rigpose::model::mesh::{InfluenceSet, Influences};
-use rigpose::model::skeleton::RawNode;
+use rigpose::RawNode;
 use rigpose::{
     forward_kinematics, skin_vertices, Pose, Skeleton, SkinnedVertices, Trs, WorldTransforms,
 };
+use rigpose::{InfluenceSet, Influences};
 
 /// A 63-node branching skeleton: a 5-joint spine, 4 limbs of 12 joints, 5 fingers per hand.
 fn skeleton() -> Skeleton {
@@ -121,13 +121,13 @@ fn bench_load(c: &mut Criterion) {
         b.iter(|| std::fs::read(black_box(&path)).unwrap())
     });
     c.bench_function("load/full/humanoid_basic", |b| {
-        b.iter(|| rigpose::gltf_io::load(black_box(&path)).unwrap())
+        b.iter(|| rigpose::load(black_box(&path)).unwrap())
     });
     let bytes = std::fs::read(&path).unwrap();
     c.bench_function("load/parse_only/humanoid_basic", |b| {
         b.iter_batched(
             || bytes.clone(),
-            |bytes| rigpose::gltf_io::load_bytes(&path, bytes).unwrap(),
+            |bytes| rigpose::load_bytes(&path, bytes).unwrap(),
             BatchSize::SmallInput,
         )
     });
@@ -135,12 +135,12 @@ fn bench_load(c: &mut Criterion) {
 
 /// Times DLS solves from the rest pose over 64 random 4-limb + root problems of `rig`.
 fn bench_dls(c: &mut Criterion, name: &str, rig: &rigpose::Rig) {
-    use rigpose::ik::{solve, IkBenchmark, IkParams, Workspace};
+    use rigpose::{solve_ik, IkBenchmark, IkParams, IkWorkspace};
     let bench = IkBenchmark::new(rig, 0, 64, 1, true).unwrap();
     let problems: Vec<_> = (0..bench.len())
         .map(|k| bench.problem(k).unwrap())
         .collect();
-    let mut ws = Workspace::new(&rig.skeleton, &problems[0]);
+    let mut ws = IkWorkspace::new(&rig.skeleton, &problems[0]);
     let rest = Pose::rest(&rig.skeleton);
     let mut pose = rest.clone();
     let params = IkParams::default();
@@ -149,14 +149,14 @@ fn bench_dls(c: &mut Criterion, name: &str, rig: &rigpose::Rig) {
         b.iter(|| {
             pose.locals.clone_from(&rest.locals);
             k = (k + 1) % problems.len();
-            solve(&rig.skeleton, &problems[k], &params, &mut pose, &mut ws).unwrap()
+            solve_ik(&rig.skeleton, &problems[k], &params, &mut pose, &mut ws).unwrap()
         })
     });
 }
 
 fn bench_ik(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
-    let rig = rigpose::gltf_io::load(&path).unwrap().rig;
+    let rig = rigpose::load(&path).unwrap().rig;
     bench_dls(c, "ik/dls/humanoid_4_limbs_and_root", &rig);
 }
 
@@ -266,9 +266,9 @@ fn humanoid64() -> rigpose::Rig {
 fn bench_ik_60(c: &mut Criterion) {
     let rig = humanoid64();
     // The TRAC-IK style statistics on this rig, printed once beside the timing.
-    let stats = rigpose::ik::IkBenchmark::new(&rig, 0, 500, 1, true)
+    let stats = rigpose::IkBenchmark::new(&rig, 0, 500, 1, true)
         .unwrap()
-        .run(&rig, &rigpose::ik::IkParams::default());
+        .run(&rig, &rigpose::IkParams::default());
     println!(
         "ik/dls/humanoid64: {:.1}% of {} solved, median {} iterations, median {:.1} µs, p95 {:.1} µs",
         stats.rate(),

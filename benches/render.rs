@@ -9,9 +9,9 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::{Vec3, Vec4};
-use rigpose::model::mesh::{AlphaMode, Material, Mesh, Primitive, Topology};
-use rigpose::model::skeleton::RawNode;
-use rigpose::render::{render, RenderOptions};
+use rigpose::RawNode;
+use rigpose::{render, RenderOptions};
+use rigpose::{AlphaMode, Material, Mesh, Primitive, Topology};
 use rigpose::{MeshInstance, Pose, Rig, Skeleton, Trs};
 
 /// A static UV sphere of `rings` × `segments` × 2 triangles.
@@ -89,7 +89,7 @@ fn bench_render(c: &mut Criterion) {
         .build()
         .unwrap();
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
-    let humanoid = rigpose::gltf_io::load(&sample).unwrap().rig;
+    let humanoid = rigpose::load(&sample).unwrap().rig;
     let sphere = sphere(100, 150);
     assert_eq!(sphere.meshes[0].primitives[0].triangles.len(), 30_000);
     let cases = [

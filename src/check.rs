@@ -27,6 +27,7 @@ use std::time::Instant;
 
 use serde::Deserialize;
 
+use crate::error_chain::ErrorChain;
 use crate::gltf_io::GltfError;
 use crate::image::diff::{DiffOptions, DiffStats, Tolerance, ToleranceError};
 use crate::image::golden::{self, Evidence, GoldenError, Outcome};
@@ -34,11 +35,7 @@ use crate::image::io::Rgba;
 use crate::model::pose::Pose;
 use crate::pose_file::{parse_pose, PoseFileError};
 use crate::posing::{PoseEdits, PosingError};
-use crate::render::{
-    render, CameraSpec, Projection, RenderError, RenderOptions, View, DEFAULT_FOV_DEG,
-    THUMBNAIL_SIZE,
-};
-use crate::ErrorChain;
+use crate::render::{render, CameraSpec, Projection, RenderError, RenderOptions, View};
 
 /// Settings a case may give, and `[defaults]` may give for all.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
@@ -238,13 +235,13 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Render options and tolerance from defaults overlaid by a case.
-pub fn settings(
+pub(crate) fn settings(
     defaults: &CaseSettings,
     case: &CaseSettings,
 ) -> Result<(RenderOptions, Tolerance), SettingsError> {
     let pick = |a: &Option<_>, b: &Option<_>| a.clone().or(b.clone());
     let (width, height) = match case.size.as_ref().or(defaults.size.as_ref()) {
-        None => (THUMBNAIL_SIZE, THUMBNAIL_SIZE),
+        None => (RenderOptions::THUMBNAIL_SIZE, RenderOptions::THUMBNAIL_SIZE),
         Some(size) => match size[..] {
             [w, h] => (w, h),
             _ => return Err(SettingsError::Size(size.len())),
@@ -258,7 +255,10 @@ pub fn settings(
         Projection::Orthographic
     } else {
         Projection::Perspective {
-            fov_deg: case.fov.or(defaults.fov).unwrap_or(DEFAULT_FOV_DEG),
+            fov_deg: case
+                .fov
+                .or(defaults.fov)
+                .unwrap_or(Projection::DEFAULT_FOV_DEG),
         }
     };
     let mut options = RenderOptions {
@@ -341,7 +341,7 @@ fn fnv1a(s: &str) -> u64 {
 }
 
 /// The cases to run: those whose name contains `filter`, then the partition's share.
-pub fn select<'a>(
+pub fn select_cases<'a>(
     cases: &'a [Case],
     filter: Option<&str>,
     partition: Option<Partition>,
@@ -362,7 +362,7 @@ pub fn select<'a>(
 /// How a case ended.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Status {
+pub enum CaseStatus {
     /// Within tolerance.
     Pass,
     /// Differs from the golden (or the sizes differ).
@@ -381,7 +381,7 @@ pub struct CaseResult {
     /// Case name.
     pub name: String,
     /// Outcome.
-    pub status: Status,
+    pub status: CaseStatus,
     /// A sentence about it.
     pub message: String,
     /// Comparison statistics, when a comparison ran.
@@ -456,7 +456,7 @@ pub fn run_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> Ca
     let golden = manifest.dir.join(&case.golden);
     let mut result = CaseResult {
         name: case.name.clone(),
-        status: Status::Error,
+        status: CaseStatus::Error,
         message: String::new(),
         stats: None,
         golden: golden.clone(),
@@ -466,7 +466,7 @@ pub fn run_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> Ca
         time_ms: 0.0,
     };
     if let Err(e) = compare_case(manifest, case, &golden, out, bless, &mut result) {
-        result.status = Status::Error;
+        result.status = CaseStatus::Error;
         result.message = ErrorChain(&e).to_string();
     }
     result.time_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -500,7 +500,7 @@ fn compare_case(
         Outcome::Pass(stats) => {
             result.stats = Some(stats);
             (
-                Status::Pass,
+                CaseStatus::Pass,
                 format!(
                     "{} pixels differ ({:.3}%)",
                     stats.diff_pixels, stats.diff_percent
@@ -508,13 +508,13 @@ fn compare_case(
             )
         }
         Outcome::Blessed(why) => (
-            Status::Blessed,
+            CaseStatus::Blessed,
             format!("golden written ({})", why.describe()),
         ),
         Outcome::Missing => {
             result.actual = Some(evidence.actual);
             (
-                Status::Missing,
+                CaseStatus::Missing,
                 format!(
                     "no golden at {}; run with --bless to create it",
                     golden.display()
@@ -527,7 +527,7 @@ fn compare_case(
         } => {
             result.actual = Some(evidence.actual);
             (
-                Status::Fail,
+                CaseStatus::Fail,
                 format!("size differs: golden {gw}x{gh}, render {aw}x{ah}"),
             )
         }
@@ -536,7 +536,7 @@ fn compare_case(
             result.actual = Some(evidence.actual);
             result.diff = Some(evidence.diff);
             (
-                Status::Fail,
+                CaseStatus::Fail,
                 format!(
                     "{} pixels differ ({:.3}%), {} anti-aliased; allowed {}{}",
                     stats.diff_pixels,
@@ -609,7 +609,7 @@ fn render_case(
 }
 
 /// A JUnit XML report of `results` (one test suite, one test case per case).
-pub fn junit(results: &[CaseResult], total_seconds: f64) -> String {
+pub fn junit_report(results: &[CaseResult], total_seconds: f64) -> String {
     let esc = |s: &str| {
         s.replace('&', "&amp;")
             .replace('<', "&lt;")
@@ -618,9 +618,12 @@ pub fn junit(results: &[CaseResult], total_seconds: f64) -> String {
     };
     let failures = results
         .iter()
-        .filter(|r| matches!(r.status, Status::Fail | Status::Missing))
+        .filter(|r| matches!(r.status, CaseStatus::Fail | CaseStatus::Missing))
         .count();
-    let errors = results.iter().filter(|r| r.status == Status::Error).count();
+    let errors = results
+        .iter()
+        .filter(|r| r.status == CaseStatus::Error)
+        .count();
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     s += &format!(
         "<testsuites tests=\"{}\" failures=\"{failures}\" errors=\"{errors}\" time=\"{total_seconds:.3}\">\n  <testsuite name=\"rigpose check\" tests=\"{}\" failures=\"{failures}\" errors=\"{errors}\" time=\"{total_seconds:.3}\">\n",
@@ -640,14 +643,14 @@ pub fn junit(results: &[CaseResult], total_seconds: f64) -> String {
             .collect::<Vec<_>>()
             .join(" ");
         match r.status {
-            Status::Fail | Status::Missing => {
+            CaseStatus::Fail | CaseStatus::Missing => {
                 s += &format!(
                     ">\n      <failure message=\"{}\">{}</failure>\n    </testcase>\n",
                     esc(&r.message),
                     esc(&detail)
                 );
             }
-            Status::Error => {
+            CaseStatus::Error => {
                 s += &format!(
                     ">\n      <error message=\"{}\"/>\n    </testcase>\n",
                     esc(&r.message)
@@ -685,7 +688,7 @@ mod tests {
                 |k, n| Partition::Count { k, n },
             ] {
                 let mut seen: Vec<&str> = (1..=n)
-                    .flat_map(|k| select(&all, None, Some(make(k, n))))
+                    .flat_map(|k| select_cases(&all, None, Some(make(k, n))))
                     .map(|c| c.name.as_str())
                     .collect();
                 seen.sort();
@@ -695,7 +698,7 @@ mod tests {
             }
         }
         assert_eq!(
-            select(&all, Some("case-3"), None).len(),
+            select_cases(&all, Some("case-3"), None).len(),
             8,
             "case-3 and case-30..36"
         );
@@ -721,7 +724,7 @@ mod tests {
     fn junit_escapes_and_counts() {
         let r = CaseResult {
             name: "a<b".into(),
-            status: Status::Fail,
+            status: CaseStatus::Fail,
             message: "3 pixels \"differ\"".into(),
             stats: None,
             golden: "g.png".into(),
@@ -730,7 +733,7 @@ mod tests {
             warnings: Vec::new(),
             time_ms: 12.0,
         };
-        let x = junit(&[r], 0.5);
+        let x = junit_report(&[r], 0.5);
         assert!(x.contains("name=\"a&lt;b\""));
         assert!(x.contains("failures=\"1\""));
         assert!(x.contains("message=\"3 pixels &quot;differ&quot;\""));

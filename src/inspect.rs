@@ -14,7 +14,7 @@ pub const BIND_ERROR_FLAG: f32 = 1e-3;
 
 /// The whole report.
 #[derive(Debug, Clone, Serialize)]
-pub struct Report {
+pub struct InspectReport {
     /// Skins with their joints.
     pub skins: Vec<SkinReport>,
     /// Meshes.
@@ -136,7 +136,7 @@ pub struct BoundsReport {
 }
 
 /// Builds the report for `rig` in `pose`.
-pub fn inspect(rig: &Rig, pose: &Pose) -> Report {
+pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
     let skeleton = &rig.skeleton;
     let mut rest_world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, &Pose::rest(skeleton), &mut rest_world);
@@ -190,7 +190,7 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> Report {
             channels: a.channels.len(),
         })
         .collect();
-    Report {
+    InspectReport {
         skins,
         meshes,
         animations,

@@ -1,52 +1,113 @@
 //! rigpose poses glTF skinned characters: forward kinematics, skinning, multi-target inverse
-//! kinematics ([`ik`]), lossless posed glTF output ([`gltf_io`]), software-rendered previews
-//! ([`render`]) and golden-image regression testing ([`diff`], [`check`], [`testing`]).
+//! kinematics ([`solve_ik`]), lossless posed glTF output ([`write_posed`]), software-rendered
+//! previews ([`render`]) and golden-image regression testing ([`diff_images`], [`run_case`],
+//! [`assert_golden`]).
 //!
-//! The crate follows a Model/Data split: a [`Rig`] is built once from a file by [`gltf_io`] and
-//! never changes; a [`Pose`], [`WorldTransforms`] and solver workspaces hold per-call state;
-//! algorithms such as [`forward_kinematics`], [`skin_vertices`] and [`ik::solve`] are plain
-//! functions of the two, so one rig can serve many threads.
+//! The crate follows a Model/Data split: a [`Rig`] is built once from a file by [`load`] and
+//! never changes; a [`Pose`], [`WorldTransforms`] and solver workspaces ([`IkWorkspace`]) hold
+//! per-call state; algorithms such as [`forward_kinematics`], [`skin_vertices`] and
+//! [`solve_ik`] are plain functions of the two, so one rig can serve many threads.
+//!
+//! ```no_run
+//! use rigpose::{forward_kinematics, load, write_posed, Pose, WorldTransforms};
+//!
+//! let file = load("samples/humanoid.glb".as_ref())?;
+//! let rig = &file.rig;                                  // immutable model
+//! let mut pose = Pose::rest(&rig.skeleton);             // per-call state
+//! let mut world = WorldTransforms::new(&rig.skeleton);
+//! forward_kinematics(&rig.skeleton, &pose, &mut world); // scene_from_node for every node
+//! write_posed(&file, &pose, "out.glb".as_ref(), Default::default())?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Inside, one module a concern (all private; this list is the supported API): `model` (the rig
+//! and per-call state; no file formats), `gltf_io` (the only code that knows glTF), `pose_file`
+//! (the pose file's format), `posing` (edits applied to a rig, IK run, its report), `ik`
+//! (problem, checks, solvers), `inspect`, `render`, `image` (PNG, diff, golden), `check` (golden
+//! manifests), `testing` (the golden assertion for test suites), `atomic` (outputs).
 #![warn(missing_docs)]
 
 #[cfg(test)]
 #[path = "../tests/common/approx.rs"]
 mod approx;
 
-pub mod atomic;
-pub mod check;
-pub mod gltf_io;
-pub mod ik;
-pub mod image;
-pub mod inspect;
-pub mod model;
-pub mod pose_file;
-pub mod posing;
-pub mod render;
-pub mod sample;
-pub mod testing;
+mod atomic;
+mod check;
+mod error_chain;
+mod gltf_io;
+mod ik;
+mod image;
+mod inspect;
+mod model;
+mod pose_file;
+mod posing;
+mod render;
+mod testing;
 
-pub use model::{
-    forward_kinematics, forward_kinematics_subtree, skin_vertices, Bounds, MeshInstance, Pose, Rig,
-    Skeleton, Skin, SkinnedVertices, Trs, WorldTransforms,
+// The runtime model (Model/Data): the immutable rig and the per-call state.
+pub use model::animation::{Animation, Channel, Interpolation, Property};
+pub use model::fk::{forward_kinematics, forward_kinematics_subtree};
+pub use model::geometry::{character_size, instance_geometry, posed_bounds, GeometryScratch};
+pub use model::mesh::{
+    AlphaMode, ImageData, ImageSource, InfluenceSet, Influences, Material, Mesh, Primitive,
+    TextureRef, Topology, Wrap,
+};
+pub use model::pose::{Pose, WorldTransforms, SINGULAR_DETERMINANT};
+pub use model::rig::{Bounds, CameraInfo, CameraProjection, MeshInstance, Rig};
+pub use model::rotation::{
+    from_rotation_vector, rotation_vector, world_rotation, EulerOrder, EulerOrderError,
+};
+pub use model::skeleton::{BuildError, RawNode, Skeleton, NO_PARENT};
+pub use model::skin::{skin_vertices, transform_normal, Skin, SkinnedVertices};
+pub use model::transform::Trs;
+
+// glTF in and out.
+pub use gltf_io::{
+    kind_for_path, load, load_bytes, posed_bytes, write_glb, write_posed, Container, ContainerKind,
+    GltfError, GltfFile, Location, WriteOptions, WriteSummary,
 };
 
-/// Displays an error with its causes on one line, `error: cause: cause of the cause`, leaving
-/// out a cause whose text the line already holds (some errors repeat their source's message).
-#[derive(Debug, Clone, Copy)]
-pub struct ErrorChain<'a>(pub &'a (dyn std::error::Error + 'static));
+// Pose files and posing.
+pub use pose_file::{
+    euler_deg, parse_pose, IkSection, JointEdit, JointOp, NameOrIndex, Named, NamedTarget,
+    PoseFile, PoseFileError, RotationError, ValueProblem,
+};
+pub use posing::{
+    find_joint, ik_report, IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError,
+    TargetReport,
+};
 
-impl std::fmt::Display for ErrorChain<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let mut line = self.0.to_string();
-        let mut cause = self.0.source();
-        while let Some(e) = cause {
-            let text = e.to_string();
-            if !line.contains(&text) {
-                line.push_str(": ");
-                line.push_str(&text);
-            }
-            cause = e.source();
-        }
-        f.write_str(&line.replace('\n', " "))
-    }
-}
+// Inverse kinematics.
+pub use ik::{
+    solve as solve_ik, BenchResult as IkBenchResult, IkBenchmark, IkError, IkParams, IkProblem,
+    IkProblemBuilder, IkTarget, JacobianKind, JointLimit, LimitProblem, NodeRole, PoseProblem,
+    Regularization, SolveReport, SolverKind, StopReason, TargetResult, Workspace as IkWorkspace,
+};
+
+// Reports.
+pub use inspect::{
+    inspect, joints_in_pose, AnimationReport, BoundsReport, InspectReport, InstanceReport,
+    JointReport, MeshReport, SkinReport, BIND_ERROR_FLAG,
+};
+
+// Previews.
+pub use render::{
+    render, CameraSpec, Marker, MarkerKind, Projection, RenderError, RenderOptions, RenderWarning,
+    Rendered, TextureError, View,
+};
+
+// Golden-image regression testing.
+pub use check::{
+    junit_report, load_manifest, run_case, select_cases, Case, CaseError, CaseResult, CaseSettings,
+    CaseStatus, Manifest, ManifestError, Partition, PartitionError, SettingsError,
+};
+pub use image::diff::{
+    diff as diff_images, DiffOptions, DiffStats, ImageView, Tolerance, ToleranceError,
+};
+pub use image::golden::GoldenError;
+pub use image::io::{ImageError, Rgba};
+pub use testing::assert_golden;
+
+// Files and errors.
+pub use atomic::write_atomically;
+pub use error_chain::ErrorChain;

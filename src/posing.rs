@@ -240,7 +240,7 @@ pub fn find_joint(rig: &Rig, skin: usize, name: &str) -> Result<usize, JointLook
 }
 
 /// The `n` candidates nearest to `name` by edit distance (case-insensitive).
-pub fn closest<'a>(name: &str, candidates: &[&'a str], n: usize) -> Vec<&'a str> {
+pub(crate) fn closest<'a>(name: &str, candidates: &[&'a str], n: usize) -> Vec<&'a str> {
     let name = name.to_lowercase();
     let mut scored: Vec<(usize, &str)> = candidates
         .iter()
@@ -408,7 +408,7 @@ impl PoseEdits {
 
 /// Resolves `section` against skin `skin` of `rig` and solves it from `pose` (left solved).
 /// Lengths are relative to the size of the character in `pose`.
-pub fn solve_section(
+pub(crate) fn solve_section(
     rig: &Rig,
     skin: usize,
     section: &IkSection,

@@ -2,7 +2,7 @@
 //!
 //! ```no_run
 //! # let pixmap = tiny_skia::Pixmap::new(8, 8).unwrap();
-//! use rigpose::testing::{assert_golden, Tolerance};
+//! use rigpose::{assert_golden, Tolerance};
 //! assert_golden(&pixmap, "tests/golden/x.png", Tolerance::default());
 //! ```
 //! On a mismatch the assertion writes `x.actual.png` (and, when pixels differ, `x.diff.png`)
@@ -12,10 +12,10 @@
 
 use std::path::{Path, PathBuf};
 
-pub use crate::image::diff::Tolerance;
+use crate::error_chain::ErrorChain;
+use crate::image::diff::Tolerance;
 use crate::image::golden::{compare, Evidence, Outcome};
 use crate::image::io::Rgba;
-use crate::ErrorChain;
 
 /// The sibling of `golden` with `suffix` in place of `.png` (`x.png` → `x.actual.png`).
 fn sibling(golden: &Path, suffix: &str) -> PathBuf {

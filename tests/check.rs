@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use rigpose::image::io::Rgba;
+use rigpose::Rgba;
 
 fn rigpose(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
@@ -350,10 +350,9 @@ fn assert_golden_into_a_missing_folder_fails_clearly_and_leaves_the_render_there
     let dir = tempfile::tempdir().unwrap();
     let golden = dir.path().join("not/yet/x.png");
     let pixmap = tiny_skia::Pixmap::new(4, 4).unwrap();
-    let message = std::panic::catch_unwind(|| {
-        rigpose::testing::assert_golden(&pixmap, &golden, Default::default())
-    })
-    .unwrap_err();
+    let message =
+        std::panic::catch_unwind(|| rigpose::assert_golden(&pixmap, &golden, Default::default()))
+            .unwrap_err();
     let message = message.downcast_ref::<String>().unwrap();
     assert!(message.starts_with("no golden at "), "{message}");
     assert!(message.contains("RIGPOSE_BLESS=1"), "{message}");

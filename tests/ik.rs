@@ -7,13 +7,13 @@ use std::path::Path;
 
 use common::fixture_model_files;
 use glam::{Quat, Vec3};
-use rigpose::gltf_io::load;
-use rigpose::ik::{
-    solve, IkBenchmark, IkError, IkParams, IkProblem, IkProblemBuilder, IkTarget, JointLimit,
-    LimitProblem, NodeRole, PoseProblem, Regularization, SolverKind, StopReason, Workspace,
-};
-use rigpose::model::rotation::EulerOrder;
+use rigpose::load;
+use rigpose::EulerOrder;
 use rigpose::{forward_kinematics, Pose, Rig, WorldTransforms};
+use rigpose::{
+    solve_ik, IkBenchmark, IkError, IkParams, IkProblem, IkProblemBuilder, IkTarget, IkWorkspace,
+    JointLimit, LimitProblem, NodeRole, PoseProblem, Regularization, SolverKind, StopReason,
+};
 
 fn sample() -> Rig {
     load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb"))
@@ -62,9 +62,9 @@ fn dls_reaches_random_reachable_hand_and_foot_targets_with_root_translation() {
         let mut ws = None;
         for k in 0..bench.len() {
             let problem = bench.problem(k).unwrap();
-            let ws = ws.get_or_insert_with(|| Workspace::new(&rig.skeleton, &problem));
+            let ws = ws.get_or_insert_with(|| IkWorkspace::new(&rig.skeleton, &problem));
             let mut pose = Pose::rest(&rig.skeleton);
-            let report = solve(&rig.skeleton, &problem, &params, &mut pose, ws).unwrap();
+            let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, ws).unwrap();
             total += 1;
             assert_eq!(report.targets.len(), problem.targets().len());
             if report.converged {
@@ -164,13 +164,13 @@ fn limits_hold_in_every_output_of_every_solver() {
                 IkTarget::new(t.node, at_rest + (t.position - at_rest) * 2.5)
             });
             let problem = base.with_targets(wide).unwrap();
-            let mut ws = Workspace::new(&rig.skeleton, &problem);
+            let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
             let mut pose = rest.clone();
             let params = IkParams {
                 solver,
                 ..Default::default()
             };
-            let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws)
+            let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws)
                 .unwrap_or_else(|e| panic!("{solver:?} case {case}: {e}"));
             assert!(report.targets.iter().all(|t| t.error.is_finite()));
             let mut limits = 0;
@@ -217,7 +217,7 @@ fn more_regularization_changes_the_pose_less() {
         .build()
         .unwrap();
     let rest = Pose::rest(&rig.skeleton);
-    let mut ws = Workspace::new(&rig.skeleton, &problem);
+    let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
     for mode in [Regularization::Penalty, Regularization::NullSpace] {
         let mut moved = Vec::new();
         for lambda in [0.0, 0.01, 0.1] {
@@ -227,7 +227,7 @@ fn more_regularization_changes_the_pose_less() {
                 ..Default::default()
             };
             let mut pose = rest.clone();
-            let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+            let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
             if mode == Regularization::NullSpace {
                 assert!(
                     report.converged,
@@ -258,10 +258,10 @@ fn locked_joints_stay_put_and_stiff_joints_move_less() {
     let builder = || IkProblem::builder(&rig, 0).target(target);
     let problem = builder().build().unwrap();
     let rest = Pose::rest(&rig.skeleton);
-    let mut ws = Workspace::new(&rig.skeleton, &problem);
+    let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
     let params = IkParams::default();
     let mut free = rest.clone();
-    solve(&rig.skeleton, &problem, &params, &mut free, &mut ws).unwrap();
+    solve_ik(&rig.skeleton, &problem, &params, &mut free, &mut ws).unwrap();
     let chest = node(&rig, "chest");
     let angle = |p: &Pose| {
         p.locals[chest]
@@ -280,9 +280,9 @@ fn locked_joints_stay_put_and_stiff_joints_move_less() {
         .fold(builder(), |b, name| b.lock(node(&rig, name)))
         .build()
         .unwrap();
-    let mut ws = Workspace::new(&rig.skeleton, &locked);
+    let mut ws = IkWorkspace::new(&rig.skeleton, &locked);
     let mut pose = rest.clone();
-    let report = solve(&rig.skeleton, &locked, &params, &mut pose, &mut ws).unwrap();
+    let report = solve_ik(&rig.skeleton, &locked, &params, &mut pose, &mut ws).unwrap();
     assert!(report.converged, "{report:?}");
     for name in spine {
         assert_eq!(
@@ -293,9 +293,9 @@ fn locked_joints_stay_put_and_stiff_joints_move_less() {
     }
 
     let stiff = builder().stiffness(chest, 50.0).build().unwrap();
-    let mut ws = Workspace::new(&rig.skeleton, &stiff);
+    let mut ws = IkWorkspace::new(&rig.skeleton, &stiff);
     let mut pose = rest.clone();
-    let report = solve(&rig.skeleton, &stiff, &params, &mut pose, &mut ws).unwrap();
+    let report = solve_ik(&rig.skeleton, &stiff, &params, &mut pose, &mut ws).unwrap();
     assert!(report.converged, "{report:?}");
     assert!(
         angle(&pose) < 0.5 * angle(&free),
@@ -330,9 +330,9 @@ fn every_solver_reaches_single_chain_targets() {
                 .target(IkTarget::new(hand, position(&rig, &goal_pose, hand)))
                 .build()
                 .unwrap();
-            let mut ws = Workspace::new(&rig.skeleton, &problem);
+            let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
             let mut pose = Pose::rest(&rig.skeleton);
-            let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+            let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
             reached += report.converged as usize;
         }
         assert!(
@@ -369,7 +369,7 @@ fn unreachable_targets_straighten_the_limb_toward_them_without_nan() {
         SolverKind::Fabrik,
         SolverKind::TwoBone,
     ] {
-        let mut ws = Workspace::new(&rig.skeleton, &problem);
+        let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
         let mut pose = Pose::rest(&rig.skeleton);
         // Start bent, so straightening is the solver's work.
         pose.locals[node(&rig, "forearm.L")].rotation = Quat::from_rotation_z(1.0);
@@ -377,7 +377,7 @@ fn unreachable_targets_straighten_the_limb_toward_them_without_nan() {
             solver,
             ..Default::default()
         };
-        let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+        let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
         assert!(!report.converged);
         assert_ne!(report.stop_reason, StopReason::Reached);
         let (pu, ph) = (position(&rig, &pose, upper), position(&rig, &pose, hand));
@@ -414,7 +414,7 @@ fn many_targets_solve_in_the_unknowns_form_without_an_m_by_m_matrix() {
         .targets(targets(400))
         .build()
         .unwrap();
-    let mut ws = Workspace::new(&rig.skeleton, &problem);
+    let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
     let unknowns = 3 + 3 * joints.len();
     assert!(
         ws.system_size() <= unknowns,
@@ -424,7 +424,7 @@ fn many_targets_solve_in_the_unknowns_form_without_an_m_by_m_matrix() {
     );
     let mut pose = rest.clone();
     let params = IkParams::default();
-    let report = solve(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+    let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
     assert_eq!(report.targets.len(), 400);
     // Conflicting goals: the best compromise is a small, finite error everywhere.
     let worst = report.targets.iter().map(|t| t.error).fold(0.0, f32::max);
@@ -434,7 +434,7 @@ fn many_targets_solve_in_the_unknowns_form_without_an_m_by_m_matrix() {
         .targets(targets(2))
         .build()
         .unwrap();
-    assert_eq!(Workspace::new(&rig.skeleton, &few).system_size(), 6);
+    assert_eq!(IkWorkspace::new(&rig.skeleton, &few).system_size(), 6);
 }
 
 /// The index of an [`IkError`]'s variant; exhaustive, so a new variant needs a case below.
@@ -472,8 +472,8 @@ fn every_invalid_input_is_an_ik_error_not_a_panic() {
     let good = b().build().unwrap();
     let params = IkParams::default();
     let solve_with = |problem: &IkProblem, params: &IkParams| {
-        let mut ws = Workspace::new(s, problem);
-        solve(s, problem, params, &mut Pose::rest(s), &mut ws)
+        let mut ws = IkWorkspace::new(s, problem);
+        solve_ik(s, problem, params, &mut Pose::rest(s), &mut ws)
     };
     let mut rootless = rig.clone();
     rootless.skins[0].root = None;
@@ -505,7 +505,7 @@ fn every_invalid_input_is_an_ik_error_not_a_panic() {
     wide.locals.pop();
     let mut nan = Pose::rest(s);
     nan.locals[3].rotation = Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0);
-    let mut ws_small = Workspace::new(s, &good);
+    let mut ws_small = IkWorkspace::new(s, &good);
     let two = b()
         .target(IkTarget::new(node(&rig, "hand.R"), Vec3::ONE))
         .build()
@@ -664,8 +664,8 @@ fn every_invalid_input_is_an_ik_error_not_a_panic() {
         (
             "another rig's skeleton",
             {
-                let mut ws = Workspace::new(&other.skeleton, &good);
-                solve(
+                let mut ws = IkWorkspace::new(&other.skeleton, &good);
+                solve_ik(
                     &other.skeleton,
                     &good,
                     &params,
@@ -680,7 +680,7 @@ fn every_invalid_input_is_an_ik_error_not_a_panic() {
         ),
         (
             "a workspace for one target",
-            solve(s, &two, &params, &mut Pose::rest(s), &mut ws_small),
+            solve_ik(s, &two, &params, &mut Pose::rest(s), &mut ws_small),
             IkError::WorkspaceMismatch {
                 workspace: String::new(),
                 problem: String::new(),
@@ -689,8 +689,8 @@ fn every_invalid_input_is_an_ik_error_not_a_panic() {
         (
             "a pose of another length",
             {
-                let mut ws = Workspace::new(s, &good);
-                solve(s, &good, &params, &mut wide, &mut ws)
+                let mut ws = IkWorkspace::new(s, &good);
+                solve_ik(s, &good, &params, &mut wide, &mut ws)
             },
             IkError::BadPose(PoseProblem::Length {
                 pose: s.len() - 1,
@@ -700,8 +700,8 @@ fn every_invalid_input_is_an_ik_error_not_a_panic() {
         (
             "a NaN in the pose",
             {
-                let mut ws = Workspace::new(s, &good);
-                solve(s, &good, &params, &mut nan, &mut ws)
+                let mut ws = IkWorkspace::new(s, &good);
+                solve_ik(s, &good, &params, &mut nan, &mut ws)
             },
             IkError::BadPose(PoseProblem::NotFinite { node: 3 }),
         ),

@@ -4,9 +4,9 @@ mod common;
 
 use common::{assert_approx_eq, fixture_model_files};
 use glam::{Affine3A, Vec3};
-use rigpose::gltf_io::{load, posed_bytes, ContainerKind};
-use rigpose::model::geometry::{character_size, posed_bounds};
+use rigpose::{character_size, posed_bounds};
 use rigpose::{forward_kinematics, skin_vertices, Pose, SkinnedVertices, Trs, WorldTransforms};
+use rigpose::{load, posed_bytes, ContainerKind};
 
 /// The pose in which every joint's world transform is the inverse of its bind matrix, found
 /// joint by joint from the root down, and whether FK reproduces it exactly (a bind pose with
@@ -148,7 +148,7 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
     for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
-        let report = rigpose::inspect::inspect(rig, &Pose::rest(&rig.skeleton));
+        let report = rigpose::inspect(rig, &Pose::rest(&rig.skeleton));
         let rest_is_bind = report
             .skins
             .iter()
@@ -196,7 +196,7 @@ fn an_empty_pose_reproduces_every_fixture_rig_byte_for_byte() {
 
 /// Splits a written file into its JSON value and buffer bytes.
 fn json_and_bin(path: &std::path::Path, bytes: Vec<u8>) -> (serde_json::Value, Option<Vec<u8>>) {
-    let c = rigpose::gltf_io::Container::parse(path, bytes).unwrap();
+    let c = rigpose::Container::parse(path, bytes).unwrap();
     (
         serde_json::from_slice(c.json_bytes()).unwrap(),
         c.bin_bytes().map(<[u8]>::to_vec),
@@ -247,7 +247,7 @@ fn a_posed_file_differs_only_in_the_moved_nodes_trs_and_reaches_the_pose() {
         );
 
         // The written file, read back, has exactly the pose's world transforms.
-        let reread = rigpose::gltf_io::load_bytes(&path, bytes).unwrap();
+        let reread = rigpose::load_bytes(&path, bytes).unwrap();
         let mut w1 = WorldTransforms::new(&rig.skeleton);
         let mut w2 = WorldTransforms::new(&rig.skeleton);
         forward_kinematics(&rig.skeleton, &pose, &mut w1);
@@ -280,7 +280,7 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
             ContainerKind::Json => ContainerKind::Glb,
         };
         let (converted, _) = posed_bytes(&file, &pose, other, false).unwrap();
-        let back = rigpose::gltf_io::load_bytes(&path, converted).unwrap();
+        let back = rigpose::load_bytes(&path, converted).unwrap();
         assert_eq!(back.container.kind, other);
         let (bytes_back, _) = posed_bytes(
             &back,
@@ -305,8 +305,8 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
             "{}: JSON changed through the round trip",
             path.display()
         );
-        let ra = rigpose::gltf_io::load_bytes(&path, posed).unwrap().rig;
-        let rb = rigpose::gltf_io::load_bytes(&path, bytes_back).unwrap().rig;
+        let ra = rigpose::load_bytes(&path, posed).unwrap().rig;
+        let rb = rigpose::load_bytes(&path, bytes_back).unwrap().rig;
         for (ma, mb) in ra.meshes.iter().zip(&rb.meshes) {
             for (pa, pb) in ma.primitives.iter().zip(&mb.primitives) {
                 assert_eq!(pa.positions, pb.positions);
@@ -328,7 +328,7 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
 
 #[test]
 fn baking_reproduces_the_skinned_pose_as_static_geometry() {
-    use rigpose::model::geometry::{instance_geometry, GeometryScratch};
+    use rigpose::{instance_geometry, GeometryScratch};
     for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
@@ -345,7 +345,7 @@ fn baking_reproduces_the_skinned_pose_as_static_geometry() {
                 summary.baked_instances,
                 rig.instances.iter().filter(|i| i.skin.is_some()).count()
             );
-            let baked = rigpose::gltf_io::load_bytes(&path, bytes).unwrap();
+            let baked = rigpose::load_bytes(&path, bytes).unwrap();
             assert!(
                 baked.rig.instances.iter().all(|i| i.skin.is_none()),
                 "{}: still skinned",

@@ -1,7 +1,7 @@
 //! Preview renders compared with committed golden images, and determinism.
 //!
 //! Goldens live in `tests/golden/render/<case>.png` (256×256, 2×2 supersampling) and go through
-//! `rigpose::testing::assert_golden`: pixelmatch's measure at threshold 0.1, at most
+//! `rigpose::assert_golden`: pixelmatch's measure at threshold 0.1, at most
 //! [`PIXEL_PERCENT`] % of the pixels may differ; a failure writes `<case>.actual.png` and
 //! `<case>.diff.png` beside the golden. `RIGPOSE_BLESS=1 cargo test --test render` rewrites them.
 
@@ -10,10 +10,10 @@ mod common;
 use std::path::Path;
 
 use common::fixture_model_files;
-use rigpose::gltf_io::load;
-use rigpose::pose_file::parse_pose;
-use rigpose::posing::PoseEdits;
-use rigpose::render::{render, CameraSpec, Projection, RenderOptions, View, DEFAULT_FOV_DEG};
+use rigpose::load;
+use rigpose::parse_pose;
+use rigpose::PoseEdits;
+use rigpose::{render, CameraSpec, Projection, RenderOptions, View};
 use rigpose::{Pose, Rig};
 
 const PIXEL_PERCENT: f64 = 0.1;
@@ -34,7 +34,7 @@ fn options(view: View, projection: Projection) -> RenderOptions {
 
 fn perspective() -> Projection {
     Projection::Perspective {
-        fov_deg: DEFAULT_FOV_DEG,
+        fov_deg: Projection::DEFAULT_FOV_DEG,
     }
 }
 
@@ -57,11 +57,11 @@ fn posed(rig: &Rig, pose_name: &str) -> Pose {
 #[track_caller]
 fn assert_golden(case: &str, pixmap: &tiny_skia::Pixmap) {
     let golden = manifest().join(format!("tests/golden/render/{case}.png"));
-    let tolerance = rigpose::testing::Tolerance {
+    let tolerance = rigpose::Tolerance {
         max_diff_percent: Some(PIXEL_PERCENT),
         ..Default::default()
     };
-    rigpose::testing::assert_golden(pixmap, golden, tolerance);
+    rigpose::assert_golden(pixmap, golden, tolerance);
 }
 
 fn render_pixmap(rig: &Rig, pose: &Pose, options: &RenderOptions) -> tiny_skia::Pixmap {

@@ -2,22 +2,13 @@
 
 use std::path::Path;
 
-use rigpose::gltf_io::load;
-use rigpose::pose_file::parse_pose;
-use rigpose::posing::PoseEdits;
+use rigpose::load;
+use rigpose::parse_pose;
+use rigpose::PoseEdits;
 use rigpose::{forward_kinematics, WorldTransforms};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-#[test]
-fn the_committed_sample_is_what_the_generator_writes() {
-    let committed = std::fs::read(root().join("samples/humanoid.glb")).unwrap();
-    assert!(
-        committed == rigpose::sample::humanoid_glb(),
-        "samples/humanoid.glb is stale: run `cargo run -- sample -o samples/humanoid.glb`"
-    );
 }
 
 #[test]

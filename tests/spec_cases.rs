@@ -4,9 +4,9 @@ mod common;
 
 use common::{assert_approx_eq, write_gltf, Builder, U16, U8};
 use glam::{Quat, Vec3};
-use rigpose::gltf_io::load;
-use rigpose::model::geometry::{instance_geometry, GeometryScratch};
+use rigpose::load;
 use rigpose::{forward_kinematics, Pose, WorldTransforms};
+use rigpose::{instance_geometry, GeometryScratch};
 use serde_json::json;
 
 /// A two-triangle strip of four vertices along +y, weighted to joint 0 at the bottom and joint 1
@@ -169,8 +169,7 @@ fn joints_listed_children_first_and_matrix_nodes() {
     // Posing the matrix node writes TRS instead of the matrix.
     let mut pose = Pose::rest(&rig.skeleton);
     pose.locals[j0].rotation = Quat::from_rotation_z(0.3) * pose.locals[j0].rotation;
-    let (bytes, _) =
-        rigpose::gltf_io::posed_bytes(&file, &pose, file.container.kind, false).unwrap();
+    let (bytes, _) = rigpose::posed_bytes(&file, &pose, file.container.kind, false).unwrap();
     let out: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
     let node = &out["nodes"][1];
     assert!(node.get("matrix").is_none(), "{node}");

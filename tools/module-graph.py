@@ -160,20 +160,18 @@ def main():
     top_edges = defaultdict(set)
     for a, bs in edges.items():
         for b in bs:
-            if top(a) != top(b) and a != "crate" and b != "crate":
+            if top(a) != top(b):
                 top_edges[top(a)].add(top(b))
-    print("\nimports between top-level modules:")
+    print("\nimports between top-level modules (crate is lib.rs, which re-exports the API):")
     for a in sorted(top_edges):
         print(f"  {a} -> {', '.join(sorted(top_edges[a]))}")
     if "--files" in sys.argv:
         print("\nimports between files:")
         for a in sorted(edges):
             print(f"  {a} -> {', '.join(sorted(edges[a]))}")
-    top_nodes = {top(m) for m in modules if m != "crate"}
+    top_nodes = {top(m) for m in modules}
     circles = [("top level", c) for c in sccs(top_nodes, top_edges)]
-    file_edges = {m: {b for b in bs if b != "crate"} for m, bs in edges.items() if m != "crate"}
-    file_edges = defaultdict(set, file_edges)
-    circles += [("files", c) for c in sccs(modules - {"crate"}, file_edges)]
+    circles += [("files", c) for c in sccs(modules, edges)]
     print("\nimport circles:")
     if not circles:
         print("  none")

@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use clap::Args as ClapArgs;
 
 use super::CliError;
-use rigpose::gltf_io::load;
-use rigpose::ik::{IkBenchmark, IkParams, SolverKind};
+use rigpose::load;
+use rigpose::{IkBenchmark, IkParams, SolverKind};
 
 /// Arguments of `rigpose bench-ik`.
 #[derive(Debug, ClapArgs)]

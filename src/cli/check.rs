@@ -9,7 +9,9 @@ use clap::Args as ClapArgs;
 use rayon::prelude::*;
 
 use super::CliError;
-use rigpose::check::{junit, load_manifest, run_case, select, CaseResult, Partition, Status};
+use rigpose::{
+    junit_report, load_manifest, run_case, select_cases, CaseResult, CaseStatus, Partition,
+};
 
 /// Arguments of `rigpose check`.
 #[derive(Debug, ClapArgs)]
@@ -42,9 +44,9 @@ pub struct Args {
 /// Runs `rigpose check`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let manifest = load_manifest(&args.manifest)?;
-    let cases = select(&manifest.cases, args.filter.as_deref(), args.partition);
+    let cases = select_cases(&manifest.cases, args.filter.as_deref(), args.partition);
     if let (Some(filter), true) = (&args.filter, cases.is_empty()) {
-        if select(&manifest.cases, Some(filter), None).is_empty() {
+        if select_cases(&manifest.cases, Some(filter), None).is_empty() {
             return Err(format!(
                 "--filter {filter}: matches none of the {} case(s) of {}",
                 manifest.cases.len(),
@@ -90,16 +92,16 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.junit {
-        rigpose::atomic::write_atomically(path, junit(&results, seconds).as_bytes())
+        rigpose::write_atomically(path, junit_report(&results, seconds).as_bytes())
             .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
     }
-    let count = |s: Status| results.iter().filter(|r| r.status == s).count();
+    let count = |s: CaseStatus| results.iter().filter(|r| r.status == s).count();
     let (passed, failed, missing, blessed, errors) = (
-        count(Status::Pass),
-        count(Status::Fail),
-        count(Status::Missing),
-        count(Status::Blessed),
-        count(Status::Error),
+        count(CaseStatus::Pass),
+        count(CaseStatus::Fail),
+        count(CaseStatus::Missing),
+        count(CaseStatus::Blessed),
+        count(CaseStatus::Error),
     );
     if args.json {
         let v = serde_json::json!({
@@ -110,8 +112,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     } else {
         for r in &results {
             match r.status {
-                Status::Pass => {}
-                Status::Blessed => outln!("blessed {}: {}", r.name, r.message),
+                CaseStatus::Pass => {}
+                CaseStatus::Blessed => outln!("blessed {}: {}", r.name, r.message),
                 _ => {
                     let files = [r.actual.as_ref(), r.diff.as_ref()]
                         .iter()

@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use clap::Args as ClapArgs;
 
 use super::CliError;
-use rigpose::image::diff::{diff, DiffOptions, Tolerance, ToleranceError};
-use rigpose::image::io::Rgba;
+use rigpose::Rgba;
+use rigpose::{diff_images, DiffOptions, Tolerance, ToleranceError};
 
 /// Arguments of `rigpose diff`.
 #[derive(Debug, ClapArgs)]
@@ -84,7 +84,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         return Ok(ExitCode::from(1));
     }
     let mut out = args.output.as_ref().map(|_| vec![0u8; a.pixels.len()]);
-    let stats = diff(&a.view(), &b.view(), &tolerance.options, out.as_deref_mut());
+    let stats = diff_images(&a.view(), &b.view(), &tolerance.options, out.as_deref_mut());
     let matched = tolerance.accepts(&stats);
     if let (Some(path), Some(pixels)) = (&args.output, out) {
         Rgba {

@@ -7,14 +7,12 @@ use clap::Args as ClapArgs;
 use glam::{Quat, Vec3};
 
 use super::CliError;
-use rigpose::gltf_io::GltfFile;
-use rigpose::ik::{IkTarget, JacobianKind, SolverKind};
-use rigpose::model::rotation::EulerOrder;
-use rigpose::pose_file::{
-    euler_deg, parse_pose, IkSection, JointOp, NameOrIndex, Named, NamedTarget,
-};
-use rigpose::posing::{IkOutcome, NamedOp, PoseEdits};
+use rigpose::EulerOrder;
+use rigpose::GltfFile;
+use rigpose::{euler_deg, parse_pose, IkSection, JointOp, NameOrIndex, Named, NamedTarget};
 use rigpose::{ErrorChain, Pose};
+use rigpose::{IkOutcome, NamedOp, PoseEdits};
+use rigpose::{IkTarget, JacobianKind, SolverKind};
 
 /// Where a pose comes from.
 #[derive(Debug, Clone, ClapArgs)]

@@ -7,8 +7,8 @@ use clap::Args as ClapArgs;
 
 use super::edits::PoseArgs;
 use super::{warn, CliError};
-use rigpose::gltf_io::load;
-use rigpose::inspect::{inspect, Report, BIND_ERROR_FLAG};
+use rigpose::load;
+use rigpose::{inspect, InspectReport, BIND_ERROR_FLAG};
 
 /// Arguments of `rigpose inspect`.
 #[derive(Debug, ClapArgs)]
@@ -42,7 +42,7 @@ fn v3(v: [f32; 3]) -> String {
     format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
 }
 
-fn text(name: &str, r: &Report) -> String {
+fn text(name: &str, r: &InspectReport) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(s, "{name}");

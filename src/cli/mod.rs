@@ -75,7 +75,6 @@ impl<E: Into<Box<dyn std::error::Error + Send + Sync>>> From<E> for CliError {
     }
 }
 
-
 /// Writes to stdout; a closed pipe ends the process with success (the reader has what it
 /// wanted), any other write error with exit code 2.
 pub fn write_stdout(args: std::fmt::Arguments, newline: bool) {

@@ -8,7 +8,7 @@ use clap::Args as ClapArgs;
 use super::edits::PoseArgs;
 use super::render::{check_png_path, ik_markers, write_png, RenderArgs};
 use super::{warn, CliError};
-use rigpose::gltf_io::{load, write_posed, WriteOptions};
+use rigpose::{load, write_posed, WriteOptions};
 
 /// Arguments of `rigpose pose`.
 #[derive(Debug, ClapArgs)]
@@ -85,7 +85,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             if args.render.targets {
                 render_options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
             }
-            let rendered = rigpose::render::render(&file.rig, &pose, &render_options)
+            let rendered = rigpose::render(&file.rig, &pose, &render_options)
                 .map_err(|e| format!("{}: {e}", args.model.display()))?;
             for w in &rendered.warnings {
                 warn(&format!("{}: {w}", args.model.display()));
@@ -119,10 +119,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let Some(outcome) = ik else {
         return Ok(ExitCode::SUCCESS);
     };
-    let report = rigpose::posing::ik_report(&file.rig, &outcome, &pose);
+    let report = rigpose::ik_report(&file.rig, &outcome, &pose);
     let text = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &args.report {
-        rigpose::atomic::write_atomically(path, format!("{text}\n").as_bytes())
+        rigpose::write_atomically(path, format!("{text}\n").as_bytes())
             .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
     }
     if args.json {

@@ -9,12 +9,9 @@ use tiny_skia::{Color, Pixmap};
 
 use super::edits::PoseArgs;
 use super::{warn, CliError};
-use rigpose::gltf_io::load;
-use rigpose::posing::IkOutcome;
-use rigpose::render::{
-    default_background, render, CameraSpec, Marker, MarkerKind, Projection, RenderOptions, View,
-    DEFAULT_FOV_DEG, DEFAULT_SSAA, MAX_SIZE, MAX_SSAA,
-};
+use rigpose::load;
+use rigpose::IkOutcome;
+use rigpose::{render, CameraSpec, Marker, MarkerKind, Projection, RenderOptions, View};
 
 /// A preset view, as the command line names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -74,7 +71,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "RRGGBB|transparent")]
     pub background: Option<String>,
     /// Supersampling: N×N samples per pixel, 1 to 8.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_SSAA)]
+    #[arg(long, value_name = "N", default_value_t = RenderOptions::DEFAULT_SSAA)]
     pub ssaa: u32,
     /// Draw the skeleton: bones as lines, joints as dots.
     #[arg(long)]
@@ -99,7 +96,7 @@ impl RenderArgs {
             None => {
                 let (yaw, pitch) =
                     View::from(self.view.unwrap_or(ViewArg::ThreeQuarter)).yaw_pitch_deg();
-                let fov_deg = self.fov.unwrap_or(DEFAULT_FOV_DEG);
+                let fov_deg = self.fov.unwrap_or(Projection::DEFAULT_FOV_DEG);
                 if !(fov_deg > 0.0 && fov_deg < 180.0) {
                     return Err(format!("--fov {fov_deg}: the field of view must be more than 0 and less than 180 degrees").into());
                 }
@@ -119,12 +116,17 @@ impl RenderArgs {
                 }
             }
         };
-        if !(1..=MAX_SSAA).contains(&self.ssaa) {
-            return Err(format!("--ssaa {}: expected 1 to {MAX_SSAA}", self.ssaa).into());
+        if !(1..=RenderOptions::MAX_SSAA).contains(&self.ssaa) {
+            return Err(format!(
+                "--ssaa {}: expected 1 to {}",
+                self.ssaa,
+                RenderOptions::MAX_SSAA
+            )
+            .into());
         }
         let background = match &self.background {
             Some(s) => parse_background(s)?,
-            None => default_background(),
+            None => RenderOptions::default_background(),
         };
         let options = RenderOptions {
             width,
@@ -153,8 +155,12 @@ fn parse_size(text: &str) -> Result<(u32, u32), CliError> {
         w.trim().parse().map_err(|_| bad())?,
         h.trim().parse().map_err(|_| bad())?,
     );
-    if !(1..=MAX_SIZE).contains(&w) || !(1..=MAX_SIZE).contains(&h) {
-        return Err(format!("--size {text}: each side must be 1 to {MAX_SIZE} pixels").into());
+    if !(1..=RenderOptions::MAX_SIZE).contains(&w) || !(1..=RenderOptions::MAX_SIZE).contains(&h) {
+        return Err(format!(
+            "--size {text}: each side must be 1 to {} pixels",
+            RenderOptions::MAX_SIZE
+        )
+        .into());
     }
     Ok((w, h))
 }
@@ -183,7 +189,7 @@ pub fn write_png(pixmap: &Pixmap, path: &Path) -> Result<(), CliError> {
     let bytes = pixmap
         .encode_png()
         .map_err(|e| format!("{}: cannot encode the PNG: {e}", path.display()))?;
-    rigpose::atomic::write_atomically(path, &bytes)
+    rigpose::write_atomically(path, &bytes)
         .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
     Ok(())
 }

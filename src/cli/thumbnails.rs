@@ -16,9 +16,9 @@ use rayon::prelude::*;
 
 use super::render::{write_png, RenderArgs};
 use super::CliError;
-use rigpose::gltf_io::load;
-use rigpose::render::{render, RenderOptions};
+use rigpose::load;
 use rigpose::Pose;
+use rigpose::{render, RenderOptions};
 
 /// Arguments of `rigpose thumbnails`.
 #[derive(Debug, ClapArgs)]

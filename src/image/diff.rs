@@ -58,7 +58,7 @@ pub struct DiffStats {
 
 /// RGBA8 pixels, row-major.
 #[derive(Debug, Clone, Copy)]
-pub struct Image<'a> {
+pub struct ImageView<'a> {
     /// Width in pixels.
     pub width: u32,
     /// Height in pixels.
@@ -136,7 +136,7 @@ fn neighbourhood(x: u32, y: u32, w: u32, h: u32) -> (u32, u32, u32, u32) {
 }
 
 /// Whether (x1, y1) has more than two identical neighbours.
-fn has_many_siblings(img: &Image, x1: u32, y1: u32) -> bool {
+fn has_many_siblings(img: &ImageView, x1: u32, y1: u32) -> bool {
     let (w, h) = (img.width, img.height);
     let (x0, y0, x2, y2) = neighbourhood(x1, y1, w, h);
     let me = pixel(img.rgba, ((y1 * w + x1) * 4) as usize);
@@ -158,7 +158,7 @@ fn has_many_siblings(img: &Image, x1: u32, y1: u32) -> bool {
 }
 
 /// pixelmatch's anti-aliasing test for pixel (x1, y1) of `img` against `other`.
-fn antialiased(img: &Image, x1: u32, y1: u32, other: &Image) -> bool {
+fn antialiased(img: &ImageView, x1: u32, y1: u32, other: &ImageView) -> bool {
     let (w, h) = (img.width, img.height);
     let (x0, y0, x2, y2) = neighbourhood(x1, y1, w, h);
     let me = pixel(img.rgba, ((y1 * w + x1) * 4) as usize);
@@ -207,17 +207,14 @@ fn gray(p: [u8; 4]) -> [u8; 4] {
 /// anti-aliasing, grey copy of `expected` elsewhere) into `output` when given.
 ///
 /// Panics if the sizes differ or a buffer is not `width · height · 4` long (check first with
-/// [`same_size`]).
+/// [`ImageView::same_size`]).
 pub fn diff(
-    expected: &Image,
-    actual: &Image,
+    expected: &ImageView,
+    actual: &ImageView,
     options: &DiffOptions,
     output: Option<&mut [u8]>,
 ) -> DiffStats {
-    assert!(
-        same_size(expected, actual),
-        "images must have the same size"
-    );
+    assert!(expected.same_size(actual), "images must have the same size");
     let (w, h) = (expected.width, expected.height);
     let row_bytes = (w * 4) as usize;
     let max_delta = MAX_YIQ_DELTA * options.threshold * options.threshold;
@@ -281,15 +278,18 @@ pub fn diff(
     }
 }
 
-/// Whether two images have the same dimensions and well-formed buffers.
-pub fn same_size(a: &Image, b: &Image) -> bool {
-    let len = |i: &Image| i.width as usize * i.height as usize * 4;
-    a.width == b.width
-        && a.height == b.height
-        && a.rgba.len() == len(a)
-        && b.rgba.len() == len(b)
-        && a.width > 0
-        && a.height > 0
+impl ImageView<'_> {
+    /// Whether `self` and `other` have the same non-zero dimensions and buffers of
+    /// `width · height · 4` bytes: what [`diff`] needs.
+    pub fn same_size(&self, other: &ImageView) -> bool {
+        let len = |i: &ImageView| i.width as usize * i.height as usize * 4;
+        self.width == other.width
+            && self.height == other.height
+            && self.rgba.len() == len(self)
+            && other.rgba.len() == len(other)
+            && self.width > 0
+            && self.height > 0
+    }
 }
 
 /// When two images count as matching.
@@ -366,12 +366,12 @@ mod tests {
             }
         }
         let (ia, ib) = (
-            Image {
+            ImageView {
                 width: w,
                 height: h,
                 rgba: &a,
             },
-            Image {
+            ImageView {
                 width: w,
                 height: h,
                 rgba: &b,
@@ -400,12 +400,12 @@ mod tests {
         let a = canvas(w, h, [100, 120, 140, 255]);
         let b = canvas(w, h, [103, 121, 140, 255]);
         let s = diff(
-            &Image {
+            &ImageView {
                 width: w,
                 height: h,
                 rgba: &a,
             },
-            &Image {
+            &ImageView {
                 width: w,
                 height: h,
                 rgba: &b,
@@ -420,12 +420,12 @@ mod tests {
             ..Default::default()
         };
         let s = diff(
-            &Image {
+            &ImageView {
                 width: w,
                 height: h,
                 rgba: &a,
             },
-            &Image {
+            &ImageView {
                 width: w,
                 height: h,
                 rgba: &b,
@@ -442,12 +442,12 @@ mod tests {
         let a = canvas(w, h, [0, 0, 0, 0]);
         let b = canvas(w, h, [255, 255, 255, 255]);
         let s = diff(
-            &Image {
+            &ImageView {
                 width: w,
                 height: h,
                 rgba: &a,
             },
-            &Image {
+            &ImageView {
                 width: w,
                 height: h,
                 rgba: &b,
@@ -481,12 +481,12 @@ mod tests {
         };
         let (a, b) = (edge(0), edge(1));
         let (ia, ib) = (
-            Image {
+            ImageView {
                 width: w,
                 height: h,
                 rgba: &a,
             },
-            Image {
+            ImageView {
                 width: w,
                 height: h,
                 rgba: &b,

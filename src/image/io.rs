@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::diff::Image;
+use super::diff::ImageView;
 
 /// An image that cannot be read or written.
 #[derive(Debug, thiserror::Error)]
@@ -49,8 +49,8 @@ pub struct Rgba {
 
 impl Rgba {
     /// A borrowed view for [`super::diff::diff`].
-    pub fn view(&self) -> Image<'_> {
-        Image {
+    pub fn view(&self) -> ImageView<'_> {
+        ImageView {
             width: self.width,
             height: self.height,
             rgba: &self.pixels,

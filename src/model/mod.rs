@@ -1,5 +1,5 @@
-//! The runtime model: an immutable [`Rig`] (skeleton, skins, meshes, animations) and the per-call
-//! state algorithms work on ([`Pose`], [`WorldTransforms`]), kept apart as in Pinocchio's
+//! The runtime model: an immutable [`Rig`](rig::Rig) (skeleton, skins, meshes, animations) and the per-call
+//! state algorithms work on ([`Pose`](pose::Pose), [`WorldTransforms`](pose::WorldTransforms)), kept apart as in Pinocchio's
 //! Model/Data split. Nothing here knows about file formats.
 
 pub mod animation;
@@ -12,10 +12,3 @@ pub mod rotation;
 pub mod skeleton;
 pub mod skin;
 pub mod transform;
-
-pub use fk::{forward_kinematics, forward_kinematics_subtree};
-pub use pose::{Pose, WorldTransforms};
-pub use rig::{Bounds, MeshInstance, Rig};
-pub use skeleton::Skeleton;
-pub use skin::{skin_vertices, Skin, SkinnedVertices};
-pub use transform::Trs;

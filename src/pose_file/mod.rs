@@ -18,10 +18,6 @@ mod ik;
 mod rotation;
 
 pub use error::{PoseFileError, RotationError, ValueProblem};
-pub use file::{
-    parse_pose, BaseSpec, JointEdit, JointOp, JointSpec, NameOrIndex, PoseFile, PoseSpec, RootSpec,
-};
-pub use ik::{
-    ConeSpec, EulerSpec, HingeSpec, IkSection, IkSpec, LimitSpec, Named, NamedTarget, TargetSpec,
-};
-pub use rotation::{euler_deg, RotationSpec};
+pub use file::{parse_pose, JointEdit, JointOp, NameOrIndex, PoseFile};
+pub use ik::{IkSection, Named, NamedTarget};
+pub use rotation::euler_deg;

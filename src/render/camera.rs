@@ -109,6 +109,11 @@ pub enum CameraSpec {
     File(usize),
 }
 
+impl Projection {
+    /// The default perspective field of view, degrees.
+    pub const DEFAULT_FOV_DEG: f32 = 30.0;
+}
+
 impl CameraSpec {
     /// An orbit camera from a preset view.
     pub fn view(view: View, projection: Projection) -> CameraSpec {
@@ -120,9 +125,6 @@ impl CameraSpec {
         }
     }
 }
-
-/// The default perspective field of view, degrees.
-pub const DEFAULT_FOV_DEG: f32 = 30.0;
 
 /// The key light's direction toward the light in camera space: above and to the left of the
 /// camera, so forms read without the flatness of a pure headlight.

@@ -29,11 +29,7 @@ mod scene;
 mod shade;
 mod texture;
 
-pub use camera::{CameraSpec, Projection, View, DEFAULT_FOV_DEG};
+pub use camera::{CameraSpec, Projection, View};
 pub use error::{RenderError, RenderWarning, TextureError};
-pub use limits::{MAX_MARGIN, MAX_SIZE, MAX_SSAA};
-pub use options::{
-    check_angles, check_fov, check_size, check_ssaa, default_background, Marker, MarkerKind,
-    RenderOptions, DEFAULT_MARGIN, DEFAULT_SIZE, DEFAULT_SSAA, THUMBNAIL_SIZE,
-};
+pub use options::{Marker, MarkerKind, RenderOptions};
 pub use pipeline::{render, Rendered};

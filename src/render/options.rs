@@ -4,23 +4,9 @@
 use glam::Vec3;
 use tiny_skia::Color;
 
-use super::camera::{CameraSpec, Projection, View, DEFAULT_FOV_DEG};
+use super::camera::{CameraSpec, Projection, View};
 use super::error::RenderError;
 use super::limits::{MAX_MARGIN, MAX_SIZE, MAX_SSAA};
-
-/// The default supersampling factor (2×2 samples a pixel).
-pub const DEFAULT_SSAA: u32 = 2;
-/// The default image side of a preview (`render`, `pose --preview`), pixels.
-pub const DEFAULT_SIZE: u32 = 512;
-/// The default image side of a thumbnail (`thumbnails`, `check` cases), pixels.
-pub const THUMBNAIL_SIZE: u32 = 256;
-/// The default margin: the fraction of the image left free on each side when framing.
-pub const DEFAULT_MARGIN: f32 = 0.05;
-
-/// The default background, a light neutral grey (sRGB #d3d3d3).
-pub fn default_background() -> Color {
-    Color::from_rgba8(0xd3, 0xd3, 0xd3, 0xff)
-}
 
 /// What a marker shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,18 +31,18 @@ pub struct Marker {
 /// How to render a preview. Every field has a default (see [`RenderOptions::default`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderOptions {
-    /// Image width in pixels, 1 to [`MAX_SIZE`]; default [`DEFAULT_SIZE`].
+    /// Image width in pixels, 1 to [`RenderOptions::MAX_SIZE`]; default [`RenderOptions::DEFAULT_SIZE`].
     pub width: u32,
-    /// Image height in pixels, 1 to [`MAX_SIZE`]; default [`DEFAULT_SIZE`].
+    /// Image height in pixels, 1 to [`RenderOptions::MAX_SIZE`]; default [`RenderOptions::DEFAULT_SIZE`].
     pub height: u32,
-    /// The camera; default the three-quarter view with a [`DEFAULT_FOV_DEG`] perspective.
+    /// The camera; default the three-quarter view with a [`Projection::DEFAULT_FOV_DEG`] perspective.
     pub camera: CameraSpec,
-    /// Background colour (sRGB; `Color::TRANSPARENT` for none); default [`default_background`].
+    /// Background colour (sRGB; `Color::TRANSPARENT` for none); default [`RenderOptions::default_background`].
     pub background: Color,
-    /// Supersampling factor, 1 to [`MAX_SSAA`]; default [`DEFAULT_SSAA`].
+    /// Supersampling factor, 1 to [`RenderOptions::MAX_SSAA`]; default [`RenderOptions::DEFAULT_SSAA`].
     pub ssaa: u32,
-    /// Fraction of the image left free on each side by automatic framing, 0 to [`MAX_MARGIN`]; default
-    /// [`DEFAULT_MARGIN`].
+    /// Fraction of the image left free on each side by automatic framing, 0 to [`RenderOptions::MAX_MARGIN`]; default
+    /// [`RenderOptions::DEFAULT_MARGIN`].
     pub margin: f32,
     /// Draw every skin's bones and joints; default off.
     pub skeleton: bool,
@@ -69,17 +55,17 @@ pub struct RenderOptions {
 impl Default for RenderOptions {
     fn default() -> Self {
         RenderOptions {
-            width: DEFAULT_SIZE,
-            height: DEFAULT_SIZE,
+            width: Self::DEFAULT_SIZE,
+            height: Self::DEFAULT_SIZE,
             camera: CameraSpec::view(
                 View::ThreeQuarter,
                 Projection::Perspective {
-                    fov_deg: DEFAULT_FOV_DEG,
+                    fov_deg: Projection::DEFAULT_FOV_DEG,
                 },
             ),
-            background: default_background(),
-            ssaa: DEFAULT_SSAA,
-            margin: DEFAULT_MARGIN,
+            background: Self::default_background(),
+            ssaa: Self::DEFAULT_SSAA,
+            margin: Self::DEFAULT_MARGIN,
             skeleton: false,
             grid: false,
             markers: Vec::new(),
@@ -87,50 +73,70 @@ impl Default for RenderOptions {
     }
 }
 
-/// Checks an image size: each side 1 to [`MAX_SIZE`] pixels.
-pub fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
-    let side = 1..=MAX_SIZE;
-    if side.contains(&width) && side.contains(&height) {
-        Ok(())
-    } else {
-        Err(RenderError::Size { width, height })
-    }
-}
-
-/// Checks a supersampling factor: 1 to [`MAX_SSAA`].
-pub fn check_ssaa(ssaa: u32) -> Result<(), RenderError> {
-    if (1..=MAX_SSAA).contains(&ssaa) {
-        Ok(())
-    } else {
-        Err(RenderError::Ssaa(ssaa))
-    }
-}
-
-/// Checks a perspective field of view: more than 0° and less than 180°.
-pub fn check_fov(fov_deg: f32) -> Result<(), RenderError> {
-    if fov_deg > 0.0 && fov_deg < 180.0 {
-        Ok(())
-    } else {
-        Err(RenderError::Orbit(
-            "the field of view must be more than 0° and less than 180°",
-        ))
-    }
-}
-
-/// Checks orbit angles: finite.
-pub fn check_angles(yaw_deg: f32, pitch_deg: f32) -> Result<(), RenderError> {
-    if yaw_deg.is_finite() && pitch_deg.is_finite() {
-        Ok(())
-    } else {
-        Err(RenderError::Orbit("yaw and pitch must be finite"))
-    }
-}
-
 impl RenderOptions {
+    /// The largest image side accepted, in pixels.
+    pub const MAX_SIZE: u32 = MAX_SIZE;
+    /// The largest supersampling factor accepted.
+    pub const MAX_SSAA: u32 = MAX_SSAA;
+    /// The largest margin accepted.
+    pub const MAX_MARGIN: f32 = MAX_MARGIN;
+    /// The default supersampling factor (2×2 samples a pixel).
+    pub const DEFAULT_SSAA: u32 = 2;
+    /// The default image side of a preview (`render`, `pose --preview`), pixels.
+    pub const DEFAULT_SIZE: u32 = 512;
+    /// The default image side of a thumbnail (`thumbnails`, `check` cases), pixels.
+    pub const THUMBNAIL_SIZE: u32 = 256;
+    /// The default margin: the fraction of the image left free on each side when framing.
+    pub const DEFAULT_MARGIN: f32 = 0.05;
+
+    /// The default background, a light neutral grey (sRGB #d3d3d3).
+    pub fn default_background() -> Color {
+        Color::from_rgba8(0xd3, 0xd3, 0xd3, 0xff)
+    }
+
+    /// Checks an image size: each side 1 to [`RenderOptions::MAX_SIZE`] pixels.
+    pub fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
+        let side = 1..=MAX_SIZE;
+        if side.contains(&width) && side.contains(&height) {
+            Ok(())
+        } else {
+            Err(RenderError::Size { width, height })
+        }
+    }
+
+    /// Checks a supersampling factor: 1 to [`RenderOptions::MAX_SSAA`].
+    pub fn check_ssaa(ssaa: u32) -> Result<(), RenderError> {
+        if (1..=MAX_SSAA).contains(&ssaa) {
+            Ok(())
+        } else {
+            Err(RenderError::Ssaa(ssaa))
+        }
+    }
+
+    /// Checks a perspective field of view: more than 0° and less than 180°.
+    pub fn check_fov(fov_deg: f32) -> Result<(), RenderError> {
+        if fov_deg > 0.0 && fov_deg < 180.0 {
+            Ok(())
+        } else {
+            Err(RenderError::Orbit(
+                "the field of view must be more than 0° and less than 180°",
+            ))
+        }
+    }
+
+    /// Checks orbit angles: finite.
+    pub fn check_angles(yaw_deg: f32, pitch_deg: f32) -> Result<(), RenderError> {
+        if yaw_deg.is_finite() && pitch_deg.is_finite() {
+            Ok(())
+        } else {
+            Err(RenderError::Orbit("yaw and pitch must be finite"))
+        }
+    }
+
     /// Checks every field's range.
     pub fn validate(&self) -> Result<(), RenderError> {
-        check_size(self.width, self.height)?;
-        check_ssaa(self.ssaa)?;
+        Self::check_size(self.width, self.height)?;
+        Self::check_ssaa(self.ssaa)?;
         if !(0.0..=MAX_MARGIN).contains(&self.margin) {
             return Err(RenderError::Margin(self.margin));
         }
@@ -140,9 +146,9 @@ impl RenderOptions {
             projection,
         } = self.camera
         {
-            check_angles(yaw_deg, pitch_deg)?;
+            Self::check_angles(yaw_deg, pitch_deg)?;
             if let Projection::Perspective { fov_deg } = projection {
-                check_fov(fov_deg)?;
+                Self::check_fov(fov_deg)?;
             }
         }
         if let Some(i) = self.markers.iter().position(|m| !m.position.is_finite()) {

@@ -89,7 +89,7 @@ mod tests {
     use crate::model::skeleton::{RawNode, Skeleton};
     use crate::model::transform::Trs;
     use crate::render::camera::{CameraSpec, Projection, View};
-    use crate::render::options::{default_background, Marker, MarkerKind};
+    use crate::render::options::{Marker, MarkerKind};
     use glam::{Quat, Vec4};
     use tiny_skia::Color;
 
@@ -186,7 +186,7 @@ mod tests {
     }
 
     fn background() -> [u8; 4] {
-        let c = default_background().to_color_u8();
+        let c = RenderOptions::default_background().to_color_u8();
         [c.red(), c.green(), c.blue(), c.alpha()]
     }
 

@@ -1,5 +1,6 @@
 //! The project's own sample rig: a 25-joint humanoid mannequin, generated as
-//! binary glTF (GLB) bytes by [`humanoid_glb`].
+//! binary glTF (GLB) bytes by [`humanoid_glb`]. It is part of the `rigpose` binary
+//! (`rigpose sample`), not of the library: the library poses rigs, this makes one.
 //!
 //! The rig is built by code rather than shipped as a binary asset so that it
 //! is reviewable, free of licensing questions, byte-for-byte reproducible
@@ -107,7 +108,7 @@ const LEG: [(&str, [f32; 3]); 4] = [
 
 /// Builds the sample humanoid as a self-contained GLB file.
 pub fn humanoid_glb() -> Vec<u8> {
-    let skeleton = Skeleton::humanoid();
+    let skeleton = Armature::humanoid();
     let mut bin = BinBuilder::default();
     let primitives: Vec<Value> = [body(&skeleton), extremities(&skeleton)]
         .iter()
@@ -148,29 +149,7 @@ pub fn humanoid_glb() -> Vec<u8> {
         "buffers": [{ "byteLength": bin.bytes.len() }],
     });
     let json = serde_json::to_vec(&gltf).expect("glTF JSON serialises");
-    pack_glb(&json, &bin.bytes)
-}
-
-/// Wraps a JSON and a BIN chunk into a GLB container, padding the JSON chunk
-/// with spaces and the BIN chunk with zeros to 4-byte multiples.
-fn pack_glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
-    let json_len = json.len().next_multiple_of(4);
-    let bin_len = bin.len().next_multiple_of(4);
-    let total = 12 + 8 + json_len + 8 + bin_len;
-    let mut out = Vec::with_capacity(total);
-    let mut put = |word: usize| out.extend_from_slice(&(word as u32).to_le_bytes());
-    put(0x4654_6C67); // "glTF"
-    put(2);
-    put(total);
-    put(json_len);
-    put(0x4E4F_534A); // "JSON"
-    out.extend_from_slice(json);
-    out.resize(20 + json_len, b' ');
-    out.extend_from_slice(&(bin_len as u32).to_le_bytes());
-    out.extend_from_slice(&0x004E_4942u32.to_le_bytes()); // "BIN\0"
-    out.extend_from_slice(bin);
-    out.resize(total, 0);
-    out
+    rigpose::write_glb(&json, Some(&bin.bytes))
 }
 
 /// A JSON number that prints as the shortest decimal which reads back as `x`.
@@ -232,13 +211,13 @@ struct Joint {
 }
 
 /// The joints, parents before children, in `skin.joints` order.
-struct Skeleton {
+struct Armature {
     joints: Vec<Joint>,
 }
 
-impl Skeleton {
+impl Armature {
     fn humanoid() -> Self {
-        let mut skeleton = Skeleton { joints: Vec::new() };
+        let mut skeleton = Armature { joints: Vec::new() };
         let spine = SPINE
             .iter()
             .map(|&(name, t)| (name.to_string(), Vec3::from(t)));
@@ -366,7 +345,7 @@ struct Chain {
 impl Chain {
     /// A chain starting with bone `first`, then each `(joint, band)` in turn.
     fn new(
-        skeleton: &Skeleton,
+        skeleton: &Armature,
         origin: Vec3,
         axis: Vec3,
         first: &str,
@@ -496,14 +475,14 @@ fn monotone_cubic(keys: &[[f32; 3]], column: usize, s: f32) -> f32 {
 
 /// Vertex and index data of one mesh primitive.
 #[derive(Default)]
-struct Primitive {
+struct Shape {
     positions: Vec<Vec3>,
     joints: Vec<[u8; 4]>,
     weights: Vec<[f32; 4]>,
     indices: Vec<u32>,
 }
 
-impl Primitive {
+impl Shape {
     /// Adds a tube, skinning each vertex with `influences` of its position.
     fn add_tube(&mut self, tube: &Tube, influences: impl Fn(Vec3) -> Influences) {
         let axis = tube.axis.normalize();
@@ -586,8 +565,8 @@ impl Primitive {
 }
 
 /// Torso with neck, arms and legs (material `Skin`).
-fn body(skeleton: &Skeleton) -> Primitive {
-    let mut body = Primitive::default();
+fn body(skeleton: &Armature) -> Shape {
+    let mut body = Shape::default();
     let spine_axis = Chain::new(
         skeleton,
         Vec3::ZERO,
@@ -696,8 +675,8 @@ fn body(skeleton: &Skeleton) -> Primitive {
 }
 
 /// Head with nose, hands with thumbs, and feet (material `Accent`).
-fn extremities(skeleton: &Skeleton) -> Primitive {
-    let mut parts = Primitive::default();
+fn extremities(skeleton: &Armature) -> Shape {
+    let mut parts = Shape::default();
     let head = skeleton.joint("head");
     let rigid = |joint: u8| move |_: Vec3| vec![(joint, 1.0)];
     let skull = Tube {
@@ -823,7 +802,7 @@ fn turns(axis: Vec3, degrees: impl IntoIterator<Item = f32>) -> Track {
 }
 
 /// `Wave`: the left arm raised 60–65° with the forearm swinging 20–60° about Z.
-fn wave(skeleton: &Skeleton, bin: &mut BinBuilder) -> Value {
+fn wave(skeleton: &Armature, bin: &mut BinBuilder) -> Value {
     let times = [0.0, 0.25, 0.5, 0.75, 1.0];
     let tracks = [
         (
@@ -841,7 +820,7 @@ fn wave(skeleton: &Skeleton, bin: &mut BinBuilder) -> Value {
 /// `Walk`: one stride per second, eight keys. The left thigh is forward at
 /// t = 0 and back at t = 0.5; each knee bends during its swing; the hips are
 /// lowest when the legs are spread and highest at mid-stance (t = 0.25, 0.75).
-fn walk(skeleton: &Skeleton, bin: &mut BinBuilder) -> Value {
+fn walk(skeleton: &Armature, bin: &mut BinBuilder) -> Value {
     const KEYS: usize = 8;
     let times: Vec<f32> = (0..=KEYS).map(|k| k as f32 / KEYS as f32).collect();
     // Phase of each key; the last key repeats the first so the loop is seamless.
@@ -1054,6 +1033,16 @@ mod tests {
 
     fn vec3(v: &[f32]) -> Vec3 {
         Vec3::from_slice(v)
+    }
+
+    #[test]
+    fn the_committed_sample_is_what_the_generator_writes() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+        let committed = std::fs::read(path).unwrap();
+        assert!(
+            committed == humanoid_glb(),
+            "samples/humanoid.glb is stale: run `cargo run -- sample -o samples/humanoid.glb`"
+        );
     }
 
     #[test]
