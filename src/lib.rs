@@ -109,5 +109,5 @@ pub use image::io::{ImageError, Rgba};
 pub use testing::assert_golden;
 
 // Files and errors.
-pub use atomic::write_atomically;
+pub use atomic::{write_atomically, OutputError, OutputSet};
 pub use error_chain::ErrorChain;

@@ -199,8 +199,19 @@ fn pose_file_errors() {
     );
     assert_pose_error(
         &humanoid(),
-        &["--animation", "Walk"],
+        &["--animation", "Walk", "--time", "0.5"],
         &["no animation \"Walk\""],
+    );
+    // --animation needs --time (there is no silent default), and the time must be finite.
+    assert_pose_error(
+        &humanoid(),
+        &["--animation", "Walk"],
+        &["the following required arguments were not provided: --time <T>"],
+    );
+    assert_pose_error(
+        &humanoid(),
+        &["--animation", "0", "--time", "nan"],
+        &["invalid value 'nan' for '--time <T>': must be a finite number"],
     );
 }
 
@@ -358,13 +369,40 @@ fn unreachable_ik_warns_and_strict_exits_3() {
         "{}",
         r.stderr
     );
+    // --strict: exit 3 and nothing written, side outputs included; the report on stdout says why.
+    std::fs::remove_file(&out).unwrap();
+    let (report, preview) = (dir.path().join("r.json"), dir.path().join("p.png"));
     let mut strict = args.to_vec();
-    strict.push("--strict");
-    assert_eq!(rigpose(&strict).code, 3);
+    let (report_s, preview_s) = (s(&report), s(&preview));
+    strict.extend([
+        "--strict",
+        "--report",
+        &report_s,
+        "--preview",
+        &preview_s,
+        "--json",
+    ]);
+    let r = rigpose(&strict);
+    assert_eq!(r.code, 3, "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .starts_with("rigpose: error: --strict: IK did not reach every target")
+            && r.stderr.contains("nothing was written"),
+        "{}",
+        r.stderr
+    );
+    let shown: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(shown["converged"], false);
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert!(
+        left.is_empty(),
+        "outputs left by a failed --strict run: {left:?}"
+    );
     assert_pose_error(
         &s(&sample),
         &["--target", "hand.L=0,1,0", "--solver", "newton"],
-        &["unknown solver \"newton\""],
+        &["invalid value 'newton' for '--solver <NAME>' [possible values: dls, gauss-newton, jt, ccd, fabrik, two-bone]"],
     );
     assert_pose_error(
         &s(&sample),
@@ -403,4 +441,127 @@ fn external_buffers_are_copied_beside_an_output_in_another_folder() {
     let r = rigpose(&["pose", &s(&path), "-o", &s(&out)]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("--force"), "{}", r.stderr);
+}
+
+#[test]
+fn a_side_output_that_cannot_be_written_leaves_no_output_at_all() {
+    let dir = tempfile::tempdir().unwrap();
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let out = dir.path().join("posed.glb");
+    let preview = dir.path().join("p.png");
+    for bad_report in [dir.path().join("nodir/r.json"), dir.path().to_path_buf()] {
+        let r = rigpose(&[
+            "pose",
+            &s(&sample),
+            "--target",
+            "hand.L=0.5,1.3,0.3",
+            "-o",
+            &s(&out),
+            "--preview",
+            &s(&preview),
+            "--report",
+            &s(&bad_report),
+            "--size",
+            "32x32",
+        ]);
+        assert_eq!(r.code, 2, "{}", r.stderr);
+        assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+        assert!(r.stderr.contains(&s(&bad_report)), "{}", r.stderr);
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        assert!(left.is_empty(), "left behind: {left:?}");
+    }
+    // The same run with a writable report writes all three.
+    let report = dir.path().join("r.json");
+    let r = rigpose(&[
+        "pose",
+        &s(&sample),
+        "--target",
+        "hand.L=0.5,1.3,0.3",
+        "-o",
+        &s(&out),
+        "--preview",
+        &s(&preview),
+        "--report",
+        &s(&report),
+        "--size",
+        "32x32",
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(out.exists() && preview.exists() && report.exists());
+}
+
+#[test]
+fn sample_writes_glb_or_real_gltf_and_refuses_other_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let (glb, gltf) = (dir.path().join("h.glb"), dir.path().join("h.gltf"));
+    for out in [&glb, &gltf] {
+        let r = rigpose(&["sample", "-o", &s(out)]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+    }
+    assert_eq!(
+        std::fs::read(&glb).unwrap(),
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb")).unwrap()
+    );
+    let text = std::fs::read_to_string(&gltf).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).expect("a .gltf is JSON");
+    assert!(json["buffers"][0]["uri"]
+        .as_str()
+        .unwrap()
+        .starts_with("data:application/octet-stream;base64,"));
+    let a = rigpose(&["inspect", &s(&glb), "--json"]);
+    let b = rigpose(&["inspect", &s(&gltf), "--json"]);
+    assert_eq!(a.stdout, b.stdout, "the same rig in both containers");
+    let r = rigpose(&["sample", "-o", &s(&dir.path().join("h.obj"))]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("must end in .glb or .gltf"),
+        "{}",
+        r.stderr
+    );
+}
+
+#[test]
+fn bench_ik_refuses_zero_problems_and_its_header_matches_its_rows() {
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let r = rigpose(&["bench-ik", &s(&sample), "--count", "0"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr
+            .contains("invalid value '0' for '--count <COUNT>': must be at least 1"),
+        "{}",
+        r.stderr
+    );
+    let r = rigpose(&[
+        "bench-ik",
+        &s(&sample),
+        "--count",
+        "3",
+        "--solvers",
+        "two-bone",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let lines: Vec<&str> = r.stdout.lines().collect();
+    assert!(!lines[0].contains("+ root"), "{}", lines[0]);
+    assert!(lines[3].starts_with("| two-bone | "), "{}", lines[3]);
+    let r = rigpose(&[
+        "bench-ik",
+        &s(&sample),
+        "--count",
+        "3",
+        "--solvers",
+        "dls,two-bone",
+    ]);
+    let lines: Vec<&str> = r.stdout.lines().collect();
+    assert!(lines[0].contains("+ root"), "{}", lines[0]);
+    assert!(lines[3].starts_with("| dls | "), "{}", lines[3]);
+    assert!(
+        lines[4].starts_with("| two-bone (fixed root) | "),
+        "{}",
+        lines[4]
+    );
+    assert_eq!(lines.len(), 5);
 }

@@ -71,18 +71,39 @@ fn bad_render_arguments_are_one_line_errors_with_exit_2() {
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (
             vec!["--size", "0x0"],
-            "--size 0x0: each side must be 1 to 8192 pixels",
+            "invalid value '0x0' for '--size <WxH>': image size 0x0 is out of range: each side must be 1 to 8192 pixels",
         ),
         (
             vec!["--size", "9000x100"],
-            "--size 9000x100: each side must be 1 to 8192 pixels",
+            "'--size <WxH>': image size 9000x100 is out of range",
         ),
-        (vec!["--size", "big"], "--size big: expected WIDTHxHEIGHT"),
-        (vec!["--ssaa", "0"], "--ssaa 0: expected 1 to 8"),
-        (vec!["--fov", "180"], "--fov 180: the field of view"),
+        (
+            vec!["--size", "big"],
+            "invalid value 'big' for '--size <WxH>': expected WIDTHxHEIGHT",
+        ),
+        (
+            vec!["--ssaa", "0"],
+            "invalid value '0' for '--ssaa <N>': supersampling factor 0 is out of range: 1 to 8",
+        ),
+        (
+            vec!["--fov", "180"],
+            "invalid value '180' for '--fov <DEG>': camera: the field of view",
+        ),
+        (
+            vec!["--yaw", "nan"],
+            "invalid value 'nan' for '--yaw <DEG>': must be a finite number",
+        ),
         (
             vec!["--background", "red"],
-            "--background red: expected RRGGBB",
+            "invalid value 'red' for '--background <RRGGBB|transparent>': expected RRGGBB",
+        ),
+        (
+            vec!["--view", "sideways"],
+            "invalid value 'sideways' for '--view <VIEW>' [possible values: front, back, left, right, top, three-quarter]",
+        ),
+        (
+            vec!["--projection", "orthographic", "--fov", "40"],
+            "--fov goes with the perspective projection",
         ),
         (vec!["--camera", "0"], "camera 0: the file has 0 camera(s)"),
     ];
@@ -172,11 +193,11 @@ fn thumbnails_refuse_bad_arguments_with_exit_2() {
         ),
         (
             vec!["thumbnails", &sample(), "-o", &out, "--jobs", "0"],
-            "--jobs 0",
+            "invalid value '0' for '--jobs <N>': must be at least 1",
         ),
         (
             vec!["thumbnails", &sample(), "-o", &out, "--size", "0x5"],
-            "--size 0x5",
+            "invalid value '0x5' for '--size <WxH>'",
         ),
     ] {
         let r = rigpose(&args);

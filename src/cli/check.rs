@@ -27,8 +27,8 @@ pub struct Args {
     /// Run one share of the cases: hash:K/N (stable under edits) or count:K/N.
     #[arg(long, value_name = "hash:K/N|count:K/N")]
     pub partition: Option<Partition>,
-    /// Parallel jobs (default: one per core).
-    #[arg(long, value_name = "N")]
+    /// Parallel jobs, at least 1 [default: one per core].
+    #[arg(long, value_name = "N", value_parser = super::args::at_least_one)]
     pub jobs: Option<usize>,
     /// Where ACTUAL and DIFF images of failing cases go.
     #[arg(long, value_name = "DIR", default_value = "target/rigpose-check")]
@@ -56,9 +56,6 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
     }
     let jobs = args.jobs.unwrap_or(0);
-    if args.jobs == Some(0) {
-        return Err("--jobs must be at least 1".into());
-    }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let bar = if std::io::stderr().is_terminal() && !args.json {
         let bar = indicatif::ProgressBar::new(cases.len() as u64);

@@ -6,13 +6,21 @@ use std::path::PathBuf;
 use clap::Args as ClapArgs;
 use glam::{Quat, Vec3};
 
+use super::args::{self, JacobianArg, SolverArg};
 use super::CliError;
-use rigpose::EulerOrder;
-use rigpose::GltfFile;
-use rigpose::{euler_deg, parse_pose, IkSection, JointOp, NameOrIndex, Named, NamedTarget};
-use rigpose::{ErrorChain, Pose};
-use rigpose::{IkOutcome, NamedOp, PoseEdits};
-use rigpose::{IkTarget, JacobianKind, SolverKind};
+use rigpose::{
+    euler_deg, parse_pose, EulerOrder, GltfFile, IkOutcome, IkSection, IkTarget, JointOp,
+    NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
+};
+
+/// Edits that do not apply to the model they were given for.
+#[derive(Debug, thiserror::Error)]
+#[error("posing {}", model.display())]
+struct Posing {
+    model: PathBuf,
+    #[source]
+    source: PosingError,
+}
 
 /// Where a pose comes from.
 #[derive(Debug, Clone, ClapArgs)]
@@ -29,11 +37,11 @@ pub struct PoseArgs {
     /// Move the skeleton root by this world-space offset.
     #[arg(long = "root-offset", value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub root_offset: Option<String>,
-    /// Start from this animation (name or index) instead of the rest pose.
-    #[arg(long, value_name = "NAME")]
+    /// Start from this animation (name or index) sampled at --time, instead of the rest pose.
+    #[arg(long, value_name = "NAME", requires = "time")]
     pub animation: Option<String>,
-    /// Time in seconds at which to sample --animation.
-    #[arg(long, value_name = "T", requires = "animation")]
+    /// Time in seconds at which to sample --animation (clamped to the clip).
+    #[arg(long, value_name = "T", requires = "animation", allow_negative_numbers = true, value_parser = args::finite)]
     pub time: Option<f32>,
     /// Skin whose joints the names refer to (name or index; default 0).
     #[arg(long, value_name = "SKIN")]
@@ -41,12 +49,13 @@ pub struct PoseArgs {
     /// IK target: move a joint to this world position (repeatable; adds to the file's targets).
     #[arg(long, value_name = "JOINT=X,Y,Z", allow_hyphen_values = true)]
     pub target: Vec<String>,
-    /// IK solver: dls (default), gauss-newton, jt, ccd, fabrik, two-bone.
-    #[arg(long, value_name = "NAME")]
-    pub solver: Option<String>,
-    /// Jacobian used by the Jacobian solvers: analytic (default) or fd (finite differences).
-    #[arg(long, value_name = "KIND")]
-    pub jacobian: Option<String>,
+    /// IK solver [default: dls].
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub solver: Option<SolverArg>,
+    /// Jacobian of the Jacobian solvers: analytic, or fd (finite differences) [default:
+    /// analytic].
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub jacobian: Option<JacobianArg>,
 }
 
 fn numbers<const N: usize>(option: &str, text: &str, values: &str) -> Result<[f32; N], CliError> {
@@ -135,24 +144,8 @@ impl PoseArgs {
         cli.skin = self.skin.as_deref().map(NameOrIndex::parse);
         if !self.target.is_empty() || self.solver.is_some() || self.jacobian.is_some() {
             let mut ik = IkSection {
-                solver: self
-                    .solver
-                    .as_deref()
-                    .map(|s| {
-                        SolverKind::from_name(s).ok_or_else(|| {
-                            CliError::from(format!("--solver: unknown solver {s:?}"))
-                        })
-                    })
-                    .transpose()?,
-                jacobian: self
-                    .jacobian
-                    .as_deref()
-                    .map(|s| {
-                        JacobianKind::from_name(s).ok_or_else(|| {
-                            CliError::from(format!("--jacobian: unknown kind {s:?}"))
-                        })
-                    })
-                    .transpose()?,
+                solver: self.solver.map(|s| s.0),
+                jacobian: self.jacobian.map(|j| j.0),
                 ..Default::default()
             };
             for t in &self.target {
@@ -180,13 +173,12 @@ impl PoseArgs {
             return Ok((Pose::rest(&file.rig.skeleton), None));
         }
         let edits = self.edits()?;
-        edits.apply_with_ik(&file.rig).map_err(|e| {
+        edits.apply_with_ik(&file.rig).map_err(|source| {
             // A pose file error names the pose file; say which model it was applied to.
-            CliError::from(format!(
-                "{} (posing {})",
-                ErrorChain(&e),
-                file.path.display()
-            ))
+            CliError::from(Posing {
+                model: file.path.clone(),
+                source,
+            })
         })
     }
 }

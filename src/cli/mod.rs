@@ -12,6 +12,7 @@ macro_rules! out {
     ($($t:tt)*) => { $crate::cli::write_stdout(format_args!($($t)*), false) };
 }
 
+mod args;
 mod bench_ik;
 mod check;
 mod diff;
@@ -75,6 +76,16 @@ impl<E: Into<Box<dyn std::error::Error + Send + Sync>>> From<E> for CliError {
     }
 }
 
+impl CliError {
+    /// `error` ending the process with exit code `code`.
+    pub fn with_code(error: impl Into<Box<dyn std::error::Error + Send + Sync>>, code: u8) -> Self {
+        CliError {
+            error: error.into(),
+            code,
+        }
+    }
+}
+
 /// Writes to stdout; a closed pipe ends the process with success (the reader has what it
 /// wanted), any other write error with exit code 2.
 pub fn write_stdout(args: std::fmt::Arguments, newline: bool) {
@@ -101,14 +112,29 @@ pub fn warn(message: &str) {
     eprintln!("rigpose: warning: {message}");
 }
 
+/// A clap error as one line: its message up to the usage hint, lines joined.
+fn one_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let message: Vec<&str> = text
+        .lines()
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect();
+    message.join(" ").trim_start_matches("error: ").to_string()
+}
+
 /// Runs the command line and returns the process exit code.
 pub fn run() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
+        Err(e) if e.use_stderr() => {
+            eprintln!("rigpose: error: {}", one_line(&e));
+            return ExitCode::from(EXIT_ERROR);
+        }
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
+            // --help and --version.
             let _ = e.print();
-            return ExitCode::from(code);
+            return ExitCode::SUCCESS;
         }
     };
     let result = match cli.command {

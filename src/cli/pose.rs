@@ -1,4 +1,9 @@
-//! `rigpose pose`: apply a pose and write the posed glTF.
+//! `rigpose pose`: apply a pose and write the posed glTF, with its IK report and preview.
+//!
+//! Everything that can fail is done before anything is written: the pose and IK, the report,
+//! the preview render, and (with `--strict`) the check that IK reached every target. The report
+//! and the preview are then staged beside their targets, the posed file is written, and the
+//! staged files are renamed into place; a failure in any part leaves no output behind.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -6,9 +11,12 @@ use std::process::ExitCode;
 use clap::Args as ClapArgs;
 
 use super::edits::PoseArgs;
-use super::render::{check_png_path, ik_markers, write_png, RenderArgs};
+use super::render::{check_png_path, ik_markers, RenderArgs};
 use super::{warn, CliError};
-use rigpose::{load, write_posed, WriteOptions};
+use rigpose::{
+    ik_report, load, render, write_posed, ErrorChain, IkReport, OutputSet, RenderOptions,
+    WriteOptions,
+};
 
 /// Arguments of `rigpose pose`.
 #[derive(Debug, ClapArgs)]
@@ -35,7 +43,7 @@ pub struct Args {
     /// Print the IK report (JSON) on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Exit with code 3 when IK does not reach every target.
+    /// Fail with exit code 3, writing nothing, when IK does not reach every target.
     #[arg(long)]
     pub strict: bool,
     /// Also render a PNG preview of the pose (same options as `rigpose render`).
@@ -46,7 +54,29 @@ pub struct Args {
 }
 
 /// Exit code when `--strict` and a target was not reached.
-const EXIT_UNREACHED: u8 = 3;
+pub const EXIT_UNREACHED: u8 = 3;
+
+/// IK did not reach every target under `--strict`.
+#[derive(Debug, thiserror::Error)]
+#[error("--strict: IK did not reach every target ({reason}){worst}; nothing was written")]
+struct Unreached {
+    reason: &'static str,
+    worst: String,
+}
+
+/// The worst target of a report, as a clause for messages.
+fn worst_target(report: &IkReport) -> String {
+    report
+        .targets
+        .iter()
+        .max_by(|a, b| a.error.total_cmp(&b.error))
+        .map_or(String::new(), |t| {
+            format!(
+                "; worst {} off by {:.3e} (tolerance {:.3e})",
+                t.joint, t.error, report.tolerance
+            )
+        })
+}
 
 /// Runs `rigpose pose`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
@@ -56,7 +86,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let render_options = args
         .preview
         .as_ref()
-        .map(|_| args.render.to_options((512, 512)))
+        .map(|_| args.render.to_options(RenderOptions::DEFAULT_SIZE))
         .transpose()?;
     let file = load(&args.model)?;
     if file.rig.skins.is_empty() {
@@ -75,31 +105,63 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             "--report and --json describe an IK solve: give --target or an \"ik\" section".into(),
         );
     }
+    let report = ik.as_ref().map(|o| ik_report(&file.rig, o, &pose));
+    let text = report
+        .as_ref()
+        .map(serde_json::to_string_pretty)
+        .transpose()?;
+    if let (Some(outcome), Some(report)) = (&ik, &report) {
+        let r = &outcome.report;
+        if !r.converged {
+            if args.strict {
+                if let (true, Some(text)) = (args.json, &text) {
+                    outln!("{text}");
+                }
+                let unreached = Unreached {
+                    reason: r.stop_reason.describe(),
+                    worst: worst_target(report),
+                };
+                return Err(CliError::with_code(unreached, EXIT_UNREACHED));
+            }
+            warn(&format!(
+                "IK did not converge after {} iterations: {}{}",
+                r.iterations,
+                r.stop_reason.describe(),
+                worst_target(report)
+            ));
+        }
+    }
+    // Everything that can fail in rendering happens before anything is written.
+    let mut outputs = OutputSet::new();
+    if !args.force {
+        outputs.protect(&args.model);
+    }
+    if let (Some(path), Some(mut render_options)) = (&args.preview, render_options) {
+        if args.render.targets {
+            render_options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
+        }
+        let rendered = render(&file.rig, &pose, &render_options)
+            .map_err(|e| format!("{}: {}", args.model.display(), ErrorChain(&e)))?;
+        for w in &rendered.warnings {
+            warn(&format!("{}: {w}", args.model.display()));
+        }
+        let png = rendered
+            .pixmap
+            .encode_png()
+            .map_err(|e| format!("{}: cannot encode the PNG: {e}", path.display()))?;
+        outputs.stage(path, &png)?;
+    }
+    if let (Some(path), Some(text)) = (&args.report, &text) {
+        outputs.stage(path, format!("{text}\n").as_bytes())?;
+    }
     let options = WriteOptions {
         bake: args.bake,
         force: args.force,
     };
-    // Render before writing anything, so a failed preview leaves no output behind.
-    let preview = match (&args.preview, render_options) {
-        (Some(path), Some(mut render_options)) => {
-            if args.render.targets {
-                render_options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
-            }
-            let rendered = rigpose::render(&file.rig, &pose, &render_options)
-                .map_err(|e| format!("{}: {e}", args.model.display()))?;
-            for w in &rendered.warnings {
-                warn(&format!("{}: {w}", args.model.display()));
-            }
-            Some((path, rendered.pixmap))
-        }
-        _ => None,
-    };
     let summary = write_posed(&file, &pose, &args.output, options)?;
-    if let Some((path, pixmap)) = &preview {
-        write_png(pixmap, path)?;
-        if !args.quiet {
-            eprintln!("wrote {}", path.display());
-        }
+    outputs.commit()?;
+    if let (true, Some(text)) = (args.json, &text) {
+        outln!("{text}");
     }
     if !args.quiet {
         let baked = if args.bake {
@@ -115,47 +177,21 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         for c in &summary.copied_resources {
             eprintln!("copied {} beside the output", c.display());
         }
-    }
-    let Some(outcome) = ik else {
-        return Ok(ExitCode::SUCCESS);
-    };
-    let report = rigpose::ik_report(&file.rig, &outcome, &pose);
-    let text = serde_json::to_string_pretty(&report)?;
-    if let Some(path) = &args.report {
-        rigpose::write_atomically(path, format!("{text}\n").as_bytes())
-            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
-    }
-    if args.json {
-        outln!("{text}");
-    }
-    let r = &outcome.report;
-    if !r.converged {
-        let worst = report
-            .targets
-            .iter()
-            .max_by(|a, b| a.error.total_cmp(&b.error));
-        let detail = worst.map_or(String::new(), |t| {
-            format!(
-                "; worst {} off by {:.3e} (tolerance {:.3e})",
-                t.joint, t.error, report.tolerance
-            )
-        });
-        warn(&format!(
-            "IK did not converge after {} iterations: {}{detail}",
-            r.iterations,
-            r.stop_reason.describe()
-        ));
-        if args.strict {
-            return Ok(ExitCode::from(EXIT_UNREACHED));
+        for path in [&args.preview, &args.report].into_iter().flatten() {
+            eprintln!("wrote {}", path.display());
         }
-    } else if !args.quiet {
-        eprintln!(
-            "IK ({}) reached {} target(s) in {} iterations, {:.0} µs",
-            report.solver,
-            report.targets.len(),
-            r.iterations,
-            r.time_us
-        );
+        if let (Some(outcome), Some(report)) = (&ik, &report) {
+            let r = &outcome.report;
+            if r.converged {
+                eprintln!(
+                    "IK ({}) reached {} target(s) in {} iterations, {:.0} µs",
+                    report.solver,
+                    report.targets.len(),
+                    r.iterations,
+                    r.time_us
+                );
+            }
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

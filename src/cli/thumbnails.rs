@@ -31,8 +31,8 @@ pub struct Args {
     pub output: PathBuf,
     #[command(flatten)]
     pub render: RenderArgs,
-    /// Files rendered at once [default: the number of CPUs].
-    #[arg(short, long, value_name = "N")]
+    /// Files rendered at once, at least 1 [default: the number of CPUs].
+    #[arg(short, long, value_name = "N", value_parser = super::args::at_least_one)]
     pub jobs: Option<usize>,
     /// Print nothing but the failures.
     #[arg(short, long)]
@@ -41,9 +41,8 @@ pub struct Args {
 
 /// Runs `rigpose thumbnails`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
-    let options = args.render.to_options((256, 256))?;
+    let options = args.render.to_options(RenderOptions::THUMBNAIL_SIZE)?;
     let jobs = match args.jobs {
-        Some(0) => return Err("--jobs 0: expected at least 1".into()),
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };

@@ -1,0 +1,222 @@
+//! Value parsers and enumerations shared by the subcommands' arguments: clap turns text into
+//! checked values here, with the library's own names (views, solvers, Jacobians) and range
+//! checks (sizes, supersampling, fields of view), so a bad value is refused while parsing, with
+//! the option named.
+
+use clap::builder::PossibleValue;
+use clap::ValueEnum;
+use tiny_skia::Color;
+
+use rigpose::{JacobianKind, RenderOptions, SolverKind, View};
+
+/// A clap value enumeration over one of the library's named enums.
+macro_rules! named_enum {
+    ($(#[$doc:meta])* $arg:ident($inner:ty), [$($variant:expr),+ $(,)?]) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub struct $arg(pub $inner);
+
+        impl ValueEnum for $arg {
+            fn value_variants<'a>() -> &'a [Self] {
+                &[$($arg($variant)),+]
+            }
+
+            fn to_possible_value(&self) -> Option<PossibleValue> {
+                Some(PossibleValue::new(self.0.name()))
+            }
+        }
+    };
+}
+
+named_enum!(
+    /// A preset view (`front`, `back`, `left`, `right`, `top`, `three-quarter`).
+    ViewArg(View),
+    [View::Front, View::Back, View::Left, View::Right, View::Top, View::ThreeQuarter]
+);
+
+named_enum!(
+    /// An IK solver by name.
+    SolverArg(SolverKind),
+    [
+        SolverKind::Dls,
+        SolverKind::GaussNewton,
+        SolverKind::Jt,
+        SolverKind::Ccd,
+        SolverKind::Fabrik,
+        SolverKind::TwoBone
+    ]
+);
+
+named_enum!(
+    /// How the Jacobian is computed (`analytic`, `fd`).
+    JacobianArg(JacobianKind),
+    [JacobianKind::Analytic, JacobianKind::FiniteDifference]
+);
+
+/// How the camera projects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ProjectionArg {
+    /// Perspective, with `--fov`.
+    Perspective,
+    /// Orthographic (parallel).
+    Orthographic,
+}
+
+/// `WxH` in pixels, each side in the range the renderer accepts.
+pub fn size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || "expected WIDTHxHEIGHT in pixels, e.g. 512x512".to_string();
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    RenderOptions::check_size(w, h).map_err(|e| e.to_string())?;
+    Ok((w, h))
+}
+
+/// A finite number.
+pub fn finite(text: &str) -> Result<f32, String> {
+    let v: f32 = text
+        .trim()
+        .parse()
+        .map_err(|_| "expected a number".to_string())?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err("must be a finite number".into())
+    }
+}
+
+/// A perspective field of view in degrees.
+pub fn fov(text: &str) -> Result<f32, String> {
+    let v = finite(text)?;
+    RenderOptions::check_fov(v).map_err(|e| e.to_string())?;
+    Ok(v)
+}
+
+/// A supersampling factor.
+pub fn ssaa(text: &str) -> Result<u32, String> {
+    let v: u32 = text
+        .trim()
+        .parse()
+        .map_err(|_| "expected a whole number".to_string())?;
+    RenderOptions::check_ssaa(v).map_err(|e| e.to_string())?;
+    Ok(v)
+}
+
+/// `RRGGBB` (optionally with `#`, or `RRGGBBAA`) or `transparent`.
+pub fn background(text: &str) -> Result<Color, String> {
+    if text.eq_ignore_ascii_case("transparent") {
+        return Ok(Color::TRANSPARENT);
+    }
+    let hex = text.strip_prefix('#').unwrap_or(text);
+    let bad = || "expected RRGGBB, RRGGBBAA or transparent".to_string();
+    if !(hex.len() == 6 || hex.len() == 8) || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return Err(bad());
+    }
+    let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).map_err(|_| bad());
+    let alpha = if hex.len() == 8 { byte(6)? } else { 255 };
+    Ok(Color::from_rgba8(byte(0)?, byte(2)?, byte(4)?, alpha))
+}
+
+/// A whole number of at least 1.
+pub fn at_least_one(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(0) => Err("must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err("expected a whole number".into()),
+    }
+}
+
+/// Solvers named on the command line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Solvers(pub Vec<SolverKind>);
+
+/// `all`, or solver names separated by commas.
+pub fn solvers(text: &str) -> Result<Solvers, String> {
+    if text == "all" {
+        return Ok(Solvers(SolverKind::ALL.to_vec()));
+    }
+    text.split(',')
+        .map(|s| {
+            SolverKind::from_name(s.trim()).ok_or_else(|| {
+                let names: Vec<&str> = SolverKind::ALL.iter().map(|k| k.name()).collect();
+                format!(
+                    "unknown solver {s:?}; choose all or some of {}",
+                    names.join(", ")
+                )
+            })
+        })
+        .collect::<Result<_, _>>()
+        .map(Solvers)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_numbers_and_backgrounds_parse_or_are_refused() {
+        assert_eq!(size("256x128"), Ok((256, 128)));
+        assert_eq!(size("8192X1"), Ok((8192, 1)));
+        for bad in ["0x0", "8193x8", "512", "ax5", "-1x5", "5x"] {
+            let e = size(bad).unwrap_err();
+            assert!(!e.is_empty(), "{bad}");
+        }
+        assert!(size("0x5")
+            .unwrap_err()
+            .contains("each side must be 1 to 8192 pixels"));
+        for bad in ["nan", "inf", "-inf", "x"] {
+            assert!(finite(bad).is_err(), "{bad}");
+        }
+        assert_eq!(finite("-12.5"), Ok(-12.5));
+        assert!(fov("180").is_err() && fov("0").is_err() && fov("30").is_ok());
+        assert!(ssaa("0").is_err() && ssaa("9").is_err() && ssaa("8") == Ok(8));
+        assert_eq!(
+            background("#ff8000"),
+            Ok(Color::from_rgba8(255, 128, 0, 255))
+        );
+        assert_eq!(background("Transparent"), Ok(Color::TRANSPARENT));
+        assert_eq!(background("00000080"), Ok(Color::from_rgba8(0, 0, 0, 128)));
+        for bad in ["fff", "gg0000", "ff00001", ""] {
+            assert!(background(bad).is_err(), "{bad}");
+        }
+        assert_eq!(at_least_one("0"), Err("must be at least 1".into()));
+        assert_eq!(solvers("all").unwrap().0.len(), 6);
+        assert_eq!(
+            solvers("dls, ccd"),
+            Ok(Solvers(vec![SolverKind::Dls, SolverKind::Ccd]))
+        );
+        assert!(solvers("dls,newton").unwrap_err().contains("\"newton\""));
+    }
+
+    #[test]
+    fn the_value_enums_use_the_librarys_names() {
+        let names = |v: &[Option<PossibleValue>]| -> Vec<String> {
+            v.iter()
+                .map(|p| p.as_ref().unwrap().get_name().to_string())
+                .collect()
+        };
+        let views: Vec<_> = ViewArg::value_variants()
+            .iter()
+            .map(|v| v.to_possible_value())
+            .collect();
+        assert_eq!(names(&views), View::ALL.map(|v| v.name().to_string()));
+        let solvers: Vec<_> = SolverArg::value_variants()
+            .iter()
+            .map(|v| v.to_possible_value())
+            .collect();
+        assert_eq!(
+            names(&solvers),
+            SolverKind::ALL.map(|v| v.name().to_string())
+        );
+        let kinds: Vec<_> = JacobianArg::value_variants()
+            .iter()
+            .map(|v| v.to_possible_value())
+            .collect();
+        assert_eq!(
+            names(&kinds),
+            JacobianKind::ALL.map(|v| v.name().to_string())
+        );
+    }
+}
