@@ -280,7 +280,7 @@ fn an_error_case_is_reported_and_the_other_cases_still_run() {
     .unwrap();
     let out = dir.path().join("out");
     let (code, stdout, _) = rigpose(&["check", &s(&m), "--bless", "--out", &s(&out), "--json"]);
-    assert_eq!(code, 1, "{stdout}");
+    assert_eq!(code, 2, "a case that cannot run is an error: {stdout}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["errors"], 1);
     assert_eq!(v["blessed"], 1);

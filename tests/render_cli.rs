@@ -133,7 +133,7 @@ fn bad_render_arguments_are_one_line_errors_with_exit_2() {
 }
 
 #[test]
-fn thumbnails_render_every_model_skip_failures_and_exit_1() {
+fn thumbnails_render_every_model_report_failures_and_exit_2() {
     let dir = tempfile::tempdir().unwrap();
     let models = dir.path().join("models");
     std::fs::create_dir_all(models.join("more")).unwrap();
@@ -157,19 +157,38 @@ fn thumbnails_render_every_model_skip_failures_and_exit_1() {
         "--jobs",
         "2",
     ];
+    #[cfg(unix)]
+    {
+        // A FIFO named like a model is not read (it would block): skipped, with a warning.
+        let fifo = models.join("pipe.glb");
+        let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+        assert!(made.success());
+    }
+    let skipped = if cfg!(unix) { 1 } else { 0 };
     let r = rigpose(&args);
-    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert_eq!(r.code, 2, "{}", r.stderr);
     let lines: Vec<&str> = r.stderr.lines().collect();
-    assert_eq!(lines.len(), 2, "{}", r.stderr);
+    assert_eq!(lines.len(), 2 + skipped, "{}", r.stderr);
+    if cfg!(unix) {
+        assert!(
+            lines[0].starts_with("rigpose: warning: ")
+                && lines[0].contains("pipe.glb: not a regular file; skipped"),
+            "{}",
+            lines[0]
+        );
+    }
+    let error = lines[skipped];
     assert!(
-        lines[0].starts_with("rigpose: error: ") && lines[0].contains("broken.glb"),
-        "{}",
-        lines[0]
+        error.starts_with("rigpose: error: ") && error.contains("broken.glb"),
+        "{error}"
     );
+    let summary = lines[1 + skipped];
     assert!(
-        lines[1].starts_with("rendered 3 of 4 files in ") && lines[1].ends_with(" s; 1 failed"),
-        "{}",
-        lines[1]
+        summary.starts_with(&format!(
+            "thumbnails: made 3, failed 1, skipped {skipped} ({} files found, ",
+            4 + skipped
+        )),
+        "{summary}"
     );
     // Sorted: broken.glb, hero.glb, more/hero.glb, more/simple.gltf.
     for name in ["hero.png", "hero-2.png", "simple.png"] {
@@ -317,6 +336,43 @@ fn a_missing_or_undecodable_texture_draws_the_mesh_untextured_with_one_warning()
         for n in needles {
             assert!(warnings[0].contains(n), "{n:?} not in {:?}", warnings[0]);
         }
+        // thumbnails and check draw it too, with the same one warning.
+        let thumbs = dir.path().join("thumbs");
+        let r = rigpose(&[
+            "thumbnails",
+            &model.display().to_string(),
+            "-o",
+            &thumbs.display().to_string(),
+            "--size",
+            "16x16",
+        ]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let lines: Vec<&str> = r.stderr.lines().collect();
+        assert_eq!(lines.len(), 2, "{}", r.stderr);
+        assert!(
+            lines[0].contains("drawn without this texture"),
+            "{}",
+            lines[0]
+        );
+        assert!(
+            lines[1].starts_with("thumbnails: made 1, failed 0"),
+            "{}",
+            lines[1]
+        );
+        let manifest = dir.path().join("check.toml");
+        std::fs::write(
+            &manifest,
+            "[defaults]\nsize = [16, 16]\n\n[[case]]\nname = \"square\"\nmodel = \"case.gltf\"\ngolden = \"g/square.png\"\n",
+        )
+        .unwrap();
+        let r = rigpose(&["check", &manifest.display().to_string(), "--bless"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+        assert!(
+            r.stderr.contains("drawn without this texture"),
+            "{}",
+            r.stderr
+        );
         // The square is drawn in its base colour factor (red), without the texture.
         let img = image::open(&out).unwrap().to_rgba8();
         let [r_, g, _, _] = img.get_pixel(16, 16).0;

@@ -122,14 +122,19 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                     } else {
                         format!(" [{}]", files.join(", "))
                     };
-                    outln!("FAIL {}: {}{files}", r.name, r.message);
+                    let tag = if r.status == CaseStatus::Error {
+                        "ERROR"
+                    } else {
+                        "FAIL"
+                    };
+                    outln!("{tag} {}: {}{files}", r.name, r.message);
                 }
             }
         }
         outln!(
-            "{} case(s) in {seconds:.2} s: {passed} passed, {} failed{}",
+            "{} case(s) in {seconds:.2} s: {passed} passed, {} failed, {errors} error(s){}",
             results.len(),
-            failed + missing + errors,
+            failed + missing,
             if args.bless {
                 format!(", {blessed} blessed")
             } else {
@@ -137,7 +142,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             }
         );
     }
-    Ok(ExitCode::from(if failed + missing + errors > 0 {
+    // 2 when a case could not run, else 1 when a case differs or has no golden.
+    Ok(ExitCode::from(if errors > 0 {
+        super::EXIT_ERROR
+    } else if failed + missing > 0 {
         1
     } else {
         0

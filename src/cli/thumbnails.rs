@@ -1,7 +1,9 @@
 //! `rigpose thumbnails`: render every model found under some folders, in parallel.
 //!
-//! Files render on a local rayon pool of `--jobs` threads; a file that fails is reported and
-//! skipped, never stopping the batch. Output names are the models' file stems, made unique in
+//! Files render on a local rayon pool of `--jobs` threads; a file that fails (it does not load,
+//! or cannot be rendered or written) is reported on one line and the batch goes on; the summary
+//! counts what was made, what failed and what was skipped, and only the exit code (2) says
+//! that something failed. Output names are the models' file stems, made unique in
 //! the (sorted, hence deterministic) order the files were found.
 
 use std::collections::HashSet;
@@ -15,10 +17,10 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use super::render::{write_png, RenderArgs};
-use super::CliError;
+use super::{warn, CliError};
 use rigpose::load;
 use rigpose::Pose;
-use rigpose::{render, RenderOptions};
+use rigpose::{render, ErrorChain, RenderOptions};
 
 /// Arguments of `rigpose thumbnails`.
 #[derive(Debug, ClapArgs)]
@@ -39,6 +41,14 @@ pub struct Args {
     pub quiet: bool,
 }
 
+/// What became of one model.
+struct Made {
+    /// Warnings to print for it, in order.
+    warnings: Vec<String>,
+    /// Why it failed, if it did.
+    error: Option<String>,
+}
+
 /// Runs `rigpose thumbnails`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let options = args.render.to_options(RenderOptions::THUMBNAIL_SIZE)?;
@@ -46,7 +56,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let files = find_models(&args.inputs)?;
+    let Found { files, skipped } = find_models(&args.inputs)?;
+    for s in &skipped {
+        warn(&format!("{}: not a regular file; skipped", s.display()));
+    }
     if files.is_empty() {
         return Err("no .gltf or .glb files found".into());
     }
@@ -72,53 +85,80 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         ProgressBar::hidden()
     };
     let start = Instant::now();
-    let results: Vec<Result<(), String>> = pool.install(|| {
+    let results: Vec<Made> = pool.install(|| {
         files
             .par_iter()
             .zip(&outputs)
             .map(|(model, out)| {
-                let result = thumbnail(model, out, &options);
+                let made = thumbnail(model, out, &options);
                 bar.inc(1);
-                result
+                made
             })
             .collect()
     });
     bar.finish_and_clear();
-    let failed: Vec<&String> = results.iter().filter_map(|r| r.as_ref().err()).collect();
-    for message in &failed {
-        eprintln!("rigpose: error: {}", message.replace('\n', " "));
+    // Printed in file order, whatever order the threads finished in.
+    let mut failed = 0;
+    for made in &results {
+        for w in &made.warnings {
+            warn(w);
+        }
+        if let Some(e) = &made.error {
+            eprintln!("rigpose: error: {e}");
+            failed += 1;
+        }
     }
-    if !args.quiet {
-        let tail = if failed.is_empty() {
-            String::new()
-        } else {
-            format!("; {} failed", failed.len())
-        };
+    if !args.quiet || failed > 0 {
         eprintln!(
-            "rendered {} of {} files in {:.2} s{tail}",
-            files.len() - failed.len(),
-            files.len(),
+            "thumbnails: made {}, failed {failed}, skipped {} ({} files found, {:.2} s)",
+            files.len() - failed,
+            skipped.len(),
+            files.len() + skipped.len(),
             start.elapsed().as_secs_f64()
         );
     }
-    Ok(if failed.is_empty() {
+    Ok(if failed == 0 {
         ExitCode::SUCCESS
     } else {
-        ExitCode::from(1)
+        ExitCode::from(super::EXIT_ERROR)
     })
 }
 
-/// Renders one model's rest pose to `out`; the message names the model.
-fn thumbnail(model: &Path, out: &Path, options: &RenderOptions) -> Result<(), String> {
-    let file = load(model).map_err(|e| e.to_string())?;
-    let pose = Pose::rest(&file.rig.skeleton);
-    let rendered =
-        render(&file.rig, &pose, options).map_err(|e| format!("{}: {e}", model.display()))?;
-    for w in &rendered.warnings {
-        super::warn(&format!("{}: {w}", model.display()));
+/// Renders one model's rest pose to `out`; the messages name the model. A failure writes no
+/// PNG (outputs are written whole, after the render succeeded).
+fn thumbnail(model: &Path, out: &Path, options: &RenderOptions) -> Made {
+    let mut warnings = Vec::new();
+    let result = (|| -> Result<(), CliError> {
+        let file = load(model)?;
+        warnings.extend(file.warnings.iter().cloned());
+        let pose = Pose::rest(&file.rig.skeleton);
+        let rendered = render(&file.rig, &pose, options)
+            .map_err(|e| format!("{}: {}", model.display(), ErrorChain(&e)))?;
+        warnings.extend(
+            rendered
+                .warnings
+                .iter()
+                .map(|w| format!("{}: {w}", model.display())),
+        );
+        write_png(&rendered.pixmap, out)
+    })();
+    Made {
+        warnings,
+        error: result
+            .err()
+            .map(|e| format!("{}: {}", model.display(), ErrorChain(&*e.error)))
+            .map(|line| dedupe_prefix(&line, model)),
     }
-    write_png(&rendered.pixmap, out)
-        .map_err(|e| format!("{}: {}", model.display(), rigpose::ErrorChain(&*e.error)))
+}
+
+/// `line` without a doubled model name at its start (`m.glb: m.glb: ...` from an error that
+/// already names it).
+fn dedupe_prefix(line: &str, model: &Path) -> String {
+    let prefix = format!("{}: ", model.display());
+    match line.strip_prefix(&prefix) {
+        Some(rest) if rest.starts_with(&prefix) => rest.to_string(),
+        _ => line.to_string(),
+    }
 }
 
 fn is_model(path: &Path) -> bool {
@@ -127,36 +167,59 @@ fn is_model(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
 }
 
+/// What the inputs hold.
+struct Found {
+    /// The models to render, each once.
+    files: Vec<PathBuf>,
+    /// Entries with a model's extension that are not regular files (FIFOs, devices, broken
+    /// links).
+    skipped: Vec<PathBuf>,
+}
+
 /// The files named, and the models under the folders named (recursively, sorted), each once.
-fn find_models(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CliError> {
-    let mut files = Vec::new();
+fn find_models(inputs: &[PathBuf]) -> Result<Found, CliError> {
+    let mut found = Found {
+        files: Vec::new(),
+        skipped: Vec::new(),
+    };
     for input in inputs {
         let meta = std::fs::metadata(input).map_err(|e| format!("{}: {e}", input.display()))?;
         if meta.is_dir() {
-            let mut found = Vec::new();
-            walk(input, &mut found)
-                .map_err(|e| format!("{}: cannot list: {e}", input.display()))?;
-            found.sort();
-            files.extend(found);
+            let mut here = Found {
+                files: Vec::new(),
+                skipped: Vec::new(),
+            };
+            walk(input, &mut here).map_err(|e| format!("{}: cannot list: {e}", input.display()))?;
+            here.files.sort();
+            here.skipped.sort();
+            found.files.extend(here.files);
+            found.skipped.extend(here.skipped);
+        } else if meta.is_file() {
+            found.files.push(input.clone());
         } else {
-            files.push(input.clone());
+            found.skipped.push(input.clone());
         }
     }
     let mut seen = HashSet::new();
-    files.retain(|f| seen.insert(f.clone()));
-    Ok(files)
+    found.files.retain(|f| seen.insert(f.clone()));
+    Ok(found)
 }
 
 /// Collects the models under `dir`; symbolic links to folders are not followed (no cycles).
-fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+fn walk(dir: &Path, out: &mut Found) -> std::io::Result<()> {
     for entry in std::fs::read_dir(dir)? {
         let entry = entry?;
         let path = entry.path();
         let kind = entry.file_type()?;
         if kind.is_dir() {
             walk(&path, out)?;
-        } else if is_model(&path) && (kind.is_file() || path.is_file()) {
-            out.push(path);
+        } else if is_model(&path) {
+            // A link counts as what it points to; anything else that is not a file is skipped.
+            if kind.is_file() || path.is_file() {
+                out.files.push(path);
+            } else {
+                out.skipped.push(path);
+            }
         }
     }
     Ok(())
