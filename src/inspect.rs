@@ -23,7 +23,11 @@ pub struct InspectReport {
     pub animations: Vec<AnimationReport>,
     /// Bounds of the posed geometry in world space.
     pub bounds: Option<BoundsReport>,
-    /// The largest side of `bounds`: the unit of relative tolerances.
+    /// The character's size: the largest side of `bounds` (1 without bounds), the unit of
+    /// relative tolerances.
+    pub size: f32,
+    /// The same value as `size`, under the name earlier versions gave it (it is the largest
+    /// side, not the height); kept in the JSON for scripts that read it.
     pub height: f32,
 }
 
@@ -41,23 +45,22 @@ pub struct SkinReport {
 }
 
 impl SkinReport {
-    /// The joints depth-first from the root (children after their parent, in list order).
+    /// The joints depth-first from the root (children after their parent, in list order), in
+    /// time linear in the joints.
     pub fn joints_in_tree_order(&self) -> Vec<&JointReport> {
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); self.joints.len()];
+        let mut roots = Vec::new();
+        for (k, j) in self.joints.iter().enumerate() {
+            match j.parent {
+                Some(p) if p < self.joints.len() => children[p].push(k),
+                _ => roots.push(k),
+            }
+        }
         let mut out = Vec::with_capacity(self.joints.len());
-        let mut stack: Vec<&JointReport> = self
-            .joints
-            .iter()
-            .filter(|j| j.parent.is_none())
-            .rev()
-            .collect();
-        while let Some(j) = stack.pop() {
-            out.push(j);
-            stack.extend(
-                self.joints
-                    .iter()
-                    .filter(|c| c.parent == Some(j.index))
-                    .rev(),
-            );
+        let mut stack: Vec<usize> = roots.into_iter().rev().collect();
+        while let Some(k) = stack.pop() {
+            out.push(&self.joints[k]);
+            stack.extend(children[k].iter().rev());
         }
         out
     }
@@ -140,16 +143,17 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
     let skeleton = &rig.skeleton;
     let mut rest_world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, &Pose::rest(skeleton), &mut rest_world);
-    let rest_height = character_size(posed_bounds(rig, &rest_world));
+    let rest_size = character_size(posed_bounds(rig, &rest_world));
     let mut world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, pose, &mut world);
     let bounds = posed_bounds(rig, &world);
+    let size = character_size(bounds);
     let skins = (0..rig.skins.len())
         .map(|index| SkinReport {
             index,
             name: rig.skins[index].name.clone(),
             root_node: rig.skins[index].root.map(|r| skeleton.source_index(r)),
-            joints: joint_reports(rig, index, &rest_world, rest_height, &world),
+            joints: joint_reports(rig, index, &rest_world, rest_size, &world),
         })
         .collect();
     let meshes = rig
@@ -194,7 +198,8 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
         skins,
         meshes,
         animations,
-        height: character_size(bounds),
+        size,
+        height: size,
         bounds: bounds.map(|b| BoundsReport {
             min: b.min.to_array(),
             max: b.max.to_array(),
@@ -203,30 +208,37 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
 }
 
 /// The joints of skin `skin` in `skin.joints` order, with world values from `world` and bind
-/// errors from `rest_world`.
+/// errors from `rest_world`, in time linear in the nodes (a 10 000-joint chain included).
 pub fn joint_reports(
     rig: &Rig,
     skin: usize,
     rest_world: &WorldTransforms,
-    rest_height: f32,
+    rest_size: f32,
     world: &WorldTransforms,
 ) -> Vec<JointReport> {
     let skeleton = &rig.skeleton;
     let skin = &rig.skins[skin];
+    // Per node: its position in `skin.joints` (the first, if listed twice), and its nearest
+    // ancestor that is a joint of the skin with that joint's depth; parents precede children.
+    let mut joint_index: Vec<Option<usize>> = vec![None; skeleton.len()];
+    for (k, &node) in skin.joints.iter().enumerate() {
+        joint_index[node].get_or_insert(k);
+    }
+    let mut nearest: Vec<Option<(usize, usize)>> = vec![None; skeleton.len()];
+    for i in 0..skeleton.len() {
+        nearest[i] = skeleton.parent(i).and_then(|p| match joint_index[p] {
+            Some(k) => Some((k, nearest[p].map_or(0, |(_, d)| d + 1))),
+            None => nearest[p],
+        });
+    }
     skin.joints
         .iter()
         .enumerate()
         .map(|(k, &node)| {
-            let mut parent = None;
-            let mut depth = 0;
-            let mut up = skeleton.parent(node);
-            while let Some(a) = up {
-                if let Some(pos) = skin.joints.iter().position(|&j| j == a) {
-                    parent = parent.or(Some(pos));
-                    depth += 1;
-                }
-                up = skeleton.parent(a);
-            }
+            let (parent, depth) = match nearest[node] {
+                Some((p, d)) => (Some(p), d + 1),
+                None => (None, 0),
+            };
             let m = world.matrices[node];
             let (_, rotation, _) = m.to_scale_rotation_translation();
             JointReport {
@@ -237,7 +249,7 @@ pub fn joint_reports(
                 depth,
                 bind_error: bind_error(
                     &(rest_world.matrices[node] * skin.inverse_bind[k]),
-                    rest_height,
+                    rest_size,
                 ),
                 world_position: Vec3::from(m.translation).to_array(),
                 world_rotation: canonical(rotation).to_array(),
@@ -251,10 +263,10 @@ pub fn joints_in_pose(rig: &Rig, skin: usize, pose: &Pose) -> Vec<JointReport> {
     let skeleton = &rig.skeleton;
     let mut rest_world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, &Pose::rest(skeleton), &mut rest_world);
-    let rest_height = character_size(posed_bounds(rig, &rest_world));
+    let rest_size = character_size(posed_bounds(rig, &rest_world));
     let mut world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, pose, &mut world);
-    joint_reports(rig, skin, &rest_world, rest_height, &world)
+    joint_reports(rig, skin, &rest_world, rest_size, &world)
 }
 
 /// Largest deviation of `m` from the identity; translations relative to `size`.
@@ -270,5 +282,71 @@ fn canonical(q: Quat) -> Quat {
         -q
     } else {
         q
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::skeleton::{RawNode, Skeleton};
+    use crate::model::skin::Skin;
+    use crate::model::transform::Trs;
+
+    /// A chain of `n` joints, each 1 cm above its parent, as one skin.
+    fn chain(n: usize) -> Rig {
+        let raw: Vec<RawNode> = (0..n)
+            .map(|i| RawNode {
+                name: format!("j{i}"),
+                children: if i + 1 < n { vec![i + 1] } else { vec![] },
+                rest: Trs {
+                    translation: Vec3::new(0.0, 0.01, 0.0),
+                    ..Trs::IDENTITY
+                },
+            })
+            .collect();
+        let skeleton = Skeleton::build(&raw).unwrap();
+        Rig {
+            skins: vec![Skin {
+                name: "chain".into(),
+                // Listed leaf first, as exporters do, so list order is not tree order.
+                joints: (0..n).rev().collect(),
+                inverse_bind: vec![Affine3A::IDENTITY; n],
+                root: Some(0),
+            }],
+            skeleton,
+            meshes: vec![],
+            instances: vec![],
+            materials: vec![],
+            images: vec![],
+            animations: vec![],
+            cameras: vec![],
+        }
+    }
+
+    #[test]
+    fn a_ten_thousand_joint_chain_is_reported_in_linear_time() {
+        let n = 10_000;
+        let rig = chain(n);
+        let start = std::time::Instant::now();
+        let report = inspect(&rig, &Pose::rest(&rig.skeleton));
+        let order = report.skins[0].joints_in_tree_order().len();
+        let seconds = start.elapsed().as_secs_f64();
+        // Quadratic or worse would take minutes here, even in an optimised build.
+        assert!(seconds < 5.0, "inspect of {n} joints took {seconds:.1} s");
+        assert_eq!(order, n);
+        let joints = &report.skins[0].joints;
+        assert_eq!(joints.len(), n);
+        // joints[k] is node n-1-k: its parent is the next entry, its depth its node index.
+        for (k, j) in joints.iter().enumerate() {
+            let expected_parent = (k + 1 < n).then_some(k + 1);
+            assert_eq!(
+                (j.parent, j.depth),
+                (expected_parent, n - 1 - k),
+                "joint {k}"
+            );
+        }
+        let top = joints[0].world_position[1];
+        assert!((top - 0.01 * n as f32).abs() < 1e-2, "top joint at {top}");
+        assert_eq!(report.size, report.height);
     }
 }

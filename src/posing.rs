@@ -525,7 +525,11 @@ pub struct IkReport {
     pub stop_reason: StopReason,
     /// Solve time in microseconds.
     pub time_us: f64,
-    /// The character's height (unit of the relative tolerance).
+    /// The character's size: the largest side of its bounds in the pose IK started from, the
+    /// unit of the relative tolerance.
+    pub size: f32,
+    /// The same value as `size`, under the name earlier versions gave it; kept in the JSON for
+    /// scripts that read it.
     pub height: f32,
     /// Tolerance in scene units.
     pub tolerance: f32,
@@ -544,6 +548,7 @@ pub fn ik_report(rig: &Rig, outcome: &IkOutcome, pose: &Pose) -> IkReport {
         converged: r.converged,
         stop_reason: r.stop_reason,
         time_us: r.time_us,
+        size: outcome.problem.size(),
         height: outcome.problem.size(),
         tolerance: outcome.tolerance(),
         targets: outcome

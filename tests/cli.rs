@@ -283,6 +283,8 @@ fn pose_and_inspect_agree_on_the_written_pose() {
     // The root moved up by 0.1 in world space.
     let rest = rigpose(&["inspect", &humanoid(), "--json"]);
     let c: serde_json::Value = serde_json::from_str(&rest.stdout).unwrap();
+    assert!(c["size"].as_f64().unwrap() > 1.0, "{}", c["size"]);
+    assert_eq!(c["height"], c["size"], "height is the former name of size");
     let y = |v: &serde_json::Value| {
         v["skins"][0]["joints"][0]["world_position"][1]
             .as_f64()
@@ -321,16 +323,20 @@ fn ik_targets_are_reached_by_the_written_file_and_reported() {
         "iterations",
         "stop_reason",
         "time_us",
+        "size",
         "height",
+        "tolerance",
         "targets",
         "joints",
     ] {
         assert!(rep.get(key).is_some(), "report lacks {key}");
     }
+    // "height" is the former name of "size", kept for scripts that read it.
+    assert_eq!(rep["height"], rep["size"]);
     // The file itself reaches the targets: read it back and look at the joints.
     let posed = rigpose(&["inspect", &s(&out), "--json"]);
     let joints: serde_json::Value = serde_json::from_str(&posed.stdout).unwrap();
-    let height = rep["height"].as_f64().unwrap();
+    let height = rep["size"].as_f64().unwrap();
     for (name, goal) in [("hand.L", [0.5, 1.3, 0.3]), ("foot.R", [-0.1, 0.05, 0.2])] {
         let j = joints["skins"][0]["joints"]
             .as_array()

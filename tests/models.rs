@@ -166,7 +166,7 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
             let mesh = &rig.meshes[inst.mesh];
             for (prim, out) in mesh.primitives.iter().zip(skinned(rig, &rest, i)) {
                 for (a, b) in prim.positions.iter().zip(&out.positions) {
-                    assert_approx_eq(*a, *b, 1e-5 * report.height, path.display().to_string());
+                    assert_approx_eq(*a, *b, 1e-5 * report.size, path.display().to_string());
                 }
             }
         }

@@ -122,7 +122,7 @@ fn text(name: &str, r: &InspectReport) -> String {
                 "bounds {} .. {}, size {:.4}",
                 v3(b.min),
                 v3(b.max),
-                r.height
+                r.size
             );
         }
         None => {

@@ -6,8 +6,9 @@
 // .world_position), so rigpose's numbers can be checked against implementations that are
 // not rigpose's. Only the JSON paths above are read.
 //
-// --tol T        absolute distance, or rel:F for F × EXPECTED's "height" (an error if
-//                EXPECTED has no positive height).
+// --tol T        absolute distance, or rel:F for F × EXPECTED's "size" (the character's size,
+//                the largest side of its bounds; "height" in files of older rigpose versions),
+//                an error if EXPECTED has no positive size.
 // --rot-tol DEG  also compare world_rotation, as the angle between the two rotations.
 // Prints every joint over tolerance, the worst joint and a summary line.
 // Exit 0 if all joints are within tolerance, 1 if not, 2 on bad input (unreadable or
@@ -28,15 +29,15 @@ function number(text, what) {
 	return value;
 }
 
-if (values.tol === undefined) fail('--tol T is required (absolute, or rel:F for F × EXPECTED height)');
+if (values.tol === undefined) fail('--tol T is required (absolute, or rel:F for F × EXPECTED size)');
 let tolerance;
 let toleranceText;
 if (values.tol.startsWith('rel:')) {
 	const factor = number(values.tol.slice(4), '--tol rel:');
-	const height = expected.height;
-	if (typeof height !== 'number' || !(height > 0)) fail(`--tol ${values.tol} needs a positive "height" in ${expectedFile}`);
-	tolerance = factor * height;
-	toleranceText = `${tolerance} (${factor} × height ${height})`;
+	const size = expected.size ?? expected.height;
+	if (typeof size !== 'number' || !(size > 0)) fail(`--tol ${values.tol} needs a positive "size" in ${expectedFile}`);
+	tolerance = factor * size;
+	toleranceText = `${tolerance} (${factor} × size ${size})`;
 } else {
 	tolerance = number(values.tol, '--tol');
 	toleranceText = `${tolerance}`;

@@ -3,7 +3,8 @@
 // Writes a random rigpose pose file (version 1) to stdout for the rig described by INSPECT.json
 // (rigpose's `inspect --json`): about half of skin 0's joints get a rotation (quat, Euler in a
 // random order, or axis-angle; mostly `rotate`, sometimes `set`) of up to D degrees (default 60),
-// and the root moves by up to F × height (default 0.1). The same seed gives the same file, so a
+// and the root moves by up to F × size (default 0.1; the character's size, the largest side of its
+// bounds). The same seed gives the same file, so a
 // CI failure can be replayed. Holds no posing logic: rigpose applies the file, and the checkers
 // compare rigpose's own prediction (`inspect --pose`) with what other readers see in the output.
 import { cli, fail, readJson } from './lib/cli.mjs';
@@ -20,8 +21,8 @@ const maxDeg = Number(values['max-deg'] ?? 60);
 const rootFrac = Number(values.root ?? 0.1);
 const joints = report?.skins?.[0]?.joints;
 if (!Array.isArray(joints) || joints.length === 0) fail(`${positionals[0]}: no joints in skins[0]`);
-const height = Number(report.height);
-if (!Number.isFinite(height) || height <= 0) fail(`${positionals[0]}: no positive "height"`);
+const size = Number(report.size ?? report.height);
+if (!Number.isFinite(size) || size <= 0) fail(`${positionals[0]}: no positive "size"`);
 
 // mulberry32: a small, well-known seeded generator.
 let state = seed >>> 0;
@@ -59,7 +60,7 @@ function rotation() {
 	}
 }
 
-const pose = { version: 1, skin: 0, joints: {}, root: { translation: unitVector().map((c) => round(c * rootFrac * height * random())) } };
+const pose = { version: 1, skin: 0, joints: {}, root: { translation: unitVector().map((c) => round(c * rootFrac * size * random())) } };
 const names = new Map();
 for (const j of joints) names.set(j.name, (names.get(j.name) ?? 0) + 1);
 for (const j of joints) {
