@@ -154,10 +154,8 @@ mod tests {
         set.stage(&a, b"a").unwrap();
         // A second part into a folder that does not exist fails...
         let missing = dir.path().join("nodir/r.json");
-        assert!(matches!(
-            set.stage(&missing, b"r"),
-            Err(OutputError::Stage { .. })
-        ));
+        let e = set.stage(&missing, b"r");
+        assert!(matches!(e, Err(OutputError::Stage { .. })), "{e:?}");
         // ...and dropping the set leaves nothing, temporary files included.
         drop(set);
         assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
@@ -170,13 +168,9 @@ mod tests {
         assert_eq!(std::fs::read(&b).unwrap(), b"b");
         let mut set = OutputSet::new();
         set.protect(&a);
-        assert!(matches!(
-            set.stage(&a, b"x"),
-            Err(OutputError::Input { .. })
-        ));
-        assert!(matches!(
-            set.stage(dir.path(), b"x"),
-            Err(OutputError::Folder { .. })
-        ));
+        let e = set.stage(&a, b"x");
+        assert!(matches!(e, Err(OutputError::Input { .. })), "{e:?}");
+        let e = set.stage(dir.path(), b"x");
+        assert!(matches!(e, Err(OutputError::Folder { .. })), "{e:?}");
     }
 }

@@ -702,8 +702,13 @@ mod tests {
             8,
             "case-3 and case-30..36"
         );
-        assert!("hash:0/2".parse::<Partition>().is_err());
-        assert!("count:3/2".parse::<Partition>().is_err());
+        for bad in ["hash:0/2", "count:3/2", "hash:1", "size:1/2"] {
+            assert_eq!(
+                bad.parse::<Partition>(),
+                Err(PartitionError(bad.to_string())),
+                "{bad}"
+            );
+        }
         assert_eq!(
             "hash:2/3".parse::<Partition>(),
             Ok(Partition::Hash { k: 2, n: 3 })
@@ -734,8 +739,12 @@ mod tests {
             time_ms: 12.0,
         };
         let x = junit_report(&[r], 0.5);
-        assert!(x.contains("name=\"a&lt;b\""));
-        assert!(x.contains("failures=\"1\""));
-        assert!(x.contains("message=\"3 pixels &quot;differ&quot;\""));
+        for part in [
+            "name=\"a&lt;b\"",
+            "failures=\"1\"",
+            "message=\"3 pixels &quot;differ&quot;\"",
+        ] {
+            assert!(x.contains(part), "{part} not in {x}");
+        }
     }
 }

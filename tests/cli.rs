@@ -270,7 +270,7 @@ fn pose_and_inspect_agree_on_the_written_pose() {
     let b: serde_json::Value = serde_json::from_str(&direct.stdout).unwrap();
     let ja = a["skins"][0]["joints"].as_array().unwrap();
     let jb = b["skins"][0]["joints"].as_array().unwrap();
-    assert_eq!(ja.len(), 29);
+    assert_eq!((ja.len(), jb.len()), (29, 29));
     for (x, y) in ja.iter().zip(jb) {
         for k in 0..3 {
             let (p, q) = (

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{assert_approx_eq, fixture_model_files};
+use common::{assert_approx_eq, fixture_model_files, zip_exact};
 use glam::{Affine3A, Vec3};
 use rigpose::{character_size, posed_bounds};
 use rigpose::{forward_kinematics, skin_vertices, Pose, SkinnedVertices, Trs, WorldTransforms};
@@ -72,8 +72,8 @@ fn assert_reproduces(rig: &rigpose::Rig, instance: usize, out: &[SkinnedVertices
     )
     .unwrap()
     .max_extent();
-    for (prim, out) in mesh.primitives.iter().zip(out) {
-        for (v, (a, b)) in prim.positions.iter().zip(&out.positions).enumerate() {
+    for (prim, out) in zip_exact(&mesh.primitives, out, "primitives") {
+        for (v, (a, b)) in zip_exact(&prim.positions, &out.positions, what).enumerate() {
             assert_approx_eq(*a, *b, 1e-5 * size, format!("{what} vertex {v}"));
         }
     }
@@ -164,8 +164,8 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
             .filter(|(_, i)| i.skin.is_some())
         {
             let mesh = &rig.meshes[inst.mesh];
-            for (prim, out) in mesh.primitives.iter().zip(skinned(rig, &rest, i)) {
-                for (a, b) in prim.positions.iter().zip(&out.positions) {
+            for (prim, out) in zip_exact(&mesh.primitives, skinned(rig, &rest, i), "primitives") {
+                for (a, b) in zip_exact(&prim.positions, &out.positions, "positions") {
                     assert_approx_eq(*a, *b, 1e-5 * report.size, path.display().to_string());
                 }
             }
@@ -307,19 +307,19 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
         );
         let ra = rigpose::load_bytes(&path, posed).unwrap().rig;
         let rb = rigpose::load_bytes(&path, bytes_back).unwrap().rig;
-        for (ma, mb) in ra.meshes.iter().zip(&rb.meshes) {
-            for (pa, pb) in ma.primitives.iter().zip(&mb.primitives) {
+        for (ma, mb) in zip_exact(&ra.meshes, &rb.meshes, "meshes") {
+            for (pa, pb) in zip_exact(&ma.primitives, &mb.primitives, "primitives") {
                 assert_eq!(pa.positions, pb.positions);
                 assert_eq!(pa.normals, pb.normals);
                 assert_eq!(pa.influences, pb.influences);
                 assert_eq!(pa.triangles, pb.triangles);
             }
         }
-        for (sa, sb) in ra.skins.iter().zip(&rb.skins) {
+        for (sa, sb) in zip_exact(&ra.skins, &rb.skins, "skins") {
             assert_eq!(sa.inverse_bind, sb.inverse_bind);
         }
-        for (aa, ab) in ra.animations.iter().zip(&rb.animations) {
-            for (ca, cb) in aa.channels.iter().zip(&ab.channels) {
+        for (aa, ab) in zip_exact(&ra.animations, &rb.animations, "animations") {
+            for (ca, cb) in zip_exact(&aa.channels, &ab.channels, "channels") {
                 assert_eq!((&ca.times, &ca.values), (&cb.times, &cb.values));
             }
         }
@@ -358,12 +358,12 @@ fn baking_reproduces_the_skinned_pose_as_static_geometry() {
                 &mut baked_world,
             );
             let mut scratch = GeometryScratch::default();
-            for (a, b) in rig.instances.iter().zip(&baked.rig.instances) {
+            for (a, b) in zip_exact(&rig.instances, &baked.rig.instances, "instances") {
                 let (mut pa, mut pb) = (Vec::new(), Vec::new());
                 instance_geometry(rig, &world, a, &mut scratch, &mut pa);
                 instance_geometry(&baked.rig, &baked_world, b, &mut scratch, &mut pb);
-                for (x, y) in pa.iter().zip(&pb) {
-                    for (p, q) in x.positions.iter().zip(&y.positions) {
+                for (x, y) in zip_exact(&pa, &pb, "primitives") {
+                    for (p, q) in zip_exact(&x.positions, &y.positions, "positions") {
                         assert_approx_eq(
                             *p,
                             *q,
@@ -371,7 +371,7 @@ fn baking_reproduces_the_skinned_pose_as_static_geometry() {
                             format!("{} baked", path.display()),
                         );
                     }
-                    for (p, q) in x.normals.iter().zip(&y.normals) {
+                    for (p, q) in zip_exact(&x.normals, &y.normals, "normals") {
                         assert_approx_eq(*p, *q, 1e-4, format!("{} baked normal", path.display()));
                     }
                 }

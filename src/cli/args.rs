@@ -163,15 +163,20 @@ mod tests {
             let e = size(bad).unwrap_err();
             assert!(!e.is_empty(), "{bad}");
         }
-        assert!(size("0x5")
-            .unwrap_err()
-            .contains("each side must be 1 to 8192 pixels"));
+        let e = size("0x5").unwrap_err();
+        assert!(e.contains("each side must be 1 to 8192 pixels"), "{e}");
         for bad in ["nan", "inf", "-inf", "x"] {
             assert!(finite(bad).is_err(), "{bad}");
         }
         assert_eq!(finite("-12.5"), Ok(-12.5));
-        assert!(fov("180").is_err() && fov("0").is_err() && fov("30").is_ok());
-        assert!(ssaa("0").is_err() && ssaa("9").is_err() && ssaa("8") == Ok(8));
+        for bad in ["180", "0", "-5", "nan"] {
+            assert!(fov(bad).is_err(), "--fov {bad}: {:?}", fov(bad));
+        }
+        assert_eq!(fov("30"), Ok(30.0));
+        for bad in ["0", "9", "x"] {
+            assert!(ssaa(bad).is_err(), "--ssaa {bad}: {:?}", ssaa(bad));
+        }
+        assert_eq!(ssaa("8"), Ok(8));
         assert_eq!(
             background("#ff8000"),
             Ok(Color::from_rgba8(255, 128, 0, 255))
@@ -187,7 +192,8 @@ mod tests {
             solvers("dls, ccd"),
             Ok(Solvers(vec![SolverKind::Dls, SolverKind::Ccd]))
         );
-        assert!(solvers("dls,newton").unwrap_err().contains("\"newton\""));
+        let e = solvers("dls,newton").unwrap_err();
+        assert!(e.contains("\"newton\""), "{e}");
     }
 
     #[test]

@@ -195,12 +195,13 @@ fn best_fit(pairs: impl Iterator<Item = (Vec3, Vec3)>) -> Quat {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::approx::assert_approx_eq;
 
     #[test]
     fn best_fit_recovers_a_rotation() {
         let q = Quat::from_euler(glam::EulerRot::XYZ, 0.3, -0.7, 1.1);
         let dirs = [Vec3::X, Vec3::new(0.0, 1.0, 0.5), Vec3::new(-0.3, 0.2, 1.0)];
         let fit = best_fit(dirs.iter().map(|&d| (d, q * d)));
-        assert!(fit.dot(q).abs() > 1.0 - 1e-5);
+        assert_approx_eq(fit, q, 5e-3, "the best fit of rotated directions");
     }
 }

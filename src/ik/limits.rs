@@ -91,6 +91,7 @@ impl JointLimit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::approx::assert_approx_eq;
     use crate::model::rotation::EulerOrder;
 
     #[test]
@@ -102,9 +103,14 @@ mod tests {
         };
         let q = Quat::from_rotation_x(1.5) * Quat::from_rotation_y(0.3);
         let p = l.project(q);
-        assert!(p.dot(Quat::from_rotation_x(1.0)).abs() > 1.0 - 1e-6, "{p}");
+        assert_approx_eq(
+            p,
+            Quat::from_rotation_x(1.0),
+            3e-3,
+            "clamped to the hinge's max",
+        );
         let inside = Quat::from_rotation_x(0.4);
-        assert!(l.project(inside).dot(inside).abs() > 1.0 - 1e-6);
+        assert_approx_eq(l.project(inside), inside, 3e-3, "inside the range");
     }
 
     #[test]
@@ -118,10 +124,10 @@ mod tests {
         let q = Quat::from_rotation_z(1.2) * Quat::from_rotation_y(0.9);
         let p = l.project(q);
         let (swing, twist) = swing_twist(p, Vec3::Y);
-        assert!((twist_angle(twist, Vec3::Y) - 0.2).abs() < 1e-5);
-        assert!((swing.angle_between(Quat::IDENTITY) - 0.5).abs() < 1e-4);
-        assert!(l.holds(p, 1e-4));
-        assert!(!l.holds(q, 1e-4));
+        assert_approx_eq(twist_angle(twist, Vec3::Y), 0.2, 1e-5, "twist");
+        assert_approx_eq(swing.angle_between(Quat::IDENTITY), 0.5, 1e-4, "swing");
+        assert!(l.holds(p, 1e-4), "{p} is projected, so within the limit");
+        assert!(!l.holds(q, 1e-4), "{q} is outside the limit");
     }
 
     #[test]

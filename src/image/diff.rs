@@ -386,12 +386,12 @@ mod tests {
         assert_eq!(&out[((6 * w + 12) * 4) as usize..][..4], &[255, 0, 0, 255]);
         // Unchanged white becomes pixelmatch's faded grey: blend(255, 0.1) = 255.
         assert_eq!(&out[..4], &[255, 255, 255, 255]);
-        assert!(!Tolerance::default().accepts(&s));
-        assert!(Tolerance {
+        assert!(!Tolerance::default().accepts(&s), "{s:?}");
+        let allowing = Tolerance {
             max_diff_pixels: 28,
             ..Default::default()
-        }
-        .accepts(&s));
+        };
+        assert!(allowing.accepts(&s), "{s:?}");
     }
 
     #[test]
@@ -414,7 +414,7 @@ mod tests {
             None,
         );
         assert_eq!(s.diff_pixels, 0);
-        assert!(s.max_delta > 0.0 && s.max_delta < 0.1);
+        assert!(s.max_delta > 0.0 && s.max_delta < 0.1, "{}", s.max_delta);
         let strict = DiffOptions {
             threshold: 0.005,
             ..Default::default()

@@ -171,15 +171,14 @@ mod tests {
         // Missing: evidence into a folder that does not exist yet, then bless creates its own.
         let o = compare(&white, &golden, &t, false, &evidence).unwrap();
         assert_eq!(o, Outcome::Missing);
-        assert!(evidence.actual.exists() && !golden.exists());
+        assert!(evidence.actual.exists(), "{evidence:?}");
+        assert!(!golden.exists(), "{}", golden.display());
         let o = compare(&white, &golden, &t, true, &evidence).unwrap();
         assert_eq!(o, Outcome::Blessed(BlessReason::Missing));
         let written = std::fs::metadata(&golden).unwrap().modified().unwrap();
         // Passing: bless touches nothing.
-        assert!(matches!(
-            compare(&white, &golden, &t, true, &evidence).unwrap(),
-            Outcome::Pass(_)
-        ));
+        let o = compare(&white, &golden, &t, true, &evidence).unwrap();
+        assert!(matches!(o, Outcome::Pass(_)), "{o:?}");
         assert_eq!(
             std::fs::metadata(&golden).unwrap().modified().unwrap(),
             written
@@ -192,7 +191,10 @@ mod tests {
             matches!(o, Outcome::Differs(s) if s.diff_pixels == 32),
             "{o:?}"
         );
-        assert!(evidence.actual.exists() && evidence.diff.exists());
+        assert!(
+            evidence.actual.exists() && evidence.diff.exists(),
+            "{evidence:?}"
+        );
         // Another size.
         let small = Rgba {
             width: 2,
@@ -209,10 +211,8 @@ mod tests {
         );
         // An unreadable golden is an error, and bless replaces it.
         std::fs::write(&golden, b"not a png").unwrap();
-        assert!(matches!(
-            compare(&white, &golden, &t, false, &evidence),
-            Err(GoldenError::Golden(_))
-        ));
+        let e = compare(&white, &golden, &t, false, &evidence);
+        assert!(matches!(e, Err(GoldenError::Golden(_))), "{e:?}");
         let o = compare(&white, &golden, &t, true, &evidence).unwrap();
         assert_eq!(o, Outcome::Blessed(BlessReason::Unreadable));
         assert_eq!(Rgba::read(&golden).unwrap(), white);

@@ -153,6 +153,7 @@ impl Channel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::approx::assert_approx_eq;
     use glam::Vec3;
 
     fn channel(
@@ -199,7 +200,7 @@ mod tests {
             .collect();
         let c = channel(Property::Rotation, Interpolation::Linear, &[0.0, 1.0], &v);
         let q = Quat::from_vec4(c.sample(0.25));
-        assert!(q.dot(Quat::from_rotation_y(0.5)).abs() > 1.0 - 1e-6);
+        assert_approx_eq(q, Quat::from_rotation_y(0.5), 3e-3, "a quarter of the way");
     }
 
     #[test]
@@ -224,6 +225,6 @@ mod tests {
         let expect = (-2.0 * u.powi(3) + 3.0 * u * u)
             + 2.0 * (u.powi(3) - 2.0 * u * u + u)
             + 2.0 * (u.powi(3) - u * u);
-        assert!((c.sample(0.5).x - expect).abs() < 1e-6);
+        assert_approx_eq(c.sample(0.5).x, expect, 1e-6, "Hermite at u = 0.25");
     }
 }

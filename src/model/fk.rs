@@ -56,6 +56,7 @@ fn update_range(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::approx::assert_approx_eq;
     use crate::model::skeleton::RawNode;
     use crate::model::transform::Trs;
     use glam::{Quat, Vec3};
@@ -113,9 +114,10 @@ mod tests {
             let l = if i == 0 { Vec3::ZERO } else { Vec3::X };
             pos += q * l;
             q *= Quat::from_rotation_z(*angle);
-            assert!((Vec3::from(w.matrices[i].translation) - pos).length() < 1e-5);
+            let p = Vec3::from(w.matrices[i].translation);
+            assert_approx_eq(p, pos, 1e-5, format!("p_{i} = p_parent + Q_parent·l_{i}"));
             let (_, rot, _) = w.matrices[i].to_scale_rotation_translation();
-            assert!(rot.dot(q).abs() > 1.0 - 1e-6);
+            assert_approx_eq(rot, q, 3e-3, format!("Q_{i} = Q_parent·R_{i}"));
         }
     }
 

@@ -238,7 +238,7 @@ mod tests {
         assert_eq!(order, vec![2, 0, 1, 3]);
         for i in 0..4 {
             if let Some(p) = s.parent(i) {
-                assert!(p < i);
+                assert!(p < i, "node {i} has parent {p} after it");
             }
         }
         assert_eq!(s.subtree_end(0), 4);
@@ -260,13 +260,15 @@ mod tests {
             Skeleton::build(&raw(&[&[1], &[0]])).unwrap_err(),
             BuildError::Cycle { node: 0 }
         );
-        assert!(matches!(
-            Skeleton::build(&raw(&[&[2], &[2], &[]])).unwrap_err(),
-            BuildError::TwoParents { child: 2, .. }
-        ));
-        assert!(matches!(
-            Skeleton::build(&raw(&[&[5]])).unwrap_err(),
-            BuildError::MissingChild { child: 5, .. }
-        ));
+        let e = Skeleton::build(&raw(&[&[2], &[2], &[]])).unwrap_err();
+        assert!(
+            matches!(e, BuildError::TwoParents { child: 2, .. }),
+            "{e:?}"
+        );
+        let e = Skeleton::build(&raw(&[&[5]])).unwrap_err();
+        assert!(
+            matches!(e, BuildError::MissingChild { child: 5, .. }),
+            "{e:?}"
+        );
     }
 }

@@ -150,6 +150,7 @@ pub fn transform_normal(m: &Mat3A, n: Vec3) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::approx::assert_approx_eq;
     use crate::model::mesh::InfluenceSet;
     use glam::Quat;
 
@@ -185,9 +186,9 @@ mod tests {
         let mut out = SkinnedVertices::default();
         skin_vertices(&infl, &joints, &pos, Some(&[Vec3::Z, Vec3::Y]), &mut out);
         // 0.25·(2,0,0) + 0.75·(0,1,0)
-        assert!((out.positions[0] - Vec3::new(0.5, 0.75, 0.0)).length() < 1e-6);
+        assert_approx_eq(out.positions[0], Vec3::new(0.5, 0.75, 0.0), 1e-6, "blend");
         assert_eq!(out.positions[1], pos[1]);
-        assert!((out.normals[0] - Vec3::Z).length() < 1e-6);
+        assert_approx_eq(out.normals[0], Vec3::Z, 1e-6, "blended normal");
         assert_eq!(out.normals[1], Vec3::Y);
     }
 }

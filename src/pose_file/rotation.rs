@@ -100,7 +100,8 @@ mod tests {
             order: Some("XXY".into()),
             ..Default::default()
         };
-        assert!(matches!(bad_order.to_quat(), Err(RotationError::Order(_))));
+        let e = bad_order.to_quat();
+        assert!(matches!(e, Err(RotationError::Order(_))), "{e:?}");
         let nan = RotationSpec {
             euler_deg: Some([f32::NAN, 0.0, 0.0]),
             ..Default::default()

@@ -372,17 +372,23 @@ mod tests {
     fn front_view_looks_down_minus_z_with_x_to_the_right() {
         let points = box_corners(Vec3::splat(-1.0), Vec3::splat(1.0));
         let c = orbit(0.0, 0.0, Projection::Orthographic, &points, 1.0, 0.0);
-        assert!(ndc(&c, Vec3::new(1.0, 0.0, 0.0)).0 > 0.5);
-        assert!(ndc(&c, Vec3::new(0.0, 1.0, 0.0)).1 > 0.5);
+        let (x, y) = (ndc(&c, Vec3::X), ndc(&c, Vec3::Y));
+        assert!(x.0 > 0.5, "+X is to the right: {x:?}");
+        assert!(y.1 > 0.5, "+Y is up: {y:?}");
         // +Z is toward the camera: closer, so a smaller distance.
-        assert!(c.clip(Vec3::Z).z < c.clip(Vec3::NEG_Z).z);
+        let (near, far) = (c.clip(Vec3::Z).z, c.clip(Vec3::NEG_Z).z);
+        assert!(near < far, "+Z at {near}, -Z at {far}");
         let right = orbit(90.0, 0.0, Projection::Orthographic, &points, 1.0, 0.0);
         assert!(
             right.clip(Vec3::X).z < right.clip(Vec3::NEG_X).z,
             "the right view is on +X"
         );
         let top = orbit(0.0, 90.0, Projection::Orthographic, &points, 1.0, 0.0);
-        assert!(top.clip(Vec3::Y).z < top.clip(Vec3::NEG_Y).z);
+        let (near, far) = (top.clip(Vec3::Y).z, top.clip(Vec3::NEG_Y).z);
+        assert!(
+            near < far,
+            "the top view looks down: +Y at {near}, -Y at {far}"
+        );
         assert!(
             ndc(&top, Vec3::Z).1 < -0.5,
             "the front is at the bottom of the top view"

@@ -293,9 +293,9 @@ mod tests {
         let (lo, hi) = (Vec2::ZERO, Vec2::splat(10.0));
         let (a, b) = clip_to_rect(Vec2::new(-5.0, 5.0), Vec2::new(15.0, 5.0), lo, hi).unwrap();
         assert_eq!((a, b), (Vec2::new(0.0, 5.0), Vec2::new(10.0, 5.0)));
-        assert!(clip_to_rect(Vec2::new(-5.0, -1.0), Vec2::new(15.0, -1.0), lo, hi).is_none());
-        assert!(
-            clip_to_rect(Vec2::new(-1e30, 5.0), Vec2::new(f32::INFINITY, 5.0), lo, hi).is_none()
-        );
+        let outside = clip_to_rect(Vec2::new(-5.0, -1.0), Vec2::new(15.0, -1.0), lo, hi);
+        assert_eq!(outside, None, "a segment below the box");
+        let wild = clip_to_rect(Vec2::new(-1e30, 5.0), Vec2::new(f32::INFINITY, 5.0), lo, hi);
+        assert_eq!(wild, None, "a segment with an infinite end");
     }
 }

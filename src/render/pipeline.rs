@@ -486,17 +486,18 @@ mod tests {
         };
         let p = draw(&r, &options(0));
         // tan(0.25)·5 ≈ 1.28 > 1: the square fills most of the image but not its corners.
-        assert!(pixel(&p, 16, 16)[0] > 100);
+        assert!(pixel(&p, 16, 16)[0] > 100, "{:?}", pixel(&p, 16, 16));
         assert_eq!(pixel(&p, 0, 0), background());
         let pose = Pose::rest(&r.skeleton);
         assert_eq!(
             render(&r, &pose, &options(1)).unwrap_err(),
             RenderError::UnplacedCamera { index: 1 }
         );
-        assert!(matches!(
-            render(&r, &pose, &options(2)).unwrap_err(),
-            RenderError::BadCamera { index: 2, .. }
-        ));
+        let e = render(&r, &pose, &options(2)).unwrap_err();
+        assert!(
+            matches!(e, RenderError::BadCamera { index: 2, .. }),
+            "{e:?}"
+        );
     }
 
     #[test]

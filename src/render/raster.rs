@@ -369,6 +369,7 @@ impl RowDepth {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::approx::assert_approx_eq;
 
     fn v(x: f32, y: f32, z: f32) -> ScreenVertex {
         ScreenVertex {
@@ -466,8 +467,9 @@ mod tests {
         let mut depth = vec![f32::NAN; 64 * 64];
         t.raster(0..64, |x, y, z| depth[(y * 64 + x) as usize] = z);
         // z falls from 1 at the top edge to 0 at the bottom vertex, following y.
-        assert!((depth[0] - (1.0 - 0.5 / 16.0)).abs() < 1e-6);
-        assert!((depth[(10 * 64 + 2) as usize] - (1.0 - 10.5 / 16.0)).abs() < 1e-6);
+        assert_approx_eq(depth[0], 1.0 - 0.5 / 16.0, 1e-6, "depth at the top");
+        let d = depth[(10 * 64 + 2) as usize];
+        assert_approx_eq(d, 1.0 - 10.5 / 16.0, 1e-6, "depth on row 10");
         let (u, ccw) = Tri::new(
             [v(0.0, 0.0, 1.0), v(0.0, 16.0, 0.0), v(16.0, 0.0, 1.0)],
             [0, 1, 2],
@@ -476,36 +478,36 @@ mod tests {
             |_| true,
         )
         .unwrap();
-        assert!(ccw);
+        assert!(ccw, "the triangle was counter-clockwise");
         assert_eq!(u.verts, [0, 2, 1], "swapped into clockwise order");
     }
 
     #[test]
     fn degenerate_and_off_screen_triangles_are_dropped() {
-        assert!(Tri::new(
+        let t = Tri::new(
             [v(0.0, 0.0, 0.0), v(5.0, 5.0, 0.0), v(10.0, 10.0, 0.0)],
             [0, 1, 2],
             64,
             64,
-            |_| true
-        )
-        .is_none());
-        assert!(Tri::new(
+            |_| true,
+        );
+        assert!(t.is_none(), "{:?}", t.map(|(t, _)| t.verts));
+        let t = Tri::new(
             [v(-9.0, 0.0, 0.0), v(-1.0, 0.0, 0.0), v(-5.0, 9.0, 0.0)],
             [0, 1, 2],
             64,
             64,
-            |_| true
-        )
-        .is_none());
-        assert!(Tri::new(
+            |_| true,
+        );
+        assert!(t.is_none(), "{:?}", t.map(|(t, _)| t.verts));
+        let t = Tri::new(
             [v(1.1, 1.1, 0.0), v(1.4, 1.1, 0.0), v(1.1, 1.4, 0.0)],
             [0, 1, 2],
             64,
             64,
-            |_| true
-        )
-        .is_none());
+            |_| true,
+        );
+        assert!(t.is_none(), "{:?}", t.map(|(t, _)| t.verts));
     }
 
     #[test]
@@ -526,8 +528,13 @@ mod tests {
         let n = vp.clip([a, b, c], vp.outcode(b.clip), &mut out);
         assert_eq!(n, 4);
         for p in &out[..n] {
-            assert!(p.clip.z >= 0.5 - 1e-6);
-            assert!((p.bary.x + p.bary.y + p.bary.z - 1.0).abs() < 1e-6);
+            assert!(
+                p.clip.z >= 0.5 - 1e-6,
+                "behind the near plane: {:?}",
+                p.clip
+            );
+            let sum = p.bary.x + p.bary.y + p.bary.z;
+            assert_approx_eq(sum, 1.0, 1e-6, "barycentric weights");
         }
         // The neighbour across a-b, listed the other way round, gets the same crossing point.
         let d = cv(0.3, 0.3, 2.0, Vec3::Z);

@@ -184,11 +184,15 @@ mod tests {
             panic!("mixed joints need per-vertex flags");
         };
         assert_eq!(flags, vec![false, true, false]);
-        assert!(matches!(
-            skinned_mirror(&infl, &joints[..1], 3),
-            Mirror::Uniform(false)
-        ));
-        assert!(Mirror::PerVertex(vec![true, true, false]).triangle([0, 1, 2]));
-        assert!(!Mirror::PerVertex(vec![true, false, false]).triangle([0, 1, 2]));
+        let m = skinned_mirror(&infl, &joints[..1], 3);
+        assert!(matches!(m, Mirror::Uniform(false)), "{m:?}");
+        assert!(
+            Mirror::PerVertex(vec![true, true, false]).triangle([0, 1, 2]),
+            "two of three mirrored vertices mirror the triangle"
+        );
+        assert!(
+            !Mirror::PerVertex(vec![true, false, false]).triangle([0, 1, 2]),
+            "one of three does not"
+        );
     }
 }

@@ -150,7 +150,8 @@ mod tests {
             facing > side && side >= away && away > 0.1,
             "{facing} {side} {away}"
         );
-        assert!(light(Vec3A::Y, key) > light(Vec3A::NEG_Y, key));
+        let (up, down) = (light(Vec3A::Y, key), light(Vec3A::NEG_Y, key));
+        assert!(up > down, "sky {up} brighter than ground {down}");
         assert_eq!(light(Vec3A::ZERO, key), GROUND + 0.5 * (SKY - GROUND));
     }
 }

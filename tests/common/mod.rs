@@ -160,3 +160,18 @@ pub fn textured_square(image: Value) -> Value {
         "images": [image],
     }))
 }
+
+/// `a` zipped with `b` after asserting that they have the same length: a plain zip stops at
+/// the shorter and would compare nothing of the rest.
+#[track_caller]
+pub fn zip_exact<A, B>(a: A, b: B, what: &str) -> std::iter::Zip<A::IntoIter, B::IntoIter>
+where
+    A: IntoIterator,
+    B: IntoIterator,
+    A::IntoIter: ExactSizeIterator,
+    B::IntoIter: ExactSizeIterator,
+{
+    let (a, b) = (a.into_iter(), b.into_iter());
+    assert_eq!(a.len(), b.len(), "{what}: the lists differ in length");
+    a.zip(b)
+}

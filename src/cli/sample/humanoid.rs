@@ -1008,10 +1008,11 @@ mod tests {
                     other => panic!("unexpected component type {other}"),
                 };
             let count = accessor["count"].as_u64().unwrap() as usize;
+            let end = view["byteOffset"].as_u64().unwrap() as usize
+                + view["byteLength"].as_u64().unwrap() as usize;
             assert!(
-                start + count * width * size
-                    <= view["byteOffset"].as_u64().unwrap() as usize
-                        + view["byteLength"].as_u64().unwrap() as usize
+                start + count * width * size <= end,
+                "accessor {index} ends past its view ({end})"
             );
             (0..count)
                 .map(|i| {
@@ -1102,9 +1103,10 @@ mod tests {
                 let output = glb.accessor(&sampler["output"]);
                 assert_eq!(output.len(), times.len());
                 if output[0].len() == 4 {
-                    assert!(output
-                        .iter()
-                        .all(|q| (Quat::from_slice(q).length() - 1.0).abs() < 1e-6));
+                    for q in &output {
+                        let length = Quat::from_slice(q).length();
+                        assert!((length - 1.0).abs() < 1e-6, "{q:?} has length {length}");
+                    }
                 }
             }
         }
