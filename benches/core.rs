@@ -280,12 +280,59 @@ fn bench_ik_60(c: &mut Criterion) {
     bench_dls(c, "ik/dls/humanoid64_4_limbs_and_root", &rig);
 }
 
+/// DLS with many targets (more residual rows than unknowns) on the 64-joint humanoid: the
+/// normal equations in their n × n form. Targets: the rest positions of the joints in turn,
+/// each moved by a few centimetres in a direction that differs per target, so they conflict
+/// and the solve runs until it stalls (the worst case for time).
+fn bench_ik_many_targets(c: &mut Criterion) {
+    use rigpose::{solve_ik, IkParams, IkProblem, IkTarget, IkWorkspace};
+    let rig = humanoid64();
+    let rest = Pose::rest(&rig.skeleton);
+    let mut world = WorldTransforms::new(&rig.skeleton);
+    forward_kinematics(&rig.skeleton, &rest, &mut world);
+    let joints = rig.skins[0].joints.clone();
+    let mut group = c.benchmark_group("ik/dls/humanoid64_many_targets");
+    group.sample_size(10);
+    for count in [100usize, 1000] {
+        let targets = (0..count).map(|k| {
+            let j = joints[1 + k % (joints.len() - 1)];
+            let a = 0.7 * k as f32;
+            let offset = Vec3::new(a.cos(), (1.3 * a).sin(), a.sin()) * 0.03;
+            IkTarget::new(j, Vec3::from(world.matrices[j].translation) + offset)
+        });
+        let problem = IkProblem::builder(&rig, 0)
+            .root_translation(true)
+            .targets(targets)
+            .build()
+            .unwrap();
+        let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
+        let params = IkParams::default();
+        let mut pose = rest.clone();
+        let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+        println!(
+            "ik/dls/humanoid64_many_targets/{count}: {} iterations, {:?}, system {}x{}",
+            report.iterations,
+            report.stop_reason,
+            ws.system_size(),
+            ws.system_size()
+        );
+        group.bench_function(format!("{count}"), |b| {
+            b.iter(|| {
+                pose.locals.clone_from(&rest.locals);
+                solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench_fk,
     bench_skinning,
     bench_load,
     bench_ik,
-    bench_ik_60
+    bench_ik_60,
+    bench_ik_many_targets
 );
 criterion_main!(benches);

@@ -77,9 +77,9 @@ pub(crate) fn solve(
             }
         }
         let solved = if penalty {
-            penalty_step(ws, lambda, mu)
+            penalty_step(problem, ws, lambda, mu)
         } else {
-            task_step(ws, mu, beta * pull)
+            task_step(problem, ws, mu, beta * pull)
         };
         if !solved {
             mu = (mu * MU_GROW).min(MU_MAX);
@@ -158,8 +158,8 @@ fn freeze_blocked(problem: &IkProblem, ws: &mut Workspace) -> bool {
 
 /// δ = Jᵀ(JJᵀ + μI)⁻¹r, plus the null-space pull −β·(θ − θ_ref) projected so that it leaves
 /// the targets alone (none when β = 0).
-fn task_step(ws: &mut Workspace, mu: f64, beta: f64) -> bool {
-    let eps = gram(ws);
+fn task_step(problem: &IkProblem, ws: &mut Workspace, mu: f64, beta: f64) -> bool {
+    let eps = gram(problem, ws);
     if !damped_step(ws, mu) {
         return false;
     }
@@ -173,8 +173,8 @@ fn task_step(ws: &mut Workspace, mu: f64, beta: f64) -> bool {
 }
 
 /// (JᵀJ + (λ + μ)I)·δ = Jᵀr − λ(θ − θ_ref).
-fn penalty_step(ws: &mut Workspace, lambda: f64, mu: f64) -> bool {
-    gram(ws);
+fn penalty_step(problem: &IkProblem, ws: &mut Workspace, lambda: f64, mu: f64) -> bool {
+    gram(problem, ws);
     ws.delta.gemv(1.0, &ws.jt, &ws.r, 0.0);
     for (d, o) in ws.delta.iter_mut().zip(&ws.offsets) {
         *d -= lambda * o;

@@ -29,7 +29,7 @@ pub(crate) fn solve(
 ) -> (usize, StopReason) {
     descend(skeleton, problem, params, pose, ws, |ws, _cost, attempt| {
         if attempt == 0 {
-            let eps = gram(ws);
+            let eps = gram(problem, ws);
             if !damped_step(ws, eps) {
                 return Direction::None;
             }

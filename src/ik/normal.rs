@@ -11,6 +11,7 @@
 
 use nalgebra::{linalg::Cholesky, DMatrix, DVector, Dyn};
 
+use super::problem::IkProblem;
 use super::workspace::{Form, Workspace};
 
 /// The relative size of the Tikhonov term that keeps a Gram matrix invertible at singularities:
@@ -41,29 +42,75 @@ fn add_diagonal(a: &mut DMatrix<f64>, v: f64) {
     }
 }
 
-/// Fills `ws.gram` with the undamped Gram matrix of the current Jacobian in the workspace's
-/// form and returns the small Tikhonov term ε for it.
-pub(crate) fn gram(ws: &mut Workspace) -> f64 {
-    match ws.form {
-        Form::Rows => ws.gram.gemm(1.0, &ws.j, &ws.jt, 0.0),
-        Form::Unknowns => sparse_gram(&ws.jt, &mut ws.gram, &mut ws.nonzero),
-    }
-    TIKHONOV * (1.0 + ws.gram.trace())
+/// Marks the Gram matrix (and the projector factored from it) stale: the Jacobian changed.
+pub(crate) fn jacobian_changed(ws: &mut Workspace) {
+    ws.gram_eps = None;
+    ws.projector_state = None;
 }
 
-/// Jᵀ·J from Jᵀ (n × m, one column per residual row), skipping zero entries.
-fn sparse_gram(jt: &DMatrix<f64>, out: &mut DMatrix<f64>, nonzero: &mut Vec<usize>) {
-    out.fill(0.0);
+/// Fills `ws.gram` with the undamped Gram matrix of the current Jacobian of `problem` in the
+/// workspace's form and returns the small Tikhonov term ε for it; a Gram matrix still valid
+/// (a rejected step retried at another damping) is kept.
+pub(crate) fn gram(problem: &IkProblem, ws: &mut Workspace) -> f64 {
+    if let Some(eps) = ws.gram_eps {
+        return eps;
+    }
+    match ws.form {
+        Form::Rows => ws.gram.gemm(1.0, &ws.j, &ws.jt, 0.0),
+        Form::Unknowns => {
+            let groups = problem
+                .targets
+                .iter()
+                .map(|t| if t.rotation.is_some() { 6 } else { 3 });
+            sparse_gram(&ws.jt, groups, &mut ws.gram, &mut ws.nonzero, &mut ws.block);
+        }
+    }
+    let eps = TIKHONOV * (1.0 + ws.gram.trace());
+    ws.gram_eps = Some(eps);
+    eps
+}
+
+/// Jᵀ·J from Jᵀ (n × m, one column per residual row), skipping zero entries. The rows come in
+/// groups of `group` (a target's three position rows, or six with a rotation goal) that share
+/// their non-zero columns, so each group is gathered into a dense block and adds its outer
+/// product to the lower triangle once; the triangle is mirrored at the end.
+fn sparse_gram(
+    jt: &DMatrix<f64>,
+    groups: impl Iterator<Item = usize>,
+    out: &mut DMatrix<f64>,
+    nonzero: &mut Vec<usize>,
+    block: &mut Vec<f64>,
+) {
     let n = jt.nrows();
-    for row in jt.column_iter() {
+    out.fill(0.0);
+    let a = out.as_mut_slice();
+    let rows = jt.as_slice();
+    let mut first = 0;
+    for group in groups {
+        let g = &rows[first * n..(first + group) * n];
+        first += group;
         nonzero.clear();
-        nonzero.extend((0..n).filter(|&c| row[c] != 0.0));
-        for &b in nonzero.iter() {
-            let vb = row[b];
-            let mut column = out.column_mut(b);
-            for &a in nonzero.iter() {
-                column[a] += row[a] * vb;
+        nonzero.extend((0..n).filter(|&c| (0..group).any(|r| g[r * n + c] != 0.0)));
+        block.clear();
+        for &c in nonzero.iter() {
+            block.extend((0..group).map(|r| g[r * n + c]));
+        }
+        for (i, &b) in nonzero.iter().enumerate() {
+            let vb = &block[i * group..(i + 1) * group];
+            let column = &mut a[b * n..(b + 1) * n];
+            for (j, &k) in nonzero.iter().enumerate().skip(i) {
+                let vk = &block[j * group..(j + 1) * group];
+                column[k] += match (vb, vk) {
+                    ([a0, a1, a2], [b0, b1, b2]) => a0 * b0 + a1 * b1 + a2 * b2,
+                    _ => vb.iter().zip(vk).map(|(x, y)| x * y).sum::<f64>(),
+                };
             }
+        }
+    }
+    // Lower (row ≥ column) to upper.
+    for b in 0..n {
+        for k in b + 1..n {
+            a[k * n + b] = a[b * n + k];
         }
     }
 }
@@ -110,25 +157,58 @@ pub(crate) fn regularized_step(ws: &mut Workspace, c: f64) -> bool {
     }
 }
 
+/// Solves (Gram + εI)·x = b in place with the factor of the Gram matrix in `ws.gram`, factoring
+/// it on first use after the Jacobian changed (kept across rejected steps); false if the
+/// matrix is not positive definite.
+fn projector_solve(ws: &mut Workspace, eps: f64, b: &mut DVector<f64>) -> bool {
+    if ws.projector_state.is_none() {
+        ws.projector.copy_from(&ws.gram);
+        add_diagonal(&mut ws.projector, eps);
+        let (rows, cols) = ws.projector.shape();
+        ws.projector_state = Some(
+            match Cholesky::<f64, Dyn>::new(std::mem::take(&mut ws.projector)) {
+                Some(chol) => {
+                    ws.projector = chol.unpack_dirty();
+                    true
+                }
+                None => {
+                    ws.projector = DMatrix::zeros(rows, cols);
+                    false
+                }
+            },
+        );
+    }
+    if ws.projector_state != Some(true) {
+        return false;
+    }
+    let chol = Cholesky::<f64, Dyn>::pack_dirty(std::mem::take(&mut ws.projector));
+    chol.solve_mut(b);
+    ws.projector = chol.unpack_dirty();
+    true
+}
+
 /// δ += (I − Jᵀ(J·Jᵀ + εI)⁻¹J)·`ws.z`, the part of the secondary motion z that leaves the
-/// targets alone (to first order); consumes the Gram matrix in `ws.gram`.
+/// targets alone (to first order), from the Gram matrix in `ws.gram`.
 pub(crate) fn add_null_space_motion(ws: &mut Workspace, eps: f64) {
-    add_diagonal(&mut ws.gram, eps);
     match ws.form {
         Form::Rows => {
-            ws.y2.gemv(1.0, &ws.j, &ws.z, 0.0);
-            if cholesky_solve(&mut ws.gram, &mut ws.y2) {
-                ws.z2.gemv(1.0, &ws.jt, &ws.y2, 0.0);
+            let mut y2 = std::mem::take(&mut ws.y2);
+            y2.gemv(1.0, &ws.j, &ws.z, 0.0);
+            if projector_solve(ws, eps, &mut y2) {
+                ws.z2.gemv(1.0, &ws.jt, &y2, 0.0);
                 ws.z -= &ws.z2;
                 ws.delta += &ws.z;
             }
+            ws.y2 = y2;
         }
         Form::Unknowns => {
             // (I − (JᵀJ + εI)⁻¹JᵀJ)·z = ε·(JᵀJ + εI)⁻¹·z.
-            ws.z2.copy_from(&ws.z);
-            if cholesky_solve(&mut ws.gram, &mut ws.z2) {
-                ws.delta.axpy(eps, &ws.z2, 1.0);
+            let mut z2 = std::mem::take(&mut ws.z2);
+            z2.copy_from(&ws.z);
+            if projector_solve(ws, eps, &mut z2) {
+                ws.delta.axpy(eps, &z2, 1.0);
             }
+            ws.z2 = z2;
         }
     }
 }
@@ -145,8 +225,9 @@ mod tests {
             &[1.0, 0.0, 2.0, 0.0, 0.0, 3.0, -1.0, 0.0, 4.0, 0.0, 0.5, 2.0],
         );
         let mut out = DMatrix::zeros(3, 3);
-        let mut scratch = Vec::new();
-        sparse_gram(&jt, &mut out, &mut scratch);
+        let (mut nonzero, mut block) = (Vec::new(), Vec::new());
+        // Two groups: the first row alone, then the other three (one zero column among them).
+        sparse_gram(&jt, [1, 3].into_iter(), &mut out, &mut nonzero, &mut block);
         let dense = &jt * jt.transpose();
         assert!(
             (&out - &dense).amax() < 1e-12,

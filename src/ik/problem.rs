@@ -159,10 +159,17 @@ pub(crate) struct Layout {
     pub nodes: Vec<usize>,
     /// For each entry of `nodes`, its DoF index range.
     pub node_dofs: Vec<std::ops::Range<usize>>,
+    /// Per skeleton node, its position in `nodes` ([`Layout::NOT_MOVING`] when it has no DoF).
+    pub position: Vec<u32>,
     /// Column scale 1/sqrt(stiffness) per DoF.
     pub scale: Vec<f32>,
     /// Rows of the residual vector: three per target, six with a goal rotation.
     pub rows: usize,
+}
+
+impl Layout {
+    /// A node without DoFs in [`Layout::position`].
+    pub const NOT_MOVING: u32 = u32::MAX;
 }
 
 /// A validated IK problem, built by [`IkProblem::builder`].
@@ -317,6 +324,7 @@ impl IkProblem {
         }
         let mut nodes = Vec::new();
         let mut node_dofs = Vec::new();
+        let mut position = vec![Layout::NOT_MOVING; n];
         for j in (0..n).filter(|&j| active[j]) {
             let start = dofs.len();
             for axis in free_axes(self.limits[j].as_ref()) {
@@ -324,6 +332,7 @@ impl IkProblem {
                 scale.push(1.0 / self.stiffness[j].max(1e-6).sqrt());
             }
             if dofs.len() > start {
+                position[j] = nodes.len() as u32;
                 nodes.push(j);
                 node_dofs.push(start..dofs.len());
             }
@@ -337,6 +346,7 @@ impl IkProblem {
             dofs,
             nodes,
             node_dofs,
+            position,
             scale,
             rows,
         }
@@ -580,6 +590,7 @@ impl IkProblemBuilder<'_> {
                 dofs: Vec::new(),
                 nodes: Vec::new(),
                 node_dofs: Vec::new(),
+                position: Vec::new(),
                 scale: Vec::new(),
                 rows: 0,
             },

@@ -8,8 +8,9 @@
 use glam::Vec3;
 use nalgebra::DVector;
 
+use super::normal::jacobian_changed;
 use super::params::{IkParams, JacobianKind};
-use super::problem::{Dof, IkProblem};
+use super::problem::{Dof, IkProblem, Layout};
 use super::step::apply_step_raw;
 use super::workspace::Workspace;
 use crate::model::fk::forward_kinematics;
@@ -109,10 +110,13 @@ pub(crate) fn jacobian(
         JacobianKind::Analytic => analytic_jacobian(skeleton, problem, pose, ws),
         JacobianKind::FiniteDifference => finite_difference_jacobian(skeleton, problem, pose, ws),
     }
+    jacobian_changed(ws);
 }
 
 /// The analytic Jacobian of f (column-scaled by 1/√stiffness) into `ws.jt` and `ws.j`:
-/// a × (p − p_j) for positions, a for rotations, the unit axes for the root translation.
+/// a × (p − p_j) for positions, a for rotations, the unit axes for the root translation. Each
+/// target fills the columns of the moving joints on its own path up the skeleton only, so the
+/// cost is the targets' chain lengths, not targets × unknowns.
 pub(crate) fn analytic_jacobian(
     skeleton: &Skeleton,
     problem: &IkProblem,
@@ -121,45 +125,51 @@ pub(crate) fn analytic_jacobian(
 ) {
     let h = problem.size;
     let layout = &problem.layout;
-    let Workspace { world, jt, .. } = ws;
+    let Workspace {
+        world, jt, axes, ..
+    } = ws;
     jt.fill(0.0);
     for (c, dof) in layout.dofs.iter().enumerate() {
-        let s = layout.scale[c];
-        let mut row = 0;
-        match *dof {
-            Dof::RootTranslation(axis) => {
-                for t in &problem.targets {
-                    let w = t.weight.sqrt() * s;
-                    jt[(c, row + axis)] = w as f64;
-                    row += if t.rotation.is_some() { 6 } else { 3 };
-                }
-            }
-            Dof::Rotation { node, axis } => {
-                let a = world_axis(skeleton, pose, world, node, axis);
-                let pj = Vec3::from(world.matrices[node].translation);
-                for t in &problem.targets {
-                    if skeleton.is_ancestor_or_self(node, t.node) {
-                        let p = Vec3::from(world.matrices[t.node].translation);
-                        let d = a.cross(p - pj) * (t.weight.sqrt() * s / h);
-                        jt[(c, row)] = d.x as f64;
-                        jt[(c, row + 1)] = d.y as f64;
-                        jt[(c, row + 2)] = d.z as f64;
-                        if let Some(goal) = t.rotation {
-                            // The residual is log(R̃·R⁻¹); turning R by δ about a changes it by
-                            // −J_r⁻¹(φ)·a·δ (exact, so large rotation errors converge too).
-                            let phi = rotation_vector(
-                                goal * world_rotation(&world.matrices[t.node]).inverse(),
-                            );
-                            let d = right_jacobian_inverse(phi, a) * (t.rotation_weight.sqrt() * s);
-                            jt[(c, row + 3)] = d.x as f64;
-                            jt[(c, row + 4)] = d.y as f64;
-                            jt[(c, row + 5)] = d.z as f64;
-                        }
-                    }
-                    row += if t.rotation.is_some() { 6 } else { 3 };
-                }
+        if let Dof::Rotation { node, axis } = *dof {
+            axes[c] = world_axis(skeleton, pose, world, node, axis);
+        }
+    }
+    let mut row = 0;
+    for t in &problem.targets {
+        let wt = t.weight.sqrt();
+        if problem.root.is_some() {
+            for axis in 0..3 {
+                jt[(axis, row + axis)] = (wt * layout.scale[axis]) as f64;
             }
         }
+        let p = Vec3::from(world.matrices[t.node].translation);
+        // The residual is log(R̃·R⁻¹); turning R by δ about a changes it by −J_r⁻¹(φ)·a·δ
+        // (exact, so large rotation errors converge too).
+        let phi = t
+            .rotation
+            .map(|goal| rotation_vector(goal * world_rotation(&world.matrices[t.node]).inverse()));
+        let mut node = Some(t.node);
+        while let Some(j) = node {
+            let k = layout.position[j];
+            if k != Layout::NOT_MOVING {
+                let pj = Vec3::from(world.matrices[j].translation);
+                for c in layout.node_dofs[k as usize].clone() {
+                    let (a, s) = (axes[c], layout.scale[c]);
+                    let d = a.cross(p - pj) * (wt * s / h);
+                    jt[(c, row)] = d.x as f64;
+                    jt[(c, row + 1)] = d.y as f64;
+                    jt[(c, row + 2)] = d.z as f64;
+                    if let Some(phi) = phi {
+                        let d = right_jacobian_inverse(phi, a) * (t.rotation_weight.sqrt() * s);
+                        jt[(c, row + 3)] = d.x as f64;
+                        jt[(c, row + 4)] = d.y as f64;
+                        jt[(c, row + 5)] = d.z as f64;
+                    }
+                }
+            }
+            node = skeleton.parent(j);
+        }
+        row += if t.rotation.is_some() { 6 } else { 3 };
     }
     ws.jt.transpose_to(&mut ws.j);
 }

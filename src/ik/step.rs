@@ -9,6 +9,7 @@
 use glam::{Quat, Vec3};
 use nalgebra::DVector;
 
+use super::normal::jacobian_changed;
 use super::problem::{Dof, IkProblem, IkTarget};
 use super::workspace::Workspace;
 use crate::model::fk::{forward_kinematics, forward_kinematics_subtree};
@@ -126,6 +127,7 @@ pub(crate) fn clamp_step(delta: &mut DVector<f64>) {
 
 /// Zeroes the Jacobian columns of the frozen joints (their DoFs take no part in the step).
 pub(crate) fn zero_frozen_columns(problem: &IkProblem, ws: &mut Workspace) {
+    jacobian_changed(ws);
     for (k, range) in problem.layout.node_dofs.iter().enumerate() {
         if ws.frozen[k] {
             for c in range.clone() {

@@ -78,6 +78,13 @@ pub struct Workspace {
     pub(crate) system: DMatrix<f64>,
     /// k × k undamped Gram matrix (J·Jᵀ or Jᵀ·J).
     pub(crate) gram: DMatrix<f64>,
+    /// The Tikhonov term of `gram` while it matches the current Jacobian, else `None`.
+    pub(crate) gram_eps: Option<f64>,
+    /// k × k Cholesky factor of `gram` + εI, for the null-space projection.
+    pub(crate) projector: DMatrix<f64>,
+    /// Whether `projector` is factored (`Some(false)`: the matrix was not positive definite),
+    /// `None` while stale.
+    pub(crate) projector_state: Option<bool>,
     /// Residuals of the current pose (m).
     pub(crate) r: DVector<f64>,
     /// Residuals of the trial pose (m).
@@ -96,8 +103,12 @@ pub struct Workspace {
     pub(crate) offsets: Vec<f64>,
     /// θ − θ_ref of a trial pose (n).
     pub(crate) offsets_trial: Vec<f64>,
-    /// Column indices of one Jacobian row's non-zero entries (n).
+    /// World direction of each rotation unknown's axis (n).
+    pub(crate) axes: Vec<glam::Vec3>,
+    /// Column indices of one target's non-zero Jacobian entries (n).
     pub(crate) nonzero: Vec<usize>,
+    /// Those entries of the target's rows, gathered (6n).
+    pub(crate) block: Vec<f64>,
     /// Per moving joint: the last trial step was cut by the joint's limit.
     pub(crate) blocked: Vec<bool>,
     /// Per moving joint: the joint sits at its limit and is left out of the step.
@@ -125,6 +136,9 @@ impl Workspace {
             j: DMatrix::zeros(m, n),
             system: DMatrix::zeros(k, k),
             gram: DMatrix::zeros(k, k),
+            gram_eps: None,
+            projector: DMatrix::zeros(k, k),
+            projector_state: None,
             r: DVector::zeros(m),
             r_trial: DVector::zeros(m),
             y: DVector::zeros(m),
@@ -134,7 +148,9 @@ impl Workspace {
             z2: DVector::zeros(n),
             offsets: vec![0.0; n],
             offsets_trial: vec![0.0; n],
+            axes: vec![glam::Vec3::ZERO; n],
             nonzero: Vec::with_capacity(n),
+            block: Vec::with_capacity(6 * n),
             blocked: vec![false; shape.moving],
             frozen: vec![false; shape.moving],
         }
