@@ -246,21 +246,14 @@ fn humanoid64() -> rigpose::Rig {
     let skeleton = Skeleton::build(&raw).unwrap();
     let n = skeleton.len();
     assert!(n >= 60, "{n}");
-    rigpose::Rig {
-        skins: vec![rigpose::Skin {
-            name: "humanoid64".into(),
-            joints: (0..n).collect(),
-            inverse_bind: vec![Affine3A::IDENTITY; n],
-            root: Some(0),
-        }],
-        skeleton,
-        meshes: vec![],
-        instances: vec![],
-        materials: vec![],
-        images: vec![],
-        animations: vec![],
-        cameras: vec![],
-    }
+    let mut rig = rigpose::Rig::from_skeleton(skeleton);
+    rig.skins.push(rigpose::Skin {
+        name: "humanoid64".into(),
+        joints: (0..n).collect(),
+        inverse_bind: vec![Affine3A::IDENTITY; n],
+        root: Some(0),
+    });
+    rig
 }
 
 fn bench_ik_60(c: &mut Criterion) {

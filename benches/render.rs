@@ -11,7 +11,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use glam::{Vec3, Vec4};
 use rigpose::RawNode;
 use rigpose::{render, RenderOptions};
-use rigpose::{AlphaMode, Material, Mesh, Primitive, Topology};
+use rigpose::{AlphaMode, Material, Mesh, Primitive};
 use rigpose::{MeshInstance, Pose, Rig, Skeleton, Trs};
 
 /// A static UV sphere of `rings` × `segments` × 2 triangles.
@@ -48,39 +48,28 @@ fn sphere(rings: u32, segments: u32) -> Rig {
         rest: Trs::IDENTITY,
     }])
     .unwrap();
-    Rig {
-        skeleton,
-        skins: vec![],
-        meshes: vec![Mesh {
-            name: "sphere".into(),
-            primitives: vec![Primitive {
-                normals: Some(positions.clone()),
-                positions,
-                tangents: None,
-                uv0: None,
-                colors: None,
-                influences: None,
-                triangles,
-                topology: Topology::Triangles,
-                material: Some(0),
-            }],
+    let mut rig = Rig::from_skeleton(skeleton);
+    rig.meshes.push(Mesh {
+        name: "sphere".into(),
+        primitives: vec![Primitive {
+            normals: Some(positions.clone()),
+            material: Some(0),
+            ..Primitive::triangles(positions, triangles)
         }],
-        instances: vec![MeshInstance {
-            node: 0,
-            mesh: 0,
-            skin: None,
-        }],
-        materials: vec![Material {
-            name: "grey".into(),
-            base_color: Vec4::new(0.6, 0.6, 0.6, 1.0),
-            base_color_texture: None,
-            alpha_mode: AlphaMode::Opaque,
-            double_sided: false,
-        }],
-        images: vec![],
-        animations: vec![],
-        cameras: vec![],
-    }
+    });
+    rig.instances.push(MeshInstance {
+        node: 0,
+        mesh: 0,
+        skin: None,
+    });
+    rig.materials.push(Material {
+        name: "grey".into(),
+        base_color: Vec4::new(0.6, 0.6, 0.6, 1.0),
+        base_color_texture: None,
+        alpha_mode: AlphaMode::Opaque,
+        double_sided: false,
+    });
+    rig
 }
 
 fn bench_render(c: &mut Criterion) {

@@ -304,23 +304,15 @@ mod tests {
                 },
             })
             .collect();
-        let skeleton = Skeleton::build(&raw).unwrap();
-        Rig {
-            skins: vec![Skin {
-                name: "chain".into(),
-                // Listed leaf first, as exporters do, so list order is not tree order.
-                joints: (0..n).rev().collect(),
-                inverse_bind: vec![Affine3A::IDENTITY; n],
-                root: Some(0),
-            }],
-            skeleton,
-            meshes: vec![],
-            instances: vec![],
-            materials: vec![],
-            images: vec![],
-            animations: vec![],
-            cameras: vec![],
-        }
+        let mut rig = Rig::from_skeleton(Skeleton::build(&raw).unwrap());
+        rig.skins.push(Skin {
+            name: "chain".into(),
+            // Listed leaf first, as exporters do, so list order is not tree order.
+            joints: (0..n).rev().collect(),
+            inverse_bind: vec![Affine3A::IDENTITY; n],
+            root: Some(0),
+        });
+        rig
     }
 
     #[test]

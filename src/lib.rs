@@ -69,8 +69,8 @@ pub use gltf_io::{
 
 // Pose files and posing.
 pub use pose_file::{
-    euler_deg, parse_pose, IkSection, JointEdit, JointOp, NameOrIndex, Named, NamedTarget,
-    PoseFile, PoseFileError, RotationError, ValueProblem,
+    euler_deg, parse_pose, quaternion, IkSection, JointEdit, JointOp, NameOrIndex, Named,
+    NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
 };
 pub use posing::{
     find_joint, ik_report, IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError,

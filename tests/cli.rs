@@ -455,21 +455,26 @@ fn a_side_output_that_cannot_be_written_leaves_no_output_at_all() {
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
     let out = dir.path().join("posed.glb");
     let preview = dir.path().join("p.png");
-    for bad_report in [dir.path().join("nodir/r.json"), dir.path().to_path_buf()] {
-        let r = rigpose(&[
+    let pose_with_report = |report: &Path| {
+        let (sample, out, preview, report) = (s(&sample), s(&out), s(&preview), s(report));
+        rigpose(&[
             "pose",
-            &s(&sample),
+            &sample,
             "--target",
             "hand.L=0.5,1.3,0.3",
             "-o",
-            &s(&out),
+            &out,
             "--preview",
-            &s(&preview),
+            &preview,
             "--report",
-            &s(&bad_report),
+            &report,
             "--size",
             "32x32",
-        ]);
+            "--quiet",
+        ])
+    };
+    for bad_report in [dir.path().join("nodir/r.json"), dir.path().to_path_buf()] {
+        let r = pose_with_report(&bad_report);
         assert_eq!(r.code, 2, "{}", r.stderr);
         assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
         assert!(r.stderr.contains(&s(&bad_report)), "{}", r.stderr);
@@ -481,21 +486,7 @@ fn a_side_output_that_cannot_be_written_leaves_no_output_at_all() {
     }
     // The same run with a writable report writes all three.
     let report = dir.path().join("r.json");
-    let r = rigpose(&[
-        "pose",
-        &s(&sample),
-        "--target",
-        "hand.L=0.5,1.3,0.3",
-        "-o",
-        &s(&out),
-        "--preview",
-        &s(&preview),
-        "--report",
-        &s(&report),
-        "--size",
-        "32x32",
-        "--quiet",
-    ]);
+    let r = pose_with_report(&report);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(out.exists() && preview.exists() && report.exists());
 }
@@ -533,7 +524,13 @@ fn sample_writes_glb_or_real_gltf_and_refuses_other_names() {
 #[test]
 fn bench_ik_refuses_zero_problems_and_its_header_matches_its_rows() {
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
-    let r = rigpose(&["bench-ik", &s(&sample), "--count", "0"]);
+    let bench = |extra: &[&str]| {
+        let sample = s(&sample);
+        let mut args = vec!["bench-ik", &sample];
+        args.extend_from_slice(extra);
+        rigpose(&args)
+    };
+    let r = bench(&["--count", "0"]);
     assert_eq!(r.code, 2);
     assert!(
         r.stderr
@@ -541,26 +538,12 @@ fn bench_ik_refuses_zero_problems_and_its_header_matches_its_rows() {
         "{}",
         r.stderr
     );
-    let r = rigpose(&[
-        "bench-ik",
-        &s(&sample),
-        "--count",
-        "3",
-        "--solvers",
-        "two-bone",
-    ]);
+    let r = bench(&["--count", "3", "--solvers", "two-bone"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let lines: Vec<&str> = r.stdout.lines().collect();
     assert!(!lines[0].contains("+ root"), "{}", lines[0]);
     assert!(lines[3].starts_with("| two-bone | "), "{}", lines[3]);
-    let r = rigpose(&[
-        "bench-ik",
-        &s(&sample),
-        "--count",
-        "3",
-        "--solvers",
-        "dls,two-bone",
-    ]);
+    let r = bench(&["--count", "3", "--solvers", "dls,two-bone"]);
     let lines: Vec<&str> = r.stdout.lines().collect();
     assert!(lines[0].contains("+ root"), "{}", lines[0]);
     assert!(lines[3].starts_with("| dls | "), "{}", lines[3]);

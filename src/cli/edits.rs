@@ -4,13 +4,13 @@ use std::io::Read;
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
-use glam::{Quat, Vec3};
+use glam::Vec3;
 
 use super::args::{self, JacobianArg, SolverArg};
 use super::CliError;
 use rigpose::{
-    euler_deg, parse_pose, EulerOrder, GltfFile, IkOutcome, IkSection, IkTarget, JointOp,
-    NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
+    euler_deg, parse_pose, quaternion, EulerOrder, GltfFile, IkOutcome, IkSection, IkTarget,
+    JointOp, NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
 };
 
 /// Edits that do not apply to the model they were given for.
@@ -124,16 +124,10 @@ impl PoseArgs {
         }
         for r in &self.set_rotation {
             let (joint, values) = joint_and_values("--set-rotation", r)?;
-            let q = Quat::from_array(numbers::<4>("--set-rotation", r, values)?);
-            if q.length_squared() < 1e-12 {
-                return Err(format!("--set-rotation {r}: the quaternion must be non-zero").into());
-            }
-            cli.joints.push(named(
-                joint,
-                JointOp::Set(q.normalize()),
-                "--set-rotation",
-                r,
-            ));
+            let q = quaternion(numbers::<4>("--set-rotation", r, values)?)
+                .map_err(|e| format!("--set-rotation {r}: {e}"))?;
+            cli.joints
+                .push(named(joint, JointOp::Set(q), "--set-rotation", r));
         }
         if let Some(o) = &self.root_offset {
             cli.root_offset = Vec3::from(numbers::<3>("--root-offset", o, o)?);

@@ -1,4 +1,4 @@
-//! Joint limits enforced by projection: after every step the local rotation is replaced by the
+//! Joint limits (what they are, when they are valid) enforced by projection: after every step the local rotation is replaced by the
 //! nearest rotation (in the limit's own coordinates) that satisfies the limit.
 //!
 //! Limits are relative to the rest rotation, R_local = R_rest·R_offset, so a limit reads the same
@@ -8,7 +8,87 @@
 
 use glam::{Quat, Vec3};
 
-use super::problem::JointLimit;
+use super::error::LimitProblem;
+use crate::model::rotation::EulerOrder;
+
+/// A joint limit, relative to the joint's rest rotation: R_local = R_rest·R_offset, with
+/// R_offset constrained. Angles in radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointLimit {
+    /// One degree of freedom about `axis` (joint frame), angle in [min, max] radians.
+    Hinge {
+        /// Unit axis in the joint's frame.
+        axis: Vec3,
+        /// Smallest angle, radians.
+        min: f32,
+        /// Largest angle, radians.
+        max: f32,
+    },
+    /// Swing of `axis` within a cone of `max_swing`, twist about `axis` in [twist_min, twist_max].
+    Cone {
+        /// Unit twist axis in the joint's frame (usually the bone direction).
+        axis: Vec3,
+        /// Largest swing angle, radians.
+        max_swing: f32,
+        /// Smallest twist, radians.
+        twist_min: f32,
+        /// Largest twist, radians.
+        twist_max: f32,
+    },
+    /// Euler angles in `order` within a box (radians); an axis with min == max is fixed, so
+    /// two free axes make a universal joint.
+    Euler {
+        /// Composition order (XYZ is Rx·Ry·Rz).
+        order: EulerOrder,
+        /// Smallest angle per axis x, y, z.
+        min: Vec3,
+        /// Largest angle per axis x, y, z.
+        max: Vec3,
+    },
+}
+
+/// How far an axis may be from unit length and still count as a unit axis.
+const UNIT_AXIS_TOLERANCE: f32 = 1e-4;
+
+impl JointLimit {
+    /// Checks that axes are unit vectors and ranges finite and not empty.
+    pub fn validate(&self) -> Result<(), LimitProblem> {
+        let unit = |a: Vec3| a.is_finite() && (a.length() - 1.0).abs() <= UNIT_AXIS_TOLERANCE;
+        let range = |lo: f32, hi: f32| lo.is_finite() && hi.is_finite() && lo <= hi;
+        match *self {
+            JointLimit::Hinge { axis, min, max } => {
+                if !unit(axis) {
+                    return Err(LimitProblem::AxisNotUnit);
+                }
+                if !range(min, max) {
+                    return Err(LimitProblem::EmptyRange);
+                }
+            }
+            JointLimit::Cone {
+                axis,
+                max_swing,
+                twist_min,
+                twist_max,
+            } => {
+                if !unit(axis) {
+                    return Err(LimitProblem::AxisNotUnit);
+                }
+                if !(max_swing.is_finite() && max_swing >= 0.0) {
+                    return Err(LimitProblem::BadCone);
+                }
+                if !range(twist_min, twist_max) {
+                    return Err(LimitProblem::EmptyRange);
+                }
+            }
+            JointLimit::Euler { min, max, .. } => {
+                if !(0..3).all(|k| range(min[k], max[k])) {
+                    return Err(LimitProblem::EmptyRange);
+                }
+            }
+        }
+        Ok(())
+    }
+}
 
 /// Splits `q` into swing·twist with the twist about unit `axis`.
 pub fn swing_twist(q: Quat, axis: Vec3) -> (Quat, Quat) {
@@ -92,7 +172,6 @@ impl JointLimit {
 mod tests {
     use super::*;
     use crate::approx::assert_approx_eq;
-    use crate::model::rotation::EulerOrder;
 
     #[test]
     fn hinge_keeps_only_the_twist_and_clamps_it() {

@@ -44,7 +44,8 @@ mod workspace;
 
 pub use benchmark::{BenchResult, IkBenchmark};
 pub use error::{IkError, LimitProblem, NodeRole, PoseProblem};
+pub use limits::JointLimit;
 pub use params::{IkParams, JacobianKind, Regularization, SolverKind, StopReason};
-pub use problem::{IkProblem, IkProblemBuilder, IkTarget, JointLimit};
+pub use problem::{IkProblem, IkProblemBuilder, IkTarget};
 pub use solve::{solve, SolveReport, TargetResult};
 pub use workspace::Workspace;

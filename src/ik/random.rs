@@ -202,21 +202,13 @@ mod tests {
         }
         let skeleton = Skeleton::build(&raw).unwrap();
         let n = skeleton.len();
-        let rig = Rig {
-            skins: vec![crate::model::skin::Skin {
-                name: String::new(),
-                joints: (0..n).collect(),
-                inverse_bind: vec![glam::Affine3A::IDENTITY; n],
-                root: Some(0),
-            }],
-            skeleton,
-            meshes: vec![],
-            instances: vec![],
-            materials: vec![],
-            images: vec![],
-            animations: vec![],
-            cameras: vec![],
-        };
+        let mut rig = Rig::from_skeleton(skeleton);
+        rig.skins.push(crate::model::skin::Skin {
+            name: String::new(),
+            joints: (0..n).collect(),
+            inverse_bind: vec![glam::Affine3A::IDENTITY; n],
+            root: Some(0),
+        });
         let mut found: Vec<&str> = end_effectors(&rig, 0)
             .iter()
             .map(|&j| rig.skeleton.name(j))

@@ -350,6 +350,14 @@ mod tests {
             .collect()
     }
 
+    fn view(w: u32, h: u32, rgba: &[u8]) -> ImageView<'_> {
+        ImageView {
+            width: w,
+            height: h,
+            rgba,
+        }
+    }
+
     fn set(img: &mut [u8], w: u32, x: u32, y: u32, c: [u8; 4]) {
         let i = ((y * w + x) * 4) as usize;
         img[i..i + 4].copy_from_slice(&c);
@@ -365,18 +373,7 @@ mod tests {
                 set(&mut b, w, x, y, [0, 0, 0, 255]);
             }
         }
-        let (ia, ib) = (
-            ImageView {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            ImageView {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
-        );
+        let (ia, ib) = (view(w, h, &a), view(w, h, &b));
         let mut out = vec![0; a.len()];
         let s = diff(&ia, &ib, &DiffOptions::default(), Some(&mut out));
         assert_eq!(s.diff_pixels, 28);
@@ -400,16 +397,8 @@ mod tests {
         let a = canvas(w, h, [100, 120, 140, 255]);
         let b = canvas(w, h, [103, 121, 140, 255]);
         let s = diff(
-            &ImageView {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            &ImageView {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
+            &view(w, h, &a),
+            &view(w, h, &b),
             &DiffOptions::default(),
             None,
         );
@@ -419,20 +408,7 @@ mod tests {
             threshold: 0.005,
             ..Default::default()
         };
-        let s = diff(
-            &ImageView {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            &ImageView {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
-            &strict,
-            None,
-        );
+        let s = diff(&view(w, h, &a), &view(w, h, &b), &strict, None);
         assert_eq!(s.diff_pixels, 64);
     }
 
@@ -442,16 +418,8 @@ mod tests {
         let a = canvas(w, h, [0, 0, 0, 0]);
         let b = canvas(w, h, [255, 255, 255, 255]);
         let s = diff(
-            &ImageView {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            &ImageView {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
+            &view(w, h, &a),
+            &view(w, h, &b),
             &DiffOptions::default(),
             None,
         );
@@ -480,18 +448,7 @@ mod tests {
             img
         };
         let (a, b) = (edge(0), edge(1));
-        let (ia, ib) = (
-            ImageView {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            ImageView {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
-        );
+        let (ia, ib) = (view(w, h, &a), view(w, h, &b));
         let s = diff(&ia, &ib, &DiffOptions::default(), None);
         assert_eq!(s.diff_pixels + s.aa_pixels, 2 * h as u64);
         assert!(s.aa_pixels > 0, "{s:?}");

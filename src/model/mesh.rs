@@ -81,6 +81,23 @@ pub struct Primitive {
     pub material: Option<usize>,
 }
 
+impl Primitive {
+    /// A triangle list with positions only (no normals, UVs, colours, skin or material).
+    pub fn triangles(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Primitive {
+        Primitive {
+            positions,
+            normals: None,
+            tangents: None,
+            uv0: None,
+            colors: None,
+            influences: None,
+            triangles,
+            topology: Topology::Triangles,
+            material: None,
+        }
+    }
+}
+
 /// A glTF mesh: a list of primitives.
 #[derive(Debug, Clone)]
 pub struct Mesh {

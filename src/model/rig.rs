@@ -113,6 +113,21 @@ pub enum CameraProjection {
 }
 
 impl Rig {
+    /// A rig of `skeleton` alone: no skins, meshes, materials, images, animations or cameras
+    /// (add what a use needs; IK, for one, needs only skins).
+    pub fn from_skeleton(skeleton: Skeleton) -> Rig {
+        Rig {
+            skeleton,
+            skins: Vec::new(),
+            meshes: Vec::new(),
+            instances: Vec::new(),
+            materials: Vec::new(),
+            images: Vec::new(),
+            animations: Vec::new(),
+            cameras: Vec::new(),
+        }
+    }
+
     /// The index of the skin called `name`, or with index `name` when it is a number.
     pub fn find_skin(&self, name: &str) -> Option<usize> {
         if let Ok(i) = name.parse::<usize>() {

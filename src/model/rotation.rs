@@ -152,25 +152,20 @@ pub fn world_rotation(m: &Affine3A) -> Quat {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn same_rotation(a: Quat, b: Quat) -> bool {
-        a.dot(b).abs() > 1.0 - 1e-6
-    }
+    use crate::approx::assert_approx_eq;
 
     #[test]
     fn xyz_is_rx_ry_rz_and_every_order_round_trips() {
         let v = Vec3::new(30f32, 40.0, 50.0).map(f32::to_radians);
         let expect =
             Quat::from_rotation_x(v.x) * Quat::from_rotation_y(v.y) * Quat::from_rotation_z(v.z);
-        let q = EulerOrder::XYZ.to_quat(v);
-        assert!(same_rotation(q, expect), "{q} vs {expect}");
+        assert_approx_eq(EulerOrder::XYZ.to_quat(v), expect, 3e-3, "XYZ is Rx·Ry·Rz");
         let zyx =
             Quat::from_rotation_z(v.z) * Quat::from_rotation_y(v.y) * Quat::from_rotation_x(v.x);
-        let q = EulerOrder::ZYX.to_quat(v);
-        assert!(same_rotation(q, zyx), "{q} vs {zyx}");
+        assert_approx_eq(EulerOrder::ZYX.to_quat(v), zyx, 3e-3, "ZYX is Rz·Ry·Rx");
         for order in EulerOrder::ALL {
             let back = order.angles(order.to_quat(v));
-            assert!((back - v).length() < 1e-5, "{order}: {v} -> {back}");
+            assert_approx_eq(back, v, 1e-5, format!("{order} round trip"));
             assert_eq!(order.name().parse::<EulerOrder>(), Ok(order));
         }
     }
@@ -194,7 +189,7 @@ mod tests {
             Vec3::new(1e-9, 0.0, 0.0),
         ] {
             let back = rotation_vector(from_rotation_vector(v));
-            assert!((back - v).length() < 1e-5, "{v} -> {back}");
+            assert_approx_eq(back, v, 1e-5, "rotation vector round trip");
         }
     }
 }

@@ -20,4 +20,4 @@ mod rotation;
 pub use error::{PoseFileError, RotationError, ValueProblem};
 pub use file::{parse_pose, JointEdit, JointOp, NameOrIndex, PoseFile};
 pub use ik::{IkSection, Named, NamedTarget};
-pub use rotation::euler_deg;
+pub use rotation::{euler_deg, quaternion};

@@ -38,11 +38,7 @@ impl RotationSpec {
             return Err(RotationError::OrderAlone);
         }
         if let Some(q) = self.quat {
-            let q = Quat::from_array(q);
-            if !q.is_finite() || q.length_squared() < 1e-12 {
-                return Err(RotationError::Quaternion);
-            }
-            return Ok(q.normalize());
+            return quaternion(q);
         }
         if let Some(e) = self.euler_deg {
             let order: EulerOrder = self.order.as_deref().unwrap_or("XYZ").parse()?;
@@ -59,6 +55,15 @@ impl RotationSpec {
     }
 }
 
+/// The unit quaternion of `[x, y, z, w]`, which must be finite and not zero.
+pub fn quaternion(q: [f32; 4]) -> Result<Quat, RotationError> {
+    let q = Quat::from_array(q);
+    if !q.is_finite() || q.length_squared() < 1e-12 {
+        return Err(RotationError::Quaternion);
+    }
+    Ok(q.normalize())
+}
+
 /// Euler angles `[x, y, z]` in degrees composed in `order` ("XYZ" gives R = Rx·Ry·Rz).
 pub fn euler_deg(angles: [f32; 3], order: EulerOrder) -> Result<Quat, RotationError> {
     let v = Vec3::from(angles);
@@ -71,10 +76,7 @@ pub fn euler_deg(angles: [f32; 3], order: EulerOrder) -> Result<Quat, RotationEr
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn same_rotation(a: Quat, b: Quat) -> bool {
-        a.dot(b).abs() > 1.0 - 1e-6
-    }
+    use crate::approx::assert_approx_eq;
 
     #[test]
     fn rotation_forms_are_exclusive_and_checked() {
@@ -123,9 +125,8 @@ mod tests {
             angle_deg: Some(90.0),
             ..Default::default()
         };
-        let q = aa.to_quat().unwrap();
         let expect = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
-        assert!(same_rotation(q, expect), "{q} vs {expect}");
+        assert_approx_eq(aa.to_quat().unwrap(), expect, 3e-3, "axis and angle");
     }
 
     #[test]
@@ -134,6 +135,6 @@ mod tests {
         let expect = Quat::from_rotation_z(50f32.to_radians())
             * Quat::from_rotation_y(40f32.to_radians())
             * Quat::from_rotation_x(30f32.to_radians());
-        assert!(same_rotation(q, expect), "{q} vs {expect}");
+        assert_approx_eq(q, expect, 3e-3, "degrees composed in ZYX");
     }
 }

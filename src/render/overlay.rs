@@ -143,9 +143,14 @@ fn disc(pixmap: &mut Pixmap, at: Vec2, radius: f32, fill: Color, outline: f32) {
     }
 }
 
-/// Overlay line widths and radii for an image: 1 at 512 pixels.
+/// The image side at which overlay lines and dots have their nominal widths.
+const NOMINAL_SIDE: f32 = 512.0;
+/// The smallest overlay scale, so lines stay visible in small thumbnails.
+const MIN_SCALE: f32 = 0.4;
+
+/// Overlay line widths and radii for an image: 1 at [`NOMINAL_SIDE`] pixels.
 fn scale(pixmap: &Pixmap) -> f32 {
-    (pixmap.width().min(pixmap.height()) as f32 / 512.0).max(0.4)
+    (pixmap.width().min(pixmap.height()) as f32 / NOMINAL_SIDE).max(MIN_SCALE)
 }
 
 fn projector<'a>(pixmap: &Pixmap, camera: &'a Camera) -> Projector<'a> {

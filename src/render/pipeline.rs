@@ -84,7 +84,7 @@ pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendere
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::mesh::{AlphaMode, Material, Mesh, Primitive, Topology};
+    use crate::model::mesh::{AlphaMode, Material, Mesh, Primitive};
     use crate::model::rig::{CameraInfo, CameraProjection, MeshInstance};
     use crate::model::skeleton::{RawNode, Skeleton};
     use crate::model::transform::Trs;
@@ -107,15 +107,8 @@ mod tests {
             triangles.iter_mut().for_each(|t| t.swap(1, 2));
         }
         Primitive {
-            positions,
-            normals: None,
-            tangents: None,
-            uv0: None,
-            colors: None,
-            influences: None,
-            triangles,
-            topology: Topology::Triangles,
             material: Some(material),
+            ..Primitive::triangles(positions, triangles)
         }
     }
 
@@ -137,23 +130,18 @@ mod tests {
             rest: node,
         }])
         .unwrap();
-        Rig {
-            skeleton,
-            skins: vec![],
-            meshes: vec![Mesh {
-                name: String::new(),
-                primitives,
-            }],
-            instances: vec![MeshInstance {
-                node: 0,
-                mesh: 0,
-                skin: None,
-            }],
-            materials,
-            images: vec![],
-            animations: vec![],
-            cameras: vec![],
-        }
+        let mut rig = Rig::from_skeleton(skeleton);
+        rig.meshes.push(Mesh {
+            name: String::new(),
+            primitives,
+        });
+        rig.instances.push(MeshInstance {
+            node: 0,
+            mesh: 0,
+            skin: None,
+        });
+        rig.materials = materials;
+        rig
     }
 
     fn red() -> Material {
