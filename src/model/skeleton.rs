@@ -22,11 +22,13 @@ pub struct RawNode {
     pub rest: Trs,
 }
 
-/// Why a raw hierarchy cannot become a skeleton.
+/// Why a raw hierarchy cannot become a skeleton. [`BuildError::json_path`] and
+/// [`BuildError::problem`] give the two parts of the message apart, so a loader can place the
+/// error in its own file without parsing the text.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}: {}", self.json_path(), self.problem())]
 pub enum BuildError {
     /// A child index is not a node.
-    #[error("nodes[{parent}].children: node {child} does not exist")]
     MissingChild {
         /// The parent's raw index.
         parent: usize,
@@ -34,9 +36,6 @@ pub enum BuildError {
         child: usize,
     },
     /// A node is listed as the child of two parents (or twice by one).
-    #[error(
-        "nodes[{child}]: the node has two parents ({first} and {second}); glTF nodes form a forest"
-    )]
     TwoParents {
         /// The child's raw index.
         child: usize,
@@ -46,11 +45,34 @@ pub enum BuildError {
         second: usize,
     },
     /// The hierarchy has a cycle.
-    #[error("nodes[{node}]: the node is its own ancestor (the hierarchy has a cycle)")]
     Cycle {
         /// A node on the cycle.
         node: usize,
     },
+}
+
+impl BuildError {
+    /// Where the problem is, as a glTF JSON path (raw indices are the file's node indices).
+    pub fn json_path(&self) -> String {
+        match self {
+            BuildError::MissingChild { parent, .. } => format!("nodes[{parent}].children"),
+            BuildError::TwoParents { child, .. } => format!("nodes[{child}]"),
+            BuildError::Cycle { node } => format!("nodes[{node}]"),
+        }
+    }
+
+    /// What is wrong, in plain words.
+    pub fn problem(&self) -> String {
+        match self {
+            BuildError::MissingChild { child, .. } => format!("node {child} does not exist"),
+            BuildError::TwoParents { first, second, .. } => {
+                format!("the node has two parents ({first} and {second}); glTF nodes form a forest")
+            }
+            BuildError::Cycle { .. } => {
+                "the node is its own ancestor (the hierarchy has a cycle)".to_string()
+            }
+        }
+    }
 }
 
 /// The rig's nodes in parent-before-child order, as structure of arrays for fast loops.
@@ -249,6 +271,22 @@ mod tests {
         assert_eq!(
             s.common_ancestor(&[n1, s.from_source(0)]),
             Some(s.from_source(0))
+        );
+    }
+
+    #[test]
+    fn build_errors_give_their_json_path_and_problem_apart() {
+        let e = BuildError::MissingChild {
+            parent: 3,
+            child: 9,
+        };
+        assert_eq!(e.json_path(), "nodes[3].children");
+        assert_eq!(e.problem(), "node 9 does not exist");
+        assert_eq!(e.to_string(), "nodes[3].children: node 9 does not exist");
+        let e = BuildError::Cycle { node: 2 };
+        assert_eq!(
+            e.to_string(),
+            "nodes[2]: the node is its own ancestor (the hierarchy has a cycle)"
         );
     }
 
