@@ -9,11 +9,11 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use glam::{Affine3A, Quat, Vec3};
-use rigpose::model::mesh::{InfluenceSet, Influences};
-use rigpose::model::skeleton::RawNode;
+use rigpose::RawNode;
 use rigpose::{
     forward_kinematics, skin_vertices, Pose, Skeleton, SkinnedVertices, Trs, WorldTransforms,
 };
+use rigpose::{InfluenceSet, Influences};
 
 /// A 63-node branching skeleton: a 5-joint spine, 4 limbs of 12 joints, 5 fingers per hand.
 fn skeleton() -> Skeleton {
@@ -121,13 +121,13 @@ fn bench_load(c: &mut Criterion) {
         b.iter(|| std::fs::read(black_box(&path)).unwrap())
     });
     c.bench_function("load/full/humanoid_basic", |b| {
-        b.iter(|| rigpose::gltf_io::load(black_box(&path)).unwrap())
+        b.iter(|| rigpose::load(black_box(&path)).unwrap())
     });
     let bytes = std::fs::read(&path).unwrap();
     c.bench_function("load/parse_only/humanoid_basic", |b| {
         b.iter_batched(
             || bytes.clone(),
-            |bytes| rigpose::gltf_io::load_bytes(&path, bytes).unwrap(),
+            |bytes| rigpose::load_bytes(&path, bytes).unwrap(),
             BatchSize::SmallInput,
         )
     });
@@ -135,25 +135,12 @@ fn bench_load(c: &mut Criterion) {
 
 /// Times DLS solves from the rest pose over 64 random 4-limb + root problems of `rig`.
 fn bench_dls(c: &mut Criterion, name: &str, rig: &rigpose::Rig) {
-    use rigpose::ik::random::{end_effectors, random_problem, RandomSettings, SplitMix64};
-    use rigpose::ik::{solve, spec::open_problem, IkParams, Workspace};
-    let base = open_problem(rig, 0, true);
-    let effectors = end_effectors(rig, 0);
-    let mut rng = SplitMix64::new(1);
-    let problems: Vec<_> = (0..64)
-        .map(|_| {
-            random_problem(
-                rig,
-                0,
-                &effectors,
-                &base,
-                RandomSettings::default(),
-                &mut rng,
-            )
-            .0
-        })
+    use rigpose::{solve_ik, IkBenchmark, IkParams, IkWorkspace};
+    let bench = IkBenchmark::new(rig, 0, 64, 1, true).unwrap();
+    let problems: Vec<_> = (0..bench.len())
+        .map(|k| bench.problem(k).unwrap())
         .collect();
-    let mut ws = Workspace::new(&rig.skeleton, &problems[0]);
+    let mut ws = IkWorkspace::new(&rig.skeleton, &problems[0]);
     let rest = Pose::rest(&rig.skeleton);
     let mut pose = rest.clone();
     let params = IkParams::default();
@@ -162,14 +149,14 @@ fn bench_dls(c: &mut Criterion, name: &str, rig: &rigpose::Rig) {
         b.iter(|| {
             pose.locals.clone_from(&rest.locals);
             k = (k + 1) % problems.len();
-            solve(&rig.skeleton, &problems[k], &params, &mut pose, &mut ws).unwrap()
+            solve_ik(&rig.skeleton, &problems[k], &params, &mut pose, &mut ws).unwrap()
         })
     });
 }
 
 fn bench_ik(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
-    let rig = rigpose::gltf_io::load(&path).unwrap().rig;
+    let rig = rigpose::load(&path).unwrap().rig;
     bench_dls(c, "ik/dls/humanoid_4_limbs_and_root", &rig);
 }
 
@@ -259,27 +246,22 @@ fn humanoid64() -> rigpose::Rig {
     let skeleton = Skeleton::build(&raw).unwrap();
     let n = skeleton.len();
     assert!(n >= 60, "{n}");
-    rigpose::Rig {
-        skins: vec![rigpose::Skin {
-            name: "humanoid64".into(),
-            joints: (0..n).collect(),
-            inverse_bind: vec![Affine3A::IDENTITY; n],
-            root: Some(0),
-        }],
-        skeleton,
-        meshes: vec![],
-        instances: vec![],
-        materials: vec![],
-        images: vec![],
-        animations: vec![],
-        cameras: vec![],
-    }
+    let mut rig = rigpose::Rig::from_skeleton(skeleton);
+    rig.skins.push(rigpose::Skin {
+        name: "humanoid64".into(),
+        joints: (0..n).collect(),
+        inverse_bind: vec![Affine3A::IDENTITY; n],
+        root: Some(0),
+    });
+    rig
 }
 
 fn bench_ik_60(c: &mut Criterion) {
     let rig = humanoid64();
     // The TRAC-IK style statistics on this rig, printed once beside the timing.
-    let stats = rigpose::ik::bench::run(&rig, 0, &rigpose::ik::IkParams::default(), 500, 1, true);
+    let stats = rigpose::IkBenchmark::new(&rig, 0, 500, 1, true)
+        .unwrap()
+        .run(&rig, &rigpose::IkParams::default());
     println!(
         "ik/dls/humanoid64: {:.1}% of {} solved, median {} iterations, median {:.1} µs, p95 {:.1} µs",
         stats.rate(),
@@ -291,12 +273,59 @@ fn bench_ik_60(c: &mut Criterion) {
     bench_dls(c, "ik/dls/humanoid64_4_limbs_and_root", &rig);
 }
 
+/// DLS with many targets (more residual rows than unknowns) on the 64-joint humanoid: the
+/// normal equations in their n × n form. Targets: the rest positions of the joints in turn,
+/// each moved by a few centimetres in a direction that differs per target, so they conflict
+/// and the solve runs until it stalls (the worst case for time).
+fn bench_ik_many_targets(c: &mut Criterion) {
+    use rigpose::{solve_ik, IkParams, IkProblem, IkTarget, IkWorkspace};
+    let rig = humanoid64();
+    let rest = Pose::rest(&rig.skeleton);
+    let mut world = WorldTransforms::new(&rig.skeleton);
+    forward_kinematics(&rig.skeleton, &rest, &mut world);
+    let joints = rig.skins[0].joints.clone();
+    let mut group = c.benchmark_group("ik/dls/humanoid64_many_targets");
+    group.sample_size(10);
+    for count in [100usize, 1000] {
+        let targets = (0..count).map(|k| {
+            let j = joints[1 + k % (joints.len() - 1)];
+            let a = 0.7 * k as f32;
+            let offset = Vec3::new(a.cos(), (1.3 * a).sin(), a.sin()) * 0.03;
+            IkTarget::new(j, Vec3::from(world.matrices[j].translation) + offset)
+        });
+        let problem = IkProblem::builder(&rig, 0)
+            .root_translation(true)
+            .targets(targets)
+            .build()
+            .unwrap();
+        let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
+        let params = IkParams::default();
+        let mut pose = rest.clone();
+        let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+        println!(
+            "ik/dls/humanoid64_many_targets/{count}: {} iterations, {:?}, system {}x{}",
+            report.iterations,
+            report.stop_reason,
+            ws.system_size(),
+            ws.system_size()
+        );
+        group.bench_function(format!("{count}"), |b| {
+            b.iter(|| {
+                pose.locals.clone_from(&rest.locals);
+                solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench_fk,
     bench_skinning,
     bench_load,
     bench_ik,
-    bench_ik_60
+    bench_ik_60,
+    bench_ik_many_targets
 );
 criterion_main!(benches);

@@ -9,9 +9,9 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::{Vec3, Vec4};
-use rigpose::model::mesh::{AlphaMode, Material, Mesh, Primitive, Topology};
-use rigpose::model::skeleton::RawNode;
-use rigpose::render::{render, RenderOptions};
+use rigpose::RawNode;
+use rigpose::{render, RenderOptions};
+use rigpose::{AlphaMode, Material, Mesh, Primitive};
 use rigpose::{MeshInstance, Pose, Rig, Skeleton, Trs};
 
 /// A static UV sphere of `rings` × `segments` × 2 triangles.
@@ -48,39 +48,28 @@ fn sphere(rings: u32, segments: u32) -> Rig {
         rest: Trs::IDENTITY,
     }])
     .unwrap();
-    Rig {
-        skeleton,
-        skins: vec![],
-        meshes: vec![Mesh {
-            name: "sphere".into(),
-            primitives: vec![Primitive {
-                normals: Some(positions.clone()),
-                positions,
-                tangents: None,
-                uv0: None,
-                colors: None,
-                influences: None,
-                triangles,
-                topology: Topology::Triangles,
-                material: Some(0),
-            }],
+    let mut rig = Rig::from_skeleton(skeleton);
+    rig.meshes.push(Mesh {
+        name: "sphere".into(),
+        primitives: vec![Primitive {
+            normals: Some(positions.clone()),
+            material: Some(0),
+            ..Primitive::triangles(positions, triangles)
         }],
-        instances: vec![MeshInstance {
-            node: 0,
-            mesh: 0,
-            skin: None,
-        }],
-        materials: vec![Material {
-            name: "grey".into(),
-            base_color: Vec4::new(0.6, 0.6, 0.6, 1.0),
-            base_color_texture: None,
-            alpha_mode: AlphaMode::Opaque,
-            double_sided: false,
-        }],
-        images: vec![],
-        animations: vec![],
-        cameras: vec![],
-    }
+    });
+    rig.instances.push(MeshInstance {
+        node: 0,
+        mesh: 0,
+        skin: None,
+    });
+    rig.materials.push(Material {
+        name: "grey".into(),
+        base_color: Vec4::new(0.6, 0.6, 0.6, 1.0),
+        base_color_texture: None,
+        alpha_mode: AlphaMode::Opaque,
+        double_sided: false,
+    });
+    rig
 }
 
 fn bench_render(c: &mut Criterion) {
@@ -89,7 +78,7 @@ fn bench_render(c: &mut Criterion) {
         .build()
         .unwrap();
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
-    let humanoid = rigpose::gltf_io::load(&sample).unwrap().rig;
+    let humanoid = rigpose::load(&sample).unwrap().rig;
     let sphere = sphere(100, 150);
     assert_eq!(sphere.meshes[0].primitives[0].triangles.len(), 30_000);
     let cases = [

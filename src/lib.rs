@@ -1,34 +1,142 @@
 //! rigpose poses glTF skinned characters: forward kinematics, skinning, multi-target inverse
-//! kinematics ([`ik`]), lossless posed glTF output ([`gltf_io`]), software-rendered previews
-//! ([`render`]) and golden-image regression testing ([`diff`], [`check`], [`testing`]); BVH motion
-//! files are read, posed by FK and written by [`bvh`].
+//! kinematics ([`solve_ik`]), lossless posed glTF output ([`write_posed`]), software-rendered
+//! previews ([`render`]) and golden-image regression testing ([`diff_images`], [`run_case`],
+//! [`assert_golden`]); BVH motion is read, posed and written by [`bvh`]; the humanoid map
+//! ([`humanoid`]) gives every humanoid rig one bone vocabulary, used to retarget motion
+//! ([`Retargeter`]) and to compare rig versions ([`diff_rigs`]).
 //!
-//! The crate follows a Model/Data split: a [`Rig`] is built once from a file by [`gltf_io`] and
-//! never changes; a [`Pose`], [`WorldTransforms`] and solver workspaces hold per-call state;
-//! algorithms such as [`forward_kinematics`], [`skin_vertices`] and [`ik::solve`] are plain
-//! functions of the two, so one rig can serve many threads.
+//! The crate follows a Model/Data split: a [`Rig`] is built once from a file by [`load`] and
+//! never changes; a [`Pose`], [`WorldTransforms`] and solver workspaces ([`IkWorkspace`]) hold
+//! per-call state; algorithms such as [`forward_kinematics`], [`skin_vertices`] and
+//! [`solve_ik`] are plain functions of the two, so one rig can serve many threads.
+//!
+//! ```no_run
+//! use rigpose::{forward_kinematics, load, write_posed, Pose, WorldTransforms};
+//!
+//! let file = load("samples/humanoid.glb".as_ref())?;
+//! let rig = &file.rig;                                  // immutable model
+//! let mut pose = Pose::rest(&rig.skeleton);             // per-call state
+//! let mut world = WorldTransforms::new(&rig.skeleton);
+//! forward_kinematics(&rig.skeleton, &pose, &mut world); // scene_from_node for every node
+//! write_posed(&file, &pose, "out.glb".as_ref(), Default::default())?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Inside, one module a concern (all private; this list is the supported API): `model` (the rig
+//! and per-call state; no file formats), `gltf_io` (the only code that knows glTF), `pose_file`
+//! (the pose file's format), `posing` (edits applied to a rig, IK run, its report), `ik`
+//! (problem, checks, solvers), `inspect`, `render`, `image` (PNG, diff, golden), `check` (golden
+//! manifests), `testing` (the golden assertion for test suites), `atomic` (outputs),
+//! `retarget` (posing one character like another), `rig_diff` (what changed between two rig
+//! versions), `snapshot` (numeric joint goldens). Three modules are public namespaces because
+//! their names would collide at the root: `bvh` (the motion format), `humanoid` (the VRM bone
+//! vocabulary and its detection) and `codec` (decoders for compressed glTF data: meshopt, Draco,
+//! KTX2, WebP).
 #![warn(missing_docs)]
 
-pub mod atomic;
-pub mod bvh;
-pub mod check;
-pub mod codec;
-pub mod diff;
-pub mod gltf_io;
-pub mod humanoid;
-pub mod ik;
-pub mod image_io;
-pub mod inspect;
-pub mod model;
-pub mod pose_file;
-pub mod render;
-pub mod retarget;
-pub mod rig_diff;
-pub mod sample;
-pub mod snapshot;
-pub mod testing;
+#[cfg(test)]
+#[path = "../tests/common/approx.rs"]
+mod approx;
 
-pub use model::{
-    forward_kinematics, forward_kinematics_subtree, skin_vertices, Bounds, MeshInstance, Pose, Rig,
-    Skeleton, Skin, SkinnedVertices, Trs, WorldTransforms,
+mod atomic;
+pub mod bvh;
+mod check;
+pub mod codec;
+mod error_chain;
+mod gltf_io;
+pub mod humanoid;
+mod ik;
+mod image;
+mod inspect;
+mod model;
+mod pose_file;
+mod posing;
+mod render;
+mod retarget;
+mod rig_diff;
+mod rng;
+mod snapshot;
+mod testing;
+
+// The runtime model (Model/Data): the immutable rig and the per-call state.
+pub use model::animation::{Animation, Channel, Interpolation, Property};
+pub use model::fk::{forward_kinematics, forward_kinematics_subtree};
+pub use model::geometry::{character_size, instance_geometry, posed_bounds, GeometryScratch};
+pub use model::mesh::{
+    AlphaMode, ImageData, ImageSource, InfluenceSet, Influences, Material, Mesh, Primitive,
+    TextureRef, Topology, Wrap,
 };
+pub use model::pose::{Pose, WorldTransforms, SINGULAR_DETERMINANT};
+pub use model::rig::{Bounds, CameraInfo, CameraProjection, MeshInstance, Rig};
+pub use model::rotation::{
+    from_rotation_vector, rotation_vector, world_rotation, EulerOrder, EulerOrderError,
+};
+pub use model::skeleton::{BuildError, RawNode, Skeleton, NO_PARENT};
+pub use model::skin::{skin_vertices, transform_normal, Skin, SkinnedVertices};
+pub use model::transform::Trs;
+
+// glTF in and out.
+pub use gltf_io::{
+    kind_for_path, load, load_bytes, load_bytes_with, load_with, posed_bytes, write_glb,
+    write_posed, Container, ContainerKind, Geometry, GltfError, GltfFile, LoadOptions, Location,
+    WriteOptions, WriteSummary,
+};
+
+// Pose files and posing.
+pub use pose_file::{
+    euler_deg, parse_pose, quaternion, IkSection, JointEdit, JointOp, NameOrIndex, Named,
+    NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
+};
+pub use posing::{
+    find_joint, ik_report, IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError,
+    TargetReport,
+};
+
+// Inverse kinematics.
+pub use ik::{
+    solve as solve_ik, BenchResult as IkBenchResult, IkBenchmark, IkError, IkParams, IkProblem,
+    IkProblemBuilder, IkTarget, JacobianKind, JointLimit, LimitProblem, NodeRole, PoseProblem,
+    Regularization, SolveReport, SolverKind, StopReason, TargetResult, Workspace as IkWorkspace,
+};
+
+// Reports.
+pub use inspect::{
+    inspect, joints_in_pose, AnimationReport, BoundsReport, InspectReport, InstanceReport,
+    JointReport, MeshReport, SkinReport, BIND_ERROR_FLAG,
+};
+
+// Previews.
+pub use render::{
+    render, CameraSpec, Marker, MarkerKind, Projection, RenderError, RenderOptions, RenderWarning,
+    Rendered, TextureError, View,
+};
+
+// Golden-image regression testing.
+pub use check::{
+    junit_report, load_manifest, run_case, select_cases, Case, CaseError, CaseResult, CaseSettings,
+    CaseStatus, Manifest, ManifestError, Partition, PartitionError, SettingsError,
+};
+pub use image::diff::{
+    diff as diff_images, DiffOptions, DiffStats, ImageView, Tolerance, ToleranceError,
+};
+pub use image::golden::GoldenError;
+pub use image::io::{ImageError, Rgba};
+pub use testing::assert_golden;
+
+// Motion between characters, and rig versions compared.
+pub use retarget::contacts::{detect_contacts, Contact};
+pub use retarget::{detect_map, Character, RetargetError, RetargetScratch, Retargeter};
+pub use rig_diff::matching::MatchedBy;
+pub use rig_diff::{
+    diff_rigs, random_pose_pairs, BindChange, JointWeightChange, MeshChange, PoseDisplacement,
+    PosePair, RegionDisplacement, Renamed, Reparented, RestChange, RigDiff, RigDiffError,
+    RigDiffOptions, WeightChanges,
+};
+pub use snapshot::{
+    JointError, JointSnapshot, SnapshotComparison, SnapshotFrame, SnapshotJoint, SnapshotTolerance,
+    SNAPSHOT_VERSION,
+};
+
+// Files and errors.
+pub use atomic::{write_atomically, OutputError, OutputSet};
+pub use error_chain::ErrorChain;

@@ -11,7 +11,7 @@ use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::model::fk::forward_kinematics;
-use crate::model::geometry::{character_height, posed_bounds};
+use crate::model::geometry::{character_size, posed_bounds};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 
@@ -115,7 +115,7 @@ impl JointSnapshot {
             .map(|(time, pose)| {
                 forward_kinematics(&rig.skeleton, pose, &mut world);
                 let bounds = posed_bounds(rig, &world);
-                size.get_or_insert(character_height(bounds));
+                size.get_or_insert(character_size(bounds));
                 SnapshotFrame {
                     time: *time,
                     bounds: bounds.map(|b| [b.min.to_array(), b.max.to_array()]),

@@ -207,8 +207,19 @@ fn pose_file_errors() {
     );
     assert_pose_error(
         &humanoid(),
-        &["--animation", "Walk"],
+        &["--animation", "Walk", "--time", "0.5"],
         &["no animation \"Walk\""],
+    );
+    // --animation needs --time (there is no silent default), and the time must be finite.
+    assert_pose_error(
+        &humanoid(),
+        &["--animation", "Walk"],
+        &["the following required arguments were not provided: --time <T>"],
+    );
+    assert_pose_error(
+        &humanoid(),
+        &["--animation", "0", "--time", "nan"],
+        &["invalid value 'nan' for '--time <T>': must be a finite number"],
     );
 }
 
@@ -267,7 +278,7 @@ fn pose_and_inspect_agree_on_the_written_pose() {
     let b: serde_json::Value = serde_json::from_str(&direct.stdout).unwrap();
     let ja = a["skins"][0]["joints"].as_array().unwrap();
     let jb = b["skins"][0]["joints"].as_array().unwrap();
-    assert_eq!(ja.len(), 29);
+    assert_eq!((ja.len(), jb.len()), (29, 29));
     for (x, y) in ja.iter().zip(jb) {
         for k in 0..3 {
             let (p, q) = (
@@ -280,6 +291,8 @@ fn pose_and_inspect_agree_on_the_written_pose() {
     // The root moved up by 0.1 in world space.
     let rest = rigpose(&["inspect", &humanoid(), "--json"]);
     let c: serde_json::Value = serde_json::from_str(&rest.stdout).unwrap();
+    assert!(c["size"].as_f64().unwrap() > 1.0, "{}", c["size"]);
+    assert_eq!(c["height"], c["size"], "height is the former name of size");
     let y = |v: &serde_json::Value| {
         v["skins"][0]["joints"][0]["world_position"][1]
             .as_f64()
@@ -318,16 +331,20 @@ fn ik_targets_are_reached_by_the_written_file_and_reported() {
         "iterations",
         "stop_reason",
         "time_us",
+        "size",
         "height",
+        "tolerance",
         "targets",
         "joints",
     ] {
         assert!(rep.get(key).is_some(), "report lacks {key}");
     }
+    // "height" is the former name of "size", kept for scripts that read it.
+    assert_eq!(rep["height"], rep["size"]);
     // The file itself reaches the targets: read it back and look at the joints.
     let posed = rigpose(&["inspect", &s(&out), "--json"]);
     let joints: serde_json::Value = serde_json::from_str(&posed.stdout).unwrap();
-    let height = rep["height"].as_f64().unwrap();
+    let height = rep["size"].as_f64().unwrap();
     for (name, goal) in [("hand.L", [0.5, 1.3, 0.3]), ("foot.R", [-0.1, 0.05, 0.2])] {
         let j = joints["skins"][0]["joints"]
             .as_array()
@@ -366,13 +383,40 @@ fn unreachable_ik_warns_and_strict_exits_3() {
         "{}",
         r.stderr
     );
+    // --strict: exit 3 and nothing written, side outputs included; the report on stdout says why.
+    std::fs::remove_file(&out).unwrap();
+    let (report, preview) = (dir.path().join("r.json"), dir.path().join("p.png"));
     let mut strict = args.to_vec();
-    strict.push("--strict");
-    assert_eq!(rigpose(&strict).code, 3);
+    let (report_s, preview_s) = (s(&report), s(&preview));
+    strict.extend([
+        "--strict",
+        "--report",
+        &report_s,
+        "--preview",
+        &preview_s,
+        "--json",
+    ]);
+    let r = rigpose(&strict);
+    assert_eq!(r.code, 3, "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .starts_with("rigpose: error: --strict: IK did not reach every target")
+            && r.stderr.contains("nothing was written"),
+        "{}",
+        r.stderr
+    );
+    let shown: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(shown["converged"], false);
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert!(
+        left.is_empty(),
+        "outputs left by a failed --strict run: {left:?}"
+    );
     assert_pose_error(
         &s(&sample),
         &["--target", "hand.L=0,1,0", "--solver", "newton"],
-        &["unknown solver \"newton\""],
+        &["invalid value 'newton' for '--solver <NAME>' [possible values: dls, gauss-newton, jt, ccd, fabrik, two-bone]"],
     );
     assert_pose_error(
         &s(&sample),
@@ -411,4 +455,110 @@ fn external_buffers_are_copied_beside_an_output_in_another_folder() {
     let r = rigpose(&["pose", &s(&path), "-o", &s(&out)]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("--force"), "{}", r.stderr);
+}
+
+#[test]
+fn a_side_output_that_cannot_be_written_leaves_no_output_at_all() {
+    let dir = tempfile::tempdir().unwrap();
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let out = dir.path().join("posed.glb");
+    let preview = dir.path().join("p.png");
+    let pose_with_report = |report: &Path| {
+        let (sample, out, preview, report) = (s(&sample), s(&out), s(&preview), s(report));
+        rigpose(&[
+            "pose",
+            &sample,
+            "--target",
+            "hand.L=0.5,1.3,0.3",
+            "-o",
+            &out,
+            "--preview",
+            &preview,
+            "--report",
+            &report,
+            "--size",
+            "32x32",
+            "--quiet",
+        ])
+    };
+    for bad_report in [dir.path().join("nodir/r.json"), dir.path().to_path_buf()] {
+        let r = pose_with_report(&bad_report);
+        assert_eq!(r.code, 2, "{}", r.stderr);
+        assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+        assert!(r.stderr.contains(&s(&bad_report)), "{}", r.stderr);
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        assert!(left.is_empty(), "left behind: {left:?}");
+    }
+    // The same run with a writable report writes all three.
+    let report = dir.path().join("r.json");
+    let r = pose_with_report(&report);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(out.exists() && preview.exists() && report.exists());
+}
+
+#[test]
+fn sample_writes_glb_or_real_gltf_and_refuses_other_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let (glb, gltf) = (dir.path().join("h.glb"), dir.path().join("h.gltf"));
+    for out in [&glb, &gltf] {
+        let r = rigpose(&["sample", "-o", &s(out)]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+    }
+    assert_eq!(
+        std::fs::read(&glb).unwrap(),
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb")).unwrap()
+    );
+    let text = std::fs::read_to_string(&gltf).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).expect("a .gltf is JSON");
+    assert!(json["buffers"][0]["uri"]
+        .as_str()
+        .unwrap()
+        .starts_with("data:application/octet-stream;base64,"));
+    let a = rigpose(&["inspect", &s(&glb), "--json"]);
+    let b = rigpose(&["inspect", &s(&gltf), "--json"]);
+    assert_eq!(a.stdout, b.stdout, "the same rig in both containers");
+    let r = rigpose(&["sample", "-o", &s(&dir.path().join("h.obj"))]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("must end in .glb or .gltf"),
+        "{}",
+        r.stderr
+    );
+}
+
+#[test]
+fn bench_ik_refuses_zero_problems_and_its_header_matches_its_rows() {
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let bench = |extra: &[&str]| {
+        let sample = s(&sample);
+        let mut args = vec!["bench-ik", &sample];
+        args.extend_from_slice(extra);
+        rigpose(&args)
+    };
+    let r = bench(&["--count", "0"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr
+            .contains("invalid value '0' for '--count <COUNT>': must be at least 1"),
+        "{}",
+        r.stderr
+    );
+    let r = bench(&["--count", "3", "--solvers", "two-bone"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let lines: Vec<&str> = r.stdout.lines().collect();
+    assert!(!lines[0].contains("+ root"), "{}", lines[0]);
+    assert!(lines[3].starts_with("| two-bone | "), "{}", lines[3]);
+    let r = bench(&["--count", "3", "--solvers", "dls,two-bone"]);
+    let lines: Vec<&str> = r.stdout.lines().collect();
+    assert!(lines[0].contains("+ root"), "{}", lines[0]);
+    assert!(lines[3].starts_with("| dls | "), "{}", lines[3]);
+    assert!(
+        lines[4].starts_with("| two-bone (fixed root) | "),
+        "{}",
+        lines[4]
+    );
+    assert_eq!(lines.len(), 5);
 }

@@ -216,7 +216,7 @@ fn mutate_bytes(input: &[u8], other: &[u8], rng: &mut Rng) -> Vec<u8> {
 
 /// Splits a GLB into its JSON and BIN parts, when it is one.
 fn glb_parts(bytes: &[u8]) -> Option<(Value, Option<Vec<u8>>)> {
-    let c = rigpose::gltf_io::Container::parse(Path::new("seed.glb"), bytes.to_vec()).ok()?;
+    let c = rigpose::Container::parse(Path::new("seed.glb"), bytes.to_vec()).ok()?;
     let json = serde_json::from_slice(c.json_bytes()).ok()?;
     Some((json, c.bin_bytes().map(<[u8]>::to_vec)))
 }
@@ -238,7 +238,7 @@ fn mutate_gltf(seed: &[u8], other: &[u8], rng: &mut Rng) -> Vec<u8> {
     }
     let text = serde_json::to_vec(&json).unwrap_or_default();
     match bin {
-        Some(bin) => rigpose::gltf_io::write_glb(&text, bin.as_deref()),
+        Some(bin) => rigpose::write_glb(&text, bin.as_deref()),
         None => text,
     }
 }
@@ -394,15 +394,15 @@ fn read_all(paths: &[PathBuf]) -> Vec<Vec<u8>> {
 /// writer and a small render of what loads.
 fn load_and_use(bytes: &[u8]) -> bool {
     let path = Path::new("/nonexistent-fuzz-dir/case.glb");
-    let Ok(file) = rigpose::gltf_io::load_bytes(path, bytes.to_vec()) else {
+    let Ok(file) = rigpose::load_bytes(path, bytes.to_vec()) else {
         return false;
     };
     let rig = &file.rig;
     let pose = rigpose::Pose::rest(&rig.skeleton);
     let mut world = rigpose::WorldTransforms::new(&rig.skeleton);
     rigpose::forward_kinematics(&rig.skeleton, &pose, &mut world);
-    let _ = rigpose::model::geometry::posed_bounds(rig, &world);
-    let report = rigpose::inspect::inspect(rig, &pose);
+    let _ = rigpose::posed_bounds(rig, &world);
+    let report = rigpose::inspect(rig, &pose);
     for skin in &report.skins {
         let _ = skin.joints_in_tree_order();
     }
@@ -412,7 +412,7 @@ fn load_and_use(bytes: &[u8]) -> bool {
     }
     // The writer: an unchanged pose must give the input back byte for byte; a moved node,
     // the other container and a bake must not panic.
-    use rigpose::gltf_io::{posed_bytes, ContainerKind};
+    use rigpose::{posed_bytes, ContainerKind};
     if let Ok((bytes, _)) = posed_bytes(&file, &pose, file.container.kind, false) {
         assert_eq!(
             bytes, file.container.bytes,
@@ -428,13 +428,13 @@ fn load_and_use(bytes: &[u8]) -> bool {
     }
     let _ = posed_bytes(&file, &moved, file.container.kind, true);
     // The renderer on whatever loaded, small and without supersampling to stay quick.
-    let options = rigpose::render::RenderOptions {
+    let options = rigpose::RenderOptions {
         width: 16,
         height: 16,
         ssaa: 1,
         ..Default::default()
     };
-    let _ = rigpose::render::render(rig, &moved, &options);
+    let _ = rigpose::render(rig, &moved, &options);
     true
 }
 
@@ -462,7 +462,7 @@ fn fuzz_gltf_load() {
 #[test]
 fn fuzz_pose_file() {
     let seeds = read_all(&files_in(&root().join("samples/poses"), &["json"]));
-    let rig = rigpose::gltf_io::load(&root().join("samples/humanoid.glb"))
+    let rig = rigpose::load(&root().join("samples/humanoid.glb"))
         .unwrap()
         .rig;
     fuzz(
@@ -472,13 +472,10 @@ fn fuzz_pose_file() {
         |s, o, r| mutate_text(s, o, r, true),
         |bytes| {
             let text = String::from_utf8_lossy(bytes);
-            let Ok(spec) = rigpose::pose_file::parse_pose("case.json", &text) else {
+            let Ok(spec) = rigpose::parse_pose("case.json", &text) else {
                 return false;
             };
-            let Ok(edits) = spec.to_edits("case.json") else {
-                return false;
-            };
-            edits.apply_with_ik(&rig).is_ok()
+            rigpose::PoseEdits::from(spec).apply_with_ik(&rig).is_ok()
         },
     );
 }
@@ -495,7 +492,7 @@ fn fuzz_manifest() {
         |s, o, r| mutate_text(s, o, r, false),
         |bytes| {
             std::fs::write(&path, bytes).unwrap();
-            rigpose::check::load_manifest(&path).is_ok()
+            rigpose::load_manifest(&path).is_ok()
         },
     );
 }
@@ -509,7 +506,7 @@ fn fuzz_png_decode() {
     let path = dir.path().join("case.png");
     fuzz("png", &seeds, cases(150), mutate_bytes, |bytes| {
         std::fs::write(&path, bytes).unwrap();
-        rigpose::image_io::Rgba::read(&path).is_ok()
+        rigpose::Rgba::read(&path).is_ok()
     });
 }
 
@@ -528,7 +525,7 @@ fn fuzz_regressions_fail_cleanly() {
         let bytes = std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         let result = catch_unwind(AssertUnwindSafe(|| {
             load_and_use(&bytes);
-            rigpose::gltf_io::load_bytes(Path::new("/nonexistent-fuzz-dir/case.glb"), bytes.clone())
+            rigpose::load_bytes(Path::new("/nonexistent-fuzz-dir/case.glb"), bytes.clone())
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         }));

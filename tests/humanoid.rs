@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use rigpose::gltf_io::load;
 use rigpose::humanoid::{HumanBone, HumanoidMap, JointTree, MapSource};
+use rigpose::load;
 
 fn map_of(path: &str) -> (JointTree, HumanoidMap) {
     let file = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(path)).unwrap();

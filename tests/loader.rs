@@ -10,11 +10,11 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
-use rigpose::gltf_io::{
+use rigpose::ImageSource;
+use rigpose::{forward_kinematics, Pose, WorldTransforms};
+use rigpose::{
     load, load_bytes, load_with, posed_bytes, Geometry, GltfError, LoadOptions, Location,
 };
-use rigpose::model::mesh::ImageSource;
-use rigpose::{forward_kinematics, Pose, WorldTransforms};
 use serde_json::{json, Value};
 
 fn spec(name: &str) -> PathBuf {
@@ -178,7 +178,7 @@ fn triangle() -> Value {
     serde_json::from_slice(&std::fs::read(spec("animation_pointer.gltf")).unwrap()).unwrap()
 }
 
-fn load_json(doc: &Value) -> Result<rigpose::gltf_io::GltfFile, GltfError> {
+fn load_json(doc: &Value) -> Result<rigpose::GltfFile, GltfError> {
     load_bytes(Path::new("case.gltf"), serde_json::to_vec(doc).unwrap())
 }
 
@@ -310,7 +310,7 @@ fn joint_indices_beyond_the_skin_are_errors_with_weight_and_cleared_without() {
     // Weight of component 2 is 0 in the fixture: cleared with a warning, and inspect works.
     let file = load_json(&doc).unwrap();
     assert!(file.warnings.iter().any(|w| w.contains("zero weight")));
-    let report = rigpose::inspect::inspect(&file.rig, &Pose::rest(&file.rig.skeleton));
+    let report = rigpose::inspect(&file.rig, &Pose::rest(&file.rig.skeleton));
     assert_eq!(report.meshes[0].vertices, 3);
     // With a weight it is an error naming the component.
     let w = 48 + 8; // vertex 0, component 2 of WEIGHTS_0
@@ -354,12 +354,12 @@ fn a_100_000_node_chain_loads_poses_and_renders() {
     forward_kinematics(&rig.skeleton, &Pose::rest(&rig.skeleton), &mut world);
     let leaf = rig.skeleton.from_source(99_999);
     assert_eq!(world.matrices[leaf].translation.y, 100_000.0);
-    let options = rigpose::render::RenderOptions {
+    let options = rigpose::RenderOptions {
         width: 32,
         height: 32,
         ..Default::default()
     };
-    rigpose::render::render(rig, &Pose::rest(&rig.skeleton), &options).unwrap();
+    rigpose::render(rig, &Pose::rest(&rig.skeleton), &options).unwrap();
     assert!(
         start.elapsed() < Duration::from_secs(30),
         "{:?}",
@@ -374,7 +374,7 @@ fn a_10_000_joint_chain_in_one_skin_loads_and_inspects_in_linear_time() {
         let doc = chain(joints, joints);
         let start = Instant::now();
         let file = load_json(&doc).unwrap();
-        let report = rigpose::inspect::inspect(&file.rig, &Pose::rest(&file.rig.skeleton));
+        let report = rigpose::inspect(&file.rig, &Pose::rest(&file.rig.skeleton));
         let skin = &report.skins[0];
         assert_eq!(skin.joints.len(), joints);
         assert_eq!(skin.joints_in_tree_order().len(), joints);
@@ -563,6 +563,6 @@ fn the_cli_reports_hostile_files_on_one_line_with_exit_2() {
             "--time",
             "nan",
         ],
-        &["not a finite number"],
+        &["--time", "must be a finite number"],
     );
 }

@@ -2,11 +2,11 @@
 
 mod common;
 
-use common::{assert_close, fixture_model_files};
+use common::{assert_approx_eq, fixture_model_files, zip_exact};
 use glam::{Affine3A, Vec3};
-use rigpose::gltf_io::{load, posed_bytes, ContainerKind};
-use rigpose::model::geometry::{character_height, posed_bounds};
+use rigpose::{character_size, posed_bounds};
 use rigpose::{forward_kinematics, skin_vertices, Pose, SkinnedVertices, Trs, WorldTransforms};
+use rigpose::{load, posed_bytes, ContainerKind};
 
 /// The pose in which every joint's world transform is the inverse of its bind matrix, found
 /// joint by joint from the root down, and whether FK reproduces it exactly (a bind pose with
@@ -72,9 +72,9 @@ fn assert_reproduces(rig: &rigpose::Rig, instance: usize, out: &[SkinnedVertices
     )
     .unwrap()
     .max_extent();
-    for (prim, out) in mesh.primitives.iter().zip(out) {
-        for (v, (a, b)) in prim.positions.iter().zip(&out.positions).enumerate() {
-            assert_close(*a, *b, 1e-5 * size, &format!("{what} vertex {v}"));
+    for (prim, out) in zip_exact(&mesh.primitives, out, "primitives") {
+        for (v, (a, b)) in zip_exact(&prim.positions, &out.positions, what).enumerate() {
+            assert_approx_eq(*a, *b, 1e-5 * size, format!("{what} vertex {v}"));
         }
     }
 }
@@ -148,7 +148,7 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
     for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
-        let report = rigpose::inspect::inspect(rig, &Pose::rest(&rig.skeleton));
+        let report = rigpose::inspect(rig, &Pose::rest(&rig.skeleton));
         let rest_is_bind = report
             .skins
             .iter()
@@ -164,9 +164,9 @@ fn rest_pose_skinning_reproduces_the_bind_mesh_where_rest_is_bind() {
             .filter(|(_, i)| i.skin.is_some())
         {
             let mesh = &rig.meshes[inst.mesh];
-            for (prim, out) in mesh.primitives.iter().zip(skinned(rig, &rest, i)) {
-                for (a, b) in prim.positions.iter().zip(&out.positions) {
-                    assert_close(*a, *b, 1e-5 * report.height, &path.display().to_string());
+            for (prim, out) in zip_exact(&mesh.primitives, skinned(rig, &rest, i), "primitives") {
+                for (a, b) in zip_exact(&prim.positions, &out.positions, "positions") {
+                    assert_approx_eq(*a, *b, 1e-5 * report.size, path.display().to_string());
                 }
             }
         }
@@ -196,7 +196,7 @@ fn an_empty_pose_reproduces_every_fixture_rig_byte_for_byte() {
 
 /// Splits a written file into its JSON value and buffer bytes.
 fn json_and_bin(path: &std::path::Path, bytes: Vec<u8>) -> (serde_json::Value, Option<Vec<u8>>) {
-    let c = rigpose::gltf_io::Container::parse(path, bytes).unwrap();
+    let c = rigpose::Container::parse(path, bytes).unwrap();
     (
         serde_json::from_slice(c.json_bytes()).unwrap(),
         c.bin_bytes().map(<[u8]>::to_vec),
@@ -247,7 +247,7 @@ fn a_posed_file_differs_only_in_the_moved_nodes_trs_and_reaches_the_pose() {
         );
 
         // The written file, read back, has exactly the pose's world transforms.
-        let reread = rigpose::gltf_io::load_bytes(&path, bytes).unwrap();
+        let reread = rigpose::load_bytes(&path, bytes).unwrap();
         let mut w1 = WorldTransforms::new(&rig.skeleton);
         let mut w2 = WorldTransforms::new(&rig.skeleton);
         forward_kinematics(&rig.skeleton, &pose, &mut w1);
@@ -256,13 +256,13 @@ fn a_posed_file_differs_only_in_the_moved_nodes_trs_and_reaches_the_pose() {
             &Pose::rest(&reread.rig.skeleton),
             &mut w2,
         );
-        let height = character_height(posed_bounds(rig, &w1));
+        let height = character_size(posed_bounds(rig, &w1));
         for &j in &skin.joints {
-            assert_close(
-                w1.matrices[j].translation.into(),
-                w2.matrices[j].translation.into(),
+            assert_approx_eq(
+                w1.matrices[j].translation,
+                w2.matrices[j].translation,
                 1e-6 * height,
-                &path.display().to_string(),
+                path.display().to_string(),
             );
         }
     }
@@ -280,7 +280,7 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
             ContainerKind::Json => ContainerKind::Glb,
         };
         let (converted, _) = posed_bytes(&file, &pose, other, false).unwrap();
-        let back = rigpose::gltf_io::load_bytes(&path, converted).unwrap();
+        let back = rigpose::load_bytes(&path, converted).unwrap();
         assert_eq!(back.container.kind, other);
         let (bytes_back, _) = posed_bytes(
             &back,
@@ -305,21 +305,21 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
             "{}: JSON changed through the round trip",
             path.display()
         );
-        let ra = rigpose::gltf_io::load_bytes(&path, posed).unwrap().rig;
-        let rb = rigpose::gltf_io::load_bytes(&path, bytes_back).unwrap().rig;
-        for (ma, mb) in ra.meshes.iter().zip(&rb.meshes) {
-            for (pa, pb) in ma.primitives.iter().zip(&mb.primitives) {
+        let ra = rigpose::load_bytes(&path, posed).unwrap().rig;
+        let rb = rigpose::load_bytes(&path, bytes_back).unwrap().rig;
+        for (ma, mb) in zip_exact(&ra.meshes, &rb.meshes, "meshes") {
+            for (pa, pb) in zip_exact(&ma.primitives, &mb.primitives, "primitives") {
                 assert_eq!(pa.positions, pb.positions);
                 assert_eq!(pa.normals, pb.normals);
                 assert_eq!(pa.influences, pb.influences);
                 assert_eq!(pa.triangles, pb.triangles);
             }
         }
-        for (sa, sb) in ra.skins.iter().zip(&rb.skins) {
+        for (sa, sb) in zip_exact(&ra.skins, &rb.skins, "skins") {
             assert_eq!(sa.inverse_bind, sb.inverse_bind);
         }
-        for (aa, ab) in ra.animations.iter().zip(&rb.animations) {
-            for (ca, cb) in aa.channels.iter().zip(&ab.channels) {
+        for (aa, ab) in zip_exact(&ra.animations, &rb.animations, "animations") {
+            for (ca, cb) in zip_exact(&aa.channels, &ab.channels, "channels") {
                 assert_eq!((&ca.times, &ca.values), (&cb.times, &cb.values));
             }
         }
@@ -328,7 +328,7 @@ fn converting_between_glb_and_gltf_keeps_the_pose_and_the_data() {
 
 #[test]
 fn baking_reproduces_the_skinned_pose_as_static_geometry() {
-    use rigpose::model::geometry::{instance_geometry, GeometryScratch};
+    use rigpose::{instance_geometry, GeometryScratch};
     for path in fixture_model_files() {
         let file = load(&path).unwrap();
         let rig = &file.rig;
@@ -338,14 +338,14 @@ fn baking_reproduces_the_skinned_pose_as_static_geometry() {
         }
         let mut world = WorldTransforms::new(&rig.skeleton);
         forward_kinematics(&rig.skeleton, &pose, &mut world);
-        let height = character_height(posed_bounds(rig, &world));
+        let height = character_size(posed_bounds(rig, &world));
         for kind in [ContainerKind::Glb, ContainerKind::Json] {
             let (bytes, summary) = posed_bytes(&file, &pose, kind, true).unwrap();
             assert_eq!(
                 summary.baked_instances,
                 rig.instances.iter().filter(|i| i.skin.is_some()).count()
             );
-            let baked = rigpose::gltf_io::load_bytes(&path, bytes).unwrap();
+            let baked = rigpose::load_bytes(&path, bytes).unwrap();
             assert!(
                 baked.rig.instances.iter().all(|i| i.skin.is_none()),
                 "{}: still skinned",
@@ -358,16 +358,21 @@ fn baking_reproduces_the_skinned_pose_as_static_geometry() {
                 &mut baked_world,
             );
             let mut scratch = GeometryScratch::default();
-            for (a, b) in rig.instances.iter().zip(&baked.rig.instances) {
+            for (a, b) in zip_exact(&rig.instances, &baked.rig.instances, "instances") {
                 let (mut pa, mut pb) = (Vec::new(), Vec::new());
                 instance_geometry(rig, &world, a, &mut scratch, &mut pa);
                 instance_geometry(&baked.rig, &baked_world, b, &mut scratch, &mut pb);
-                for (x, y) in pa.iter().zip(&pb) {
-                    for (p, q) in x.positions.iter().zip(&y.positions) {
-                        assert_close(*p, *q, 1e-5 * height, &format!("{} baked", path.display()));
+                for (x, y) in zip_exact(&pa, &pb, "primitives") {
+                    for (p, q) in zip_exact(&x.positions, &y.positions, "positions") {
+                        assert_approx_eq(
+                            *p,
+                            *q,
+                            1e-5 * height,
+                            format!("{} baked", path.display()),
+                        );
                     }
-                    for (p, q) in x.normals.iter().zip(&y.normals) {
-                        assert_close(*p, *q, 1e-4, &format!("{} baked normal", path.display()));
+                    for (p, q) in zip_exact(&x.normals, &y.normals, "normals") {
+                        assert_approx_eq(*p, *q, 1e-4, format!("{} baked normal", path.display()));
                     }
                 }
             }

@@ -5,7 +5,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use common::{fixture_models, write_gltf, Builder};
+use common::{fixture_models, textured_square, write_gltf, Builder};
 use serde_json::json;
 
 struct Run {
@@ -71,18 +71,39 @@ fn bad_render_arguments_are_one_line_errors_with_exit_2() {
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (
             vec!["--size", "0x0"],
-            "--size 0x0: each side must be 1 to 8192 pixels",
+            "invalid value '0x0' for '--size <WxH>': image size 0x0 is out of range: each side must be 1 to 8192 pixels",
         ),
         (
             vec!["--size", "9000x100"],
-            "--size 9000x100: each side must be 1 to 8192 pixels",
+            "'--size <WxH>': image size 9000x100 is out of range",
         ),
-        (vec!["--size", "big"], "--size big: expected WIDTHxHEIGHT"),
-        (vec!["--ssaa", "0"], "--ssaa 0: expected 1 to 8"),
-        (vec!["--fov", "180"], "--fov 180: the field of view"),
+        (
+            vec!["--size", "big"],
+            "invalid value 'big' for '--size <WxH>': expected WIDTHxHEIGHT",
+        ),
+        (
+            vec!["--ssaa", "0"],
+            "invalid value '0' for '--ssaa <N>': supersampling factor 0 is out of range: 1 to 8",
+        ),
+        (
+            vec!["--fov", "180"],
+            "invalid value '180' for '--fov <DEG>': camera: the field of view",
+        ),
+        (
+            vec!["--yaw", "nan"],
+            "invalid value 'nan' for '--yaw <DEG>': must be a finite number",
+        ),
         (
             vec!["--background", "red"],
-            "--background red: expected RRGGBB",
+            "invalid value 'red' for '--background <RRGGBB|transparent>': expected RRGGBB",
+        ),
+        (
+            vec!["--view", "sideways"],
+            "invalid value 'sideways' for '--view <VIEW>' [possible values: front, back, left, right, top, three-quarter]",
+        ),
+        (
+            vec!["--projection", "orthographic", "--fov", "40"],
+            "--fov goes with the perspective projection",
         ),
         (vec!["--camera", "0"], "camera 0: the file has 0 camera(s)"),
     ];
@@ -112,7 +133,7 @@ fn bad_render_arguments_are_one_line_errors_with_exit_2() {
 }
 
 #[test]
-fn thumbnails_render_every_model_skip_failures_and_exit_1() {
+fn thumbnails_render_every_model_report_failures_and_exit_2() {
     let dir = tempfile::tempdir().unwrap();
     let models = dir.path().join("models");
     std::fs::create_dir_all(models.join("more")).unwrap();
@@ -136,19 +157,38 @@ fn thumbnails_render_every_model_skip_failures_and_exit_1() {
         "--jobs",
         "2",
     ];
+    #[cfg(unix)]
+    {
+        // A FIFO named like a model is not read (it would block): skipped, with a warning.
+        let fifo = models.join("pipe.glb");
+        let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+        assert!(made.success());
+    }
+    let skipped = if cfg!(unix) { 1 } else { 0 };
     let r = rigpose(&args);
-    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert_eq!(r.code, 2, "{}", r.stderr);
     let lines: Vec<&str> = r.stderr.lines().collect();
-    assert_eq!(lines.len(), 2, "{}", r.stderr);
+    assert_eq!(lines.len(), 2 + skipped, "{}", r.stderr);
+    if cfg!(unix) {
+        assert!(
+            lines[0].starts_with("rigpose: warning: ")
+                && lines[0].contains("pipe.glb: not a regular file; skipped"),
+            "{}",
+            lines[0]
+        );
+    }
+    let error = lines[skipped];
     assert!(
-        lines[0].starts_with("rigpose: error: ") && lines[0].contains("broken.glb"),
-        "{}",
-        lines[0]
+        error.starts_with("rigpose: error: ") && error.contains("broken.glb"),
+        "{error}"
     );
+    let summary = lines[1 + skipped];
     assert!(
-        lines[1].starts_with("rendered 3 of 4 files in ") && lines[1].ends_with(" s; 1 failed"),
-        "{}",
-        lines[1]
+        summary.starts_with(&format!(
+            "thumbnails: made 3, failed 1, skipped {skipped} ({} files found, ",
+            4 + skipped
+        )),
+        "{summary}"
     );
     // Sorted: broken.glb, hero.glb, more/hero.glb, more/simple.gltf.
     for name in ["hero.png", "hero-2.png", "simple.png"] {
@@ -172,11 +212,11 @@ fn thumbnails_refuse_bad_arguments_with_exit_2() {
         ),
         (
             vec!["thumbnails", &sample(), "-o", &out, "--jobs", "0"],
-            "--jobs 0",
+            "invalid value '0' for '--jobs <N>': must be at least 1",
         ),
         (
             vec!["thumbnails", &sample(), "-o", &out, "--size", "0x5"],
-            "--size 0x5",
+            "invalid value '0x5' for '--size <WxH>'",
         ),
     ] {
         let r = rigpose(&args);
@@ -243,4 +283,103 @@ fn the_file_camera_is_used_and_bad_indices_are_refused() {
         "render", &model, "-o", &out_s, "--camera", "0", "--view", "front",
     ]);
     assert_eq!(r.code, 2, "--camera conflicts with --view: {}", r.stderr);
+}
+
+#[test]
+fn a_missing_or_undecodable_texture_draws_the_mesh_untextured_with_one_warning() {
+    // An assimp export naming a default.bmp that is not there, and an image that is not one.
+    let garbage = format!(
+        "data:image/png;base64,{}",
+        base64::Engine::encode(&base64::engine::general_purpose::STANDARD, b"not a png")
+    );
+    for (image, needles) in [
+        (
+            json!({"uri": "default.bmp"}),
+            vec![
+                "images[0]",
+                "default.bmp",
+                "drawn without this texture",
+                "cannot read",
+            ],
+        ),
+        (
+            json!({"uri": garbage}),
+            vec![
+                "images[0]",
+                "embedded",
+                "drawn without this texture",
+                "cannot decode",
+            ],
+        ),
+    ] {
+        let (dir, model) = write_gltf(&textured_square(image));
+        let out = dir.path().join("square.png");
+        let r = rigpose(&[
+            "render",
+            &model.display().to_string(),
+            "-o",
+            &out.display().to_string(),
+            "--size",
+            "32x32",
+            "--view",
+            "front",
+            "--quiet",
+        ]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let warnings: Vec<&str> = r.stderr.lines().collect();
+        assert_eq!(warnings.len(), 1, "one warning: {}", r.stderr);
+        assert!(
+            warnings[0].starts_with("rigpose: warning: "),
+            "{}",
+            warnings[0]
+        );
+        for n in needles {
+            assert!(warnings[0].contains(n), "{n:?} not in {:?}", warnings[0]);
+        }
+        // thumbnails and check draw it too, with the same one warning.
+        let thumbs = dir.path().join("thumbs");
+        let r = rigpose(&[
+            "thumbnails",
+            &model.display().to_string(),
+            "-o",
+            &thumbs.display().to_string(),
+            "--size",
+            "16x16",
+        ]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let lines: Vec<&str> = r.stderr.lines().collect();
+        assert_eq!(lines.len(), 2, "{}", r.stderr);
+        assert!(
+            lines[0].contains("drawn without this texture"),
+            "{}",
+            lines[0]
+        );
+        assert!(
+            lines[1].starts_with("thumbnails: made 1, failed 0"),
+            "{}",
+            lines[1]
+        );
+        let manifest = dir.path().join("check.toml");
+        std::fs::write(
+            &manifest,
+            "[defaults]\nsize = [16, 16]\n\n[[case]]\nname = \"square\"\nmodel = \"case.gltf\"\ngolden = \"g/square.png\"\n",
+        )
+        .unwrap();
+        let r = rigpose(&["check", &manifest.display().to_string(), "--bless"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+        assert!(
+            r.stderr.contains("drawn without this texture"),
+            "{}",
+            r.stderr
+        );
+        // The square is drawn in its base colour factor (red), without the texture.
+        let img = image::open(&out).unwrap().to_rgba8();
+        let [r_, g, _, _] = img.get_pixel(16, 16).0;
+        assert!(
+            r_ > 100 && g < r_ / 2,
+            "untextured red square: {:?}",
+            img.get_pixel(16, 16)
+        );
+    }
 }

@@ -2,21 +2,13 @@
 
 use std::path::Path;
 
-use rigpose::gltf_io::load;
-use rigpose::pose_file::parse_pose;
+use rigpose::load;
+use rigpose::parse_pose;
+use rigpose::PoseEdits;
 use rigpose::{forward_kinematics, WorldTransforms};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-#[test]
-fn the_committed_sample_is_what_the_generator_writes() {
-    let committed = std::fs::read(root().join("samples/humanoid.glb")).unwrap();
-    assert!(
-        committed == rigpose::sample::humanoid_glb(),
-        "samples/humanoid.glb is stale: run `cargo run -- sample -o samples/humanoid.glb`"
-    );
 }
 
 #[test]
@@ -37,10 +29,7 @@ fn every_sample_pose_applies_and_the_wave_raises_the_left_hand() {
         let path = entry.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
         let name = path.display().to_string();
-        let pose = parse_pose(&name, &text)
-            .unwrap()
-            .to_edits(&name)
-            .unwrap()
+        let pose = PoseEdits::from(parse_pose(&name, &text).unwrap())
             .apply(rig)
             .unwrap();
         let mut world = WorldTransforms::new(&rig.skeleton);

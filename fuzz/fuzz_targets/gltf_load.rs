@@ -6,15 +6,15 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let path = std::path::Path::new("/nonexistent-fuzz-dir/case.glb");
-    let Ok(file) = rigpose::gltf_io::load_bytes(path, data.to_vec()) else {
+    let Ok(file) = rigpose::load_bytes(path, data.to_vec()) else {
         return;
     };
     let rig = &file.rig;
     let pose = rigpose::Pose::rest(&rig.skeleton);
     let mut world = rigpose::WorldTransforms::new(&rig.skeleton);
     rigpose::forward_kinematics(&rig.skeleton, &pose, &mut world);
-    let _ = rigpose::model::geometry::posed_bounds(rig, &world);
-    let report = rigpose::inspect::inspect(rig, &pose);
+    let _ = rigpose::posed_bounds(rig, &world);
+    let report = rigpose::inspect(rig, &pose);
     for skin in &report.skins {
         let _ = skin.joints_in_tree_order();
     }
@@ -24,7 +24,7 @@ fuzz_target!(|data: &[u8]| {
     }
     // The writer: an unchanged pose must give the input back byte for byte; a moved node,
     // the other container and a bake must not panic.
-    use rigpose::gltf_io::{posed_bytes, ContainerKind};
+    use rigpose::{posed_bytes, ContainerKind};
     if let Ok((bytes, _)) = posed_bytes(&file, &pose, file.container.kind, false) {
         assert_eq!(
             bytes, file.container.bytes,
@@ -39,11 +39,11 @@ fuzz_target!(|data: &[u8]| {
         let _ = posed_bytes(&file, &moved, kind, false);
     }
     let _ = posed_bytes(&file, &moved, file.container.kind, true);
-    let options = rigpose::render::RenderOptions {
+    let options = rigpose::RenderOptions {
         width: 16,
         height: 16,
         ssaa: 1,
         ..Default::default()
     };
-    let _ = rigpose::render::render(rig, &moved, &options);
+    let _ = rigpose::render(rig, &moved, &options);
 });

@@ -8,6 +8,6 @@ fuzz_target!(|data: &[u8]| {
     let _ = std::fs::create_dir_all(&dir);
     let path = dir.join("check.toml");
     if std::fs::write(&path, data).is_ok() {
-        let _ = rigpose::check::load_manifest(&path);
+        let _ = rigpose::load_manifest(&path);
     }
 });

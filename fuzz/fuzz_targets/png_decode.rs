@@ -8,6 +8,6 @@ fuzz_target!(|data: &[u8]| {
     let _ = std::fs::create_dir_all(&dir);
     let path = dir.join("case.png");
     if std::fs::write(&path, data).is_ok() {
-        let _ = rigpose::image_io::Rgba::read(&path);
+        let _ = rigpose::Rgba::read(&path);
     }
 });

@@ -9,7 +9,7 @@ fn rig() -> &'static rigpose::Rig {
     static RIG: OnceLock<rigpose::Rig> = OnceLock::new();
     RIG.get_or_init(|| {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../samples/humanoid.glb");
-        rigpose::gltf_io::load(path.as_ref())
+        rigpose::load(path.as_ref())
             .expect("the sample loads")
             .rig
     })
@@ -17,11 +17,8 @@ fn rig() -> &'static rigpose::Rig {
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
-    let Ok(spec) = rigpose::pose_file::parse_pose("case.json", &text) else {
+    let Ok(spec) = rigpose::parse_pose("case.json", &text) else {
         return;
     };
-    let Ok(edits) = spec.to_edits("case.json") else {
-        return;
-    };
-    let _ = edits.apply_with_ik(rig());
+    let _ = rigpose::PoseEdits::from(spec).apply_with_ik(rig());
 });

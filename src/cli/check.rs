@@ -9,7 +9,9 @@ use clap::Args as ClapArgs;
 use rayon::prelude::*;
 
 use super::CliError;
-use rigpose::check::{junit, load_manifest, run_case, select, CaseResult, Partition, Status};
+use rigpose::{
+    junit_report, load_manifest, run_case, select_cases, CaseResult, CaseStatus, Partition,
+};
 
 /// Arguments of `rigpose check`.
 #[derive(Debug, ClapArgs)]
@@ -25,8 +27,8 @@ pub struct Args {
     /// Run one share of the cases: hash:K/N (stable under edits) or count:K/N.
     #[arg(long, value_name = "hash:K/N|count:K/N")]
     pub partition: Option<Partition>,
-    /// Parallel jobs (default: one per core).
-    #[arg(long, value_name = "N")]
+    /// Parallel jobs, at least 1 [default: one per core].
+    #[arg(long, value_name = "N", value_parser = super::args::at_least_one)]
     pub jobs: Option<usize>,
     /// Where ACTUAL and DIFF images of failing cases go.
     #[arg(long, value_name = "DIR", default_value = "target/rigpose-check")]
@@ -42,11 +44,18 @@ pub struct Args {
 /// Runs `rigpose check`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let manifest = load_manifest(&args.manifest)?;
-    let cases = select(&manifest.cases, args.filter.as_deref(), args.partition);
-    let jobs = args.jobs.unwrap_or(0);
-    if args.jobs == Some(0) {
-        return Err("--jobs must be at least 1".into());
+    let cases = select_cases(&manifest.cases, args.filter.as_deref(), args.partition);
+    if let (Some(filter), true) = (&args.filter, cases.is_empty()) {
+        if select_cases(&manifest.cases, Some(filter), None).is_empty() {
+            return Err(format!(
+                "--filter {filter}: matches none of the {} case(s) of {}",
+                manifest.cases.len(),
+                args.manifest.display()
+            )
+            .into());
+        }
     }
+    let jobs = args.jobs.unwrap_or(0);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let bar = if std::io::stderr().is_terminal() && !args.json {
         let bar = indicatif::ProgressBar::new(cases.len() as u64);
@@ -75,18 +84,21 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
+    for w in results.iter().flat_map(|r| &r.warnings) {
+        super::warn(w);
+    }
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.junit {
-        rigpose::atomic::write_atomically(path, junit(&results, seconds).as_bytes())
+        rigpose::write_atomically(path, junit_report(&results, seconds).as_bytes())
             .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
     }
-    let count = |s: Status| results.iter().filter(|r| r.status == s).count();
+    let count = |s: CaseStatus| results.iter().filter(|r| r.status == s).count();
     let (passed, failed, missing, blessed, errors) = (
-        count(Status::Pass),
-        count(Status::Fail),
-        count(Status::Missing),
-        count(Status::Blessed),
-        count(Status::Error),
+        count(CaseStatus::Pass),
+        count(CaseStatus::Fail),
+        count(CaseStatus::Missing),
+        count(CaseStatus::Blessed),
+        count(CaseStatus::Error),
     );
     if args.json {
         let v = serde_json::json!({
@@ -97,8 +109,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     } else {
         for r in &results {
             match r.status {
-                Status::Pass => {}
-                Status::Blessed => outln!("blessed {}: {}", r.name, r.message),
+                CaseStatus::Pass => {}
+                CaseStatus::Blessed => outln!("blessed {}: {}", r.name, r.message),
                 _ => {
                     let files = [r.actual.as_ref(), r.diff.as_ref()]
                         .iter()
@@ -110,14 +122,19 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                     } else {
                         format!(" [{}]", files.join(", "))
                     };
-                    outln!("FAIL {}: {}{files}", r.name, r.message);
+                    let tag = if r.status == CaseStatus::Error {
+                        "ERROR"
+                    } else {
+                        "FAIL"
+                    };
+                    outln!("{tag} {}: {}{files}", r.name, r.message);
                 }
             }
         }
         outln!(
-            "{} case(s) in {seconds:.2} s: {passed} passed, {} failed{}",
+            "{} case(s) in {seconds:.2} s: {passed} passed, {} failed, {errors} error(s){}",
             results.len(),
-            failed + missing + errors,
+            failed + missing,
             if args.bless {
                 format!(", {blessed} blessed")
             } else {
@@ -125,7 +142,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             }
         );
     }
-    Ok(ExitCode::from(if failed + missing + errors > 0 {
+    // 2 when a case could not run, else 1 when a case differs or has no golden.
+    Ok(ExitCode::from(if errors > 0 {
+        super::EXIT_ERROR
+    } else if failed + missing > 0 {
         1
     } else {
         0

@@ -4,15 +4,23 @@ use std::io::Read;
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
-use glam::{Quat, Vec3};
+use glam::Vec3;
 
+use super::args::{self, JacobianArg, SolverArg};
 use super::CliError;
-use rigpose::gltf_io::GltfFile;
-use rigpose::ik::spec::{IkSpec, TargetSpec};
-use rigpose::pose_file::{
-    euler_deg, parse_pose, IkOutcome, JointOp, NameOrIndex, NamedOp, PoseEdits,
+use rigpose::{
+    euler_deg, parse_pose, quaternion, EulerOrder, GltfFile, IkOutcome, IkSection, IkTarget,
+    JointOp, NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
 };
-use rigpose::Pose;
+
+/// Edits that do not apply to the model they were given for.
+#[derive(Debug, thiserror::Error)]
+#[error("posing {}", model.display())]
+struct Posing {
+    model: PathBuf,
+    #[source]
+    source: PosingError,
+}
 
 /// Where a pose comes from.
 #[derive(Debug, Clone, ClapArgs)]
@@ -29,11 +37,11 @@ pub struct PoseArgs {
     /// Move the skeleton root by this world-space offset.
     #[arg(long = "root-offset", value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub root_offset: Option<String>,
-    /// Start from this animation (name or index) instead of the rest pose.
-    #[arg(long, value_name = "NAME")]
+    /// Start from this animation (name or index) sampled at --time, instead of the rest pose.
+    #[arg(long, value_name = "NAME", requires = "time")]
     pub animation: Option<String>,
-    /// Time in seconds at which to sample --animation.
-    #[arg(long, value_name = "T", requires = "animation")]
+    /// Time in seconds at which to sample --animation (clamped to the clip).
+    #[arg(long, value_name = "T", requires = "animation", allow_negative_numbers = true, value_parser = args::finite)]
     pub time: Option<f32>,
     /// Skin whose joints the names refer to (name or index; default 0).
     #[arg(long, value_name = "SKIN")]
@@ -41,12 +49,13 @@ pub struct PoseArgs {
     /// IK target: move a joint to this world position (repeatable; adds to the file's targets).
     #[arg(long, value_name = "JOINT=X,Y,Z", allow_hyphen_values = true)]
     pub target: Vec<String>,
-    /// IK solver: dls (default), gauss-newton, jt, ccd, fabrik, two-bone.
-    #[arg(long, value_name = "NAME")]
-    pub solver: Option<String>,
-    /// Jacobian used by the Jacobian solvers: analytic (default) or fd (finite differences).
-    #[arg(long, value_name = "KIND")]
-    pub jacobian: Option<String>,
+    /// IK solver [default: dls].
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub solver: Option<SolverArg>,
+    /// Jacobian of the Jacobian solvers: analytic, or fd (finite differences) [default:
+    /// analytic].
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub jacobian: Option<JacobianArg>,
 }
 
 fn numbers<const N: usize>(option: &str, text: &str, values: &str) -> Result<[f32; N], CliError> {
@@ -102,57 +111,48 @@ impl PoseArgs {
                         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
                     (path.display().to_string(), text)
                 };
-                parse_pose(&name, &text)?.to_edits(&name)?
+                PoseEdits::from(parse_pose(&name, &text)?)
             }
-            None => PoseEdits {
-                source_name: "command line".into(),
-                ..Default::default()
-            },
+            None => PoseEdits::new("command line"),
         };
-        let mut cli = PoseEdits {
-            source_name: "command line".into(),
-            ..Default::default()
-        };
+        let mut cli = PoseEdits::new("command line");
         for r in &self.rotate {
             let (joint, values) = joint_and_values("--rotate", r)?;
-            let q = euler_deg(numbers::<3>("--rotate", r, values)?, "XYZ")?;
+            let q = euler_deg(numbers::<3>("--rotate", r, values)?, EulerOrder::XYZ)?;
             cli.joints
                 .push(named(joint, JointOp::Rotate(q), "--rotate", r));
         }
         for r in &self.set_rotation {
             let (joint, values) = joint_and_values("--set-rotation", r)?;
-            let q = Quat::from_array(numbers::<4>("--set-rotation", r, values)?);
-            if q.length_squared() < 1e-12 {
-                return Err(format!("--set-rotation {r}: the quaternion must be non-zero").into());
-            }
-            cli.joints.push(named(
-                joint,
-                JointOp::Set(q.normalize()),
-                "--set-rotation",
-                r,
-            ));
+            let q = quaternion(numbers::<4>("--set-rotation", r, values)?)
+                .map_err(|e| format!("--set-rotation {r}: {e}"))?;
+            cli.joints
+                .push(named(joint, JointOp::Set(q), "--set-rotation", r));
         }
         if let Some(o) = &self.root_offset {
             cli.root_offset = Vec3::from(numbers::<3>("--root-offset", o, o)?);
         }
         if let Some(a) = &self.animation {
-            cli.base = Some((name_or_index(a), self.time.unwrap_or(0.0)));
+            cli.base = Some((NameOrIndex::parse(a), self.time.unwrap_or(0.0)));
         }
-        cli.skin = self.skin.as_deref().map(name_or_index);
+        cli.skin = self.skin.as_deref().map(NameOrIndex::parse);
         if !self.target.is_empty() || self.solver.is_some() || self.jacobian.is_some() {
-            let mut ik = IkSpec {
-                solver: self.solver.clone(),
-                jacobian: self.jacobian.clone(),
+            let mut ik = IkSection {
+                solver: self.solver.map(|s| s.0),
+                jacobian: self.jacobian.map(|j| j.0),
                 ..Default::default()
             };
             for t in &self.target {
                 let (joint, values) = joint_and_values("--target", t)?;
-                ik.targets.push(TargetSpec {
+                ik.targets.push(Named {
                     joint: joint.to_string(),
-                    position: numbers::<3>("--target", t, values)?,
-                    weight: None,
-                    rotation: None,
-                    rotation_weight: None,
+                    location: format!("--target {t}"),
+                    value: NamedTarget {
+                        position: Vec3::from(numbers::<3>("--target", t, values)?),
+                        rotation: None,
+                        weight: IkTarget::DEFAULT_WEIGHT,
+                        rotation_weight: IkTarget::DEFAULT_ROTATION_WEIGHT,
+                    },
                 });
             }
             cli.ik = Some((ik, "command line".into()));
@@ -167,17 +167,14 @@ impl PoseArgs {
             return Ok((Pose::rest(&file.rig.skeleton), None));
         }
         let edits = self.edits()?;
-        edits.apply_with_ik(&file.rig).map_err(|e| {
+        edits.apply_with_ik(&file.rig).map_err(|source| {
             // A pose file error names the pose file; say which model it was applied to.
-            CliError::from(format!("{e} (posing {})", file.path.display()))
+            CliError::from(Posing {
+                model: file.path.clone(),
+                source,
+            })
         })
     }
-}
-
-fn name_or_index(s: &str) -> NameOrIndex {
-    s.parse()
-        .map(NameOrIndex::Index)
-        .unwrap_or_else(|_| NameOrIndex::Name(s.to_string()))
 }
 
 fn named(joint: &str, op: JointOp, option: &str, text: &str) -> NamedOp {

@@ -7,8 +7,8 @@ use clap::Args as ClapArgs;
 
 use super::edits::PoseArgs;
 use super::{warn, CliError};
-use rigpose::gltf_io::load_with;
-use rigpose::inspect::{inspect, Report, BIND_ERROR_FLAG};
+use rigpose::load_with;
+use rigpose::{inspect, InspectReport, BIND_ERROR_FLAG};
 
 /// Arguments of `rigpose inspect`.
 #[derive(Debug, ClapArgs)]
@@ -47,7 +47,7 @@ fn v3(v: [f32; 3]) -> String {
     format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
 }
 
-fn text(name: &str, r: &Report) -> String {
+fn text(name: &str, r: &InspectReport) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(s, "{name}");
@@ -134,7 +134,7 @@ fn text(name: &str, r: &Report) -> String {
                 "bounds {} .. {}, size {:.4}",
                 v3(b.min),
                 v3(b.max),
-                r.height
+                r.size
             );
         }
         None => {

@@ -1,7 +1,7 @@
 //! How commands that read models load them: the `--allow-external` flag.
 
 use clap::Args as ClapArgs;
-use rigpose::gltf_io::LoadOptions;
+use rigpose::LoadOptions;
 
 /// Loading options shared by every command that reads models.
 #[derive(Debug, Clone, ClapArgs)]

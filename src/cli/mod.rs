@@ -12,6 +12,7 @@ macro_rules! out {
     ($($t:tt)*) => { $crate::cli::write_stdout(format_args!($($t)*), false) };
 }
 
+mod args;
 mod bench_ik;
 mod check;
 mod diff;
@@ -56,16 +57,32 @@ enum Command {
     Thumbnails(thumbnails::Args),
 }
 
-/// An error to report on stderr, with the exit code to use.
+/// An error to report on stderr as one line (the error and its causes, `a: b: c`), with the
+/// exit code it ends the process with.
 #[derive(Debug)]
 pub struct CliError {
-    message: String,
+    error: Box<dyn std::error::Error + Send + Sync>,
+    code: u8,
 }
 
-impl<E: std::fmt::Display> From<E> for CliError {
+/// Exit code of an error: bad arguments, input or output.
+pub const EXIT_ERROR: u8 = 2;
+
+impl<E: Into<Box<dyn std::error::Error + Send + Sync>>> From<E> for CliError {
     fn from(e: E) -> Self {
         CliError {
-            message: e.to_string(),
+            error: e.into(),
+            code: EXIT_ERROR,
+        }
+    }
+}
+
+impl CliError {
+    /// `error` ending the process with exit code `code`.
+    pub fn with_code(error: impl Into<Box<dyn std::error::Error + Send + Sync>>, code: u8) -> Self {
+        CliError {
+            error: error.into(),
+            code,
         }
     }
 }
@@ -96,14 +113,29 @@ pub fn warn(message: &str) {
     eprintln!("rigpose: warning: {message}");
 }
 
+/// A clap error as one line: its message up to the usage hint, lines joined.
+fn one_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let message: Vec<&str> = text
+        .lines()
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect();
+    message.join(" ").trim_start_matches("error: ").to_string()
+}
+
 /// Runs the command line and returns the process exit code.
 pub fn run() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
+        Err(e) if e.use_stderr() => {
+            eprintln!("rigpose: error: {}", one_line(&e));
+            return ExitCode::from(EXIT_ERROR);
+        }
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
+            // --help and --version.
             let _ = e.print();
-            return ExitCode::from(code);
+            return ExitCode::SUCCESS;
         }
     };
     let result = match cli.command {
@@ -119,10 +151,9 @@ pub fn run() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            // One line: the library's messages already name the file and the place.
-            let line = e.message.replace('\n', " ");
-            eprintln!("rigpose: error: {line}");
-            ExitCode::from(2)
+            // One line: the library's messages name the file and the place, their causes follow.
+            eprintln!("rigpose: error: {}", rigpose::ErrorChain(&*e.error));
+            ExitCode::from(e.code)
         }
     }
 }

@@ -1,4 +1,4 @@
-//! Joint limits enforced by projection: after every step the local rotation is replaced by the
+//! Joint limits (what they are, when they are valid) enforced by projection: after every step the local rotation is replaced by the
 //! nearest rotation (in the limit's own coordinates) that satisfies the limit.
 //!
 //! Limits are relative to the rest rotation, R_local = R_rest·R_offset, so a limit reads the same
@@ -6,9 +6,89 @@
 //! use the swing–twist decomposition about their axis; Euler boxes clamp each angle (the
 //! decomposition is unique away from the middle angle's ±90°).
 
-use glam::{EulerRot, Quat, Vec3};
+use glam::{Quat, Vec3};
 
-use super::problem::Limit;
+use super::error::LimitProblem;
+use crate::model::rotation::EulerOrder;
+
+/// A joint limit, relative to the joint's rest rotation: R_local = R_rest·R_offset, with
+/// R_offset constrained. Angles in radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointLimit {
+    /// One degree of freedom about `axis` (joint frame), angle in [min, max] radians.
+    Hinge {
+        /// Unit axis in the joint's frame.
+        axis: Vec3,
+        /// Smallest angle, radians.
+        min: f32,
+        /// Largest angle, radians.
+        max: f32,
+    },
+    /// Swing of `axis` within a cone of `max_swing`, twist about `axis` in [twist_min, twist_max].
+    Cone {
+        /// Unit twist axis in the joint's frame (usually the bone direction).
+        axis: Vec3,
+        /// Largest swing angle, radians.
+        max_swing: f32,
+        /// Smallest twist, radians.
+        twist_min: f32,
+        /// Largest twist, radians.
+        twist_max: f32,
+    },
+    /// Euler angles in `order` within a box (radians); an axis with min == max is fixed, so
+    /// two free axes make a universal joint.
+    Euler {
+        /// Composition order (XYZ is Rx·Ry·Rz).
+        order: EulerOrder,
+        /// Smallest angle per axis x, y, z.
+        min: Vec3,
+        /// Largest angle per axis x, y, z.
+        max: Vec3,
+    },
+}
+
+/// How far an axis may be from unit length and still count as a unit axis.
+const UNIT_AXIS_TOLERANCE: f32 = 1e-4;
+
+impl JointLimit {
+    /// Checks that axes are unit vectors and ranges finite and not empty.
+    pub fn validate(&self) -> Result<(), LimitProblem> {
+        let unit = |a: Vec3| a.is_finite() && (a.length() - 1.0).abs() <= UNIT_AXIS_TOLERANCE;
+        let range = |lo: f32, hi: f32| lo.is_finite() && hi.is_finite() && lo <= hi;
+        match *self {
+            JointLimit::Hinge { axis, min, max } => {
+                if !unit(axis) {
+                    return Err(LimitProblem::AxisNotUnit);
+                }
+                if !range(min, max) {
+                    return Err(LimitProblem::EmptyRange);
+                }
+            }
+            JointLimit::Cone {
+                axis,
+                max_swing,
+                twist_min,
+                twist_max,
+            } => {
+                if !unit(axis) {
+                    return Err(LimitProblem::AxisNotUnit);
+                }
+                if !(max_swing.is_finite() && max_swing >= 0.0) {
+                    return Err(LimitProblem::BadCone);
+                }
+                if !range(twist_min, twist_max) {
+                    return Err(LimitProblem::EmptyRange);
+                }
+            }
+            JointLimit::Euler { min, max, .. } => {
+                if !(0..3).all(|k| range(min[k], max[k])) {
+                    return Err(LimitProblem::EmptyRange);
+                }
+            }
+        }
+        Ok(())
+    }
+}
 
 /// Splits `q` into swing·twist with the twist about unit `axis`.
 pub fn swing_twist(q: Quat, axis: Vec3) -> (Quat, Quat) {
@@ -41,44 +121,15 @@ fn wrap(a: f32) -> f32 {
     }
 }
 
-/// The three Euler angles (x, y, z) of `q` in `order`.
-pub fn euler_angles(q: Quat, order: EulerRot) -> Vec3 {
-    let (a, b, c) = q.to_euler(order);
-    let mut out = Vec3::ZERO;
-    for (k, v) in order_axes(order).into_iter().zip([a, b, c]) {
-        out[k] = v;
-    }
-    out
-}
-
-/// The quaternion of Euler angles (x, y, z) in `order`.
-pub fn from_euler_angles(angles: Vec3, order: EulerRot) -> Quat {
-    let [i, j, k] = order_axes(order);
-    Quat::from_euler(order, angles[i], angles[j], angles[k])
-}
-
-/// The axis indices in composition order.
-pub fn order_axes(order: EulerRot) -> [usize; 3] {
-    match order {
-        EulerRot::XYZ => [0, 1, 2],
-        EulerRot::XZY => [0, 2, 1],
-        EulerRot::YXZ => [1, 0, 2],
-        EulerRot::YZX => [1, 2, 0],
-        EulerRot::ZXY => [2, 0, 1],
-        EulerRot::ZYX => [2, 1, 0],
-        _ => [0, 1, 2],
-    }
-}
-
-impl Limit {
+impl JointLimit {
     /// The nearest allowed offset rotation to `offset` (both relative to rest).
     pub fn project(&self, offset: Quat) -> Quat {
         match *self {
-            Limit::Hinge { axis, min, max } => {
+            JointLimit::Hinge { axis, min, max } => {
                 let (_, twist) = swing_twist(offset, axis);
                 Quat::from_axis_angle(axis, twist_angle(twist, axis).clamp(min, max))
             }
-            Limit::Cone {
+            JointLimit::Cone {
                 axis,
                 max_swing,
                 twist_min,
@@ -104,9 +155,8 @@ impl Limit {
                 };
                 swing * twist
             }
-            Limit::Euler { order, min, max } => {
-                let angles = euler_angles(offset, order).clamp(min, max);
-                from_euler_angles(angles, order)
+            JointLimit::Euler { order, min, max } => {
+                order.to_quat(order.angles(offset).clamp(min, max))
             }
         }
     }
@@ -121,24 +171,30 @@ impl Limit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::approx::assert_approx_eq;
 
     #[test]
     fn hinge_keeps_only_the_twist_and_clamps_it() {
-        let l = Limit::Hinge {
+        let l = JointLimit::Hinge {
             axis: Vec3::X,
             min: 0.0,
             max: 1.0,
         };
         let q = Quat::from_rotation_x(1.5) * Quat::from_rotation_y(0.3);
         let p = l.project(q);
-        assert!(p.dot(Quat::from_rotation_x(1.0)).abs() > 1.0 - 1e-6, "{p}");
+        assert_approx_eq(
+            p,
+            Quat::from_rotation_x(1.0),
+            3e-3,
+            "clamped to the hinge's max",
+        );
         let inside = Quat::from_rotation_x(0.4);
-        assert!(l.project(inside).dot(inside).abs() > 1.0 - 1e-6);
+        assert_approx_eq(l.project(inside), inside, 3e-3, "inside the range");
     }
 
     #[test]
     fn cone_limits_swing_and_twist_separately() {
-        let l = Limit::Cone {
+        let l = JointLimit::Cone {
             axis: Vec3::Y,
             max_swing: 0.5,
             twist_min: -0.2,
@@ -147,23 +203,21 @@ mod tests {
         let q = Quat::from_rotation_z(1.2) * Quat::from_rotation_y(0.9);
         let p = l.project(q);
         let (swing, twist) = swing_twist(p, Vec3::Y);
-        assert!((twist_angle(twist, Vec3::Y) - 0.2).abs() < 1e-5);
-        assert!((swing.angle_between(Quat::IDENTITY) - 0.5).abs() < 1e-4);
-        assert!(l.holds(p, 1e-4));
-        assert!(!l.holds(q, 1e-4));
+        assert_approx_eq(twist_angle(twist, Vec3::Y), 0.2, 1e-5, "twist");
+        assert_approx_eq(swing.angle_between(Quat::IDENTITY), 0.5, 1e-4, "swing");
+        assert!(l.holds(p, 1e-4), "{p} is projected, so within the limit");
+        assert!(!l.holds(q, 1e-4), "{q} is outside the limit");
     }
 
     #[test]
     fn euler_boxes_clamp_each_angle() {
-        let l = Limit::Euler {
-            order: EulerRot::XYZ,
+        let l = JointLimit::Euler {
+            order: EulerOrder::XYZ,
             min: Vec3::splat(-0.3),
             max: Vec3::splat(0.3),
         };
-        let q = from_euler_angles(Vec3::new(0.5, -0.1, -0.9), EulerRot::XYZ);
-        let a = euler_angles(l.project(q), EulerRot::XYZ);
+        let q = EulerOrder::XYZ.to_quat(Vec3::new(0.5, -0.1, -0.9));
+        let a = EulerOrder::XYZ.angles(l.project(q));
         assert!((a - Vec3::new(0.3, -0.1, -0.3)).length() < 1e-5, "{a}");
-        let zyx = from_euler_angles(Vec3::new(0.1, 0.2, 0.3), EulerRot::ZYX);
-        assert!((euler_angles(zyx, EulerRot::ZYX) - Vec3::new(0.1, 0.2, 0.3)).length() < 1e-5);
     }
 }

@@ -8,34 +8,24 @@
 use glam::{Quat, Vec3};
 
 use super::problem::IkProblem;
-use super::workspace::world_rotation;
+use super::step::limit_rotation;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rotation::world_rotation;
 use crate::model::skeleton::Skeleton;
 
-/// The end effector of the chain bent at `mid`: the first target at or below it.
-pub fn chain_end(skeleton: &Skeleton, problem: &IkProblem, mid: usize) -> Option<usize> {
-    problem
-        .targets
-        .iter()
-        .map(|t| t.node)
-        .filter(|&n| n != mid && skeleton.is_ancestor_or_self(mid, n))
-        .min_by_key(|&n| skeleton.depth(n))
-}
-
 /// Applies every pole of `problem` to `pose`; `world` is scratch.
-pub fn apply_poles(
+pub(crate) fn apply_poles(
     skeleton: &Skeleton,
     problem: &IkProblem,
     pose: &mut Pose,
     world: &mut WorldTransforms,
 ) {
     for &(mid, pole) in &problem.poles {
-        let (Some(upper), Some(end)) = (skeleton.parent(mid), chain_end(skeleton, problem, mid))
-        else {
+        let (Some(upper), Some(end)) = (skeleton.parent(mid), problem.chain_end(mid)) else {
             continue;
         };
-        if problem.locked[upper] || !problem.movable[upper] {
+        if !problem.is_free(upper) {
             continue;
         }
         forward_kinematics(skeleton, pose, world);
@@ -49,24 +39,31 @@ pub fn apply_poles(
         let qp = skeleton
             .parent(upper)
             .map_or(Quat::IDENTITY, |pp| world_rotation(&world.matrices[pp]));
-        let local = &mut pose.locals[upper].rotation;
-        *local = (qp.inverse() * q * qp * *local).normalize();
-        if let Some(limit) = &problem.limits[upper] {
-            let rest = problem.rest_rotations[upper];
-            *local = rest * limit.project(rest.inverse() * *local);
-        }
+        let local = (qp.inverse() * q * qp * pose.locals[upper].rotation).normalize();
+        pose.locals[upper].rotation = limit_rotation(problem, upper, local).0;
     }
 }
 
-/// The rotation about the axis root→effector that brings `mid` into the plane of `pole`.
-pub fn swivel(root: Vec3, mid: Vec3, end: Vec3, pole: Vec3) -> Quat {
+/// A chain whose middle joint lies closer than this fraction of the upper bone's length to the
+/// root–effector line is straight: it has no bend for the pole to orient (the direction of so
+/// small an offset is rounding noise, and turning it onto the pole could twist the limb by up
+/// to 180°).
+const STRAIGHT: f32 = 1e-3;
+
+/// The rotation about the axis root→effector that brings `mid` into the plane of `pole`; the
+/// identity when the chain is straight or the pole lies on the axis.
+fn swivel(root: Vec3, mid: Vec3, end: Vec3, pole: Vec3) -> Quat {
     let axis = (end - root).normalize_or_zero();
     if axis == Vec3::ZERO {
         return Quat::IDENTITY;
     }
-    let flat = |v: Vec3| (v - axis * v.dot(axis)).normalize_or_zero();
-    let (from, to) = (flat(mid - root), flat(pole - root));
-    if from == Vec3::ZERO || to == Vec3::ZERO {
+    let off_axis = |v: Vec3| v - axis * v.dot(axis);
+    let bend = off_axis(mid - root);
+    if bend.length() <= STRAIGHT * (mid - root).length() {
+        return Quat::IDENTITY;
+    }
+    let (from, to) = (bend.normalize(), off_axis(pole - root).normalize_or_zero());
+    if to == Vec3::ZERO {
         return Quat::IDENTITY;
     }
     let angle = from.cross(to).dot(axis).atan2(from.dot(to));
@@ -87,7 +84,25 @@ mod tests {
         let pole = Vec3::new(0.5, 2.0, 0.0);
         let q = swivel(root, mid, end, pole);
         let m = q * mid;
-        assert!((q * end - end).length() < 1e-6);
-        assert!(m.y > 0.29 && m.z.abs() < 1e-5, "{m}");
+        let moved = (q * end - end).length();
+        assert!(moved < 1e-6, "the end moved by {moved}");
+        assert!(m.y > 0.29 && m.z.abs() < 1e-5, "the middle is at {m}");
+    }
+
+    #[test]
+    fn a_straight_chain_is_not_swivelled_by_rounding_noise() {
+        // The middle joint 3e-5 off the line of a 0.84 m chain: no bend to orient.
+        let (root, end) = (Vec3::ZERO, Vec3::new(0.0, -0.84, 0.0));
+        let mid = Vec3::new(3e-5, -0.42, 0.0);
+        let q = swivel(root, mid, end, Vec3::new(0.0, -0.4, 1.0));
+        assert_eq!(q, Quat::IDENTITY, "swivel {q} of a straight chain");
+        // A real bend is turned toward the pole.
+        let bent = Vec3::new(0.05, -0.42, 0.0);
+        let q = swivel(root, bent, end, Vec3::new(0.0, -0.4, 1.0));
+        let angle = q.to_axis_angle().1;
+        assert!(
+            (angle - std::f32::consts::FRAC_PI_2).abs() < 1e-4,
+            "angle {angle}"
+        );
     }
 }

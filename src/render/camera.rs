@@ -20,7 +20,7 @@ use glam::{Affine3A, Mat3A, Quat, Vec3, Vec4};
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::{CameraProjection, Rig};
 
-use super::RenderError;
+use super::error::RenderError;
 
 /// A preset view direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,6 +40,33 @@ pub enum View {
 }
 
 impl View {
+    /// Every view, in documentation order.
+    pub const ALL: [View; 6] = [
+        View::Front,
+        View::Back,
+        View::Left,
+        View::Right,
+        View::Top,
+        View::ThreeQuarter,
+    ];
+
+    /// The name used on the command line and in manifests, such as `three-quarter`.
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Front => "front",
+            View::Back => "back",
+            View::Left => "left",
+            View::Right => "right",
+            View::Top => "top",
+            View::ThreeQuarter => "three-quarter",
+        }
+    }
+
+    /// Parses a view's name.
+    pub fn from_name(name: &str) -> Option<View> {
+        View::ALL.into_iter().find(|v| v.name() == name)
+    }
+
     /// The view's (yaw, pitch) in degrees: yaw turns the camera from +Z toward +X around +Y,
     /// pitch raises it above the horizon.
     pub fn yaw_pitch_deg(self) -> (f32, f32) {
@@ -82,6 +109,11 @@ pub enum CameraSpec {
     File(usize),
 }
 
+impl Projection {
+    /// The default perspective field of view, degrees.
+    pub const DEFAULT_FOV_DEG: f32 = 30.0;
+}
+
 impl CameraSpec {
     /// An orbit camera from a preset view.
     pub fn view(view: View, projection: Projection) -> CameraSpec {
@@ -93,9 +125,6 @@ impl CameraSpec {
         }
     }
 }
-
-/// The default perspective field of view, degrees.
-pub const DEFAULT_FOV_DEG: f32 = 30.0;
 
 /// The key light's direction toward the light in camera space: above and to the left of the
 /// camera, so forms read without the flatness of a pure headlight.
@@ -343,17 +372,23 @@ mod tests {
     fn front_view_looks_down_minus_z_with_x_to_the_right() {
         let points = box_corners(Vec3::splat(-1.0), Vec3::splat(1.0));
         let c = orbit(0.0, 0.0, Projection::Orthographic, &points, 1.0, 0.0);
-        assert!(ndc(&c, Vec3::new(1.0, 0.0, 0.0)).0 > 0.5);
-        assert!(ndc(&c, Vec3::new(0.0, 1.0, 0.0)).1 > 0.5);
+        let (x, y) = (ndc(&c, Vec3::X), ndc(&c, Vec3::Y));
+        assert!(x.0 > 0.5, "+X is to the right: {x:?}");
+        assert!(y.1 > 0.5, "+Y is up: {y:?}");
         // +Z is toward the camera: closer, so a smaller distance.
-        assert!(c.clip(Vec3::Z).z < c.clip(Vec3::NEG_Z).z);
+        let (near, far) = (c.clip(Vec3::Z).z, c.clip(Vec3::NEG_Z).z);
+        assert!(near < far, "+Z at {near}, -Z at {far}");
         let right = orbit(90.0, 0.0, Projection::Orthographic, &points, 1.0, 0.0);
         assert!(
             right.clip(Vec3::X).z < right.clip(Vec3::NEG_X).z,
             "the right view is on +X"
         );
         let top = orbit(0.0, 90.0, Projection::Orthographic, &points, 1.0, 0.0);
-        assert!(top.clip(Vec3::Y).z < top.clip(Vec3::NEG_Y).z);
+        let (near, far) = (top.clip(Vec3::Y).z, top.clip(Vec3::NEG_Y).z);
+        assert!(
+            near < far,
+            "the top view looks down: +Y at {near}, -Y at {far}"
+        );
         assert!(
             ndc(&top, Vec3::Z).1 < -0.5,
             "the front is at the bottom of the top view"

@@ -11,7 +11,7 @@ use glam::{Vec2, Vec3, Vec4};
 use tiny_skia::{Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
 use super::camera::Camera;
-use super::{Marker, MarkerKind};
+use super::options::{Marker, MarkerKind};
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::{Bounds, Rig};
 
@@ -143,9 +143,14 @@ fn disc(pixmap: &mut Pixmap, at: Vec2, radius: f32, fill: Color, outline: f32) {
     }
 }
 
-/// Overlay line widths and radii for an image: 1 at 512 pixels.
+/// The image side at which overlay lines and dots have their nominal widths.
+const NOMINAL_SIDE: f32 = 512.0;
+/// The smallest overlay scale, so lines stay visible in small thumbnails.
+const MIN_SCALE: f32 = 0.4;
+
+/// Overlay line widths and radii for an image: 1 at [`NOMINAL_SIDE`] pixels.
 fn scale(pixmap: &Pixmap) -> f32 {
-    (pixmap.width().min(pixmap.height()) as f32 / 512.0).max(0.4)
+    (pixmap.width().min(pixmap.height()) as f32 / NOMINAL_SIDE).max(MIN_SCALE)
 }
 
 fn projector<'a>(pixmap: &Pixmap, camera: &'a Camera) -> Projector<'a> {
@@ -293,9 +298,9 @@ mod tests {
         let (lo, hi) = (Vec2::ZERO, Vec2::splat(10.0));
         let (a, b) = clip_to_rect(Vec2::new(-5.0, 5.0), Vec2::new(15.0, 5.0), lo, hi).unwrap();
         assert_eq!((a, b), (Vec2::new(0.0, 5.0), Vec2::new(10.0, 5.0)));
-        assert!(clip_to_rect(Vec2::new(-5.0, -1.0), Vec2::new(15.0, -1.0), lo, hi).is_none());
-        assert!(
-            clip_to_rect(Vec2::new(-1e30, 5.0), Vec2::new(f32::INFINITY, 5.0), lo, hi).is_none()
-        );
+        let outside = clip_to_rect(Vec2::new(-5.0, -1.0), Vec2::new(15.0, -1.0), lo, hi);
+        assert_eq!(outside, None, "a segment below the box");
+        let wild = clip_to_rect(Vec2::new(-1e30, 5.0), Vec2::new(f32::INFINITY, 5.0), lo, hi);
+        assert_eq!(wild, None, "a segment with an infinite end");
     }
 }

@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use crate::humanoid::JointTree;
 use crate::model::fk::forward_kinematics;
-use crate::model::geometry::{character_height, posed_bounds};
+use crate::model::geometry::{character_size, posed_bounds};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 use matching::{match_joints, JointMatching, MatchedBy};
@@ -284,7 +284,7 @@ pub fn diff_rigs(
 fn rest_size(rig: &Rig) -> f32 {
     let mut world = WorldTransforms::new(&rig.skeleton);
     forward_kinematics(&rig.skeleton, &Pose::rest(&rig.skeleton), &mut world);
-    character_height(posed_bounds(rig, &world))
+    character_size(posed_bounds(rig, &world))
 }
 
 /// Parents, rest transforms and inverse bind matrices of matched joints.

@@ -7,11 +7,11 @@ use rayon::prelude::*;
 use super::matching::{match_joints, JointMatching};
 use super::{MeshPair, PoseDisplacement, RegionDisplacement, RigDiffError, RigDiffOptions};
 use crate::humanoid::JointTree;
-use crate::ik::random::SplitMix64;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 use crate::model::skin::{skin_vertices, SkinnedVertices};
+use crate::rng::SplitMix64;
 
 /// Largest rotation of a joint in a random pose, in degrees.
 const RANDOM_POSE_MAX_ANGLE_DEG: f32 = 40.0;

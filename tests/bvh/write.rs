@@ -11,7 +11,7 @@ use std::path::Path;
 
 use glam::{DMat4, DVec3, Quat, Vec3};
 use rigpose::bvh::{self, Bvh, PositionChannels, RotationOrder, WriteOptions, WrittenBvh};
-use rigpose::model::skeleton::RawNode;
+use rigpose::RawNode;
 use rigpose::{forward_kinematics, Pose, Skeleton, Trs, WorldTransforms};
 use serde_json::json;
 
@@ -409,7 +409,7 @@ fn node(rig: &rigpose::Rig, name: &str) -> usize {
 fn humanoid_poses_export_and_read_back_in_ours_and_blender() {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/models/humanoid_basic.glb");
-    let file = rigpose::gltf_io::load(&path).unwrap();
+    let file = rigpose::load(&path).unwrap();
     let rig = &file.rig;
     let deg = f32::to_radians;
     let edits: [&[(&str, Quat)]; 2] = [
@@ -450,7 +450,7 @@ fn humanoid_poses_export_and_read_back_in_ours_and_blender() {
 fn an_fbx_conversion_with_two_roots_under_a_scaled_armature_exports_its_clip() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/models/animation_with_skeleton.glb");
-    let file = rigpose::gltf_io::load(&path).unwrap();
+    let file = rigpose::load(&path).unwrap();
     let rig = &file.rig;
     let clip = &rig.animations[0];
     let frames = 8;

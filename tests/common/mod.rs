@@ -4,6 +4,10 @@
 
 use std::path::PathBuf;
 
+pub mod approx;
+#[allow(unused_imports)]
+pub use approx::assert_approx_eq;
+
 use base64::Engine as _;
 use serde_json::{json, Value};
 
@@ -134,9 +138,40 @@ pub fn write_gltf(doc: &Value) -> (tempfile::TempDir, PathBuf) {
     (dir, path)
 }
 
-/// Asserts two floats vectors agree within `tol`, printing the first difference.
+/// A square facing +Z with UVs and a base colour texture whose image is `image` (a member
+/// object such as `{"uri": "default.bmp"}`).
+pub fn textured_square(image: Value) -> Value {
+    let mut b = Builder::default();
+    let pos = b.floats(
+        "VEC3",
+        &[
+            -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
+        ],
+    );
+    let uv = b.floats("VEC2", &[0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    let indices = b.ints("SCALAR", U16, &[0, 1, 2, 0, 2, 3], false);
+    b.document(json!({
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos, "TEXCOORD_0": uv}, "indices": indices, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.2, 0.2, 1.0], "baseColorTexture": {"index": 0}}}],
+        "textures": [{"source": 0}],
+        "images": [image],
+    }))
+}
+
+/// `a` zipped with `b` after asserting that they have the same length: a plain zip stops at
+/// the shorter and would compare nothing of the rest.
 #[track_caller]
-pub fn assert_close(a: glam::Vec3, b: glam::Vec3, tol: f32, what: &str) {
-    let d = (a - b).length();
-    assert!(d <= tol, "{what}: {a} vs {b} differ by {d} > {tol}");
+pub fn zip_exact<A, B>(a: A, b: B, what: &str) -> std::iter::Zip<A::IntoIter, B::IntoIter>
+where
+    A: IntoIterator,
+    B: IntoIterator,
+    A::IntoIter: ExactSizeIterator,
+    B::IntoIter: ExactSizeIterator,
+{
+    let (a, b) = (a.into_iter(), b.into_iter());
+    assert_eq!(a.len(), b.len(), "{what}: the lists differ in length");
+    a.zip(b)
 }

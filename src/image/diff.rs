@@ -18,16 +18,22 @@ const MAX_YIQ_DELTA: f64 = 35215.0;
 /// Comparison settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiffOptions {
-    /// Matching threshold in [0, 1]; smaller is stricter. Default 0.1 (pixelmatch's).
+    /// Matching threshold in [0, 1]; smaller is stricter. Default
+    /// [`DiffOptions::DEFAULT_THRESHOLD`].
     pub threshold: f64,
-    /// Count anti-aliased pixels as differences.
+    /// Count anti-aliased pixels as differences. Default off.
     pub include_aa: bool,
+}
+
+impl DiffOptions {
+    /// 0.1, pixelmatch's default.
+    pub const DEFAULT_THRESHOLD: f64 = 0.1;
 }
 
 impl Default for DiffOptions {
     fn default() -> Self {
         DiffOptions {
-            threshold: 0.1,
+            threshold: Self::DEFAULT_THRESHOLD,
             include_aa: false,
         }
     }
@@ -52,7 +58,7 @@ pub struct DiffStats {
 
 /// RGBA8 pixels, row-major.
 #[derive(Debug, Clone, Copy)]
-pub struct Image<'a> {
+pub struct ImageView<'a> {
     /// Width in pixels.
     pub width: u32,
     /// Height in pixels.
@@ -130,7 +136,7 @@ fn neighbourhood(x: u32, y: u32, w: u32, h: u32) -> (u32, u32, u32, u32) {
 }
 
 /// Whether (x1, y1) has more than two identical neighbours.
-fn has_many_siblings(img: &Image, x1: u32, y1: u32) -> bool {
+fn has_many_siblings(img: &ImageView, x1: u32, y1: u32) -> bool {
     let (w, h) = (img.width, img.height);
     let (x0, y0, x2, y2) = neighbourhood(x1, y1, w, h);
     let me = pixel(img.rgba, ((y1 * w + x1) * 4) as usize);
@@ -152,7 +158,7 @@ fn has_many_siblings(img: &Image, x1: u32, y1: u32) -> bool {
 }
 
 /// pixelmatch's anti-aliasing test for pixel (x1, y1) of `img` against `other`.
-fn antialiased(img: &Image, x1: u32, y1: u32, other: &Image) -> bool {
+fn antialiased(img: &ImageView, x1: u32, y1: u32, other: &ImageView) -> bool {
     let (w, h) = (img.width, img.height);
     let (x0, y0, x2, y2) = neighbourhood(x1, y1, w, h);
     let me = pixel(img.rgba, ((y1 * w + x1) * 4) as usize);
@@ -201,17 +207,14 @@ fn gray(p: [u8; 4]) -> [u8; 4] {
 /// anti-aliasing, grey copy of `expected` elsewhere) into `output` when given.
 ///
 /// Panics if the sizes differ or a buffer is not `width · height · 4` long (check first with
-/// [`same_size`]).
+/// [`ImageView::same_size`]).
 pub fn diff(
-    expected: &Image,
-    actual: &Image,
+    expected: &ImageView,
+    actual: &ImageView,
     options: &DiffOptions,
     output: Option<&mut [u8]>,
 ) -> DiffStats {
-    assert!(
-        same_size(expected, actual),
-        "images must have the same size"
-    );
+    assert!(expected.same_size(actual), "images must have the same size");
     let (w, h) = (expected.width, expected.height);
     let row_bytes = (w * 4) as usize;
     let max_delta = MAX_YIQ_DELTA * options.threshold * options.threshold;
@@ -275,15 +278,18 @@ pub fn diff(
     }
 }
 
-/// Whether two images have the same dimensions and well-formed buffers.
-pub fn same_size(a: &Image, b: &Image) -> bool {
-    let len = |i: &Image| i.width as usize * i.height as usize * 4;
-    a.width == b.width
-        && a.height == b.height
-        && a.rgba.len() == len(a)
-        && b.rgba.len() == len(b)
-        && a.width > 0
-        && a.height > 0
+impl ImageView<'_> {
+    /// Whether `self` and `other` have the same non-zero dimensions and buffers of
+    /// `width · height · 4` bytes: what [`diff`] needs.
+    pub fn same_size(&self, other: &ImageView) -> bool {
+        let len = |i: &ImageView| i.width as usize * i.height as usize * 4;
+        self.width == other.width
+            && self.height == other.height
+            && self.rgba.len() == len(self)
+            && other.rgba.len() == len(other)
+            && self.width > 0
+            && self.height > 0
+    }
 }
 
 /// When two images count as matching.
@@ -291,13 +297,38 @@ pub fn same_size(a: &Image, b: &Image) -> bool {
 pub struct Tolerance {
     /// The per-pixel comparison.
     pub options: DiffOptions,
-    /// Most differing pixels allowed (default 0).
+    /// Most differing pixels allowed. Default 0.
     pub max_diff_pixels: u64,
-    /// Most differing pixels allowed, in percent of the image (default: no limit).
+    /// Most differing pixels allowed, in percent of the image (finite, ≥ 0). Default: none.
     pub max_diff_percent: Option<f64>,
 }
 
+/// A tolerance that cannot be used.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ToleranceError {
+    /// The threshold is outside [0, 1] (or NaN).
+    #[error("threshold {0} must be between 0 and 1")]
+    Threshold(f64),
+    /// The percentage is negative or not finite.
+    #[error("max_diff_percent {0} must be a finite number >= 0")]
+    Percent(f64),
+}
+
 impl Tolerance {
+    /// Checks the threshold and the percentage.
+    pub fn validate(&self) -> Result<(), ToleranceError> {
+        let t = self.options.threshold;
+        if !(0.0..=1.0).contains(&t) {
+            return Err(ToleranceError::Threshold(t));
+        }
+        if let Some(p) = self.max_diff_percent {
+            if !(p.is_finite() && p >= 0.0) {
+                return Err(ToleranceError::Percent(p));
+            }
+        }
+        Ok(())
+    }
+
     /// Whether `stats` are within this tolerance.
     pub fn accepts(&self, stats: &DiffStats) -> bool {
         stats.diff_pixels <= self.max_diff_pixels
@@ -319,6 +350,14 @@ mod tests {
             .collect()
     }
 
+    fn view(w: u32, h: u32, rgba: &[u8]) -> ImageView<'_> {
+        ImageView {
+            width: w,
+            height: h,
+            rgba,
+        }
+    }
+
     fn set(img: &mut [u8], w: u32, x: u32, y: u32, c: [u8; 4]) {
         let i = ((y * w + x) * 4) as usize;
         img[i..i + 4].copy_from_slice(&c);
@@ -334,18 +373,7 @@ mod tests {
                 set(&mut b, w, x, y, [0, 0, 0, 255]);
             }
         }
-        let (ia, ib) = (
-            Image {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            Image {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
-        );
+        let (ia, ib) = (view(w, h, &a), view(w, h, &b));
         let mut out = vec![0; a.len()];
         let s = diff(&ia, &ib, &DiffOptions::default(), Some(&mut out));
         assert_eq!(s.diff_pixels, 28);
@@ -355,12 +383,12 @@ mod tests {
         assert_eq!(&out[((6 * w + 12) * 4) as usize..][..4], &[255, 0, 0, 255]);
         // Unchanged white becomes pixelmatch's faded grey: blend(255, 0.1) = 255.
         assert_eq!(&out[..4], &[255, 255, 255, 255]);
-        assert!(!Tolerance::default().accepts(&s));
-        assert!(Tolerance {
+        assert!(!Tolerance::default().accepts(&s), "{s:?}");
+        let allowing = Tolerance {
             max_diff_pixels: 28,
             ..Default::default()
-        }
-        .accepts(&s));
+        };
+        assert!(allowing.accepts(&s), "{s:?}");
     }
 
     #[test]
@@ -369,39 +397,18 @@ mod tests {
         let a = canvas(w, h, [100, 120, 140, 255]);
         let b = canvas(w, h, [103, 121, 140, 255]);
         let s = diff(
-            &Image {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            &Image {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
+            &view(w, h, &a),
+            &view(w, h, &b),
             &DiffOptions::default(),
             None,
         );
         assert_eq!(s.diff_pixels, 0);
-        assert!(s.max_delta > 0.0 && s.max_delta < 0.1);
+        assert!(s.max_delta > 0.0 && s.max_delta < 0.1, "{}", s.max_delta);
         let strict = DiffOptions {
             threshold: 0.005,
             ..Default::default()
         };
-        let s = diff(
-            &Image {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            &Image {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
-            &strict,
-            None,
-        );
+        let s = diff(&view(w, h, &a), &view(w, h, &b), &strict, None);
         assert_eq!(s.diff_pixels, 64);
     }
 
@@ -411,16 +418,8 @@ mod tests {
         let a = canvas(w, h, [0, 0, 0, 0]);
         let b = canvas(w, h, [255, 255, 255, 255]);
         let s = diff(
-            &Image {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            &Image {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
+            &view(w, h, &a),
+            &view(w, h, &b),
             &DiffOptions::default(),
             None,
         );
@@ -449,18 +448,7 @@ mod tests {
             img
         };
         let (a, b) = (edge(0), edge(1));
-        let (ia, ib) = (
-            Image {
-                width: w,
-                height: h,
-                rgba: &a,
-            },
-            Image {
-                width: w,
-                height: h,
-                rgba: &b,
-            },
-        );
+        let (ia, ib) = (view(w, h, &a), view(w, h, &b));
         let s = diff(&ia, &ib, &DiffOptions::default(), None);
         assert_eq!(s.diff_pixels + s.aa_pixels, 2 * h as u64);
         assert!(s.aa_pixels > 0, "{s:?}");
