@@ -56,7 +56,7 @@ pub fn detect_contacts(
     frame_time: f32,
 ) -> Vec<Contact> {
     let n = points.len();
-    if !(size > 0.0 && size.is_finite()) || !(frame_time > 0.0 && frame_time.is_finite()) {
+    if !(size > 0.0 && size.is_finite() && frame_time > 0.0 && frame_time.is_finite()) {
         return Vec::new();
     }
     let min_frames = ((MIN_SECONDS / frame_time).ceil() as usize).max(3);

@@ -299,7 +299,7 @@ fn check_usable(b: &Bvh) -> Result<(), String> {
     let poses: Vec<_> = (0..b.frame_count().min(4))
         .map(|f| b.pose(&s, f).map_err(|e| e.to_string()))
         .collect::<Result<_, _>>()?;
-    let positions = if b.channel_count() % 2 == 0 {
+    let positions = if b.channel_count().is_multiple_of(2) {
         PositionChannels::Roots
     } else {
         PositionChannels::All

@@ -49,7 +49,7 @@ pub const U32: u32 = 5125;
 
 impl Builder {
     fn push_bytes(&mut self, bytes: &[u8]) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
