@@ -7,7 +7,7 @@
 //! `GetAttributeDataArrayForAllPoints` does (Draco's `ConvertValue`), in Draco's point order,
 //! which is the order the glTF accessors describe.
 
-use super::CodecError;
+use super::error::CodecError;
 use draco_core::{
     DataType, DecodeLimits, DecoderBuffer, Mesh, MeshDecoder, PointAttribute, PointIndex,
 };

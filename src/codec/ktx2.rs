@@ -5,7 +5,7 @@
 //! face, no array layers, no depth, supercompression 0, 1 or 2. Mip level 0 is returned, rows
 //! top to bottom (the extension requires `KTXorientation` "rd" or none).
 
-use super::{check_pixels, CodecError, Rgba8Image};
+use super::error::{check_pixels, CodecError, Rgba8Image};
 use basisu::{DecodeFlags, TargetFormat, Transcoder};
 
 const KTX2_MAGIC: [u8; 12] = [

@@ -2,7 +2,7 @@
 //! its `count · byteStride` uncompressed bytes, through meshoptimizer's own decoder (the `meshopt`
 //! crate's FFI) and its in-place filters.
 
-use super::CodecError;
+use super::error::CodecError;
 use std::os::raw::c_void;
 
 /// The extension's `mode`: which of meshoptimizer's codecs made the stream.

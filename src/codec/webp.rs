@@ -2,7 +2,7 @@
 //! by the `image` crate's WebP decoder (`image-webp`, pure Rust). An animated WebP gives its
 //! first frame.
 
-use super::{check_pixels, CodecError, Rgba8Image};
+use super::error::{check_pixels, CodecError, Rgba8Image};
 use image::ImageDecoder;
 use std::io::Cursor;
 

@@ -5,7 +5,9 @@ use glam::{Affine3A, Quat, Vec3};
 use rayon::prelude::*;
 
 use super::matching::{match_joints, JointMatching};
-use super::{MeshPair, PoseDisplacement, RegionDisplacement, RigDiffError, RigDiffOptions};
+use super::meshes::MeshPair;
+use super::options::{rest_size, RigDiffError, RigDiffOptions};
+use super::report::{PoseDisplacement, RegionDisplacement};
 use crate::humanoid::JointTree;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
@@ -49,7 +51,7 @@ pub fn random_pose_pairs(
         JointTree::from_skin(a, options.skin_a),
         JointTree::from_skin(b, options.skin_b),
     );
-    let matching = match_joints(&ta, &tb, super::rest_size(a), options.match_tolerance);
+    let matching = match_joints(&ta, &tb, rest_size(a), options.match_tolerance);
     let mut rng = SplitMix64::new(seed);
     Ok((0..count)
         .map(|k| {

@@ -5,7 +5,9 @@ use std::path::Path;
 
 use glam::{Affine3A, Vec3};
 
+use super::matching::MatchedBy;
 use super::*;
+use crate::model::pose::Pose;
 use crate::model::skeleton::{RawNode, Skeleton};
 
 fn load(name: &str) -> Rig {

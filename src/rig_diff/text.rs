@@ -4,7 +4,7 @@
 use std::fmt::Write;
 
 use super::matching::MatchedBy;
-use super::RigDiff;
+use super::report::RigDiff;
 
 /// At most this many entries are listed per section; the count says how many there are.
 const LISTED_PER_SECTION: usize = 20;

@@ -4,7 +4,7 @@
 //! whose target has no `node` (`KHR_animation_pointer` says what they animate) and paths that
 //! extensions define. They stay in the file byte for byte; the loader says so once.
 
-use super::Importer;
+use super::importer::Importer;
 use crate::gltf_io::accessor;
 use crate::gltf_io::error::GltfError;
 use crate::model::animation::{Animation, Channel, Interpolation, Property};

@@ -1,6 +1,6 @@
 //! Cameras and the first node (in file order) that places each one.
 
-use super::Importer;
+use super::importer::Importer;
 use crate::model::rig::{CameraInfo, CameraProjection};
 use crate::model::skeleton::Skeleton;
 

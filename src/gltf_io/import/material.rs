@@ -10,7 +10,7 @@
 
 use glam::Vec4;
 
-use super::Importer;
+use super::importer::Importer;
 use crate::gltf_io::document;
 use crate::gltf_io::error::GltfError;
 use crate::gltf_io::extensions::texture_images;

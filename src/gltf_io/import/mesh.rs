@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::Importer;
+use super::importer::Importer;
 use crate::gltf_io::accessor::{self, DataType, Dimensions};
 use crate::gltf_io::document;
 use crate::gltf_io::error::GltfError;

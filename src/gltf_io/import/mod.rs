@@ -14,6 +14,7 @@
 
 mod animation;
 mod camera;
+mod importer;
 mod material;
 mod mesh;
 mod skeleton;
@@ -30,6 +31,7 @@ use super::uri;
 use super::validate::validate;
 use crate::model::mesh::Mesh;
 use crate::model::rig::Rig;
+use importer::Importer;
 
 /// A glTF file loaded for posing: the rig plus what a lossless writer needs.
 #[derive(Debug)]
@@ -142,56 +144,5 @@ impl GltfFile {
             store: &self.store,
             allow_external: self.options.allow_external,
         }
-    }
-}
-
-/// The state of one import: where the bytes are, and the warnings so far.
-pub(crate) struct Importer<'a> {
-    pub data: Data<'a>,
-    pub warnings: Vec<String>,
-}
-
-impl Importer<'_> {
-    fn err(&self, path: impl Into<String>, problem: impl Into<String>) -> GltfError {
-        GltfError::at(self.data.file, path, problem)
-    }
-
-    fn warn(&mut self, path: &str, problem: impl std::fmt::Display) {
-        self.warnings
-            .push(format!("{}: {path}: {problem}", self.data.file.display()));
-    }
-
-    fn root(&self) -> &Root {
-        self.data.root
-    }
-
-    fn import(&mut self, geometry: Geometry) -> Result<Rig, GltfError> {
-        let skeleton = self.skeleton()?;
-        let skins = self.skins(&skeleton)?;
-        let images = self.images()?;
-        let materials = self.materials();
-        let mut meshes = Vec::with_capacity(self.root().meshes.len());
-        for index in 0..self.root().meshes.len() {
-            meshes.push(match geometry {
-                Geometry::Decode => self.mesh(index)?,
-                Geometry::Skip => Mesh {
-                    name: self.root().meshes[index].name.clone().unwrap_or_default(),
-                    primitives: Vec::new(),
-                },
-            });
-        }
-        let instances = self.instances(&skeleton, &skins, &mut meshes)?;
-        let animations = self.animations(&skeleton)?;
-        let cameras = self.cameras(&skeleton);
-        Ok(Rig {
-            skeleton,
-            skins,
-            meshes,
-            instances,
-            materials,
-            images,
-            animations,
-            cameras,
-        })
     }
 }

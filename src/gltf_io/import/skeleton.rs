@@ -3,7 +3,7 @@
 
 use glam::{Affine3A, Mat4, Quat, Vec3};
 
-use super::Importer;
+use super::importer::Importer;
 use crate::gltf_io::error::GltfError;
 use crate::model::skeleton::{BuildError, RawNode, Skeleton};
 use crate::model::transform::Trs;

@@ -4,7 +4,7 @@
 
 use glam::{Affine3A, Mat4, Vec4};
 
-use super::Importer;
+use super::importer::Importer;
 use crate::gltf_io::accessor::{self, DataType, Dimensions};
 use crate::gltf_io::error::GltfError;
 use crate::model::skeleton::Skeleton;

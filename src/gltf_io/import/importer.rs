@@ -1,0 +1,60 @@
+//! The state of one import (where the bytes are, the warnings so far) and the order in which a
+//! rig is built from it. Each part of the rig is built by the file named after it.
+
+use super::super::document::Root;
+use super::super::error::GltfError;
+use super::super::options::Geometry;
+use super::super::resources::Data;
+use crate::model::mesh::Mesh;
+use crate::model::rig::Rig;
+
+/// The state of one import: where the bytes are, and the warnings so far.
+pub(crate) struct Importer<'a> {
+    pub data: Data<'a>,
+    pub warnings: Vec<String>,
+}
+
+impl Importer<'_> {
+    pub(super) fn err(&self, path: impl Into<String>, problem: impl Into<String>) -> GltfError {
+        GltfError::at(self.data.file, path, problem)
+    }
+
+    pub(super) fn warn(&mut self, path: &str, problem: impl std::fmt::Display) {
+        self.warnings
+            .push(format!("{}: {path}: {problem}", self.data.file.display()));
+    }
+
+    pub(super) fn root(&self) -> &Root {
+        self.data.root
+    }
+
+    pub(super) fn import(&mut self, geometry: Geometry) -> Result<Rig, GltfError> {
+        let skeleton = self.skeleton()?;
+        let skins = self.skins(&skeleton)?;
+        let images = self.images()?;
+        let materials = self.materials();
+        let mut meshes = Vec::with_capacity(self.root().meshes.len());
+        for index in 0..self.root().meshes.len() {
+            meshes.push(match geometry {
+                Geometry::Decode => self.mesh(index)?,
+                Geometry::Skip => Mesh {
+                    name: self.root().meshes[index].name.clone().unwrap_or_default(),
+                    primitives: Vec::new(),
+                },
+            });
+        }
+        let instances = self.instances(&skeleton, &skins, &mut meshes)?;
+        let animations = self.animations(&skeleton)?;
+        let cameras = self.cameras(&skeleton);
+        Ok(Rig {
+            skeleton,
+            skins,
+            meshes,
+            instances,
+            materials,
+            images,
+            animations,
+            cameras,
+        })
+    }
+}
