@@ -7,6 +7,7 @@
 //! BIN chunk and changes only that buffer's `uri`. `--bake` appends the skinned geometry as new
 //! accessors and meshes and points the skinned nodes at them.
 
+mod append;
 mod bake;
 mod buffers;
 mod resources;
@@ -22,6 +23,7 @@ use super::import::GltfFile;
 use super::json_edit::{self, Edits};
 use crate::atomic::{same_file, write_atomically};
 use crate::model::pose::Pose;
+use append::Appender;
 use bake::bake_into;
 use buffers::{declared_length, pack_buffers_for_glb, PackedBuffers};
 use resources::copy_resources;
@@ -147,18 +149,11 @@ pub fn posed_bytes(
             "baking needs the mesh geometry, which this file was loaded without (Geometry::Skip)",
         ));
     }
+    let mut appended = Appender::new(&root, kind, &mut bin);
     if bake {
-        summary.baked_instances = bake_into(
-            file,
-            pose,
-            text,
-            &root,
-            &mut edits,
-            kind,
-            &mut bin,
-            packed.is_none(),
-        )?;
+        summary.baked_instances = bake_into(file, pose, text, &root, &mut edits, &mut appended)?;
     }
+    appended.finish(text, &root, &mut edits, &mut bin, packed.is_none());
     if let (Some(p), Some(buffers)) = (packed, root.member("buffers")) {
         let len = bin.as_ref().map_or(0, Vec::len);
         edits.replace(&buffers.value, p.render(text, len));
