@@ -77,9 +77,10 @@ pub use model::transform::Trs;
 
 // glTF in and out.
 pub use gltf_io::{
-    kind_for_path, load, load_bytes, load_bytes_with, load_with, posed_bytes, write_glb,
-    write_posed, Container, ContainerKind, Geometry, GltfError, GltfFile, LoadOptions, Location,
-    WriteOptions, WriteSummary,
+    kind_for_path, load, load_bytes, load_bytes_with, load_with, posed_bytes,
+    posed_bytes_with_clips, write_glb, write_posed, write_posed_with_clips, Container,
+    ContainerKind, Geometry, GltfError, GltfFile, LoadOptions, Location, WriteOptions,
+    WriteSummary,
 };
 
 // Pose files and posing.
@@ -88,8 +89,8 @@ pub use pose_file::{
     NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
 };
 pub use posing::{
-    find_joint, ik_report, IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError,
-    TargetReport,
+    closest as closest_names, find_joint, ik_report, IkOutcome, IkReport, JointLookupError,
+    NamedOp, PoseEdits, PosingError, TargetReport,
 };
 
 // Inverse kinematics.
@@ -124,7 +125,10 @@ pub use image::io::{ImageError, Rgba};
 pub use testing::assert_golden;
 
 // Motion between characters, and rig versions compared.
+pub use retarget::clip::{clip_from_poses, retarget_times, sample_times};
 pub use retarget::contacts::{detect_contacts, Contact};
+pub use retarget::hold::{hold_feet, ContactReport, HeldContact};
+pub use retarget::motion::{Motion, MotionFrames};
 pub use retarget::{detect_map, Character, RetargetError, RetargetScratch, Retargeter};
 pub use rig_diff::matching::MatchedBy;
 pub use rig_diff::{

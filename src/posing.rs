@@ -240,7 +240,9 @@ pub fn find_joint(rig: &Rig, skin: usize, name: &str) -> Result<usize, JointLook
 }
 
 /// The `n` candidates nearest to `name` by edit distance (case-insensitive).
-pub(crate) fn closest<'a>(name: &str, candidates: &[&'a str], n: usize) -> Vec<&'a str> {
+/// The `n` names of `candidates` closest to `name` (case-insensitive edit distance), for
+/// "did you mean" hints.
+pub fn closest<'a>(name: &str, candidates: &[&'a str], n: usize) -> Vec<&'a str> {
     let name = name.to_lowercase();
     let mut scored: Vec<(usize, &str)> = candidates
         .iter()
@@ -333,7 +335,6 @@ impl PoseEdits {
 
     /// Builds the pose these edits describe on `rig` (IK not run).
     pub fn apply(&self, rig: &Rig) -> Result<Pose, PosingError> {
-        let skin_index = self.skin_index(rig)?;
         let mut pose = Pose::rest(&rig.skeleton);
         if let Some((anim, time)) = &self.base {
             if !time.is_finite() {
@@ -358,6 +359,13 @@ impl PoseEdits {
                     time: *time,
                 })?;
         }
+        self.apply_on(rig, pose)
+    }
+
+    /// Applies these edits' joint and root edits to `pose` (a retargeted pose, say) instead of
+    /// the rest pose or the animation base, which must then not be set.
+    pub fn apply_on(&self, rig: &Rig, mut pose: Pose) -> Result<Pose, PosingError> {
+        let skin_index = self.skin_index(rig)?;
         for op in &self.joints {
             let node =
                 find_joint(rig, skin_index, &op.joint).map_err(|error| PosingError::Joint {
@@ -401,7 +409,25 @@ impl PoseEdits {
 
     /// Builds the pose on `rig` and then runs the IK section, if any.
     pub fn apply_with_ik(&self, rig: &Rig) -> Result<(Pose, Option<IkOutcome>), PosingError> {
-        let mut pose = self.apply(rig)?;
+        let pose = self.apply(rig)?;
+        self.solve_ik_on(rig, pose)
+    }
+
+    /// [`PoseEdits::apply_on`], then the IK section, if any.
+    pub fn apply_with_ik_on(
+        &self,
+        rig: &Rig,
+        pose: Pose,
+    ) -> Result<(Pose, Option<IkOutcome>), PosingError> {
+        let pose = self.apply_on(rig, pose)?;
+        self.solve_ik_on(rig, pose)
+    }
+
+    fn solve_ik_on(
+        &self,
+        rig: &Rig,
+        mut pose: Pose,
+    ) -> Result<(Pose, Option<IkOutcome>), PosingError> {
         let Some((section, source)) = &self.ik else {
             return Ok((pose, None));
         };

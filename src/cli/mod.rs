@@ -19,8 +19,10 @@ mod diff;
 mod edits;
 mod inspect;
 mod load;
+mod motion;
 mod pose;
 mod render;
+mod retarget;
 mod sample;
 mod thumbnails;
 
@@ -55,6 +57,8 @@ enum Command {
     Render(render::Args),
     /// Render PNG thumbnails of every model in some folders, in parallel.
     Thumbnails(thumbnails::Args),
+    /// Write a BVH take's or another rig's motion as a new animation on a model.
+    Retarget(retarget::Args),
 }
 
 /// An error to report on stderr as one line (the error and its causes, `a: b: c`), with the
@@ -147,6 +151,7 @@ pub fn run() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::Render(args) => render::run(args),
         Command::Thumbnails(args) => thumbnails::run(args),
+        Command::Retarget(args) => retarget::run(args),
     };
     match result {
         Ok(code) => code,

@@ -30,4 +30,7 @@ pub use error::{GltfError, Location};
 pub use import::{load, load_bytes, load_bytes_with, load_with, GltfFile};
 pub use options::{Geometry, LoadOptions};
 pub(crate) use uri::read_image_file;
-pub use write::{kind_for_path, posed_bytes, write_posed, WriteOptions, WriteSummary};
+pub use write::{
+    kind_for_path, posed_bytes, posed_bytes_with_clips, write_posed, write_posed_with_clips,
+    WriteOptions, WriteSummary,
+};

@@ -25,7 +25,10 @@
 //! are approximate. Bones that have no mapped child (hands without fingers, the head) get no
 //! rest alignment, only the carried motion. Fingers are retargeted when both sides map them.
 
+pub mod clip;
 pub mod contacts;
+pub mod hold;
+pub mod motion;
 
 use glam::{Mat3, Quat, Vec3};
 

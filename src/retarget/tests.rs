@@ -311,3 +311,74 @@ fn cmu_mocap_drives_the_rigify_export_within_three_degrees() {
     }
     assert!(worst < 3.0, "worst limb direction error {worst}°");
 }
+
+#[test]
+fn a_retargeted_clip_samples_back_to_its_poses_and_holds_planted_feet() {
+    use super::clip::{clip_from_poses, retarget_times, sample_times};
+    use super::hold::hold_feet;
+    use super::motion::{Motion, MotionFrames};
+    let rig = sample();
+    let s = &rig.skeleton;
+    let map = detect_map(s, &rig.skins[0].joints);
+    let bvh = crate::bvh::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh"),
+    )
+    .unwrap();
+    let bs = bvh.to_skeleton();
+    let bmap = detect_map(&bs.skeleton, &bs.joint_nodes);
+    let source = Motion {
+        skeleton: &bs.skeleton,
+        map: &bmap,
+        frames: MotionFrames::Bvh(&bvh, &bs),
+    };
+    let r = Retargeter::new(
+        Character {
+            skeleton: &bs.skeleton,
+            map: &bmap,
+        },
+        Character {
+            skeleton: s,
+            map: &map,
+        },
+    )
+    .unwrap();
+    // Two seconds at 60 fps.
+    let times = sample_times(&source, Some((0.0, 2.0)), Some(60.0));
+    assert_eq!(times.len(), 121);
+    let mut poses = retarget_times(&r, &source, s, &times).unwrap();
+    let report = hold_feet(
+        &r,
+        &source,
+        &rig,
+        0,
+        &map,
+        &times,
+        &mut poses,
+        &crate::ik::IkParams::default(),
+    )
+    .unwrap();
+    assert!(
+        !report.contacts.is_empty(),
+        "the first seconds of 01_01 stand still"
+    );
+    assert!(report.worst_drift_after < 0.01, "{report:?}");
+    assert!(
+        report.worst_drift_after <= report.worst_drift_before + 1e-6,
+        "{report:?}"
+    );
+    let clip = clip_from_poses("retargeted", s, map.get(HumanBone::Hips), &times, &poses);
+    let mut sampled = Pose::rest(s);
+    let mut compared = 0;
+    for (k, &t) in times.iter().enumerate().step_by(7) {
+        clip.sample_into(t - times[0], &mut sampled).unwrap();
+        let (wa, wb) = (world(s, &poses[k]), world(s, &sampled));
+        for n in 0..s.len() {
+            let d = (Vec3::from(wa.matrices[n].translation)
+                - Vec3::from(wb.matrices[n].translation))
+            .length();
+            assert!(d < 1e-5, "{} at {t}: {d}", s.name(n));
+            compared += 1;
+        }
+    }
+    assert!(compared > 400);
+}

@@ -7,6 +7,7 @@
 //! BIN chunk and changes only that buffer's `uri`. `--bake` appends the skinned geometry as new
 //! accessors and meshes and points the skinned nodes at them.
 
+mod animation;
 mod append;
 mod bake;
 mod buffers;
@@ -22,7 +23,9 @@ use super::error::GltfError;
 use super::import::GltfFile;
 use super::json_edit::{self, Edits};
 use crate::atomic::{same_file, write_atomically};
+use crate::model::animation::Animation;
 use crate::model::pose::Pose;
+use animation::append_clip;
 use append::Appender;
 use bake::bake_into;
 use buffers::{declared_length, pack_buffers_for_glb, PackedBuffers};
@@ -67,6 +70,47 @@ pub fn write_posed(
     output: &Path,
     options: WriteOptions,
 ) -> Result<WriteSummary, GltfError> {
+    let kind = output_kind(file, output, options)?;
+    let (bytes, mut summary) = posed_bytes(file, pose, kind, options.bake)?;
+    summary.copied_resources =
+        copy_resources(file, output, kind, options.force, &mut summary.warnings)?;
+    write_atomically(output, &bytes).map_err(|e| GltfError::io(output, "cannot write", e))?;
+    Ok(summary)
+}
+
+/// The bytes of the posed file in container `kind`.
+pub fn posed_bytes(
+    file: &GltfFile,
+    pose: &Pose,
+    kind: ContainerKind,
+    bake: bool,
+) -> Result<(Vec<u8>, WriteSummary), GltfError> {
+    posed_bytes_with_clips(file, pose, &[], kind, bake)
+}
+
+/// Writes `pose` of `file` to `output` atomically, with `clips` appended as new animations
+/// (their node indices are skeleton indices of `file`'s rig).
+pub fn write_posed_with_clips(
+    file: &GltfFile,
+    pose: &Pose,
+    clips: &[Animation],
+    output: &Path,
+    options: WriteOptions,
+) -> Result<WriteSummary, GltfError> {
+    let kind = output_kind(file, output, options)?;
+    let (bytes, mut summary) = posed_bytes_with_clips(file, pose, clips, kind, options.bake)?;
+    summary.copied_resources =
+        copy_resources(file, output, kind, options.force, &mut summary.warnings)?;
+    write_atomically(output, &bytes).map_err(|e| GltfError::io(output, "cannot write", e))?;
+    Ok(summary)
+}
+
+/// The container `output` asks for, refusing the input itself unless `force`.
+fn output_kind(
+    file: &GltfFile,
+    output: &Path,
+    options: WriteOptions,
+) -> Result<ContainerKind, GltfError> {
     let kind = kind_for_path(output).ok_or_else(|| {
         GltfError::container(
             output,
@@ -81,17 +125,14 @@ pub fn write_posed(
             "refusing to overwrite the input; choose another output or pass --force",
         ));
     }
-    let (bytes, mut summary) = posed_bytes(file, pose, kind, options.bake)?;
-    summary.copied_resources =
-        copy_resources(file, output, kind, options.force, &mut summary.warnings)?;
-    write_atomically(output, &bytes).map_err(|e| GltfError::io(output, "cannot write", e))?;
-    Ok(summary)
+    Ok(kind)
 }
 
-/// The bytes of the posed file in container `kind`.
-pub fn posed_bytes(
+/// [`posed_bytes`] with `clips` appended as new animations.
+pub fn posed_bytes_with_clips(
     file: &GltfFile,
     pose: &Pose,
+    clips: &[Animation],
     kind: ContainerKind,
     bake: bool,
 ) -> Result<(Vec<u8>, WriteSummary), GltfError> {
@@ -152,6 +193,9 @@ pub fn posed_bytes(
     let mut appended = Appender::new(&root, kind, &mut bin);
     if bake {
         summary.baked_instances = bake_into(file, pose, text, &root, &mut edits, &mut appended)?;
+    }
+    for clip in clips {
+        append_clip(file, clip, &mut appended)?;
     }
     appended.finish(text, &root, &mut edits, &mut bin, packed.is_none());
     if let (Some(p), Some(buffers)) = (packed, root.member("buffers")) {

@@ -1,0 +1,281 @@
+//! Motion sources shared by `pose --from` and `retarget`: a BVH take or a glTF rig, each with
+//! its humanoid map, and the `--map`/`--source-map` files that override the detected maps.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args as ClapArgs;
+
+use super::CliError;
+use rigpose::bvh::{self, Bvh, BvhSkeleton};
+use rigpose::humanoid::{parse_map_file, HumanoidMap, JointTree, MapSource};
+use rigpose::{
+    load_with, parse_pose, Character, GltfFile, LoadOptions, Motion, MotionFrames, Pose, PoseEdits,
+    Retargeter, Rig, Skeleton,
+};
+
+/// Where the motion comes from, and how its bones and the model's are matched.
+#[derive(Debug, Clone, ClapArgs)]
+pub struct SourceArgs {
+    /// The motion: a .bvh take, or a .gltf/.glb rig (with --animation or --pose).
+    #[arg(long, value_name = "SOURCE")]
+    pub from: PathBuf,
+    /// The source rig's clip (name or index), for a glTF source.
+    #[arg(long = "source-animation", value_name = "NAME")]
+    pub source_animation: Option<String>,
+    /// A pose file applied to a glTF source (its rest pose otherwise).
+    #[arg(
+        long = "source-pose",
+        value_name = "FILE",
+        conflicts_with = "source_animation"
+    )]
+    pub source_pose: Option<PathBuf>,
+    /// Humanoid map of the model (TOML: `leftUpperArm = "JOINT"`, `false` removes a bone);
+    /// overrides and completes the detected map.
+    #[arg(long, value_name = "MAP.toml")]
+    pub map: Option<PathBuf>,
+    /// Humanoid map of the source, in the same form.
+    #[arg(long = "source-map", value_name = "MAP.toml")]
+    pub source_map: Option<PathBuf>,
+}
+
+/// A loaded motion source with its skeleton and humanoid map.
+pub enum Source {
+    /// A BVH take.
+    Bvh {
+        /// The file.
+        bvh: Box<Bvh>,
+        /// Its hierarchy as a skeleton.
+        skeleton: BvhSkeleton,
+        /// Its humanoid map (skeleton indices).
+        map: HumanoidMap,
+    },
+    /// A glTF rig.
+    Gltf {
+        /// The loaded file.
+        file: Box<GltfFile>,
+        /// The clip to play, if any.
+        clip: Option<usize>,
+        /// The still pose to use, if no clip.
+        pose: Pose,
+        /// Its humanoid map.
+        map: HumanoidMap,
+    },
+}
+
+/// Whether `path` names a BVH file (by extension, or by its first word).
+pub fn is_bvh(path: &Path) -> bool {
+    if path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("bvh"))
+    {
+        return true;
+    }
+    use std::io::Read;
+    let mut head = [0u8; 16];
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read(&mut head))
+        .map(|n| {
+            String::from_utf8_lossy(&head[..n])
+                .trim_start_matches('\u{feff}')
+                .trim_start()
+                .starts_with("HIERARCHY")
+        })
+        .unwrap_or(false)
+}
+
+impl SourceArgs {
+    /// Loads the source named by `--from`.
+    pub fn load(&self, load: &LoadOptions) -> Result<Source, CliError> {
+        if is_bvh(&self.from) {
+            if self.source_animation.is_some() || self.source_pose.is_some() {
+                return Err(format!(
+                    "{}: --source-animation and --source-pose are for glTF sources; a BVH take is played as it is",
+                    self.from.display()
+                )
+                .into());
+            }
+            let bvh = bvh::read(&self.from)?;
+            let skeleton = bvh.to_skeleton();
+            let mut map = HumanoidMap::detect(&JointTree::from_nodes(
+                &skeleton.skeleton,
+                &skeleton.joint_nodes,
+            ));
+            if let Some(path) = &self.source_map {
+                let names: Vec<(usize, String)> = skeleton
+                    .joint_nodes
+                    .iter()
+                    .map(|&n| (n, skeleton.skeleton.name(n).to_string()))
+                    .collect();
+                apply_map_file(&mut map, path, &names)?;
+            }
+            return Ok(Source::Bvh {
+                bvh: Box::new(bvh),
+                skeleton,
+                map,
+            });
+        }
+        let file = load_with(&self.from, load)?;
+        if file.rig.skins.is_empty() {
+            return Err(format!(
+                "{}: skins: the source has no skin to read motion from",
+                self.from.display()
+            )
+            .into());
+        }
+        let skin = main_skin(&file.rig);
+        let mut map = HumanoidMap::detect(&JointTree::from_skin(&file.rig, skin));
+        if let Some(path) = &self.source_map {
+            apply_map_file(&mut map, path, &skin_names(&file.rig, skin))?;
+        }
+        let clip = match &self.source_animation {
+            Some(name) => Some(file.rig.find_animation(name).ok_or_else(|| {
+                format!(
+                    "{}: no animation {name:?} (it has: {})",
+                    self.from.display(),
+                    file.rig
+                        .animations
+                        .iter()
+                        .enumerate()
+                        .map(|(i, a)| format!("{i} {:?}", a.name))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })?),
+            None => None,
+        };
+        let pose = match &self.source_pose {
+            Some(p) => {
+                let text = std::fs::read_to_string(p)
+                    .map_err(|e| format!("{}: cannot read: {e}", p.display()))?;
+                let name = p.display().to_string();
+                PoseEdits::from(parse_pose(&name, &text)?)
+                    .apply(&file.rig)
+                    .map_err(|e| {
+                        format!(
+                            "posing {}: {}",
+                            self.from.display(),
+                            rigpose::ErrorChain(&e)
+                        )
+                    })?
+            }
+            None => Pose::rest(&file.rig.skeleton),
+        };
+        Ok(Source::Gltf {
+            file: Box::new(file),
+            clip,
+            pose,
+            map,
+        })
+    }
+}
+
+impl Source {
+    /// The source skeleton.
+    pub fn skeleton(&self) -> &Skeleton {
+        match self {
+            Source::Bvh { skeleton, .. } => &skeleton.skeleton,
+            Source::Gltf { file, .. } => &file.rig.skeleton,
+        }
+    }
+
+    /// The source's humanoid map.
+    pub fn map(&self) -> &HumanoidMap {
+        match self {
+            Source::Bvh { map, .. } => map,
+            Source::Gltf { map, .. } => map,
+        }
+    }
+
+    /// The motion to sample.
+    pub fn motion(&self) -> Motion<'_> {
+        let frames = match self {
+            Source::Bvh { bvh, skeleton, .. } => MotionFrames::Bvh(bvh, skeleton),
+            Source::Gltf {
+                file,
+                clip: Some(c),
+                ..
+            } => MotionFrames::Clip(&file.rig.animations[*c]),
+            Source::Gltf { pose, .. } => MotionFrames::Still(pose),
+        };
+        Motion {
+            skeleton: self.skeleton(),
+            map: self.map(),
+            frames,
+        }
+    }
+}
+
+/// The model's humanoid map: detected on skin `skin`, with `--map` applied.
+pub fn model_map(rig: &Rig, skin: usize, map: Option<&Path>) -> Result<HumanoidMap, CliError> {
+    let mut detected = HumanoidMap::detect(&JointTree::from_skin(rig, skin));
+    if let Some(path) = map {
+        apply_map_file(&mut detected, path, &skin_names(rig, skin))?;
+    }
+    Ok(detected)
+}
+
+/// A retargeter from `source` onto skin `skin` of `rig` with map `map`.
+pub fn retargeter(source: &Source, rig: &Rig, map: &HumanoidMap) -> Result<Retargeter, CliError> {
+    Ok(Retargeter::new(
+        Character {
+            skeleton: source.skeleton(),
+            map: source.map(),
+        },
+        Character {
+            skeleton: &rig.skeleton,
+            map,
+        },
+    )?)
+}
+
+/// The skin with the most joints (the character's body, in files with several skins).
+pub fn main_skin(rig: &Rig) -> usize {
+    (0..rig.skins.len())
+        .max_by_key(|&s| (rig.skins[s].joints.len(), std::cmp::Reverse(s)))
+        .unwrap_or(0)
+}
+
+fn skin_names(rig: &Rig, skin: usize) -> Vec<(usize, String)> {
+    rig.skins[skin]
+        .joints
+        .iter()
+        .map(|&n| (n, rig.skeleton.name(n).to_string()))
+        .collect()
+}
+
+/// Applies a map file to `map`: each entry names a joint among `names` (skeleton index, name).
+fn apply_map_file(
+    map: &mut HumanoidMap,
+    path: &Path,
+    names: &[(usize, String)],
+) -> Result<(), CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let entries = parse_map_file(path, &text)?;
+    for e in entries {
+        match &e.joint {
+            None => map.remove(e.bone),
+            Some(joint) => {
+                let node = names
+                    .iter()
+                    .find(|(_, n)| n == joint)
+                    .map(|(i, _)| *i)
+                    .ok_or_else(|| {
+                        let candidates: Vec<&str> = names.iter().map(|(_, n)| n.as_str()).collect();
+                        format!(
+                            "{}:{}:{}: {}: no joint {joint:?}; closest: {}",
+                            path.display(),
+                            e.line,
+                            e.column,
+                            e.bone,
+                            rigpose::closest_names(joint, &candidates, 3).join(", ")
+                        )
+                    })?;
+                map.set(e.bone, node);
+            }
+        }
+    }
+    *map = std::mem::replace(map, HumanoidMap::empty(MapSource::File)).with_source(MapSource::File);
+    Ok(())
+}

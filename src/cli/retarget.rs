@@ -1,0 +1,218 @@
+//! `rigpose retarget`: a source motion (BVH take or glTF clip) written as a new animation on a
+//! model, optionally with planted feet held by IK.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args as ClapArgs, ValueEnum};
+use serde::Serialize;
+
+use super::motion::{main_skin, model_map, retargeter, SourceArgs};
+use super::{warn, CliError};
+use rigpose::humanoid::HumanBone;
+use rigpose::{
+    clip_from_poses, hold_feet, load_with, retarget_times, sample_times, write_posed_with_clips,
+    ContactReport, IkParams, OutputSet, Pose, WriteOptions,
+};
+
+/// What to keep in place while retargeting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ContactsArg {
+    /// Hold the feet where the source's feet are planted.
+    Feet,
+}
+
+/// Arguments of `rigpose retarget`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// The model that receives the motion (.gltf or .glb).
+    pub model: PathBuf,
+    #[command(flatten)]
+    pub source: SourceArgs,
+    #[command(flatten)]
+    pub load: super::load::LoadArgs,
+    /// Sample at this many frames per second instead of at the source's own frames.
+    #[arg(long, value_parser = super::args::finite)]
+    pub fps: Option<f32>,
+    /// Only this part of the source: frames `A..B` (inclusive), or seconds with an `s` suffix
+    /// (`1.5s..3s`).
+    #[arg(long, value_name = "A..B")]
+    pub range: Option<String>,
+    /// Name of the new clip. Default: the source file's stem.
+    #[arg(long, value_name = "CLIP")]
+    pub name: Option<String>,
+    /// Hold contacts with IK: `feet` keeps planted feet from sliding or sinking.
+    #[arg(long, value_enum)]
+    pub contacts: Option<ContactsArg>,
+    /// Skin of the model to drive (name or index). Default: the skin with the most joints.
+    #[arg(long, value_name = "SKIN")]
+    pub skin: Option<String>,
+    /// Output file; .glb or .gltf decides the container.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
+    /// Write a JSON report (frames, bones, contacts and their drift) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// Allow overwriting the input.
+    #[arg(long)]
+    pub force: bool,
+    /// Print nothing but errors and warnings.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// The report `--report` writes.
+#[derive(Debug, Serialize)]
+struct Report {
+    clip: String,
+    frames: usize,
+    duration: f32,
+    bones: Vec<&'static str>,
+    hip_scale: f32,
+    frame_rotation: [f32; 4],
+    contacts: Option<ContactReport>,
+}
+
+/// Parses `A..B` (frames) or `As..Bs` (seconds) into seconds, given the source's frame time.
+fn parse_range(text: &str, frame_time: Option<f32>) -> Result<(f32, f32), CliError> {
+    let bad = || -> CliError {
+        format!("--range {text}: expected A..B (frames) or As..Bs (seconds), A <= B").into()
+    };
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let seconds = |s: &str| -> Result<f32, CliError> {
+        let s = s.trim();
+        if let Some(v) = s.strip_suffix('s') {
+            let v: f32 = v.parse().map_err(|_| bad())?;
+            return if v.is_finite() && v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(bad())
+            };
+        }
+        let f: usize = s.parse().map_err(|_| bad())?;
+        let dt = frame_time.ok_or_else(|| -> CliError {
+            format!("--range {text}: this source has no frame rate; give seconds (1.5s..3s)").into()
+        })?;
+        Ok(f as f32 * dt)
+    };
+    let (a, b) = (seconds(a)?, seconds(b)?);
+    if a > b {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+/// Runs `rigpose retarget`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let options = args.load.options();
+    let file = load_with(&args.model, &options)?;
+    for w in &file.warnings {
+        warn(w);
+    }
+    if file.rig.skins.is_empty() {
+        return Err(format!(
+            "{}: skins: the model has no skin to animate",
+            args.model.display()
+        )
+        .into());
+    }
+    let skin = match &args.skin {
+        Some(s) => file
+            .rig
+            .find_skin(s)
+            .ok_or_else(|| format!("{}: no skin {s:?}", args.model.display()))?,
+        None => main_skin(&file.rig),
+    };
+    let source = args.source.load(&options)?;
+    let map = model_map(&file.rig, skin, args.source.map.as_deref())?;
+    let r = retargeter(&source, &file.rig, &map)?;
+    let motion = source.motion();
+    let range = args
+        .range
+        .as_deref()
+        .map(|t| parse_range(t, motion.frame_time()))
+        .transpose()?;
+    let times = sample_times(&motion, range, args.fps);
+    if times.is_empty() {
+        return Err("the range holds no frame of the source".into());
+    }
+    let mut poses: Vec<Pose> = retarget_times(&r, &motion, &file.rig.skeleton, &times)?;
+    let contacts = match args.contacts {
+        Some(ContactsArg::Feet) => Some(hold_feet(
+            &r,
+            &motion,
+            &file.rig,
+            skin,
+            &map,
+            &times,
+            &mut poses,
+            &IkParams::default(),
+        )?),
+        None => None,
+    };
+    let name = args.name.clone().unwrap_or_else(|| {
+        args.source
+            .from
+            .file_stem()
+            .map_or("retargeted".into(), |s| s.to_string_lossy().into_owned())
+    });
+    let clip = clip_from_poses(
+        &name,
+        &file.rig.skeleton,
+        map.get(HumanBone::Hips),
+        &times,
+        &poses,
+    );
+    let report = Report {
+        clip: name.clone(),
+        frames: times.len(),
+        duration: times.last().unwrap_or(&0.0) - times[0],
+        bones: map
+            .iter()
+            .filter(|(b, _)| source.map().get(*b).is_some())
+            .map(|(b, _)| b.name())
+            .collect(),
+        hip_scale: r.hip_scale(),
+        frame_rotation: r.frame().to_array(),
+        contacts,
+    };
+    let text = serde_json::to_string_pretty(&report)?;
+    let mut outputs = OutputSet::new();
+    if let Some(path) = &args.report {
+        outputs.stage(path, format!("{text}\n").as_bytes())?;
+    }
+    let summary = write_posed_with_clips(
+        &file,
+        &Pose::rest(&file.rig.skeleton),
+        &[clip],
+        &args.output,
+        WriteOptions {
+            bake: false,
+            force: args.force,
+        },
+    )?;
+    outputs.commit()?;
+    for w in &summary.warnings {
+        warn(w);
+    }
+    if !args.quiet {
+        eprintln!(
+            "wrote {}: clip {name:?}, {} frames over {:.3} s, {} humanoid bones carried (hips scaled by {:.3})",
+            args.output.display(),
+            report.frames,
+            report.duration,
+            report.bones.len(),
+            report.hip_scale
+        );
+        if let Some(c) = &report.contacts {
+            eprintln!(
+                "contacts: {} held over {} frames; worst foot drift {:.2e} × size before IK, {:.2e} after",
+                c.contacts.len(),
+                c.solved_frames,
+                c.worst_drift_before,
+                c.worst_drift_after
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,275 @@
+//! Feet held in place by IK while the source's feet are planted (`--contacts feet`).
+//!
+//! Retargeting carries rotations, so a target whose legs are proportioned differently from the
+//! source's slides its planted feet. For each contact found on the source
+//! ([`super::contacts::detect_contacts`]), the target foot is given one fixed world position, the
+//! mean of where plain retargeting put it during the contact, and every frame of the contact is
+//! solved by IK so the foot sits there: the same damped-least-squares solver and regularisation
+//! as `pose`, with only that leg's upper and lower leg free (the rest of the pose is the
+//! retargeted one), and the foot's world rotation restored afterwards so it does not tilt. The IK
+//! weight is blended in over [`BLEND_SECONDS`] before the contact and out after it (smoothstep),
+//! so the clip has no pop at the contact's start and end.
+
+use glam::{Quat, Vec3};
+use serde::Serialize;
+
+use super::contacts::{detect_contacts, Contact};
+use super::motion::Motion;
+use super::Retargeter;
+use crate::humanoid::{HumanBone, HumanoidMap, Side};
+use crate::ik::{solve, IkError, IkParams, IkProblem, IkTarget, Workspace};
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::Rig;
+
+/// The IK weight ramps in and out over this many seconds around each contact.
+pub const BLEND_SECONDS: f32 = 0.1;
+
+/// One held contact, as the report gives it.
+#[derive(Debug, Clone, Serialize)]
+pub struct HeldContact {
+    /// Which foot.
+    pub side: Side,
+    /// First planted frame (index into the clip's keys).
+    pub start: usize,
+    /// Last planted frame.
+    pub end: usize,
+    /// The foot's held world position.
+    pub position: [f32; 3],
+    /// The largest distance of the target foot from the held position during the contact,
+    /// before IK, in scene units.
+    pub drift_before: f32,
+    /// The same after IK.
+    pub drift_after: f32,
+}
+
+/// What holding the contacts did.
+#[derive(Debug, Clone, Serialize)]
+pub struct ContactReport {
+    /// The contacts, by foot then time.
+    pub contacts: Vec<HeldContact>,
+    /// Frames solved by IK.
+    pub solved_frames: usize,
+    /// The worst drift before IK over all contacts, relative to the target's size.
+    pub worst_drift_before: f32,
+    /// The worst drift after IK, relative to the target's size.
+    pub worst_drift_after: f32,
+}
+
+/// Detects the source's planted feet at `times` and holds the target's feet there in `poses`
+/// (the retargeted poses at those times, changed in place).
+#[allow(clippy::too_many_arguments)]
+pub fn hold_feet(
+    retargeter: &Retargeter,
+    source: &Motion,
+    target: &Rig,
+    skin: usize,
+    target_map: &HumanoidMap,
+    times: &[f32],
+    poses: &mut [Pose],
+    params: &IkParams,
+) -> Result<ContactReport, IkError> {
+    let n = times.len().min(poses.len());
+    let mut report = ContactReport {
+        contacts: Vec::new(),
+        solved_frames: 0,
+        worst_drift_before: 0.0,
+        worst_drift_after: 0.0,
+    };
+    if n < 2 {
+        return Ok(report);
+    }
+    let frame_time = (times[n - 1] - times[0]) / (n - 1) as f32;
+    let up = retargeter.frame().inverse() * Vec3::Y;
+    // The source's feet, lowest of foot and toes, at every time.
+    let mut source_pose = Pose::rest(source.skeleton);
+    let mut sw = WorldTransforms::new(source.skeleton);
+    let rest_points: Vec<Vec3> = {
+        forward_kinematics(source.skeleton, &Pose::rest(source.skeleton), &mut sw);
+        source
+            .map
+            .iter()
+            .map(|(_, node)| Vec3::from(sw.matrices[node].translation))
+            .collect()
+    };
+    let source_size = extent(&rest_points);
+    let sides = [
+        (
+            Side::Left,
+            HumanBone::LeftFoot,
+            HumanBone::LeftToes,
+            HumanBone::LeftUpperLeg,
+            HumanBone::LeftLowerLeg,
+        ),
+        (
+            Side::Right,
+            HumanBone::RightFoot,
+            HumanBone::RightToes,
+            HumanBone::RightUpperLeg,
+            HumanBone::RightLowerLeg,
+        ),
+    ];
+    let mut lowest: Vec<Vec<Vec3>> = vec![Vec::with_capacity(n); 2];
+    for &t in &times[..n] {
+        source.pose_at(t, &mut source_pose);
+        forward_kinematics(source.skeleton, &source_pose, &mut sw);
+        for (k, &(_, foot, toes, _, _)) in sides.iter().enumerate() {
+            let p = |b: HumanBone| {
+                source
+                    .map
+                    .get(b)
+                    .map(|i| Vec3::from(sw.matrices[i].translation))
+            };
+            let point = match (p(foot), p(toes)) {
+                (Some(f), Some(t)) => {
+                    if f.dot(up) <= t.dot(up) {
+                        f
+                    } else {
+                        t
+                    }
+                }
+                (Some(f), None) => f,
+                _ => Vec3::ZERO,
+            };
+            lowest[k].push(point);
+        }
+    }
+    let skeleton = &target.skeleton;
+    let mut world = WorldTransforms::new(skeleton);
+    let target_size = {
+        forward_kinematics(skeleton, &Pose::rest(skeleton), &mut world);
+        crate::model::geometry::character_size(crate::model::geometry::posed_bounds(target, &world))
+    };
+    // Per foot: its contacts, the held position of each, and the per-frame blend weight.
+    let blend_frames = (BLEND_SECONDS / frame_time.max(f32::MIN_POSITIVE)).round() as usize;
+    let mut plans: Vec<(usize, usize, usize, Vec<(Contact, Vec3)>)> = Vec::new();
+    for (k, &(side, foot, _, upper, lower)) in sides.iter().enumerate() {
+        let (Some(foot_node), Some(upper_node), Some(lower_node)) = (
+            target_map.get(foot),
+            target_map.get(upper),
+            target_map.get(lower),
+        ) else {
+            continue;
+        };
+        if source.map.get(foot).is_none() {
+            continue;
+        }
+        let contacts = detect_contacts(side, &lowest[k], up, source_size, frame_time);
+        let mut held = Vec::new();
+        for c in contacts {
+            let mut sum = Vec3::ZERO;
+            for p in &poses[c.start..=c.end.min(n - 1)] {
+                forward_kinematics(skeleton, p, &mut world);
+                sum += Vec3::from(world.matrices[foot_node].translation);
+            }
+            held.push((c, sum / c.len() as f32));
+        }
+        plans.push((foot_node, upper_node, lower_node, held));
+    }
+    // Drift before IK.
+    let drift =
+        |poses: &[Pose], world: &mut WorldTransforms, foot: usize, c: &Contact, at: Vec3| {
+            poses[c.start..=c.end.min(n - 1)]
+                .iter()
+                .map(|p| {
+                    forward_kinematics(skeleton, p, world);
+                    (Vec3::from(world.matrices[foot].translation) - at).length()
+                })
+                .fold(0.0f32, f32::max)
+        };
+    for (foot, _, _, held) in &plans {
+        for (c, at) in held {
+            let before = drift(poses, &mut world, *foot, c, *at);
+            report.contacts.push(HeldContact {
+                side: c.side,
+                start: c.start,
+                end: c.end,
+                position: at.to_array(),
+                drift_before: before,
+                drift_after: before,
+            });
+        }
+    }
+    // Solve every frame some foot is (blended) held at.
+    let weight_at = |c: &Contact, f: usize| -> f32 {
+        if f >= c.start && f <= c.end {
+            1.0
+        } else if f < c.start && c.start - f <= blend_frames {
+            smooth(1.0 - (c.start - f) as f32 / (blend_frames + 1) as f32)
+        } else if f > c.end && f - c.end <= blend_frames {
+            smooth(1.0 - (f - c.end) as f32 / (blend_frames + 1) as f32)
+        } else {
+            0.0
+        }
+    };
+    for f in 0..n {
+        let mut goals: Vec<(usize, usize, usize, Vec3, f32)> = Vec::new();
+        for (foot, upper, lower, held) in &plans {
+            let best = held
+                .iter()
+                .map(|(c, at)| (weight_at(c, f), *at))
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some((w, at)) = best.filter(|(w, _)| *w > 0.0) {
+                goals.push((*foot, *upper, *lower, at, w));
+            }
+        }
+        if goals.is_empty() {
+            continue;
+        }
+        forward_kinematics(skeleton, &poses[f], &mut world);
+        let foot_rotations: Vec<Quat> = goals
+            .iter()
+            .map(|g| world.matrices[g.0].to_scale_rotation_translation().1)
+            .collect();
+        let mut builder = IkProblem::builder(target, skin).size(target_size);
+        let free: Vec<usize> = goals.iter().flat_map(|g| [g.1, g.2]).collect();
+        for &node in &target.skins[skin].joints {
+            if !free.contains(&node) {
+                builder = builder.lock(node);
+            }
+        }
+        for g in &goals {
+            let now = Vec3::from(world.matrices[g.0].translation);
+            builder = builder.target(IkTarget::new(g.0, now.lerp(g.3, g.4)));
+        }
+        let problem = builder.build()?;
+        let mut ws = Workspace::new(skeleton, &problem);
+        solve(skeleton, &problem, params, &mut poses[f], &mut ws)?;
+        // The foot keeps the world rotation retargeting gave it.
+        forward_kinematics(skeleton, &poses[f], &mut world);
+        for (g, q) in goals.iter().zip(&foot_rotations) {
+            if let Some(p) = skeleton.parent(g.0) {
+                let parent = world.matrices[p].to_scale_rotation_translation().1;
+                poses[f].locals[g.0].rotation = (parent.inverse() * *q).normalize();
+            }
+        }
+        report.solved_frames += 1;
+    }
+    let mut k = 0;
+    for (foot, _, _, held) in &plans {
+        for (c, at) in held {
+            report.contacts[k].drift_after = drift(poses, &mut world, *foot, c, *at);
+            k += 1;
+        }
+    }
+    for c in &report.contacts {
+        report.worst_drift_before = report.worst_drift_before.max(c.drift_before / target_size);
+        report.worst_drift_after = report.worst_drift_after.max(c.drift_after / target_size);
+    }
+    Ok(report)
+}
+
+fn smooth(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+fn extent(points: &[Vec3]) -> f32 {
+    let Some(&first) = points.first() else {
+        return 1.0;
+    };
+    let (lo, hi) = points
+        .iter()
+        .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+    (hi - lo).max_element().max(f32::MIN_POSITIVE)
+}
