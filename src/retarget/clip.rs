@@ -57,9 +57,9 @@ pub fn clip_from_poses(
     let keys: Vec<f32> = times.iter().map(|t| t - t0).collect();
     let rest = skeleton.rest();
     let mut channels = Vec::new();
-    for node in 0..skeleton.len() {
+    for (node, rest) in rest.iter().enumerate() {
         let changes = poses.iter().any(|p| {
-            let (a, b) = (p.locals[node].rotation, rest[node].rotation);
+            let (a, b) = (p.locals[node].rotation, rest.rotation);
             let (a, b) = (glam::Vec4::from(a), glam::Vec4::from(b));
             (a - b).abs().max_element() > UNCHANGED && (a + b).abs().max_element() > UNCHANGED
         });

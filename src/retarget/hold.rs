@@ -109,7 +109,7 @@ pub fn hold_feet(
             HumanBone::RightLowerLeg,
         ),
     ];
-    let mut lowest: Vec<Vec<Vec3>> = vec![Vec::with_capacity(n); 2];
+    let mut lowest: Vec<Vec<Vec3>> = (0..2).map(|_| Vec::with_capacity(n)).collect();
     for &t in &times[..n] {
         source.pose_at(t, &mut source_pose);
         forward_kinematics(source.skeleton, &source_pose, &mut sw);

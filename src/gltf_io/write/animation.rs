@@ -38,7 +38,9 @@ pub(super) fn append_clip(
         };
         if c.times.is_empty()
             || c.values.len() != c.times.len() * per_key
-            || c.times.windows(2).any(|w| !(w[0] < w[1]))
+            || c.times
+                .windows(2)
+                .any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less))
             || c.times.iter().chain(&c.values).any(|v| !v.is_finite())
         {
             return Err(bad(format!(
