@@ -56,6 +56,14 @@ pub struct ContactReport {
     pub worst_drift_after: f32,
 }
 
+/// One target foot's plan: its leg's nodes and its contacts with their held positions.
+struct FootPlan {
+    foot: usize,
+    upper: usize,
+    lower: usize,
+    held: Vec<(Contact, Vec3)>,
+}
+
 /// Detects the source's planted feet at `times` and holds the target's feet there in `poses`
 /// (the retargeted poses at those times, changed in place).
 #[allow(clippy::too_many_arguments)]
@@ -142,7 +150,7 @@ pub fn hold_feet(
     };
     // Per foot: its contacts, the held position of each, and the per-frame blend weight.
     let blend_frames = (BLEND_SECONDS / frame_time.max(f32::MIN_POSITIVE)).round() as usize;
-    let mut plans: Vec<(usize, usize, usize, Vec<(Contact, Vec3)>)> = Vec::new();
+    let mut plans: Vec<FootPlan> = Vec::new();
     for (k, &(side, foot, _, upper, lower)) in sides.iter().enumerate() {
         let (Some(foot_node), Some(upper_node), Some(lower_node)) = (
             target_map.get(foot),
@@ -164,7 +172,12 @@ pub fn hold_feet(
             }
             held.push((c, sum / c.len() as f32));
         }
-        plans.push((foot_node, upper_node, lower_node, held));
+        plans.push(FootPlan {
+            foot: foot_node,
+            upper: upper_node,
+            lower: lower_node,
+            held,
+        });
     }
     // Drift before IK.
     let drift =
@@ -177,9 +190,9 @@ pub fn hold_feet(
                 })
                 .fold(0.0f32, f32::max)
         };
-    for (foot, _, _, held) in &plans {
-        for (c, at) in held {
-            let before = drift(poses, &mut world, *foot, c, *at);
+    for plan in &plans {
+        for (c, at) in &plan.held {
+            let before = drift(poses, &mut world, plan.foot, c, *at);
             report.contacts.push(HeldContact {
                 side: c.side,
                 start: c.start,
@@ -202,21 +215,22 @@ pub fn hold_feet(
             0.0
         }
     };
-    for f in 0..n {
+    for (f, pose) in poses.iter_mut().enumerate().take(n) {
         let mut goals: Vec<(usize, usize, usize, Vec3, f32)> = Vec::new();
-        for (foot, upper, lower, held) in &plans {
-            let best = held
+        for plan in &plans {
+            let best = plan
+                .held
                 .iter()
                 .map(|(c, at)| (weight_at(c, f), *at))
                 .max_by(|a, b| a.0.total_cmp(&b.0));
             if let Some((w, at)) = best.filter(|(w, _)| *w > 0.0) {
-                goals.push((*foot, *upper, *lower, at, w));
+                goals.push((plan.foot, plan.upper, plan.lower, at, w));
             }
         }
         if goals.is_empty() {
             continue;
         }
-        forward_kinematics(skeleton, &poses[f], &mut world);
+        forward_kinematics(skeleton, pose, &mut world);
         let foot_rotations: Vec<Quat> = goals
             .iter()
             .map(|g| world.matrices[g.0].to_scale_rotation_translation().1)
@@ -234,21 +248,21 @@ pub fn hold_feet(
         }
         let problem = builder.build()?;
         let mut ws = Workspace::new(skeleton, &problem);
-        solve(skeleton, &problem, params, &mut poses[f], &mut ws)?;
+        solve(skeleton, &problem, params, pose, &mut ws)?;
         // The foot keeps the world rotation retargeting gave it.
-        forward_kinematics(skeleton, &poses[f], &mut world);
+        forward_kinematics(skeleton, pose, &mut world);
         for (g, q) in goals.iter().zip(&foot_rotations) {
             if let Some(p) = skeleton.parent(g.0) {
                 let parent = world.matrices[p].to_scale_rotation_translation().1;
-                poses[f].locals[g.0].rotation = (parent.inverse() * *q).normalize();
+                pose.locals[g.0].rotation = (parent.inverse() * *q).normalize();
             }
         }
         report.solved_frames += 1;
     }
     let mut k = 0;
-    for (foot, _, _, held) in &plans {
-        for (c, at) in held {
-            report.contacts[k].drift_after = drift(poses, &mut world, *foot, c, *at);
+    for plan in &plans {
+        for (c, at) in &plan.held {
+            report.contacts[k].drift_after = drift(poses, &mut world, plan.foot, c, *at);
             k += 1;
         }
     }
