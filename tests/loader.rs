@@ -30,7 +30,7 @@ fn rigpose() -> Command {
 /// Runs the CLI and asserts exit code 2 with one stderr line holding every `needle`.
 #[track_caller]
 fn assert_cli_error(args: &[&str], needles: &[&str]) {
-    let out = rigpose().args(args).output().unwrap();
+    let out = common::output_within(rigpose().args(args), 60);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
     let errors: Vec<&str> = stderr.lines().filter(|l| l.contains("error")).collect();

@@ -51,6 +51,10 @@ pub enum PositionChannels {
     Roots,
     /// Every joint (`CHANNELS 6`): exact positions for poses that translate any joint.
     All,
+    /// The roots, and every joint whose offset from its parent changes in some pose (a hips
+    /// joint below a root, an animated prop): exact positions, and `CHANNELS 3` wherever a
+    /// joint only turns.
+    Moving,
 }
 
 /// How [`write()`] lays the file out.
@@ -207,12 +211,9 @@ pub fn write(
     let size = box_size(&rest_pos);
     let decimals = position_decimals(size);
 
-    // Channel values of every frame.
-    let with_position: Vec<bool> = (0..n)
-        .map(|k| layout.parent[k].is_none() || options.position_channels == PositionChannels::All)
-        .collect();
-    let channel_count: usize = with_position.iter().map(|&p| if p { 6 } else { 3 }).sum();
-    let mut values: Vec<f64> = Vec::with_capacity(channel_count * poses.len());
+    // Each joint's local translation and Euler angles in every frame, then the channels.
+    let mut translations: Vec<DVec3> = Vec::with_capacity(n * poses.len());
+    let mut all_angles: Vec<[f64; 3]> = Vec::with_capacity(n * poses.len());
     let mut targets: Vec<DVec3> = Vec::with_capacity(n * poses.len());
     let mut q = vec![DQuat::IDENTITY; n];
     let mut previous: Vec<[f64; 3]> = vec![[0.0; 3]; n];
@@ -240,16 +241,14 @@ pub fn write(
                 Some(parent) => (q[parent], targets[f * n + parent]),
                 None => (DQuat::IDENTITY, DVec3::ZERO),
             };
-            if with_position[k] {
-                let t = qp.inverse() * (p - pp);
-                if !in_range(t) {
-                    return Err(WriteError::OutOfRange {
-                        pose: f,
-                        joint: names[k].clone(),
-                    });
-                }
-                values.extend_from_slice(&t.to_array());
+            let t = qp.inverse() * (p - pp);
+            if !in_range(t) {
+                return Err(WriteError::OutOfRange {
+                    pose: f,
+                    joint: names[k].clone(),
+                });
             }
+            translations.push(t);
             let local = qp.inverse() * qk;
             let (a, b, c) = local.to_euler(options.order.euler());
             let mut angles = [a.to_degrees(), b.to_degrees(), c.to_degrees()];
@@ -268,7 +267,31 @@ pub fn write(
                 });
             }
             previous[k] = angles;
-            values.extend_from_slice(&angles);
+            all_angles.push(angles);
+        }
+    }
+    // A joint moves when its offset changes by more than the numbers' own rounding.
+    let still = 10f64.powi(-(decimals as i32));
+    let with_position: Vec<bool> = (0..n)
+        .map(|k| {
+            layout.parent[k].is_none()
+                || match options.position_channels {
+                    PositionChannels::Roots => false,
+                    PositionChannels::All => true,
+                    PositionChannels::Moving => (0..poses.len()).any(|f| {
+                        (translations[f * n + k] - offsets[k]).abs().max_element() > still
+                    }),
+                }
+        })
+        .collect();
+    let channel_count: usize = with_position.iter().map(|&p| if p { 6 } else { 3 }).sum();
+    let mut values: Vec<f64> = Vec::with_capacity(channel_count * poses.len());
+    for f in 0..poses.len() {
+        for k in 0..n {
+            if with_position[k] {
+                values.extend_from_slice(&translations[f * n + k].to_array());
+            }
+            values.extend_from_slice(&all_angles[f * n + k]);
         }
     }
 

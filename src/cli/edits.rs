@@ -40,8 +40,9 @@ pub struct PoseArgs {
     /// Start from this animation (name or index) sampled at --time, instead of the rest pose.
     #[arg(long, value_name = "NAME", requires = "time")]
     pub animation: Option<String>,
-    /// Time in seconds at which to sample --animation (clamped to the clip).
-    #[arg(long, value_name = "T", requires = "animation", allow_negative_numbers = true, value_parser = args::finite)]
+    /// Time in seconds at which to sample --animation (clamped to the clip); with `pose --from`
+    /// a BVH source, the time in the take.
+    #[arg(long, value_name = "T", allow_negative_numbers = true, value_parser = args::finite)]
     pub time: Option<f32>,
     /// Skin whose joints the names refer to (name or index; default 0).
     #[arg(long, value_name = "SKIN")]
@@ -98,6 +99,9 @@ impl PoseArgs {
 
     /// Collects the file's and the command line's edits, file first.
     pub fn edits(&self) -> Result<PoseEdits, CliError> {
+        if self.time.is_some() && self.animation.is_none() {
+            return Err("--time samples an animation: give --animation NAME".into());
+        }
         let mut edits = match &self.pose {
             Some(path) => {
                 let (name, text) = if path.as_os_str() == "-" {

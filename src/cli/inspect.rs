@@ -22,10 +22,22 @@ pub struct Args {
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// For a .bvh file: the frame whose world positions are reported (default 0).
+    #[arg(long, value_name = "N")]
+    pub frame: Option<usize>,
 }
 
 /// Runs `rigpose inspect`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    if super::motion::is_bvh(&args.model) {
+        return super::inspect_bvh::run(&args.model, args.frame, args.json, !args.edits.is_empty());
+    }
+    if args.frame.is_some() {
+        return Err(
+            "--frame is for .bvh files; a glTF clip is sampled with --animation NAME --time T"
+                .into(),
+        );
+    }
     let file = load_with(&args.model, &args.load.options())?;
     for w in &file.warnings {
         warn(w);

@@ -17,7 +17,9 @@ mod bench_ik;
 mod check;
 mod diff;
 mod edits;
+mod export_bvh;
 mod inspect;
+mod inspect_bvh;
 mod load;
 mod motion;
 mod pose;
@@ -59,6 +61,9 @@ enum Command {
     Thumbnails(thumbnails::Args),
     /// Write a BVH take's or another rig's motion as a new animation on a model.
     Retarget(retarget::Args),
+    /// Write a model's skin, posed or playing a clip, as a BVH take.
+    #[command(name = "export-bvh")]
+    ExportBvh(export_bvh::Args),
 }
 
 /// An error to report on stderr as one line (the error and its causes, `a: b: c`), with the
@@ -152,6 +157,7 @@ pub fn run() -> ExitCode {
         Command::Render(args) => render::run(args),
         Command::Thumbnails(args) => thumbnails::run(args),
         Command::Retarget(args) => retarget::run(args),
+        Command::ExportBvh(args) => export_bvh::run(args),
     };
     match result {
         Ok(code) => code,

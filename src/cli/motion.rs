@@ -13,22 +13,9 @@ use rigpose::{
     Retargeter, Rig, Skeleton,
 };
 
-/// Where the motion comes from, and how its bones and the model's are matched.
+/// How the motion's bones and the model's are matched: map files that override detection.
 #[derive(Debug, Clone, ClapArgs)]
-pub struct SourceArgs {
-    /// The motion: a .bvh take, or a .gltf/.glb rig (with --animation or --pose).
-    #[arg(long, value_name = "SOURCE")]
-    pub from: PathBuf,
-    /// The source rig's clip (name or index), for a glTF source.
-    #[arg(long = "source-animation", value_name = "NAME")]
-    pub source_animation: Option<String>,
-    /// A pose file applied to a glTF source (its rest pose otherwise).
-    #[arg(
-        long = "source-pose",
-        value_name = "FILE",
-        conflicts_with = "source_animation"
-    )]
-    pub source_pose: Option<PathBuf>,
+pub struct MapArgs {
     /// Humanoid map of the model (TOML: `leftUpperArm = "JOINT"`, `false` removes a bone);
     /// overrides and completes the detected map.
     #[arg(long, value_name = "MAP.toml")]
@@ -36,6 +23,19 @@ pub struct SourceArgs {
     /// Humanoid map of the source, in the same form.
     #[arg(long = "source-map", value_name = "MAP.toml")]
     pub source_map: Option<PathBuf>,
+}
+
+/// Which motion to read: a file, and for a glTF source its clip or a pose file.
+#[derive(Debug, Clone)]
+pub struct SourceSpec<'a> {
+    /// The .bvh take or .gltf/.glb rig.
+    pub from: &'a Path,
+    /// The glTF source's clip (name or index).
+    pub animation: Option<&'a str>,
+    /// A pose file applied to a glTF source.
+    pub pose: Option<&'a Path>,
+    /// The source's map file.
+    pub map: Option<&'a Path>,
 }
 
 /// A loaded motion source with its skeleton and humanoid map.
@@ -71,6 +71,11 @@ pub fn is_bvh(path: &Path) -> bool {
     {
         return true;
     }
+    // Only a regular file is sniffed: opening a FIFO would block, and the loader reports
+    // devices and FIFOs by name.
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return false;
+    }
     use std::io::Read;
     let mut head = [0u8; 16];
     std::fs::File::open(path)
@@ -84,24 +89,24 @@ pub fn is_bvh(path: &Path) -> bool {
         .unwrap_or(false)
 }
 
-impl SourceArgs {
-    /// Loads the source named by `--from`.
+impl SourceSpec<'_> {
+    /// Loads the source.
     pub fn load(&self, load: &LoadOptions) -> Result<Source, CliError> {
-        if is_bvh(&self.from) {
-            if self.source_animation.is_some() || self.source_pose.is_some() {
+        if is_bvh(self.from) {
+            if self.animation.is_some() || self.pose.is_some() {
                 return Err(format!(
-                    "{}: --source-animation and --source-pose are for glTF sources; a BVH take is played as it is",
+                    "{}: --animation and --pose name a glTF source's clip or pose; a BVH take is played as it is",
                     self.from.display()
                 )
                 .into());
             }
-            let bvh = bvh::read(&self.from)?;
+            let bvh = bvh::read(self.from)?;
             let skeleton = bvh.to_skeleton();
             let mut map = HumanoidMap::detect(&JointTree::from_nodes(
                 &skeleton.skeleton,
                 &skeleton.joint_nodes,
             ));
-            if let Some(path) = &self.source_map {
+            if let Some(path) = self.map {
                 let names: Vec<(usize, String)> = skeleton
                     .joint_nodes
                     .iter()
@@ -115,7 +120,7 @@ impl SourceArgs {
                 map,
             });
         }
-        let file = load_with(&self.from, load)?;
+        let file = load_with(self.from, load)?;
         if file.rig.skins.is_empty() {
             return Err(format!(
                 "{}: skins: the source has no skin to read motion from",
@@ -125,10 +130,10 @@ impl SourceArgs {
         }
         let skin = main_skin(&file.rig);
         let mut map = HumanoidMap::detect(&JointTree::from_skin(&file.rig, skin));
-        if let Some(path) = &self.source_map {
+        if let Some(path) = self.map {
             apply_map_file(&mut map, path, &skin_names(&file.rig, skin))?;
         }
-        let clip = match &self.source_animation {
+        let clip = match self.animation {
             Some(name) => Some(file.rig.find_animation(name).ok_or_else(|| {
                 format!(
                     "{}: no animation {name:?} (it has: {})",
@@ -144,7 +149,7 @@ impl SourceArgs {
             })?),
             None => None,
         };
-        let pose = match &self.source_pose {
+        let pose = match self.pose {
             Some(p) => {
                 let text = std::fs::read_to_string(p)
                     .map_err(|e| format!("{}: cannot read: {e}", p.display()))?;

@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use clap::Args as ClapArgs;
 
 use super::edits::PoseArgs;
+use super::motion::{is_bvh, main_skin, model_map, retargeter, MapArgs, SourceSpec};
 use super::render::{check_png_path, ik_markers, RenderArgs};
 use super::{warn, CliError};
 use rigpose::{
@@ -53,6 +54,16 @@ pub struct Args {
     pub preview: Option<PathBuf>,
     #[command(flatten)]
     pub render: RenderArgs,
+    /// Pose the model like a frame of another motion: a .bvh take (at --frame or --time), or a
+    /// .gltf/.glb rig (its --animation at --time, its --pose, or its rest pose). --animation,
+    /// --time and --pose then describe the source; the other edits apply to the model on top.
+    #[arg(long, value_name = "SOURCE")]
+    pub from: Option<PathBuf>,
+    /// The BVH source's frame (from 0).
+    #[arg(long, value_name = "N", requires = "from", conflicts_with = "time")]
+    pub frame: Option<usize>,
+    #[command(flatten)]
+    pub maps: MapArgs,
 }
 
 /// Exit code when `--strict` and a target was not reached.
@@ -103,7 +114,15 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
-    let (pose, ik) = args.edits.pose(&file)?;
+    let (pose, ik) = match &args.from {
+        None => {
+            if args.maps.map.is_some() || args.maps.source_map.is_some() {
+                return Err("--map and --source-map match bones for --from".into());
+            }
+            args.edits.pose(&file)?
+        }
+        Some(from) => posed_from(&args, from, &file)?,
+    };
     if (args.report.is_some() || args.json) && ik.is_none() {
         return Err(
             "--report and --json describe an IK solve: give --target or an \"ik\" section".into(),
@@ -201,4 +220,73 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The model posed like the `--from` source's frame, with the remaining edits on top.
+fn posed_from(
+    args: &Args,
+    from: &std::path::Path,
+    file: &rigpose::GltfFile,
+) -> Result<(rigpose::Pose, Option<rigpose::IkOutcome>), CliError> {
+    let bvh = is_bvh(from);
+    let e = &args.edits;
+    if file.rig.skins.is_empty() {
+        return Err(format!(
+            "{}: skins: the model has no skin to pose like the source",
+            args.model.display()
+        )
+        .into());
+    }
+    if !bvh && args.frame.is_some() {
+        return Err(
+            "--frame counts BVH frames; a glTF source takes --animation NAME --time T".into(),
+        );
+    }
+    if !bvh && e.time.is_some() && e.animation.is_none() {
+        return Err("--time samples the source's clip: give --animation NAME".into());
+    }
+    let source = SourceSpec {
+        from,
+        animation: if bvh { None } else { e.animation.as_deref() },
+        pose: if bvh { None } else { e.pose.as_deref() },
+        map: args.maps.source_map.as_deref(),
+    };
+    if bvh && (e.animation.is_some() || e.pose.is_some()) {
+        return Err(format!(
+            "{}: --animation and --pose name a glTF source's clip or pose; a BVH take is played as it is",
+            from.display()
+        )
+        .into());
+    }
+    let source = source.load(&args.load.options())?;
+    let skin = main_skin(&file.rig);
+    let map = model_map(&file.rig, skin, args.maps.map.as_deref())?;
+    let r = retargeter(&source, &file.rig, &map)?;
+    let motion = source.motion();
+    let t = match args.frame {
+        Some(f) => {
+            let times = motion.native_times();
+            *times.get(f).ok_or_else(|| -> CliError {
+                format!(
+                    "--frame {f}: {} has {} frames (0 to {})",
+                    from.display(),
+                    times.len(),
+                    times.len().saturating_sub(1)
+                )
+                .into()
+            })?
+        }
+        None => e.time.unwrap_or(0.0),
+    };
+    let mut source_pose = rigpose::Pose::rest(source.skeleton());
+    motion.pose_at(t, &mut source_pose);
+    let base = r.retarget(source.skeleton(), &file.rig.skeleton, &source_pose)?;
+    let mut model_edits = e.clone();
+    model_edits.pose = None;
+    model_edits.animation = None;
+    model_edits.time = None;
+    let edits = model_edits.edits()?;
+    edits.apply_with_ik_on(&file.rig, base).map_err(|source| {
+        format!("posing {}: {}", args.model.display(), ErrorChain(&source)).into()
+    })
 }

@@ -170,12 +170,34 @@ pub struct Args {
     /// Print nothing but errors and warnings.
     #[arg(short, long)]
     pub quiet: bool,
+    /// For a .bvh file: the frame to draw (default 0). The take is drawn as bones.
+    #[arg(long, value_name = "N")]
+    pub frame: Option<usize>,
 }
 
 /// Runs `rigpose render`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     check_png_path(&args.output)?;
     let options = args.render.to_options(RenderOptions::DEFAULT_SIZE)?;
+    if super::motion::is_bvh(&args.model) {
+        if !args.edits.is_empty() {
+            return Err(format!(
+                "{}: pose edits apply to glTF models; choose the take's frame with --frame",
+                args.model.display()
+            )
+            .into());
+        }
+        let (rig, pose) = bvh_rig(&args.model, args.frame.unwrap_or(0))?;
+        let mut options = options;
+        options.skeleton = true;
+        return finish(&args, &rig, &pose, &options);
+    }
+    if args.frame.is_some() {
+        return Err(
+            "--frame is for .bvh files; a glTF clip is sampled with --animation NAME --time T"
+                .into(),
+        );
+    }
     let file = load_with(&args.model, &args.load.options())?;
     for w in &file.warnings {
         warn(w);
@@ -185,8 +207,40 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if args.render.targets {
         options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
     }
+    finish(&args, &file.rig, &pose, &options)
+}
+
+/// A BVH take as a rig of bones (one skin over every joint and End Site, no meshes) and the
+/// pose of `frame`.
+fn bvh_rig(path: &Path, frame: usize) -> Result<(rigpose::Rig, rigpose::Pose), CliError> {
+    let take = rigpose::bvh::read(path)?;
+    let bs = take.to_skeleton();
+    let pose = if take.frame_count() == 0 && frame == 0 {
+        rigpose::Pose::rest(&bs.skeleton)
+    } else {
+        take.pose(&bs, frame)
+            .map_err(|e| format!("{}: --frame {frame}: {e}", path.display()))?
+    };
+    let joints: Vec<usize> = (0..bs.skeleton.len()).collect();
+    let mut rig = rigpose::Rig::from_skeleton(bs.skeleton);
+    rig.skins.push(rigpose::Skin {
+        name: "bvh".into(),
+        inverse_bind: vec![glam::Affine3A::IDENTITY; joints.len()],
+        root: rig.skeleton.common_ancestor(&joints),
+        joints,
+    });
+    Ok((rig, pose))
+}
+
+/// Renders `pose` of `rig` and writes the PNG.
+fn finish(
+    args: &Args,
+    rig: &rigpose::Rig,
+    pose: &rigpose::Pose,
+    options: &RenderOptions,
+) -> Result<ExitCode, CliError> {
     let rendered =
-        render(&file.rig, &pose, &options).map_err(|e| format!("{}: {e}", args.model.display()))?;
+        render(rig, pose, options).map_err(|e| format!("{}: {e}", args.model.display()))?;
     for w in &rendered.warnings {
         warn(&format!("{}: {w}", args.model.display()));
     }

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::{Args as ClapArgs, ValueEnum};
 use serde::Serialize;
 
-use super::motion::{main_skin, model_map, retargeter, SourceArgs};
+use super::motion::{main_skin, model_map, retargeter, MapArgs, SourceSpec};
 use super::{warn, CliError};
 use rigpose::humanoid::HumanBone;
 use rigpose::{
@@ -27,8 +27,17 @@ pub enum ContactsArg {
 pub struct Args {
     /// The model that receives the motion (.gltf or .glb).
     pub model: PathBuf,
+    /// The motion: a .bvh take, or a .gltf/.glb rig (with --animation, or --pose for a still).
+    #[arg(long, value_name = "SOURCE")]
+    pub from: PathBuf,
+    /// The glTF source's clip (name or index).
+    #[arg(long, value_name = "NAME")]
+    pub animation: Option<String>,
+    /// A pose file applied to a glTF source: a one-frame clip.
+    #[arg(long, value_name = "FILE", conflicts_with = "animation")]
+    pub pose: Option<PathBuf>,
     #[command(flatten)]
-    pub source: SourceArgs,
+    pub maps: MapArgs,
     #[command(flatten)]
     pub load: super::load::LoadArgs,
     /// Sample at this many frames per second instead of at the source's own frames.
@@ -123,8 +132,14 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             .ok_or_else(|| format!("{}: no skin {s:?}", args.model.display()))?,
         None => main_skin(&file.rig),
     };
-    let source = args.source.load(&options)?;
-    let map = model_map(&file.rig, skin, args.source.map.as_deref())?;
+    let source = SourceSpec {
+        from: &args.from,
+        animation: args.animation.as_deref(),
+        pose: args.pose.as_deref(),
+        map: args.maps.source_map.as_deref(),
+    }
+    .load(&options)?;
+    let map = model_map(&file.rig, skin, args.maps.map.as_deref())?;
     let r = retargeter(&source, &file.rig, &map)?;
     let motion = source.motion();
     let range = args
@@ -151,8 +166,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         None => None,
     };
     let name = args.name.clone().unwrap_or_else(|| {
-        args.source
-            .from
+        args.from
             .file_stem()
             .map_or("retargeted".into(), |s| s.to_string_lossy().into_owned())
     });

@@ -1,0 +1,136 @@
+//! `rigpose export-bvh`: a model's skin, in its rest pose, a pose file's pose or a clip sampled
+//! at a fixed rate, written as a BVH take.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args as ClapArgs;
+
+use super::motion::main_skin;
+use super::{warn, CliError};
+use rigpose::bvh::{self, PositionChannels, RotationOrder, WriteOptions};
+use rigpose::{load_with, parse_pose, write_atomically, ErrorChain, Pose, PoseEdits};
+
+/// Frames per second of an exported clip when `--fps` is not given.
+const DEFAULT_FPS: f32 = 30.0;
+
+/// Arguments of `rigpose export-bvh`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// The model (.gltf or .glb).
+    pub model: PathBuf,
+    /// Export this clip (name or index), sampled at --fps, instead of one pose.
+    #[arg(long, value_name = "NAME", conflicts_with = "pose")]
+    pub animation: Option<String>,
+    /// Export the pose of this pose file (IK included) as one frame; default the rest pose.
+    #[arg(long, value_name = "FILE")]
+    pub pose: Option<PathBuf>,
+    /// Skin whose joints become the hierarchy (name or index; default the largest skin).
+    #[arg(long, value_name = "SKIN")]
+    pub skin: Option<String>,
+    #[command(flatten)]
+    pub load: super::load::LoadArgs,
+    /// Frames per second of an exported clip (default 30).
+    #[arg(long, value_parser = super::args::finite, requires = "animation")]
+    pub fps: Option<f32>,
+    /// Rotation channel order of every joint (XYZ, XZY, YXZ, YZX, ZXY, ZYX; default ZXY, as CMU).
+    #[arg(long, default_value = "ZXY")]
+    pub order: String,
+    /// Output file (.bvh).
+    #[arg(short, long, value_name = "OUT.bvh")]
+    pub output: PathBuf,
+    /// Print nothing but errors and warnings.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// Runs `rigpose export-bvh`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let order: RotationOrder = args
+        .order
+        .parse()
+        .map_err(|e| format!("--order {}: {}", args.order, ErrorChain(&e)))?;
+    if !args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("bvh"))
+    {
+        return Err(format!("{}: the output must end in .bvh", args.output.display()).into());
+    }
+    let file = load_with(&args.model, &args.load.options())?;
+    for w in &file.warnings {
+        warn(w);
+    }
+    if file.rig.skins.is_empty() {
+        return Err(format!(
+            "{}: skins: the model has no skin to export",
+            args.model.display()
+        )
+        .into());
+    }
+    let skin = match &args.skin {
+        Some(s) => file
+            .rig
+            .find_skin(s)
+            .ok_or_else(|| format!("{}: no skin {s:?}", args.model.display()))?,
+        None => main_skin(&file.rig),
+    };
+    let fps = args.fps.unwrap_or(DEFAULT_FPS);
+    if fps <= 0.0 {
+        return Err(format!("--fps {fps}: expected a positive rate").into());
+    }
+    let poses: Vec<Pose> = match &args.animation {
+        Some(name) => {
+            let index = file
+                .rig
+                .find_animation(name)
+                .ok_or_else(|| format!("{}: no animation {name:?}", args.model.display()))?;
+            let clip = &file.rig.animations[index];
+            let frames = (clip.duration() * fps + 1e-4).floor() as usize + 1;
+            (0..frames)
+                .map(|k| {
+                    let mut p = Pose::rest(&file.rig.skeleton);
+                    clip.sample_into(k as f32 / fps, &mut p).map(|_| p)
+                })
+                .collect::<Result<_, _>>()
+                .map_err(|e| format!("{}: {e}", args.model.display()))?
+        }
+        None => match &args.pose {
+            None => vec![Pose::rest(&file.rig.skeleton)],
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+                let edits = PoseEdits::from(parse_pose(&path.display().to_string(), &text)?);
+                let (pose, _) = edits
+                    .apply_with_ik(&file.rig)
+                    .map_err(|e| format!("posing {}: {}", args.model.display(), ErrorChain(&e)))?;
+                vec![pose]
+            }
+        },
+    };
+    let written = bvh::write(
+        &file.rig.skeleton,
+        &file.rig.skins[skin].joints,
+        &poses,
+        1.0 / fps as f64,
+        &WriteOptions {
+            order,
+            // Roots, plus joints whose offset moves (a hips joint below a root node): exact.
+            position_channels: PositionChannels::Moving,
+        },
+    )
+    .map_err(|e| format!("{}: {}", args.model.display(), ErrorChain(&e)))?;
+    write_atomically(&args.output, written.text.as_bytes())
+        .map_err(|e| format!("{}: cannot write: {e}", args.output.display()))?;
+    if !args.quiet {
+        eprintln!(
+            "wrote {}: {} joints, {} frame(s); read back, joints within {:.2e} × size of the pose",
+            args.output.display(),
+            written.joints.len(),
+            poses.len(),
+            written.max_position_error / written.size
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
