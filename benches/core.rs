@@ -319,8 +319,68 @@ fn bench_ik_many_targets(c: &mut Criterion) {
     group.finish();
 }
 
+/// Retargeting 2 000 frames of CMU 01_01 onto the 64-joint humanoid, and the clip built from
+/// them; and the same with planted feet held by IK (targets: 0.5 s and 2 s in all).
+fn bench_retarget(c: &mut Criterion) {
+    use rigpose::humanoid::{HumanBone, HumanoidMap, JointTree};
+    use rigpose::{clip_from_poses, hold_feet, retarget_times, Character, Motion, MotionFrames};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh");
+    let bvh = rigpose::bvh::read(&path).unwrap();
+    let bs = bvh.to_skeleton();
+    let source_map = HumanoidMap::detect(&JointTree::from_nodes(&bs.skeleton, &bs.joint_nodes));
+    let rig = humanoid64();
+    let map = HumanoidMap::detect(&JointTree::from_skin(&rig, 0));
+    let r = rigpose::Retargeter::new(
+        Character {
+            skeleton: &bs.skeleton,
+            map: &source_map,
+        },
+        Character {
+            skeleton: &rig.skeleton,
+            map: &map,
+        },
+    )
+    .unwrap();
+    let motion = Motion {
+        skeleton: &bs.skeleton,
+        map: &source_map,
+        frames: MotionFrames::Bvh(&bvh, &bs),
+    };
+    let times: Vec<f32> = motion.native_times().into_iter().take(2000).collect();
+    let mut group = c.benchmark_group("retarget");
+    group.sample_size(10);
+    group.bench_function("2000_frames/humanoid64", |b| {
+        b.iter(|| {
+            let poses = retarget_times(&r, &motion, &rig.skeleton, black_box(&times)).unwrap();
+            clip_from_poses(
+                "clip",
+                &rig.skeleton,
+                map.get(HumanBone::Hips),
+                &times,
+                &poses,
+            )
+        })
+    });
+    group.bench_function("2000_frames_feet_held/humanoid64", |b| {
+        b.iter(|| {
+            let mut poses = retarget_times(&r, &motion, &rig.skeleton, black_box(&times)).unwrap();
+            let params = rigpose::IkParams::default();
+            hold_feet(&r, &motion, &rig, 0, &map, &times, &mut poses, &params).unwrap();
+            clip_from_poses(
+                "clip",
+                &rig.skeleton,
+                map.get(HumanBone::Hips),
+                &times,
+                &poses,
+            )
+        })
+    });
+    group.finish();
+}
+
 criterion_group!(
     benches,
+    bench_retarget,
     bench_fk,
     bench_skinning,
     bench_load,
