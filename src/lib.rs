@@ -125,7 +125,9 @@ pub use image::io::{ImageError, Rgba};
 pub use testing::assert_golden;
 
 // Motion between characters, and rig versions compared.
-pub use retarget::clip::{clip_from_poses, retarget_times, sample_times};
+pub use retarget::clip::{
+    clip_from_poses, retarget_times, sample_times, uniform_times, TooManyFrames, MAX_SAMPLES,
+};
 pub use retarget::contacts::{detect_contacts, Contact};
 pub use retarget::hold::{hold_feet, ContactReport, HeldContact};
 pub use retarget::motion::{Motion, MotionFrames};

@@ -87,6 +87,22 @@ pub fn finite(text: &str) -> Result<f32, String> {
     }
 }
 
+/// The highest `--fps` accepted: far above any capture rate, low enough that a clip's frame
+/// count stays what its length implies.
+pub const MAX_FPS: f32 = 1000.0;
+
+/// A sampling rate in frames per second: positive and at most [`MAX_FPS`].
+pub fn fps(text: &str) -> Result<f32, String> {
+    let v = finite(text)?;
+    if v > 0.0 && v <= MAX_FPS {
+        Ok(v)
+    } else {
+        Err(format!(
+            "expected frames per second above 0 and at most {MAX_FPS}"
+        ))
+    }
+}
+
 /// A perspective field of view in degrees.
 pub fn fov(text: &str) -> Result<f32, String> {
     let v = finite(text)?;

@@ -9,7 +9,9 @@ use clap::Args as ClapArgs;
 use super::motion::main_skin;
 use super::{warn, CliError};
 use rigpose::bvh::{self, PositionChannels, RotationOrder, WriteOptions};
-use rigpose::{load_with, parse_pose, write_atomically, ErrorChain, Pose, PoseEdits};
+use rigpose::{
+    load_with, parse_pose, uniform_times, write_atomically, ErrorChain, Pose, PoseEdits,
+};
 
 /// Frames per second of an exported clip when `--fps` is not given.
 const DEFAULT_FPS: f32 = 30.0;
@@ -31,7 +33,7 @@ pub struct Args {
     #[command(flatten)]
     pub load: super::load::LoadArgs,
     /// Frames per second of an exported clip (default 30).
-    #[arg(long, value_parser = super::args::finite, requires = "animation")]
+    #[arg(long, value_parser = super::args::fps, requires = "animation")]
     pub fps: Option<f32>,
     /// Rotation channel order of every joint (XYZ, XZY, YXZ, YZX, ZXY, ZYX; default ZXY, as CMU).
     #[arg(long, default_value = "ZXY")]
@@ -77,9 +79,6 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         None => main_skin(&file.rig),
     };
     let fps = args.fps.unwrap_or(DEFAULT_FPS);
-    if fps <= 0.0 {
-        return Err(format!("--fps {fps}: expected a positive rate").into());
-    }
     let poses: Vec<Pose> = match &args.animation {
         Some(name) => {
             let index = file
@@ -87,11 +86,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                 .find_animation(name)
                 .ok_or_else(|| format!("{}: no animation {name:?}", args.model.display()))?;
             let clip = &file.rig.animations[index];
-            let frames = (clip.duration() * fps + 1e-4).floor() as usize + 1;
-            (0..frames)
-                .map(|k| {
+            let times = uniform_times(0.0, clip.duration(), fps)
+                .map_err(|e| format!("{}: clip {name:?}: {e}", args.model.display()))?;
+            times
+                .iter()
+                .map(|&t| {
                     let mut p = Pose::rest(&file.rig.skeleton);
-                    clip.sample_into(k as f32 / fps, &mut p).map(|_| p)
+                    clip.sample_into(t, &mut p).map(|_| p)
                 })
                 .collect::<Result<_, _>>()
                 .map_err(|e| format!("{}: {e}", args.model.display()))?

@@ -10,7 +10,7 @@ use rigpose::bvh::{self, Bvh, BvhSkeleton};
 use rigpose::humanoid::{parse_map_file, HumanoidMap, JointTree, MapSource};
 use rigpose::{
     load_with, parse_pose, Character, GltfFile, LoadOptions, Motion, MotionFrames, Pose, PoseEdits,
-    Retargeter, Rig, Skeleton,
+    RetargetError, Retargeter, Rig, Skeleton,
 };
 
 /// How the motion's bones and the model's are matched: map files that override detection.
@@ -221,8 +221,14 @@ pub fn model_map(rig: &Rig, skin: usize, map: Option<&Path>) -> Result<HumanoidM
 }
 
 /// A retargeter from `source` onto skin `skin` of `rig` with map `map`.
-pub fn retargeter(source: &Source, rig: &Rig, map: &HumanoidMap) -> Result<Retargeter, CliError> {
-    Ok(Retargeter::new(
+pub fn retargeter(
+    source_path: &Path,
+    source: &Source,
+    model_path: &Path,
+    rig: &Rig,
+    map: &HumanoidMap,
+) -> Result<Retargeter, CliError> {
+    Retargeter::new(
         Character {
             skeleton: source.skeleton(),
             map: source.map(),
@@ -231,7 +237,15 @@ pub fn retargeter(source: &Source, rig: &Rig, map: &HumanoidMap) -> Result<Retar
             skeleton: &rig.skeleton,
             map,
         },
-    )?)
+    )
+    .map_err(|e| {
+        // Name the file whose map falls short, and how to complete it.
+        let (path, flag) = match &e {
+            RetargetError::MissingBones { side: "source", .. } => (source_path, "--source-map"),
+            _ => (model_path, "--map"),
+        };
+        format!("{}: {e}; name them with {flag} MAP.toml", path.display()).into()
+    })
 }
 
 /// The skin with the most joints (the character's body, in files with several skins).

@@ -261,7 +261,7 @@ fn posed_from(
     let source = source.load(&args.load.options())?;
     let skin = main_skin(&file.rig);
     let map = model_map(&file.rig, skin, args.maps.map.as_deref())?;
-    let r = retargeter(&source, &file.rig, &map)?;
+    let r = retargeter(from, &source, &args.model, &file.rig, &map)?;
     let motion = source.motion();
     let t = match args.frame {
         Some(f) => {

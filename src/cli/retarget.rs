@@ -41,7 +41,7 @@ pub struct Args {
     #[command(flatten)]
     pub load: super::load::LoadArgs,
     /// Sample at this many frames per second instead of at the source's own frames.
-    #[arg(long, value_parser = super::args::finite)]
+    #[arg(long, value_parser = super::args::fps)]
     pub fps: Option<f32>,
     /// Only this part of the source: frames `A..B` (inclusive), or seconds with an `s` suffix
     /// (`1.5s..3s`).
@@ -140,14 +140,15 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     .load(&options)?;
     let map = model_map(&file.rig, skin, args.maps.map.as_deref())?;
-    let r = retargeter(&source, &file.rig, &map)?;
+    let r = retargeter(&args.from, &source, &args.model, &file.rig, &map)?;
     let motion = source.motion();
     let range = args
         .range
         .as_deref()
         .map(|t| parse_range(t, motion.frame_time()))
         .transpose()?;
-    let times = sample_times(&motion, range, args.fps);
+    let times = sample_times(&motion, range, args.fps)
+        .map_err(|e| format!("{}: {e}", args.from.display()))?;
     if times.is_empty() {
         return Err("the range holds no frame of the source".into());
     }

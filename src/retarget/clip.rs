@@ -102,23 +102,53 @@ pub fn clip_from_poses(
     }
 }
 
+/// The most frames one clip is sampled at: an hour at 240 fps is under it, so only a file or a
+/// rate that claims more than it holds reaches it.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// A sampling that would exceed [`MAX_SAMPLES`] frames.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("sampling {seconds} s at {fps} fps gives more than {MAX_SAMPLES} frames")]
+pub struct TooManyFrames {
+    /// The length sampled, in seconds.
+    pub seconds: f32,
+    /// The rate asked for.
+    pub fps: f32,
+}
+
+/// Times `a, a + 1/fps, …` up to `b` (inclusive, within 1e-4 of a frame), at most
+/// [`MAX_SAMPLES`] of them. `fps` must be positive and finite.
+pub fn uniform_times(a: f32, b: f32, fps: f32) -> Result<Vec<f32>, TooManyFrames> {
+    let frames = ((b - a) as f64 * fps as f64 + 1e-4).floor().max(0.0);
+    if frames.is_nan() || frames >= MAX_SAMPLES as f64 {
+        return Err(TooManyFrames {
+            seconds: b - a,
+            fps,
+        });
+    }
+    let step = 1.0 / fps as f64;
+    Ok((0..=frames as usize)
+        .map(|k| (a as f64 + k as f64 * step) as f32)
+        .collect())
+}
+
 /// The times to sample `source` at: its own frames within `range` (seconds, inclusive), or a
 /// fixed `fps` from the range's start to its end.
-pub fn sample_times(source: &Motion, range: Option<(f32, f32)>, fps: Option<f32>) -> Vec<f32> {
+pub fn sample_times(
+    source: &Motion,
+    range: Option<(f32, f32)>,
+    fps: Option<f32>,
+) -> Result<Vec<f32>, TooManyFrames> {
     let native = source.native_times();
     let first = native.first().copied().unwrap_or(0.0);
     let last = native.last().copied().unwrap_or(0.0);
     let (a, b) = range.unwrap_or((first, last));
     let (a, b) = (a.max(first), b.min(last));
     match fps {
-        Some(fps) if fps > 0.0 && fps.is_finite() => {
-            let step = 1.0 / fps;
-            let n = ((b - a) / step + 1e-4).floor().max(0.0) as usize;
-            (0..=n).map(|k| a + k as f32 * step).collect()
-        }
-        _ => native
+        Some(fps) if fps > 0.0 && fps.is_finite() => uniform_times(a, b, fps),
+        _ => Ok(native
             .into_iter()
             .filter(|&t| t >= a - 1e-6 && t <= b + 1e-6)
-            .collect(),
+            .collect()),
     }
 }

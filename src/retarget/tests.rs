@@ -343,7 +343,7 @@ fn a_retargeted_clip_samples_back_to_its_poses_and_holds_planted_feet() {
     )
     .unwrap();
     // Two seconds at 60 fps.
-    let times = sample_times(&source, Some((0.0, 2.0)), Some(60.0));
+    let times = sample_times(&source, Some((0.0, 2.0)), Some(60.0)).unwrap();
     assert_eq!(times.len(), 121);
     let mut poses = retarget_times(&r, &source, s, &times).unwrap();
     let report = hold_feet(
