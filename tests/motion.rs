@@ -745,3 +745,80 @@ fn retarget_errors_are_one_line_and_write_nothing() {
         );
     }
 }
+
+/// The sample's joints renamed by `rename` (sample name → new name), written as a .gltf.
+fn renamed_sample(dir: &Path, tag: &str, rename: &[(&str, String)]) -> PathBuf {
+    let gltf = dir.join(format!("{tag}.gltf"));
+    ok(&["sample", "-o", &s(&gltf)]);
+    let mut doc: Value = serde_json::from_str(&std::fs::read_to_string(&gltf).unwrap()).unwrap();
+    for node in doc["nodes"].as_array_mut().unwrap() {
+        if let Some((_, new)) = rename.iter().find(|(old, _)| node["name"] == *old) {
+            node["name"] = Value::from(new.as_str());
+        }
+    }
+    std::fs::write(&gltf, serde_json::to_string(&doc).unwrap()).unwrap();
+    gltf
+}
+
+#[test]
+fn mixamo_and_unreal_named_targets_are_matched() {
+    let dir = tempfile::tempdir().unwrap();
+    let sides = [("L", "Left", "l"), ("R", "Right", "r")];
+    let mut mixamo: Vec<(&str, String)> = vec![
+        ("hips", "mixamorig:Hips".into()),
+        ("spine", "mixamorig:Spine".into()),
+        ("chest", "mixamorig:Spine1".into()),
+        ("upper_chest", "mixamorig:Spine2".into()),
+        ("neck", "mixamorig:Neck".into()),
+        ("head", "mixamorig:Head".into()),
+    ];
+    let mut unreal: Vec<(&str, String)> = vec![
+        ("hips", "pelvis".into()),
+        ("spine", "spine_01".into()),
+        ("chest", "spine_02".into()),
+        ("upper_chest", "spine_03".into()),
+        ("neck", "neck_01".into()),
+        ("head", "head".into()),
+    ];
+    let parts = [
+        ("shoulder", "Shoulder", "clavicle"),
+        ("upper_arm", "Arm", "upperarm"),
+        ("forearm", "ForeArm", "lowerarm"),
+        ("hand", "Hand", "hand"),
+        ("thigh", "UpLeg", "thigh"),
+        ("shin", "Leg", "calf"),
+        ("foot", "Foot", "foot"),
+        ("toe", "ToeBase", "ball"),
+    ];
+    let names: Vec<String> = parts
+        .iter()
+        .flat_map(|(p, _, _)| sides.iter().map(move |(s, _, _)| format!("{p}.{s}")))
+        .collect();
+    for (k, name) in names.iter().enumerate() {
+        let (part, side) = (&parts[k / 2], &sides[k % 2]);
+        mixamo.push((name.as_str(), format!("mixamorig:{}{}", side.1, part.1)));
+        unreal.push((name.as_str(), format!("{}_{}", part.2, side.2)));
+    }
+    for (tag, rename) in [("mixamo", &mixamo), ("unreal", &unreal)] {
+        let model = renamed_sample(dir.path(), tag, rename);
+        let out = dir.path().join(format!("{tag}.glb"));
+        ok(&[
+            "pose",
+            &s(&model),
+            "--from",
+            &s(&cmu()),
+            "--frame",
+            "700",
+            "-o",
+            &s(&out),
+            "-q",
+        ]);
+        let (target, _) = joint_positions(&out, &[]);
+        let source = bvh_positions(&cmu(), 700);
+        let new = |old: &str| rename.iter().find(|(o, _)| *o == old).unwrap().1.clone();
+        for ((a, b), (c, d)) in SAMPLE_LIMBS.iter().zip(CMU_LIMBS.iter()) {
+            let angle = bone_angle(&target, &new(a), &new(b), &source, c, d);
+            assert!(angle < 3.0, "{tag}: {} is {angle:.2}° off {c}", new(a));
+        }
+    }
+}
