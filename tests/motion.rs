@@ -822,3 +822,36 @@ fn mixamo_and_unreal_named_targets_are_matched() {
         }
     }
 }
+
+#[test]
+fn the_samples_clips_onto_the_blender_humanoid_keep_bone_directions() {
+    let (dir, sample) = with_sample();
+    let target = fixture_models().join("humanoid_basic.glb");
+    for clip in ["Walk", "Wave"] {
+        let out = dir.path().join(format!("{clip}.glb"));
+        ok(&[
+            "retarget",
+            &s(&target),
+            "--from",
+            &s(&sample),
+            "--animation",
+            clip,
+            "--fps",
+            "20",
+            "--name",
+            "Carried",
+            "-o",
+            &s(&out),
+            "-q",
+        ]);
+        for t in ["0.1", "0.35", "0.8"] {
+            let (got, _) = joint_positions(&out, &["--animation", "Carried", "--time", t]);
+            let (want, _) = joint_positions(&sample, &["--animation", clip, "--time", t]);
+            // Both rigs use Rigify names for the limbs.
+            for (a, b) in SAMPLE_LIMBS {
+                let angle = bone_angle(&got, a, b, &want, a, b);
+                assert!(angle < 3.0, "{clip} at {t} s: {a} is {angle:.2}° off");
+            }
+        }
+    }
+}
