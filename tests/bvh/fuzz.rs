@@ -2,7 +2,8 @@
 //! token swaps, hostile numbers and keywords, deep nesting, over real and hand-written seeds.
 //!
 //! Every case must either fail with a one-line message that gives a line and column, or give a
-//! file on which FK of every frame, the summary and the model conversion run and stay finite.
+//! file on which FK of every frame, the summary and the model conversion run and stay finite,
+//! and, when its bones map to a humanoid, a retarget onto the sample with feet held.
 //! Nothing may panic. `cargo test` runs 3 000 cases; `RIGPOSE_FUZZ_CASES=N` runs N, and
 //! `RIGPOSE_FUZZ_SEED=S` starts from another seed. A failing case is written to
 //! `target/bvh-fuzz-failures/` and named, with its seed, in the failure message; keep it as a
@@ -315,9 +316,68 @@ fn check_usable(b: &Bvh) -> Result<(), String> {
         b.frame_time(),
         &options,
     ) {
-        Ok(w) if w.max_position_error.is_nan() => Err("NaN position error".into()),
-        Err(bvh::WriteError::Reread(e)) => Err(format!("written file does not read back: {e}")),
-        _ => Ok(()),
+        Ok(w) if w.max_position_error.is_nan() => return Err("NaN position error".into()),
+        Err(bvh::WriteError::Reread(e)) => {
+            return Err(format!("written file does not read back: {e}"))
+        }
+        _ => {}
+    }
+    retarget_onto_sample(b, &s)
+}
+
+/// Cases that reached the retarget (their bones mapped).
+static RETARGETED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// The sample humanoid, loaded once.
+fn sample() -> &'static rigpose::Rig {
+    static SAMPLE: std::sync::OnceLock<rigpose::Rig> = std::sync::OnceLock::new();
+    SAMPLE.get_or_init(|| {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+        rigpose::load(&path).unwrap().rig
+    })
+}
+
+/// What `retarget --contacts feet` does with a take whose bones map: up to 20 frames onto the
+/// sample, feet held by IK; the poses must stay finite.
+fn retarget_onto_sample(b: &Bvh, s: &bvh::BvhSkeleton) -> Result<(), String> {
+    use rigpose::humanoid::{HumanoidMap, JointTree};
+    let map = HumanoidMap::detect(&JointTree::from_nodes(&s.skeleton, &s.joint_nodes));
+    let rig = sample();
+    let rig_map = HumanoidMap::detect(&JointTree::from_skin(rig, 0));
+    let Ok(retargeter) = rigpose::Retargeter::new(
+        rigpose::Character {
+            skeleton: &s.skeleton,
+            map: &map,
+        },
+        rigpose::Character {
+            skeleton: &rig.skeleton,
+            map: &rig_map,
+        },
+    ) else {
+        return Ok(());
+    };
+    let motion = rigpose::Motion {
+        skeleton: &s.skeleton,
+        map: &map,
+        frames: rigpose::MotionFrames::Bvh(b, s),
+    };
+    let times: Vec<f32> = motion.native_times().into_iter().take(20).collect();
+    RETARGETED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let r = retargeter;
+    let mut poses = rigpose::retarget_times(&r, &motion, &rig.skeleton, &times)
+        .map_err(|e| format!("retarget: {e}"))?;
+    let params = rigpose::IkParams::default();
+    // IK may refuse (a degenerate take); it must not panic or leave non-finite poses.
+    let _ = rigpose::hold_feet(&r, &motion, rig, 0, &rig_map, &times, &mut poses, &params);
+    let finite = poses.iter().all(|p| {
+        p.locals
+            .iter()
+            .all(|t| t.translation.is_finite() && t.rotation.is_finite())
+    });
+    if finite {
+        Ok(())
+    } else {
+        Err("retargeted pose not finite".into())
     }
 }
 
@@ -371,7 +431,8 @@ fn mutated_files_never_crash_the_reader() {
         let _ = std::fs::write(&file, &data);
         failures.push(format!("seed {seed}: {problem} ({})", file.display()));
     }
-    eprintln!("BVH mutation test: {cases} cases from seed {base}: {read} read, {refused} refused");
+    let retargeted = RETARGETED.load(std::sync::atomic::Ordering::Relaxed);
+    eprintln!("BVH mutation test: {cases} cases from seed {base}: {read} read ({retargeted} retargeted), {refused} refused");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // The mutations must reach past the first error often enough to test FK on odd files.
     assert!(
