@@ -212,9 +212,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     if !args.quiet {
         eprintln!(
-            "wrote {}: clip {name:?}, {} frames over {:.3} s, {} humanoid bones carried (hips scaled by {:.3})",
+            "wrote {}: clip {name:?}, {} frame{} over {:.3} s, {} humanoid bones carried (hips scaled by {:.3})",
             args.output.display(),
             report.frames,
+            if report.frames == 1 { "" } else { "s" },
             report.duration,
             report.bones.len(),
             report.hip_scale
