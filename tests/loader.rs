@@ -164,12 +164,12 @@ fn required_extensions_that_change_nothing_we_draw_load() {
     let file = load(&spec("required_extensions.gltf")).unwrap();
     let p = &file.rig.meshes[0].primitives[0].positions;
     assert_eq!(p[1], Vec3::X, "normalized shorts dequantise to 1");
-    let e = load(&spec("draco_required.gltf")).unwrap_err();
+    let e = load(&spec("instancing_required.gltf")).unwrap_err();
     let (path, problem) = invalid(&e);
     assert_eq!(path, "extensionsRequired[0]");
     assert_eq!(
         problem,
-        "KHR_draco_mesh_compression is required by this file and not supported"
+        "EXT_mesh_gpu_instancing is required by this file and not supported"
     );
 }
 
@@ -521,8 +521,8 @@ fn the_cli_reports_hostile_files_on_one_line_with_exit_2() {
     let mut huge = triangle();
     huge["accessors"][0]["count"] = json!(1u64 << 31);
     let huge = write("huge.gltf", &huge);
-    let draco = spec("draco_required.gltf");
-    let draco = draco.to_str().unwrap();
+    let unsupported = spec("instancing_required.gltf");
+    let unsupported = unsupported.to_str().unwrap();
     for command in ["inspect", "render", "pose"] {
         let out = dir.path().join(format!(
             "out.{}",
@@ -543,9 +543,9 @@ fn the_cli_reports_hostile_files_on_one_line_with_exit_2() {
         };
         run(&huge, &["huge.gltf", "accessors[0]", "out of range"]);
         run(
-            draco,
+            unsupported,
             &[
-                "draco_required.gltf",
+                "instancing_required.gltf",
                 "extensionsRequired[0]",
                 "not supported",
             ],

@@ -463,6 +463,79 @@ pub(crate) fn read_arrays<const N: usize>(
         .collect())
 }
 
+/// The layout of accessor `index` for `packed`, tightly packed elements that a decoder wrote
+/// in place of the accessor's own data (Draco): checked to hold exactly `count` of them.
+fn packed_layout<'a>(
+    data: &Data<'a>,
+    index: usize,
+    packed: &[u8],
+) -> Result<Layout<'a>, GltfError> {
+    let l = layout(data, index)?;
+    let elem = l.n * component_size(l.t);
+    if elem != l.elem || packed.len() != l.count.saturating_mul(elem) {
+        return Err(GltfError::at(
+            data.file,
+            format!("accessors[{index}]"),
+            format!(
+                "the decoded data holds {} bytes, not the {} elements of {} bytes the accessor declares",
+                packed.len(),
+                l.count,
+                elem
+            ),
+        ));
+    }
+    Ok(l)
+}
+
+/// Reads `packed` (see [`packed_layout`]) as accessor `index`'s floats, dequantising
+/// normalised integers and refusing non-finite values as [`read_f32`] does.
+pub(crate) fn read_packed_f32(
+    data: &Data,
+    index: usize,
+    packed: &[u8],
+) -> Result<Vec<f32>, GltfError> {
+    let l = packed_layout(data, index, packed)?;
+    let size = component_size(l.t);
+    let normalized = l.accessor.normalized;
+    let out: Vec<f32> = packed
+        .chunks_exact(size)
+        .map(|c| decode_f32(c, l.t, normalized))
+        .collect();
+    if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
+        return Err(GltfError::at(
+            data.file,
+            format!("accessors[{index}]"),
+            format!(
+                "element {} holds a non-finite value ({})",
+                bad / l.n,
+                out[bad]
+            ),
+        ));
+    }
+    Ok(out)
+}
+
+/// Reads `packed` (see [`packed_layout`]) as accessor `index`'s unsigned integers.
+pub(crate) fn read_packed_u32(
+    data: &Data,
+    index: usize,
+    packed: &[u8],
+) -> Result<Vec<u32>, GltfError> {
+    let l = packed_layout(data, index, packed)?;
+    if !matches!(l.t, DataType::U8 | DataType::U16 | DataType::U32) || l.accessor.normalized {
+        return Err(GltfError::at(
+            data.file,
+            format!("accessors[{index}].componentType"),
+            "expected a non-normalized unsigned integer type",
+        ));
+    }
+    let size = component_size(l.t);
+    Ok(packed
+        .chunks_exact(size)
+        .map(|c| decode_u32(c, l.t).unwrap_or(0))
+        .collect())
+}
+
 #[inline(always)]
 fn f32_at(bytes: &[u8], at: usize) -> f32 {
     f32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])

@@ -187,7 +187,7 @@ pub(crate) struct BufferView {
     pub byte_length: usize,
     #[serde(default, deserialize_with = "opt_uint")]
     pub byte_stride: Option<usize>,
-    #[allow(dead_code)] // EXT_meshopt_compression is decoded per view (issue 9)
+    /// `EXT_meshopt_compression` / `KHR_meshopt_compression` make the view's bytes decoded.
     #[serde(default)]
     pub extensions: Extensions,
 }
@@ -451,7 +451,7 @@ impl<'de> Deserialize<'de> for Uint {
     }
 }
 
-fn uint<'de, D: Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+pub(crate) fn uint<'de, D: Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
     Uint::deserialize(d).map(|u| u.0)
 }
 

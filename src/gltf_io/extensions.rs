@@ -3,16 +3,20 @@
 //! A file may list an extension in `extensionsRequired` only if a reader cannot load it
 //! correctly without it. rigpose loads a file that requires an extension when its effect is
 //! either implemented or harmless to posing and previews: quantized attributes are read by the
-//! accessor decoder, material and lighting extensions change only shading the preview does not
-//! do, and texture-format extensions fall back to the texture's `source` or to no texture, with
-//! a warning. Anything else required, geometry compression first, is refused by name (issue 9
-//! makes meshopt and Draco load).
+//! accessor decoder, meshopt-compressed buffer views are decoded when read (`resources`), Draco
+//! primitives when their mesh is (`import::draco`),
+//! material and lighting extensions change only shading the preview does not do, and
+//! texture-format extensions fall back to the texture's `source` or to no texture, with a
+//! warning. Anything else required is refused by name.
 
 use super::document::Extensions;
 
 /// Extensions that may be required and still load.
 const SUPPORTED: &[&str] = &[
     "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
+    "KHR_draco_mesh_compression",
     "KHR_texture_transform",
     "KHR_texture_basisu",
     "EXT_texture_webp",
@@ -61,9 +65,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn materials_and_textures_load_compression_does_not() {
+    fn materials_textures_and_compression_load_unknown_extensions_do_not() {
         for name in [
             "KHR_mesh_quantization",
+            "EXT_meshopt_compression",
+            "KHR_meshopt_compression",
+            "KHR_draco_mesh_compression",
             "KHR_materials_unlit",
             "KHR_materials_emissive_strength",
             "EXT_texture_webp",
@@ -71,13 +78,7 @@ mod tests {
         ] {
             assert!(is_supported(name), "{name}");
         }
-        for name in [
-            "KHR_draco_mesh_compression",
-            "EXT_meshopt_compression",
-            "KHR_meshopt_compression",
-            "EXT_mesh_gpu_instancing",
-            "VENDOR_unknown",
-        ] {
+        for name in ["EXT_mesh_gpu_instancing", "VENDOR_unknown"] {
             assert!(!is_supported(name), "{name}");
         }
     }

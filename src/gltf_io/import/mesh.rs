@@ -3,14 +3,16 @@
 //! indices checked against every skin that uses a mesh.
 //!
 //! A primitive is decoded from its accessors by [`Importer::primitive`]. Geometry compression
-//! plugs in there: a primitive carrying `KHR_draco_mesh_compression` is decoded from its
-//! extension instead (issue 9); until then such a primitive loads only through the uncompressed
-//! fallback the specification allows, and is refused by name when it has none.
+//! plugs in there: a primitive carrying `KHR_draco_mesh_compression` has the attributes and
+//! indices its extension maps decoded from the Draco stream (`draco.rs`), and those values are
+//! read in place of the accessors' own; meshopt-compressed buffer views are decoded below the
+//! accessors (`resources`), so they need nothing here.
 
 use std::collections::BTreeMap;
 
 use glam::{Vec2, Vec3, Vec4};
 
+use super::draco::Decoded;
 use super::importer::Importer;
 use crate::gltf_io::accessor::{self, DataType, Dimensions};
 use crate::gltf_io::document;
@@ -49,9 +51,6 @@ impl SkinUser {
 
 /// Weight sums further than this from 1 are reported (they are renormalised either way).
 const WEIGHT_SUM_TOLERANCE: f32 = 1e-3;
-
-/// The compression extension decoded per primitive (issue 9).
-const DRACO: &str = "KHR_draco_mesh_compression";
 
 impl Importer<'_> {
     /// Decodes mesh `index` (which validation checked exists).
@@ -109,22 +108,56 @@ impl Importer<'_> {
         Ok(Some((index, d)))
     }
 
-    /// Reads attribute `name` of `N` components (type and count checked) as arrays.
+    /// Reads attribute `name` of `N` components (type and count checked) as arrays, from the
+    /// decoder's output when it supplies the attribute.
     fn attribute<const N: usize>(
         &self,
         path: &str,
-        attributes: &BTreeMap<String, usize>,
+        (attributes, decoded): (&BTreeMap<String, usize>, &Decoded),
         name: &str,
-        dims: Dimensions,
+        dims: &[Dimensions],
         vertices: Option<usize>,
     ) -> Result<Option<Vec<[f32; N]>>, GltfError> {
-        let Some((index, _)) = self.checked_attribute(path, attributes, name, &[dims], vertices)?
+        let Some((index, _)) = self.checked_attribute(path, attributes, name, dims, vertices)?
         else {
             return Ok(None);
         };
-        accessor::read_arrays::<N>(&self.data, index)
+        self.arrays::<N>(index, decoded.attribute(name))
             .map(Some)
             .map_err(|e| e.used_by(|| format!("{path}.attributes.{name}")))
+    }
+
+    /// Accessor `index` as arrays of `N` floats: its own data, or `packed` when a decoder
+    /// supplied it.
+    fn arrays<const N: usize>(
+        &self,
+        index: usize,
+        packed: Option<&[u8]>,
+    ) -> Result<Vec<[f32; N]>, GltfError> {
+        match packed {
+            None => accessor::read_arrays::<N>(&self.data, index),
+            Some(bytes) => {
+                let flat = accessor::read_packed_f32(&self.data, index, bytes)?;
+                if flat.len() % N != 0 {
+                    return Err(self.err(
+                        format!("accessors[{index}]"),
+                        format!("expected {N} components per element"),
+                    ));
+                }
+                Ok(flat
+                    .chunks_exact(N)
+                    .map(|c| std::array::from_fn(|k| c[k]))
+                    .collect())
+            }
+        }
+    }
+
+    /// Accessor `index` as unsigned integers: its own data, or `packed` from a decoder.
+    fn integers(&self, index: usize, packed: Option<&[u8]>) -> Result<Vec<u32>, GltfError> {
+        match packed {
+            None => accessor::read_u32(&self.data, index),
+            Some(bytes) => accessor::read_packed_u32(&self.data, index, bytes),
+        }
     }
 
     pub(super) fn primitive(
@@ -132,21 +165,10 @@ impl Importer<'_> {
         path: &str,
         prim: &document::Primitive,
     ) -> Result<Primitive, GltfError> {
-        let a = &prim.attributes;
-        if prim.extensions.contains_key(DRACO) {
-            // Decoding from the extension comes with issue 9; the attributes' own accessors are
-            // the fallback, usable only if they hold data.
-            let backed = a
-                .get("POSITION")
-                .is_some_and(|&i| self.root().accessors[i].buffer_view.is_some());
-            if !backed {
-                return Err(self.err(
-                    format!("{path}.extensions.{DRACO}"),
-                    format!("{DRACO} is required by this primitive (it has no uncompressed fallback) and not supported"),
-                ));
-            }
-        }
-        let Some(positions) = self.attribute::<3>(path, a, "POSITION", Dimensions::Vec3, None)?
+        let decoded = self.draco(path, prim)?;
+        let a = (&prim.attributes, &decoded);
+        let Some(positions) =
+            self.attribute::<3>(path, a, "POSITION", &[Dimensions::Vec3], None)?
         else {
             // glTF 2.0, section 3.7.2.1: without positions a client skips the primitive.
             self.warn(path, "no POSITION attribute; the primitive is skipped");
@@ -166,36 +188,37 @@ impl Importer<'_> {
         let positions: Vec<Vec3> = positions.into_iter().map(Vec3::from_array).collect();
         let n = Some(positions.len());
         let normals = self
-            .attribute::<3>(path, a, "NORMAL", Dimensions::Vec3, n)?
+            .attribute::<3>(path, a, "NORMAL", &[Dimensions::Vec3], n)?
             .map(|v| {
                 v.into_iter()
                     .map(|c| Vec3::from_array(c).normalize_or_zero())
                     .collect()
             });
         let tangents = self
-            .attribute::<4>(path, a, "TANGENT", Dimensions::Vec4, n)?
+            .attribute::<4>(path, a, "TANGENT", &[Dimensions::Vec4], n)?
             .map(|v| v.into_iter().map(Vec4::from_array).collect());
         let uv0 = self
-            .attribute::<2>(path, a, "TEXCOORD_0", Dimensions::Vec2, n)?
+            .attribute::<2>(path, a, "TEXCOORD_0", &[Dimensions::Vec2], n)?
             .map(|v| v.into_iter().map(Vec2::from_array).collect());
         let cpath = || format!("{path}.attributes.COLOR_0");
+        let packed = decoded.attribute("COLOR_0");
         let colors = match self.checked_attribute(
             path,
-            a,
+            a.0,
             "COLOR_0",
             &[Dimensions::Vec3, Dimensions::Vec4],
             n,
         )? {
             None => None,
             Some((index, Dimensions::Vec4)) => Some(
-                accessor::read_arrays::<4>(&self.data, index)
+                self.arrays::<4>(index, packed)
                     .map_err(|e| e.used_by(cpath))?
                     .into_iter()
                     .map(Vec4::from_array)
                     .collect(),
             ),
             Some((index, _)) => Some(
-                accessor::read_arrays::<3>(&self.data, index)
+                self.arrays::<3>(index, packed)
                     .map_err(|e| e.used_by(cpath))?
                     .into_iter()
                     .map(|c| Vec4::new(c[0], c[1], c[2], 1.0))
@@ -203,7 +226,7 @@ impl Importer<'_> {
             ),
         };
         let influences = self.influences(path, a, positions.len())?;
-        let (triangles, topology) = self.triangles(path, prim, positions.len())?;
+        let (triangles, topology) = self.triangles(path, prim, &decoded, positions.len())?;
         Ok(Primitive {
             positions,
             normals,
@@ -220,7 +243,7 @@ impl Importer<'_> {
     fn influences(
         &mut self,
         path: &str,
-        a: &BTreeMap<String, usize>,
+        (a, decoded): (&BTreeMap<String, usize>, &Decoded),
         n: usize,
     ) -> Result<Option<Influences>, GltfError> {
         let mut sets = Vec::new();
@@ -252,9 +275,11 @@ impl Importer<'_> {
                             format!("{} elements but POSITION has {n}", acc.count),
                         ));
                     }
-                    let jv = accessor::read_u32(&self.data, j).map_err(|e| e.used_by(jpath))?;
+                    let jv = self
+                        .integers(j, decoded.attribute(&jname))
+                        .map_err(|e| e.used_by(jpath))?;
                     let weights = self
-                        .attribute::<4>(path, a, &wname, Dimensions::Vec4, Some(n))?
+                        .attribute::<4>(path, (a, decoded), &wname, &[Dimensions::Vec4], Some(n))?
                         .unwrap_or_default();
                     sets.push(InfluenceSet {
                         joints: jv
@@ -328,10 +353,13 @@ impl Importer<'_> {
         &self,
         path: &str,
         prim: &document::Primitive,
+        decoded: &Decoded,
         n: usize,
     ) -> Result<(Vec<[u32; 3]>, Topology), GltfError> {
-        let indices: Vec<u32> = match prim.indices {
-            Some(index) => {
+        let indices: Vec<u32> = match (&decoded.indices, prim.indices) {
+            // A Draco stream's faces, checked against its points by the decoder.
+            (Some(faces), _) => faces.clone(),
+            (None, Some(index)) => {
                 let ipath = || format!("{path}.indices");
                 let acc = &self.root().accessors[index];
                 if accessor::kind_of(acc).map(|k| k.1) != Some(Dimensions::Scalar) {
@@ -346,7 +374,7 @@ impl Importer<'_> {
                 }
                 idx
             }
-            None => (0..n as u32).collect(),
+            (None, None) => (0..n as u32).collect(),
         };
         // glTF 2.0, section 3.7.2.1: strips alternate winding, fans share vertex 0.
         let tris = match prim.mode.unwrap_or(4) {

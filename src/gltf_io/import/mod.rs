@@ -14,6 +14,7 @@
 
 mod animation;
 mod camera;
+mod draco;
 mod importer;
 mod material;
 mod mesh;
@@ -81,7 +82,7 @@ pub fn load_bytes_with(
     let container = Container::parse(path, bytes)?;
     let document = document::parse(path, container.json_bytes())?;
     validate(path, &document)?;
-    let store = Store::new(document.buffers.len());
+    let store = Store::new(&document);
     let (rig, warnings) = {
         let data = Data {
             file: path,
