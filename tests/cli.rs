@@ -151,7 +151,21 @@ fn out_of_range_vertex_indices_and_nan_in_buffers() {
         "meshes": [{"primitives": [{"attributes": {"POSITION": pos}, "indices": indices}]}]
     }));
     let (_d, p) = write_gltf(&doc);
-    assert_pose_error(&s(&p), &[], &["accessors[0]", "element 1", "non-finite"]);
+    // Geometry is read by what draws or bakes it; a pose alone reads none of it and writes the
+    // file back as it is.
+    assert_pose_error(
+        &s(&p),
+        &["--bake"],
+        &["accessors[0]", "element 1", "non-finite"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.gltf");
+    let r = rigpose(&["pose", &s(&p), "-o", &s(&out), "--quiet"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&p).unwrap());
+    let r = rigpose(&["inspect", &s(&p)]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("non-finite"), "{}", r.stderr);
 }
 
 #[test]

@@ -163,10 +163,27 @@ impl PoseArgs {
 
     /// Builds the pose for a loaded file, running IK when the edits ask for it.
     pub fn pose(&self, file: &GltfFile) -> Result<(Pose, Option<IkOutcome>), CliError> {
-        if self.is_empty() && self.skin.is_none() && self.solver.is_none() {
+        if self.is_rest() {
             return Ok((Pose::rest(&file.rig.skeleton), None));
         }
-        let edits = self.edits()?;
+        self.pose_from(self.edits()?, file)
+    }
+
+    /// Whether the arguments ask for the rest pose and nothing else.
+    fn is_rest(&self) -> bool {
+        self.is_empty() && self.skin.is_none() && self.solver.is_none()
+    }
+
+    /// [`PoseArgs::pose`] with the edits already collected by [`PoseArgs::edits`] (a pose file
+    /// on standard input can be read only once).
+    pub fn pose_from(
+        &self,
+        edits: PoseEdits,
+        file: &GltfFile,
+    ) -> Result<(Pose, Option<IkOutcome>), CliError> {
+        if self.is_rest() {
+            return Ok((Pose::rest(&file.rig.skeleton), None));
+        }
         edits.apply_with_ik(&file.rig).map_err(|source| {
             // A pose file error names the pose file; say which model it was applied to.
             CliError::from(Posing {

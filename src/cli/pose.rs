@@ -14,8 +14,8 @@ use super::edits::PoseArgs;
 use super::render::{check_png_path, ik_markers, RenderArgs};
 use super::{warn, CliError};
 use rigpose::{
-    ik_report, load_with, render, write_posed, ErrorChain, IkReport, OutputSet, RenderOptions,
-    WriteOptions,
+    ik_report, load_with, render, write_posed, ErrorChain, Geometry, IkReport, LoadOptions,
+    OutputSet, RenderOptions, WriteOptions,
 };
 
 /// Arguments of `rigpose pose`.
@@ -90,7 +90,25 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         .as_ref()
         .map(|_| args.render.to_options(RenderOptions::DEFAULT_SIZE))
         .transpose()?;
-    let file = load_with(&args.model, &args.load.options())?;
+    // Geometry is decoded only when something reads it: a preview, a bake, or IK (whose
+    // tolerance is relative to the posed character's size). Otherwise meshes, compressed or
+    // not, are checked for their declared sizes and written back byte for byte.
+    let edits = if args.edits.is_empty() {
+        None
+    } else {
+        Some(args.edits.edits()?)
+    };
+    let needs_geometry =
+        args.bake || args.preview.is_some() || edits.as_ref().is_some_and(|e| e.ik.is_some());
+    let options = LoadOptions {
+        geometry: if needs_geometry {
+            Geometry::Decode
+        } else {
+            Geometry::Skip
+        },
+        ..args.load.options()
+    };
+    let file = load_with(&args.model, &options)?;
     // A file without a skin can still be written back (or converted, or baked as it is); only
     // edits need joints.
     if file.rig.skins.is_empty() && !args.edits.is_empty() {
@@ -103,7 +121,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
-    let (pose, ik) = args.edits.pose(&file)?;
+    let (pose, ik) = match edits {
+        Some(edits) => args.edits.pose_from(edits, &file)?,
+        None => args.edits.pose(&file)?,
+    };
     if (args.report.is_some() || args.json) && ik.is_none() {
         return Err(
             "--report and --json describe an IK solve: give --target or an \"ik\" section".into(),

@@ -175,17 +175,18 @@ impl<'b> Window<'b> {
     }
 }
 
-/// Checks that `count` elements of `elem` bytes at `offset` in view `view_index` fit, and
-/// returns the window.
-fn window<'b>(
-    data: &Data<'b>,
+/// Checks, against the sizes the document declares (nothing is read), that `count` elements of
+/// `elem` bytes at `offset` in view `view_index` fit inside the view, and the view inside its
+/// buffer; returns the stride.
+fn declared_window(
+    data: &Data,
     (accessor, part): (usize, &'static str),
     view_index: usize,
     offset: usize,
     count: usize,
     elem: usize,
     allow_stride: bool,
-) -> Result<Window<'b>, GltfError> {
+) -> Result<usize, GltfError> {
     // The JSON path is only formatted for an error: loading reads hundreds of accessors.
     let path = || format!("accessors[{accessor}]{part}");
     let view = data.root.buffer_views.get(view_index).ok_or_else(|| {
@@ -230,6 +231,32 @@ fn window<'b>(
             ),
         ));
     }
+    let end = view.byte_offset.saturating_add(view.byte_length);
+    match data.root.buffers.get(view.buffer) {
+        Some(buffer) if end > buffer.byte_length => Err(GltfError::at(
+            data.file,
+            format!("bufferViews[{view_index}]"),
+            format!(
+                "bytes {}..{end} lie outside buffer {} ({} bytes)",
+                view.byte_offset, view.buffer, buffer.byte_length
+            ),
+        )),
+        _ => Ok(stride),
+    }
+}
+
+/// Checks that `count` elements of `elem` bytes at `offset` in view `view_index` fit, and
+/// returns the window.
+fn window<'b>(
+    data: &Data<'b>,
+    at: (usize, &'static str),
+    view_index: usize,
+    offset: usize,
+    count: usize,
+    elem: usize,
+    allow_stride: bool,
+) -> Result<Window<'b>, GltfError> {
+    let stride = declared_window(data, at, view_index, offset, count, elem, allow_stride)?;
     let bytes = data.view(view_index)?;
     Ok(Window {
         bytes: &bytes[offset..],
@@ -311,55 +338,105 @@ fn main_window<'b>(
     }
 }
 
+/// The sparse part's index type, after checking its count against the accessor's.
+fn sparse_index_type(
+    data: &Data,
+    index: usize,
+    sparse: &document::Sparse,
+    count: usize,
+) -> Result<DataType, GltfError> {
+    let path = || format!("accessors[{index}].sparse");
+    if sparse.count > count {
+        return Err(GltfError::at(
+            data.file,
+            format!("{}.count", path()),
+            format!(
+                "{} sparse elements for an accessor of {count}",
+                sparse.count
+            ),
+        ));
+    }
+    match DataType::from_code(sparse.indices.component_type) {
+        Some(t @ (DataType::U8 | DataType::U16 | DataType::U32)) => Ok(t),
+        _ => Err(GltfError::at(
+            data.file,
+            format!("{}.indices.componentType", path()),
+            "sparse indices must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT",
+        )),
+    }
+}
+
+/// Where a part of an accessor lies: (accessor, part name), view, byte offset, count, element
+/// size, and whether the view's stride applies.
+type Part = ((usize, &'static str), usize, usize, usize, usize, bool);
+
+/// The sparse part of an accessor, each of its indices and values opened by `open`.
+fn sparse_parts<T>(
+    data: &Data,
+    index: usize,
+    l: &Layout,
+    open: impl Fn(Part) -> Result<T, GltfError>,
+) -> Result<Option<(T, DataType, T)>, GltfError> {
+    let Some(sparse) = &l.accessor.sparse else {
+        return Ok(None);
+    };
+    let index_type = sparse_index_type(data, index, sparse, l.count)?;
+    let (i, v) = (&sparse.indices, &sparse.values);
+    let indices = open((
+        (index, ".sparse.indices"),
+        i.buffer_view,
+        i.byte_offset,
+        sparse.count,
+        component_size(index_type),
+        false,
+    ))?;
+    let values = open((
+        (index, ".sparse.values"),
+        v.buffer_view,
+        v.byte_offset,
+        sparse.count,
+        l.elem,
+        false,
+    ))?;
+    Ok(Some((indices, index_type, values)))
+}
+
 /// The sparse part of an accessor: checked windows of its indices and values.
 fn sparse_windows<'b>(
     data: &Data<'b>,
     index: usize,
     l: &Layout,
 ) -> Result<Option<(Window<'b>, DataType, Window<'b>)>, GltfError> {
-    let Some(sparse) = &l.accessor.sparse else {
-        return Ok(None);
+    sparse_parts(
+        data,
+        index,
+        l,
+        |(at, view, offset, count, elem, strided)| {
+            window(data, at, view, offset, count, elem, strided)
+        },
+    )
+}
+
+/// Checks accessor `index` against the sizes the document declares, reading no data: its
+/// elements (and sparse parts) lie inside their buffer views and those inside their buffers.
+/// For files loaded without geometry, whose mesh accessors are otherwise never looked at.
+pub(crate) fn check_declared(data: &Data, index: usize) -> Result<(), GltfError> {
+    let l = layout(data, index)?;
+    let declared = |(at, view, offset, count, elem, strided): Part| {
+        declared_window(data, at, view, offset, count, elem, strided).map(|_| ())
     };
-    let path = || format!("accessors[{index}].sparse");
-    if sparse.count > l.count {
-        return Err(GltfError::at(
-            data.file,
-            format!("{}.count", path()),
-            format!(
-                "{} sparse elements for an accessor of {}",
-                sparse.count, l.count
-            ),
-        ));
+    if let Some(view) = l.accessor.buffer_view {
+        declared((
+            (index, ""),
+            view,
+            l.accessor.byte_offset,
+            l.count,
+            l.elem,
+            true,
+        ))?;
     }
-    let index_type = match DataType::from_code(sparse.indices.component_type) {
-        Some(t @ (DataType::U8 | DataType::U16 | DataType::U32)) => t,
-        _ => {
-            return Err(GltfError::at(
-                data.file,
-                format!("{}.indices.componentType", path()),
-                "sparse indices must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT",
-            ))
-        }
-    };
-    let iw = window(
-        data,
-        (index, ".sparse.indices"),
-        sparse.indices.buffer_view,
-        sparse.indices.byte_offset,
-        sparse.count,
-        component_size(index_type),
-        false,
-    )?;
-    let vw = window(
-        data,
-        (index, ".sparse.values"),
-        sparse.values.buffer_view,
-        sparse.values.byte_offset,
-        sparse.count,
-        l.elem,
-        false,
-    )?;
-    Ok(Some((iw, index_type, vw)))
+    sparse_parts(data, index, &l, declared)?;
+    Ok(())
 }
 
 /// Reads accessor `index` as `count × components` floats (row of components per element,

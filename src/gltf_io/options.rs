@@ -22,10 +22,13 @@ pub enum Geometry {
     #[default]
     Decode,
     /// Decode no mesh: `rig.meshes` keep their names but no primitives, and nothing a mesh
-    /// alone needs is read. `rig.instances` keep each node's skin as the file states it (the
-    /// check that a skinned mesh has JOINTS/WEIGHTS needs its geometry). For callers that only
-    /// pose and write (FK and IK need no geometry); [`crate::gltf_io::GltfFile::decode_mesh`]
-    /// decodes one mesh later, on demand, with the same checks. Baking needs the geometry and
-    /// refuses a file loaded this way.
+    /// alone needs is read or decompressed (a meshopt or Draco mesh stays compressed); its
+    /// accessors are only checked against the sizes the document declares. `rig.instances`
+    /// keep each node's skin as the file states it (the check that a skinned mesh has
+    /// JOINTS/WEIGHTS needs its geometry). For callers that only pose and write (FK needs no
+    /// geometry; `rigpose pose` loads this way unless it bakes, previews or runs IK, whose
+    /// tolerance is relative to the posed geometry's size);
+    /// [`crate::gltf_io::GltfFile::decode_mesh`] decodes one mesh later, on demand, with the
+    /// same checks. Baking needs the geometry and refuses a file loaded this way.
     Skip,
 }

@@ -5,7 +5,6 @@ use super::super::document::Root;
 use super::super::error::GltfError;
 use super::super::options::Geometry;
 use super::super::resources::Data;
-use crate::model::mesh::Mesh;
 use crate::model::rig::Rig;
 
 /// The state of one import: where the bytes are, and the warnings so far.
@@ -37,10 +36,7 @@ impl Importer<'_> {
         for index in 0..self.root().meshes.len() {
             meshes.push(match geometry {
                 Geometry::Decode => self.mesh(index)?,
-                Geometry::Skip => Mesh {
-                    name: self.root().meshes[index].name.clone().unwrap_or_default(),
-                    primitives: Vec::new(),
-                },
+                Geometry::Skip => self.skipped_mesh(index)?,
             });
         }
         let instances = self.instances(&skeleton, &skins, &mut meshes)?;

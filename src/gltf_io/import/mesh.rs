@@ -68,6 +68,29 @@ impl Importer<'_> {
         })
     }
 
+    /// Mesh `index` without its geometry (for [`Geometry::Skip`](crate::Geometry::Skip)):
+    /// every accessor its primitives name is checked against the sizes the document declares,
+    /// so a malformed file is still refused, but no data is read or decoded.
+    pub(crate) fn skipped_mesh(&mut self, index: usize) -> Result<Mesh, GltfError> {
+        let mesh = &self.data.root.meshes[index];
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let accessors = prim
+                .attributes
+                .iter()
+                .chain(prim.targets.iter().flatten())
+                .map(|(_, &a)| a)
+                .chain(prim.indices);
+            for a in accessors {
+                accessor::check_declared(&self.data, a)
+                    .map_err(|e| e.used_by(|| format!("meshes[{index}].primitives[{p}]")))?;
+            }
+        }
+        Ok(Mesh {
+            name: mesh.name.clone().unwrap_or_default(),
+            primitives: Vec::new(),
+        })
+    }
+
     /// The accessor of attribute `name`, after checking its type and vertex count.
     fn checked_attribute(
         &self,

@@ -32,6 +32,7 @@ use super::uri;
 use super::validate::validate;
 use crate::model::mesh::Mesh;
 use crate::model::rig::Rig;
+pub(crate) use draco::{Decoded, DRACO};
 use importer::Importer;
 
 /// A glTF file loaded for posing: the rig plus what a lossless writer needs.
@@ -130,6 +131,17 @@ impl GltfFile {
             importer.check_joints(index, &mut mesh, user)?;
         }
         Ok((mesh, importer.warnings))
+    }
+
+    /// The values the Draco stream of primitive `prim` of mesh `mesh` holds (empty when the
+    /// primitive is not Draco-compressed), decoded again for a writer that needs them raw.
+    pub(crate) fn draco_values(&self, mesh: usize, prim: usize) -> Result<Decoded, GltfError> {
+        let importer = Importer {
+            data: self.data(),
+            warnings: Vec::new(),
+        };
+        let path = format!("meshes[{mesh}].primitives[{prim}]");
+        importer.draco(&path, &self.document.meshes[mesh].primitives[prim])
     }
 
     /// Whether every mesh's geometry was decoded while loading.
