@@ -38,7 +38,7 @@ fn benches(c: &mut Criterion) {
     });
     let s = b.to_skeleton();
     group.bench_function("model poses all frames", |bench| {
-        let mut pose = Pose { locals: Vec::new() };
+        let mut pose = Pose::from_locals(Vec::new());
         bench.iter(|| {
             for f in 0..b.frame_count() {
                 b.pose_into(&s, f, &mut pose).unwrap();

@@ -49,14 +49,14 @@ fn sphere(rings: u32, segments: u32) -> Rig {
     }])
     .unwrap();
     let mut rig = Rig::from_skeleton(skeleton);
-    rig.meshes.push(Mesh {
-        name: "sphere".into(),
-        primitives: vec![Primitive {
+    rig.meshes.push(Mesh::new(
+        "sphere",
+        vec![Primitive {
             normals: Some(positions.clone()),
             material: Some(0),
             ..Primitive::triangles(positions, triangles)
         }],
-    });
+    ));
     rig.instances.push(MeshInstance {
         node: 0,
         mesh: 0,

@@ -5,7 +5,7 @@ use glam::{Affine3A, Quat, Vec3};
 use serde::Serialize;
 
 use crate::model::fk::forward_kinematics;
-use crate::model::geometry::{character_size, posed_bounds};
+use crate::model::geometry::{character_size, posed_bounds, posed_bounds_morphed};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 
@@ -105,6 +105,19 @@ pub struct MeshReport {
     pub max_influences: usize,
     /// glTF nodes that draw the mesh, with their skin.
     pub instances: Vec<InstanceReport>,
+    /// Morph targets, in the file's order (empty without targets).
+    pub targets: Vec<MorphTargetReport>,
+}
+
+/// One morph target of a mesh.
+#[derive(Debug, Clone, Serialize)]
+pub struct MorphTargetReport {
+    /// Position in the mesh's targets.
+    pub index: usize,
+    /// `extras.targetNames` entry, or the index when the file names none.
+    pub name: String,
+    /// The mesh's default weight (`weights`, 0 when absent).
+    pub default_weight: f32,
 }
 
 /// A node that draws a mesh.
@@ -114,6 +127,9 @@ pub struct InstanceReport {
     pub node: usize,
     /// Skin index, if skinned.
     pub skin: Option<usize>,
+    /// The morph weights the node draws the mesh with in the reported pose (the pose's, else
+    /// the node's `weights`, else the mesh's); empty without targets.
+    pub morph_weights: Vec<f32>,
 }
 
 /// One animation.
@@ -146,7 +162,7 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
     let rest_size = character_size(posed_bounds(rig, &rest_world));
     let mut world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, pose, &mut world);
-    let bounds = posed_bounds(rig, &world);
+    let bounds = posed_bounds_morphed(rig, &world, &pose.morphs);
     let size = character_size(bounds);
     let skins = (0..rig.skins.len())
         .map(|index| SkinReport {
@@ -179,6 +195,18 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
                 .map(|i| InstanceReport {
                     node: skeleton.source_index(i.node),
                     skin: i.skin,
+                    morph_weights: rig.morph_weights(&pose.morphs, i).to_vec(),
+                })
+                .collect(),
+            targets: mesh
+                .target_names
+                .iter()
+                .zip(&mesh.weights)
+                .enumerate()
+                .map(|(index, (name, &default_weight))| MorphTargetReport {
+                    index,
+                    name: name.clone(),
+                    default_weight,
                 })
                 .collect(),
         })

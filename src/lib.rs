@@ -24,7 +24,8 @@
 //!
 //! Inside, one module a concern (all private; this list is the supported API): `model` (the rig
 //! and per-call state; no file formats), `gltf_io` (the only code that knows glTF), `pose_file`
-//! (the pose file's format), `posing` (edits applied to a rig, IK run, its report), `ik`
+//! (the pose file's format), `posing` (edits applied to a rig, IK run, its report), `morphing`
+//! (morph weight edits resolved against a rig), `ik`
 //! (problem, checks, solvers), `inspect`, `render`, `image` (PNG, diff, golden), `check` (golden
 //! manifests), `testing` (the golden assertion for test suites), `atomic` (outputs),
 //! `retarget` (posing one character like another), `rig_diff` (what changed between two rig
@@ -49,6 +50,7 @@ mod ik;
 mod image;
 mod inspect;
 mod model;
+mod morphing;
 mod pose_file;
 mod posing;
 mod render;
@@ -59,13 +61,17 @@ mod snapshot;
 mod testing;
 
 // The runtime model (Model/Data): the immutable rig and the per-call state.
-pub use model::animation::{Animation, Channel, Interpolation, Property};
+pub use model::animation::{Animation, Channel, Interpolation, MorphChannel, Property};
 pub use model::fk::{forward_kinematics, forward_kinematics_subtree};
-pub use model::geometry::{character_size, instance_geometry, posed_bounds, GeometryScratch};
+pub use model::geometry::{
+    character_size, instance_geometry, instance_geometry_morphed, posed_bounds,
+    posed_bounds_morphed, GeometryScratch,
+};
 pub use model::mesh::{
     AlphaMode, ImageData, ImageSource, InfluenceSet, Influences, Material, Mesh, Primitive,
     TextureRef, Topology, Wrap,
 };
+pub use model::morph::{apply_morphs, Deltas, MorphTarget, MorphWeights, MorphedVertices};
 pub use model::pose::{Pose, WorldTransforms, SINGULAR_DETERMINANT};
 pub use model::rig::{Bounds, CameraInfo, CameraProjection, MeshInstance, Rig};
 pub use model::rotation::{
@@ -83,9 +89,10 @@ pub use gltf_io::{
 };
 
 // Pose files and posing.
+pub use morphing::{MorphLookupError, NamedMorph};
 pub use pose_file::{
-    euler_deg, parse_pose, quaternion, IkSection, JointEdit, JointOp, NameOrIndex, Named,
-    NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
+    euler_deg, parse_pose, quaternion, IkSection, JointEdit, JointOp, MorphEdit, NameOrIndex,
+    Named, NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
 };
 pub use posing::{
     find_joint, ik_report, IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError,
@@ -102,7 +109,7 @@ pub use ik::{
 // Reports.
 pub use inspect::{
     inspect, joints_in_pose, AnimationReport, BoundsReport, InspectReport, InstanceReport,
-    JointReport, MeshReport, SkinReport, BIND_ERROR_FLAG,
+    JointReport, MeshReport, MorphTargetReport, SkinReport, BIND_ERROR_FLAG,
 };
 
 // Previews.

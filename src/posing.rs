@@ -12,9 +12,10 @@ use serde::Serialize;
 use crate::ik::{self, IkError, IkParams, IkProblem, NodeRole, SolveReport, StopReason, Workspace};
 use crate::inspect::{joints_in_pose, JointReport};
 use crate::model::fk::forward_kinematics;
-use crate::model::geometry::{character_size, posed_bounds};
+use crate::model::geometry::{character_size, posed_bounds_morphed};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
+use crate::morphing::{apply_morph_edits, MorphLookupError, NamedMorph};
 use crate::pose_file::{IkSection, JointOp, NameOrIndex, Named, PoseFile};
 
 /// A joint edit with the joint's name and the place that asked for it.
@@ -44,6 +45,8 @@ pub struct PoseEdits {
     pub source_name: String,
     /// Inverse kinematics to run after the edits, with the name of its source.
     pub ik: Option<(IkSection, String)>,
+    /// Morph weight edits in application order (after `base`).
+    pub morphs: Vec<NamedMorph>,
 }
 
 impl From<PoseFile> for PoseEdits {
@@ -63,6 +66,11 @@ impl From<PoseFile> for PoseEdits {
                 })
                 .collect(),
             ik: file.ik.map(|ik| (ik, source.clone())),
+            morphs: file
+                .morphs
+                .into_iter()
+                .map(|m| NamedMorph::from_file(m, &source))
+                .collect(),
             source_name: source,
         }
     }
@@ -155,6 +163,17 @@ pub enum PosingError {
     NoTargets {
         /// Where the IK section came from.
         source_name: String,
+    },
+    /// A morph weight names no node, mesh or target of the rig.
+    #[error("{source_name}: {location}")]
+    Morph {
+        /// The pose file or `command line`.
+        source_name: String,
+        /// The place that names the weight.
+        location: String,
+        /// Why the names do not resolve.
+        #[source]
+        error: MorphLookupError,
     },
     /// The IK problem or settings are invalid.
     #[error("{source_name}: {location}")]
@@ -300,6 +319,7 @@ impl PoseEdits {
         }
         self.root_offset += other.root_offset;
         self.joints.extend(other.joints);
+        self.morphs.extend(other.morphs);
         if let Some((extra, source)) = other.ik {
             self.ik = Some(match self.ik.take() {
                 None => (extra, source),
@@ -358,6 +378,19 @@ impl PoseEdits {
                     time: *time,
                 })?;
         }
+        let rank = |name: &str, names: &[&str]| -> Vec<String> {
+            closest(name, names, CLOSEST_NAMES)
+                .into_iter()
+                .map(str::to_string)
+                .collect()
+        };
+        apply_morph_edits(rig, &self.morphs, &mut pose, &rank).map_err(|(edit, error)| {
+            PosingError::Morph {
+                source_name: edit.origin.0.clone(),
+                location: edit.origin.1.clone(),
+                error,
+            }
+        })?;
         for op in &self.joints {
             let node =
                 find_joint(rig, skin_index, &op.joint).map_err(|error| PosingError::Joint {
@@ -437,7 +470,11 @@ pub(crate) fn solve_section(
     forward_kinematics(s, pose, &mut world);
     let mut builder = IkProblem::builder(rig, skin)
         .root_translation(section.root_translation)
-        .size(character_size(posed_bounds(rig, &world)));
+        .size(character_size(posed_bounds_morphed(
+            rig,
+            &world,
+            &pose.morphs,
+        )));
     for t in &section.targets {
         builder = builder.target(
             t.value

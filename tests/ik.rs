@@ -88,7 +88,7 @@ fn dls_reaches_random_reachable_hand_and_foot_targets_with_root_translation() {
                 .all(|l| l.rotation.is_finite() && l.translation.is_finite()));
         }
     }
-    assert_eq!(total, 500);
+    assert_eq!(total, 100 * fixture_model_files().len());
     assert!(solved * 100 >= total * 99, "dls solved {solved} of {total}");
 }
 

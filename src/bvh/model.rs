@@ -99,7 +99,7 @@ impl Bvh {
 
     /// Frame `frame` as a pose of `skeleton` (from this file's [`to_skeleton`](Bvh::to_skeleton)).
     pub fn pose(&self, skeleton: &BvhSkeleton, frame: usize) -> Result<Pose, FrameOutOfRange> {
-        let mut pose = Pose { locals: Vec::new() };
+        let mut pose = Pose::from_locals(Vec::new());
         self.pose_into(skeleton, frame, &mut pose)?;
         Ok(pose)
     }

@@ -10,7 +10,7 @@ use super::args::{self, JacobianArg, SolverArg};
 use super::CliError;
 use rigpose::{
     euler_deg, parse_pose, quaternion, EulerOrder, GltfFile, IkOutcome, IkSection, IkTarget,
-    JointOp, NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
+    JointOp, NameOrIndex, Named, NamedMorph, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
 };
 
 /// Edits that do not apply to the model they were given for.
@@ -56,6 +56,11 @@ pub struct PoseArgs {
     /// analytic].
     #[arg(long, value_enum, value_name = "KIND")]
     pub jacobian: Option<JacobianArg>,
+    /// Set a morph target's weight: NODE is the node that draws the mesh (or the mesh, when
+    /// one node draws it), TARGET a target name or index; split at the last ':'. Repeatable;
+    /// applied after the pose file's.
+    #[arg(long, value_name = "NODE:TARGET=W", allow_hyphen_values = true)]
+    pub morph: Vec<String>,
 }
 
 fn numbers<const N: usize>(option: &str, text: &str, values: &str) -> Result<[f32; N], CliError> {
@@ -94,6 +99,7 @@ impl PoseArgs {
             && self.root_offset.is_none()
             && self.animation.is_none()
             && self.target.is_empty()
+            && self.morph.is_empty()
     }
 
     /// Collects the file's and the command line's edits, file first.
@@ -134,6 +140,9 @@ impl PoseArgs {
         }
         if let Some(a) = &self.animation {
             cli.base = Some((NameOrIndex::parse(a), self.time.unwrap_or(0.0)));
+        }
+        for m in &self.morph {
+            cli.morphs.push(morph_edit(m)?);
         }
         cli.skin = self.skin.as_deref().map(NameOrIndex::parse);
         if !self.target.is_empty() || self.solver.is_some() || self.jacobian.is_some() {
@@ -192,6 +201,23 @@ impl PoseArgs {
             })
         })
     }
+}
+
+/// `--morph NODE:TARGET=W`.
+fn morph_edit(text: &str) -> Result<NamedMorph, CliError> {
+    let bad = || CliError::from(format!("--morph {text}: expected NODE:TARGET=WEIGHT"));
+    let (key, weight) = text.rsplit_once('=').ok_or_else(bad)?;
+    let (node, target) = key
+        .rsplit_once(':')
+        .filter(|(n, t)| !n.is_empty() && !t.is_empty())
+        .ok_or_else(bad)?;
+    let [weight] = numbers::<1>("--morph", text, weight)?;
+    Ok(NamedMorph {
+        node: node.to_string(),
+        target: target.to_string(),
+        weight,
+        origin: ("command line".into(), format!("--morph {text}")),
+    })
 }
 
 fn named(joint: &str, op: JointOp, option: &str, text: &str) -> NamedOp {

@@ -119,6 +119,7 @@ fn text(name: &str, r: &InspectReport) -> String {
             "mesh {} {:?}: {} primitive(s), {} vertices, {} triangles, max {} influences; drawn by {users}",
             m.index, m.name, m.primitives, m.vertices, m.triangles, m.max_influences
         );
+        morph_lines(&mut s, m);
     }
     for a in &r.animations {
         let _ = writeln!(
@@ -142,4 +143,33 @@ fn text(name: &str, r: &InspectReport) -> String {
         }
     }
     s
+}
+
+/// The mesh's morph targets with their default weights, and the weights each node draws it
+/// with when they are not the defaults.
+fn morph_lines(s: &mut String, m: &rigpose::MeshReport) {
+    use std::fmt::Write;
+    if m.targets.is_empty() {
+        return;
+    }
+    let targets: Vec<String> = m
+        .targets
+        .iter()
+        .map(|t| format!("{:?} {}", t.name, t.default_weight))
+        .collect();
+    let _ = writeln!(
+        s,
+        "  morph targets (default weight): {}",
+        targets.join(", ")
+    );
+    let defaults: Vec<f32> = m.targets.iter().map(|t| t.default_weight).collect();
+    for i in m.instances.iter().filter(|i| i.morph_weights != defaults) {
+        let weights: Vec<String> = i.morph_weights.iter().map(|w| w.to_string()).collect();
+        let _ = writeln!(
+            s,
+            "  node {} draws it with weights {}",
+            i.node,
+            weights.join(", ")
+        );
+    }
 }

@@ -197,8 +197,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         } else {
             String::new()
         };
+        let morphed = if summary.morphed_nodes > 0 {
+            format!(", {} node(s) with new morph weights", summary.morphed_nodes)
+        } else {
+            String::new()
+        };
         eprintln!(
-            "wrote {} ({} node(s) moved{baked})",
+            "wrote {} ({} node(s) moved{morphed}{baked})",
             args.output.display(),
             summary.moved_nodes
         );

@@ -13,7 +13,8 @@
 //!   path of anything wrong;
 //! - `extensions` objects are kept as raw JSON values, so the importer (and the decoders of
 //!   compressed geometry to come) read the ones they know and the rest costs nothing;
-//! - `extras`, `name`s the runtime does not need and unknown members are skipped.
+//! - `extras`, `name`s the runtime does not need and unknown members are skipped, except a
+//!   mesh's `extras`, where exporters name morph targets (`targetNames`).
 //!
 //! No input overflows the stack: what is read (extension values included) is bounded by
 //! serde_json's recursion limit of 128 levels, and skipped members are scanned without
@@ -275,9 +276,12 @@ pub(crate) struct Mesh {
     #[serde(default)]
     pub name: Option<String>,
     pub primitives: Vec<Primitive>,
-    #[allow(dead_code)] // default morph weights (issue 9)
+    /// Default morph weights.
     #[serde(default)]
     pub weights: Option<Vec<f32>>,
+    /// Kept for `targetNames` (any JSON; only an array of strings there is used).
+    #[serde(default)]
+    pub extras: Option<serde_json::Value>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -318,7 +322,7 @@ pub(crate) struct Node {
     pub scale: Option<[f32; 3]>,
     #[serde(default)]
     pub translation: Option<[f32; 3]>,
-    #[allow(dead_code)] // morph weights overriding the mesh's (issue 9)
+    /// Morph weights overriding the mesh's.
     #[serde(default)]
     pub weights: Option<Vec<f32>>,
     #[allow(dead_code)] // read by the extension decoders of issue 9

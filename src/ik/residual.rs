@@ -232,7 +232,7 @@ mod tests {
     #[test]
     fn analytic_jacobians_match_finite_differences_on_every_fixture_rig() {
         let rigs = fixture_rigs();
-        assert_eq!(rigs.len(), 5, "the five fixture rigs");
+        assert_eq!(rigs.len(), 6, "the six fixture rigs");
         for (name, rig) in rigs {
             let base = IkProblem::builder(&rig, 0)
                 .root_translation(true)

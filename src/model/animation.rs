@@ -1,8 +1,9 @@
 //! glTF animation clips and their sampling into a pose.
 //!
 //! Sampling follows the specification's appendix C: STEP holds the previous key, LINEAR lerps
-//! translations and scales and slerps rotations, CUBICSPLINE evaluates the Hermite spline with
-//! tangents scaled by the key interval. Times outside the keys clamp to the first or last key.
+//! translations, scales and morph weights and slerps rotations, CUBICSPLINE evaluates the
+//! Hermite spline with tangents scaled by the key interval. Times outside the keys clamp to the
+//! first or last key.
 
 use glam::{Quat, Vec4};
 
@@ -54,30 +55,65 @@ pub struct Channel {
     pub values: Vec<f32>,
 }
 
+/// The morph weights of one node (a `weights` channel), one value per target.
+#[derive(Debug, Clone)]
+pub struct MorphChannel {
+    /// Skeleton index of the node (which draws a mesh with `targets` morph targets).
+    pub node: usize,
+    /// Number of weights per key.
+    pub targets: usize,
+    /// The interpolation.
+    pub interpolation: Interpolation,
+    /// Key times in seconds, strictly increasing.
+    pub times: Vec<f32>,
+    /// `targets` weights per key, or three such groups (in-tangent, value, out-tangent) per key
+    /// for CUBICSPLINE.
+    pub values: Vec<f32>,
+}
+
 /// A named animation clip.
 #[derive(Debug, Clone)]
 pub struct Animation {
     /// The clip's name, empty when none.
     pub name: String,
-    /// The channels that drive node transforms (morph-weight channels are not kept).
+    /// The channels that drive node transforms.
     pub channels: Vec<Channel>,
+    /// The channels that drive morph weights.
+    pub morph_channels: Vec<MorphChannel>,
 }
 
 impl Animation {
+    /// A clip of node channels only.
+    pub fn new(name: impl Into<String>, channels: Vec<Channel>) -> Animation {
+        Animation {
+            name: name.into(),
+            channels,
+            morph_channels: Vec::new(),
+        }
+    }
+
     /// The clip's length: the last key time over all channels.
     pub fn duration(&self) -> f32 {
         self.channels
             .iter()
-            .filter_map(|c| c.times.last().copied())
+            .map(|c| &c.times)
+            .chain(self.morph_channels.iter().map(|c| &c.times))
+            .filter_map(|t| t.last().copied())
             .fold(0.0, f32::max)
     }
 
-    /// Overwrites the animated properties of `pose` with their values at `time` seconds.
+    /// Overwrites the animated properties of `pose` (node transforms and morph weights) with
+    /// their values at `time` seconds.
     ///
     /// A time that is NaN or infinite is refused: it names no moment of the clip.
     pub fn sample_into(&self, time: f32, pose: &mut Pose) -> Result<(), SampleError> {
         if !time.is_finite() {
             return Err(SampleError::NonFiniteTime(time));
+        }
+        for c in &self.morph_channels {
+            let mut weights = vec![0.0; c.targets];
+            c.sample_into(time, &mut weights);
+            pose.morphs.set(c.node, weights);
         }
         for c in &self.channels {
             let local = &mut pose.locals[c.node];
@@ -123,18 +159,10 @@ impl Channel {
 
     /// The channel's value at `time` (a NaN time gives the first key).
     pub fn sample(&self, time: f32) -> Vec4 {
-        let times = &self.times;
-        let last = times.len().saturating_sub(1);
-        if time.is_nan() || time <= times[0] || last == 0 {
-            return self.key(0);
-        }
-        if time >= times[last] {
-            return self.key(last);
-        }
-        // times[k] <= time < times[k+1]
-        let k = times.partition_point(|&t| t <= time) - 1;
-        let dt = times[k + 1] - times[k];
-        let u = (time - times[k]) / dt;
+        let (k, u, dt) = match locate(&self.times, time) {
+            At::Key(k) => return self.key(k),
+            At::Between { k, u, dt } => (k, u, dt),
+        };
         match self.interpolation {
             Interpolation::Step => self.key(k),
             Interpolation::Linear => {
@@ -150,18 +178,90 @@ impl Channel {
                 }
             }
             Interpolation::CubicSpline => {
-                let p0 = self.element(3 * k + 1);
-                let m0 = self.element(3 * k + 2) * dt;
-                let p1 = self.element(3 * (k + 1) + 1);
-                let m1 = self.element(3 * (k + 1)) * dt;
-                let (u2, u3) = (u * u, u * u * u);
-                p0 * (2.0 * u3 - 3.0 * u2 + 1.0)
-                    + m0 * (u3 - 2.0 * u2 + u)
-                    + p1 * (-2.0 * u3 + 3.0 * u2)
-                    + m1 * (u3 - u2)
+                let [h0, h1, h2, h3] = hermite(u, dt);
+                self.element(3 * k + 1) * h0
+                    + self.element(3 * k + 2) * h1
+                    + self.element(3 * (k + 1) + 1) * h2
+                    + self.element(3 * (k + 1)) * h3
             }
         }
     }
+}
+
+impl MorphChannel {
+    /// Group `g` of `targets` floats.
+    fn group(&self, g: usize) -> &[f32] {
+        &self.values[g * self.targets..(g + 1) * self.targets]
+    }
+
+    /// The weights of key `k` (skipping cubic-spline tangents).
+    fn key(&self, k: usize) -> &[f32] {
+        match self.interpolation {
+            Interpolation::CubicSpline => self.group(3 * k + 1),
+            _ => self.group(k),
+        }
+    }
+
+    /// Writes the weights at `time` into `out` (`targets` long).
+    pub fn sample_into(&self, time: f32, out: &mut [f32]) {
+        let (k, u, dt) = match locate(&self.times, time) {
+            At::Key(k) => return out.copy_from_slice(self.key(k)),
+            At::Between { k, u, dt } => (k, u, dt),
+        };
+        match self.interpolation {
+            Interpolation::Step => out.copy_from_slice(self.key(k)),
+            Interpolation::Linear => {
+                for ((o, a), b) in out.iter_mut().zip(self.key(k)).zip(self.key(k + 1)) {
+                    *o = a + (b - a) * u;
+                }
+            }
+            Interpolation::CubicSpline => {
+                let h = hermite(u, dt);
+                let groups = [3 * k + 1, 3 * k + 2, 3 * (k + 1) + 1, 3 * (k + 1)];
+                for (t, o) in out.iter_mut().enumerate() {
+                    *o = (0..4).map(|i| self.group(groups[i])[t] * h[i]).sum();
+                }
+            }
+        }
+    }
+}
+
+/// Where a time falls among a channel's keys.
+enum At {
+    /// At (or clamped to) key `k`.
+    Key(usize),
+    /// `times[k] <= time < times[k + 1]`, a fraction `u` of the interval `dt`.
+    Between { k: usize, u: f32, dt: f32 },
+}
+
+/// Finds `time` among the strictly increasing `times` (a NaN time gives the first key).
+fn locate(times: &[f32], time: f32) -> At {
+    let last = times.len().saturating_sub(1);
+    if time.is_nan() || last == 0 || time <= times[0] {
+        return At::Key(0);
+    }
+    if time >= times[last] {
+        return At::Key(last);
+    }
+    let k = times.partition_point(|&t| t <= time) - 1;
+    let dt = times[k + 1] - times[k];
+    At::Between {
+        k,
+        u: (time - times[k]) / dt,
+        dt,
+    }
+}
+
+/// The cubic Hermite weights of (value k, out-tangent k, value k+1, in-tangent k+1) at `u`,
+/// tangents scaled by the interval `dt` (glTF 2.0, appendix C).
+fn hermite(u: f32, dt: f32) -> [f32; 4] {
+    let (u2, u3) = (u * u, u * u * u);
+    [
+        2.0 * u3 - 3.0 * u2 + 1.0,
+        (u3 - 2.0 * u2 + u) * dt,
+        -2.0 * u3 + 3.0 * u2,
+        (u3 - u2) * dt,
+    ]
 }
 
 #[cfg(test)]
@@ -209,15 +309,15 @@ mod tests {
 
     #[test]
     fn non_finite_times_are_refused() {
-        let anim = Animation {
-            name: String::new(),
-            channels: vec![channel(
+        let anim = Animation::new(
+            "",
+            vec![channel(
                 Property::Translation,
                 Interpolation::Linear,
                 &[0.0, 1.0],
                 &[0.0; 6],
             )],
-        };
+        );
         let skeleton =
             crate::model::skeleton::Skeleton::build(&[crate::model::skeleton::RawNode {
                 name: "n".into(),
@@ -270,5 +370,36 @@ mod tests {
             + 2.0 * (u.powi(3) - 2.0 * u * u + u)
             + 2.0 * (u.powi(3) - u * u);
         assert_approx_eq(c.sample(0.5).x, expect, 1e-6, "Hermite at u = 0.25");
+    }
+
+    #[test]
+    fn morph_weights_sample_per_target_in_every_interpolation() {
+        let channel = |interpolation, values: &[f32]| MorphChannel {
+            node: 0,
+            targets: 2,
+            interpolation,
+            times: vec![0.0, 2.0],
+            values: values.to_vec(),
+        };
+        let mut w = [0.0; 2];
+        channel(Interpolation::Linear, &[0.0, 1.0, 1.0, 0.0]).sample_into(0.5, &mut w);
+        assert_eq!(w, [0.25, 0.75]);
+        channel(Interpolation::Step, &[0.0, 1.0, 1.0, 0.0]).sample_into(1.9, &mut w);
+        assert_eq!(w, [0.0, 1.0]);
+        channel(Interpolation::Linear, &[0.0, 1.0, 1.0, 0.0]).sample_into(5.0, &mut w);
+        assert_eq!(w, [1.0, 0.0], "clamped to the last key");
+        // CUBICSPLINE: (in, value, out) per key; target 0 as the translation test's x axis,
+        // target 1 constant 0.5 with zero tangents.
+        let cubic = channel(
+            Interpolation::CubicSpline,
+            &[0.0, 0.0, 0.0, 0.5, 1.0, 0.0, 1.0, 0.0, 1.0, 0.5, 0.0, 0.0],
+        );
+        cubic.sample_into(0.5, &mut w);
+        let u: f32 = 0.25;
+        let expect = (-2.0 * u.powi(3) + 3.0 * u * u)
+            + 2.0 * (u.powi(3) - 2.0 * u * u + u)
+            + 2.0 * (u.powi(3) - u * u);
+        assert_approx_eq(w[0], expect, 1e-6, "Hermite weight");
+        assert_approx_eq(w[1], 0.5, 1e-6, "constant weight");
     }
 }

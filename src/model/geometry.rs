@@ -1,8 +1,9 @@
-//! World-space geometry of every mesh instance in a pose: skinned where the node has a skin,
-//! otherwise the node's world transform applied to the mesh.
+//! World-space geometry of every mesh instance in a pose: morph targets applied first, then
+//! skinned where the node has a skin, otherwise the node's world transform applied to the mesh.
 
 use glam::{Affine3A, Vec3};
 
+use crate::model::morph::{apply_morphs, MorphWeights, MorphedVertices};
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::{Bounds, MeshInstance, Rig};
 use crate::model::skin::{skin_vertices, transform_normal, SkinnedVertices};
@@ -11,9 +12,11 @@ use crate::model::skin::{skin_vertices, transform_normal, SkinnedVertices};
 #[derive(Debug, Default)]
 pub struct GeometryScratch {
     joint_matrices: Vec<Affine3A>,
+    morphed: MorphedVertices,
 }
 
-/// Fills `out` (one entry per primitive) with the instance's world-space positions and normals.
+/// Fills `out` (one entry per primitive) with the instance's world-space positions and normals,
+/// with the file's morph weights (see [`instance_geometry_morphed`] for a pose's).
 pub fn instance_geometry(
     rig: &Rig,
     world: &WorldTransforms,
@@ -21,30 +24,51 @@ pub fn instance_geometry(
     scratch: &mut GeometryScratch,
     out: &mut Vec<SkinnedVertices>,
 ) {
+    instance_geometry_morphed(rig, world, &MorphWeights::new(), instance, scratch, out);
+}
+
+/// Fills `out` (one entry per primitive) with the instance's world-space positions and normals
+/// under the pose's morph weights `morphs` (nodes it does not set keep the file's weights):
+/// targets displace the vertices, then the skin (or the node) transforms them.
+pub fn instance_geometry_morphed(
+    rig: &Rig,
+    world: &WorldTransforms,
+    morphs: &MorphWeights,
+    instance: &MeshInstance,
+    scratch: &mut GeometryScratch,
+    out: &mut Vec<SkinnedVertices>,
+) {
     let mesh = &rig.meshes[instance.mesh];
+    let weights = rig.morph_weights(morphs, instance);
     out.resize_with(mesh.primitives.len(), SkinnedVertices::default);
     if let Some(skin) = instance.skin {
         rig.skins[skin].joint_matrices(world, &mut scratch.joint_matrices);
     }
     let node_world = world.matrices[instance.node];
     for (prim, dst) in mesh.primitives.iter().zip(out.iter_mut()) {
+        let morphed = &mut scratch.morphed;
+        let (positions, normals) = if apply_morphs(
+            &prim.positions,
+            prim.normals.as_deref(),
+            &prim.targets,
+            weights,
+            morphed,
+        ) {
+            let normals = prim.normals.as_ref().map(|_| morphed.normals.as_slice());
+            (morphed.positions.as_slice(), normals)
+        } else {
+            (prim.positions.as_slice(), prim.normals.as_deref())
+        };
         match (&prim.influences, instance.skin) {
-            (Some(infl), Some(_)) => skin_vertices(
-                infl,
-                &scratch.joint_matrices,
-                &prim.positions,
-                prim.normals.as_deref(),
-                dst,
-            ),
+            (Some(infl), Some(_)) => {
+                skin_vertices(infl, &scratch.joint_matrices, positions, normals, dst)
+            }
             _ => {
                 dst.positions.clear();
-                dst.positions.extend(
-                    prim.positions
-                        .iter()
-                        .map(|&p| node_world.transform_point3(p)),
-                );
+                dst.positions
+                    .extend(positions.iter().map(|&p| node_world.transform_point3(p)));
                 dst.normals.clear();
-                if let Some(normals) = &prim.normals {
+                if let Some(normals) = normals {
                     dst.normals.extend(
                         normals
                             .iter()
@@ -56,13 +80,23 @@ pub fn instance_geometry(
     }
 }
 
-/// The bounds of every mesh instance in the pose, or of the nodes when there is no geometry.
+/// The bounds of every mesh instance in the pose, or of the nodes when there is no geometry,
+/// with the file's morph weights (see [`posed_bounds_morphed`] for a pose's).
 pub fn posed_bounds(rig: &Rig, world: &WorldTransforms) -> Option<Bounds> {
+    posed_bounds_morphed(rig, world, &MorphWeights::new())
+}
+
+/// [`posed_bounds`] under the pose's morph weights `morphs`.
+pub fn posed_bounds_morphed(
+    rig: &Rig,
+    world: &WorldTransforms,
+    morphs: &MorphWeights,
+) -> Option<Bounds> {
     let mut scratch = GeometryScratch::default();
     let mut prims = Vec::new();
     let mut bounds: Option<Bounds> = None;
     for inst in &rig.instances {
-        instance_geometry(rig, world, inst, &mut scratch, &mut prims);
+        instance_geometry_morphed(rig, world, morphs, inst, &mut scratch, &mut prims);
         for p in &prims {
             if let Some(b) = Bounds::of(p.positions.iter().copied()) {
                 bounds = Some(bounds.map_or(b, |a| a.union(b)));

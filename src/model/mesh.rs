@@ -2,6 +2,8 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
+use crate::model::morph::MorphTarget;
+
 /// Four joint influences of one vertex set (`JOINTS_n` / `WEIGHTS_n`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct InfluenceSet {
@@ -69,6 +71,8 @@ pub struct Primitive {
     pub tangents: Option<Vec<Vec4>>,
     /// `TEXCOORD_0`, if present.
     pub uv0: Option<Vec<Vec2>>,
+    /// `TEXCOORD_1`, if present.
+    pub uv1: Option<Vec<Vec2>>,
     /// `COLOR_0` as RGBA, if present.
     pub colors: Option<Vec<Vec4>>,
     /// Joint influences, if the primitive has `JOINTS_0`/`WEIGHTS_0`.
@@ -79,6 +83,8 @@ pub struct Primitive {
     pub topology: Topology,
     /// Index into [`crate::Rig::materials`], if any.
     pub material: Option<usize>,
+    /// Morph targets, as many as the mesh has (see [`Mesh::target_names`]).
+    pub targets: Vec<MorphTarget>,
 }
 
 impl Primitive {
@@ -89,22 +95,42 @@ impl Primitive {
             normals: None,
             tangents: None,
             uv0: None,
+            uv1: None,
             colors: None,
             influences: None,
             triangles,
             topology: Topology::Triangles,
             material: None,
+            targets: Vec::new(),
         }
     }
 }
 
-/// A glTF mesh: a list of primitives.
+/// A glTF mesh: a list of primitives, and its morph targets' names and default weights.
 #[derive(Debug, Clone)]
 pub struct Mesh {
     /// The mesh's name, empty when none.
     pub name: String,
     /// The primitives.
     pub primitives: Vec<Primitive>,
+    /// The name of each morph target (`extras.targetNames`, or the target's index when the
+    /// file names none); empty when the mesh has no targets. Known even when the geometry was
+    /// not decoded.
+    pub target_names: Vec<String>,
+    /// The default weight of each target (`weights`, zeros when absent).
+    pub weights: Vec<f32>,
+}
+
+impl Mesh {
+    /// A mesh of `primitives` without morph targets.
+    pub fn new(name: impl Into<String>, primitives: Vec<Primitive>) -> Mesh {
+        Mesh {
+            name: name.into(),
+            primitives,
+            target_names: Vec::new(),
+            weights: Vec::new(),
+        }
+    }
 }
 
 /// Texture wrap mode (glTF sampler `wrapS`/`wrapT`).

@@ -6,6 +6,7 @@ pub mod animation;
 pub mod fk;
 pub mod geometry;
 pub mod mesh;
+pub mod morph;
 pub mod pose;
 pub mod rig;
 pub mod rotation;

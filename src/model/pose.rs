@@ -2,21 +2,32 @@
 
 use glam::{Affine3A, Vec3, Vec3A};
 
+use crate::model::morph::MorphWeights;
 use crate::model::skeleton::Skeleton;
 use crate::model::transform::Trs;
 
-/// The local transform of every node of a skeleton, in skeleton order.
+/// The local transform of every node of a skeleton, in skeleton order, and the morph weights
+/// the pose sets.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pose {
     /// `parent_from_node` for each node.
     pub locals: Vec<Trs>,
+    /// Morph weights of the nodes the pose sets them for; every other node keeps the file's
+    /// (see [`crate::Rig::morph_weights`]).
+    pub morphs: MorphWeights,
 }
 
 impl Pose {
-    /// The rest pose: every node's own transform from the file.
+    /// The rest pose: every node's own transform from the file, the file's morph weights.
     pub fn rest(skeleton: &Skeleton) -> Pose {
+        Pose::from_locals(skeleton.rest().to_vec())
+    }
+
+    /// A pose of these local transforms, with the file's morph weights.
+    pub fn from_locals(locals: Vec<Trs>) -> Pose {
         Pose {
-            locals: skeleton.rest().to_vec(),
+            locals,
+            morphs: MorphWeights::new(),
         }
     }
 

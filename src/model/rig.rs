@@ -7,6 +7,7 @@ use glam::Vec3;
 
 use crate::model::animation::Animation;
 use crate::model::mesh::{ImageData, Material, Mesh};
+use crate::model::morph::MorphWeights;
 use crate::model::skeleton::Skeleton;
 use crate::model::skin::Skin;
 
@@ -72,6 +73,8 @@ pub struct Rig {
     pub animations: Vec<Animation>,
     /// Cameras in file order.
     pub cameras: Vec<CameraInfo>,
+    /// The morph weights nodes set in the file (`node.weights`, which override their mesh's).
+    pub node_weights: MorphWeights,
 }
 
 /// A glTF camera and the node that places it (the camera looks down the node's -Z, +Y up).
@@ -125,7 +128,29 @@ impl Rig {
             images: Vec::new(),
             animations: Vec::new(),
             cameras: Vec::new(),
+            node_weights: MorphWeights::new(),
         }
+    }
+
+    /// The morph weights `instance` is drawn with under pose weights `morphs`: the pose's for
+    /// its node, else the file's `node.weights`, else its mesh's default `weights`.
+    pub fn morph_weights<'a>(
+        &'a self,
+        morphs: &'a MorphWeights,
+        instance: &MeshInstance,
+    ) -> &'a [f32] {
+        morphs
+            .get(instance.node)
+            .or_else(|| self.node_weights.get(instance.node))
+            .unwrap_or(&self.meshes[instance.mesh].weights)
+    }
+
+    /// The default morph weights of `instance` (the file's), as [`Rig::morph_weights`] gives
+    /// them without pose weights.
+    pub fn default_morph_weights(&self, instance: &MeshInstance) -> &[f32] {
+        self.node_weights
+            .get(instance.node)
+            .unwrap_or(&self.meshes[instance.mesh].weights)
     }
 
     /// The index of the skin called `name`, or with index `name` when it is a number.

@@ -57,6 +57,9 @@ pub enum ValueProblem {
     /// An Euler limit's order.
     #[error(transparent)]
     Order(EulerOrderError),
+    /// A morph weight that is not a finite number.
+    #[error("a morph weight must be a finite number")]
+    MorphWeight,
 }
 
 /// What is wrong with a rotation.

@@ -7,6 +7,7 @@ use serde::Deserialize;
 
 use super::error::{PoseFileError, ValueProblem};
 use super::ik::{IkSection, IkSpec};
+use super::morphs::{morph_edits, MorphEdit};
 use super::rotation::RotationSpec;
 use crate::gltf_io::without_position;
 
@@ -84,6 +85,9 @@ pub struct PoseSpec {
     pub joints: BTreeMap<String, JointSpec>,
     /// Inverse kinematics, applied after `base` and the joint edits.
     pub ik: Option<IkSpec>,
+    /// Morph target weights by node (or mesh) name, then target name (or index).
+    #[serde(default)]
+    pub morphs: BTreeMap<String, BTreeMap<String, f32>>,
 }
 
 /// One edit of a joint's local rotation.
@@ -122,6 +126,8 @@ pub struct PoseFile {
     pub joints: Vec<JointEdit>,
     /// Inverse kinematics after the edits.
     pub ik: Option<IkSection>,
+    /// Morph weights, in node then target name order.
+    pub morphs: Vec<MorphEdit>,
 }
 
 /// Reads a pose file's text; `source_name` names it in errors.
@@ -182,6 +188,7 @@ impl PoseSpec {
                 .map_or(Vec3::ZERO, |r| Vec3::from(r.translation)),
             joints,
             ik,
+            morphs: morph_edits(source_name, &self.morphs)?,
         })
     }
 }

@@ -9,15 +9,22 @@
 //! { "version": 1, "skin": 0,
 //!   "base": { "animation": "Walk", "time": 0.5 },
 //!   "root": { "translation": [0.0, 0.1, 0.0] },
-//!   "joints": { "upper_arm.L": { "rotate": { "euler_deg": [0, 0, -60], "order": "XYZ" } } } }
+//!   "joints": { "upper_arm.L": { "rotate": { "euler_deg": [0, 0, -60], "order": "XYZ" } } },
+//!   "morphs": { "Face": { "Smile": 0.8 } } }
 //! ```
+//!
+//! `morphs` sets morph target weights (after `base`, whose animation may set them too), by the
+//! name of the node that draws the mesh (or the mesh's, when one node draws it) and the
+//! target's name (`extras.targetNames`) or index.
 
 mod error;
 mod file;
 mod ik;
+mod morphs;
 mod rotation;
 
 pub use error::{PoseFileError, RotationError, ValueProblem};
 pub use file::{parse_pose, JointEdit, JointOp, NameOrIndex, PoseFile};
 pub use ik::{IkSection, Named, NamedTarget};
+pub use morphs::MorphEdit;
 pub use rotation::{euler_deg, quaternion};

@@ -36,7 +36,7 @@ pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendere
     }
     let mut world = WorldTransforms::new(&rig.skeleton);
     forward_kinematics(&rig.skeleton, pose, &mut world);
-    let (scene, warnings) = Scene::build(rig, &world);
+    let (scene, warnings) = Scene::build(rig, &world, &pose.morphs);
     let draws = scene.draws(rig);
 
     // Frame what is drawn: the geometry, or the joints (or nodes) when there is none.
@@ -131,10 +131,7 @@ mod tests {
         }])
         .unwrap();
         let mut rig = Rig::from_skeleton(skeleton);
-        rig.meshes.push(Mesh {
-            name: String::new(),
-            primitives,
-        });
+        rig.meshes.push(Mesh::new("", primitives));
         rig.instances.push(MeshInstance {
             node: 0,
             mesh: 0,
@@ -415,7 +412,7 @@ mod tests {
         for (options, error) in cases {
             assert_eq!(render(&r, &pose, &options).unwrap_err(), error);
         }
-        let wrong_pose = Pose { locals: vec![] };
+        let wrong_pose = Pose::from_locals(vec![]);
         assert_eq!(
             render(&r, &wrong_pose, &RenderOptions::default()).unwrap_err(),
             RenderError::PoseMismatch { pose: 0, rig: 1 }

@@ -12,8 +12,9 @@ use glam::{Affine3A, Mat3A, Vec3, Vec4};
 use super::draw::{Draw, Mirror, TextureUse};
 use super::error::RenderWarning;
 use super::texture::Texture;
-use crate::model::geometry::{instance_geometry, GeometryScratch};
+use crate::model::geometry::{instance_geometry_morphed, GeometryScratch};
 use crate::model::mesh::{AlphaMode, Influences, Primitive, Topology};
+use crate::model::morph::MorphWeights;
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::Rig;
 use crate::model::skin::SkinnedVertices;
@@ -37,9 +38,14 @@ pub(crate) struct Scene {
 }
 
 impl Scene {
-    /// Poses every mesh instance of `rig` and decodes the textures its materials use; a
-    /// texture that cannot be read or decoded is left out with one warning.
-    pub fn build(rig: &Rig, world: &WorldTransforms) -> (Scene, Vec<RenderWarning>) {
+    /// Poses every mesh instance of `rig` (with the pose's morph weights `morphs`) and decodes
+    /// the textures its materials use; a texture that cannot be read or decoded is left out
+    /// with one warning.
+    pub fn build(
+        rig: &Rig,
+        world: &WorldTransforms,
+        morphs: &MorphWeights,
+    ) -> (Scene, Vec<RenderWarning>) {
         let mut scratch = GeometryScratch::default();
         let mut joints = Vec::new();
         let mut parts = Vec::new();
@@ -47,7 +53,7 @@ impl Scene {
         let mut warnings = Vec::new();
         for (i, inst) in rig.instances.iter().enumerate() {
             let mut geometry = Vec::new();
-            instance_geometry(rig, world, inst, &mut scratch, &mut geometry);
+            instance_geometry_morphed(rig, world, morphs, inst, &mut scratch, &mut geometry);
             if let Some(s) = inst.skin {
                 rig.skins[s].joint_matrices(world, &mut joints);
             }

@@ -307,7 +307,7 @@ fn what_a_bvh_cannot_hold_is_measured_not_hidden() {
         msg(bvh::write(&wide, &[0, 1], &[Pose::rest(&wide)], 0.1, &opts)),
         "the rest pose puts joint `b` out of range (non-finite or beyond ±1e10)"
     );
-    let short = Pose { locals: vec![] };
+    let short = Pose::from_locals(vec![]);
     assert_eq!(
         msg(bvh::write(&s, &[1], &[short], 0.1, &opts)),
         "pose 0 has 0 nodes, the skeleton 6"

@@ -27,8 +27,8 @@ pub fn fixture_model_files() -> Vec<PathBuf> {
     files.sort();
     assert_eq!(
         files.len(),
-        5,
-        "expected the five fixture rigs, found {files:?}"
+        6,
+        "expected the six fixture rigs, found {files:?}"
     );
     files
 }

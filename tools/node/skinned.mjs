@@ -1,4 +1,4 @@
-// skinned.mjs FILE [--mesh-node N] [--static] [--raw-weights]
+// skinned.mjs FILE [--mesh-node N] [--static] [--raw-weights] [--every K]
 //
 // Dumps world-space vertex positions as three.js computes them (GLTFLoader plus three's
 // CPU skinning, SkinnedMesh.getVertexPosition; no rigpose code), in the rest pose stored
@@ -15,6 +15,8 @@
 // --static: every Mesh that is not skinned, its vertices transformed by its node's world
 // matrix, so a baked (static) file can be compared with a skinned file's skinned vertices.
 // --mesh-node N: only the meshes of glTF node N.
+// --every K: only every K-th vertex (0, K, 2K, ...), for small committed references; each
+// position then comes with its vertex index ("indices").
 //
 // Output: {"meshes":[{"node":gltfNodeIndex,"primitive":p,"positions":[[x,y,z],...]}]},
 // sorted by node, then primitive. Exit 2 on bad input, or if no mesh of the kind asked for
@@ -23,13 +25,16 @@ import { Matrix4, Vector3 } from 'three';
 import { cli, fail, indexOption, printJson } from './lib/cli.mjs';
 import { loadGltf } from './lib/three-gltf.mjs';
 
-const { values, positionals } = cli('FILE [--mesh-node N] [--static] [--raw-weights]', {
+const { values, positionals } = cli('FILE [--mesh-node N] [--static] [--raw-weights] [--every K]', {
 	'mesh-node': { type: 'string' },
 	static: { type: 'boolean' },
 	'raw-weights': { type: 'boolean' },
+	every: { type: 'string' },
 }, 1);
 const file = positionals[0];
 const onlyNode = indexOption(values, 'mesh-node');
+const every = values.every === undefined ? 1 : Number(values.every);
+if (!Number.isInteger(every) || every < 1) fail(`--every wants a positive integer, got "${values.every}"`);
 const { gltf } = await loadGltf(file, { rawWeights: values['raw-weights'] === true });
 const associations = gltf.parser.associations;
 
@@ -64,8 +69,12 @@ const v = new Vector3();
 printJson({
 	meshes: selected.map(({ object, node, primitive }) => {
 		const count = object.geometry.getAttribute('position').count;
-		const positions = new Array(count);
-		for (let i = 0; i < count; i++) positions[i] = object.getVertexPosition(i, v).applyMatrix4(object.matrixWorld).toArray();
-		return { node, primitive, positions };
+		const indices = [];
+		const positions = [];
+		for (let i = 0; i < count; i += every) {
+			indices.push(i);
+			positions.push(object.getVertexPosition(i, v).applyMatrix4(object.matrixWorld).toArray());
+		}
+		return every === 1 ? { node, primitive, positions } : { node, primitive, indices, positions };
 	}),
 });

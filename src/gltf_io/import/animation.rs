@@ -1,13 +1,15 @@
-//! Animations: the channels that drive node translation, rotation and scale, with their keys.
+//! Animations: the channels that drive node translation, rotation, scale and morph weights,
+//! with their keys.
 //!
-//! Channels that animate something else are not sampled: morph weights (issue 9), channels
-//! whose target has no `node` (`KHR_animation_pointer` says what they animate) and paths that
-//! extensions define. They stay in the file byte for byte; the loader says so once.
+//! Channels that animate something else are not sampled: channels whose target has no `node`
+//! (`KHR_animation_pointer` says what they animate) and paths that extensions define. They stay
+//! in the file byte for byte; the loader says so once. A `weights` channel of a node that draws
+//! no mesh with morph targets animates nothing, and is ignored with a warning.
 
 use super::importer::Importer;
 use crate::gltf_io::accessor;
 use crate::gltf_io::error::GltfError;
-use crate::model::animation::{Animation, Channel, Interpolation, Property};
+use crate::model::animation::{Animation, Channel, Interpolation, MorphChannel, Property};
 use crate::model::skeleton::Skeleton;
 
 impl Importer<'_> {
@@ -17,13 +19,14 @@ impl Importer<'_> {
         let mut not_sampled = 0usize;
         for (a, anim) in root.animations.iter().enumerate() {
             let mut channels = Vec::new();
+            let mut morph_channels = Vec::new();
             for (c, ch) in anim.channels.iter().enumerate() {
                 let path = format!("animations[{a}].channels[{c}]");
                 let property = match ch.target.path.as_str() {
-                    "translation" => Property::Translation,
-                    "rotation" => Property::Rotation,
-                    "scale" => Property::Scale,
-                    "weights" => continue,
+                    "translation" => Some(Property::Translation),
+                    "rotation" => Some(Property::Rotation),
+                    "scale" => Some(Property::Scale),
+                    "weights" => None,
                     _ => {
                         not_sampled += 1;
                         continue;
@@ -33,6 +36,18 @@ impl Importer<'_> {
                     not_sampled += 1;
                     continue;
                 };
+                // Weights per key: the number of targets of the node's mesh.
+                let targets = root.nodes[node]
+                    .mesh
+                    .and_then(|m| root.meshes[m].primitives.first())
+                    .map_or(0, |p| p.targets.len());
+                if property.is_none() && targets == 0 {
+                    self.warn(
+                        &path,
+                        format!("animates the morph weights of node {node}, which draws no mesh with morph targets; ignored"),
+                    );
+                    continue;
+                }
                 let s = ch.sampler;
                 let sampler = &anim.samplers[s];
                 let interpolation = match sampler.interpolation.as_deref() {
@@ -45,7 +60,11 @@ impl Importer<'_> {
                     .map_err(|e| e.used_by(|| spath("input")))?;
                 let values = accessor::read_f32(&self.data, sampler.output)
                     .map_err(|e| e.used_by(|| spath("output")))?;
-                let width = if property == Property::Rotation { 4 } else { 3 };
+                let width = match property {
+                    Some(Property::Rotation) => 4,
+                    Some(_) => 3,
+                    None => targets,
+                };
                 let per_key = if interpolation == Interpolation::CubicSpline {
                     3 * width
                 } else {
@@ -73,17 +92,28 @@ impl Importer<'_> {
                         ),
                     ));
                 }
-                channels.push(Channel {
-                    node: skeleton.from_source(node),
-                    property,
-                    interpolation,
-                    times,
-                    values,
-                });
+                let node = skeleton.from_source(node);
+                match property {
+                    Some(property) => channels.push(Channel {
+                        node,
+                        property,
+                        interpolation,
+                        times,
+                        values,
+                    }),
+                    None => morph_channels.push(MorphChannel {
+                        node,
+                        targets,
+                        interpolation,
+                        times,
+                        values,
+                    }),
+                }
             }
             animations.push(Animation {
                 name: anim.name.clone().unwrap_or_default(),
                 channels,
+                morph_channels,
             });
         }
         if not_sampled > 0 {

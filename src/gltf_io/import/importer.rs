@@ -42,6 +42,7 @@ impl Importer<'_> {
         let instances = self.instances(&skeleton, &skins, &mut meshes)?;
         let animations = self.animations(&skeleton)?;
         let cameras = self.cameras(&skeleton);
+        let node_weights = self.node_weights(&skeleton)?;
         Ok(Rig {
             skeleton,
             skins,
@@ -51,6 +52,7 @@ impl Importer<'_> {
             images,
             animations,
             cameras,
+            node_weights,
         })
     }
 }

@@ -57,14 +57,17 @@ impl Importer<'_> {
     pub(crate) fn mesh(&mut self, index: usize) -> Result<Mesh, GltfError> {
         let root = self.data.root;
         let mesh = &root.meshes[index];
+        let (target_names, weights) = self.mesh_morphs(index)?;
         let mut primitives = Vec::with_capacity(mesh.primitives.len());
         for (p, prim) in mesh.primitives.iter().enumerate() {
             let path = format!("meshes[{index}].primitives[{p}]");
-            primitives.push(self.primitive(&path, prim)?);
+            primitives.push(self.primitive(&path, prim, weights.len())?);
         }
         Ok(Mesh {
             name: mesh.name.clone().unwrap_or_default(),
             primitives,
+            target_names,
+            weights,
         })
     }
 
@@ -85,9 +88,12 @@ impl Importer<'_> {
                     .map_err(|e| e.used_by(|| format!("meshes[{index}].primitives[{p}]")))?;
             }
         }
+        let (target_names, weights) = self.mesh_morphs(index)?;
         Ok(Mesh {
             name: mesh.name.clone().unwrap_or_default(),
             primitives: Vec::new(),
+            target_names,
+            weights,
         })
     }
 
@@ -183,10 +189,12 @@ impl Importer<'_> {
         }
     }
 
+    /// Decodes a primitive of a mesh with `targets` morph targets.
     pub(super) fn primitive(
         &mut self,
         path: &str,
         prim: &document::Primitive,
+        targets: usize,
     ) -> Result<Primitive, GltfError> {
         let decoded = self.draco(path, prim)?;
         let a = (&prim.attributes, &decoded);
@@ -196,15 +204,8 @@ impl Importer<'_> {
             // glTF 2.0, section 3.7.2.1: without positions a client skips the primitive.
             self.warn(path, "no POSITION attribute; the primitive is skipped");
             return Ok(Primitive {
-                positions: Vec::new(),
-                normals: None,
-                tangents: None,
-                uv0: None,
-                colors: None,
-                influences: None,
-                triangles: Vec::new(),
-                topology: Topology::Triangles,
                 material: prim.material,
+                ..Primitive::triangles(Vec::new(), Vec::new())
             });
         };
         // Same size and alignment: these collects reuse the arrays' allocation.
@@ -222,6 +223,9 @@ impl Importer<'_> {
             .map(|v| v.into_iter().map(Vec4::from_array).collect());
         let uv0 = self
             .attribute::<2>(path, a, "TEXCOORD_0", &[Dimensions::Vec2], n)?
+            .map(|v| v.into_iter().map(Vec2::from_array).collect());
+        let uv1 = self
+            .attribute::<2>(path, a, "TEXCOORD_1", &[Dimensions::Vec2], n)?
             .map(|v| v.into_iter().map(Vec2::from_array).collect());
         let cpath = || format!("{path}.attributes.COLOR_0");
         let packed = decoded.attribute("COLOR_0");
@@ -250,16 +254,19 @@ impl Importer<'_> {
         };
         let influences = self.influences(path, a, positions.len())?;
         let (triangles, topology) = self.triangles(path, prim, &decoded, positions.len())?;
+        let targets = self.targets(path, prim, targets, positions.len())?;
         Ok(Primitive {
             positions,
             normals,
             tangents,
             uv0,
+            uv1,
             colors,
             influences,
             triangles,
             topology,
             material: prim.material,
+            targets,
         })
     }
 

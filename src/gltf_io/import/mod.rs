@@ -18,6 +18,7 @@ mod draco;
 mod importer;
 mod material;
 mod mesh;
+mod morph;
 mod skeleton;
 mod skin;
 

@@ -1,7 +1,9 @@
 //! `--bake`: the posed, skinned geometry appended as static meshes (new accessors, buffer views
 //! and meshes) and the skinned nodes pointed at them, their skin detached.
 //!
-//! A baked primitive is plain glTF: a Draco-compressed one gets every attribute its stream
+//! A baked mesh has the pose's morph weights applied and keeps no morph targets (nor `weights`,
+//! nor `extras.targetNames`; its node loses `weights`). A baked primitive is plain glTF: a
+//! Draco-compressed one gets every attribute its stream
 //! held (decoded again, in the accessors' own types) and its indices written uncompressed, and
 //! loses the extension; a meshopt-compressed one keeps pointing at the accessors it shares with
 //! the original, whose views stay compressed (so the file still requires the extension, as it
@@ -15,7 +17,7 @@ use super::super::error::GltfError;
 use super::super::import::{GltfFile, DRACO};
 use super::super::json_edit::{float_array, Edits, Node};
 use crate::model::fk::forward_kinematics;
-use crate::model::geometry::{instance_geometry, GeometryScratch};
+use crate::model::geometry::{instance_geometry_morphed, GeometryScratch};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Bounds;
 use crate::model::skin::SkinnedVertices;
@@ -79,12 +81,18 @@ pub(super) fn bake_into(
             ));
         }
         let local_from_world: Affine3A = node_world.inverse();
-        instance_geometry(rig, &world, inst, &mut scratch, &mut prims);
+        instance_geometry_morphed(rig, &world, &pose.morphs, inst, &mut scratch, &mut prims);
         let mesh_text = json_meshes
             .and_then(|m| m.element(inst.mesh))
             .map(|n| &text[n.span.clone()])
             .unwrap_or("{}");
         let mut mesh: serde_json::Value = serde_json::from_str(mesh_text).unwrap_or_default();
+        if let Some(m) = mesh.as_object_mut() {
+            m.remove("weights");
+            if let Some(extras) = m.get_mut("extras").and_then(|e| e.as_object_mut()) {
+                extras.remove("targetNames");
+            }
+        }
         let Some(json_prims) = mesh.get_mut("primitives").and_then(|p| p.as_array_mut()) else {
             continue;
         };
@@ -92,6 +100,7 @@ pub(super) fn bake_into(
             let Some(jp) = json_prims.get_mut(p).and_then(|jp| jp.as_object_mut()) else {
                 continue;
             };
+            jp.remove("targets");
             let draco = jp
                 .get_mut("extensions")
                 .and_then(|e| e.as_object_mut())
@@ -160,6 +169,7 @@ pub(super) fn bake_into(
         meshes.push(mesh.to_string());
         if let Some(node) = nodes.and_then(|n| n.element(source_node)) {
             edits.remove_member(node, "skin");
+            edits.remove_member(node, "weights");
             edits.set_member(text, node, "mesh", new_mesh.to_string());
         }
         baked += 1;

@@ -2,8 +2,8 @@
 //!
 //! The input's JSON text is edited in place (see [`super::json_edit`]): the moved nodes get new
 //! `translation`/`rotation`/`scale` members (a `matrix` node is rewritten as TRS, since animated
-//! and posed nodes must not use `matrix`), and every other byte of the JSON and every buffer is
-//! copied. Writing a `.glb` from a `.gltf` (or the reverse) moves buffer 0 into or out of the
+//! and posed nodes must not use `matrix`), nodes whose morph weights the pose changed get a
+//! `weights` member, and every other byte of the JSON and every buffer is copied. Writing a `.glb` from a `.gltf` (or the reverse) moves buffer 0 into or out of the
 //! BIN chunk and changes only that buffer's `uri`. `--bake` appends the skinned geometry as new
 //! accessors and meshes and points the skinned nodes at them.
 
@@ -19,7 +19,7 @@ use base64::Engine as _;
 use super::container::{write_glb, ContainerKind};
 use super::error::GltfError;
 use super::import::GltfFile;
-use super::json_edit::{self, Edits};
+use super::json_edit::{self, float_array, Edits};
 use crate::atomic::{same_file, write_atomically};
 use crate::model::pose::Pose;
 use bake::bake_into;
@@ -41,6 +41,8 @@ pub struct WriteOptions {
 pub struct WriteSummary {
     /// Number of nodes whose transform was written.
     pub moved_nodes: usize,
+    /// Number of nodes whose morph weights were written.
+    pub morphed_nodes: usize,
     /// Number of mesh instances baked.
     pub baked_instances: usize,
     /// External resources copied next to the output so it can find them.
@@ -112,6 +114,28 @@ pub fn posed_bytes(
             .ok_or_else(|| GltfError::at(&file.path, "nodes", "node missing from the JSON"))?;
         write_trs(&mut edits, text, node, &pose.locals[i], &skeleton.rest()[i]);
         summary.moved_nodes += 1;
+    }
+    for (i, weights) in pose.morphs.iter() {
+        let rig = &file.rig;
+        // A baked node draws a copy without targets; it gets no weights.
+        let Some(inst) = rig
+            .instances
+            .iter()
+            .find(|inst| inst.node == i && !(bake && inst.skin.is_some()))
+        else {
+            continue;
+        };
+        let defaults = rig.default_morph_weights(inst);
+        let mut weights = weights.to_vec();
+        weights.resize(defaults.len(), 0.0);
+        if weights == defaults {
+            continue;
+        }
+        let node = nodes
+            .and_then(|n| n.element(skeleton.source_index(i)))
+            .ok_or_else(|| GltfError::at(&file.path, "nodes", "node missing from the JSON"))?;
+        edits.set_member(text, node, "weights", float_array(&weights));
+        summary.morphed_nodes += 1;
     }
     let mut bin: Option<Vec<u8>> = file.container.bin_bytes().map(<[u8]>::to_vec);
     // Set when a .gltf becomes a .glb: the new `buffers` array, written once BIN is final.
