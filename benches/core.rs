@@ -2,7 +2,8 @@
 //!
 //! Run with `cargo bench --bench core`. Targets (issue #2): FK of a 60+ joint skeleton under
 //! 1 µs; skinning 100k vertices × 4 influences under 1 ms on one core; loading dominated by
-//! reading the file.
+//! reading the file. Issue #9: the same skinning with 2 active morph targets (of 10) under
+//! 1.5 ms, inactive targets costing nothing.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -13,6 +14,7 @@ use rigpose::RawNode;
 use rigpose::{
     forward_kinematics, skin_vertices, Pose, Skeleton, SkinnedVertices, Trs, WorldTransforms,
 };
+use rigpose::{skin_vertices_morphed, Deltas, MorphTarget, MorphedVertices};
 use rigpose::{InfluenceSet, Influences};
 
 /// A 63-node branching skeleton: a 5-joint spine, 4 limbs of 12 joints, 5 fingers per hand.
@@ -112,6 +114,50 @@ fn bench_skinning(c: &mut Criterion) {
             )
         })
     });
+    // Ten targets, dense (every vertex moves: the costly case), two of them active.
+    let targets: Vec<MorphTarget> = (0..10)
+        .map(|t| MorphTarget {
+            positions: Deltas::Dense(
+                (0..n)
+                    .map(|v| Vec3::new(1e-3 * t as f32, 1e-4 * v as f32, 0.01))
+                    .collect(),
+            ),
+            normals: Deltas::Dense((0..n).map(|_| Vec3::new(0.0, 0.01, 0.0)).collect()),
+        })
+        .collect();
+    let mut weights = vec![0.0f32; 10];
+    weights[3] = 0.5;
+    weights[7] = 0.8;
+    let mut morphed = MorphedVertices::default();
+    let mut bench_morph = |name: &str, weights: &[f32], normals: Option<&[Vec3]>| {
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                skin_vertices_morphed(
+                    &influences,
+                    &joints,
+                    (black_box(&positions), normals),
+                    (&targets, weights),
+                    &mut morphed,
+                    &mut out,
+                )
+            })
+        });
+    };
+    bench_morph(
+        "skin/100k_x4/morph_2_of_10_active/positions",
+        &weights,
+        None,
+    );
+    bench_morph(
+        "skin/100k_x4/morph_2_of_10_active/positions_normals",
+        &weights,
+        Some(&normals),
+    );
+    bench_morph(
+        "skin/100k_x4/morph_0_of_10_active/positions",
+        &[0.0; 10],
+        None,
+    );
 }
 
 fn bench_load(c: &mut Criterion) {

@@ -78,7 +78,9 @@ pub use model::rotation::{
     from_rotation_vector, rotation_vector, world_rotation, EulerOrder, EulerOrderError,
 };
 pub use model::skeleton::{BuildError, RawNode, Skeleton, NO_PARENT};
-pub use model::skin::{skin_vertices, transform_normal, Skin, SkinnedVertices};
+pub use model::skin::{
+    skin_vertices, skin_vertices_morphed, transform_normal, Skin, SkinnedVertices,
+};
 pub use model::transform::Trs;
 
 // glTF in and out.

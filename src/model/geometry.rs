@@ -6,7 +6,7 @@ use glam::{Affine3A, Vec3};
 use crate::model::morph::{apply_morphs, MorphWeights, MorphedVertices};
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::{Bounds, MeshInstance, Rig};
-use crate::model::skin::{skin_vertices, transform_normal, SkinnedVertices};
+use crate::model::skin::{skin_vertices_morphed, transform_normal, SkinnedVertices};
 
 /// Reusable buffers for [`instance_geometry`].
 #[derive(Debug, Default)]
@@ -47,6 +47,17 @@ pub fn instance_geometry_morphed(
     let node_world = world.matrices[instance.node];
     for (prim, dst) in mesh.primitives.iter().zip(out.iter_mut()) {
         let morphed = &mut scratch.morphed;
+        if let (Some(infl), Some(_)) = (&prim.influences, instance.skin) {
+            skin_vertices_morphed(
+                infl,
+                &scratch.joint_matrices,
+                (&prim.positions, prim.normals.as_deref()),
+                (&prim.targets, weights),
+                morphed,
+                dst,
+            );
+            continue;
+        }
         let (positions, normals) = if apply_morphs(
             &prim.positions,
             prim.normals.as_deref(),
@@ -59,23 +70,16 @@ pub fn instance_geometry_morphed(
         } else {
             (prim.positions.as_slice(), prim.normals.as_deref())
         };
-        match (&prim.influences, instance.skin) {
-            (Some(infl), Some(_)) => {
-                skin_vertices(infl, &scratch.joint_matrices, positions, normals, dst)
-            }
-            _ => {
-                dst.positions.clear();
-                dst.positions
-                    .extend(positions.iter().map(|&p| node_world.transform_point3(p)));
-                dst.normals.clear();
-                if let Some(normals) = normals {
-                    dst.normals.extend(
-                        normals
-                            .iter()
-                            .map(|&n| transform_normal(&node_world.matrix3, n)),
-                    );
-                }
-            }
+        dst.positions.clear();
+        dst.positions
+            .extend(positions.iter().map(|&p| node_world.transform_point3(p)));
+        dst.normals.clear();
+        if let Some(normals) = normals {
+            dst.normals.extend(
+                normals
+                    .iter()
+                    .map(|&n| transform_normal(&node_world.matrix3, n)),
+            );
         }
     }
 }

@@ -64,19 +64,26 @@ impl Deltas {
         }
     }
 
-    /// Adds `weight` times the displacements to `out` (one entry per vertex; indices beyond it
-    /// are ignored, which the loader never produces).
+    /// Adds `weight` times the displacements of vertices `start..start + out.len()` to `out`
+    /// (indices beyond the vertices are ignored, which the loader never produces).
     #[inline]
-    pub fn add_scaled(&self, weight: f32, out: &mut [Vec3]) {
+    pub fn add_scaled(&self, weight: f32, start: usize, out: &mut [Vec3]) {
         match self {
             Deltas::Dense(d) => {
+                let d = d.get(start..).unwrap_or(&[]);
                 for (o, d) in out.iter_mut().zip(d) {
                     *o += *d * weight;
                 }
             }
             Deltas::Sparse { indices, values } => {
-                for (&i, d) in indices.iter().zip(values) {
-                    if let Some(o) = out.get_mut(i as usize) {
+                // Indices ascend: the range's entries are one run. Entries out of the range
+                // (indices that do not ascend, in a target built by hand) are skipped.
+                let end = start + out.len();
+                let first = indices.partition_point(|&i| (i as usize) < start);
+                let last = indices.partition_point(|&i| (i as usize) < end).max(first);
+                let run = indices.get(first..last).unwrap_or(&[]);
+                for (&i, d) in run.iter().zip(values.get(first..).unwrap_or(&[])) {
+                    if let Some(o) = (i as usize).checked_sub(start).and_then(|k| out.get_mut(k)) {
                         *o += *d * weight;
                     }
                 }
@@ -168,28 +175,93 @@ pub fn apply_morphs(
     weights: &[f32],
     out: &mut MorphedVertices,
 ) -> bool {
-    let active = || {
-        targets
-            .iter()
-            .zip(weights)
-            .filter(|(_, &w)| w != 0.0 && w.is_finite())
-    };
+    let active = || active_targets(targets, weights);
     if active().next().is_none() {
         return false;
     }
-    out.positions.clear();
-    out.positions.extend_from_slice(positions);
+    displace(
+        positions,
+        0,
+        active().map(|(t, w)| (&t.positions, w)),
+        &mut out.positions,
+    );
     out.normals.clear();
     if let Some(n) = normals {
-        out.normals.extend_from_slice(n);
-    }
-    for (target, &w) in active() {
-        target.positions.add_scaled(w, &mut out.positions);
-        if normals.is_some() {
-            target.normals.add_scaled(w, &mut out.normals);
-        }
+        displace(
+            n,
+            0,
+            active().map(|(t, w)| (&t.normals, w)),
+            &mut out.normals,
+        );
     }
     true
+}
+
+/// The targets of `targets` whose weight in `weights` is not zero, with that weight.
+pub(crate) fn active_targets<'a>(
+    targets: &'a [MorphTarget],
+    weights: &'a [f32],
+) -> impl Iterator<Item = (&'a MorphTarget, f32)> + Clone + 'a {
+    targets
+        .iter()
+        .zip(weights)
+        .filter(|(_, &w)| w != 0.0 && w.is_finite())
+        .map(|(t, &w)| (t, w))
+}
+
+/// Dense targets blended in one pass over the vertices.
+const GROUP: usize = 4;
+
+/// `out = base + Σ w·δ` for the vertices `start..start + base.len()` (`base` holds theirs).
+/// Memory bandwidth is the cost, so dense displacements are summed with the copy of `base`, up
+/// to [`GROUP`] per pass over the vertices, and sparse ones are scattered afterwards.
+pub(crate) fn displace<'a>(
+    base: &[Vec3],
+    start: usize,
+    deltas: impl Iterator<Item = (&'a Deltas, f32)> + Clone,
+    out: &mut Vec<Vec3>,
+) {
+    let end = start + base.len();
+    let dense_range = |d: &'a Deltas| match d {
+        Deltas::Dense(values) => values.get(start..end),
+        Deltas::Sparse { .. } => None,
+    };
+    let mut dense = deltas
+        .clone()
+        .filter_map(|(d, w)| dense_range(d).map(|values| (values, w)));
+    let mut group: [(&[Vec3], f32); GROUP] = [(&[], 0.0); GROUP];
+    let mut fill = |group: &mut [(&'a [Vec3], f32); GROUP]| {
+        let mut k = 0;
+        while k < GROUP {
+            match dense.next() {
+                Some(g) => group[k] = g,
+                None => break,
+            }
+            k += 1;
+        }
+        k
+    };
+    let k = fill(&mut group);
+    out.clear();
+    out.extend(
+        base.iter()
+            .enumerate()
+            .map(|(v, &p)| group[..k].iter().fold(p, |p, (d, w)| p + d[v] * *w)),
+    );
+    loop {
+        let k = fill(&mut group);
+        if k == 0 {
+            break;
+        }
+        for (v, p) in out.iter_mut().enumerate() {
+            *p = group[..k].iter().fold(*p, |p, (d, w)| p + d[v] * *w);
+        }
+    }
+    for (d, w) in deltas {
+        if dense_range(d).is_none() {
+            d.add_scaled(w, start, out);
+        }
+    }
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@
 use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 
 use crate::model::mesh::Influences;
+use crate::model::morph::{active_targets, displace, MorphTarget, MorphedVertices};
 use crate::model::pose::WorldTransforms;
 use crate::model::skeleton::Skeleton;
 
@@ -92,6 +93,10 @@ impl Skin {
     }
 }
 
+/// Vertices displaced and skinned at a time when morph targets are active: the displaced
+/// block stays in cache between the two steps (48 KiB of positions and normals).
+const MORPH_BLOCK: usize = 2048;
+
 /// Output buffers of [`skin_vertices`].
 #[derive(Debug, Clone, Default)]
 pub struct SkinnedVertices {
@@ -115,20 +120,50 @@ pub fn skin_vertices(
     let n = positions.len();
     out.positions.resize(n, Vec3::ZERO);
     out.normals.resize(normals.map_or(0, |_| n), Vec3::ZERO);
+    skin_range(
+        influences,
+        joint_matrices,
+        0,
+        positions,
+        normals,
+        (&mut out.positions, &mut out.normals),
+    );
+    for &v in &influences.unweighted {
+        let v = v as usize;
+        out.positions[v] = positions[v];
+        if let Some(normals) = normals {
+            out.normals[v] = normals[v];
+        }
+    }
+}
+
+/// Skins vertices `start..start + positions.len()` (whose positions and normals are given)
+/// into the two output slices of the same length. Unweighted vertices are the caller's.
+pub(crate) fn skin_range(
+    influences: &Influences,
+    joint_matrices: &[Affine3A],
+    start: usize,
+    positions: &[Vec3],
+    normals: Option<&[Vec3]>,
+    (out_positions, out_normals): (&mut [Vec3], &mut [Vec3]),
+) {
+    let end = start + positions.len();
     match (influences.sets.as_slice(), normals) {
         // The common case, one set of four: iterators let the compiler drop bounds checks.
         ([set], None) => {
-            let sources = positions.iter().zip(set.joints.iter().zip(&set.weights));
-            for (dst, (&p, (j, w))) in out.positions.iter_mut().zip(sources) {
+            let (joints, weights) = (&set.joints[start..end], &set.weights[start..end]);
+            let sources = positions.iter().zip(joints.iter().zip(weights));
+            for (dst, (&p, (j, w))) in out_positions.iter_mut().zip(sources) {
                 *dst = blend4(joint_matrices, j, w).transform_point3(p);
             }
         }
         ([set], Some(normals)) => {
+            let (joints, weights) = (&set.joints[start..end], &set.weights[start..end]);
             let sources = positions
                 .iter()
                 .zip(normals)
-                .zip(set.joints.iter().zip(&set.weights));
-            let targets = out.positions.iter_mut().zip(out.normals.iter_mut());
+                .zip(joints.iter().zip(weights));
+            let targets = out_positions.iter_mut().zip(out_normals.iter_mut());
             for ((dp, dn), ((&p, &nrm), (j, w))) in targets.zip(sources) {
                 let m = blend4(joint_matrices, j, w);
                 *dp = m.transform_point3(p);
@@ -136,20 +171,70 @@ pub fn skin_vertices(
             }
         }
         _ => {
-            for v in 0..n {
+            for (k, v) in (start..end).enumerate() {
                 let m = blend(influences, joint_matrices, v);
-                out.positions[v] = m.transform_point3(positions[v]);
+                out_positions[k] = m.transform_point3(positions[k]);
                 if let Some(normals) = normals {
-                    out.normals[v] = transform_normal(&m.matrix3, normals[v]);
+                    out_normals[k] = transform_normal(&m.matrix3, normals[k]);
                 }
             }
         }
     }
+}
+
+/// Linear blend skinning of vertices displaced by morph targets first, as glTF orders: the
+/// same result as [`crate::apply_morphs`] then [`skin_vertices`], computed block by block (see
+/// [`MORPH_BLOCK`]) so the displaced vertices never make a pass through memory. Targets of
+/// weight 0 cost nothing; with none active this is [`skin_vertices`].
+pub fn skin_vertices_morphed(
+    influences: &Influences,
+    joint_matrices: &[Affine3A],
+    (positions, normals): (&[Vec3], Option<&[Vec3]>),
+    (targets, weights): (&[MorphTarget], &[f32]),
+    block: &mut MorphedVertices,
+    out: &mut SkinnedVertices,
+) {
+    let active = active_targets(targets, weights);
+    if active.clone().next().is_none() {
+        return skin_vertices(influences, joint_matrices, positions, normals, out);
+    }
+    let base = positions;
+    let n = base.len();
+    out.positions.resize(n, Vec3::ZERO);
+    out.normals.resize(normals.map_or(0, |_| n), Vec3::ZERO);
+    for start in (0..n).step_by(MORPH_BLOCK) {
+        let end = (start + MORPH_BLOCK).min(n);
+        let positions = active.clone().map(|(t, w)| (&t.positions, w));
+        displace(&base[start..end], start, positions, &mut block.positions);
+        block.normals.clear();
+        if let Some(normals) = normals {
+            let deltas = active.clone().map(|(t, w)| (&t.normals, w));
+            displace(&normals[start..end], start, deltas, &mut block.normals);
+        }
+        let out_normals = if normals.is_some() {
+            &mut out.normals[start..end]
+        } else {
+            &mut out.normals[..]
+        };
+        skin_range(
+            influences,
+            joint_matrices,
+            start,
+            &block.positions,
+            normals.map(|_| block.normals.as_slice()),
+            (&mut out.positions[start..end], out_normals),
+        );
+    }
+    // Unweighted vertices keep their displaced bind position.
     for &v in &influences.unweighted {
         let v = v as usize;
-        out.positions[v] = positions[v];
+        let positions = active.clone().map(|(t, w)| (&t.positions, w));
+        displace(&base[v..v + 1], v, positions, &mut block.positions);
+        out.positions[v] = block.positions[0];
         if let Some(normals) = normals {
-            out.normals[v] = normals[v];
+            let deltas = active.clone().map(|(t, w)| (&t.normals, w));
+            displace(&normals[v..v + 1], v, deltas, &mut block.normals);
+            out.normals[v] = block.normals[0];
         }
     }
 }
@@ -271,5 +356,90 @@ mod tests {
         assert_eq!(out.positions[1], pos[1]);
         assert_approx_eq(out.normals[0], Vec3::Z, 1e-6, "blended normal");
         assert_eq!(out.normals[1], Vec3::Y);
+    }
+
+    #[test]
+    fn skinning_displaced_blocks_equals_displacing_then_skinning() {
+        use crate::model::morph::{apply_morphs, Deltas, MorphTarget, MorphedVertices};
+        // More vertices than a block, two influence layouts, dense and sparse targets, one
+        // unweighted vertex.
+        let n = 2 * MORPH_BLOCK + 37;
+        let joints = [
+            Affine3A::from_translation(Vec3::new(1.0, 0.0, 0.0)),
+            Affine3A::from_quat(Quat::from_rotation_z(0.7)),
+        ];
+        let mut infl = Influences {
+            sets: vec![InfluenceSet {
+                joints: (0..n).map(|v| [(v % 2) as u16, 1, 0, 0]).collect(),
+                weights: (0..n)
+                    .map(|v| {
+                        [
+                            0.3 + 0.4 * (v % 3) as f32 / 3.0,
+                            0.7 - 0.4 * (v % 3) as f32 / 3.0,
+                            0.0,
+                            0.0,
+                        ]
+                    })
+                    .collect(),
+            }],
+            unweighted: vec![5],
+        };
+        infl.sets[0].weights[5] = [0.0; 4];
+        let pos: Vec<Vec3> = (0..n)
+            .map(|v| Vec3::new(v as f32 * 1e-3, 1.0, 0.0))
+            .collect();
+        let nrm: Vec<Vec3> = (0..n).map(|_| Vec3::Y).collect();
+        let dense = Deltas::Dense(
+            (0..n)
+                .map(|v| Vec3::new(0.0, 0.0, v as f32 * 1e-4))
+                .collect(),
+        );
+        let mut moved = vec![Vec3::ZERO; n];
+        for v in [5, MORPH_BLOCK - 1, MORPH_BLOCK, n - 1] {
+            moved[v] = Vec3::new(0.5, 0.25, 0.0);
+        }
+        let sparse = Deltas::from_dense(moved);
+        assert!(matches!(sparse, Deltas::Sparse { .. }));
+        let targets = [
+            MorphTarget {
+                positions: dense.clone(),
+                normals: dense,
+            },
+            MorphTarget::default(),
+            MorphTarget {
+                positions: sparse.clone(),
+                normals: sparse,
+            },
+        ];
+        let weights = [0.5, 1.0, -0.75];
+        for normals in [None, Some(nrm.as_slice())] {
+            let mut displaced = MorphedVertices::default();
+            assert!(apply_morphs(
+                &pos,
+                normals,
+                &targets,
+                &weights,
+                &mut displaced
+            ));
+            let mut expected = SkinnedVertices::default();
+            let dn = normals.map(|_| displaced.normals.as_slice());
+            skin_vertices(&infl, &joints, &displaced.positions, dn, &mut expected);
+            let mut got = SkinnedVertices::default();
+            let mut block = MorphedVertices::default();
+            skin_vertices_morphed(
+                &infl,
+                &joints,
+                (&pos, normals),
+                (&targets, &weights),
+                &mut block,
+                &mut got,
+            );
+            assert_eq!(got.positions, expected.positions);
+            assert_eq!(got.normals, expected.normals);
+            assert_eq!(
+                got.positions[5], displaced.positions[5],
+                "unweighted keeps its displaced bind position"
+            );
+        }
     }
 }
