@@ -65,11 +65,27 @@ fn an_accessor_without_buffer_view_reads_as_zeros_under_its_sparse_values() {
 
 #[test]
 fn textures_from_extensions_fall_back_to_source_or_to_no_texture() {
+    // WebP and KTX2 decode: their images are drawn, the fallback source is not needed.
     let file = load(&spec("texture_from_extension.gltf")).unwrap();
+    let webp = file.rig.materials[0].base_color_texture.as_ref().unwrap();
+    assert_eq!(webp.image, 1);
+    let ext = webp.extension_image.as_ref().unwrap();
+    assert_eq!((ext.extension.as_str(), ext.image), ("EXT_texture_webp", 1));
+    let basisu = file.rig.materials[1].base_color_texture.as_ref().unwrap();
+    assert_eq!(basisu.image, 2);
+    assert!(!file.warnings.iter().any(|w| w.contains("textures[")));
+    // The .webp and .ktx2 files do not exist: images are only located, never read, at load.
+    assert!(matches!(file.rig.images[1].source, ImageSource::File(_)));
+    // Formats rigpose does not decode fall back to the texture's source, or to no texture.
+    let mut doc: Value =
+        serde_json::from_slice(&std::fs::read(spec("texture_from_extension.gltf")).unwrap())
+            .unwrap();
+    let mut other = doc.clone();
+    other["textures"][0]["extensions"] = json!({"EXT_texture_avif": {"source": 1}});
+    other["textures"][1]["extensions"] = json!({"MSFT_texture_dds": {"source": 2}});
+    let file = load_json(&other).unwrap();
     let with_fallback = file.rig.materials[0].base_color_texture.as_ref().unwrap();
     assert_eq!(with_fallback.image, 0);
-    let ext = with_fallback.extension_image.as_ref().unwrap();
-    assert_eq!((ext.extension.as_str(), ext.image), ("EXT_texture_webp", 1));
     assert!(file.rig.materials[1].base_color_texture.is_none());
     let warning = file
         .warnings
@@ -77,15 +93,22 @@ fn textures_from_extensions_fall_back_to_source_or_to_no_texture() {
         .find(|w| w.contains("textures[1]"))
         .expect("a warning for the texture without a usable image");
     assert!(
-        warning.contains("KHR_texture_basisu") && warning.contains("images[2]"),
+        warning.contains("MSFT_texture_dds") && warning.contains("images[2]"),
         "{warning}"
     );
-    // The .webp and .ktx2 files do not exist: images are only located, never read, at load.
-    assert!(matches!(file.rig.images[1].source, ImageSource::File(_)));
+    // A texture naming both prefers the format rigpose decodes.
+    other["textures"][0]["extensions"] =
+        json!({"EXT_texture_avif": {"source": 0}, "KHR_texture_basisu": {"source": 2}});
+    let file = load_json(&other).unwrap();
+    assert_eq!(
+        file.rig.materials[0]
+            .base_color_texture
+            .as_ref()
+            .unwrap()
+            .image,
+        2
+    );
     // A remote image is never fetched, and costs only the image.
-    let mut doc: Value =
-        serde_json::from_slice(&std::fs::read(spec("texture_from_extension.gltf")).unwrap())
-            .unwrap();
     doc["images"][0]["uri"] = json!("https://example.com/skin.png");
     let file = load_json(&doc).unwrap();
     assert!(matches!(

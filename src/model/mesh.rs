@@ -149,15 +149,42 @@ pub enum Wrap {
 pub struct TextureRef {
     /// Index into [`crate::Rig::images`].
     pub image: usize,
-    /// Which `TEXCOORD_n` set the texture reads.
+    /// Which `TEXCOORD_n` set the texture reads (`KHR_texture_transform`'s `texCoord` when
+    /// it sets one).
     pub tex_coord: u32,
+    /// `KHR_texture_transform`'s offset, rotation and scale, when the file gives them.
+    pub transform: Option<UvTransform>,
     /// Horizontal wrap.
     pub wrap_s: Wrap,
     /// Vertical wrap.
     pub wrap_t: Wrap,
-    /// The image a texture extension (`EXT_texture_webp`, `KHR_texture_basisu`, ...) offers in
-    /// place of `image`, when the file has one; `image` is then the fallback `source`.
+    /// The image a texture extension (`EXT_texture_webp`, `KHR_texture_basisu`, ...) names,
+    /// when the file has one. `image` is that image when rigpose decodes its format (WebP,
+    /// KTX2), else the texture's fallback `source`.
     pub extension_image: Option<ExtensionImage>,
+}
+
+/// A texture's `KHR_texture_transform`: texture coordinates are scaled, rotated, then offset
+/// (T·R·S, as the extension orders).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UvTransform {
+    /// Added last.
+    pub offset: Vec2,
+    /// Radians; turns the coordinates counter-clockwise in UV space.
+    pub rotation: f32,
+    /// Applied first.
+    pub scale: Vec2,
+}
+
+impl UvTransform {
+    /// The transformed coordinates of `uv`: the matrix three.js builds for the extension,
+    /// `[[sx·cos, sy·sin, tx], [−sx·sin, sy·cos, ty]]`.
+    #[inline]
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let (s, c) = self.rotation.sin_cos();
+        let p = uv * self.scale;
+        Vec2::new(c * p.x + s * p.y, c * p.y - s * p.x) + self.offset
+    }
 }
 
 /// An image named by a texture extension rather than by the texture's `source`.

@@ -43,7 +43,8 @@ pub(crate) struct Draw<'a> {
     pub positions: &'a [Vec3],
     /// World-space unit normals (flat shading without them).
     pub normals: Option<&'a [Vec3]>,
-    /// `TEXCOORD_0`.
+    /// The base colour texture's coordinates (`TEXCOORD_0` or `_1`, after the texture's
+    /// `KHR_texture_transform`).
     pub uv: Option<&'a [Vec2]>,
     /// `COLOR_0` (linear RGBA).
     pub colors: Option<&'a [Vec4]>,
@@ -53,7 +54,7 @@ pub(crate) struct Draw<'a> {
     pub mirror: &'a Mirror,
     /// `baseColorFactor`.
     pub base_color: Vec4,
-    /// `baseColorTexture` when it reads `TEXCOORD_0` and the primitive has it.
+    /// `baseColorTexture` when the primitive has the coordinate set it reads.
     pub texture: Option<TextureUse<'a>>,
     /// Alpha mode.
     pub alpha: AlphaMode,

@@ -95,7 +95,7 @@ pub enum TextureError {
     Read(#[source] std::io::Error),
     /// The bytes are not an image the decoder reads.
     #[error("cannot decode it: {0}")]
-    Decode(#[source] ::image::ImageError),
+    Decode(#[source] crate::codec::CodecError),
     /// The image has no pixels.
     #[error("the image is empty")]
     Empty,

@@ -7,13 +7,13 @@
 //! blended joint matrix, which [`Mirror`] records only when some joint matrix actually mirrors
 //! (otherwise every blend of positive-determinant matrices is taken as positive, the usual case).
 
-use glam::{Affine3A, Mat3A, Vec3, Vec4};
+use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec4};
 
 use super::draw::{Draw, Mirror, TextureUse};
 use super::error::RenderWarning;
 use super::texture::Texture;
 use crate::model::geometry::{instance_geometry_morphed, GeometryScratch};
-use crate::model::mesh::{AlphaMode, Influences, Primitive, Topology};
+use crate::model::mesh::{AlphaMode, Influences, Primitive, Topology, UvTransform};
 use crate::model::morph::MorphWeights;
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::Rig;
@@ -26,6 +26,8 @@ struct Part {
     primitive: usize,
     geometry: SkinnedVertices,
     mirror: Mirror,
+    /// The base colour texture's coordinates after its `KHR_texture_transform`, when it has one.
+    transformed_uv: Option<Vec<Vec2>>,
 }
 
 /// The posed geometry of every triangle primitive and the textures its materials use.
@@ -67,7 +69,10 @@ impl Scene {
                     (Some(_), Some(infl)) => skinned_mirror(infl, &joints, prim.positions.len()),
                     _ => Mirror::Uniform(node_mirrored),
                 };
-                if let Some(t) = texture_of(rig, prim) {
+                let mut transformed_uv = None;
+                if let Some((t, uv)) = texture_of(rig, prim) {
+                    transformed_uv = base_color_transform(rig, prim)
+                        .map(|transform| uv.iter().map(|&st| transform.apply(st)).collect());
                     if textures[t].is_none() {
                         let decoded = Texture::decode(&rig.images[t]);
                         textures[t] = Some(match decoded {
@@ -88,6 +93,7 @@ impl Scene {
                     primitive: p,
                     geometry,
                     mirror,
+                    transformed_uv,
                 });
             }
         }
@@ -109,7 +115,13 @@ impl Scene {
                 let prim =
                     &rig.meshes[rig.instances[part.instance].mesh].primitives[part.primitive];
                 let material = prim.material.and_then(|m| rig.materials.get(m));
-                let texture = texture_of(rig, prim).and_then(|t| {
+                let textured = texture_of(rig, prim);
+                let uv = match (&part.transformed_uv, textured) {
+                    (Some(uv), _) => Some(uv.as_slice()),
+                    (None, Some((_, uv))) => Some(uv),
+                    (None, None) => None,
+                };
+                let texture = textured.and_then(|(t, _)| {
                     let r = material?.base_color_texture.as_ref()?;
                     Some(TextureUse {
                         texture: self.textures[t].as_ref()?.as_ref()?,
@@ -121,7 +133,7 @@ impl Scene {
                 Draw {
                     positions: &g.positions,
                     normals: (!g.normals.is_empty()).then_some(g.normals.as_slice()),
-                    uv: prim.uv0.as_deref(),
+                    uv,
                     colors: prim.colors.as_deref(),
                     triangles: &prim.triangles,
                     mirror: &part.mirror,
@@ -136,12 +148,24 @@ impl Scene {
     }
 }
 
-/// The image a primitive's base colour texture samples, if it can be drawn: the texture reads
-/// `TEXCOORD_0` (the only set the loader keeps) and the primitive has it.
-fn texture_of(rig: &Rig, prim: &Primitive) -> Option<usize> {
+/// The image a primitive's base colour texture samples and the coordinates it reads, if it
+/// can be drawn: the texture reads `TEXCOORD_0` or `TEXCOORD_1` (the sets the loader keeps) and
+/// the primitive has that set.
+fn texture_of<'a>(rig: &Rig, prim: &'a Primitive) -> Option<(usize, &'a [Vec2])> {
     let material = rig.materials.get(prim.material?)?;
     let t = material.base_color_texture.as_ref()?;
-    (t.tex_coord == 0 && prim.uv0.is_some() && t.image < rig.images.len()).then_some(t.image)
+    let uv = match t.tex_coord {
+        0 => prim.uv0.as_deref()?,
+        1 => prim.uv1.as_deref()?,
+        _ => return None,
+    };
+    (t.image < rig.images.len()).then_some((t.image, uv))
+}
+
+/// The `KHR_texture_transform` of a primitive's base colour texture, if it has one.
+fn base_color_transform(rig: &Rig, prim: &Primitive) -> Option<UvTransform> {
+    let material = rig.materials.get(prim.material?)?;
+    material.base_color_texture.as_ref()?.transform
 }
 
 /// Which vertices the skin mirrors: the sign of the determinant of each vertex's blended joint

@@ -32,7 +32,8 @@ pub(crate) struct Texture {
 }
 
 impl Texture {
-    /// Decodes `image` (PNG or JPEG, embedded or an external file).
+    /// Decodes `image` (PNG, JPEG, WebP or KTX2 with Basis Universal, told from its bytes;
+    /// embedded or an external file) under the codecs' pixel budget.
     pub fn decode(image: &ImageData) -> Result<Texture, TextureError> {
         let read;
         let bytes: &[u8] = match &image.source {
@@ -46,13 +47,17 @@ impl Texture {
                 return Err(TextureError::Unavailable(reason.clone()))
             }
         };
-        let decoded = ::image::load_from_memory(bytes).map_err(TextureError::Decode)?;
-        let rgba = decoded.to_rgba8();
-        let (width, height) = rgba.dimensions();
+        let decoded = crate::codec::decode_image(bytes, crate::codec::DEFAULT_MAX_PIXELS)
+            .map_err(TextureError::Decode)?;
+        let (width, height) = (decoded.width, decoded.height);
         if width == 0 || height == 0 {
             return Err(TextureError::Empty);
         }
-        let texels = rgba.pixels().map(|p| p.0).collect();
+        let texels = decoded
+            .pixels
+            .chunks_exact(4)
+            .map(|p| [p[0], p[1], p[2], p[3]])
+            .collect();
         Ok(Texture::from_level(width, height, texels))
     }
 

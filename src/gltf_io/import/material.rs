@@ -8,7 +8,7 @@
 //! uses that image when rigpose can decode its format, else the texture's `source`, else the
 //! material is drawn without it, with a warning.
 
-use glam::Vec4;
+use glam::{Vec2, Vec4};
 
 use super::importer::Importer;
 use crate::gltf_io::document;
@@ -16,34 +16,26 @@ use crate::gltf_io::error::GltfError;
 use crate::gltf_io::extensions::texture_images;
 use crate::gltf_io::uri::{is_remote, Resolver, Target};
 use crate::model::mesh::{
-    AlphaMode, ExtensionImage, ImageData, ImageSource, Material, TextureRef, Wrap,
+    AlphaMode, ExtensionImage, ImageData, ImageSource, Material, TextureRef, UvTransform, Wrap,
 };
 
-/// Image formats the renderer can decode from a texture extension (none yet: WebP comes with
-/// issue 9).
-fn decodable(_extension: &str) -> bool {
-    false
+/// Image formats the renderer can decode from a texture extension ([`crate::codec`]).
+fn decodable(extension: &str) -> bool {
+    matches!(extension, "EXT_texture_webp" | "KHR_texture_basisu")
 }
 
 impl Importer<'_> {
     pub(super) fn materials(&mut self) -> Vec<Material> {
         let root = self.data.root;
-        let mut transform_warned = false;
         let mut materials = Vec::with_capacity(root.materials.len());
         for (i, m) in root.materials.iter().enumerate() {
             let pbr = m.pbr_metallic_roughness.as_ref();
-            let base_color_texture = pbr
-                .and_then(|p| p.base_color_texture.as_ref())
-                .and_then(|info| {
-                    if info.extensions.contains_key("KHR_texture_transform") && !transform_warned {
-                        transform_warned = true;
-                        self.warn(
-                            &format!("materials[{i}].pbrMetallicRoughness.baseColorTexture"),
-                            "KHR_texture_transform is not applied yet; previews may place this texture wrongly",
-                        );
-                    }
-                    self.texture(info)
-                });
+            let base_color_texture =
+                pbr.and_then(|p| p.base_color_texture.as_ref())
+                    .and_then(|info| {
+                        let path = format!("materials[{i}].pbrMetallicRoughness.baseColorTexture");
+                        self.texture(&path, info)
+                    });
             materials.push(Material {
                 name: m.name.clone().unwrap_or_default(),
                 base_color: Vec4::from(pbr.and_then(|p| p.base_color_factor).unwrap_or([1.0; 4])),
@@ -59,16 +51,21 @@ impl Importer<'_> {
         materials
     }
 
-    /// The texture a material's texture info points at, or `None` (with a warning) when it
-    /// has no image rigpose can use.
-    fn texture(&mut self, info: &document::TextureInfo) -> Option<TextureRef> {
+    /// The texture a material's texture info (at `info_path`) points at, or `None` (with a
+    /// warning) when it has no image rigpose can use.
+    fn texture(&mut self, info_path: &str, info: &document::TextureInfo) -> Option<TextureRef> {
         let root = self.data.root;
         let path = format!("textures[{}]", info.index);
         let texture = &root.textures[info.index];
         let mut extension_image = None;
         for (extension, source) in texture_images(&texture.extensions) {
             match source.filter(|&s| s < root.images.len()) {
-                Some(image) if extension_image.is_none() => {
+                // The first image rigpose decodes, else the first named.
+                Some(image)
+                    if extension_image.as_ref().is_none_or(|e: &ExtensionImage| {
+                        !decodable(&e.extension) && decodable(extension)
+                    }) =>
+                {
                     extension_image = Some(ExtensionImage {
                         extension: extension.to_string(),
                         image,
@@ -108,9 +105,23 @@ impl Importer<'_> {
             Some(33648) => Wrap::MirroredRepeat,
             _ => Wrap::Repeat,
         };
+        let (transform, tex_coord) = match info.extensions.get("KHR_texture_transform") {
+            Some(t) => match texture_transform(t) {
+                Ok(t) => t,
+                Err(problem) => {
+                    self.warn(
+                        &format!("{info_path}.extensions.KHR_texture_transform"),
+                        format!("{problem}; the texture is drawn untransformed"),
+                    );
+                    (None, None)
+                }
+            },
+            None => (None, None),
+        };
         Some(TextureRef {
             image,
-            tex_coord: u32::try_from(info.tex_coord).unwrap_or(u32::MAX),
+            tex_coord: u32::try_from(tex_coord.unwrap_or(info.tex_coord)).unwrap_or(u32::MAX),
+            transform,
             wrap_s: wrap(sampler.and_then(|s| s.wrap_s)),
             wrap_t: wrap(sampler.and_then(|s| s.wrap_t)),
             extension_image,
@@ -162,4 +173,43 @@ impl Importer<'_> {
         );
         ImageSource::Unavailable(reason)
     }
+}
+
+/// A `KHR_texture_transform` object: the transform (`None` when it is the identity) and the
+/// `texCoord` override, or what is wrong with it.
+fn texture_transform(
+    t: &serde_json::Value,
+) -> Result<(Option<UvTransform>, Option<usize>), String> {
+    let t = t.as_object().ok_or("not an object")?;
+    let number = |v: &serde_json::Value, what: &str| {
+        v.as_f64()
+            .map(|x| x as f32)
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("{what} is not a finite number"))
+    };
+    let pair = |key: &str, default: Vec2| match t.get(key) {
+        None => Ok(default),
+        Some(v) => match v.as_array().map(Vec::as_slice) {
+            Some([x, y]) => Ok(Vec2::new(number(x, key)?, number(y, key)?)),
+            _ => Err(format!("{key} is not an array of two numbers")),
+        },
+    };
+    let transform = UvTransform {
+        offset: pair("offset", Vec2::ZERO)?,
+        rotation: t
+            .get("rotation")
+            .map_or(Ok(0.0), |r| number(r, "rotation"))?,
+        scale: pair("scale", Vec2::ONE)?,
+    };
+    let tex_coord = match t.get("texCoord") {
+        None => None,
+        Some(v) => Some(
+            v.as_u64()
+                .and_then(|n| usize::try_from(n).ok())
+                .ok_or("texCoord is not a non-negative integer")?,
+        ),
+    };
+    let identity =
+        transform.offset == Vec2::ZERO && transform.rotation == 0.0 && transform.scale == Vec2::ONE;
+    Ok(((!identity).then_some(transform), tex_coord))
 }
