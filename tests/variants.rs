@@ -268,6 +268,23 @@ fn baking_a_compressed_file_writes_plain_geometry_of_the_pose() {
                 assert_approx_eq(*p, *q, 1e-5 * size, format!("{name} baked"));
             }
         }
+        // The bake equals the same pose skinned on the tool's own decode of the file.
+        let reference = load(&path.with_extension("decoded.glb")).unwrap().rig;
+        let mut reference_world = WorldTransforms::new(&reference.skeleton);
+        forward_kinematics(&reference.skeleton, &pose, &mut reference_world);
+        let mut r = Vec::new();
+        instance_geometry(
+            &reference,
+            &reference_world,
+            &reference.instances[rig.instances.iter().position(|i| i == original).unwrap()],
+            &mut scratch,
+            &mut r,
+        );
+        for (pr, pb) in zip_exact(&r, &b, "primitives") {
+            for (p, q) in zip_exact(&pr.positions, &pb.positions, "positions") {
+                assert_approx_eq(*p, *q, 1e-5 * size, format!("{name} baked vs decoded"));
+            }
+        }
         let (ma, mb) = (
             &rig.meshes[original.mesh],
             &baked.rig.meshes[static_copy.mesh],
