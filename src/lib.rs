@@ -69,7 +69,7 @@ pub use model::geometry::{
 };
 pub use model::mesh::{
     AlphaMode, ImageData, ImageSource, InfluenceSet, Influences, Material, Mesh, Primitive,
-    TextureRef, Topology, UvTransform, Wrap,
+    TexelFilter, TextureRef, Topology, UvTransform, Wrap,
 };
 pub use model::morph::{apply_morphs, Deltas, MorphTarget, MorphWeights, MorphedVertices};
 pub use model::pose::{Pose, WorldTransforms, SINGULAR_DETERMINANT};

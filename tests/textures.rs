@@ -110,6 +110,15 @@ fn quad_file(
     uv1: [[f32; 2]; 4],
     texture_info: Value,
 ) -> GltfFile {
+    load_doc(&quad_doc(image_uri, uv0, uv1, texture_info))
+}
+
+fn load_doc(doc: &Value) -> GltfFile {
+    load_bytes(Path::new("quad.gltf"), serde_json::to_vec(doc).unwrap()).unwrap()
+}
+
+/// The document of [`quad_file`].
+fn quad_doc(image_uri: &str, uv0: [[f32; 2]; 4], uv1: [[f32; 2]; 4], texture_info: Value) -> Value {
     let mut bin = Vec::new();
     let positions = [
         [-1.0f32, -1.0, 0.0],
@@ -131,7 +140,7 @@ fn quad_file(
     info.as_object_mut()
         .unwrap()
         .extend(texture_info.as_object().unwrap().clone());
-    let doc = json!({
+    json!({
         "asset": {"version": "2.0"},
         "extensionsUsed": ["KHR_texture_transform"],
         "scenes": [{"nodes": [0]}],
@@ -158,8 +167,7 @@ fn quad_file(
             {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
             {"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC2"},
             {"bufferView": 4, "componentType": 5123, "count": 6, "type": "SCALAR"}]
-    });
-    load_bytes(Path::new("quad.gltf"), serde_json::to_vec(&doc).unwrap()).unwrap()
+    })
 }
 
 /// [`quad_file`]'s rig, loaded without warnings.
@@ -299,17 +307,55 @@ fn a_large_texture_is_averaged_when_minified() {
     });
     let grey = png_uri(1, 1, |_, _| [188, 188, 188, 255]);
     let o = options(64, 1);
-    let minified = draw(&quad(&checker, UPRIGHT, WHITE, json!({})), &o);
     let mean = draw(&quad(&grey, UPRIGHT, WHITE, json!({})), &o);
-    let mut worst = 0u8;
-    for y in 16..48 {
-        for x in 16..48 {
-            let (a, b) = (minified.pixel(x, y).unwrap(), mean.pixel(x, y).unwrap());
-            worst = worst.max(a.red().abs_diff(b.red()));
+    let mut doc = quad_doc(&checker, UPRIGHT, WHITE, json!({}));
+    // Without a sampler, and with a sampler asking for NEAREST without mipmaps (which would
+    // be noise in a preview: mip levels are used whatever minFilter says).
+    for sampler in [None, Some(json!({"minFilter": 9728}))] {
+        if let Some(sampler) = &sampler {
+            doc["samplers"] = json!([sampler]);
+            doc["textures"][0]["sampler"] = json!(0);
         }
+        let minified = draw(&load_doc(&doc).rig, &o);
+        let mut worst = 0u8;
+        for y in 16..48 {
+            for x in 16..48 {
+                let (a, b) = (minified.pixel(x, y).unwrap(), mean.pixel(x, y).unwrap());
+                worst = worst.max(a.red().abs_diff(b.red()));
+            }
+        }
+        assert!(
+            worst <= 4,
+            "{sampler:?}: minified checker differs from its mean by {worst} levels"
+        );
     }
+}
+
+#[test]
+fn the_samplers_nearest_filters_pick_single_texels() {
+    // Four texels magnified to fill most of a 64² frame: bilinear blends neighbours between
+    // texel centres, NEAREST keeps each texel's colour up to its edge.
+    let image = png_uri(2, 2, |x, y| match (x, y) {
+        (0, 0) => [255, 0, 0, 255],
+        (1, 0) => [0, 255, 0, 255],
+        (0, 1) => [0, 0, 255, 255],
+        _ => [255, 255, 255, 255],
+    });
+    let o = options(64, 1);
+    let row = |p: &tiny_skia::Pixmap| -> Vec<&'static str> {
+        (20..44)
+            .map(|x| colour_at(p, x as f32 / 64.0, 0.38))
+            .collect()
+    };
+    let mut doc = quad_doc(&image, UPRIGHT, WHITE, json!({}));
+    let pure = |c: &&str| *c == "red" || *c == "green";
+    let linear = row(&draw(&load_doc(&doc).rig, &o));
+    assert!(!linear.iter().all(pure), "{linear:?}");
+    doc["samplers"] = json!([{"magFilter": 9728, "minFilter": 9729}]);
+    doc["textures"][0]["sampler"] = json!(0);
+    let nearest = row(&draw(&load_doc(&doc).rig, &o));
     assert!(
-        worst <= 4,
-        "minified checker differs from its mean by {worst} levels"
+        nearest.iter().all(pure) && nearest.contains(&"red") && nearest.contains(&"green"),
+        "{nearest:?}"
     );
 }

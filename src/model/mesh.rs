@@ -144,6 +144,15 @@ pub enum Wrap {
     MirroredRepeat,
 }
 
+/// How the texels around a sample point are combined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TexelFilter {
+    /// The nearest texel (`NEAREST`, `NEAREST_MIPMAP_*`).
+    Nearest,
+    /// Bilinear, the default (`LINEAR`, `LINEAR_MIPMAP_*`).
+    Linear,
+}
+
 /// A reference from a material to an image.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TextureRef {
@@ -158,6 +167,12 @@ pub struct TextureRef {
     pub wrap_s: Wrap,
     /// Vertical wrap.
     pub wrap_t: Wrap,
+    /// How texels are filtered when the texture is magnified (sampler `magFilter`).
+    pub magnify: TexelFilter,
+    /// How texels of a mip level are filtered when the texture is minified (the first word of
+    /// the sampler's `minFilter`). Minified textures always use their mip levels, whatever
+    /// `minFilter` says, so that a large texture on a small preview is averaged.
+    pub minify: TexelFilter,
     /// The image a texture extension (`EXT_texture_webp`, `KHR_texture_basisu`, ...) names,
     /// when the file has one. `image` is that image when rigpose decodes its format (WebP,
     /// KTX2), else the texture's fallback `source`.

@@ -4,7 +4,7 @@
 use glam::{Vec2, Vec3, Vec4};
 
 use super::texture::Texture;
-use crate::model::mesh::{AlphaMode, Wrap};
+use crate::model::mesh::{AlphaMode, TexelFilter, Wrap};
 
 /// Which vertices of a primitive are mirrored by their transform.
 #[derive(Debug, Clone)]
@@ -34,6 +34,10 @@ pub(crate) struct TextureUse<'a> {
     pub texture: &'a Texture,
     pub wrap_s: Wrap,
     pub wrap_t: Wrap,
+    /// Texel filter when magnified.
+    pub magnify: TexelFilter,
+    /// Texel filter within a mip level when minified.
+    pub minify: TexelFilter,
 }
 
 /// A primitive ready to rasterise and shade.

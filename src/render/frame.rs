@@ -27,7 +27,7 @@ use super::color::{ENCODE_STEPS, LINEAR_TO_SRGB, SRGB_TO_LINEAR};
 use super::draw::Draw;
 use super::raster::{ClipVertex, ScreenVertex, Tri, Viewport};
 use super::shade::{Footprint, Shader};
-use crate::model::mesh::AlphaMode;
+use crate::model::mesh::{AlphaMode, TexelFilter};
 
 /// Pixel rows per band.
 const BAND_ROWS: u32 = 16;
@@ -251,10 +251,10 @@ impl Target<'_> {
             let (w, h) = t.texture.size();
             let texels = (at(1) - at(0)).perp_dot(at(2) - at(0)).abs() * w as f32 * h as f32;
             let lod = 0.5 * (texels / tri.area()).max(f32::MIN_POSITIVE).log2();
-            tri.levels = [
-                t.texture.level_for(lod),
-                t.texture.level_for(lod + (ssaa as f32).log2()),
-            ];
+            let pixel_lod = lod + (ssaa as f32).log2();
+            tri.levels = [t.texture.level_for(lod), t.texture.level_for(pixel_lod)];
+            let filter = |lod: f32| if lod > 0.0 { t.minify } else { t.magnify };
+            tri.nearest = [lod, pixel_lod].map(|l| filter(l) == TexelFilter::Nearest);
         }
         s.tris.push(tri);
     }

@@ -193,6 +193,9 @@ pub(crate) struct Tri {
     pub normal_sign: f32,
     /// Mip levels of the base colour texture for one sample's and one pixel's footprint.
     pub levels: [u8; 2],
+    /// Whether those footprints sample the nearest texel (the sampler's filter for
+    /// magnification or minification, whichever the footprint does).
+    pub nearest: [bool; 2],
 }
 
 impl Tri {
@@ -278,6 +281,7 @@ impl Tri {
                 corners: NOT_CLIPPED,
                 normal_sign: 1.0,
                 levels: [0, 0],
+                nearest: [false, false],
             },
             counter_clockwise,
         ))

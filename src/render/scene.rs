@@ -127,6 +127,8 @@ impl Scene {
                         texture: self.textures[t].as_ref()?.as_ref()?,
                         wrap_s: r.wrap_s,
                         wrap_t: r.wrap_t,
+                        magnify: r.magnify,
+                        minify: r.minify,
                     })
                 });
                 let g = &part.geometry;

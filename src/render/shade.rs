@@ -75,9 +75,12 @@ impl Shader<'_> {
         let w = w * (1.0 / q);
         if let (Some(t), Some(uv)) = (&d.texture, d.uv) {
             let st = uv[a] * w.x + uv[b] * w.y + uv[c] * w.z;
-            color *= t
-                .texture
-                .sample(tri.levels[footprint as usize], st, t.wrap_s, t.wrap_t);
+            let (level, f) = (tri.levels[footprint as usize], footprint as usize);
+            color *= if tri.nearest[f] {
+                t.texture.sample_nearest(level, st, t.wrap_s, t.wrap_t)
+            } else {
+                t.texture.sample(level, st, t.wrap_s, t.wrap_t)
+            };
         }
         if let Some(colors) = d.colors {
             color *= colors[a] * w.x + colors[b] * w.y + colors[c] * w.z;

@@ -85,6 +85,15 @@ impl Texture {
         (lod + 0.5).floor().clamp(0.0, max) as u8
     }
 
+    /// The texel of `level` nearest to `uv`: linear RGB, alpha.
+    #[inline]
+    pub fn sample_nearest(&self, level: u8, uv: Vec2, wrap_s: Wrap, wrap_t: Wrap) -> Vec4 {
+        let l = &self.levels[level as usize];
+        let x = nearest(uv.x, l.width, wrap_s);
+        let y = nearest(uv.y, l.height, wrap_t);
+        linear(l.texels[y * l.width as usize + x])
+    }
+
     /// Bilinear sample of `level` at `uv`: linear RGB, alpha.
     #[inline]
     pub fn sample(&self, level: u8, uv: Vec2, wrap_s: Wrap, wrap_t: Wrap) -> Vec4 {
@@ -92,15 +101,7 @@ impl Texture {
         let (x0, x1, fx) = taps(uv.x, l.width, wrap_s);
         let (y0, y1, fy) = taps(uv.y, l.height, wrap_t);
         let w = l.width as usize;
-        let fetch = |x: usize, y: usize| {
-            let [r, g, b, a] = l.texels[y * w + x];
-            Vec4::new(
-                SRGB_TO_LINEAR[r as usize],
-                SRGB_TO_LINEAR[g as usize],
-                SRGB_TO_LINEAR[b as usize],
-                a as f32 * (1.0 / 255.0),
-            )
-        };
+        let fetch = |x: usize, y: usize| linear(l.texels[y * w + x]);
         let top = fetch(x0, y0).lerp(fetch(x1, y0), fx);
         let bottom = fetch(x0, y1).lerp(fetch(x1, y1), fx);
         top.lerp(bottom, fy)
@@ -122,6 +123,28 @@ fn taps(coord: f32, size: u32, wrap: Wrap) -> (usize, usize, f32) {
     let frac = x - base;
     let i = base as i64;
     (wrap_index(i, n, wrap), wrap_index(i + 1, n, wrap), frac)
+}
+
+/// An sRGB texel as linear RGB and alpha.
+#[inline(always)]
+fn linear([r, g, b, a]: [u8; 4]) -> Vec4 {
+    Vec4::new(
+        SRGB_TO_LINEAR[r as usize],
+        SRGB_TO_LINEAR[g as usize],
+        SRGB_TO_LINEAR[b as usize],
+        a as f32 * (1.0 / 255.0),
+    )
+}
+
+/// The index of the texel holding `coord` along one axis.
+#[inline]
+fn nearest(coord: f32, size: u32, wrap: Wrap) -> usize {
+    let (i0, i1, frac) = taps(coord, size, wrap);
+    if frac < 0.5 {
+        i0
+    } else {
+        i1
+    }
 }
 
 /// Texel index `i` of a row of `n` texels under `wrap`.

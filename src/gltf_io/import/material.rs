@@ -16,7 +16,8 @@ use crate::gltf_io::error::GltfError;
 use crate::gltf_io::extensions::texture_images;
 use crate::gltf_io::uri::{is_remote, Resolver, Target};
 use crate::model::mesh::{
-    AlphaMode, ExtensionImage, ImageData, ImageSource, Material, TextureRef, UvTransform, Wrap,
+    AlphaMode, ExtensionImage, ImageData, ImageSource, Material, TexelFilter, TextureRef,
+    UvTransform, Wrap,
 };
 
 /// Image formats the renderer can decode from a texture extension ([`crate::codec`]).
@@ -118,8 +119,18 @@ impl Importer<'_> {
             },
             None => (None, None),
         };
+        let magnify = match sampler.and_then(|s| s.mag_filter) {
+            Some(9728) => TexelFilter::Nearest,
+            _ => TexelFilter::Linear,
+        };
+        let minify = match sampler.and_then(|s| s.min_filter) {
+            Some(9728 | 9984 | 9986) => TexelFilter::Nearest,
+            _ => TexelFilter::Linear,
+        };
         Some(TextureRef {
             image,
+            magnify,
+            minify,
             tex_coord: u32::try_from(tex_coord.unwrap_or(info.tex_coord)).unwrap_or(u32::MAX),
             transform,
             wrap_s: wrap(sampler.and_then(|s| s.wrap_s)),
