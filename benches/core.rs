@@ -169,6 +169,16 @@ fn bench_load(c: &mut Criterion) {
     c.bench_function("load/full/humanoid_basic", |b| {
         b.iter(|| rigpose::load(black_box(&path)).unwrap())
     });
+    // Issue #9: the same character compressed (gltfpack -cc -ce khr: meshopt and quantized;
+    // gltf-transform draco), every mesh decoded; meant to beat loading the plain file.
+    for variant in ["gltfpack-cc-khr", "gt-draco"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!(
+            "tests/fixtures/variants/humanoid_basic.{variant}.glb"
+        ));
+        c.bench_function(&format!("load/full/humanoid_basic.{variant}"), |b| {
+            b.iter(|| rigpose::load(black_box(&path)).unwrap())
+        });
+    }
     let bytes = std::fs::read(&path).unwrap();
     c.bench_function("load/parse_only/humanoid_basic", |b| {
         b.iter_batched(
