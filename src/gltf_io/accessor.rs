@@ -439,6 +439,19 @@ pub(crate) fn check_declared(data: &Data, index: usize) -> Result<(), GltfError>
     Ok(())
 }
 
+/// Decodes the elements of `w` into `rows` (one row of `offsets.len()` floats per element)
+/// with `decode`, which reads one component.
+#[inline(always)]
+fn decode_rows(w: &Window, offsets: &[usize], rows: &mut [f32], decode: impl Fn(&[u8]) -> f32) {
+    let n = offsets.len();
+    for (i, row) in rows.chunks_exact_mut(n).enumerate() {
+        let e = w.element(i);
+        for (dst, &o) in row.iter_mut().zip(offsets) {
+            *dst = decode(&e[o..]);
+        }
+    }
+}
+
 /// Reads accessor `index` as `count × components` floats (row of components per element,
 /// matrices column-major), dequantising normalised integers and applying sparse values.
 pub(crate) fn read_f32(data: &Data, index: usize) -> Result<Vec<f32>, GltfError> {
@@ -466,8 +479,20 @@ pub(crate) fn read_f32(data: &Data, index: usize) -> Result<Vec<f32>, GltfError>
                 *dst = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
             }
         } else {
-            for i in 0..w.count {
-                decode_into(&w, &mut out[i * n..(i + 1) * n], i);
+            // One loop per type, so the component type is not matched per component
+            // (quantized attributes, KHR_mesh_quantization, are read this way).
+            use DataType::*;
+            let rows = &mut out[..w.count * n];
+            match (t, normalized) {
+                (U8, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U8, true)),
+                (U8, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U8, false)),
+                (I8, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I8, true)),
+                (I8, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I8, false)),
+                (U16, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U16, true)),
+                (U16, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U16, false)),
+                (I16, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I16, true)),
+                (I16, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I16, false)),
+                (t, normalized) => decode_rows(&w, offsets, rows, |b| decode_f32(b, t, normalized)),
             }
         }
     }
