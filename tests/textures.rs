@@ -359,3 +359,43 @@ fn the_samplers_nearest_filters_pick_single_texels() {
         "{nearest:?}"
     );
 }
+
+#[test]
+fn an_extension_image_that_does_not_decode_falls_back_to_the_source() {
+    let image = quadrants();
+    let o = options(64, 2);
+    let plain = draw(&quad(&image, UPRIGHT, WHITE, json!({})), &o);
+    // images[1] claims to be WebP but is not; the texture's source is the PNG.
+    let mut doc = quad_doc(&image, UPRIGHT, WHITE, json!({}));
+    doc["extensionsUsed"] = json!(["EXT_texture_webp"]);
+    doc["images"] = json!([
+        {"uri": image},
+        {"uri": "data:image/webp;base64,UklGRgAAAABXRUJQ", "mimeType": "image/webp"}
+    ]);
+    doc["textures"] = json!([{"source": 0, "extensions": {"EXT_texture_webp": {"source": 1}}}]);
+    let file = load_doc(&doc);
+    assert_eq!(
+        file.rig.materials[0]
+            .base_color_texture
+            .as_ref()
+            .unwrap()
+            .image,
+        1
+    );
+    let out = render(&file.rig, &Pose::rest(&file.rig.skeleton), &o).unwrap();
+    assert_eq!(out.pixmap.data(), plain.data(), "the fallback PNG is drawn");
+    let said: Vec<String> = out.warnings.iter().map(|w| w.to_string()).collect();
+    assert!(
+        said.len() == 1 && said[0].contains("images[1]") && said[0].contains("fallback images[0]"),
+        "{said:?}"
+    );
+    // Without a fallback the quad is drawn untextured, with one warning.
+    doc["textures"] = json!([{"extensions": {"EXT_texture_webp": {"source": 1}}}]);
+    let file = load_doc(&doc);
+    let out = render(&file.rig, &Pose::rest(&file.rig.skeleton), &o).unwrap();
+    assert_eq!(out.warnings.len(), 1);
+    assert!(out.warnings[0]
+        .to_string()
+        .contains("drawn without this texture"));
+    assert_eq!(quadrant_colours(&out.pixmap), ["white"; 4]);
+}

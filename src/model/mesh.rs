@@ -158,6 +158,9 @@ pub enum TexelFilter {
 pub struct TextureRef {
     /// Index into [`crate::Rig::images`].
     pub image: usize,
+    /// The texture's own `source` when `image` is an extension's (and another image): drawn
+    /// instead when `image` cannot be decoded.
+    pub fallback: Option<usize>,
     /// Which `TEXCOORD_n` set the texture reads (`KHR_texture_transform`'s `texCoord` when
     /// it sets one).
     pub tex_coord: u32,

@@ -77,6 +77,22 @@ pub enum RenderWarning {
         /// Why it could not be used.
         error: TextureError,
     },
+    /// A texture extension's image could not be decoded: the texture's fallback `source` is
+    /// drawn instead.
+    #[error(
+        "images[{image}] ({}): cannot use it, drawing the texture's fallback images[{fallback}] instead: {error}",
+        describe(image_source)
+    )]
+    TextureFallback {
+        /// Index into the rig's images: the extension's image.
+        image: usize,
+        /// Where its bytes are.
+        image_source: ImageSource,
+        /// The image drawn instead.
+        fallback: usize,
+        /// Why the extension's image could not be used.
+        error: TextureError,
+    },
 }
 
 fn describe(source: &ImageSource) -> String {

@@ -28,6 +28,8 @@ struct Part {
     mirror: Mirror,
     /// The base colour texture's coordinates after its `KHR_texture_transform`, when it has one.
     transformed_uv: Option<Vec<Vec2>>,
+    /// The image the base colour texture draws (its fallback when its own did not decode).
+    image: Option<usize>,
 }
 
 /// The posed geometry of every triangle primitive and the textures its materials use.
@@ -69,24 +71,43 @@ impl Scene {
                     (Some(_), Some(infl)) => skinned_mirror(infl, &joints, prim.positions.len()),
                     _ => Mirror::Uniform(node_mirrored),
                 };
-                let mut transformed_uv = None;
+                let (mut transformed_uv, mut image) = (None, None);
                 if let Some((t, uv)) = texture_of(rig, prim) {
                     transformed_uv = base_color_transform(rig, prim)
                         .map(|transform| uv.iter().map(|&st| transform.apply(st)).collect());
-                    if textures[t].is_none() {
-                        let decoded = Texture::decode(&rig.images[t]);
-                        textures[t] = Some(match decoded {
-                            Ok(texture) => Some(texture),
-                            Err(error) => {
-                                warnings.push(RenderWarning::Texture {
-                                    image: t,
-                                    image_source: rig.images[t].source.clone(),
-                                    error,
-                                });
-                                None
-                            }
-                        });
-                    }
+                    let fallback = base_color_fallback(rig, prim);
+                    // Decodes image `k` once; a failure is said once, as a fallback if the
+                    // texture has one.
+                    let mut decode = |k: usize, fallback: Option<usize>| {
+                        if textures[k].is_none() {
+                            textures[k] = Some(match Texture::decode(&rig.images[k]) {
+                                Ok(texture) => Some(texture),
+                                Err(error) => {
+                                    let image_source = rig.images[k].source.clone();
+                                    warnings.push(match fallback {
+                                        Some(fallback) => RenderWarning::TextureFallback {
+                                            image: k,
+                                            image_source,
+                                            fallback,
+                                            error,
+                                        },
+                                        None => RenderWarning::Texture {
+                                            image: k,
+                                            image_source,
+                                            error,
+                                        },
+                                    });
+                                    None
+                                }
+                            });
+                        }
+                        matches!(textures[k], Some(Some(_)))
+                    };
+                    image = if decode(t, fallback) {
+                        Some(t)
+                    } else {
+                        fallback.filter(|&f| f < rig.images.len() && decode(f, None))
+                    };
                 }
                 parts.push(Part {
                     instance: i,
@@ -94,6 +115,7 @@ impl Scene {
                     geometry,
                     mirror,
                     transformed_uv,
+                    image,
                 });
             }
         }
@@ -121,7 +143,7 @@ impl Scene {
                     (None, Some((_, uv))) => Some(uv),
                     (None, None) => None,
                 };
-                let texture = textured.and_then(|(t, _)| {
+                let texture = part.image.and_then(|t| {
                     let r = material?.base_color_texture.as_ref()?;
                     Some(TextureUse {
                         texture: self.textures[t].as_ref()?.as_ref()?,
@@ -162,6 +184,12 @@ fn texture_of<'a>(rig: &Rig, prim: &'a Primitive) -> Option<(usize, &'a [Vec2])>
         _ => return None,
     };
     (t.image < rig.images.len()).then_some((t.image, uv))
+}
+
+/// The fallback image of a primitive's base colour texture, if it has one.
+fn base_color_fallback(rig: &Rig, prim: &Primitive) -> Option<usize> {
+    let material = rig.materials.get(prim.material?)?;
+    material.base_color_texture.as_ref()?.fallback
 }
 
 /// The `KHR_texture_transform` of a primitive's base colour texture, if it has one.

@@ -79,8 +79,12 @@ impl Importer<'_> {
                 ),
             }
         }
+        let mut fallback = None;
         let image = match (&extension_image, texture.source) {
-            (Some(e), _) if decodable(&e.extension) => e.image,
+            (Some(e), source) if decodable(&e.extension) => {
+                fallback = source.filter(|&s| s != e.image);
+                e.image
+            }
             (_, Some(source)) => source,
             (Some(e), None) => {
                 self.warn(
@@ -129,6 +133,7 @@ impl Importer<'_> {
         };
         Some(TextureRef {
             image,
+            fallback,
             magnify,
             minify,
             tex_coord: u32::try_from(tex_coord.unwrap_or(info.tex_coord)).unwrap_or(u32::MAX),
