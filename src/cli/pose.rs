@@ -15,8 +15,8 @@ use super::motion::{is_bvh, main_skin, model_map, retargeter, MapArgs, SourceSpe
 use super::render::{check_png_path, ik_markers, RenderArgs};
 use super::{warn, CliError};
 use rigpose::{
-    ik_report, load_with, render, write_posed, ErrorChain, IkReport, OutputSet, RenderOptions,
-    WriteOptions,
+    ik_report, load_with, render, write_posed, ErrorChain, Geometry, IkReport, LoadOptions,
+    OutputSet, RenderOptions, WriteOptions,
 };
 
 /// Arguments of `rigpose pose`.
@@ -101,7 +101,29 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         .as_ref()
         .map(|_| args.render.to_options(RenderOptions::DEFAULT_SIZE))
         .transpose()?;
-    let file = load_with(&args.model, &args.load.options())?;
+    // Geometry is decoded only when something reads it: a preview, a bake, or IK (whose
+    // tolerance is relative to the posed character's size). Otherwise meshes, compressed or
+    // not, are checked for their declared sizes and written back byte for byte.
+    // With --from, --animation, --time and --pose describe the source; the model's edits are
+    // parsed once the source is known, and geometry is decoded for the IK they may hold.
+    let edits = if args.edits.is_empty() || args.from.is_some() {
+        None
+    } else {
+        Some(args.edits.edits()?)
+    };
+    let needs_geometry = args.bake
+        || args.preview.is_some()
+        || args.from.is_some()
+        || edits.as_ref().is_some_and(|e| e.ik.is_some());
+    let options = LoadOptions {
+        geometry: if needs_geometry {
+            Geometry::Decode
+        } else {
+            Geometry::Skip
+        },
+        ..args.load.options()
+    };
+    let file = load_with(&args.model, &options)?;
     // A file without a skin can still be written back (or converted, or baked as it is); only
     // edits need joints.
     if file.rig.skins.is_empty() && !args.edits.is_empty() {
@@ -119,7 +141,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             if args.maps.map.is_some() || args.maps.source_map.is_some() {
                 return Err("--map and --source-map match bones for --from".into());
             }
-            args.edits.pose(&file)?
+            match edits {
+                Some(edits) => args.edits.pose_from(edits, &file)?,
+                None => args.edits.pose(&file)?,
+            }
         }
         Some(from) => posed_from(&args, from, &file)?,
     };
@@ -195,8 +220,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         } else {
             String::new()
         };
+        let morphed = if summary.morphed_nodes > 0 {
+            format!(", {} node(s) with new morph weights", summary.morphed_nodes)
+        } else {
+            String::new()
+        };
         eprintln!(
-            "wrote {} ({} node(s) moved{baked})",
+            "wrote {} ({} node(s) moved{morphed}{baked})",
             args.output.display(),
             summary.moved_nodes
         );

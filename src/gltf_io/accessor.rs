@@ -175,17 +175,18 @@ impl<'b> Window<'b> {
     }
 }
 
-/// Checks that `count` elements of `elem` bytes at `offset` in view `view_index` fit, and
-/// returns the window.
-fn window<'b>(
-    data: &Data<'b>,
+/// Checks, against the sizes the document declares (nothing is read), that `count` elements of
+/// `elem` bytes at `offset` in view `view_index` fit inside the view, and the view inside its
+/// buffer; returns the stride.
+fn declared_window(
+    data: &Data,
     (accessor, part): (usize, &'static str),
     view_index: usize,
     offset: usize,
     count: usize,
     elem: usize,
     allow_stride: bool,
-) -> Result<Window<'b>, GltfError> {
+) -> Result<usize, GltfError> {
     // The JSON path is only formatted for an error: loading reads hundreds of accessors.
     let path = || format!("accessors[{accessor}]{part}");
     let view = data.root.buffer_views.get(view_index).ok_or_else(|| {
@@ -230,6 +231,32 @@ fn window<'b>(
             ),
         ));
     }
+    let end = view.byte_offset.saturating_add(view.byte_length);
+    match data.root.buffers.get(view.buffer) {
+        Some(buffer) if end > buffer.byte_length => Err(GltfError::at(
+            data.file,
+            format!("bufferViews[{view_index}]"),
+            format!(
+                "bytes {}..{end} lie outside buffer {} ({} bytes)",
+                view.byte_offset, view.buffer, buffer.byte_length
+            ),
+        )),
+        _ => Ok(stride),
+    }
+}
+
+/// Checks that `count` elements of `elem` bytes at `offset` in view `view_index` fit, and
+/// returns the window.
+fn window<'b>(
+    data: &Data<'b>,
+    at: (usize, &'static str),
+    view_index: usize,
+    offset: usize,
+    count: usize,
+    elem: usize,
+    allow_stride: bool,
+) -> Result<Window<'b>, GltfError> {
+    let stride = declared_window(data, at, view_index, offset, count, elem, allow_stride)?;
     let bytes = data.view(view_index)?;
     Ok(Window {
         bytes: &bytes[offset..],
@@ -311,55 +338,118 @@ fn main_window<'b>(
     }
 }
 
+/// The sparse part's index type, after checking its count against the accessor's.
+fn sparse_index_type(
+    data: &Data,
+    index: usize,
+    sparse: &document::Sparse,
+    count: usize,
+) -> Result<DataType, GltfError> {
+    let path = || format!("accessors[{index}].sparse");
+    if sparse.count > count {
+        return Err(GltfError::at(
+            data.file,
+            format!("{}.count", path()),
+            format!(
+                "{} sparse elements for an accessor of {count}",
+                sparse.count
+            ),
+        ));
+    }
+    match DataType::from_code(sparse.indices.component_type) {
+        Some(t @ (DataType::U8 | DataType::U16 | DataType::U32)) => Ok(t),
+        _ => Err(GltfError::at(
+            data.file,
+            format!("{}.indices.componentType", path()),
+            "sparse indices must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT",
+        )),
+    }
+}
+
+/// Where a part of an accessor lies: (accessor, part name), view, byte offset, count, element
+/// size, and whether the view's stride applies.
+type Part = ((usize, &'static str), usize, usize, usize, usize, bool);
+
+/// The sparse part of an accessor, each of its indices and values opened by `open`.
+fn sparse_parts<T>(
+    data: &Data,
+    index: usize,
+    l: &Layout,
+    open: impl Fn(Part) -> Result<T, GltfError>,
+) -> Result<Option<(T, DataType, T)>, GltfError> {
+    let Some(sparse) = &l.accessor.sparse else {
+        return Ok(None);
+    };
+    let index_type = sparse_index_type(data, index, sparse, l.count)?;
+    let (i, v) = (&sparse.indices, &sparse.values);
+    let indices = open((
+        (index, ".sparse.indices"),
+        i.buffer_view,
+        i.byte_offset,
+        sparse.count,
+        component_size(index_type),
+        false,
+    ))?;
+    let values = open((
+        (index, ".sparse.values"),
+        v.buffer_view,
+        v.byte_offset,
+        sparse.count,
+        l.elem,
+        false,
+    ))?;
+    Ok(Some((indices, index_type, values)))
+}
+
 /// The sparse part of an accessor: checked windows of its indices and values.
 fn sparse_windows<'b>(
     data: &Data<'b>,
     index: usize,
     l: &Layout,
 ) -> Result<Option<(Window<'b>, DataType, Window<'b>)>, GltfError> {
-    let Some(sparse) = &l.accessor.sparse else {
-        return Ok(None);
+    sparse_parts(
+        data,
+        index,
+        l,
+        |(at, view, offset, count, elem, strided)| {
+            window(data, at, view, offset, count, elem, strided)
+        },
+    )
+}
+
+/// Checks accessor `index` against the sizes the document declares, reading no data: its
+/// elements (and sparse parts) lie inside their buffer views and those inside their buffers.
+/// For files loaded without geometry, whose mesh accessors are otherwise never looked at.
+pub(crate) fn check_declared(data: &Data, index: usize) -> Result<(), GltfError> {
+    let l = layout(data, index)?;
+    let declared = |(at, view, offset, count, elem, strided): Part| {
+        declared_window(data, at, view, offset, count, elem, strided).map(|_| ())
     };
-    let path = || format!("accessors[{index}].sparse");
-    if sparse.count > l.count {
-        return Err(GltfError::at(
-            data.file,
-            format!("{}.count", path()),
-            format!(
-                "{} sparse elements for an accessor of {}",
-                sparse.count, l.count
-            ),
-        ));
+    if let Some(view) = l.accessor.buffer_view {
+        declared((
+            (index, ""),
+            view,
+            l.accessor.byte_offset,
+            l.count,
+            l.elem,
+            true,
+        ))?;
     }
-    let index_type = match DataType::from_code(sparse.indices.component_type) {
-        Some(t @ (DataType::U8 | DataType::U16 | DataType::U32)) => t,
-        _ => {
-            return Err(GltfError::at(
-                data.file,
-                format!("{}.indices.componentType", path()),
-                "sparse indices must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT",
-            ))
+    sparse_parts(data, index, &l, declared)?;
+    Ok(())
+}
+
+/// Decodes the elements of `w` into `rows` (one row of `offsets.len()` floats per element)
+/// with `decode`, which reads one component.
+#[inline(always)]
+fn decode_rows(w: &Window, offsets: &[usize], rows: &mut [f32], decode: impl Fn(&[u8]) -> f32) {
+    let n = offsets.len();
+    for (i, row) in rows.chunks_exact_mut(n).enumerate() {
+        let e = w.element(i);
+        for (dst, &o) in row.iter_mut().zip(offsets) {
+            *dst = decode(&e[o..]);
         }
-    };
-    let iw = window(
-        data,
-        (index, ".sparse.indices"),
-        sparse.indices.buffer_view,
-        sparse.indices.byte_offset,
-        sparse.count,
-        component_size(index_type),
-        false,
-    )?;
-    let vw = window(
-        data,
-        (index, ".sparse.values"),
-        sparse.values.buffer_view,
-        sparse.values.byte_offset,
-        sparse.count,
-        l.elem,
-        false,
-    )?;
-    Ok(Some((iw, index_type, vw)))
+    }
 }
 
 /// Reads accessor `index` as `count × components` floats (row of components per element,
@@ -389,8 +479,20 @@ pub(crate) fn read_f32(data: &Data, index: usize) -> Result<Vec<f32>, GltfError>
                 *dst = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
             }
         } else {
-            for i in 0..w.count {
-                decode_into(&w, &mut out[i * n..(i + 1) * n], i);
+            // One loop per type, so the component type is not matched per component
+            // (quantized attributes, KHR_mesh_quantization, are read this way).
+            use DataType::*;
+            let rows = &mut out[..w.count * n];
+            match (t, normalized) {
+                (U8, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U8, true)),
+                (U8, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U8, false)),
+                (I8, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I8, true)),
+                (I8, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I8, false)),
+                (U16, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U16, true)),
+                (U16, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U16, false)),
+                (I16, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I16, true)),
+                (I16, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I16, false)),
+                (t, normalized) => decode_rows(&w, offsets, rows, |b| decode_f32(b, t, normalized)),
             }
         }
     }
@@ -460,6 +562,79 @@ pub(crate) fn read_arrays<const N: usize>(
     Ok(flat
         .chunks_exact(N)
         .map(|c| std::array::from_fn(|k| c[k]))
+        .collect())
+}
+
+/// The layout of accessor `index` for `packed`, tightly packed elements that a decoder wrote
+/// in place of the accessor's own data (Draco): checked to hold exactly `count` of them.
+fn packed_layout<'a>(
+    data: &Data<'a>,
+    index: usize,
+    packed: &[u8],
+) -> Result<Layout<'a>, GltfError> {
+    let l = layout(data, index)?;
+    let elem = l.n * component_size(l.t);
+    if elem != l.elem || packed.len() != l.count.saturating_mul(elem) {
+        return Err(GltfError::at(
+            data.file,
+            format!("accessors[{index}]"),
+            format!(
+                "the decoded data holds {} bytes, not the {} elements of {} bytes the accessor declares",
+                packed.len(),
+                l.count,
+                elem
+            ),
+        ));
+    }
+    Ok(l)
+}
+
+/// Reads `packed` (see [`packed_layout`]) as accessor `index`'s floats, dequantising
+/// normalised integers and refusing non-finite values as [`read_f32`] does.
+pub(crate) fn read_packed_f32(
+    data: &Data,
+    index: usize,
+    packed: &[u8],
+) -> Result<Vec<f32>, GltfError> {
+    let l = packed_layout(data, index, packed)?;
+    let size = component_size(l.t);
+    let normalized = l.accessor.normalized;
+    let out: Vec<f32> = packed
+        .chunks_exact(size)
+        .map(|c| decode_f32(c, l.t, normalized))
+        .collect();
+    if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
+        return Err(GltfError::at(
+            data.file,
+            format!("accessors[{index}]"),
+            format!(
+                "element {} holds a non-finite value ({})",
+                bad / l.n,
+                out[bad]
+            ),
+        ));
+    }
+    Ok(out)
+}
+
+/// Reads `packed` (see [`packed_layout`]) as accessor `index`'s unsigned integers.
+pub(crate) fn read_packed_u32(
+    data: &Data,
+    index: usize,
+    packed: &[u8],
+) -> Result<Vec<u32>, GltfError> {
+    let l = packed_layout(data, index, packed)?;
+    if !matches!(l.t, DataType::U8 | DataType::U16 | DataType::U32) || l.accessor.normalized {
+        return Err(GltfError::at(
+            data.file,
+            format!("accessors[{index}].componentType"),
+            "expected a non-normalized unsigned integer type",
+        ));
+    }
+    let size = component_size(l.t);
+    Ok(packed
+        .chunks_exact(size)
+        .map(|c| decode_u32(c, l.t).unwrap_or(0))
         .collect())
 }
 

@@ -2,6 +2,8 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
+use crate::model::morph::MorphTarget;
+
 /// Four joint influences of one vertex set (`JOINTS_n` / `WEIGHTS_n`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct InfluenceSet {
@@ -69,6 +71,8 @@ pub struct Primitive {
     pub tangents: Option<Vec<Vec4>>,
     /// `TEXCOORD_0`, if present.
     pub uv0: Option<Vec<Vec2>>,
+    /// `TEXCOORD_1`, if present.
+    pub uv1: Option<Vec<Vec2>>,
     /// `COLOR_0` as RGBA, if present.
     pub colors: Option<Vec<Vec4>>,
     /// Joint influences, if the primitive has `JOINTS_0`/`WEIGHTS_0`.
@@ -79,6 +83,8 @@ pub struct Primitive {
     pub topology: Topology,
     /// Index into [`crate::Rig::materials`], if any.
     pub material: Option<usize>,
+    /// Morph targets, as many as the mesh has (see [`Mesh::target_names`]).
+    pub targets: Vec<MorphTarget>,
 }
 
 impl Primitive {
@@ -89,22 +95,42 @@ impl Primitive {
             normals: None,
             tangents: None,
             uv0: None,
+            uv1: None,
             colors: None,
             influences: None,
             triangles,
             topology: Topology::Triangles,
             material: None,
+            targets: Vec::new(),
         }
     }
 }
 
-/// A glTF mesh: a list of primitives.
+/// A glTF mesh: a list of primitives, and its morph targets' names and default weights.
 #[derive(Debug, Clone)]
 pub struct Mesh {
     /// The mesh's name, empty when none.
     pub name: String,
     /// The primitives.
     pub primitives: Vec<Primitive>,
+    /// The name of each morph target (`extras.targetNames`, or the target's index when the
+    /// file names none); empty when the mesh has no targets. Known even when the geometry was
+    /// not decoded.
+    pub target_names: Vec<String>,
+    /// The default weight of each target (`weights`, zeros when absent).
+    pub weights: Vec<f32>,
+}
+
+impl Mesh {
+    /// A mesh of `primitives` without morph targets.
+    pub fn new(name: impl Into<String>, primitives: Vec<Primitive>) -> Mesh {
+        Mesh {
+            name: name.into(),
+            primitives,
+            target_names: Vec::new(),
+            weights: Vec::new(),
+        }
+    }
 }
 
 /// Texture wrap mode (glTF sampler `wrapS`/`wrapT`).
@@ -118,20 +144,65 @@ pub enum Wrap {
     MirroredRepeat,
 }
 
+/// How the texels around a sample point are combined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TexelFilter {
+    /// The nearest texel (`NEAREST`, `NEAREST_MIPMAP_*`).
+    Nearest,
+    /// Bilinear, the default (`LINEAR`, `LINEAR_MIPMAP_*`).
+    Linear,
+}
+
 /// A reference from a material to an image.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TextureRef {
     /// Index into [`crate::Rig::images`].
     pub image: usize,
-    /// Which `TEXCOORD_n` set the texture reads.
+    /// The texture's own `source` when `image` is an extension's (and another image): drawn
+    /// instead when `image` cannot be decoded.
+    pub fallback: Option<usize>,
+    /// Which `TEXCOORD_n` set the texture reads (`KHR_texture_transform`'s `texCoord` when
+    /// it sets one).
     pub tex_coord: u32,
+    /// `KHR_texture_transform`'s offset, rotation and scale, when the file gives them.
+    pub transform: Option<UvTransform>,
     /// Horizontal wrap.
     pub wrap_s: Wrap,
     /// Vertical wrap.
     pub wrap_t: Wrap,
-    /// The image a texture extension (`EXT_texture_webp`, `KHR_texture_basisu`, ...) offers in
-    /// place of `image`, when the file has one; `image` is then the fallback `source`.
+    /// How texels are filtered when the texture is magnified (sampler `magFilter`).
+    pub magnify: TexelFilter,
+    /// How texels of a mip level are filtered when the texture is minified (the first word of
+    /// the sampler's `minFilter`). Minified textures always use their mip levels, whatever
+    /// `minFilter` says, so that a large texture on a small preview is averaged.
+    pub minify: TexelFilter,
+    /// The image a texture extension (`EXT_texture_webp`, `KHR_texture_basisu`, ...) names,
+    /// when the file has one. `image` is that image when rigpose decodes its format (WebP,
+    /// KTX2), else the texture's fallback `source`.
     pub extension_image: Option<ExtensionImage>,
+}
+
+/// A texture's `KHR_texture_transform`: texture coordinates are scaled, rotated, then offset
+/// (T·R·S, as the extension orders).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UvTransform {
+    /// Added last.
+    pub offset: Vec2,
+    /// Radians; turns the coordinates counter-clockwise in UV space.
+    pub rotation: f32,
+    /// Applied first.
+    pub scale: Vec2,
+}
+
+impl UvTransform {
+    /// The transformed coordinates of `uv`: the matrix three.js builds for the extension,
+    /// `[[sx·cos, sy·sin, tx], [−sx·sin, sy·cos, ty]]`.
+    #[inline]
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let (s, c) = self.rotation.sin_cos();
+        let p = uv * self.scale;
+        Vec2::new(c * p.x + s * p.y, c * p.y - s * p.x) + self.offset
+    }
 }
 
 /// An image named by a texture extension rather than by the texture's `source`.

@@ -4,7 +4,7 @@
 use glam::{Vec2, Vec3, Vec4};
 
 use super::texture::Texture;
-use crate::model::mesh::{AlphaMode, Wrap};
+use crate::model::mesh::{AlphaMode, TexelFilter, Wrap};
 
 /// Which vertices of a primitive are mirrored by their transform.
 #[derive(Debug, Clone)]
@@ -34,6 +34,10 @@ pub(crate) struct TextureUse<'a> {
     pub texture: &'a Texture,
     pub wrap_s: Wrap,
     pub wrap_t: Wrap,
+    /// Texel filter when magnified.
+    pub magnify: TexelFilter,
+    /// Texel filter within a mip level when minified.
+    pub minify: TexelFilter,
 }
 
 /// A primitive ready to rasterise and shade.
@@ -43,7 +47,8 @@ pub(crate) struct Draw<'a> {
     pub positions: &'a [Vec3],
     /// World-space unit normals (flat shading without them).
     pub normals: Option<&'a [Vec3]>,
-    /// `TEXCOORD_0`.
+    /// The base colour texture's coordinates (`TEXCOORD_0` or `_1`, after the texture's
+    /// `KHR_texture_transform`).
     pub uv: Option<&'a [Vec2]>,
     /// `COLOR_0` (linear RGBA).
     pub colors: Option<&'a [Vec4]>,
@@ -53,7 +58,7 @@ pub(crate) struct Draw<'a> {
     pub mirror: &'a Mirror,
     /// `baseColorFactor`.
     pub base_color: Vec4,
-    /// `baseColorTexture` when it reads `TEXCOORD_0` and the primitive has it.
+    /// `baseColorTexture` when the primitive has the coordinate set it reads.
     pub texture: Option<TextureUse<'a>>,
     /// Alpha mode.
     pub alpha: AlphaMode,

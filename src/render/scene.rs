@@ -7,13 +7,14 @@
 //! blended joint matrix, which [`Mirror`] records only when some joint matrix actually mirrors
 //! (otherwise every blend of positive-determinant matrices is taken as positive, the usual case).
 
-use glam::{Affine3A, Mat3A, Vec3, Vec4};
+use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec4};
 
 use super::draw::{Draw, Mirror, TextureUse};
 use super::error::RenderWarning;
 use super::texture::Texture;
-use crate::model::geometry::{instance_geometry, GeometryScratch};
-use crate::model::mesh::{AlphaMode, Influences, Primitive, Topology};
+use crate::model::geometry::{instance_geometry_morphed, GeometryScratch};
+use crate::model::mesh::{AlphaMode, Influences, Primitive, Topology, UvTransform};
+use crate::model::morph::MorphWeights;
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::Rig;
 use crate::model::skin::SkinnedVertices;
@@ -25,6 +26,10 @@ struct Part {
     primitive: usize,
     geometry: SkinnedVertices,
     mirror: Mirror,
+    /// The base colour texture's coordinates after its `KHR_texture_transform`, when it has one.
+    transformed_uv: Option<Vec<Vec2>>,
+    /// The image the base colour texture draws (its fallback when its own did not decode).
+    image: Option<usize>,
 }
 
 /// The posed geometry of every triangle primitive and the textures its materials use.
@@ -37,9 +42,14 @@ pub(crate) struct Scene {
 }
 
 impl Scene {
-    /// Poses every mesh instance of `rig` and decodes the textures its materials use; a
-    /// texture that cannot be read or decoded is left out with one warning.
-    pub fn build(rig: &Rig, world: &WorldTransforms) -> (Scene, Vec<RenderWarning>) {
+    /// Poses every mesh instance of `rig` (with the pose's morph weights `morphs`) and decodes
+    /// the textures its materials use; a texture that cannot be read or decoded is left out
+    /// with one warning.
+    pub fn build(
+        rig: &Rig,
+        world: &WorldTransforms,
+        morphs: &MorphWeights,
+    ) -> (Scene, Vec<RenderWarning>) {
         let mut scratch = GeometryScratch::default();
         let mut joints = Vec::new();
         let mut parts = Vec::new();
@@ -47,7 +57,7 @@ impl Scene {
         let mut warnings = Vec::new();
         for (i, inst) in rig.instances.iter().enumerate() {
             let mut geometry = Vec::new();
-            instance_geometry(rig, world, inst, &mut scratch, &mut geometry);
+            instance_geometry_morphed(rig, world, morphs, inst, &mut scratch, &mut geometry);
             if let Some(s) = inst.skin {
                 rig.skins[s].joint_matrices(world, &mut joints);
             }
@@ -61,27 +71,51 @@ impl Scene {
                     (Some(_), Some(infl)) => skinned_mirror(infl, &joints, prim.positions.len()),
                     _ => Mirror::Uniform(node_mirrored),
                 };
-                if let Some(t) = texture_of(rig, prim) {
-                    if textures[t].is_none() {
-                        let decoded = Texture::decode(&rig.images[t]);
-                        textures[t] = Some(match decoded {
-                            Ok(texture) => Some(texture),
-                            Err(error) => {
-                                warnings.push(RenderWarning::Texture {
-                                    image: t,
-                                    image_source: rig.images[t].source.clone(),
-                                    error,
-                                });
-                                None
-                            }
-                        });
-                    }
+                let (mut transformed_uv, mut image) = (None, None);
+                if let Some((t, uv)) = texture_of(rig, prim) {
+                    transformed_uv = base_color_transform(rig, prim)
+                        .map(|transform| uv.iter().map(|&st| transform.apply(st)).collect());
+                    let fallback = base_color_fallback(rig, prim);
+                    // Decodes image `k` once; a failure is said once, as a fallback if the
+                    // texture has one.
+                    let mut decode = |k: usize, fallback: Option<usize>| {
+                        if textures[k].is_none() {
+                            textures[k] = Some(match Texture::decode(&rig.images[k]) {
+                                Ok(texture) => Some(texture),
+                                Err(error) => {
+                                    let image_source = rig.images[k].source.clone();
+                                    warnings.push(match fallback {
+                                        Some(fallback) => RenderWarning::TextureFallback {
+                                            image: k,
+                                            image_source,
+                                            fallback,
+                                            error,
+                                        },
+                                        None => RenderWarning::Texture {
+                                            image: k,
+                                            image_source,
+                                            error,
+                                        },
+                                    });
+                                    None
+                                }
+                            });
+                        }
+                        matches!(textures[k], Some(Some(_)))
+                    };
+                    image = if decode(t, fallback) {
+                        Some(t)
+                    } else {
+                        fallback.filter(|&f| f < rig.images.len() && decode(f, None))
+                    };
                 }
                 parts.push(Part {
                     instance: i,
                     primitive: p,
                     geometry,
                     mirror,
+                    transformed_uv,
+                    image,
                 });
             }
         }
@@ -103,19 +137,27 @@ impl Scene {
                 let prim =
                     &rig.meshes[rig.instances[part.instance].mesh].primitives[part.primitive];
                 let material = prim.material.and_then(|m| rig.materials.get(m));
-                let texture = texture_of(rig, prim).and_then(|t| {
+                let textured = texture_of(rig, prim);
+                let uv = match (&part.transformed_uv, textured) {
+                    (Some(uv), _) => Some(uv.as_slice()),
+                    (None, Some((_, uv))) => Some(uv),
+                    (None, None) => None,
+                };
+                let texture = part.image.and_then(|t| {
                     let r = material?.base_color_texture.as_ref()?;
                     Some(TextureUse {
                         texture: self.textures[t].as_ref()?.as_ref()?,
                         wrap_s: r.wrap_s,
                         wrap_t: r.wrap_t,
+                        magnify: r.magnify,
+                        minify: r.minify,
                     })
                 });
                 let g = &part.geometry;
                 Draw {
                     positions: &g.positions,
                     normals: (!g.normals.is_empty()).then_some(g.normals.as_slice()),
-                    uv: prim.uv0.as_deref(),
+                    uv,
                     colors: prim.colors.as_deref(),
                     triangles: &prim.triangles,
                     mirror: &part.mirror,
@@ -130,12 +172,30 @@ impl Scene {
     }
 }
 
-/// The image a primitive's base colour texture samples, if it can be drawn: the texture reads
-/// `TEXCOORD_0` (the only set the loader keeps) and the primitive has it.
-fn texture_of(rig: &Rig, prim: &Primitive) -> Option<usize> {
+/// The image a primitive's base colour texture samples and the coordinates it reads, if it
+/// can be drawn: the texture reads `TEXCOORD_0` or `TEXCOORD_1` (the sets the loader keeps) and
+/// the primitive has that set.
+fn texture_of<'a>(rig: &Rig, prim: &'a Primitive) -> Option<(usize, &'a [Vec2])> {
     let material = rig.materials.get(prim.material?)?;
     let t = material.base_color_texture.as_ref()?;
-    (t.tex_coord == 0 && prim.uv0.is_some() && t.image < rig.images.len()).then_some(t.image)
+    let uv = match t.tex_coord {
+        0 => prim.uv0.as_deref()?,
+        1 => prim.uv1.as_deref()?,
+        _ => return None,
+    };
+    (t.image < rig.images.len()).then_some((t.image, uv))
+}
+
+/// The fallback image of a primitive's base colour texture, if it has one.
+fn base_color_fallback(rig: &Rig, prim: &Primitive) -> Option<usize> {
+    let material = rig.materials.get(prim.material?)?;
+    material.base_color_texture.as_ref()?.fallback
+}
+
+/// The `KHR_texture_transform` of a primitive's base colour texture, if it has one.
+fn base_color_transform(rig: &Rig, prim: &Primitive) -> Option<UvTransform> {
+    let material = rig.materials.get(prim.material?)?;
+    material.base_color_texture.as_ref()?.transform
 }
 
 /// Which vertices the skin mirrors: the sign of the determinant of each vertex's blended joint

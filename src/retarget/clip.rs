@@ -99,6 +99,8 @@ pub fn clip_from_poses(
     Animation {
         name: name.to_string(),
         channels,
+        // Morph weights are not retargeted: targets are per mesh and rarely shared.
+        morph_channels: Vec::new(),
     }
 }
 

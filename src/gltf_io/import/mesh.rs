@@ -3,14 +3,16 @@
 //! indices checked against every skin that uses a mesh.
 //!
 //! A primitive is decoded from its accessors by [`Importer::primitive`]. Geometry compression
-//! plugs in there: a primitive carrying `KHR_draco_mesh_compression` is decoded from its
-//! extension instead (issue 9); until then such a primitive loads only through the uncompressed
-//! fallback the specification allows, and is refused by name when it has none.
+//! plugs in there: a primitive carrying `KHR_draco_mesh_compression` has the attributes and
+//! indices its extension maps decoded from the Draco stream (`draco.rs`), and those values are
+//! read in place of the accessors' own; meshopt-compressed buffer views are decoded below the
+//! accessors (`resources`), so they need nothing here.
 
 use std::collections::BTreeMap;
 
 use glam::{Vec2, Vec3, Vec4};
 
+use super::draco::Decoded;
 use super::importer::Importer;
 use crate::gltf_io::accessor::{self, DataType, Dimensions};
 use crate::gltf_io::document;
@@ -50,22 +52,48 @@ impl SkinUser {
 /// Weight sums further than this from 1 are reported (they are renormalised either way).
 const WEIGHT_SUM_TOLERANCE: f32 = 1e-3;
 
-/// The compression extension decoded per primitive (issue 9).
-const DRACO: &str = "KHR_draco_mesh_compression";
-
 impl Importer<'_> {
     /// Decodes mesh `index` (which validation checked exists).
     pub(crate) fn mesh(&mut self, index: usize) -> Result<Mesh, GltfError> {
         let root = self.data.root;
         let mesh = &root.meshes[index];
+        let (target_names, weights) = self.mesh_morphs(index)?;
         let mut primitives = Vec::with_capacity(mesh.primitives.len());
         for (p, prim) in mesh.primitives.iter().enumerate() {
             let path = format!("meshes[{index}].primitives[{p}]");
-            primitives.push(self.primitive(&path, prim)?);
+            primitives.push(self.primitive(&path, prim, weights.len())?);
         }
         Ok(Mesh {
             name: mesh.name.clone().unwrap_or_default(),
             primitives,
+            target_names,
+            weights,
+        })
+    }
+
+    /// Mesh `index` without its geometry (for [`Geometry::Skip`](crate::Geometry::Skip)):
+    /// every accessor its primitives name is checked against the sizes the document declares,
+    /// so a malformed file is still refused, but no data is read or decoded.
+    pub(crate) fn skipped_mesh(&mut self, index: usize) -> Result<Mesh, GltfError> {
+        let mesh = &self.data.root.meshes[index];
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let accessors = prim
+                .attributes
+                .iter()
+                .chain(prim.targets.iter().flatten())
+                .map(|(_, &a)| a)
+                .chain(prim.indices);
+            for a in accessors {
+                accessor::check_declared(&self.data, a)
+                    .map_err(|e| e.used_by(|| format!("meshes[{index}].primitives[{p}]")))?;
+            }
+        }
+        let (target_names, weights) = self.mesh_morphs(index)?;
+        Ok(Mesh {
+            name: mesh.name.clone().unwrap_or_default(),
+            primitives: Vec::new(),
+            target_names,
+            weights,
         })
     }
 
@@ -109,93 +137,115 @@ impl Importer<'_> {
         Ok(Some((index, d)))
     }
 
-    /// Reads attribute `name` of `N` components (type and count checked) as arrays.
+    /// Reads attribute `name` of `N` components (type and count checked) as arrays, from the
+    /// decoder's output when it supplies the attribute.
     fn attribute<const N: usize>(
         &self,
         path: &str,
-        attributes: &BTreeMap<String, usize>,
+        (attributes, decoded): (&BTreeMap<String, usize>, &Decoded),
         name: &str,
-        dims: Dimensions,
+        dims: &[Dimensions],
         vertices: Option<usize>,
     ) -> Result<Option<Vec<[f32; N]>>, GltfError> {
-        let Some((index, _)) = self.checked_attribute(path, attributes, name, &[dims], vertices)?
+        let Some((index, _)) = self.checked_attribute(path, attributes, name, dims, vertices)?
         else {
             return Ok(None);
         };
-        accessor::read_arrays::<N>(&self.data, index)
+        self.arrays::<N>(index, decoded.attribute(name))
             .map(Some)
             .map_err(|e| e.used_by(|| format!("{path}.attributes.{name}")))
     }
 
+    /// Accessor `index` as arrays of `N` floats: its own data, or `packed` when a decoder
+    /// supplied it.
+    fn arrays<const N: usize>(
+        &self,
+        index: usize,
+        packed: Option<&[u8]>,
+    ) -> Result<Vec<[f32; N]>, GltfError> {
+        match packed {
+            None => accessor::read_arrays::<N>(&self.data, index),
+            Some(bytes) => {
+                let flat = accessor::read_packed_f32(&self.data, index, bytes)?;
+                if flat.len() % N != 0 {
+                    return Err(self.err(
+                        format!("accessors[{index}]"),
+                        format!("expected {N} components per element"),
+                    ));
+                }
+                Ok(flat
+                    .chunks_exact(N)
+                    .map(|c| std::array::from_fn(|k| c[k]))
+                    .collect())
+            }
+        }
+    }
+
+    /// Accessor `index` as unsigned integers: its own data, or `packed` from a decoder.
+    fn integers(&self, index: usize, packed: Option<&[u8]>) -> Result<Vec<u32>, GltfError> {
+        match packed {
+            None => accessor::read_u32(&self.data, index),
+            Some(bytes) => accessor::read_packed_u32(&self.data, index, bytes),
+        }
+    }
+
+    /// Decodes a primitive of a mesh with `targets` morph targets.
     pub(super) fn primitive(
         &mut self,
         path: &str,
         prim: &document::Primitive,
+        targets: usize,
     ) -> Result<Primitive, GltfError> {
-        let a = &prim.attributes;
-        if prim.extensions.contains_key(DRACO) {
-            // Decoding from the extension comes with issue 9; the attributes' own accessors are
-            // the fallback, usable only if they hold data.
-            let backed = a
-                .get("POSITION")
-                .is_some_and(|&i| self.root().accessors[i].buffer_view.is_some());
-            if !backed {
-                return Err(self.err(
-                    format!("{path}.extensions.{DRACO}"),
-                    format!("{DRACO} is required by this primitive (it has no uncompressed fallback) and not supported"),
-                ));
-            }
-        }
-        let Some(positions) = self.attribute::<3>(path, a, "POSITION", Dimensions::Vec3, None)?
+        let decoded = self.draco(path, prim)?;
+        let a = (&prim.attributes, &decoded);
+        let Some(positions) =
+            self.attribute::<3>(path, a, "POSITION", &[Dimensions::Vec3], None)?
         else {
             // glTF 2.0, section 3.7.2.1: without positions a client skips the primitive.
             self.warn(path, "no POSITION attribute; the primitive is skipped");
             return Ok(Primitive {
-                positions: Vec::new(),
-                normals: None,
-                tangents: None,
-                uv0: None,
-                colors: None,
-                influences: None,
-                triangles: Vec::new(),
-                topology: Topology::Triangles,
                 material: prim.material,
+                ..Primitive::triangles(Vec::new(), Vec::new())
             });
         };
         // Same size and alignment: these collects reuse the arrays' allocation.
         let positions: Vec<Vec3> = positions.into_iter().map(Vec3::from_array).collect();
         let n = Some(positions.len());
         let normals = self
-            .attribute::<3>(path, a, "NORMAL", Dimensions::Vec3, n)?
+            .attribute::<3>(path, a, "NORMAL", &[Dimensions::Vec3], n)?
             .map(|v| {
                 v.into_iter()
                     .map(|c| Vec3::from_array(c).normalize_or_zero())
                     .collect()
             });
         let tangents = self
-            .attribute::<4>(path, a, "TANGENT", Dimensions::Vec4, n)?
+            .attribute::<4>(path, a, "TANGENT", &[Dimensions::Vec4], n)?
             .map(|v| v.into_iter().map(Vec4::from_array).collect());
         let uv0 = self
-            .attribute::<2>(path, a, "TEXCOORD_0", Dimensions::Vec2, n)?
+            .attribute::<2>(path, a, "TEXCOORD_0", &[Dimensions::Vec2], n)?
+            .map(|v| v.into_iter().map(Vec2::from_array).collect());
+        let uv1 = self
+            .attribute::<2>(path, a, "TEXCOORD_1", &[Dimensions::Vec2], n)?
             .map(|v| v.into_iter().map(Vec2::from_array).collect());
         let cpath = || format!("{path}.attributes.COLOR_0");
+        let packed = decoded.attribute("COLOR_0");
         let colors = match self.checked_attribute(
             path,
-            a,
+            a.0,
             "COLOR_0",
             &[Dimensions::Vec3, Dimensions::Vec4],
             n,
         )? {
             None => None,
             Some((index, Dimensions::Vec4)) => Some(
-                accessor::read_arrays::<4>(&self.data, index)
+                self.arrays::<4>(index, packed)
                     .map_err(|e| e.used_by(cpath))?
                     .into_iter()
                     .map(Vec4::from_array)
                     .collect(),
             ),
             Some((index, _)) => Some(
-                accessor::read_arrays::<3>(&self.data, index)
+                self.arrays::<3>(index, packed)
                     .map_err(|e| e.used_by(cpath))?
                     .into_iter()
                     .map(|c| Vec4::new(c[0], c[1], c[2], 1.0))
@@ -203,24 +253,27 @@ impl Importer<'_> {
             ),
         };
         let influences = self.influences(path, a, positions.len())?;
-        let (triangles, topology) = self.triangles(path, prim, positions.len())?;
+        let (triangles, topology) = self.triangles(path, prim, &decoded, positions.len())?;
+        let targets = self.targets(path, prim, targets, positions.len())?;
         Ok(Primitive {
             positions,
             normals,
             tangents,
             uv0,
+            uv1,
             colors,
             influences,
             triangles,
             topology,
             material: prim.material,
+            targets,
         })
     }
 
     fn influences(
         &mut self,
         path: &str,
-        a: &BTreeMap<String, usize>,
+        (a, decoded): (&BTreeMap<String, usize>, &Decoded),
         n: usize,
     ) -> Result<Option<Influences>, GltfError> {
         let mut sets = Vec::new();
@@ -252,9 +305,11 @@ impl Importer<'_> {
                             format!("{} elements but POSITION has {n}", acc.count),
                         ));
                     }
-                    let jv = accessor::read_u32(&self.data, j).map_err(|e| e.used_by(jpath))?;
+                    let jv = self
+                        .integers(j, decoded.attribute(&jname))
+                        .map_err(|e| e.used_by(jpath))?;
                     let weights = self
-                        .attribute::<4>(path, a, &wname, Dimensions::Vec4, Some(n))?
+                        .attribute::<4>(path, (a, decoded), &wname, &[Dimensions::Vec4], Some(n))?
                         .unwrap_or_default();
                     sets.push(InfluenceSet {
                         joints: jv
@@ -328,10 +383,13 @@ impl Importer<'_> {
         &self,
         path: &str,
         prim: &document::Primitive,
+        decoded: &Decoded,
         n: usize,
     ) -> Result<(Vec<[u32; 3]>, Topology), GltfError> {
-        let indices: Vec<u32> = match prim.indices {
-            Some(index) => {
+        let indices: Vec<u32> = match (&decoded.indices, prim.indices) {
+            // A Draco stream's faces, checked against its points by the decoder.
+            (Some(faces), _) => faces.clone(),
+            (None, Some(index)) => {
                 let ipath = || format!("{path}.indices");
                 let acc = &self.root().accessors[index];
                 if accessor::kind_of(acc).map(|k| k.1) != Some(Dimensions::Scalar) {
@@ -346,7 +404,7 @@ impl Importer<'_> {
                 }
                 idx
             }
-            None => (0..n as u32).collect(),
+            (None, None) => (0..n as u32).collect(),
         };
         // glTF 2.0, section 3.7.2.1: strips alternate winding, fans share vertex 0.
         let tris = match prim.mode.unwrap_or(4) {

@@ -14,6 +14,8 @@ use super::super::json_edit::{float_array, Edits, Node};
 
 /// `bufferView.target` for vertex attributes.
 pub(super) const ARRAY_BUFFER: u32 = 34962;
+/// `bufferView.target` for indices.
+pub(super) const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 
 /// Accumulates appended bytes and JSON elements; [`Appender::finish`] turns them into edits.
 pub(super) struct Appender {
@@ -82,19 +84,8 @@ impl Appender {
         target: Option<u32>,
         with_bounds: bool,
     ) -> usize {
-        let offset = self.data.len();
-        for v in values {
-            self.data.extend_from_slice(&v.to_le_bytes());
-        }
-        let length = self.data.len() - offset;
-        let target = target.map_or(String::new(), |t| format!(",\"target\":{t}"));
-        let view = self.push_element(
-            "bufferViews",
-            format!(
-                "{{\"buffer\":{},\"byteOffset\":{offset},\"byteLength\":{length}{target}}}",
-                self.buffer_index
-            ),
-        );
+        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let view = self.push_view(&bytes, None, target);
         let count = values.len() / components.max(1);
         let bounds = if with_bounds && count > 0 {
             let mut lo = vec![f32::INFINITY; components];
@@ -115,6 +106,97 @@ impl Appender {
                 "{{\"bufferView\":{view},\"componentType\":5126,\"count\":{count},\"type\":\"{type_}\"{bounds}}}"
             ),
         )
+    }
+
+    /// Appends `bytes` (4-byte aligned) as a buffer view of its own, elements `stride` apart
+    /// when given; returns the view's index.
+    pub(super) fn push_view(
+        &mut self,
+        bytes: &[u8],
+        stride: Option<usize>,
+        target: Option<u32>,
+    ) -> usize {
+        self.data.resize(self.data.len().div_ceil(4) * 4, 0);
+        let offset = self.data.len();
+        self.data.extend_from_slice(bytes);
+        let stride = stride.map_or(String::new(), |s| format!(",\"byteStride\":{s}"));
+        let target = target.map_or(String::new(), |t| format!(",\"target\":{t}"));
+        self.push_element(
+            "bufferViews",
+            format!(
+                "{{\"buffer\":{},\"byteOffset\":{offset},\"byteLength\":{}{stride}{target}}}",
+                self.buffer_index,
+                bytes.len()
+            ),
+        )
+    }
+
+    /// Appends accessor `json` (a copy of one of the file's) pointed at `view`, its own offset
+    /// and sparse data dropped; returns its index.
+    fn push_accessor(&mut self, mut json: serde_json::Value, view: usize) -> usize {
+        if let Some(object) = json.as_object_mut() {
+            object.remove("byteOffset");
+            object.remove("sparse");
+            object.insert("bufferView".into(), view.into());
+        }
+        self.push_element("accessors", json.to_string())
+    }
+
+    /// An accessor like `json` (a copy of the file's, which had no data of its own, as with a
+    /// Draco attribute) holding `packed`, tightly packed elements as a decoder returned them;
+    /// vertex attributes whose elements are not a multiple of 4 bytes are padded to a stride
+    /// that is.
+    pub(super) fn push_raw(
+        &mut self,
+        json: serde_json::Value,
+        packed: &[u8],
+        target: Option<u32>,
+    ) -> usize {
+        let count = json["count"].as_u64().unwrap_or(0) as usize;
+        let elem = packed.len().checked_div(count).unwrap_or(0);
+        let stride = elem.div_ceil(4) * 4;
+        let view = if stride == elem || elem == 0 {
+            self.push_view(packed, None, target)
+        } else {
+            let mut padded = Vec::with_capacity(count * stride);
+            for e in packed.chunks_exact(elem) {
+                padded.extend_from_slice(e);
+                padded.resize(padded.len() + stride - elem, 0);
+            }
+            self.push_view(&padded, Some(stride), target)
+        };
+        self.push_accessor(json, view)
+    }
+
+    /// An indices accessor like `json` holding `indices` of a primitive of `vertices`
+    /// vertices, in the file's component type when the indices fit it, else UNSIGNED_INT.
+    pub(super) fn push_indices(
+        &mut self,
+        mut json: serde_json::Value,
+        indices: &[u32],
+        vertices: usize,
+    ) -> usize {
+        let code = match json["componentType"].as_u64() {
+            Some(5121) if vertices <= 0x100 => 5121,
+            Some(5121 | 5123) if vertices <= 0x1_0000 => 5123,
+            _ => 5125,
+        };
+        let bytes: Vec<u8> = match code {
+            5121 => indices.iter().map(|&i| i as u8).collect(),
+            5123 => indices
+                .iter()
+                .flat_map(|&i| (i as u16).to_le_bytes())
+                .collect(),
+            _ => indices.iter().flat_map(|&i| i.to_le_bytes()).collect(),
+        };
+        json["componentType"] = code.into();
+        json["count"] = indices.len().into();
+        if let Some(object) = json.as_object_mut() {
+            object.remove("min");
+            object.remove("max");
+        }
+        let view = self.push_view(&bytes, None, Some(ELEMENT_ARRAY_BUFFER));
+        self.push_accessor(json, view)
     }
 
     /// Whether anything was appended.

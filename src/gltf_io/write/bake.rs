@@ -1,14 +1,22 @@
 //! `--bake`: the posed, skinned geometry appended as static meshes (new accessors, buffer views
 //! and meshes) and the skinned nodes pointed at them, their skin detached.
+//!
+//! A baked mesh has the pose's morph weights applied and keeps no morph targets (nor `weights`,
+//! nor `extras.targetNames`; its node loses `weights`). A baked primitive is plain glTF: a
+//! Draco-compressed one gets every attribute its stream
+//! held (decoded again, in the accessors' own types) and its indices written uncompressed, and
+//! loses the extension; a meshopt-compressed one keeps pointing at the accessors it shares with
+//! the original, whose views stay compressed (so the file still requires the extension, as it
+//! does for the original mesh, which stays in the file).
 
 use glam::Affine3A;
 
 use super::super::error::GltfError;
-use super::super::import::GltfFile;
+use super::super::import::{GltfFile, DRACO};
 use super::super::json_edit::{Edits, Node};
 use super::append::{Appender, ARRAY_BUFFER};
 use crate::model::fk::forward_kinematics;
-use crate::model::geometry::{instance_geometry, GeometryScratch};
+use crate::model::geometry::{instance_geometry_morphed, GeometryScratch};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::skin::SkinnedVertices;
 
@@ -26,6 +34,13 @@ pub(super) fn bake_into(
     forward_kinematics(&rig.skeleton, pose, &mut world);
     let nodes = root.member("nodes").map(|m| &m.value);
     let json_meshes = root.member("meshes").map(|m| &m.value);
+    let json_accessors = root.member("accessors").map(|m| &m.value);
+    let accessor_json = |index: usize| -> serde_json::Value {
+        json_accessors
+            .and_then(|a| a.element(index))
+            .and_then(|n| serde_json::from_str(&text[n.span.clone()]).ok())
+            .unwrap_or_default()
+    };
     let mut scratch = GeometryScratch::default();
     let mut prims: Vec<SkinnedVertices> = Vec::new();
     let mut baked = 0;
@@ -40,21 +55,70 @@ pub(super) fn bake_into(
             ));
         }
         let local_from_world: Affine3A = node_world.inverse();
-        instance_geometry(rig, &world, inst, &mut scratch, &mut prims);
+        instance_geometry_morphed(rig, &world, &pose.morphs, inst, &mut scratch, &mut prims);
         let mesh_text = json_meshes
             .and_then(|m| m.element(inst.mesh))
             .map(|n| &text[n.span.clone()])
             .unwrap_or("{}");
         let mut mesh: serde_json::Value = serde_json::from_str(mesh_text).unwrap_or_default();
+        if let Some(m) = mesh.as_object_mut() {
+            m.remove("weights");
+            if let Some(extras) = m.get_mut("extras").and_then(|e| e.as_object_mut()) {
+                extras.remove("targetNames");
+            }
+        }
         let Some(json_prims) = mesh.get_mut("primitives").and_then(|p| p.as_array_mut()) else {
             continue;
         };
         for (p, geometry) in prims.iter().enumerate() {
-            let Some(attributes) = json_prims
-                .get_mut(p)
-                .and_then(|jp| jp.get_mut("attributes"))
-                .and_then(|a| a.as_object_mut())
-            else {
+            let Some(jp) = json_prims.get_mut(p).and_then(|jp| jp.as_object_mut()) else {
+                continue;
+            };
+            jp.remove("targets");
+            let draco = jp
+                .get_mut("extensions")
+                .and_then(|e| e.as_object_mut())
+                .and_then(|e| e.remove(DRACO))
+                .is_some();
+            if jp
+                .get("extensions")
+                .and_then(|e| e.as_object())
+                .is_some_and(|e| e.is_empty())
+            {
+                jp.remove("extensions");
+            }
+            if draco {
+                // The stream's other attributes and its indices, written out plain.
+                let decoded = file.draco_values(inst.mesh, p)?;
+                let attributes = jp.get("attributes").and_then(|a| a.as_object());
+                let mut written = Vec::new();
+                for (name, bytes) in &decoded.attributes {
+                    let Some(index) = attributes
+                        .and_then(|a| a.get(name))
+                        .and_then(|i| i.as_u64())
+                        .filter(|_| !is_replaced(name))
+                    else {
+                        continue;
+                    };
+                    let json = accessor_json(index as usize);
+                    written.push((name.clone(), out.push_raw(json, bytes, Some(ARRAY_BUFFER))));
+                }
+                if let Some(indices) = &decoded.indices {
+                    let json = jp
+                        .get("indices")
+                        .and_then(|i| i.as_u64())
+                        .map(|i| accessor_json(i as usize))
+                        .unwrap_or_else(|| serde_json::json!({"type": "SCALAR"}));
+                    let index = out.push_indices(json, indices, geometry.positions.len());
+                    jp.insert("indices".into(), index.into());
+                }
+                if let Some(attributes) = jp.get_mut("attributes").and_then(|a| a.as_object_mut()) {
+                    for (name, index) in written {
+                        attributes.insert(name, index.into());
+                    }
+                }
+            }
+            let Some(attributes) = jp.get_mut("attributes").and_then(|a| a.as_object_mut()) else {
                 continue;
             };
             let positions: Vec<f32> = geometry
@@ -78,16 +142,26 @@ pub(super) fn bake_into(
             }
             // Skin attributes no longer apply; tangents are regenerated by viewers (the
             // specification asks for MikkTSpace when TANGENT is absent).
-            attributes.retain(|k, _| {
-                !(k.starts_with("JOINTS_") || k.starts_with("WEIGHTS_") || k == "TANGENT")
-            });
+            attributes.retain(|k, _| !(is_skin(k) || k == "TANGENT"));
         }
         let new_mesh = out.push_element("meshes", mesh.to_string());
         if let Some(node) = nodes.and_then(|n| n.element(source_node)) {
             edits.remove_member(node, "skin");
+            edits.remove_member(node, "weights");
             edits.set_member(text, node, "mesh", new_mesh.to_string());
         }
         baked += 1;
     }
     Ok(baked)
+}
+
+/// Whether attribute `name` is a skin attribute, which a baked mesh drops.
+fn is_skin(name: &str) -> bool {
+    name.starts_with("JOINTS_") || name.starts_with("WEIGHTS_")
+}
+
+/// Whether the bake writes attribute `name` from the skinned geometry (or drops it) rather
+/// than copying the file's values.
+fn is_replaced(name: &str) -> bool {
+    is_skin(name) || matches!(name, "POSITION" | "NORMAL" | "TANGENT")
 }
