@@ -1,0 +1,37 @@
+//! Golden-image regression runs: a TOML manifest of cases (model, pose, view, golden,
+//! tolerance), each rendered and compared with its golden; `bless` writes the goldens that are
+//! missing or differ.
+//!
+//! ```toml
+//! [defaults]
+//! size = [256, 256]
+//! view = "three-quarter"
+//! threshold = 0.1
+//! max_diff_pixels = 0
+//!
+//! [[case]]
+//! name = "humanoid-wave"
+//! model = "samples/humanoid.glb"
+//! pose = "poses/wave.json"
+//! golden = "golden/humanoid-wave.png"
+//! view = "front"
+//! max_diff_percent = 0.05
+//! ```
+//! Paths are relative to the manifest; a golden must lie inside the manifest's folder (a
+//! relative path without `..`), so blessing never writes elsewhere. Cases run in parallel;
+//! results come back in manifest order and depend only on the inputs. A case that cannot run
+//! (a model that does not load, a bad pose file) is an error case and the others still run.
+
+mod image_case;
+mod junit;
+mod manifest;
+mod partition;
+mod result;
+mod settings;
+
+pub use image_case::run_case;
+pub use junit::junit_report;
+pub use manifest::{load_manifest, Case, Manifest, ManifestError};
+pub use partition::{select_cases, Partition, PartitionError};
+pub use result::{CaseError, CaseResult, CaseStatus};
+pub use settings::{CaseSettings, SettingsError};
