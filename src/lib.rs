@@ -117,10 +117,12 @@ pub use check::{
     CaseStatus, Manifest, ManifestError, Partition, PartitionError, SettingsError,
 };
 pub use image::diff::{
-    diff as diff_images, DiffOptions, DiffStats, ImageView, Tolerance, ToleranceError,
+    diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats, ImageView,
+    Tolerance, ToleranceError,
 };
 pub use image::golden::GoldenError;
 pub use image::io::{ImageError, Rgba};
+pub use image::mask::{Mask, MaskError, Rect};
 pub use testing::assert_golden;
 
 // Motion between characters, and rig versions compared.

@@ -41,7 +41,14 @@ pub fn assert_golden(image: &tiny_skia::Pixmap, golden: impl AsRef<Path>, tolera
         diff: sibling(golden, "diff"),
     };
     let actual = Rgba::from_pixmap(image);
-    let outcome = match compare(&actual, golden, &tolerance, bless_requested(), &evidence) {
+    let outcome = match compare(
+        &actual,
+        golden,
+        &tolerance,
+        None,
+        bless_requested(),
+        &evidence,
+    ) {
         Ok(outcome) => outcome,
         Err(e) => panic!("{}: {}", golden.display(), ErrorChain(&e)),
     };

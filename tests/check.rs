@@ -330,6 +330,7 @@ fn diff_refuses_bad_numbers_and_reports_a_size_mismatch_with_the_documented_fiel
         "aa_pixels",
         "diff_percent",
         "max_delta",
+        "ignored_pixels",
     ] {
         assert!(v[key].is_null(), "{key} is not measured across sizes: {v}");
     }
@@ -357,4 +358,59 @@ fn assert_golden_into_a_missing_folder_fails_clearly_and_leaves_the_render_there
     assert!(message.starts_with("no golden at "), "{message}");
     assert!(message.contains("RIGPOSE_BLESS=1"), "{message}");
     assert!(dir.path().join("not/yet/x.actual.png").exists());
+}
+
+#[test]
+fn diff_leaves_out_ignored_rectangles_and_masks_and_small_channel_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, c, mask) = (
+        dir.path().join("a.png"),
+        dir.path().join("c.png"),
+        dir.path().join("mask.png"),
+    );
+    let white = solid(40, 30, [255, 255, 255, 255]);
+    white.write_png(&a).unwrap();
+    let mut changed = white.clone();
+    let mut m = solid(40, 30, [0, 0, 0, 255]);
+    for y in 10..14 {
+        for x in 5..15 {
+            let i = ((y * 40 + x) * 4) as usize;
+            changed.pixels[i..i + 4].copy_from_slice(&[200, 0, 0, 255]);
+            m.pixels[i + 3] = 0;
+        }
+    }
+    changed.write_png(&c).unwrap();
+    m.write_png(&mask).unwrap();
+    let json = |extra: &[&str]| {
+        let mut args = vec!["diff", a.to_str().unwrap(), c.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let (code, stdout, stderr) = rigpose(&args);
+        let v: serde_json::Value = serde_json::from_str(&stdout)
+            .unwrap_or_else(|_| serde_json::json!({ "stderr": stderr }));
+        (code, v)
+    };
+    let (code, v) = json(&["--ignore", "5,10,10,4"]);
+    assert_eq!(
+        (
+            code,
+            v["diff_pixels"].as_u64(),
+            v["ignored_pixels"].as_u64()
+        ),
+        (0, Some(0), Some(40)),
+        "{v}"
+    );
+    // One row of the block left uncovered: exactly its 10 pixels count.
+    let (code, v) = json(&["--ignore", "5,10,10,3"]);
+    assert_eq!((code, v["diff_pixels"].as_u64()), (1, Some(10)), "{v}");
+    let (code, v) = json(&["--mask", mask.to_str().unwrap()]);
+    assert_eq!((code, v["ignored_pixels"].as_u64()), (0, Some(40)), "{v}");
+    // 200,0,0 against white: channels differ by 55 and 255.
+    assert_eq!(json(&["--max-channel-delta", "254"]).0, 1);
+    assert_eq!(json(&["--max-channel-delta", "255"]).0, 0);
+    let (code, _, stderr) = rigpose(&["diff", &s(&a), &s(&c), "--ignore", "35,0,10,1"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--ignore 35,0,10,1: [35, 0, 10, 1] must have a positive width and height and lie inside the 40x30 image"), "{stderr}");
+    let (code, _, stderr) = rigpose(&["diff", &s(&a), &s(&c), "--ignore", "1,2,3"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("X,Y,W,H"), "{stderr}");
 }

@@ -57,7 +57,7 @@ fn compare_case(
         diff: out.join(format!("{safe}.diff.png")),
     };
     let outcome =
-        golden::compare(&actual, golden, &tolerance, bless, &evidence).map_err(|source| {
+        golden::compare(&actual, golden, &tolerance, None, bless, &evidence).map_err(|source| {
             CaseError::Golden {
                 golden: golden.to_path_buf(),
                 source,

@@ -95,6 +95,7 @@ pub(crate) fn settings(
         options: DiffOptions {
             threshold,
             include_aa: case.include_aa.or(defaults.include_aa).unwrap_or(false),
+            max_channel_delta: 0,
         },
         max_diff_pixels: case
             .max_diff_pixels

@@ -7,10 +7,17 @@
 //! image: few identical neighbours, and darkest and brightest neighbours that each have many
 //! identical siblings in both images (Vyšniauskas 2009).
 //!
+//! Two refinements over pixelmatch, both off by default: a [`Mask`] leaves pixels out (drawn
+//! hatched in the diff image and counted apart), and `max_channel_delta` counts a pixel only
+//! when one of its channels differs by more than that many levels (as Filament's golden tests
+//! do), on top of the perceptual threshold.
+//!
 //! Rows are compared in parallel; every row's result depends only on the inputs, so counts and
 //! the diff image are identical whatever the thread count.
 
 use rayon::prelude::*;
+
+use super::mask::Mask;
 
 /// Largest possible YIQ delta (black against white), pixelmatch's normaliser.
 const MAX_YIQ_DELTA: f64 = 35215.0;
@@ -23,6 +30,9 @@ pub struct DiffOptions {
     pub threshold: f64,
     /// Count anti-aliased pixels as differences. Default off.
     pub include_aa: bool,
+    /// A pixel counts only when one of its channels (R, G, B or A, 0–255) differs by more than
+    /// this, whatever the threshold says. Default 0: any channel difference may count.
+    pub max_channel_delta: u8,
 }
 
 impl DiffOptions {
@@ -35,6 +45,7 @@ impl Default for DiffOptions {
         DiffOptions {
             threshold: Self::DEFAULT_THRESHOLD,
             include_aa: false,
+            max_channel_delta: 0,
         }
     }
 }
@@ -50,9 +61,12 @@ pub struct DiffStats {
     pub diff_pixels: u64,
     /// Differing pixels classified as anti-aliasing.
     pub aa_pixels: u64,
-    /// `diff_pixels` as a percentage of all pixels.
+    /// Pixels left out by the mask (not compared).
+    pub ignored_pixels: u64,
+    /// `diff_pixels` as a percentage of the compared (not ignored) pixels.
     pub diff_percent: f64,
-    /// The largest colour distance found, normalised to [0, 1] like the threshold.
+    /// The largest colour distance found among compared pixels, normalised to [0, 1] like the
+    /// threshold.
     pub max_delta: f64,
 }
 
@@ -203,6 +217,21 @@ fn gray(p: [u8; 4]) -> [u8; 4] {
     [v, v, v, 255]
 }
 
+/// The colour ignored pixels are hatched with in the diff image (stripes over the faded copy).
+pub const HATCH: [u8; 4] = [70, 130, 230, 255];
+
+/// Whether pixel (x, y) of the diff image is on a hatch stripe (45° stripes, 3 of every 6
+/// pixels along a row).
+#[inline]
+pub fn on_hatch_stripe(x: u32, y: u32) -> bool {
+    (x + y) % 6 < 3
+}
+
+#[inline]
+fn channel_delta(a: [u8; 4], b: [u8; 4]) -> u8 {
+    (0..4).map(|k| a[k].abs_diff(b[k])).max().unwrap_or(0)
+}
+
 /// Compares two images of the same size; writes the diff image (red differences, yellow
 /// anti-aliasing, grey copy of `expected` elsewhere) into `output` when given.
 ///
@@ -214,30 +243,58 @@ pub fn diff(
     options: &DiffOptions,
     output: Option<&mut [u8]>,
 ) -> DiffStats {
+    diff_masked(expected, actual, options, None, output)
+}
+
+/// [`diff`], leaving out the pixels `mask` ignores: they are not compared, count in
+/// [`DiffStats::ignored_pixels`] and are drawn hatched ([`HATCH`] stripes) in the diff image.
+///
+/// Panics as [`diff`] does, and if the mask has another size than the images.
+pub fn diff_masked(
+    expected: &ImageView,
+    actual: &ImageView,
+    options: &DiffOptions,
+    mask: Option<&Mask>,
+    output: Option<&mut [u8]>,
+) -> DiffStats {
     assert!(expected.same_size(actual), "images must have the same size");
     let (w, h) = (expected.width, expected.height);
+    if let Some(m) = mask {
+        assert!(
+            (m.width(), m.height()) == (w, h),
+            "the mask must have the images' size"
+        );
+    }
     let row_bytes = (w * 4) as usize;
     let max_delta = MAX_YIQ_DELTA * options.threshold * options.threshold;
-    let compare_row = |y: u32, out: Option<&mut [u8]>| -> (u64, u64, f64) {
-        let (mut diff_count, mut aa_count, mut worst) = (0u64, 0u64, 0.0f64);
+    let compare_row = |y: u32, out: Option<&mut [u8]>| -> RowCounts {
+        let mut counts = RowCounts::default();
         let mut out = out;
+        let ignored = mask.map(|m| m.row(y));
         for x in 0..w {
             let i = ((y * w + x) * 4) as usize;
             let (a, b) = (pixel(expected.rgba, i), pixel(actual.rgba, i));
-            let color = if a == b {
+            let color = if ignored.is_some_and(|r| r[x as usize]) {
+                counts.ignored += 1;
+                if on_hatch_stripe(x, y) {
+                    HATCH
+                } else {
+                    gray(a)
+                }
+            } else if a == b {
                 gray(a)
             } else {
                 let delta = color_delta(a, b, false);
-                worst = worst.max(delta.abs());
-                if delta.abs() > max_delta {
+                counts.worst = counts.worst.max(delta.abs());
+                if delta.abs() > max_delta && channel_delta(a, b) > options.max_channel_delta {
                     if !options.include_aa
                         && (antialiased(expected, x, y, actual)
                             || antialiased(actual, x, y, expected))
                     {
-                        aa_count += 1;
+                        counts.aa += 1;
                         [255, 255, 0, 255]
                     } else {
-                        diff_count += 1;
+                        counts.diff += 1;
                         [255, 0, 0, 255]
                     }
                 } else {
@@ -249,9 +306,9 @@ pub fn diff(
                 out[o..o + 4].copy_from_slice(&color);
             }
         }
-        (diff_count, aa_count, worst)
+        counts
     };
-    let totals: Vec<(u64, u64, f64)> = match output {
+    let rows: Vec<RowCounts> = match output {
         Some(out) => out
             .par_chunks_mut(row_bytes)
             .enumerate()
@@ -262,20 +319,31 @@ pub fn diff(
             .map(|y| compare_row(y, None))
             .collect(),
     };
-    let (diff_pixels, aa_pixels, worst) = totals
-        .iter()
-        .fold((0, 0, 0.0f64), |(d, a, m), &(rd, ra, rm)| {
-            (d + rd, a + ra, m.max(rm))
-        });
-    let pixels = (w as u64 * h as u64).max(1);
+    let total = rows.iter().fold(RowCounts::default(), |t, r| RowCounts {
+        diff: t.diff + r.diff,
+        aa: t.aa + r.aa,
+        ignored: t.ignored + r.ignored,
+        worst: t.worst.max(r.worst),
+    });
+    let compared = (w as u64 * h as u64 - total.ignored).max(1);
     DiffStats {
         width: w,
         height: h,
-        diff_pixels,
-        aa_pixels,
-        diff_percent: 100.0 * diff_pixels as f64 / pixels as f64,
-        max_delta: (worst / MAX_YIQ_DELTA).sqrt(),
+        diff_pixels: total.diff,
+        aa_pixels: total.aa,
+        ignored_pixels: total.ignored,
+        diff_percent: 100.0 * total.diff as f64 / compared as f64,
+        max_delta: (total.worst / MAX_YIQ_DELTA).sqrt(),
     }
+}
+
+/// What one row of a comparison found.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowCounts {
+    diff: u64,
+    aa: u64,
+    ignored: u64,
+    worst: f64,
 }
 
 impl ImageView<'_> {
@@ -341,6 +409,7 @@ impl Tolerance {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::image::io::Rgba;
 
     fn canvas(w: u32, h: u32, c: [u8; 4]) -> Vec<u8> {
         c.iter()
@@ -463,5 +532,91 @@ mod tests {
         );
         assert_eq!(all.diff_pixels, 2 * h as u64);
         assert_eq!(all.aa_pixels, 0);
+    }
+
+    #[test]
+    fn a_mask_hides_exactly_its_pixels_and_draws_them_hatched() {
+        use crate::image::mask::{Mask, Rect};
+        let (w, h) = (40, 30);
+        let a = canvas(w, h, [255, 255, 255, 255]);
+        // Every pixel changes, uniformly, so none looks like anti-aliasing.
+        let b = canvas(w, h, [20, 40, 60, 255]);
+        let rect = Rect {
+            x: 7,
+            y: 5,
+            width: 11,
+            height: 9,
+        };
+        let mut mask = Mask::none(w, h);
+        mask.ignore(rect).unwrap();
+        let mut out = vec![0; a.len()];
+        let s = diff_masked(
+            &view(w, h, &a),
+            &view(w, h, &b),
+            &DiffOptions::default(),
+            Some(&mask),
+            Some(&mut out),
+        );
+        let area = (rect.width * rect.height) as u64;
+        assert_eq!(s.ignored_pixels, area);
+        assert_eq!(s.diff_pixels, (w * h) as u64 - area);
+        assert_eq!(s.aa_pixels, 0);
+        assert!((s.diff_percent - 100.0).abs() < 1e-12, "{s:?}");
+        // Pixel by pixel: inside the rectangle hatched stripes over the faded copy, outside red.
+        for y in 0..h {
+            for x in 0..w {
+                let p = &out[((y * w + x) * 4) as usize..][..4];
+                let inside = (7..18).contains(&x) && (5..14).contains(&y);
+                let expected = match (inside, on_hatch_stripe(x, y)) {
+                    (false, _) => [255, 0, 0, 255],
+                    (true, true) => HATCH,
+                    (true, false) => [255, 255, 255, 255],
+                };
+                assert_eq!(p, expected, "({x}, {y})");
+            }
+        }
+        // A transparent-pixel mask ignoring the same rectangle gives the same result.
+        let mut image = Rgba::solid(w, h, [0, 0, 0, 255]);
+        for y in 5..14 {
+            for x in 7..18 {
+                image.pixels[((y * w + x) * 4 + 3) as usize] = 0;
+            }
+        }
+        let mut from_image = Mask::none(w, h);
+        from_image.ignore_transparent(w, h, &image.pixels).unwrap();
+        assert_eq!(from_image, mask);
+    }
+
+    #[test]
+    fn max_channel_delta_counts_only_larger_channel_changes() {
+        let (w, h) = (8, 8);
+        let a = canvas(w, h, [100, 100, 100, 255]);
+        let mut b = a.clone();
+        // 16 pixels change by 3 levels of red, 16 by 9 levels: both beyond a tiny threshold.
+        for k in 0..16 {
+            b[k * 4] = 103;
+            b[(k + 32) * 4] = 109;
+        }
+        let strict = |max_channel_delta| DiffOptions {
+            threshold: 0.001,
+            include_aa: true,
+            max_channel_delta,
+        };
+        let count = |o: DiffOptions| diff(&view(w, h, &a), &view(w, h, &b), &o, None).diff_pixels;
+        assert_eq!(count(strict(0)), 32);
+        assert_eq!(count(strict(2)), 32);
+        assert_eq!(
+            count(strict(3)),
+            16,
+            "a change of exactly 3 is not more than 3"
+        );
+        assert_eq!(count(strict(8)), 16);
+        assert_eq!(count(strict(9)), 0);
+        // Combined with the threshold: a large channel delta under the threshold is not counted.
+        let lenient = DiffOptions {
+            threshold: 0.5,
+            ..strict(0)
+        };
+        assert_eq!(count(lenient), 0);
     }
 }

@@ -9,8 +9,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::diff::{diff, DiffStats, Tolerance};
+use super::diff::{diff_masked, DiffStats, Tolerance};
 use super::io::{ImageError, Rgba};
+use super::mask::Mask;
 
 /// Where a failing comparison writes its images.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -79,6 +80,14 @@ pub enum GoldenError {
     /// The golden or the evidence cannot be written.
     #[error("cannot write an image")]
     Write(#[source] ImageError),
+    /// The mask has another size than the render.
+    #[error("the mask is {mask:?}, the render {render:?} (width, height)")]
+    MaskSize {
+        /// The mask's width and height.
+        mask: (u32, u32),
+        /// The render's width and height.
+        render: (u32, u32),
+    },
 }
 
 fn write(image: &Rgba, path: &Path) -> Result<(), GoldenError> {
@@ -91,15 +100,23 @@ fn write(image: &Rgba, path: &Path) -> Result<(), GoldenError> {
     image.write_png(path).map_err(GoldenError::Write)
 }
 
-/// Compares `actual` with the PNG at `golden` within `tolerance`; with `bless` writes the golden
-/// when it does not match, otherwise writes the evidence of a mismatch.
+/// Compares `actual` with the PNG at `golden` within `tolerance`, leaving out the pixels `mask`
+/// ignores; with `bless` writes the golden when it does not match, otherwise writes the
+/// evidence of a mismatch.
 pub(crate) fn compare(
     actual: &Rgba,
     golden: &Path,
     tolerance: &Tolerance,
+    mask: Option<&Mask>,
     bless: bool,
     evidence: &Evidence,
 ) -> Result<Outcome, GoldenError> {
+    if let Some(m) = mask.filter(|m| (m.width(), m.height()) != (actual.width, actual.height)) {
+        return Err(GoldenError::MaskSize {
+            mask: (m.width(), m.height()),
+            render: (actual.width, actual.height),
+        });
+    }
     let bless_because = |reason| write(actual, golden).map(|()| Outcome::Blessed(reason));
     if !golden.exists() {
         if bless {
@@ -124,10 +141,11 @@ pub(crate) fn compare(
         });
     }
     let mut pixels = vec![0u8; actual.pixels.len()];
-    let stats = diff(
+    let stats = diff_masked(
         &expected.view(),
         &actual.view(),
         &tolerance.options,
+        mask,
         Some(&mut pixels),
     );
     if tolerance.accepts(&stats) {
@@ -169,15 +187,15 @@ mod tests {
         let white = solid([255; 4]);
         let t = Tolerance::default();
         // Missing: evidence into a folder that does not exist yet, then bless creates its own.
-        let o = compare(&white, &golden, &t, false, &evidence).unwrap();
+        let o = compare(&white, &golden, &t, None, false, &evidence).unwrap();
         assert_eq!(o, Outcome::Missing);
         assert!(evidence.actual.exists(), "{evidence:?}");
         assert!(!golden.exists(), "{}", golden.display());
-        let o = compare(&white, &golden, &t, true, &evidence).unwrap();
+        let o = compare(&white, &golden, &t, None, true, &evidence).unwrap();
         assert_eq!(o, Outcome::Blessed(BlessReason::Missing));
         let written = std::fs::metadata(&golden).unwrap().modified().unwrap();
         // Passing: bless touches nothing.
-        let o = compare(&white, &golden, &t, true, &evidence).unwrap();
+        let o = compare(&white, &golden, &t, None, true, &evidence).unwrap();
         assert!(matches!(o, Outcome::Pass(_)), "{o:?}");
         assert_eq!(
             std::fs::metadata(&golden).unwrap().modified().unwrap(),
@@ -186,7 +204,7 @@ mod tests {
         // Differing: ACTUAL and DIFF.
         std::fs::remove_file(&evidence.actual).unwrap();
         let red = solid([255, 0, 0, 255]);
-        let o = compare(&red, &golden, &t, false, &evidence).unwrap();
+        let o = compare(&red, &golden, &t, None, false, &evidence).unwrap();
         assert!(
             matches!(o, Outcome::Differs(s) if s.diff_pixels == 32),
             "{o:?}"
@@ -201,7 +219,7 @@ mod tests {
             height: 2,
             pixels: vec![255; 16],
         };
-        let o = compare(&small, &golden, &t, false, &evidence).unwrap();
+        let o = compare(&small, &golden, &t, None, false, &evidence).unwrap();
         assert_eq!(
             o,
             Outcome::OtherSize {
@@ -211,9 +229,9 @@ mod tests {
         );
         // An unreadable golden is an error, and bless replaces it.
         std::fs::write(&golden, b"not a png").unwrap();
-        let e = compare(&white, &golden, &t, false, &evidence);
+        let e = compare(&white, &golden, &t, None, false, &evidence);
         assert!(matches!(e, Err(GoldenError::Golden(_))), "{e:?}");
-        let o = compare(&white, &golden, &t, true, &evidence).unwrap();
+        let o = compare(&white, &golden, &t, None, true, &evidence).unwrap();
         assert_eq!(o, Outcome::Blessed(BlessReason::Unreadable));
         assert_eq!(Rgba::read(&golden).unwrap(), white);
     }

@@ -48,6 +48,20 @@ pub struct Rgba {
 }
 
 impl Rgba {
+    /// A `width × height` image filled with `color`.
+    pub fn solid(width: u32, height: u32, color: [u8; 4]) -> Rgba {
+        Rgba {
+            width,
+            height,
+            pixels: color
+                .iter()
+                .copied()
+                .cycle()
+                .take(width as usize * height as usize * 4)
+                .collect(),
+        }
+    }
+
     /// A borrowed view for [`super::diff::diff`].
     pub fn view(&self) -> ImageView<'_> {
         ImageView {

@@ -5,3 +5,4 @@
 pub mod diff;
 pub mod golden;
 pub mod io;
+pub mod mask;
