@@ -113,8 +113,8 @@ pub use render::{
 
 // Golden-image regression testing.
 pub use check::{
-    junit_report, load_manifest, run_case, select_cases, Case, CaseError, CaseResult, CaseSettings,
-    CaseStatus, Manifest, ManifestError, Partition, PartitionError, SettingsError,
+    junit_report, load_manifest, run_case, select_cases, Case, CaseError, CaseProblem, CaseResult,
+    CaseSettings, CaseStatus, Manifest, ManifestError, Partition, PartitionError, SettingsError,
 };
 pub use image::diff::{
     diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats, ImageView,

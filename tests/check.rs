@@ -414,3 +414,118 @@ fn diff_leaves_out_ignored_rectangles_and_masks_and_small_channel_changes() {
     assert_eq!(code, 2);
     assert!(stderr.contains("X,Y,W,H"), "{stderr}");
 }
+
+#[test]
+fn a_case_mask_hides_exactly_its_region_and_bad_masks_are_refused_with_their_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    let write = |extra: &str| {
+        std::fs::write(
+            &m,
+            format!(
+                "[defaults]\nsize = [64, 64]\nssaa = 1\n\n[[case]]\nname = \"x\"\nmodel = {:?}\ngolden = \"g/x.png\"\n{extra}\n",
+                s(&sample())
+            ),
+        )
+        .unwrap()
+    };
+    let check = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--json", "--out"];
+        let out = dir.path().join("out");
+        let out = s(&out);
+        args.push(&out);
+        args.extend_from_slice(extra);
+        let (code, stdout, stderr) = rigpose(&args);
+        (
+            code,
+            serde_json::from_str::<serde_json::Value>(&stdout).ok(),
+            stderr,
+        )
+    };
+    write("");
+    assert_eq!(check(&["--bless"]).0, 0);
+    // Damage a 10x6 block of the golden at (20, 30).
+    let golden = dir.path().join("g/x.png");
+    let mut g = Rgba::read(&golden).unwrap();
+    for y in 30..36 {
+        for x in 20..30 {
+            let i = ((y * 64 + x) * 4) as usize;
+            g.pixels[i..i + 4].copy_from_slice(&[0, 0, 255, 255]);
+        }
+    }
+    g.write_png(&golden).unwrap();
+    let (code, v, _) = check(&[]);
+    assert_eq!(code, 1);
+    let damaged = v.unwrap()["cases"][0]["stats"]["diff_pixels"]
+        .as_u64()
+        .unwrap();
+    assert!(damaged > 0);
+    write("ignore = [[20, 30, 10, 6]]");
+    let (code, v, stderr) = check(&[]);
+    let v = v.unwrap_or_else(|| panic!("{stderr}"));
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(v["cases"][0]["stats"]["ignored_pixels"], 60);
+    assert_eq!(v["cases"][0]["stats"]["diff_pixels"], 0);
+    // One column short: that column's damaged pixels count again.
+    write("ignore = [[20, 30, 9, 6]]");
+    let (code, v, _) = check(&[]);
+    assert_eq!(code, 1);
+    let left = v.unwrap()["cases"][0]["stats"]["diff_pixels"]
+        .as_u64()
+        .unwrap();
+    assert!((1..=6).contains(&left), "{left}");
+    // The same region as a mask image (alpha 0 = ignored).
+    let mut mask = Rgba::solid(64, 64, [0, 0, 0, 255]);
+    for y in 30..36 {
+        for x in 20..30 {
+            mask.pixels[((y * 64 + x) * 4 + 3) as usize] = 0;
+        }
+    }
+    std::fs::create_dir_all(dir.path().join("masks")).unwrap();
+    mask.write_png(&dir.path().join("masks/x.png")).unwrap();
+    write("mask = \"masks/x.png\"");
+    assert_eq!(check(&[]).0, 0);
+    Rgba::solid(32, 64, [0; 4])
+        .write_png(&dir.path().join("masks/small.png"))
+        .unwrap();
+    // Refused, with the line and column of the key (line 9 is the first after `golden`).
+    for (extra, needle) in [
+        (
+            "ignore = [[60, 0, 5, 5]]",
+            "line 9, column 1: case \"x\": ignore[0]: [60, 0, 5, 5] must have a positive width and height and lie inside the 64x64 image",
+        ),
+        (
+            "ignore = [[0, 0, 5]]",
+            "line 9, column 1: case \"x\": ignore[0] must be [x, y, width, height]",
+        ),
+        (
+            "ignore = [[0, -1, 5, 5]]",
+            "ignore[0] must be [x, y, width, height]: four whole numbers >= 0",
+        ),
+        (
+            "mask = \"../x.png\"",
+            "line 9, column 1: case \"x\": mask ../x.png: must be a relative path inside",
+        ),
+        (
+            "mask = \"masks/small.png\"",
+            "the mask is 32x64, the images are 64x64",
+        ),
+        ("mask = \"masks/none.png\"", "masks/none.png: cannot read"),
+        (
+            "max_channel_delta = 256",
+            "line 9, column 1: case \"x\": max_channel_delta 256 must be a whole number from 0 to 255",
+        ),
+        (
+            "size = [1, 2, 3]",
+            "line 9, column 1: case \"x\": size must be [width, height]",
+        ),
+    ] {
+        write(extra);
+        let (code, _, stderr) = check(&[]);
+        assert_eq!(code, 2, "{extra}: {stderr}");
+        assert!(
+            stderr.contains("m.toml: ") && stderr.contains(needle),
+            "{needle:?} not in {stderr}"
+        );
+    }
+}

@@ -4,12 +4,13 @@
 use std::path::Path;
 use std::time::Instant;
 
-use super::manifest::{Case, Manifest};
+use super::manifest::{ignore_rects, mask_path, Case, CaseProblem, Manifest};
 use super::result::{CaseError, CaseResult, CaseStatus};
 use super::settings::settings;
 use crate::error_chain::ErrorChain;
 use crate::image::golden::{self, Evidence, Outcome};
 use crate::image::io::Rgba;
+use crate::image::mask::Mask;
 use crate::model::pose::Pose;
 use crate::pose_file::parse_pose;
 use crate::posing::PoseEdits;
@@ -56,12 +57,11 @@ fn compare_case(
         actual: out.join(format!("{safe}.actual.png")),
         diff: out.join(format!("{safe}.diff.png")),
     };
-    let outcome =
-        golden::compare(&actual, golden, &tolerance, None, bless, &evidence).map_err(|source| {
-            CaseError::Golden {
-                golden: golden.to_path_buf(),
-                source,
-            }
+    let mask = case_mask(manifest, case, options.width, options.height)?;
+    let outcome = golden::compare(&actual, golden, &tolerance, mask.as_ref(), bless, &evidence)
+        .map_err(|source| CaseError::Golden {
+            golden: golden.to_path_buf(),
+            source,
         })?;
     let (status, message) = match outcome {
         Outcome::Pass(stats) => {
@@ -120,6 +120,36 @@ fn compare_case(
     result.status = status;
     result.message = message;
     Ok(())
+}
+
+/// The pixels a case leaves out (its `ignore` rectangles and its mask image), or `None`.
+fn case_mask(
+    manifest: &Manifest,
+    case: &Case,
+    width: u32,
+    height: u32,
+) -> Result<Option<Mask>, CaseError> {
+    let rects = ignore_rects(case, width, height).map_err(CaseError::Keys)?;
+    let file = mask_path(&manifest.dir, case).map_err(CaseError::Keys)?;
+    if rects.is_empty() && file.is_none() {
+        return Ok(None);
+    }
+    let mut mask = Mask::none(width, height);
+    for (index, rect) in rects.into_iter().enumerate() {
+        mask.ignore(rect)
+            .map_err(|problem| CaseError::Keys(CaseProblem::IgnoreRect { index, problem }))?;
+    }
+    if let Some(file) = file {
+        let image = Rgba::read(&file).map_err(|e| CaseError::Keys(CaseProblem::MaskRead(e)))?;
+        mask.ignore_transparent(image.width, image.height, &image.pixels)
+            .map_err(|problem| {
+                CaseError::Keys(CaseProblem::MaskSize {
+                    mask: file.clone(),
+                    problem,
+                })
+            })?;
+    }
+    Ok(Some(mask))
 }
 
 /// A file-name-safe version of a case name.

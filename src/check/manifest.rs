@@ -1,13 +1,19 @@
 //! The manifest's TOML shape, and its checks when it is read.
+//!
+//! Every check that can be made without rendering is made here, so a bad manifest fails at
+//! once with the file, the line and column of the key, the case and what is wrong.
 
 use std::path::{Component, Path, PathBuf};
 
 use serde::Deserialize;
 
+use super::locate::Locator;
 use super::settings::{settings, CaseSettings, SettingsError};
+use crate::image::io::{ImageError, Rgba};
+use crate::image::mask::{MaskError, Rect};
 
 /// One case as written.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Case {
     /// Unique name.
@@ -18,6 +24,13 @@ pub struct Case {
     pub pose: Option<PathBuf>,
     /// Golden PNG path.
     pub golden: PathBuf,
+    /// Rectangles `[x, y, width, height]` (pixels of the case's size) left out of the
+    /// comparison.
+    #[serde(default)]
+    pub ignore: Vec<Vec<i64>>,
+    /// A mask image of the case's size, relative to the manifest and inside its folder: its
+    /// transparent pixels (alpha 0) are left out of the comparison.
+    pub mask: Option<PathBuf>,
     /// Per-case settings over the defaults.
     #[serde(flatten)]
     pub settings: CaseSettings,
@@ -38,6 +51,11 @@ pub struct Manifest {
     pub dir: PathBuf,
 }
 
+/// `line L, column C: ` when the place is known.
+fn place(at: &Option<(usize, usize)>) -> String {
+    at.map_or(String::new(), |(l, c)| format!("line {l}, column {c}: "))
+}
+
 /// A manifest that cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ManifestError {
@@ -51,7 +69,7 @@ pub enum ManifestError {
         source: std::io::Error,
     },
     /// Not TOML, or not a manifest's shape.
-    #[error("{}: {}{message}", path.display(), at.map_or(String::new(), |(l, c)| format!("line {l}, column {c}: ")))]
+    #[error("{}: {}{message}", path.display(), place(at))]
     Syntax {
         /// The manifest.
         path: PathBuf,
@@ -67,49 +85,103 @@ pub enum ManifestError {
         path: PathBuf,
     },
     /// Two cases share a name.
-    #[error("{}: case[{index}]: the name {name:?} is used twice", path.display())]
+    #[error("{}: {}case[{index}]: the name {name:?} is used twice", path.display(), place(at))]
     DuplicateName {
         /// The manifest.
         path: PathBuf,
+        /// Line and column of the second case's name.
+        at: Option<(usize, usize)>,
         /// The second case's position.
         index: usize,
         /// The name.
         name: String,
     },
     /// A golden outside the manifest's folder.
-    #[error("{}: case {case:?}: golden {}: must be a relative path inside the manifest's folder (no leading / and no ..)", path.display(), golden.display())]
+    #[error("{}: {}case {case:?}: golden {}: must be a relative path inside the manifest's folder (no leading / and no ..)", path.display(), place(at), golden.display())]
     GoldenOutside {
         /// The manifest.
         path: PathBuf,
+        /// Line and column of the golden.
+        at: Option<(usize, usize)>,
         /// The case.
         case: String,
         /// The golden as written.
         golden: PathBuf,
     },
     /// Settings that cannot be used, in `[defaults]` (`case` is `None`) or a case.
-    #[error("{}: {}", path.display(), case.as_ref().map_or("defaults".to_string(), |c| format!("case {c:?}")))]
+    #[error("{}: {}{}", path.display(), place(at), case.as_ref().map_or("defaults".to_string(), |c| format!("case {c:?}")))]
     Settings {
         /// The manifest.
         path: PathBuf,
+        /// Line and column of the key.
+        at: Option<(usize, usize)>,
         /// The case, or `None` for `[defaults]`.
         case: Option<String>,
         /// What is wrong.
         #[source]
         problem: SettingsError,
     },
+    /// A case's own keys that cannot be used.
+    #[error("{}: {}case {case:?}", path.display(), place(at))]
+    Case {
+        /// The manifest.
+        path: PathBuf,
+        /// Line and column of the key.
+        at: Option<(usize, usize)>,
+        /// The case.
+        case: String,
+        /// What is wrong.
+        #[source]
+        problem: Box<CaseProblem>,
+    },
 }
 
-/// Whether `golden` is a relative path that stays inside its base folder.
-fn stays_inside(golden: &Path) -> bool {
-    golden
-        .components()
+/// What is wrong with a case's own keys.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseProblem {
+    /// An `ignore` entry that is not four whole numbers ≥ 0.
+    #[error("ignore[{index}] must be [x, y, width, height]: four whole numbers >= 0")]
+    IgnoreShape {
+        /// The entry.
+        index: usize,
+    },
+    /// An `ignore` rectangle with no area or outside the image.
+    #[error("ignore[{index}]")]
+    IgnoreRect {
+        /// The entry.
+        index: usize,
+        /// Why.
+        #[source]
+        problem: MaskError,
+    },
+    /// A mask outside the manifest's folder.
+    #[error("mask {}: must be a relative path inside the manifest's folder (no leading / and no ..)", mask.display())]
+    MaskOutside {
+        /// The mask as written.
+        mask: PathBuf,
+    },
+    /// A mask image that cannot be read.
+    #[error("mask")]
+    MaskRead(#[source] ImageError),
+    /// A mask image of another size than the case's images.
+    #[error("mask {}", mask.display())]
+    MaskSize {
+        /// The mask's path.
+        mask: PathBuf,
+        /// Why.
+        #[source]
+        problem: MaskError,
+    },
+}
+
+/// Whether `path` is a relative path that stays inside its base folder.
+pub(super) fn stays_inside(path: &Path) -> bool {
+    path.components()
         .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
-        && golden
-            .components()
-            .any(|c| matches!(c, Component::Normal(_)))
+        && path.components().any(|c| matches!(c, Component::Normal(_)))
 }
 
-/// Reads and checks a manifest; errors name the line and column, or the case and key.
+/// Reads and checks a manifest; errors name the line and column, the case and the key.
 pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
     let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Read {
         path: path.to_path_buf(),
@@ -117,16 +189,19 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
     })?;
     let mut manifest: Manifest = toml::from_str(&text).map_err(|e| ManifestError::Syntax {
         path: path.to_path_buf(),
-        at: e.span().map(|s| line_column(&text, s.start)),
+        at: e.span().map(|s| super::locate::line_column(&text, s.start)),
         message: e.message().to_string(),
     })?;
     manifest.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let bad_settings = |case: Option<&Case>, problem| ManifestError::Settings {
-        path: path.to_path_buf(),
-        case: case.map(|c| c.name.clone()),
-        problem,
-    };
-    settings(&manifest.defaults, &CaseSettings::default()).map_err(|p| bad_settings(None, p))?;
+    let locator = Locator::new(&text);
+    settings(&manifest.defaults, &CaseSettings::default()).map_err(|problem| {
+        ManifestError::Settings {
+            path: path.to_path_buf(),
+            at: locator.defaults_key(problem.key()),
+            case: None,
+            problem,
+        }
+    })?;
     if manifest.cases.is_empty() {
         return Err(ManifestError::NoCases {
             path: path.to_path_buf(),
@@ -134,9 +209,11 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
     }
     let mut seen = std::collections::HashSet::new();
     for (i, c) in manifest.cases.iter().enumerate() {
+        let at = |key: &str| locator.case_key(i, key);
         if !seen.insert(c.name.as_str()) {
             return Err(ManifestError::DuplicateName {
                 path: path.to_path_buf(),
+                at: at("name"),
                 index: i,
                 name: c.name.clone(),
             });
@@ -144,20 +221,89 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
         if !stays_inside(&c.golden) {
             return Err(ManifestError::GoldenOutside {
                 path: path.to_path_buf(),
+                at: at("golden"),
                 case: c.name.clone(),
                 golden: c.golden.clone(),
             });
         }
-        settings(&manifest.defaults, &c.settings).map_err(|p| bad_settings(Some(c), p))?;
+        let (options, _) = settings(&manifest.defaults, &c.settings).map_err(|problem| {
+            ManifestError::Settings {
+                path: path.to_path_buf(),
+                at: at(problem.key()),
+                case: Some(c.name.clone()),
+                problem,
+            }
+        })?;
+        check_case(&manifest.dir, c, (options.width, options.height)).map_err(
+            |(key, problem)| ManifestError::Case {
+                path: path.to_path_buf(),
+                at: at(key),
+                case: c.name.clone(),
+                problem: Box::new(problem),
+            },
+        )?;
     }
     Ok(manifest)
 }
 
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
+/// The checks of a case's own keys; an error gives the key it is about.
+fn check_case(
+    dir: &Path,
+    c: &Case,
+    (width, height): (u32, u32),
+) -> Result<(), (&'static str, CaseProblem)> {
+    ignore_rects(c, width, height).map_err(|p| ("ignore", p))?;
+    if let Some(file) = mask_path(dir, c).map_err(|p| ("mask", p))? {
+        let (w, h) = Rgba::dimensions(&file).map_err(|e| ("mask", CaseProblem::MaskRead(e)))?;
+        if (w, h) != (width, height) {
+            let problem = MaskError::Size {
+                mask_width: w,
+                mask_height: h,
+                image_width: width,
+                image_height: height,
+            };
+            return Err((
+                "mask",
+                CaseProblem::MaskSize {
+                    mask: file,
+                    problem,
+                },
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The case's `ignore` rectangles, each four numbers ≥ 0 lying inside a `width × height` image.
+pub(super) fn ignore_rects(c: &Case, width: u32, height: u32) -> Result<Vec<Rect>, CaseProblem> {
+    c.ignore
+        .iter()
+        .enumerate()
+        .map(|(index, v)| {
+            let n = |k: usize| v.get(k).and_then(|&x| u32::try_from(x).ok());
+            let rect = match (v.len(), n(0), n(1), n(2), n(3)) {
+                (4, Some(x), Some(y), Some(w), Some(h)) => Rect {
+                    x,
+                    y,
+                    width: w,
+                    height: h,
+                },
+                _ => return Err(CaseProblem::IgnoreShape { index }),
+            };
+            rect.check_inside(width, height)
+                .map_err(|problem| CaseProblem::IgnoreRect { index, problem })?;
+            Ok(rect)
+        })
+        .collect()
+}
+
+/// The case's mask image, resolved in the manifest's folder `dir` (it must stay inside).
+pub(super) fn mask_path(dir: &Path, c: &Case) -> Result<Option<PathBuf>, CaseProblem> {
+    match &c.mask {
+        None => Ok(None),
+        Some(m) if stays_inside(m) => Ok(Some(dir.join(m))),
+        Some(m) => Err(CaseProblem::MaskOutside { mask: m.clone() }),
+    }
 }
 
 #[cfg(test)]

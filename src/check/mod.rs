@@ -24,6 +24,7 @@
 
 mod image_case;
 mod junit;
+mod locate;
 mod manifest;
 mod partition;
 mod result;
@@ -31,7 +32,7 @@ mod settings;
 
 pub use image_case::run_case;
 pub use junit::junit_report;
-pub use manifest::{load_manifest, Case, Manifest, ManifestError};
+pub use manifest::{load_manifest, Case, CaseProblem, Manifest, ManifestError};
 pub use partition::{select_cases, Partition, PartitionError};
 pub use result::{CaseError, CaseResult, CaseStatus};
 pub use settings::{CaseSettings, SettingsError};

@@ -72,7 +72,6 @@ pub fn select_cases<'a>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::settings::CaseSettings;
     use super::*;
 
     fn cases(n: usize) -> Vec<Case> {
@@ -82,7 +81,7 @@ mod tests {
                 model: "m.glb".into(),
                 pose: None,
                 golden: format!("g{i}.png").into(),
-                settings: CaseSettings::default(),
+                ..Default::default()
             })
             .collect()
     }

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use super::manifest::CaseProblem;
 use super::settings::SettingsError;
 use crate::gltf_io::GltfError;
 use crate::image::diff::DiffStats;
@@ -88,6 +89,10 @@ pub enum CaseError {
         #[source]
         source: RenderError,
     },
+    /// The case's own keys cannot be used (a case not checked by `load_manifest`, or a mask
+    /// changed since).
+    #[error("case keys")]
+    Keys(#[source] CaseProblem),
     /// The comparison failed.
     #[error("golden {}", golden.display())]
     Golden {

@@ -28,6 +28,8 @@ pub struct CaseSettings {
     pub max_diff_percent: Option<f64>,
     /// Count anti-aliased pixels.
     pub include_aa: Option<bool>,
+    /// A pixel counts only when a channel differs by more than this (0 to 255; default 0).
+    pub max_channel_delta: Option<i64>,
     /// Draw the skeleton.
     pub skeleton: Option<bool>,
 }
@@ -47,6 +49,25 @@ pub enum SettingsError {
     /// A tolerance out of range.
     #[error(transparent)]
     Tolerance(#[from] ToleranceError),
+    /// A channel delta outside 0 to 255.
+    #[error("max_channel_delta {0} must be a whole number from 0 to 255")]
+    ChannelDelta(i64),
+}
+
+impl SettingsError {
+    /// The manifest key the problem is about.
+    pub fn key(&self) -> &'static str {
+        match self {
+            SettingsError::Size(_) => "size",
+            SettingsError::View(_) => "view",
+            SettingsError::Render(RenderError::Size { .. }) => "size",
+            SettingsError::Render(RenderError::Ssaa(_)) => "ssaa",
+            SettingsError::Render(_) => "fov",
+            SettingsError::Tolerance(ToleranceError::Threshold(_)) => "threshold",
+            SettingsError::Tolerance(ToleranceError::Percent(_)) => "max_diff_percent",
+            SettingsError::ChannelDelta(_) => "max_channel_delta",
+        }
+    }
 }
 
 /// Render options and tolerance from defaults overlaid by a case.
@@ -91,11 +112,17 @@ pub(crate) fn settings(
         .threshold
         .or(defaults.threshold)
         .unwrap_or(DiffOptions::DEFAULT_THRESHOLD);
+    let channel = case
+        .max_channel_delta
+        .or(defaults.max_channel_delta)
+        .unwrap_or(0);
+    let max_channel_delta =
+        u8::try_from(channel).map_err(|_| SettingsError::ChannelDelta(channel))?;
     let tolerance = Tolerance {
         options: DiffOptions {
             threshold,
             include_aa: case.include_aa.or(defaults.include_aa).unwrap_or(false),
-            max_channel_delta: 0,
+            max_channel_delta,
         },
         max_diff_pixels: case
             .max_diff_pixels

@@ -110,6 +110,21 @@ impl Rgba {
         })
     }
 
+    /// The width and height of an image file, from its header (nothing is decoded).
+    pub fn dimensions(path: &Path) -> Result<(u32, u32), ImageError> {
+        ::image::ImageReader::open(path)
+            .and_then(|r| r.with_guessed_format())
+            .map_err(|source| ImageError::Read {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .into_dimensions()
+            .map_err(|source| ImageError::Decode {
+                path: path.to_path_buf(),
+                source,
+            })
+    }
+
     /// Encodes as PNG.
     pub fn encode_png(&self) -> Vec<u8> {
         let mut bytes = Vec::new();
