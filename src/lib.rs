@@ -43,6 +43,7 @@ pub mod bvh;
 mod check;
 pub mod codec;
 mod error_chain;
+mod frames;
 mod gltf_io;
 pub mod humanoid;
 mod ik;
@@ -105,7 +106,11 @@ pub use inspect::{
     JointReport, MeshReport, SkinReport, BIND_ERROR_FLAG,
 };
 
-// Previews.
+// Previews, and frames of a clip.
+pub use frames::{
+    check_distinct, clip_poses, find_clip, frame_label, render_poses, FrameError, FrameTimes,
+    MAX_FRAMES,
+};
 pub use render::{
     render, CameraSpec, Marker, MarkerKind, Projection, RenderError, RenderOptions, RenderWarning,
     Rendered, TextureError, View,
@@ -116,6 +121,7 @@ pub use check::{
     junit_report, load_manifest, run_case, select_cases, Case, CaseError, CaseProblem, CaseResult,
     CaseSettings, CaseStatus, Manifest, ManifestError, Partition, PartitionError, SettingsError,
 };
+pub use image::animated::{encode_apng, encode_gif, frame_delays_ms, AnimatedError};
 pub use image::diff::{
     diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats, ImageView,
     Tolerance, ToleranceError,
@@ -123,6 +129,7 @@ pub use image::diff::{
 pub use image::golden::GoldenError;
 pub use image::io::{ImageError, Rgba};
 pub use image::mask::{Mask, MaskError, Rect};
+pub use image::sheet::{contact_sheet, SheetLayout};
 pub use testing::assert_golden;
 
 // Motion between characters, and rig versions compared.

@@ -17,6 +17,7 @@ mod bench_ik;
 mod check;
 mod diff;
 mod edits;
+mod frames;
 mod inspect;
 mod load;
 mod pose;

@@ -9,10 +9,13 @@ use tiny_skia::{Color, Pixmap};
 
 use super::args::{self, ProjectionArg, ViewArg};
 use super::edits::PoseArgs;
+use super::frames::{check_animation_needs_time, frame_poses, FrameArgs};
 use super::{warn, CliError};
-use rigpose::load_with;
-use rigpose::IkOutcome;
-use rigpose::{render, CameraSpec, Marker, MarkerKind, Projection, RenderOptions, View};
+use rigpose::{
+    contact_sheet, encode_apng, encode_gif, frame_delays_ms, load_with, render, render_poses,
+    CameraSpec, ErrorChain, FrameTimes, IkOutcome, Marker, MarkerKind, OutputSet, Projection,
+    RenderOptions, Rgba, SheetLayout, View,
+};
 
 /// Options of every command that renders previews.
 #[derive(Debug, Clone, ClapArgs)]
@@ -155,16 +158,33 @@ pub fn ik_markers(outcome: &IkOutcome) -> Vec<Marker> {
 
 /// Arguments of `rigpose render`.
 #[derive(Debug, ClapArgs)]
+// The pose options' --animation requires --time; with --frames or --times it does not.
+#[command(mut_arg("animation", |a| a.requires(clap::builder::Resettable::<clap::Id>::Reset)))]
 pub struct Args {
     /// The model (.gltf or .glb).
     pub model: PathBuf,
     #[command(flatten)]
     pub edits: PoseArgs,
     #[command(flatten)]
+    pub frames: FrameArgs,
+    #[command(flatten)]
     pub load: super::load::LoadArgs,
-    /// Output image (.png).
+    /// Output image (.png; .gif with --gif; .png or .apng with --apng). With --frames or
+    /// --times and none of --sheet, --gif, --apng: one PNG a frame, OUT-000.png, OUT-001.png, …
     #[arg(short, long, value_name = "OUT.png")]
     pub output: PathBuf,
+    /// Lay the frames out in one contact sheet (a grid, in reading order).
+    #[arg(long, requires = "frame_choice", conflicts_with_all = ["gif", "apng"])]
+    pub sheet: bool,
+    /// Cells per row of the contact sheet [default: the smallest square grid].
+    #[arg(long, value_name = "C", requires = "sheet", value_parser = super::args::at_least_one)]
+    pub columns: Option<usize>,
+    /// Write the frames as a looping animated GIF.
+    #[arg(long, requires = "frame_choice", conflicts_with = "apng")]
+    pub gif: bool,
+    /// Write the frames as a looping animated PNG (lossless).
+    #[arg(long, requires = "frame_choice")]
+    pub apng: bool,
     #[command(flatten)]
     pub render: RenderArgs,
     /// Print nothing but errors and warnings.
@@ -174,6 +194,10 @@ pub struct Args {
 
 /// Runs `rigpose render`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    check_animation_needs_time(&args.edits, &args.frames)?;
+    if let Some(spec) = args.frames.spec() {
+        return run_frames(&args, &spec);
+    }
     check_png_path(&args.output)?;
     let options = args.render.to_options(RenderOptions::DEFAULT_SIZE)?;
     let file = load_with(&args.model, &args.load.options())?;
@@ -198,6 +222,146 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             options.width,
             options.height
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `OUT-000.png` … for frame `k` of `OUT.png`.
+fn frame_path(output: &Path, k: usize) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = output
+        .extension()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "png".into());
+    output.with_file_name(format!("{stem}-{k:03}.{ext}"))
+}
+
+/// Checks the output's extension against what is written.
+fn check_frames_output(args: &Args) -> Result<(), CliError> {
+    let ext = args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let ok = match ext.as_deref() {
+        Some("gif") => args.gif,
+        Some("apng") => args.apng,
+        Some("png") => !args.gif,
+        _ => false,
+    };
+    if ok {
+        return Ok(());
+    }
+    let wanted = if args.gif {
+        "a .gif file with --gif"
+    } else if args.apng {
+        "a .png or .apng file with --apng"
+    } else {
+        "a .png file"
+    };
+    Err(format!("{}: the output must be {wanted}", args.output.display()).into())
+}
+
+/// `render --frames/--times`: the clip's frames rendered in parallel, written as one PNG a
+/// frame, a contact sheet, a GIF or an APNG; all files or none.
+fn run_frames(args: &Args, spec: &FrameTimes) -> Result<ExitCode, CliError> {
+    check_frames_output(args)?;
+    if args.render.targets {
+        return Err(
+            "--targets marks the IK goals of one pose; it does not go with --frames or --times"
+                .into(),
+        );
+    }
+    let options = args.render.to_options(RenderOptions::DEFAULT_SIZE)?;
+    let file = load_with(&args.model, &args.load.options())?;
+    for w in &file.warnings {
+        warn(w);
+    }
+    let model = args.model.display();
+    let (times, poses) = frame_poses(&file, &args.edits, &args.frames, spec)?;
+    let rendered =
+        render_poses(&file.rig, &poses, &options).map_err(|e| format!("{model}: {e}"))?;
+    // Each distinct warning once (every frame draws around the same texture).
+    let mut warned = std::collections::BTreeSet::new();
+    for w in rendered.iter().flat_map(|r| &r.warnings) {
+        if warned.insert(w.to_string()) {
+            warn(&format!("{model}: {w}"));
+        }
+    }
+    let frames: Vec<Rgba> = rendered
+        .iter()
+        .map(|r| Rgba::from_pixmap(&r.pixmap))
+        .collect();
+    let mut set = OutputSet::new();
+    set.protect(&args.model);
+    let encode_error =
+        |e: rigpose::AnimatedError| format!("{}: {}", args.output.display(), ErrorChain(&e));
+    let written = if args.sheet {
+        let layout = SheetLayout::for_frames(
+            frames.len(),
+            args.columns.map(|c| c.min(u32::MAX as usize) as u32),
+        );
+        let bg = options.background.to_color_u8();
+        let sheet = contact_sheet(
+            &frames,
+            layout,
+            [bg.red(), bg.green(), bg.blue(), bg.alpha()],
+        )
+        .ok_or_else(|| {
+            format!(
+                "{}: the contact sheet would be too large",
+                args.output.display()
+            )
+        })?;
+        set.stage(&args.output, &sheet.encode_png())?;
+        format!(
+            "{} ({} frames on a {}x{} sheet, {}x{})",
+            args.output.display(),
+            frames.len(),
+            layout.columns,
+            layout.rows,
+            sheet.width,
+            sheet.height
+        )
+    } else if args.gif || args.apng {
+        let delays = frame_delays_ms(&times);
+        let bytes = if args.gif {
+            encode_gif(&frames, &delays).map_err(encode_error)?
+        } else {
+            encode_apng(&frames, &delays).map_err(encode_error)?
+        };
+        set.stage(&args.output, &bytes)?;
+        format!(
+            "{} ({} frames, {}x{})",
+            args.output.display(),
+            frames.len(),
+            options.width,
+            options.height
+        )
+    } else {
+        for (k, r) in rendered.iter().enumerate() {
+            let path = frame_path(&args.output, k);
+            let bytes = r
+                .pixmap
+                .encode_png()
+                .map_err(|e| format!("{}: cannot encode the PNG: {e}", path.display()))?;
+            set.stage(&path, &bytes)?;
+        }
+        format!(
+            "{} … {} ({} frames, {}x{})",
+            frame_path(&args.output, 0).display(),
+            frame_path(&args.output, frames.len() - 1).display(),
+            frames.len(),
+            options.width,
+            options.height
+        )
+    };
+    set.commit()?;
+    if !args.quiet {
+        eprintln!("wrote {written}");
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,8 +1,12 @@
 //! Images for regression testing: PNG in and out (`io`), pixelmatch-compatible perceptual
-//! comparison (`diff`) with regions left out (`mask`), and the one compare-and-bless against
-//! a golden (`golden`) that both `rigpose check` and [`crate::testing::assert_golden`] use.
+//! comparison (`diff`) with regions left out (`mask`), the one compare-and-bless against a
+//! golden (`golden`) that both `rigpose check` and [`crate::testing::assert_golden`] use, and
+//! the images made of a clip's frames: contact sheets (`sheet`) and animated GIF/APNG
+//! previews (`animated`).
 
+pub mod animated;
 pub mod diff;
 pub mod golden;
 pub mod io;
 pub mod mask;
+pub mod sheet;

@@ -7,6 +7,7 @@ use tiny_skia::Color;
 use super::camera::{CameraSpec, Projection, View};
 use super::error::RenderError;
 use super::limits::{MAX_MARGIN, MAX_SIZE, MAX_SSAA};
+use crate::model::rig::Bounds;
 
 /// What a marker shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,6 +51,10 @@ pub struct RenderOptions {
     pub grid: bool,
     /// Points to mark; default none.
     pub markers: Vec<Marker>,
+    /// Frame this box instead of the posed geometry, so several renders (the frames of a clip)
+    /// share one camera and motion shows as motion; default none (frame what is drawn).
+    /// Ignored with a file camera.
+    pub framing: Option<Bounds>,
 }
 
 impl Default for RenderOptions {
@@ -69,6 +74,7 @@ impl Default for RenderOptions {
             skeleton: false,
             grid: false,
             markers: Vec::new(),
+            framing: None,
         }
     }
 }

@@ -39,10 +39,22 @@ pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendere
     let (scene, warnings) = Scene::build(rig, &world);
     let draws = scene.draws(rig);
 
-    // Frame what is drawn: the geometry, or the joints (or nodes) when there is none.
-    let mut points: Vec<Vec3> = scene.positions().collect();
+    // Frame the box asked for, else what is drawn: the geometry, or the joints (or nodes)
+    // when there is none.
+    let mut points: Vec<Vec3> = match options.framing {
+        Some(b) => (0..8)
+            .map(|k| {
+                Vec3::new(
+                    if k & 1 == 0 { b.min.x } else { b.max.x },
+                    if k & 2 == 0 { b.min.y } else { b.max.y },
+                    if k & 4 == 0 { b.min.z } else { b.max.z },
+                )
+            })
+            .collect(),
+        None => scene.positions().collect(),
+    };
     let node = |i: usize| Vec3::from(world.matrices[i].translation);
-    if points.is_empty() || options.skeleton {
+    if points.is_empty() || (options.skeleton && options.framing.is_none()) {
         points.extend(
             rig.skins
                 .iter()

@@ -1,0 +1,253 @@
+//! Frames of an animation clip: which moments to sample, the pose at each, and their renders.
+//!
+//! A clip is sampled at explicit times, at N evenly spaced times from its start to its end, or
+//! every S seconds. Each frame's pose is the case's pose edits on top of the clip sampled at
+//! that time (the edits' own `base` is replaced). Poses and renders are computed in parallel and
+//! collected in frame order; every frame depends only on its inputs, so the results are
+//! identical whatever the thread count.
+
+use rayon::prelude::*;
+
+use crate::model::fk::forward_kinematics;
+use crate::model::geometry::posed_bounds;
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::{Bounds, Rig};
+use crate::pose_file::NameOrIndex;
+use crate::posing::{PoseEdits, PosingError};
+use crate::render::{render, RenderError, RenderOptions, Rendered};
+
+/// The most frames one clip may be cut into (a bound on what a manifest or command line can
+/// ask to render).
+pub const MAX_FRAMES: usize = 1000;
+
+/// Which moments of a clip to sample.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FrameTimes {
+    /// `n` times evenly spaced from 0 to the clip's duration, both included (0 alone for 1).
+    Count(usize),
+    /// 0, `step`, 2·`step`, … up to the clip's duration.
+    Every(f32),
+    /// These times, in seconds.
+    List(Vec<f32>),
+}
+
+/// Frames that cannot be sampled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FrameError {
+    /// The rig has no such animation.
+    #[error("unknown animation {animation} (the model has: {available})")]
+    UnknownAnimation {
+        /// The animation asked for.
+        animation: NameOrIndex,
+        /// The model's animations, `index "name"` each, or `none`.
+        available: String,
+    },
+    /// No frames, or more than [`MAX_FRAMES`].
+    #[error("{count} frames: must be 1 to {MAX_FRAMES}")]
+    Count {
+        /// How many were asked for.
+        count: usize,
+    },
+    /// A time that is negative, NaN or infinite.
+    #[error("time {0} must be a finite number of seconds >= 0")]
+    Time(f32),
+    /// A step that is not a positive finite number.
+    #[error("every {0}: the step must be a finite number of seconds > 0")]
+    Step(f32),
+    /// Two times that name the same frame (they agree to the millisecond).
+    #[error("times {0} and {1} are the same frame to the millisecond")]
+    SameFrame(f32, f32),
+}
+
+impl FrameTimes {
+    /// The times to sample in a clip of `duration` seconds, checked: 1 to [`MAX_FRAMES`] of
+    /// them, finite and ≥ 0. Listed times keep their order.
+    pub fn resolve(&self, duration: f32) -> Result<Vec<f32>, FrameError> {
+        let duration = if duration.is_finite() {
+            duration.max(0.0)
+        } else {
+            0.0
+        };
+        let times = match self {
+            FrameTimes::Count(n) => {
+                if *n == 0 || *n > MAX_FRAMES {
+                    return Err(FrameError::Count { count: *n });
+                }
+                if *n == 1 {
+                    vec![0.0]
+                } else {
+                    (0..*n)
+                        .map(|k| duration * k as f32 / (*n - 1) as f32)
+                        .collect()
+                }
+            }
+            FrameTimes::Every(step) => {
+                if !(step.is_finite() && *step > 0.0) {
+                    return Err(FrameError::Step(*step));
+                }
+                // Times are k·step (no accumulated rounding); the end counts when within a
+                // ten-thousandth of a step.
+                let steps = (duration as f64 / *step as f64 + 1e-4).floor();
+                if steps >= MAX_FRAMES as f64 {
+                    return Err(FrameError::Count {
+                        count: steps.min(usize::MAX as f64) as usize + 1,
+                    });
+                }
+                (0..=steps as usize).map(|k| k as f32 * step).collect()
+            }
+            FrameTimes::List(times) => {
+                if times.is_empty() || times.len() > MAX_FRAMES {
+                    return Err(FrameError::Count { count: times.len() });
+                }
+                times.clone()
+            }
+        };
+        if let Some(&t) = times.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
+            return Err(FrameError::Time(t));
+        }
+        Ok(times.into_iter().map(|t| t + 0.0).collect())
+    }
+}
+
+/// Checks that no two `times` share a [`frame_label`], as frames named by time must not.
+pub fn check_distinct(times: &[f32]) -> Result<(), FrameError> {
+    let mut labelled: Vec<(String, f32)> = times.iter().map(|&t| (frame_label(t), t)).collect();
+    labelled.sort_by(|a, b| a.0.cmp(&b.0));
+    match labelled.windows(2).find(|w| w[0].0 == w[1].0) {
+        Some(w) => Err(FrameError::SameFrame(w[0].1, w[1].1)),
+        None => Ok(()),
+    }
+}
+
+/// A frame's time as it appears in names: seconds with three decimals (`0.500`).
+pub fn frame_label(time: f32) -> String {
+    format!("{:.3}", time + 0.0)
+}
+
+/// The index of `animation` in `rig`.
+pub fn find_clip(rig: &Rig, animation: &NameOrIndex) -> Result<usize, FrameError> {
+    let found = match animation {
+        NameOrIndex::Index(i) => (*i < rig.animations.len()).then_some(*i),
+        NameOrIndex::Name(n) => rig.animations.iter().position(|a| &a.name == n),
+    };
+    found.ok_or_else(|| {
+        let names: Vec<String> = rig
+            .animations
+            .iter()
+            .enumerate()
+            .map(|(i, a)| format!("{i} {:?}", a.name))
+            .collect();
+        FrameError::UnknownAnimation {
+            animation: animation.clone(),
+            available: if names.is_empty() {
+                "none".into()
+            } else {
+                names.join(", ")
+            },
+        }
+    })
+}
+
+/// The pose of each time: `edits` on top of `animation` sampled at that time, with IK when the
+/// edits have an IK section. Computed in parallel, returned in the order of `times`.
+pub fn clip_poses(
+    rig: &Rig,
+    edits: &PoseEdits,
+    animation: &NameOrIndex,
+    times: &[f32],
+) -> Result<Vec<Pose>, PosingError> {
+    times
+        .par_iter()
+        .map(|&t| {
+            let mut at = edits.clone();
+            at.base = Some((animation.clone(), t));
+            at.apply_with_ik(rig).map(|(pose, _)| pose)
+        })
+        .collect()
+}
+
+/// The box around the posed geometry of every pose (the joints where there is none).
+pub fn clip_bounds(rig: &Rig, poses: &[Pose]) -> Option<Bounds> {
+    let per_pose: Vec<Option<Bounds>> = poses
+        .par_iter()
+        .map(|p| {
+            let mut world = WorldTransforms::new(&rig.skeleton);
+            forward_kinematics(&rig.skeleton, p, &mut world);
+            posed_bounds(rig, &world)
+        })
+        .collect();
+    per_pose.into_iter().flatten().reduce(Bounds::union)
+}
+
+/// Renders each pose, in parallel, returned in order, with one camera for all: unless
+/// `options` sets its own framing, every frame frames the box around all the poses
+/// ([`clip_bounds`]), so the character keeps its size and moves as it moves.
+pub fn render_poses(
+    rig: &Rig,
+    poses: &[Pose],
+    options: &RenderOptions,
+) -> Result<Vec<Rendered>, RenderError> {
+    if poses.iter().any(|p| p.locals.len() != rig.skeleton.len()) {
+        return Err(RenderError::PoseMismatch {
+            pose: poses
+                .iter()
+                .map(|p| p.locals.len())
+                .find(|&n| n != rig.skeleton.len())
+                .unwrap_or(0),
+            rig: rig.skeleton.len(),
+        });
+    }
+    let mut options = options.clone();
+    if options.framing.is_none() {
+        options.framing = clip_bounds(rig, poses);
+    }
+    poses.par_iter().map(|p| render(rig, p, &options)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_are_spread_over_the_clip_and_checked() {
+        assert_eq!(
+            FrameTimes::Count(5).resolve(2.0).unwrap(),
+            [0.0, 0.5, 1.0, 1.5, 2.0]
+        );
+        assert_eq!(FrameTimes::Count(1).resolve(2.0).unwrap(), [0.0]);
+        assert_eq!(
+            FrameTimes::Every(0.25).resolve(1.0).unwrap(),
+            [0.0, 0.25, 0.5, 0.75, 1.0]
+        );
+        // 1.0 / 0.1 is 9.999…: the end still counts.
+        assert_eq!(FrameTimes::Every(0.1).resolve(1.0).unwrap().len(), 11);
+        assert_eq!(FrameTimes::Every(0.3).resolve(1.0).unwrap().len(), 4);
+        assert_eq!(FrameTimes::Every(0.5).resolve(0.0).unwrap(), [0.0]);
+        assert_eq!(
+            FrameTimes::Every(1e-6).resolve(1.0),
+            Err(FrameError::Count { count: 1_000_001 })
+        );
+        for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+            assert!(FrameTimes::Every(bad).resolve(1.0).is_err(), "{bad}");
+        }
+        assert_eq!(
+            FrameTimes::Count(0).resolve(1.0),
+            Err(FrameError::Count { count: 0 })
+        );
+        assert_eq!(
+            FrameTimes::List(vec![0.5, -0.0]).resolve(1.0).unwrap(),
+            [0.5, 0.0]
+        );
+        assert_eq!(
+            FrameTimes::List(vec![0.5, -1.0]).resolve(1.0),
+            Err(FrameError::Time(-1.0))
+        );
+        assert_eq!(frame_label(-0.0), "0.000");
+        assert_eq!(frame_label(0.5), "0.500");
+        assert!(check_distinct(&[0.0, 0.5, 1.0]).is_ok());
+        assert_eq!(
+            check_distinct(&[0.0, 0.5001, 0.5002]),
+            Err(FrameError::SameFrame(0.5001, 0.5002))
+        );
+    }
+}
