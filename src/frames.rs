@@ -179,13 +179,25 @@ pub fn clip_bounds(rig: &Rig, poses: &[Pose]) -> Option<Bounds> {
     per_pose.into_iter().flatten().reduce(Bounds::union)
 }
 
-/// Renders each pose, in parallel, returned in order, with one camera for all: unless
-/// `options` sets its own framing, every frame frames the box around all the poses
-/// ([`clip_bounds`]), so the character keeps its size and moves as it moves.
+/// How the frames of a clip are framed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Framing {
+    /// One camera for all frames, framed around every pose ([`clip_bounds`]): the character
+    /// keeps its size and moves as it moves (previews).
+    #[default]
+    Clip,
+    /// Each frame framed on its own: a frame's image depends on its pose alone, so a change
+    /// shows on the frames it changes and no others (`rigpose check`).
+    Frame,
+}
+
+/// Renders each pose, in parallel, returned in order, framed as `framing` says (unless
+/// `options` sets its own framing box).
 pub fn render_poses(
     rig: &Rig,
     poses: &[Pose],
     options: &RenderOptions,
+    framing: Framing,
 ) -> Result<Vec<Rendered>, RenderError> {
     if poses.iter().any(|p| p.locals.len() != rig.skeleton.len()) {
         return Err(RenderError::PoseMismatch {
@@ -198,7 +210,7 @@ pub fn render_poses(
         });
     }
     let mut options = options.clone();
-    if options.framing.is_none() {
+    if options.framing.is_none() && framing == Framing::Clip {
         options.framing = clip_bounds(rig, poses);
     }
     poses.par_iter().map(|p| render(rig, p, &options)).collect()

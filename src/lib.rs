@@ -108,8 +108,8 @@ pub use inspect::{
 
 // Previews, and frames of a clip.
 pub use frames::{
-    check_distinct, clip_poses, find_clip, frame_label, render_poses, FrameError, FrameTimes,
-    MAX_FRAMES,
+    check_distinct, clip_bounds, clip_poses, find_clip, frame_label, render_poses, FrameError,
+    FrameTimes, Framing, MAX_FRAMES,
 };
 pub use render::{
     render, CameraSpec, Marker, MarkerKind, Projection, RenderError, RenderOptions, RenderWarning,
@@ -118,8 +118,9 @@ pub use render::{
 
 // Golden-image regression testing.
 pub use check::{
-    junit_report, load_manifest, run_case, select_cases, Case, CaseError, CaseProblem, CaseResult,
-    CaseSettings, CaseStatus, Manifest, ManifestError, Partition, PartitionError, SettingsError,
+    frame_golden, junit_report, load_manifest, run_case, select_cases, Case, CaseError,
+    CaseProblem, CaseResult, CaseSettings, CaseStatus, CaseTolerance, Manifest, ManifestError,
+    Partition, PartitionError, SettingsError,
 };
 pub use image::animated::{encode_apng, encode_gif, frame_delays_ms, AnimatedError};
 pub use image::diff::{

@@ -1,9 +1,12 @@
 //! Frames of a clip: `rigpose render --frames/--times` as PNGs, a contact sheet, GIF and APNG,
 //! the same bytes whatever the thread count.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use common::glb::Glb;
 use rigpose::Rgba;
 
 fn rigpose_with(threads: Option<&str>, args: &[&str]) -> (i32, String) {
@@ -224,4 +227,192 @@ fn frame_options_are_checked_and_a_failed_run_writes_nothing() {
     );
     assert_eq!(code, 2);
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+fn rigpose_out(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_changed_keyframe_fails_its_frame_and_only_that_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("walk.glb");
+    std::fs::copy(sample(), &model).unwrap();
+    let m = dir.path().join("check.toml");
+    std::fs::write(
+        &m,
+        "[defaults]\nsize = [64, 64]\nssaa = 1\n\n\
+         [[case]]\nname = \"walk\"\nmodel = \"walk.glb\"\nanimation = \"Walk\"\n\
+         frames = [0.0, 0.25, 0.5, 0.75]\ngolden = \"golden/walk.png\"\n\n\
+         [[case]]\nname = \"walk-sheet\"\nmodel = \"walk.glb\"\nanimation = 1\nevery = 0.25\n\
+         sheet = true\ngolden = \"golden/walk-sheet.png\"\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        rigpose_out(&args)
+    };
+    let (code, stdout, stderr) = run(&["--bless"]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let mut goldens: Vec<String> = std::fs::read_dir(dir.path().join("golden"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    goldens.sort();
+    assert_eq!(
+        goldens,
+        [
+            "walk-sheet.png",
+            "walk@0.000.png",
+            "walk@0.250.png",
+            "walk@0.500.png",
+            "walk@0.750.png"
+        ]
+    );
+    // 5 frames (0 to 1 s every 0.25) on a 3x2 sheet.
+    let sheet = Rgba::read(&dir.path().join("golden/walk-sheet.png")).unwrap();
+    assert_eq!((sheet.width, sheet.height), (192, 128));
+    let (code, stdout, _) = run(&["--json"]);
+    assert_eq!(code, 0, "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let names: Vec<&str> = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "walk@0.000",
+            "walk@0.250",
+            "walk@0.500",
+            "walk@0.750",
+            "walk-sheet"
+        ]
+    );
+    assert_eq!(v["cases"][2]["case"], "walk");
+    assert_eq!(v["cases"][2]["frame"], 0.5);
+    // Turn thigh.L's Walk key at 0.5 s (key 4 of 9): frames at 0.25 and 0.75 are keys too, so
+    // only the frame at 0.5 sees the change.
+    let mut glb = Glb::read(&model);
+    let thigh = glb.node("thigh.L");
+    let walk = glb.json["animations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|a| a["name"] == "Walk")
+        .unwrap();
+    let anim = glb.json["animations"][walk].clone();
+    let channel = anim["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["target"]["node"] == thigh && c["target"]["path"] == "rotation")
+        .unwrap();
+    let sampler = &anim["samplers"][channel["sampler"].as_u64().unwrap() as usize];
+    let (input, output) = (
+        sampler["input"].as_u64().unwrap() as usize,
+        sampler["output"].as_u64().unwrap() as usize,
+    );
+    assert_eq!(glb.floats(input, 4), [0.5]);
+    glb.set_floats(output, 4, &[0.5, 0.0, 0.0, 0.8660254]);
+    glb.write(&model);
+    let junit = dir.path().join("junit.xml");
+    let (code, stdout, _) = run(&["--json", "--junit", junit.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let status: Vec<(&str, &str)> = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c["name"].as_str().unwrap(), c["status"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        status,
+        [
+            ("walk@0.000", "pass"),
+            ("walk@0.250", "pass"),
+            ("walk@0.500", "fail"),
+            ("walk@0.750", "pass"),
+            ("walk-sheet", "fail")
+        ]
+    );
+    let failing = &v["cases"][2];
+    assert!(failing["actual"]
+        .as_str()
+        .unwrap()
+        .ends_with("walk@0.500.actual.png"));
+    assert!(failing["stats"]["diff_pixels"].as_u64().unwrap() > 10);
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(xml.contains("name=\"walk@0.500\""), "{xml}");
+    assert_eq!(xml.matches("<failure").count(), 2, "{xml}");
+    let (_, text, _) = run(&[]);
+    assert!(text.contains("FAIL walk@0.500: "), "{text}");
+    assert!(!text.contains("FAIL walk@0.250"), "{text}");
+}
+
+#[test]
+fn frame_keys_are_checked_where_they_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    for (extra, needle) in [
+        ("animation = \"Walk\"", "line 5, column 1: case \"x\": animation needs frames = [t, …] or every = seconds"),
+        ("frames = [0.0]", "line 5, column 1: case \"x\": frames and every need animation"),
+        ("animation = \"Walk\"\nframes = [0.0]\nevery = 0.5", "line 7, column 1: case \"x\": frames and every cannot both be given"),
+        ("animation = \"Walk\"\nframes = [0.0, -0.5]", "line 6, column 1: case \"x\": frames: time -0.5 must be a finite number of seconds >= 0"),
+        ("animation = \"Walk\"\nframes = [0.5, 0.5001]", "frames: times 0.5 and 0.5001 are the same frame to the millisecond"),
+        ("animation = \"Walk\"\nframes = []", "frames: 0 frames: must be 1 to 1000"),
+        ("animation = \"Walk\"\nevery = 0.0", "every: every 0: the step must be a finite number of seconds > 0"),
+        ("animation = \"Walk\"\nevery = nan", "every: every NaN"),
+        ("sheet = true", "sheet needs frames or every"),
+        ("animation = \"Walk\"\nevery = 0.5\ncolumns = 2", "columns needs sheet = true"),
+        ("animation = \"Walk\"\nevery = 0.5\nsheet = true\ncolumns = 0", "columns must be at least 1"),
+    ] {
+        std::fs::write(
+            &m,
+            format!("[[case]]\nname = \"x\"\nmodel = {:?}\ngolden = \"g/x.png\"\n{extra}\n", sample()),
+        )
+        .unwrap();
+        let (code, _, stderr) = rigpose_out(&["check", m.to_str().unwrap()]);
+        assert_eq!(code, 2, "{extra}: {stderr}");
+        assert!(stderr.contains(needle), "{needle:?} not in {stderr}");
+    }
+    // Known only when the clip is read: an unknown clip, or too many frames for it.
+    std::fs::write(
+        &m,
+        format!(
+            "[defaults]\nsize = [16, 16]\n\n[[case]]\nname = \"x\"\nmodel = {:?}\ngolden = \"g/x.png\"\nanimation = \"Run\"\nframes = [0.0]\n\n[[case]]\nname = \"y\"\nmodel = {:?}\ngolden = \"g/y.png\"\nanimation = \"Walk\"\nevery = 0.0001\n",
+            sample(),
+            sample()
+        ),
+    )
+    .unwrap();
+    let (code, stdout, _) = rigpose_out(&["check", m.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 2);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let messages: Vec<&str> = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["message"].as_str().unwrap())
+        .collect();
+    assert!(
+        messages[0].contains("unknown animation \"Run\""),
+        "{messages:?}"
+    );
+    assert!(
+        messages[1].contains("10001 frames: must be 1 to 1000"),
+        "{messages:?}"
+    );
 }

@@ -1,68 +1,206 @@
-//! An image case: render the case's pose, compare it with its golden PNG, bless or leave
+//! An image case: render the case's pose (or each frame of its clip), compare it with its
+//! golden PNG (each frame with its own, or all frames as one contact sheet), bless or leave
 //! evidence.
 
 use std::path::Path;
 use std::time::Instant;
 
-use super::manifest::{ignore_rects, mask_path, Case, CaseProblem, Manifest};
-use super::result::{CaseError, CaseResult, CaseStatus};
+use rayon::prelude::*;
+
+use super::manifest::{frame_golden, ignore_rects, mask_path, Case, CaseProblem, Manifest};
+use super::poses::{case_poses, load_model};
+use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
 use super::settings::settings;
 use crate::error_chain::ErrorChain;
+use crate::frames::frame_label;
+use crate::gltf_io::GltfFile;
+use crate::image::diff::Tolerance;
 use crate::image::golden::{self, Evidence, Outcome};
 use crate::image::io::Rgba;
 use crate::image::mask::Mask;
+use crate::image::sheet::{contact_sheet, SheetLayout};
 use crate::model::pose::Pose;
-use crate::pose_file::parse_pose;
-use crate::posing::PoseEdits;
 use crate::render::{render, RenderOptions};
 
 /// Runs one case: render, compare, and write ACTUAL/DIFF under `out` on failure; with `bless`
-/// write the golden when it is missing or differs. Never fails: a case that cannot run is an
-/// error case.
-pub fn run_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> CaseResult {
-    let start = Instant::now();
-    let golden = manifest.dir.join(&case.golden);
-    let mut result = CaseResult {
-        name: case.name.clone(),
-        status: CaseStatus::Error,
-        message: String::new(),
-        stats: None,
-        golden: golden.clone(),
-        actual: None,
-        diff: None,
-        warnings: Vec::new(),
-        time_ms: 0.0,
-    };
-    if let Err(e) = compare_case(manifest, case, &golden, out, bless, &mut result) {
-        result.status = CaseStatus::Error;
-        result.message = ErrorChain(&e).to_string();
-    }
-    result.time_ms = start.elapsed().as_secs_f64() * 1e3;
-    result
+/// write the golden when it is missing or differs. One result, or one a frame for a case that
+/// takes frames of a clip without `sheet`. Never fails: a case that cannot run gives one error
+/// result.
+pub fn run_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> Vec<CaseResult> {
+    run_image_case(manifest, case, out, bless)
 }
 
-fn compare_case(
-    manifest: &Manifest,
+/// Everything an image case needs before it renders.
+struct Prepared {
+    options: RenderOptions,
+    tolerance: Tolerance,
+    mask: Option<Mask>,
+    file: GltfFile,
+    poses: Vec<(Option<f32>, Pose)>,
+}
+
+fn prepare(manifest: &Manifest, case: &Case) -> Result<Prepared, CaseError> {
+    // Each frame is framed on its own (no `framing`): a frame's image depends on its pose
+    // alone, so a changed keyframe fails the frames it changes and no others.
+    let (options, tolerance) =
+        settings(&manifest.defaults, &case.settings).map_err(CaseError::Settings)?;
+    let mask = case_mask(manifest, case, options.width, options.height)?;
+    let file = load_model(manifest, case)?;
+    let poses = case_poses(manifest, case, &file)?;
+    Ok(Prepared {
+        options,
+        tolerance,
+        mask,
+        file,
+        poses,
+    })
+}
+
+fn run_image_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> Vec<CaseResult> {
+    let start = Instant::now();
+    let golden = manifest.dir.join(&case.golden);
+    let p = match prepare(manifest, case) {
+        Ok(p) => p,
+        Err(e) => {
+            let mut r = CaseResult::new(&case.name, case.name.clone(), None, golden);
+            r.message = ErrorChain(&e).to_string();
+            r.time_ms = start.elapsed().as_secs_f64() * 1e3;
+            return vec![r];
+        }
+    };
+    let safe = sanitize(&case.name);
+    if case.is_sheet() {
+        let mut r = CaseResult::new(&case.name, case.name.clone(), None, golden.clone());
+        r.tolerance = Some(CaseTolerance::image(&p.tolerance));
+        let evidence = Evidence {
+            actual: out.join(format!("{safe}.actual.png")),
+            diff: out.join(format!("{safe}.diff.png")),
+        };
+        if let Err(e) = compare_sheet(case, &p, &golden, &evidence, bless, &mut r) {
+            r.status = CaseStatus::Error;
+            r.message = ErrorChain(&e).to_string();
+        }
+        r.time_ms = start.elapsed().as_secs_f64() * 1e3;
+        return vec![r];
+    }
+    let shared_ms = start.elapsed().as_secs_f64() * 1e3 / p.poses.len() as f64;
+    p.poses
+        .par_iter()
+        .map(|(time, pose)| {
+            let start = Instant::now();
+            let (name, golden, stem) = match time {
+                None => (case.name.clone(), golden.clone(), safe.clone()),
+                Some(t) => (
+                    format!("{}@{}", case.name, frame_label(*t)),
+                    frame_golden(&golden, *t),
+                    format!("{safe}@{}", frame_label(*t)),
+                ),
+            };
+            let mut r = CaseResult::new(&case.name, name, *time, golden.clone());
+            r.tolerance = Some(CaseTolerance::image(&p.tolerance));
+            let evidence = Evidence {
+                actual: out.join(format!("{stem}.actual.png")),
+                diff: out.join(format!("{stem}.diff.png")),
+            };
+            let compared = render_pose(&p, pose, &mut r.warnings).and_then(|actual| {
+                let mask = p.mask.as_ref();
+                compare_golden(
+                    &actual,
+                    &golden,
+                    &p.tolerance,
+                    mask,
+                    bless,
+                    &evidence,
+                    &mut r,
+                )
+            });
+            if let Err(e) = compared {
+                r.status = CaseStatus::Error;
+                r.message = ErrorChain(&e).to_string();
+            }
+            r.time_ms = shared_ms + start.elapsed().as_secs_f64() * 1e3;
+            r
+        })
+        .collect()
+}
+
+/// Renders one pose of a prepared case.
+fn render_pose(p: &Prepared, pose: &Pose, warnings: &mut Vec<String>) -> Result<Rgba, CaseError> {
+    let rendered = render(&p.file.rig, pose, &p.options).map_err(|source| CaseError::Render {
+        model: p.file.path.clone(),
+        source,
+    })?;
+    warnings.extend(
+        rendered
+            .warnings
+            .iter()
+            .map(|w| format!("{}: {w}", p.file.path.display())),
+    );
+    Ok(Rgba::from_pixmap(&rendered.pixmap))
+}
+
+/// Renders every frame, lays them out in a contact sheet and compares it with the golden.
+fn compare_sheet(
     case: &Case,
+    p: &Prepared,
     golden: &Path,
-    out: &Path,
+    evidence: &Evidence,
     bless: bool,
     result: &mut CaseResult,
 ) -> Result<(), CaseError> {
-    let (options, tolerance) =
-        settings(&manifest.defaults, &case.settings).map_err(CaseError::Settings)?;
-    let actual = render_case(manifest, case, &options, &mut result.warnings)?;
-    let safe = sanitize(&case.name);
-    let evidence = Evidence {
-        actual: out.join(format!("{safe}.actual.png")),
-        diff: out.join(format!("{safe}.diff.png")),
-    };
-    let mask = case_mask(manifest, case, options.width, options.height)?;
-    let outcome = golden::compare(&actual, golden, &tolerance, mask.as_ref(), bless, &evidence)
-        .map_err(|source| CaseError::Golden {
-            golden: golden.to_path_buf(),
-            source,
+    let rendered: Vec<(Result<Rgba, CaseError>, Vec<String>)> = p
+        .poses
+        .par_iter()
+        .map(|(_, pose)| {
+            let mut warnings = Vec::new();
+            (render_pose(p, pose, &mut warnings), warnings)
+        })
+        .collect();
+    let mut frames = Vec::with_capacity(rendered.len());
+    for (frame, warnings) in rendered {
+        frames.push(frame?);
+        for w in warnings {
+            if !result.warnings.contains(&w) {
+                result.warnings.push(w);
+            }
+        }
+    }
+    let layout = SheetLayout::for_frames(frames.len(), case.columns);
+    let bg = p.options.background.to_color_u8();
+    let sheet = contact_sheet(
+        &frames,
+        layout,
+        [bg.red(), bg.green(), bg.blue(), bg.alpha()],
+    )
+    .ok_or(CaseError::Sheet {
+        frames: frames.len(),
+        columns: layout.columns,
+    })?;
+    let tiled = p
+        .mask
+        .as_ref()
+        .map(|m| m.tiled(layout.columns, layout.rows));
+    let mask = tiled.as_ref();
+    compare_golden(&sheet, golden, &p.tolerance, mask, bless, evidence, result)
+}
+
+fn compare_golden(
+    actual: &Rgba,
+    golden: &Path,
+    tolerance: &Tolerance,
+    mask: Option<&Mask>,
+    bless: bool,
+    evidence: &Evidence,
+    result: &mut CaseResult,
+) -> Result<(), CaseError> {
+    let outcome =
+        golden::compare(actual, golden, tolerance, mask, bless, evidence).map_err(|source| {
+            CaseError::Golden {
+                golden: golden.to_path_buf(),
+                source,
+            }
         })?;
+    let evidence = evidence.clone();
     let (status, message) = match outcome {
         Outcome::Pass(stats) => {
             result.stats = Some(stats);
@@ -79,7 +217,7 @@ fn compare_case(
             format!("golden written ({})", why.describe()),
         ),
         Outcome::Missing => {
-            result.actual = Some(evidence.actual);
+            result.actual = Some(evidence.actual.clone());
             (
                 CaseStatus::Missing,
                 format!(
@@ -92,7 +230,7 @@ fn compare_case(
             golden: (gw, gh),
             actual: (aw, ah),
         } => {
-            result.actual = Some(evidence.actual);
+            result.actual = Some(evidence.actual.clone());
             (
                 CaseStatus::Fail,
                 format!("size differs: golden {gw}x{gh}, render {aw}x{ah}"),
@@ -100,8 +238,8 @@ fn compare_case(
         }
         Outcome::Differs(stats) => {
             result.stats = Some(stats);
-            result.actual = Some(evidence.actual);
-            result.diff = Some(evidence.diff);
+            result.actual = Some(evidence.actual.clone());
+            result.diff = Some(evidence.diff.clone());
             (
                 CaseStatus::Fail,
                 format!(
@@ -163,44 +301,4 @@ fn sanitize(name: &str) -> String {
             }
         })
         .collect()
-}
-
-fn render_case(
-    manifest: &Manifest,
-    case: &Case,
-    options: &RenderOptions,
-    warnings: &mut Vec<String>,
-) -> Result<Rgba, CaseError> {
-    let model = manifest.dir.join(&case.model);
-    let file = crate::gltf_io::load(&model).map_err(CaseError::Model)?;
-    let pose = match &case.pose {
-        None => Pose::rest(&file.rig.skeleton),
-        Some(p) => {
-            let path = manifest.dir.join(p);
-            let name = path.display().to_string();
-            let text = std::fs::read_to_string(&path).map_err(|source| CaseError::PoseRead {
-                path: path.clone(),
-                source,
-            })?;
-            let edits = PoseEdits::from(parse_pose(&name, &text).map_err(CaseError::PoseFile)?);
-            edits
-                .apply_with_ik(&file.rig)
-                .map_err(|source| CaseError::Posing {
-                    model: model.clone(),
-                    source: Box::new(source),
-                })?
-                .0
-        }
-    };
-    let rendered = render(&file.rig, &pose, options).map_err(|source| CaseError::Render {
-        model: model.clone(),
-        source,
-    })?;
-    warnings.extend(
-        rendered
-            .warnings
-            .iter()
-            .map(|w| format!("{}: {w}", model.display())),
-    );
-    Ok(Rgba::from_pixmap(&rendered.pixmap))
 }

@@ -63,17 +63,11 @@ mod tests {
 
     #[test]
     fn junit_escapes_and_counts() {
-        let r = CaseResult {
-            name: "a<b".into(),
-            status: CaseStatus::Fail,
-            message: "3 pixels \"differ\"".into(),
-            stats: None,
-            golden: "g.png".into(),
-            actual: Some("out/a.actual.png".into()),
-            diff: None,
-            warnings: Vec::new(),
-            time_ms: 12.0,
-        };
+        let mut r = CaseResult::new("a<b", "a<b".into(), None, "g.png".into());
+        r.status = CaseStatus::Fail;
+        r.message = "3 pixels \"differ\"".into();
+        r.actual = Some("out/a.actual.png".into());
+        r.time_ms = 12.0;
         let x = junit_report(&[r], 0.5);
         for part in [
             "name=\"a&lt;b\"",

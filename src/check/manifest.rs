@@ -9,8 +9,10 @@ use serde::Deserialize;
 
 use super::locate::Locator;
 use super::settings::{settings, CaseSettings, SettingsError};
+use crate::frames::{check_distinct, FrameError, FrameTimes};
 use crate::image::io::{ImageError, Rgba};
 use crate::image::mask::{MaskError, Rect};
+use crate::pose_file::NameOrIndex;
 
 /// One case as written.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
@@ -22,8 +24,19 @@ pub struct Case {
     pub model: PathBuf,
     /// Pose file path (default: the rest pose).
     pub pose: Option<PathBuf>,
-    /// Golden PNG path.
+    /// Golden PNG path. For frames of a clip (without `sheet`) each frame's golden is this
+    /// path with `@TIME` before the extension (`walk@0.500.png`).
     pub golden: PathBuf,
+    /// The clip to take frames of (name or index); needs `frames` or `every`.
+    pub animation: Option<NameOrIndex>,
+    /// The times of the frames, in seconds (each finite, ≥ 0, distinct to the millisecond).
+    pub frames: Option<Vec<f64>>,
+    /// A frame every this many seconds, from 0 to the clip's end (finite, > 0).
+    pub every: Option<f64>,
+    /// Compare the frames as one contact sheet against one golden (default false).
+    pub sheet: Option<bool>,
+    /// Cells per row of the contact sheet (≥ 1; default the smallest square grid).
+    pub columns: Option<u32>,
     /// Rectangles `[x, y, width, height]` (pixels of the case's size) left out of the
     /// comparison.
     #[serde(default)]
@@ -163,6 +176,18 @@ pub enum CaseProblem {
     /// A mask image that cannot be read.
     #[error("mask")]
     MaskRead(#[source] ImageError),
+    /// `frames` or `every` without `animation`, or `animation` without either.
+    #[error("{0}")]
+    Frames(&'static str),
+    /// Frame times that cannot be used.
+    #[error("{key}")]
+    FrameTimes {
+        /// `frames` or `every`.
+        key: &'static str,
+        /// Why.
+        #[source]
+        problem: FrameError,
+    },
     /// A mask image of another size than the case's images.
     #[error("mask {}", mask.display())]
     MaskSize {
@@ -246,12 +271,112 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
     Ok(manifest)
 }
 
+impl Case {
+    /// The frames the case takes of its clip, or `None` for a single pose.
+    pub fn frame_times(&self) -> Option<FrameTimes> {
+        match (&self.frames, self.every) {
+            (Some(t), _) => Some(FrameTimes::List(t.iter().map(|&x| x as f32).collect())),
+            (None, Some(step)) => Some(FrameTimes::Every(step as f32)),
+            (None, None) => None,
+        }
+    }
+
+    /// Whether the case's frames are compared as one contact sheet.
+    pub fn is_sheet(&self) -> bool {
+        self.sheet.unwrap_or(false)
+    }
+}
+
+/// The golden of the frame at `time` of a case whose golden is `golden`: `walk.png` →
+/// `walk@0.500.png`.
+pub fn frame_golden(golden: &Path, time: f32) -> PathBuf {
+    let stem = golden
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let label = crate::frames::frame_label(time);
+    let name = match golden.extension() {
+        Some(ext) => format!("{stem}@{label}.{}", ext.to_string_lossy()),
+        None => format!("{stem}@{label}"),
+    };
+    golden.with_file_name(name)
+}
+
+/// The checks of `animation`, `frames`, `every`, `sheet` and `columns`.
+fn check_frames(c: &Case) -> Result<(), (&'static str, CaseProblem)> {
+    let frames = c.frames.is_some() || c.every.is_some();
+    match (&c.animation, frames) {
+        (Some(_), false) => {
+            return Err((
+                "animation",
+                CaseProblem::Frames("animation needs frames = [t, …] or every = seconds"),
+            ))
+        }
+        (None, true) => {
+            let key = if c.frames.is_some() {
+                "frames"
+            } else {
+                "every"
+            };
+            return Err((key, CaseProblem::Frames("frames and every need animation")));
+        }
+        _ => {}
+    }
+    if c.frames.is_some() && c.every.is_some() {
+        return Err((
+            "every",
+            CaseProblem::Frames("frames and every cannot both be given"),
+        ));
+    }
+    if let Some(times) = &c.frames {
+        // The times are checked as the clip will take them (f32 seconds).
+        let listed = FrameTimes::List(times.iter().map(|&x| x as f32).collect());
+        let bad = |problem| {
+            (
+                "frames",
+                CaseProblem::FrameTimes {
+                    key: "frames",
+                    problem,
+                },
+            )
+        };
+        let times = listed.resolve(0.0).map_err(bad)?;
+        if !c.is_sheet() {
+            check_distinct(&times).map_err(bad)?;
+        }
+    }
+    if let Some(step) = c.every {
+        if !(step.is_finite() && step > 0.0) {
+            let problem = FrameError::Step(step as f32);
+            return Err((
+                "every",
+                CaseProblem::FrameTimes {
+                    key: "every",
+                    problem,
+                },
+            ));
+        }
+        // How many frames that makes depends on the clip's length: checked when the case runs.
+    }
+    if c.sheet.is_some() && !frames {
+        return Err(("sheet", CaseProblem::Frames("sheet needs frames or every")));
+    }
+    if c.columns.is_some() && !c.is_sheet() {
+        return Err(("columns", CaseProblem::Frames("columns needs sheet = true")));
+    }
+    if c.columns == Some(0) {
+        return Err(("columns", CaseProblem::Frames("columns must be at least 1")));
+    }
+    Ok(())
+}
+
 /// The checks of a case's own keys; an error gives the key it is about.
 fn check_case(
     dir: &Path,
     c: &Case,
     (width, height): (u32, u32),
 ) -> Result<(), (&'static str, CaseProblem)> {
+    check_frames(c)?;
     ignore_rects(c, width, height).map_err(|p| ("ignore", p))?;
     if let Some(file) = mask_path(dir, c).map_err(|p| ("mask", p))? {
         let (w, h) = Rgba::dimensions(&file).map_err(|e| ("mask", CaseProblem::MaskRead(e)))?;

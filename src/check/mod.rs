@@ -27,12 +27,13 @@ mod junit;
 mod locate;
 mod manifest;
 mod partition;
+mod poses;
 mod result;
 mod settings;
 
 pub use image_case::run_case;
 pub use junit::junit_report;
-pub use manifest::{load_manifest, Case, CaseProblem, Manifest, ManifestError};
+pub use manifest::{frame_golden, load_manifest, Case, CaseProblem, Manifest, ManifestError};
 pub use partition::{select_cases, Partition, PartitionError};
-pub use result::{CaseError, CaseResult, CaseStatus};
+pub use result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
 pub use settings::{CaseSettings, SettingsError};

@@ -4,8 +4,9 @@ use std::path::PathBuf;
 
 use super::manifest::CaseProblem;
 use super::settings::SettingsError;
+use crate::frames::FrameError;
 use crate::gltf_io::GltfError;
-use crate::image::diff::DiffStats;
+use crate::image::diff::{DiffStats, Tolerance};
 use crate::image::golden::GoldenError;
 use crate::pose_file::PoseFileError;
 use crate::posing::PosingError;
@@ -27,17 +28,23 @@ pub enum CaseStatus {
     Error,
 }
 
-/// The result of one case.
+/// The result of one case, or of one frame of a case that takes frames of a clip.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct CaseResult {
-    /// Case name.
+    /// The result's name: the case's name, or `NAME@0.500` for the frame at 0.5 s.
     pub name: String,
+    /// The manifest case it belongs to (what `--case` selects).
+    pub case: String,
+    /// The frame's time in seconds, for a frame of a clip.
+    pub frame: Option<f32>,
     /// Outcome.
     pub status: CaseStatus,
     /// A sentence about it.
     pub message: String,
     /// Comparison statistics, when a comparison ran.
     pub stats: Option<DiffStats>,
+    /// What the comparison allowed, when settings could be read.
+    pub tolerance: Option<CaseTolerance>,
     /// The golden's path.
     pub golden: PathBuf,
     /// Where the render was written (failures only).
@@ -48,6 +55,92 @@ pub struct CaseResult {
     pub warnings: Vec<String>,
     /// Wall time in milliseconds.
     pub time_ms: f64,
+}
+
+impl CaseResult {
+    /// An error result (until the run says otherwise) of the case `case` named `name`.
+    pub(super) fn new(case: &str, name: String, frame: Option<f32>, golden: PathBuf) -> CaseResult {
+        CaseResult {
+            name,
+            case: case.to_string(),
+            frame,
+            status: CaseStatus::Error,
+            message: String::new(),
+            stats: None,
+            tolerance: None,
+            golden,
+            actual: None,
+            diff: None,
+            warnings: Vec::new(),
+            time_ms: 0.0,
+        }
+    }
+
+    /// The files a failing result left to look at (its render and diff image), in that order.
+    pub fn evidence(&self) -> Vec<&PathBuf> {
+        [self.actual.as_ref(), self.diff.as_ref()]
+            .into_iter()
+            .flatten()
+            .collect()
+    }
+}
+
+/// What a comparison allowed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum CaseTolerance {
+    /// An image comparison.
+    Image {
+        /// The perceptual threshold.
+        threshold: f64,
+        /// Whether anti-aliased pixels count.
+        include_aa: bool,
+        /// A pixel counts only when a channel differs by more than this.
+        max_channel_delta: u8,
+        /// Most differing pixels.
+        max_diff_pixels: u64,
+        /// Most differing pixels in percent.
+        max_diff_percent: Option<f64>,
+    },
+}
+
+impl CaseTolerance {
+    /// The tolerance of an image comparison.
+    pub(super) fn image(t: &Tolerance) -> CaseTolerance {
+        CaseTolerance::Image {
+            threshold: t.options.threshold,
+            include_aa: t.options.include_aa,
+            max_channel_delta: t.options.max_channel_delta,
+            max_diff_pixels: t.max_diff_pixels,
+            max_diff_percent: t.max_diff_percent,
+        }
+    }
+
+    /// The tolerance in words, for people.
+    pub fn describe(&self) -> String {
+        match self {
+            CaseTolerance::Image {
+                threshold,
+                include_aa,
+                max_channel_delta,
+                max_diff_pixels,
+                max_diff_percent,
+            } => {
+                let mut s = format!("at most {max_diff_pixels} pixels");
+                if let Some(p) = max_diff_percent {
+                    s += &format!(" or {p}%");
+                }
+                s += &format!(" beyond threshold {threshold}");
+                if *max_channel_delta > 0 {
+                    s += &format!(" and a channel delta of {max_channel_delta}");
+                }
+                if *include_aa {
+                    s += ", anti-aliasing counted";
+                }
+                s
+            }
+        }
+    }
 }
 
 /// Why a case could not run.
@@ -79,6 +172,23 @@ pub enum CaseError {
         /// Why.
         #[source]
         source: Box<PosingError>,
+    },
+    /// The case's frames cannot be taken.
+    #[error("{}: frames", model.display())]
+    Frames {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: FrameError,
+    },
+    /// The contact sheet would be too large.
+    #[error("a contact sheet of {frames} frames in {columns} columns would be more than {} pixels a side", crate::image::sheet::MAX_SHEET_SIDE)]
+    Sheet {
+        /// Frames.
+        frames: usize,
+        /// Columns.
+        columns: u32,
     },
     /// The render failed.
     #[error("{}: cannot render", model.display())]

@@ -68,7 +68,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         None
     };
     let start = Instant::now();
-    let results: Vec<CaseResult> = pool.install(|| {
+    let per_case: Vec<Vec<CaseResult>> = pool.install(|| {
         cases
             .par_iter()
             .map(|case| {
@@ -81,6 +81,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             })
             .collect()
     });
+    let results: Vec<CaseResult> = per_case.into_iter().flatten().collect();
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }

@@ -13,8 +13,8 @@ use super::frames::{check_animation_needs_time, frame_poses, FrameArgs};
 use super::{warn, CliError};
 use rigpose::{
     contact_sheet, encode_apng, encode_gif, frame_delays_ms, load_with, render, render_poses,
-    CameraSpec, ErrorChain, FrameTimes, IkOutcome, Marker, MarkerKind, OutputSet, Projection,
-    RenderOptions, Rgba, SheetLayout, View,
+    CameraSpec, ErrorChain, FrameTimes, Framing, IkOutcome, Marker, MarkerKind, OutputSet,
+    Projection, RenderOptions, Rgba, SheetLayout, View,
 };
 
 /// Options of every command that renders previews.
@@ -156,6 +156,15 @@ pub fn ik_markers(outcome: &IkOutcome) -> Vec<Marker> {
     markers
 }
 
+/// How `render --frames` frames the clip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FramingArg {
+    /// One camera for the whole clip.
+    Clip,
+    /// Each frame framed on its own.
+    Frame,
+}
+
 /// Arguments of `rigpose render`.
 #[derive(Debug, ClapArgs)]
 // The pose options' --animation requires --time; with --frames or --times it does not.
@@ -185,6 +194,15 @@ pub struct Args {
     /// Write the frames as a looping animated PNG (lossless).
     #[arg(long, requires = "frame_choice")]
     pub apng: bool,
+    /// Frame the clip with one camera (clip), or each frame on its own as `check` does (frame).
+    #[arg(
+        long,
+        value_enum,
+        value_name = "HOW",
+        default_value = "clip",
+        requires = "frame_choice"
+    )]
+    pub framing: FramingArg,
     #[command(flatten)]
     pub render: RenderArgs,
     /// Print nothing but errors and warnings.
@@ -282,8 +300,12 @@ fn run_frames(args: &Args, spec: &FrameTimes) -> Result<ExitCode, CliError> {
     }
     let model = args.model.display();
     let (times, poses) = frame_poses(&file, &args.edits, &args.frames, spec)?;
+    let framing = match args.framing {
+        FramingArg::Clip => Framing::Clip,
+        FramingArg::Frame => Framing::Frame,
+    };
     let rendered =
-        render_poses(&file.rig, &poses, &options).map_err(|e| format!("{model}: {e}"))?;
+        render_poses(&file.rig, &poses, &options, framing).map_err(|e| format!("{model}: {e}"))?;
     // Each distinct warning once (every frame draws around the same texture).
     let mut warned = std::collections::BTreeSet::new();
     for w in rendered.iter().flat_map(|r| &r.warnings) {

@@ -4,6 +4,9 @@
 
 use super::io::Rgba;
 
+/// The largest side of a contact sheet, in pixels.
+pub const MAX_SHEET_SIDE: u32 = 16384;
+
 /// The grid of a contact sheet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SheetLayout {
@@ -30,8 +33,8 @@ impl SheetLayout {
 }
 
 /// A sheet of `frames` (all of the first frame's size) in `layout`, empty cells filled with
-/// `background`. `None` when there are no frames, the frames differ in size, or the sheet would
-/// not fit a `u32` side.
+/// `background`. `None` when there are no frames, the frames differ in size, or a side of the
+/// sheet would be more than [`MAX_SHEET_SIDE`].
 pub fn contact_sheet(frames: &[Rgba], layout: SheetLayout, background: [u8; 4]) -> Option<Rgba> {
     let first = frames.first()?;
     let (fw, fh) = (first.width, first.height);
@@ -43,6 +46,9 @@ pub fn contact_sheet(frames: &[Rgba], layout: SheetLayout, background: [u8; 4]) 
     }
     let width = fw.checked_mul(layout.columns)?;
     let height = fh.checked_mul(layout.rows)?;
+    if width > MAX_SHEET_SIDE || height > MAX_SHEET_SIDE {
+        return None;
+    }
     let mut sheet = Rgba::solid(width, height, background);
     let row_bytes = fw as usize * 4;
     for (k, frame) in frames.iter().enumerate() {
