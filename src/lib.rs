@@ -118,9 +118,10 @@ pub use render::{
 
 // Golden-image regression testing.
 pub use check::{
-    frame_golden, junit_report, load_manifest, run_case, select_cases, Case, CaseError,
-    CaseProblem, CaseResult, CaseSettings, CaseStatus, CaseTolerance, Manifest, ManifestError,
-    Partition, PartitionError, SettingsError,
+    attachment_path, case_goldens, frame_golden, junit_report, load_manifest, run_case,
+    select_cases, unused_goldens, Case, CaseError, CaseProblem, CaseResult, CaseSettings,
+    CaseStatus, CaseTolerance, Manifest, ManifestError, Partition, PartitionError, SettingsError,
+    UnusedError,
 };
 pub use image::animated::{encode_apng, encode_gif, frame_delays_ms, AnimatedError};
 pub use image::diff::{

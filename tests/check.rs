@@ -529,3 +529,157 @@ fn a_case_mask_hides_exactly_its_region_and_bad_masks_are_refused_with_their_pla
         );
     }
 }
+
+/// `[[ATTACHMENT|path]]` lines of a JUnit report, in order.
+fn attachments(xml: &str) -> Vec<String> {
+    xml.lines()
+        .filter_map(|l| l.strip_prefix("[[ATTACHMENT|")?.strip_suffix("]]"))
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn junit_attachments_and_json_name_the_evidence_files_that_exist() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), &[("front", "front"), ("side", "left")]);
+    let out = dir.path().join("out");
+    let reports = dir.path().join("reports");
+    std::fs::create_dir_all(&reports).unwrap();
+    let junit = reports.join("junit.xml");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        rigpose(&args)
+    };
+    assert_eq!(run(&["--bless"]).0, 0);
+    let golden = dir.path().join("golden/front.png");
+    let mut g = Rgba::read(&golden).unwrap();
+    g.pixels[..400].fill(0);
+    g.write_png(&golden).unwrap();
+    // Absolute by default.
+    let (code, stdout, _) = run(&["--junit", junit.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 1);
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    let files = attachments(&xml);
+    assert_eq!(files.len(), 2, "{xml}");
+    assert!(files[0].ends_with("front.actual.png") && files[1].ends_with("front.diff.png"));
+    for f in &files {
+        assert!(Path::new(f).is_absolute() && Path::new(f).exists(), "{f}");
+    }
+    assert_eq!(
+        xml.matches("<system-out>").count(),
+        1,
+        "only the failing case: {xml}"
+    );
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let front = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "front")
+        .unwrap();
+    assert_eq!(front["attachments"], serde_json::json!(files));
+    // Relative to a folder: the report's own folder here, so they resolve from the JUnit file.
+    let (code, stdout, _) = run(&[
+        "--junit",
+        junit.to_str().unwrap(),
+        "--json",
+        "--attachments-relative-to",
+        reports.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    let files = attachments(&std::fs::read_to_string(&junit).unwrap());
+    assert_eq!(files[0], "../out/front.actual.png");
+    for f in &files {
+        assert!(reports.join(f).exists(), "{f}");
+    }
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let front = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "front")
+        .unwrap();
+    assert_eq!(front["attachments"], serde_json::json!(files));
+    // --case runs exactly the named case.
+    let (code, stdout, _) = run(&["--case", "side", "--json"]);
+    assert_eq!(code, 0, "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["cases"].as_array().unwrap().len(), 1);
+    let (code, _, stderr) = run(&["--case", "sid"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("--case sid: ") && stderr.contains("has no case of that name"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn check_unused_finds_a_planted_golden_and_nothing_a_case_uses() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(sample(), dir.path().join("walk.glb")).unwrap();
+    std::fs::create_dir_all(dir.path().join("poses")).unwrap();
+    std::fs::write(dir.path().join("poses/p.json"), "{\"version\": 1}").unwrap();
+    let m = dir.path().join("check.toml");
+    std::fs::write(
+        &m,
+        "[defaults]\nsize = [32, 32]\nssaa = 1\n\n\
+         [[case]]\nname = \"rest\"\nmodel = \"walk.glb\"\npose = \"poses/p.json\"\ngolden = \"golden/rest.png\"\n\n\
+         [[case]]\nname = \"walk\"\nmodel = \"walk.glb\"\nanimation = \"Walk\"\nevery = 0.5\ngolden = \"golden/clips/walk.png\"\n",
+    )
+    .unwrap();
+    let out = dir.path().join("golden/out");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        rigpose(&args)
+    };
+    assert_eq!(run(&["--bless"]).0, 0);
+    // Evidence in --out (inside the golden folder here) is never listed.
+    std::fs::create_dir_all(&out).unwrap();
+    Rgba::solid(2, 2, [0; 4])
+        .write_png(&out.join("x.actual.png"))
+        .unwrap();
+    let (code, stdout, _) = run(&["--unused"]);
+    assert_eq!((code, stdout.trim()), (0, "0 unused golden(s)"), "{stdout}");
+    // Planted: an old golden, a frame the clip no longer has, a stale joint golden.
+    for planted in [
+        "golden/old.png",
+        "golden/clips/walk@1.500.png",
+        "golden/clips/deep/x.joints.json",
+    ] {
+        let p = dir.path().join(planted);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(&p, b"x").unwrap();
+    }
+    std::fs::write(dir.path().join("golden/notes.txt"), b"not a golden").unwrap();
+    let (code, stdout, _) = run(&["--unused", "--json"]);
+    assert_eq!(code, 1, "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let listed: Vec<String> = v["unused"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            Path::new(p.as_str().unwrap())
+                .strip_prefix(dir.path())
+                .unwrap()
+                .display()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(
+        listed,
+        [
+            "golden/clips/deep/x.joints.json",
+            "golden/clips/walk@1.500.png",
+            "golden/old.png"
+        ]
+    );
+    let (code, stdout, _) = run(&["--unused"]);
+    assert_eq!(code, 1);
+    assert!(
+        stdout.contains("unused ") && stdout.ends_with("3 unused golden(s)\n"),
+        "{stdout}"
+    );
+}

@@ -30,10 +30,12 @@ mod partition;
 mod poses;
 mod result;
 mod settings;
+mod unused;
 
 pub use image_case::run_case;
-pub use junit::junit_report;
+pub use junit::{attachment_path, junit_report};
 pub use manifest::{frame_golden, load_manifest, Case, CaseProblem, Manifest, ManifestError};
 pub use partition::{select_cases, Partition, PartitionError};
 pub use result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
 pub use settings::{CaseSettings, SettingsError};
+pub use unused::{case_goldens, unused_goldens, UnusedError};

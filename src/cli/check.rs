@@ -10,7 +10,8 @@ use rayon::prelude::*;
 
 use super::CliError;
 use rigpose::{
-    junit_report, load_manifest, run_case, select_cases, CaseResult, CaseStatus, Partition,
+    attachment_path, junit_report, load_manifest, run_case, select_cases, unused_goldens,
+    CaseResult, CaseStatus, Manifest, Partition,
 };
 
 /// Arguments of `rigpose check`.
@@ -36,15 +37,41 @@ pub struct Args {
     /// Write a JUnit XML report.
     #[arg(long, value_name = "FILE")]
     pub junit: Option<PathBuf>,
+    /// Attachment paths in the JUnit report (and `attachments` in --json) relative to this
+    /// folder (GitLab: "$CI_PROJECT_DIR") instead of absolute (Jenkins).
+    #[arg(long, value_name = "DIR")]
+    pub attachments_relative_to: Option<PathBuf>,
     /// Print the results as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Run only the case with exactly this name (repeatable).
+    #[arg(long = "case", value_name = "NAME")]
+    pub cases: Vec<String>,
+    /// Run no case: list the goldens under the manifest's golden folders that no case uses;
+    /// exit 1 if there are any.
+    #[arg(long, conflicts_with_all = ["bless", "junit"])]
+    pub unused: bool,
 }
 
 /// Runs `rigpose check`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let manifest = load_manifest(&args.manifest)?;
-    let cases = select_cases(&manifest.cases, args.filter.as_deref(), args.partition);
+    if args.unused {
+        return unused(&args, &manifest);
+    }
+    for name in &args.cases {
+        if !manifest.cases.iter().any(|c| &c.name == name) {
+            return Err(format!(
+                "--case {name}: {} has no case of that name",
+                args.manifest.display()
+            )
+            .into());
+        }
+    }
+    let mut cases = select_cases(&manifest.cases, args.filter.as_deref(), args.partition);
+    if !args.cases.is_empty() {
+        cases.retain(|c| args.cases.contains(&c.name));
+    }
     if let (Some(filter), true) = (&args.filter, cases.is_empty()) {
         if select_cases(&manifest.cases, Some(filter), None).is_empty() {
             return Err(format!(
@@ -89,8 +116,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         super::warn(w);
     }
     let seconds = start.elapsed().as_secs_f64();
+    let base = args.attachments_relative_to.as_deref();
     if let Some(path) = &args.junit {
-        rigpose::write_atomically(path, junit_report(&results, seconds).as_bytes())
+        rigpose::write_atomically(path, junit_report(&results, seconds, base).as_bytes())
             .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
     }
     let count = |s: CaseStatus| results.iter().filter(|r| r.status == s).count();
@@ -102,8 +130,21 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         count(CaseStatus::Error),
     );
     if args.json {
+        let cases: Vec<serde_json::Value> = results
+            .iter()
+            .map(|r| {
+                let mut v = serde_json::to_value(r).unwrap_or_default();
+                let files: Vec<String> = r
+                    .evidence()
+                    .iter()
+                    .map(|p| attachment_path(p, base).display().to_string())
+                    .collect();
+                v["attachments"] = files.into();
+                v
+            })
+            .collect();
         let v = serde_json::json!({
-            "cases": results, "passed": passed, "failed": failed, "missing": missing,
+            "cases": cases, "passed": passed, "failed": failed, "missing": missing,
             "blessed": blessed, "errors": errors, "seconds": seconds,
         });
         outln!("{}", serde_json::to_string_pretty(&v)?);
@@ -151,4 +192,36 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     } else {
         0
     }))
+}
+
+/// `check --unused`: the goldens no case uses, one a line (or as JSON); exit 1 if any.
+fn unused(args: &Args, manifest: &Manifest) -> Result<ExitCode, CliError> {
+    let found = unused_goldens(manifest, Some(&args.out)).map_err(|e| {
+        CliError::from(format!(
+            "{}: {}",
+            args.manifest.display(),
+            rigpose::ErrorChain(&e)
+        ))
+    })?;
+    // Paths as the user wrote the manifest's: under its folder as given, else absolute.
+    let dir = manifest
+        .dir
+        .canonicalize()
+        .unwrap_or_else(|_| manifest.dir.clone());
+    let shown: Vec<String> = found
+        .iter()
+        .map(|p| match p.strip_prefix(&dir) {
+            Ok(rel) => manifest.dir.join(rel).display().to_string(),
+            Err(_) => p.display().to_string(),
+        })
+        .collect();
+    if args.json {
+        outln!("{}", serde_json::json!({ "unused": shown }));
+    } else {
+        for p in &shown {
+            outln!("unused {p}");
+        }
+        outln!("{} unused golden(s)", shown.len());
+    }
+    Ok(ExitCode::from(u8::from(!shown.is_empty())))
 }
