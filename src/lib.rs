@@ -118,10 +118,10 @@ pub use render::{
 
 // Golden-image regression testing.
 pub use check::{
-    attachment_path, case_goldens, frame_golden, junit_report, load_manifest, run_case,
-    select_cases, unused_goldens, Case, CaseError, CaseProblem, CaseResult, CaseSettings,
-    CaseStatus, CaseTolerance, Manifest, ManifestError, Partition, PartitionError, SettingsError,
-    UnusedError,
+    attachment_path, case_goldens, frame_golden, html_report, junit_report, load_manifest,
+    rebless_command, run_case, select_cases, shell_word, unused_goldens, Case, CaseError,
+    CaseProblem, CaseResult, CaseSettings, CaseStatus, CaseTolerance, Manifest, ManifestError,
+    Partition, PartitionError, ReportContext, SettingsError, UnusedError, INLINE_BUDGET,
 };
 pub use image::animated::{encode_apng, encode_gif, frame_delays_ms, AnimatedError};
 pub use image::diff::{

@@ -683,3 +683,85 @@ fn check_unused_finds_a_planted_golden_and_nothing_a_case_uses() {
         "{stdout}"
     );
 }
+
+#[test]
+fn the_html_report_lists_failures_first_with_their_images_figures_and_bless_command() {
+    use base64::Engine as _;
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), &[("a-pass", "front"), ("b-fail", "left")]);
+    let out = dir.path().join("out");
+    let report = dir.path().join("report.html");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        rigpose(&args)
+    };
+    assert_eq!(run(&["--bless"]).0, 0);
+    // b-fail's golden becomes a-pass's: every image of b-fail differs.
+    std::fs::copy(
+        dir.path().join("golden/a-pass.png"),
+        dir.path().join("golden/b-fail.png"),
+    )
+    .unwrap();
+    let (code, _, stderr) = run(&["--report", report.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    // Nothing is fetched: no http(s) URL, no external script or style.
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "the page fetches nothing"
+    );
+    let fail = html.find("id=\"case-b-fail\"").expect("the failing case");
+    let pass = html.find("id=\"case-a-pass\"").expect("the passing case");
+    assert!(fail < pass, "failures first");
+    let section = &html[fail..pass];
+    for needle in [
+        "pixels differing",
+        "percent",
+        "max delta",
+        "anti-aliased pixels",
+        "tolerance</th><td>at most 0 pixels beyond threshold 0.1",
+        "type=\"range\"",
+        "flip expected / actual",
+        &format!("rigpose check {} --bless --case b-fail", m.display()),
+    ] {
+        assert!(
+            section.contains(needle),
+            "{needle:?} not in the failing case"
+        );
+    }
+    // Its expected, actual and diff images are inlined PNGs of the case's size: the golden,
+    // the render and the diff image written under --out, byte for byte.
+    let uris: Vec<&str> = section
+        .split("src=\"data:image/png;base64,")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
+    assert_eq!(uris.len(), 5, "three figures, and the slider's two");
+    let bytes: Vec<Vec<u8>> = uris
+        .iter()
+        .map(|u| base64::engine::general_purpose::STANDARD.decode(u).unwrap())
+        .collect();
+    assert_eq!(
+        bytes[0],
+        std::fs::read(dir.path().join("golden/b-fail.png")).unwrap()
+    );
+    assert_eq!(
+        bytes[1],
+        std::fs::read(out.join("b-fail.actual.png")).unwrap()
+    );
+    assert_eq!(
+        bytes[2],
+        std::fs::read(out.join("b-fail.diff.png")).unwrap()
+    );
+    for b in &bytes {
+        let img = image::load_from_memory(b).unwrap();
+        assert_eq!((img.width(), img.height()), (64, 64));
+    }
+    // The passing case shows its golden.
+    assert_eq!(
+        html[pass..].matches("src=\"data:image/png;base64,").count(),
+        1
+    );
+}

@@ -10,8 +10,8 @@ use rayon::prelude::*;
 
 use super::CliError;
 use rigpose::{
-    attachment_path, junit_report, load_manifest, run_case, select_cases, unused_goldens,
-    CaseResult, CaseStatus, Manifest, Partition,
+    attachment_path, html_report, junit_report, load_manifest, run_case, select_cases,
+    unused_goldens, CaseResult, CaseStatus, Manifest, Partition, ReportContext,
 };
 
 /// Arguments of `rigpose check`.
@@ -37,6 +37,9 @@ pub struct Args {
     /// Write a JUnit XML report.
     #[arg(long, value_name = "FILE")]
     pub junit: Option<PathBuf>,
+    /// Write an HTML review report (one self-contained file: images inlined).
+    #[arg(long, value_name = "FILE.html", conflicts_with = "unused")]
+    pub report: Option<PathBuf>,
     /// Attachment paths in the JUnit report (and `attachments` in --json) relative to this
     /// folder (GitLab: "$CI_PROJECT_DIR") instead of absolute (Jenkins).
     #[arg(long, value_name = "DIR")]
@@ -117,10 +120,20 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     let seconds = start.elapsed().as_secs_f64();
     let base = args.attachments_relative_to.as_deref();
+    // The reports are written together, or (one failing) neither.
+    let mut reports = rigpose::OutputSet::new();
+    reports.protect(&args.manifest);
     if let Some(path) = &args.junit {
-        rigpose::write_atomically(path, junit_report(&results, seconds, base).as_bytes())
-            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+        reports.stage(path, junit_report(&results, seconds, base).as_bytes())?;
     }
+    if let Some(path) = &args.report {
+        let context = ReportContext {
+            manifest: &args.manifest,
+            report: path,
+        };
+        reports.stage(path, html_report(&results, &context).as_bytes())?;
+    }
+    reports.commit()?;
     let count = |s: CaseStatus| results.iter().filter(|r| r.status == s).count();
     let (passed, failed, missing, blessed, errors) = (
         count(CaseStatus::Pass),
