@@ -8,6 +8,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::manifest::{frame_golden, ignore_rects, mask_path, Case, CaseProblem, Manifest};
+use super::names::file_stem;
 use super::poses::{case_poses, load_model};
 use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
 use super::settings::settings;
@@ -21,14 +22,6 @@ use crate::image::mask::Mask;
 use crate::image::sheet::{contact_sheet, SheetLayout};
 use crate::model::pose::Pose;
 use crate::render::{render, RenderOptions};
-
-/// Runs one case: render, compare, and write ACTUAL/DIFF under `out` on failure; with `bless`
-/// write the golden when it is missing or differs. One result, or one a frame for a case that
-/// takes frames of a clip without `sheet`. Never fails: a case that cannot run gives one error
-/// result.
-pub fn run_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> Vec<CaseResult> {
-    run_image_case(manifest, case, out, bless)
-}
 
 /// Everything an image case needs before it renders.
 struct Prepared {
@@ -56,7 +49,14 @@ fn prepare(manifest: &Manifest, case: &Case) -> Result<Prepared, CaseError> {
     })
 }
 
-fn run_image_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> Vec<CaseResult> {
+/// Runs an image case: one result, or one a frame for a case that takes frames of a clip
+/// without `sheet`.
+pub(super) fn run_image_case(
+    manifest: &Manifest,
+    case: &Case,
+    out: &Path,
+    bless: bool,
+) -> Vec<CaseResult> {
     let start = Instant::now();
     let golden = manifest.dir.join(&case.golden);
     let p = match prepare(manifest, case) {
@@ -68,7 +68,7 @@ fn run_image_case(manifest: &Manifest, case: &Case, out: &Path, bless: bool) -> 
             return vec![r];
         }
     };
-    let safe = sanitize(&case.name);
+    let safe = file_stem(&case.name);
     if case.is_sheet() {
         let mut r = CaseResult::new(&case.name, case.name.clone(), None, golden.clone());
         r.tolerance = Some(CaseTolerance::image(&p.tolerance));
@@ -288,17 +288,4 @@ fn case_mask(
             })?;
     }
     Ok(Some(mask))
-}
-
-/// A file-name-safe version of a case name.
-fn sanitize(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
 }

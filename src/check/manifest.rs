@@ -8,11 +8,24 @@ use std::path::{Component, Path, PathBuf};
 use serde::Deserialize;
 
 use super::locate::Locator;
-use super::settings::{settings, CaseSettings, SettingsError};
+use super::settings::{joint_tolerance, rig_options, settings, CaseSettings, SettingsError};
 use crate::frames::{check_distinct, FrameError, FrameTimes};
 use crate::image::io::{ImageError, Rgba};
 use crate::image::mask::{MaskError, Rect};
 use crate::pose_file::NameOrIndex;
+
+/// What a case compares.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CaseKind {
+    /// A render against a golden PNG (the default).
+    #[default]
+    Image,
+    /// Every joint's world transform and the posed bounds against a golden `.json` snapshot.
+    Joints,
+    /// The model against a golden `.glb` as a rig (joints, binds, weights, posed surface).
+    Rig,
+}
 
 /// One case as written.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
@@ -20,6 +33,9 @@ use crate::pose_file::NameOrIndex;
 pub struct Case {
     /// Unique name.
     pub name: String,
+    /// What the case compares (default `image`).
+    #[serde(default)]
+    pub kind: CaseKind,
     /// Model path.
     pub model: PathBuf,
     /// Pose file path (default: the rest pose).
@@ -37,6 +53,11 @@ pub struct Case {
     pub sheet: Option<bool>,
     /// Cells per row of the contact sheet (≥ 1; default the smallest square grid).
     pub columns: Option<u32>,
+    /// Rig cases: how many seeded random poses both rigs take (default 8; 0 compares the rest
+    /// pose only).
+    pub random_poses: Option<u32>,
+    /// Rig cases: the seed of the random poses (default 1).
+    pub seed: Option<u64>,
     /// Rectangles `[x, y, width, height]` (pixels of the case's size) left out of the
     /// comparison.
     #[serde(default)]
@@ -188,6 +209,26 @@ pub enum CaseProblem {
         #[source]
         problem: FrameError,
     },
+    /// A key that does not go with the case's kind.
+    #[error("{key} goes with {goes_with} cases, not {kind:?} ones")]
+    Kind {
+        /// The key.
+        key: &'static str,
+        /// The kinds it goes with.
+        goes_with: &'static str,
+        /// The case's kind.
+        kind: CaseKind,
+    },
+    /// A golden whose extension does not fit the case's kind.
+    #[error("golden {}: a {kind:?} case's golden must end in .{extension}", golden.display())]
+    GoldenExtension {
+        /// The golden.
+        golden: PathBuf,
+        /// The case's kind.
+        kind: CaseKind,
+        /// The extension it needs.
+        extension: &'static str,
+    },
     /// A mask image of another size than the case's images.
     #[error("mask {}", mask.display())]
     MaskSize {
@@ -251,14 +292,15 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
                 golden: c.golden.clone(),
             });
         }
-        let (options, _) = settings(&manifest.defaults, &c.settings).map_err(|problem| {
-            ManifestError::Settings {
-                path: path.to_path_buf(),
-                at: at(problem.key()),
-                case: Some(c.name.clone()),
-                problem,
-            }
-        })?;
+        let bad_settings = |problem: SettingsError| ManifestError::Settings {
+            path: path.to_path_buf(),
+            at: at(problem.key()),
+            case: Some(c.name.clone()),
+            problem,
+        };
+        let (options, _) = settings(&manifest.defaults, &c.settings).map_err(bad_settings)?;
+        joint_tolerance(&manifest.defaults, &c.settings).map_err(bad_settings)?;
+        rig_options(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         check_case(&manifest.dir, c, (options.width, options.height)).map_err(
             |(key, problem)| ManifestError::Case {
                 path: path.to_path_buf(),
@@ -300,6 +342,79 @@ pub fn frame_golden(golden: &Path, time: f32) -> PathBuf {
         None => format!("{stem}@{label}"),
     };
     golden.with_file_name(name)
+}
+
+/// The most random poses a rig case may take.
+const MAX_RANDOM_POSES: u32 = 1000;
+
+/// The keys that go with one kind of case only, and the golden's extension.
+fn check_kind(c: &Case) -> Result<(), (&'static str, CaseProblem)> {
+    let image_only = [
+        ("ignore", !c.ignore.is_empty()),
+        ("mask", c.mask.is_some()),
+        ("sheet", c.sheet.is_some()),
+        ("columns", c.columns.is_some()),
+    ];
+    let posed = [
+        ("pose", c.pose.is_some()),
+        ("animation", c.animation.is_some()),
+        ("frames", c.frames.is_some()),
+        ("every", c.every.is_some()),
+    ];
+    let rig_only = [
+        ("random_poses", c.random_poses.is_some()),
+        ("seed", c.seed.is_some()),
+    ];
+    let refuse = |keys: &[(&'static str, bool)], goes_with| {
+        keys.iter().find(|(_, set)| *set).map(|(key, _)| {
+            (
+                *key,
+                CaseProblem::Kind {
+                    key,
+                    goes_with,
+                    kind: c.kind,
+                },
+            )
+        })
+    };
+    if c.random_poses.is_some_and(|n| n > MAX_RANDOM_POSES) {
+        return Err((
+            "random_poses",
+            CaseProblem::Frames("random_poses must be at most 1000"),
+        ));
+    }
+    let problem = match c.kind {
+        CaseKind::Image => refuse(&rig_only, "rig"),
+        CaseKind::Joints => refuse(&image_only, "image").or_else(|| refuse(&rig_only, "rig")),
+        CaseKind::Rig => {
+            refuse(&image_only, "image").or_else(|| refuse(&posed, "image and joints"))
+        }
+    };
+    if let Some(p) = problem {
+        return Err(p);
+    }
+    let extension = match c.kind {
+        CaseKind::Image => return Ok(()),
+        CaseKind::Joints => "json",
+        CaseKind::Rig => "glb",
+    };
+    let fits = c
+        .golden
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case(extension));
+    if fits {
+        Ok(())
+    } else {
+        Err((
+            "golden",
+            CaseProblem::GoldenExtension {
+                golden: c.golden.clone(),
+                kind: c.kind,
+                extension,
+            },
+        ))
+    }
 }
 
 /// The checks of `animation`, `frames`, `every`, `sheet` and `columns`.
@@ -376,6 +491,7 @@ fn check_case(
     c: &Case,
     (width, height): (u32, u32),
 ) -> Result<(), (&'static str, CaseProblem)> {
+    check_kind(c)?;
     check_frames(c)?;
     ignore_rects(c, width, height).map_err(|p| ("ignore", p))?;
     if let Some(file) = mask_path(dir, c).map_err(|p| ("mask", p))? {

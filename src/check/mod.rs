@@ -22,22 +22,31 @@
 //! results come back in manifest order and depend only on the inputs. A case that cannot run
 //! (a model that does not load, a bad pose file) is an error case and the others still run.
 
+mod case;
 mod image_case;
+mod joints_case;
 mod junit;
 mod locate;
 mod manifest;
+mod names;
 mod partition;
 mod poses;
 mod report;
 mod result;
+mod rig_case;
 mod settings;
+mod snapshot_file;
 mod unused;
 
-pub use image_case::run_case;
+pub use case::run_case;
 pub use junit::{attachment_path, junit_report};
-pub use manifest::{frame_golden, load_manifest, Case, CaseProblem, Manifest, ManifestError};
+pub use manifest::{
+    frame_golden, load_manifest, Case, CaseKind, CaseProblem, Manifest, ManifestError,
+};
 pub use partition::{select_cases, Partition, PartitionError};
 pub use report::{html_report, rebless_command, shell_word, ReportContext, INLINE_BUDGET};
 pub use result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
+pub use rig_case::{DEFAULT_RANDOM_POSES, DEFAULT_SEED};
 pub use settings::{CaseSettings, SettingsError};
+pub use snapshot_file::{read_snapshot, snapshot_json, write_snapshot, SnapshotFileError};
 pub use unused::{case_goldens, unused_goldens, UnusedError};

@@ -137,6 +137,12 @@ pub fn html_report(results: &[CaseResult], context: &ReportContext) -> String {
         };
         let golden = Some(&r.golden);
         let (expected, actual, diff) = match r.status {
+            // Joint and rig cases compare numbers: their figures say what differs.
+            _ if !is_image(&r.golden) => (
+                Source::None("none"),
+                Source::None("none"),
+                Source::None("none"),
+            ),
             CaseStatus::Fail | CaseStatus::Missing => (
                 image(golden, true),
                 image(r.actual.as_ref(), true),
@@ -272,6 +278,8 @@ fn case_section(
                 a = esc(a)
             );
         }
+    } else if failing && !is_image(&r.golden) {
+        // A joint or rig case: no images; the figures below say what differs.
     } else if failing {
         // A missing golden (or a size mismatch without a diff): what there is.
         out.push_str("<div class=\"images\">\n<figure>");
@@ -317,7 +325,31 @@ fn case_section(
     for w in &r.warnings {
         row("warning", w.clone());
     }
+    if let Some(j) = &r.joints {
+        row("joints compared", j.compared.to_string());
+        row("worst position", format!("{:.3e} × size", j.worst_position));
+        row("worst rotation", format!("{:.4}°", j.worst_rotation_deg));
+        for m in &j.mismatches {
+            row("structure", m.clone());
+        }
+        for e in &j.worst {
+            row(
+                "joint beyond tolerance",
+                format!(
+                    "{} (frame {}): moved {:.6} ({:.2e} × size), turned {:.4}°",
+                    e.joint, e.frame, e.position, e.position_relative, e.rotation_deg
+                ),
+            );
+        }
+    }
     out.push_str("</table>\n");
+    if let Some(d) = r.rig.as_ref().filter(|d| !d.equal) {
+        let _ = writeln!(
+            out,
+            "<pre class=\"rig-diff\">{}</pre>",
+            esc(d.to_text().trim_end())
+        );
+    }
     let command = rebless_command(context.manifest, &r.case);
     let _ = write!(
         out,
@@ -354,6 +386,7 @@ figcaption { text-align: center; color: #555; }
 .stack { position: relative; display: inline-block; }
 .stack img.over { position: absolute; left: 0; top: 0; clip-path: inset(0 0 0 50%); }
 .stack.show-expected img.over { clip-path: inset(0 0 0 100%); }
+pre.rig-diff { overflow-x: auto; background: #fff; padding: 8px; }
 .stack.show-actual img.over { clip-path: inset(0 0 0 0); }
 table.figures { border-collapse: collapse; margin: 8px 10px; }
 table.figures th { text-align: left; padding: 1px 12px 1px 0; color: #555; font-weight: normal; }

@@ -11,6 +11,8 @@ use crate::image::golden::GoldenError;
 use crate::pose_file::PoseFileError;
 use crate::posing::PosingError;
 use crate::render::RenderError;
+use crate::rig_diff::{RigDiff, RigDiffError};
+use crate::snapshot::SnapshotComparison;
 
 /// How a case ended.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -51,6 +53,10 @@ pub struct CaseResult {
     pub actual: Option<PathBuf>,
     /// Where the diff image was written (failures only).
     pub diff: Option<PathBuf>,
+    /// Joint cases: the comparison with the golden snapshot.
+    pub joints: Option<SnapshotComparison>,
+    /// Rig cases: the difference from the golden rig.
+    pub rig: Option<RigDiff>,
     /// What the render drew around (a texture it could not read), one sentence each.
     pub warnings: Vec<String>,
     /// Wall time in milliseconds.
@@ -71,6 +77,8 @@ impl CaseResult {
             golden,
             actual: None,
             diff: None,
+            joints: None,
+            rig: None,
             warnings: Vec::new(),
             time_ms: 0.0,
         }
@@ -101,6 +109,22 @@ pub enum CaseTolerance {
         max_diff_pixels: u64,
         /// Most differing pixels in percent.
         max_diff_percent: Option<f64>,
+    },
+    /// A rig comparison.
+    Rig {
+        /// Positions (rest, binds, posed vertices) may differ by this × the character's size.
+        position: f32,
+        /// Rest rotations may differ by this many degrees.
+        rotation_deg: f32,
+        /// Weights may differ by this.
+        weight: f32,
+    },
+    /// A joint snapshot comparison.
+    Joints {
+        /// Positions may differ by this × the character's size.
+        position: f32,
+        /// Rotations may differ by this many degrees.
+        rotation_deg: f32,
     },
 }
 
@@ -139,6 +163,17 @@ impl CaseTolerance {
                 }
                 s
             }
+            CaseTolerance::Joints {
+                position,
+                rotation_deg,
+            } => format!("joints within {position:e} × size and {rotation_deg}°"),
+            CaseTolerance::Rig {
+                position,
+                rotation_deg,
+                weight,
+            } => format!(
+                "rigs equal within {position:e} × size, {rotation_deg}° and weights {weight}"
+            ),
         }
     }
 }
@@ -203,6 +238,30 @@ pub enum CaseError {
     /// changed since).
     #[error("case keys")]
     Keys(#[source] CaseProblem),
+    /// The golden rig does not load.
+    #[error("the golden rig does not load")]
+    GoldenModel(#[source] GltfError),
+    /// The rigs cannot be compared.
+    #[error("{}: cannot compare with the golden rig", model.display())]
+    RigDiff {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: RigDiffError,
+    },
+    /// A golden or evidence file cannot be written.
+    #[error("{}: cannot write", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A joint snapshot cannot be read or written.
+    #[error("joint snapshot")]
+    Snapshot(#[source] Box<super::snapshot_file::SnapshotFileError>),
     /// The comparison failed.
     #[error("golden {}", golden.display())]
     Golden {

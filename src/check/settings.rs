@@ -5,6 +5,8 @@ use serde::Deserialize;
 use crate::image::diff::{DiffOptions, Tolerance, ToleranceError};
 use crate::render::RenderError;
 use crate::render::{CameraSpec, Projection, RenderOptions, View};
+use crate::rig_diff::RigDiffOptions;
+use crate::snapshot::SnapshotTolerance;
 
 /// Settings a case may give, and `[defaults]` may give for all.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
@@ -32,6 +34,14 @@ pub struct CaseSettings {
     pub max_channel_delta: Option<i64>,
     /// Draw the skeleton.
     pub skeleton: Option<bool>,
+    /// Joint and rig cases: positions may differ by this × the character's size (finite, ≥ 0;
+    /// default 1e-4 for joints, 1e-5 for rigs).
+    pub position_tolerance: Option<f64>,
+    /// Joint and rig cases: rotations may differ by this many degrees (finite, ≥ 0; default
+    /// 0.01).
+    pub rotation_tolerance_deg: Option<f64>,
+    /// Rig cases: per-vertex weights may differ by this (finite, ≥ 0; default 0.002).
+    pub weight_tolerance: Option<f64>,
 }
 
 /// Render or comparison settings that cannot be used.
@@ -52,6 +62,14 @@ pub enum SettingsError {
     /// A channel delta outside 0 to 255.
     #[error("max_channel_delta {0} must be a whole number from 0 to 255")]
     ChannelDelta(i64),
+    /// A tolerance that is negative, NaN or infinite.
+    #[error("{key} {value} must be a finite number >= 0")]
+    Number {
+        /// The key.
+        key: &'static str,
+        /// The value given.
+        value: f64,
+    },
 }
 
 impl SettingsError {
@@ -66,6 +84,7 @@ impl SettingsError {
             SettingsError::Tolerance(ToleranceError::Threshold(_)) => "threshold",
             SettingsError::Tolerance(ToleranceError::Percent(_)) => "max_diff_percent",
             SettingsError::ChannelDelta(_) => "max_channel_delta",
+            SettingsError::Number { key, .. } => key,
         }
     }
 }
@@ -132,4 +151,70 @@ pub(crate) fn settings(
     };
     tolerance.validate()?;
     Ok((options, tolerance))
+}
+
+/// `key` of the case, else of the defaults, else `default`, checked finite and ≥ 0.
+fn tolerance_value(
+    key: &'static str,
+    case: Option<f64>,
+    defaults: Option<f64>,
+    default: f64,
+) -> Result<f32, SettingsError> {
+    let value = case.or(defaults).unwrap_or(default);
+    if value.is_finite() && value >= 0.0 {
+        Ok(value as f32)
+    } else {
+        Err(SettingsError::Number { key, value })
+    }
+}
+
+/// The tolerance of a joint case.
+pub(crate) fn joint_tolerance(
+    defaults: &CaseSettings,
+    case: &CaseSettings,
+) -> Result<SnapshotTolerance, SettingsError> {
+    let d = SnapshotTolerance::default();
+    Ok(SnapshotTolerance {
+        position: tolerance_value(
+            "position_tolerance",
+            case.position_tolerance,
+            defaults.position_tolerance,
+            d.position as f64,
+        )?,
+        rotation_deg: tolerance_value(
+            "rotation_tolerance_deg",
+            case.rotation_tolerance_deg,
+            defaults.rotation_tolerance_deg,
+            d.rotation_deg as f64,
+        )?,
+    })
+}
+
+/// The options of a rig case.
+pub(crate) fn rig_options(
+    defaults: &CaseSettings,
+    case: &CaseSettings,
+) -> Result<RigDiffOptions, SettingsError> {
+    let d = RigDiffOptions::default();
+    Ok(RigDiffOptions {
+        position_tolerance: tolerance_value(
+            "position_tolerance",
+            case.position_tolerance,
+            defaults.position_tolerance,
+            d.position_tolerance as f64,
+        )?,
+        angle_tolerance_deg: tolerance_value(
+            "rotation_tolerance_deg",
+            case.rotation_tolerance_deg,
+            defaults.rotation_tolerance_deg,
+            d.angle_tolerance_deg as f64,
+        )?,
+        weight_tolerance: tolerance_value(
+            "weight_tolerance",
+            case.weight_tolerance,
+            defaults.weight_tolerance,
+            d.weight_tolerance as f64,
+        )?,
+        ..d
+    })
 }

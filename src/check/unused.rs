@@ -9,7 +9,7 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use super::manifest::{frame_golden, Case, Manifest};
+use super::manifest::{frame_golden, Case, CaseKind, Manifest};
 use crate::frames::{find_clip, FrameError, FrameTimes};
 use crate::gltf_io::{load_with, Geometry, GltfError, LoadOptions};
 
@@ -52,13 +52,14 @@ pub enum UnusedError {
     },
 }
 
-/// Every golden file `case` uses (one per frame of a clip without `sheet`).
+/// Every golden file `case` uses (one per frame of an image case over a clip without `sheet`;
+/// a joint case keeps all its frames in one snapshot).
 pub fn case_goldens(manifest: &Manifest, case: &Case) -> Result<Vec<PathBuf>, UnusedError> {
     let golden = manifest.dir.join(&case.golden);
     let (Some(spec), Some(animation)) = (case.frame_times(), &case.animation) else {
         return Ok(vec![golden]);
     };
-    if case.is_sheet() {
+    if case.is_sheet() || case.kind != CaseKind::Image {
         return Ok(vec![golden]);
     }
     let frames = |source| UnusedError::Frames {

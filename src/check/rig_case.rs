@@ -1,0 +1,211 @@
+//! A rig case: the model compared as a rig with a golden `.glb` (an earlier export of it):
+//! joints added, removed, renamed or re-parented, rest and inverse bind matrices, weights, and
+//! the skinned surfaces under seeded random poses both rigs take ([`crate::rig_diff`]). Blessing
+//! writes the model as a GLB over the golden (for a `.glb` model, its bytes unchanged).
+
+use std::path::Path;
+use std::time::Instant;
+
+use super::manifest::{Case, Manifest};
+use super::poses::load_model;
+use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
+use super::settings::rig_options;
+use crate::atomic::write_atomically;
+use crate::error_chain::ErrorChain;
+use crate::gltf_io::{load, posed_bytes, ContainerKind, GltfFile};
+use crate::model::pose::Pose;
+use crate::rig_diff::{diff_rigs, random_pose_pairs};
+
+/// Random poses a rig case takes unless it says otherwise.
+pub const DEFAULT_RANDOM_POSES: u32 = 8;
+
+/// The seed of a rig case's random poses unless it says otherwise.
+pub const DEFAULT_SEED: u64 = 1;
+
+/// Runs a rig case (see the module's documentation); never fails.
+pub(super) fn run_rig_case(
+    manifest: &Manifest,
+    case: &Case,
+    out: &Path,
+    bless: bool,
+) -> CaseResult {
+    let start = Instant::now();
+    let golden = manifest.dir.join(&case.golden);
+    let mut r = CaseResult::new(&case.name, case.name.clone(), None, golden.clone());
+    if let Err(e) = compare(manifest, case, &golden, out, bless, &mut r) {
+        r.status = CaseStatus::Error;
+        r.message = ErrorChain(&e).to_string();
+    }
+    r.time_ms = start.elapsed().as_secs_f64() * 1e3;
+    r
+}
+
+/// Writes `model` as a GLB at `golden` (creating its folder).
+fn write_golden(model: &GltfFile, golden: &Path) -> Result<(), CaseError> {
+    let (bytes, _) = posed_bytes(
+        model,
+        &Pose::rest(&model.rig.skeleton),
+        ContainerKind::Glb,
+        false,
+    )
+    .map_err(CaseError::Model)?;
+    let io = |source| CaseError::Write {
+        path: golden.to_path_buf(),
+        source,
+    };
+    if let Some(dir) = golden.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    write_atomically(golden, &bytes).map_err(io)
+}
+
+fn compare(
+    manifest: &Manifest,
+    case: &Case,
+    golden: &Path,
+    out: &Path,
+    bless: bool,
+    r: &mut CaseResult,
+) -> Result<(), CaseError> {
+    let options = rig_options(&manifest.defaults, &case.settings).map_err(CaseError::Settings)?;
+    r.tolerance = Some(CaseTolerance::Rig {
+        position: options.position_tolerance,
+        rotation_deg: options.angle_tolerance_deg,
+        weight: options.weight_tolerance,
+    });
+    let model = load_model(manifest, case)?;
+    let bless_because = |r: &mut CaseResult, why: &str| -> Result<(), CaseError> {
+        write_golden(&model, golden)?;
+        r.status = CaseStatus::Blessed;
+        r.message = format!("golden written ({why})");
+        Ok(())
+    };
+    if !golden.exists() {
+        if bless {
+            return bless_because(r, "was missing");
+        }
+        r.status = CaseStatus::Missing;
+        r.message = format!(
+            "no golden at {}; run with --bless to create it",
+            golden.display()
+        );
+        return Ok(());
+    }
+    let expected = match load(golden) {
+        Ok(f) => f,
+        Err(_) if bless => return bless_because(r, "was not a readable model"),
+        Err(e) => return Err(CaseError::GoldenModel(e)),
+    };
+    let count = case.random_poses.unwrap_or(DEFAULT_RANDOM_POSES) as usize;
+    let seed = case.seed.unwrap_or(DEFAULT_SEED);
+    let diff_error = |source| CaseError::RigDiff {
+        model: model.path.clone(),
+        source,
+    };
+    let poses =
+        random_pose_pairs(&expected.rig, &model.rig, &options, count, seed).map_err(diff_error)?;
+    let diff = diff_rigs(&expected.rig, &model.rig, &options, &poses).map_err(diff_error)?;
+    if diff.equal {
+        r.status = CaseStatus::Pass;
+        r.message = format!(
+            "the rig equals its golden within tolerance ({} joints, {} poses)",
+            diff.joints[1], count
+        );
+    } else if bless {
+        return bless_because(r, "differed");
+    } else {
+        let text = diff.to_text();
+        let evidence = out.join(format!(
+            "{}.rig-diff.txt",
+            super::names::file_stem(&case.name)
+        ));
+        let io = |source| CaseError::Write {
+            path: evidence.clone(),
+            source,
+        };
+        std::fs::create_dir_all(out).map_err(io)?;
+        write_atomically(&evidence, text.as_bytes()).map_err(io)?;
+        r.diff = Some(evidence);
+        r.status = CaseStatus::Fail;
+        r.message = format!("the rig differs from its golden: {}", summary(&diff));
+    }
+    r.rig = Some(diff);
+    Ok(())
+}
+
+/// The kinds of change a diff found, in a few words each.
+pub fn summary(d: &crate::rig_diff::RigDiff) -> String {
+    let mut parts = Vec::new();
+    let names = |v: &[String]| v.iter().take(5).cloned().collect::<Vec<_>>().join(", ");
+    if !d.renamed.is_empty() {
+        let list: Vec<String> = d
+            .renamed
+            .iter()
+            .take(5)
+            .map(|x| format!("{} -> {}", x.from, x.to))
+            .collect();
+        parts.push(format!("renamed {}", list.join(", ")));
+    }
+    if !d.added.is_empty() {
+        parts.push(format!("added {}", names(&d.added)));
+    }
+    if !d.removed.is_empty() {
+        parts.push(format!("removed {}", names(&d.removed)));
+    }
+    if !d.reparented.is_empty() {
+        let list: Vec<String> = d
+            .reparented
+            .iter()
+            .take(5)
+            .map(|x| {
+                format!(
+                    "{} ({} -> {})",
+                    x.joint,
+                    x.from.as_deref().unwrap_or("root"),
+                    x.to.as_deref().unwrap_or("root")
+                )
+            })
+            .collect();
+        parts.push(format!("re-parented {}", list.join(", ")));
+    }
+    if !d.rest.is_empty() {
+        let list: Vec<String> = d.rest.iter().take(5).map(|x| x.joint.clone()).collect();
+        parts.push(format!("rest transform of {}", list.join(", ")));
+    }
+    if !d.bind.is_empty() {
+        let list: Vec<String> = d.bind.iter().take(5).map(|x| x.joint.clone()).collect();
+        parts.push(format!("inverse bind matrix of {}", list.join(", ")));
+    }
+    if !d.meshes.is_empty() {
+        let list: Vec<String> = d
+            .meshes
+            .iter()
+            .take(3)
+            .map(|m| format!("{}: {}", m.mesh, m.problem))
+            .collect();
+        parts.push(format!("meshes: {}", list.join("; ")));
+    }
+    if d.weights.changed > 0 {
+        let list: Vec<String> = d
+            .weights
+            .joints
+            .iter()
+            .take(5)
+            .map(|j| j.joint.clone())
+            .collect();
+        parts.push(format!(
+            "weights of {} vertices ({})",
+            d.weights.changed,
+            list.join(", ")
+        ));
+    }
+    if let Some(p) = &d.poses {
+        if let Some(worst) = p.regions.first() {
+            parts.push(format!(
+                "posed surface moves up to {:.6} (around {}, in {})",
+                worst.displacement, worst.joint, worst.pose
+            ));
+        }
+    }
+    parts.join("; ")
+}
