@@ -16,6 +16,7 @@ mod args;
 mod bench_ik;
 mod check;
 mod diff;
+mod diff_rig;
 mod edits;
 mod frames;
 mod inspect;
@@ -23,6 +24,7 @@ mod load;
 mod pose;
 mod render;
 mod sample;
+mod snapshot;
 mod thumbnails;
 
 use std::process::ExitCode;
@@ -56,6 +58,11 @@ enum Command {
     Render(render::Args),
     /// Render PNG thumbnails of every model in some folders, in parallel.
     Thumbnails(thumbnails::Args),
+    /// Write a joint golden: every joint's world transform and the posed bounds, as JSON.
+    Snapshot(snapshot::Args),
+    /// Show what changed between two versions of a rig; exit 1 when they differ.
+    #[command(name = "diff-rig")]
+    DiffRig(diff_rig::Args),
 }
 
 /// An error to report on stderr as one line (the error and its causes, `a: b: c`), with the
@@ -148,6 +155,8 @@ pub fn run() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::Render(args) => render::run(args),
         Command::Thumbnails(args) => thumbnails::run(args),
+        Command::Snapshot(args) => snapshot::run(args),
+        Command::DiffRig(args) => diff_rig::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,169 @@
+//! `rigpose diff-rig`: what changed between two versions of a rig (joints, parents, rest
+//! transforms, inverse bind matrices, weights, and the skinned surface under poses), as text or
+//! JSON; exit 0 when equal within tolerance, 1 when different.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::Args as ClapArgs;
+
+use super::CliError;
+use rigpose::{
+    diff_rigs, load_with, parse_pose, random_pose_pairs, ErrorChain, GltfFile, PoseEdits, PosePair,
+    RigDiffOptions, DEFAULT_RANDOM_POSES, DEFAULT_SEED,
+};
+
+/// The most poses a diff takes (pose files or random poses).
+const MAX_POSES: usize = 1000;
+
+/// Arguments of `rigpose diff-rig`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// The earlier version of the rig (.gltf or .glb).
+    pub a: PathBuf,
+    /// The later version.
+    pub b: PathBuf,
+    /// Pose both rigs with every pose file (*.json) in this folder, by joint name.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["random", "seed"])]
+    pub poses: Option<PathBuf>,
+    /// Pose both rigs with N seeded random poses over the joints they share (0 to 1000; 0
+    /// compares the rest pose only) [default: 8].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=MAX_POSES as i64))]
+    pub random: Option<u32>,
+    /// Seed of the random poses [default: 1].
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Skin of A to compare (index) [default: 0].
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub skin_a: usize,
+    /// Skin of B to compare (index) [default: 0].
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub skin_b: usize,
+    /// Positions (rest translations, binds, skinned vertices) closer than this × the
+    /// character's size are equal.
+    #[arg(long, value_name = "X", default_value_t = RigDiffOptions::default().position_tolerance, value_parser = super::args::finite)]
+    pub position_tolerance: f32,
+    /// Rotations closer than this many degrees are equal.
+    #[arg(long, value_name = "DEG", default_value_t = RigDiffOptions::default().angle_tolerance_deg, value_parser = super::args::finite)]
+    pub rotation_tolerance_deg: f32,
+    /// Per-vertex weight changes up to this are equal.
+    #[arg(long, value_name = "W", default_value_t = RigDiffOptions::default().weight_tolerance, value_parser = super::args::finite)]
+    pub weight_tolerance: f32,
+    /// Print the difference as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub load: super::load::LoadArgs,
+}
+
+/// The pose files of `dir` (`*.json`, sorted by name), each applied to both rigs by joint name.
+fn pose_files(dir: &Path, a: &GltfFile, b: &GltfFile) -> Result<Vec<PosePair>, CliError> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| format!("--poses {}: cannot read the folder: {e}", dir.display()))?;
+    let mut files = Vec::new();
+    for entry in entries {
+        let path = entry
+            .map_err(|e| format!("--poses {}: cannot read the folder: {e}", dir.display()))?
+            .path();
+        let is_json = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        if is_json && path.is_file() {
+            files.push(path);
+            if files.len() > MAX_POSES {
+                return Err(format!(
+                    "--poses {}: more than {MAX_POSES} pose files",
+                    dir.display()
+                )
+                .into());
+            }
+        }
+    }
+    if files.is_empty() {
+        return Err(format!(
+            "--poses {}: no pose files (*.json) in the folder",
+            dir.display()
+        )
+        .into());
+    }
+    files.sort();
+    files
+        .iter()
+        .map(|path| {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+            let edits = PoseEdits::from(parse_pose(&path.display().to_string(), &text)?);
+            let pose = |file: &GltfFile| {
+                edits.apply(&file.rig).map_err(|e| {
+                    CliError::from(format!(
+                        "{}: does not apply to {}: {}",
+                        path.display(),
+                        file.path.display(),
+                        ErrorChain(&e)
+                    ))
+                })
+            };
+            Ok(PosePair {
+                name: path
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                a: pose(a)?,
+                b: pose(b)?,
+            })
+        })
+        .collect()
+}
+
+/// Runs `rigpose diff-rig`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    for (option, value) in [
+        ("--position-tolerance", args.position_tolerance),
+        ("--rotation-tolerance-deg", args.rotation_tolerance_deg),
+        ("--weight-tolerance", args.weight_tolerance),
+    ] {
+        if value < 0.0 {
+            return Err(format!("{option} {value}: must be >= 0").into());
+        }
+    }
+    let options = RigDiffOptions {
+        skin_a: args.skin_a,
+        skin_b: args.skin_b,
+        position_tolerance: args.position_tolerance,
+        angle_tolerance_deg: args.rotation_tolerance_deg,
+        weight_tolerance: args.weight_tolerance,
+        ..RigDiffOptions::default()
+    };
+    let load = args.load.options();
+    let a = load_with(&args.a, &load)?;
+    let b = load_with(&args.b, &load)?;
+    for w in a.warnings.iter().chain(&b.warnings) {
+        super::warn(w);
+    }
+    let failed = |e: rigpose::RigDiffError| {
+        CliError::from(format!(
+            "{} and {}: cannot compare: {e}",
+            args.a.display(),
+            args.b.display()
+        ))
+    };
+    let poses = match &args.poses {
+        Some(dir) => pose_files(dir, &a, &b)?,
+        None => random_pose_pairs(
+            &a.rig,
+            &b.rig,
+            &options,
+            args.random.unwrap_or(DEFAULT_RANDOM_POSES) as usize,
+            args.seed.unwrap_or(DEFAULT_SEED),
+        )
+        .map_err(failed)?,
+    };
+    let diff = diff_rigs(&a.rig, &b.rig, &options, &poses).map_err(failed)?;
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&diff)?);
+    } else {
+        out!("{}", diff.to_text());
+    }
+    Ok(ExitCode::from(u8::from(!diff.equal)))
+}
