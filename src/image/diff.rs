@@ -271,6 +271,12 @@ pub fn diff_masked(
         let mut counts = RowCounts::default();
         let mut out = out;
         let ignored = mask.map(|m| m.row(y));
+        // A row that is the same bytes in both counts nothing: with no diff image to draw and
+        // no mask to count, it needs no pixel visited (most rows of a passing golden).
+        let row = (y as usize * row_bytes)..((y as usize + 1) * row_bytes);
+        if out.is_none() && ignored.is_none() && expected.rgba[row.clone()] == actual.rgba[row] {
+            return counts;
+        }
         for x in 0..w {
             let i = ((y * w + x) * 4) as usize;
             let (a, b) = (pixel(expected.rgba, i), pixel(actual.rgba, i));
@@ -532,6 +538,25 @@ mod tests {
         );
         assert_eq!(all.diff_pixels, 2 * h as u64);
         assert_eq!(all.aa_pixels, 0);
+    }
+
+    #[test]
+    fn equal_rows_skipped_without_a_diff_image_count_the_same() {
+        // Rows 3 and 9 differ (an edge moved, a block recoloured); the others are equal bytes.
+        let (w, h) = (16, 12);
+        let a = canvas(w, h, [255, 255, 255, 255]);
+        let mut b = a.clone();
+        for x in 2..9 {
+            set(&mut b, w, x, 3, [0, 0, 0, 255]);
+        }
+        set(&mut b, w, 5, 9, [200, 10, 10, 255]);
+        let (ia, ib) = (view(w, h, &a), view(w, h, &b));
+        let mut image = vec![0u8; a.len()];
+        let drawn = diff(&ia, &ib, &DiffOptions::default(), Some(&mut image));
+        let counted = diff(&ia, &ib, &DiffOptions::default(), None);
+        assert_eq!(drawn, counted);
+        assert_eq!(counted.diff_pixels + counted.aa_pixels, 8, "{counted:?}");
+        assert_eq!(diff(&ia, &ia, &DiffOptions::default(), None).max_delta, 0.0);
     }
 
     #[test]

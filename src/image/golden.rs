@@ -140,13 +140,14 @@ pub(crate) fn compare(
             actual: (actual.width, actual.height),
         });
     }
-    let mut pixels = vec![0u8; actual.pixels.len()];
+    // Counted first without a diff image (most goldens pass, and an equal row then costs one
+    // comparison); the image is drawn only for a failure that leaves evidence.
     let stats = diff_masked(
         &expected.view(),
         &actual.view(),
         &tolerance.options,
         mask,
-        Some(&mut pixels),
+        None,
     );
     if tolerance.accepts(&stats) {
         return Ok(Outcome::Pass(stats));
@@ -154,6 +155,14 @@ pub(crate) fn compare(
     if bless {
         return bless_because(BlessReason::Differed);
     }
+    let mut pixels = vec![0u8; actual.pixels.len()];
+    diff_masked(
+        &expected.view(),
+        &actual.view(),
+        &tolerance.options,
+        mask,
+        Some(&mut pixels),
+    );
     write(actual, &evidence.actual)?;
     let diff_image = Rgba {
         width: actual.width,
