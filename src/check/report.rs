@@ -36,6 +36,11 @@ pub struct ReportContext<'a> {
 
 /// Text safe in HTML content and attribute values.
 fn esc(s: &str) -> String {
+    // Inlined images (base64) and most names need nothing escaped: one pass over the bytes.
+    let plain = |b: &u8| !b"&<>\"'".contains(b) && (*b >= b' ' || *b == b'\n' || *b == b'\t');
+    if s.bytes().all(|b| plain(&b)) {
+        return s.to_string();
+    }
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

@@ -140,14 +140,21 @@ pub(crate) fn compare(
             actual: (actual.width, actual.height),
         });
     }
-    // Counted first without a diff image (most goldens pass, and an equal row then costs one
-    // comparison); the image is drawn only for a failure that leaves evidence.
+    // Equal pixels need no diff image (and an equal row costs one comparison); otherwise the
+    // image is drawn as the differences are counted, for the evidence of a failure (equal
+    // pixels count no difference, which every tolerance accepts: they never get there).
+    let identical = expected.pixels == actual.pixels;
+    let mut pixels = if identical {
+        Vec::new()
+    } else {
+        vec![0u8; actual.pixels.len()]
+    };
     let stats = diff_masked(
         &expected.view(),
         &actual.view(),
         &tolerance.options,
         mask,
-        None,
+        (!identical).then_some(&mut pixels[..]),
     );
     if tolerance.accepts(&stats) {
         return Ok(Outcome::Pass(stats));
@@ -155,14 +162,6 @@ pub(crate) fn compare(
     if bless {
         return bless_because(BlessReason::Differed);
     }
-    let mut pixels = vec![0u8; actual.pixels.len()];
-    diff_masked(
-        &expected.view(),
-        &actual.view(),
-        &tolerance.options,
-        mask,
-        Some(&mut pixels),
-    );
     write(actual, &evidence.actual)?;
     let diff_image = Rgba {
         width: actual.width,
