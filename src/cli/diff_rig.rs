@@ -56,7 +56,8 @@ pub struct Args {
     pub load: super::load::LoadArgs,
 }
 
-/// The pose files of `dir` (`*.json`, sorted by name), each applied to both rigs by joint name.
+/// The pose files of `dir` (`*.json`, sorted by name), each applied to both rigs by joint name
+/// (IK targets solved on each rig, as `rigpose pose` would).
 fn pose_files(dir: &Path, a: &GltfFile, b: &GltfFile) -> Result<Vec<PosePair>, CliError> {
     let entries = std::fs::read_dir(dir)
         .map_err(|e| format!("--poses {}: cannot read the folder: {e}", dir.display()))?;
@@ -95,14 +96,17 @@ fn pose_files(dir: &Path, a: &GltfFile, b: &GltfFile) -> Result<Vec<PosePair>, C
                 .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
             let edits = PoseEdits::from(parse_pose(&path.display().to_string(), &text)?);
             let pose = |file: &GltfFile| {
-                edits.apply(&file.rig).map_err(|e| {
-                    CliError::from(format!(
-                        "{}: does not apply to {}: {}",
-                        path.display(),
-                        file.path.display(),
-                        ErrorChain(&e)
-                    ))
-                })
+                edits
+                    .apply_with_ik(&file.rig)
+                    .map(|(pose, _)| pose)
+                    .map_err(|e| {
+                        CliError::from(format!(
+                            "{}: does not apply to {}: {}",
+                            path.display(),
+                            file.path.display(),
+                            ErrorChain(&e)
+                        ))
+                    })
             };
             Ok(PosePair {
                 name: path
