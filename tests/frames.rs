@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::glb::Glb;
+use common::rigpose as rigpose_out;
 use rigpose::Rgba;
 
 fn rigpose_with(threads: Option<&str>, args: &[&str]) -> (i32, String) {
@@ -227,18 +228,6 @@ fn frame_options_are_checked_and_a_failed_run_writes_nothing() {
     );
     assert_eq!(code, 2);
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
-}
-
-fn rigpose_out(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]

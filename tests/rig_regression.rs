@@ -5,22 +5,10 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use common::glb::Glb;
+use common::rigpose;
 use serde_json::Value;
-
-fn rigpose(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn s(p: &Path) -> String {
     p.display().to_string()
@@ -444,37 +432,16 @@ fn diff_rig_names_each_planted_change_and_nothing_in_an_equivalent_re_export() {
     let missing = dir.path().join("missing.glb");
     let empty = dir.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
-    for args in [
-        vec!["diff-rig", a.to_str().unwrap(), missing.to_str().unwrap()],
-        vec![
-            "diff-rig",
-            a.to_str().unwrap(),
-            a.to_str().unwrap(),
-            "--poses",
-            empty.to_str().unwrap(),
-        ],
-        vec![
-            "diff-rig",
-            a.to_str().unwrap(),
-            a.to_str().unwrap(),
-            "--random",
-            "5000",
-        ],
-        vec![
-            "diff-rig",
-            a.to_str().unwrap(),
-            a.to_str().unwrap(),
-            "--skin-b",
-            "3",
-        ],
-        vec![
-            "diff-rig",
-            a.to_str().unwrap(),
-            a.to_str().unwrap(),
-            "--weight-tolerance",
-            "-1",
-        ],
+    let (a, missing, empty) = (s(&a), s(&missing), s(&empty));
+    for extra in [
+        vec![missing.as_str()],
+        vec![a.as_str(), "--poses", empty.as_str()],
+        vec![a.as_str(), "--random", "5000"],
+        vec![a.as_str(), "--skin-b", "3"],
+        vec![a.as_str(), "--weight-tolerance", "-1"],
     ] {
+        let mut args = vec!["diff-rig", a.as_str()];
+        args.extend(extra);
         let (code, _, stderr) = rigpose(&args);
         assert_eq!(code, 2, "{args:?}: {stderr}");
         assert_eq!(stderr.lines().count(), 1, "{stderr}");

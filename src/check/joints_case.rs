@@ -4,14 +4,12 @@
 //! can, and it names the joints that moved most.
 
 use std::path::Path;
-use std::time::Instant;
 
 use super::manifest::{Case, Manifest};
 use super::poses::{case_poses, load_model};
 use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
 use super::settings::joint_tolerance;
 use super::snapshot_file::{read_snapshot, write_snapshot};
-use crate::error_chain::ErrorChain;
 use crate::snapshot::{JointSnapshot, SnapshotComparison};
 
 /// A one-line summary of a failed comparison: the joints beyond tolerance, worst first.
@@ -46,15 +44,10 @@ pub(super) fn run_joints_case(
     out: &Path,
     bless: bool,
 ) -> CaseResult {
-    let start = Instant::now();
     let golden = manifest.dir.join(&case.golden);
-    let mut r = CaseResult::new(&case.name, case.name.clone(), None, golden.clone());
-    if let Err(e) = compare(manifest, case, &golden, out, bless, &mut r) {
-        r.status = CaseStatus::Error;
-        r.message = ErrorChain(&e).to_string();
-    }
-    r.time_ms = start.elapsed().as_secs_f64() * 1e3;
-    r
+    CaseResult::of_comparison(&case.name, golden.clone(), |r| {
+        compare(manifest, case, &golden, out, bless, r)
+    })
 }
 
 fn compare(
@@ -95,11 +88,7 @@ fn compare(
             return bless_because(r, "was missing");
         }
         leave_evidence(r)?;
-        r.status = CaseStatus::Missing;
-        r.message = format!(
-            "no golden at {}; run with --bless to create it",
-            golden.display()
-        );
+        r.missing_golden();
         return Ok(());
     }
     let expected = match read_snapshot(golden) {

@@ -222,6 +222,19 @@ fn img(out: &mut String, source: &Source, class: &str, alt: &str) {
     }
 }
 
+/// Expected, actual and diff side by side, each with its caption.
+fn three_figures(out: &mut String, sources: [&Source; 3], names: &(String, String, String)) {
+    out.push_str("<div class=\"images\">\n");
+    let alts = [&names.0, &names.1, &names.2];
+    let captions = ["expected (golden)", "actual (render)", "diff"];
+    for (k, class) in ["expected", "actual", "diff"].into_iter().enumerate() {
+        out.push_str("<figure>");
+        img(out, sources[k], class, alts[k]);
+        let _ = writeln!(out, "<figcaption>{}</figcaption></figure>", captions[k]);
+    }
+    out.push_str("</div>\n");
+}
+
 fn case_section(
     out: &mut String,
     r: &CaseResult,
@@ -264,13 +277,7 @@ fn case_section(
         format!("{}: diff", r.name),
     );
     if failing && matches!(expected, Source::Data(_)) && matches!(actual, Source::Data(_)) {
-        out.push_str("<div class=\"images\">\n<figure>");
-        img(out, &expected, "expected", &names.0);
-        out.push_str("<figcaption>expected (golden)</figcaption></figure>\n<figure>");
-        img(out, &actual, "actual", &names.1);
-        out.push_str("<figcaption>actual (render)</figcaption></figure>\n<figure>");
-        img(out, &diff, "diff", &names.2);
-        out.push_str("<figcaption>diff</figcaption></figure>\n</div>\n");
+        three_figures(out, [&expected, &actual, &diff], &names);
         if let (Source::Data(e), Source::Data(a)) = (&expected, &actual) {
             let _ = write!(
                 out,
@@ -287,13 +294,7 @@ fn case_section(
         // A joint or rig case: no images; the figures below say what differs.
     } else if failing {
         // A missing golden (or a size mismatch without a diff): what there is.
-        out.push_str("<div class=\"images\">\n<figure>");
-        img(out, &expected, "expected", &names.0);
-        out.push_str("<figcaption>expected (golden)</figcaption></figure>\n<figure>");
-        img(out, &actual, "actual", &names.1);
-        out.push_str("<figcaption>actual (render)</figcaption></figure>\n<figure>");
-        img(out, &diff, "diff", &names.2);
-        out.push_str("<figcaption>diff</figcaption></figure>\n</div>\n");
+        three_figures(out, [&expected, &actual, &diff], &names);
     } else if !matches!(expected, Source::None(_)) {
         out.push_str("<div class=\"images\">\n<figure>");
         img(out, &expected, "expected", &names.0);

@@ -84,6 +84,32 @@ impl CaseResult {
         }
     }
 
+    /// The one result of case `case` comparing with `golden` by `compare`, timed; an error
+    /// result (the error and its causes) when `compare` fails.
+    pub(super) fn of_comparison(
+        case: &str,
+        golden: PathBuf,
+        compare: impl FnOnce(&mut CaseResult) -> Result<(), CaseError>,
+    ) -> CaseResult {
+        let start = std::time::Instant::now();
+        let mut r = CaseResult::new(case, case.to_string(), None, golden);
+        if let Err(e) = compare(&mut r) {
+            r.status = CaseStatus::Error;
+            r.message = crate::error_chain::ErrorChain(&e).to_string();
+        }
+        r.time_ms = start.elapsed().as_secs_f64() * 1e3;
+        r
+    }
+
+    /// Marks the result as having no golden, with the hint to bless.
+    pub(super) fn missing_golden(&mut self) {
+        self.status = CaseStatus::Missing;
+        self.message = format!(
+            "no golden at {}; run with --bless to create it",
+            self.golden.display()
+        );
+    }
+
     /// The files a failing result left to look at (its render and diff image), in that order.
     pub fn evidence(&self) -> Vec<&PathBuf> {
         [self.actual.as_ref(), self.diff.as_ref()]

@@ -4,14 +4,12 @@
 //! writes the model as a GLB over the golden (for a `.glb` model, its bytes unchanged).
 
 use std::path::Path;
-use std::time::Instant;
 
 use super::manifest::{Case, Manifest};
 use super::poses::load_model;
 use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
 use super::settings::rig_options;
 use crate::atomic::write_atomically;
-use crate::error_chain::ErrorChain;
 use crate::gltf_io::{load, posed_bytes, ContainerKind, GltfFile};
 use crate::model::pose::Pose;
 use crate::rig_diff::{diff_rigs, random_pose_pairs};
@@ -29,15 +27,10 @@ pub(super) fn run_rig_case(
     out: &Path,
     bless: bool,
 ) -> CaseResult {
-    let start = Instant::now();
     let golden = manifest.dir.join(&case.golden);
-    let mut r = CaseResult::new(&case.name, case.name.clone(), None, golden.clone());
-    if let Err(e) = compare(manifest, case, &golden, out, bless, &mut r) {
-        r.status = CaseStatus::Error;
-        r.message = ErrorChain(&e).to_string();
-    }
-    r.time_ms = start.elapsed().as_secs_f64() * 1e3;
-    r
+    CaseResult::of_comparison(&case.name, golden.clone(), |r| {
+        compare(manifest, case, &golden, out, bless, r)
+    })
 }
 
 /// Writes `model` as a GLB at `golden` (creating its folder).
@@ -84,11 +77,7 @@ fn compare(
         if bless {
             return bless_because(r, "was missing");
         }
-        r.status = CaseStatus::Missing;
-        r.message = format!(
-            "no golden at {}; run with --bless to create it",
-            golden.display()
-        );
+        r.missing_golden();
         return Ok(());
     }
     let expected = match load(golden) {

@@ -176,3 +176,16 @@ where
     assert_eq!(a.len(), b.len(), "{what}: the lists differ in length");
     a.zip(b)
 }
+
+/// Runs the rigpose binary with `args`: its exit code, stdout and stderr.
+pub fn rigpose(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rigpose"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
