@@ -141,9 +141,9 @@ pub use retarget::contacts::{detect_contacts, Contact};
 pub use retarget::{detect_map, Character, RetargetError, RetargetScratch, Retargeter};
 pub use rig_diff::matching::MatchedBy;
 pub use rig_diff::{
-    diff_rigs, random_pose_pairs, BindChange, JointWeightChange, MeshChange, PoseDisplacement,
-    PosePair, RegionDisplacement, Renamed, Reparented, RestChange, RigDiff, RigDiffError,
-    RigDiffOptions, WeightChanges,
+    carried_pose_pairs, diff_rigs, random_pose_pairs, BindChange, JointWeightChange, MeshChange,
+    PoseDisplacement, PosePair, RegionDisplacement, Renamed, Reparented, RestChange, RigDiff,
+    RigDiffError, RigDiffOptions, WeightChanges,
 };
 pub use snapshot::{
     JointError, JointSnapshot, SnapshotComparison, SnapshotFrame, SnapshotJoint, SnapshotTolerance,

@@ -424,6 +424,12 @@ fn diff_rig_names_each_planted_change_and_nothing_in_an_equivalent_re_export() {
     assert!(
         v["added"].as_array().unwrap().is_empty() && v["removed"].as_array().unwrap().is_empty()
     );
+    // The sample's pose files name forearm.L: carried over to lowerarm_l, they pose B alike.
+    let (code, v, stderr) = diff_rig(&a, &renamed, &["--poses", poses.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert_eq!(names(&v["renamed"], "to"), ["lowerarm_l"]);
+    assert_eq!(v["poses"]["poses"], 5);
+    assert!(v["poses"]["largest"].as_f64().unwrap() < 1e-5, "{v}");
     let (code, text, _) = rigpose(&["diff-rig", &s(&a), &s(&renamed)]);
     assert_eq!(code, 1);
     assert!(text.contains("forearm.L -> lowerarm_l"), "{text}");

@@ -9,8 +9,8 @@ use clap::Args as ClapArgs;
 
 use super::CliError;
 use rigpose::{
-    diff_rigs, load_with, parse_pose, random_pose_pairs, ErrorChain, GltfFile, PoseEdits, PosePair,
-    RigDiffOptions, DEFAULT_RANDOM_POSES, DEFAULT_SEED,
+    carried_pose_pairs, diff_rigs, load_with, parse_pose, random_pose_pairs, ErrorChain, GltfFile,
+    PoseEdits, PosePair, RigDiffOptions, DEFAULT_RANDOM_POSES, DEFAULT_SEED,
 };
 
 /// The most poses a diff takes (pose files or random poses).
@@ -23,7 +23,8 @@ pub struct Args {
     pub a: PathBuf,
     /// The later version.
     pub b: PathBuf,
-    /// Pose both rigs with every pose file (*.json) in this folder, by joint name.
+    /// Pose both rigs with every pose file (*.json) in this folder: applied to A by joint name,
+    /// carried over to B's matching joints (matched by name, humanoid bone or place).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["random", "seed"])]
     pub poses: Option<PathBuf>,
     /// Pose both rigs with N seeded random poses over the joints they share (0 to 1000; 0
@@ -56,9 +57,14 @@ pub struct Args {
     pub load: super::load::LoadArgs,
 }
 
-/// The pose files of `dir` (`*.json`, sorted by name), each applied to both rigs by joint name
-/// (IK targets solved on each rig, as `rigpose pose` would).
-fn pose_files(dir: &Path, a: &GltfFile, b: &GltfFile) -> Result<Vec<PosePair>, CliError> {
+/// The pose files of `dir` (`*.json`, sorted by name), each applied to A by joint name (IK
+/// targets solved, as `rigpose pose` would) and carried over to B's matching joints.
+fn pose_files(
+    dir: &Path,
+    a: &GltfFile,
+    b: &GltfFile,
+    options: &RigDiffOptions,
+) -> Result<Vec<PosePair>, CliError> {
     let entries = std::fs::read_dir(dir)
         .map_err(|e| format!("--poses {}: cannot read the folder: {e}", dir.display()))?;
     let mut files = Vec::new();
@@ -89,35 +95,34 @@ fn pose_files(dir: &Path, a: &GltfFile, b: &GltfFile) -> Result<Vec<PosePair>, C
         .into());
     }
     files.sort();
-    files
+    let poses = files
         .iter()
         .map(|path| {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
             let edits = PoseEdits::from(parse_pose(&path.display().to_string(), &text)?);
-            let pose = |file: &GltfFile| {
-                edits
-                    .apply_with_ik(&file.rig)
-                    .map(|(pose, _)| pose)
-                    .map_err(|e| {
-                        CliError::from(format!(
-                            "{}: does not apply to {}: {}",
-                            path.display(),
-                            file.path.display(),
-                            ErrorChain(&e)
-                        ))
-                    })
-            };
-            Ok(PosePair {
-                name: path
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
-                a: pose(a)?,
-                b: pose(b)?,
-            })
+            let (pose, _) = edits.apply_with_ik(&a.rig).map_err(|e| {
+                CliError::from(format!(
+                    "{}: does not apply to {}: {}",
+                    path.display(),
+                    a.path.display(),
+                    ErrorChain(&e)
+                ))
+            })?;
+            let name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            Ok((name, pose))
         })
-        .collect()
+        .collect::<Result<Vec<_>, CliError>>()?;
+    carried_pose_pairs(&a.rig, &b.rig, options, poses).map_err(|e| {
+        CliError::from(format!(
+            "{} and {}: cannot compare: {e}",
+            a.path.display(),
+            b.path.display()
+        ))
+    })
 }
 
 /// Runs `rigpose diff-rig`.
@@ -153,7 +158,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         ))
     };
     let poses = match &args.poses {
-        Some(dir) => pose_files(dir, &a, &b)?,
+        Some(dir) => pose_files(dir, &a, &b, &options)?,
         None => random_pose_pairs(
             &a.rig,
             &b.rig,

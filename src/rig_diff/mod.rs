@@ -22,7 +22,7 @@ use crate::humanoid::JointTree;
 use crate::model::rig::Rig;
 use matching::match_joints;
 pub use options::{RigDiffError, RigDiffOptions};
-pub use poses::{random_pose_pairs, PosePair};
+pub use poses::{carried_pose_pairs, random_pose_pairs, PosePair};
 pub use report::{
     BindChange, JointWeightChange, MeshChange, PoseDisplacement, RegionDisplacement, Renamed,
     Reparented, RestChange, RigDiff, WeightChanges,

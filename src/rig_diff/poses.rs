@@ -29,15 +29,13 @@ pub struct PosePair {
     pub b: Pose,
 }
 
-/// `count` seeded random poses that both rigs can take: each matched joint turns by the same
-/// random rotation (up to 40°) in its own frame, in A and in B.
-pub fn random_pose_pairs(
+/// The matched joints of A's and B's skins (skeleton node indices), in A's order; an error
+/// when a rig has no skin of the requested index.
+fn matched_nodes(
     a: &Rig,
     b: &Rig,
     options: &RigDiffOptions,
-    count: usize,
-    seed: u64,
-) -> Result<Vec<PosePair>, RigDiffError> {
+) -> Result<Vec<(usize, usize)>, RigDiffError> {
     for (rig, r, skin) in [("A", a, options.skin_a), ("B", b, options.skin_b)] {
         if skin >= r.skins.len() {
             return Err(RigDiffError::NoSkin {
@@ -52,15 +50,31 @@ pub fn random_pose_pairs(
         JointTree::from_skin(b, options.skin_b),
     );
     let matching = match_joints(&ta, &tb, rest_size(a), options.match_tolerance);
+    Ok(matching
+        .pairs
+        .iter()
+        .map(|&(i, j, _)| (ta.ids[i], tb.ids[j]))
+        .collect())
+}
+
+/// `count` seeded random poses that both rigs can take: each matched joint turns by the same
+/// random rotation (up to 40°) in its own frame, in A and in B.
+pub fn random_pose_pairs(
+    a: &Rig,
+    b: &Rig,
+    options: &RigDiffOptions,
+    count: usize,
+    seed: u64,
+) -> Result<Vec<PosePair>, RigDiffError> {
+    let pairs = matched_nodes(a, b, options)?;
     let mut rng = SplitMix64::new(seed);
     Ok((0..count)
         .map(|k| {
             let (mut pa, mut pb) = (Pose::rest(&a.skeleton), Pose::rest(&b.skeleton));
-            for &(i, j, _) in &matching.pairs {
+            for &(na, nb) in &pairs {
                 let axis = rng.direction();
                 let angle = rng.range(0.0, RANDOM_POSE_MAX_ANGLE_DEG).to_radians();
                 let delta = Quat::from_axis_angle(axis, angle);
-                let (na, nb) = (ta.ids[i], tb.ids[j]);
                 pa.locals[na].rotation = (pa.locals[na].rotation * delta).normalize();
                 pb.locals[nb].rotation = (pb.locals[nb].rotation * delta).normalize();
             }
@@ -69,6 +83,51 @@ pub fn random_pose_pairs(
                 a: pa,
                 b: pb,
             }
+        })
+        .collect())
+}
+
+/// Poses of A carried over to B: every joint of B matched to one of A (by name, humanoid bone
+/// or place), and every other node of B named as a node of A, takes the change from rest that
+/// its counterpart takes (the rotation in its own frame, the translation), so a pose written for
+/// A poses a renamed B alike. B's other nodes stay at rest.
+pub fn carried_pose_pairs(
+    a: &Rig,
+    b: &Rig,
+    options: &RigDiffOptions,
+    poses: Vec<(String, Pose)>,
+) -> Result<Vec<PosePair>, RigDiffError> {
+    let mut pairs = matched_nodes(a, b, options)?;
+    let (sa, sb) = (&a.skeleton, &b.skeleton);
+    let mut taken = vec![false; sb.len()];
+    for &(_, nb) in &pairs {
+        taken[nb] = true;
+    }
+    let mut by_name: std::collections::HashMap<&str, Option<usize>> = Default::default();
+    for n in 0..sa.len() {
+        by_name
+            .entry(sa.name(n))
+            .and_modify(|e| *e = None)
+            .or_insert(Some(n));
+    }
+    for nb in (0..sb.len()).filter(|&n| !taken[n] && !sb.name(n).is_empty()) {
+        if let Some(&Some(na)) = by_name.get(sb.name(nb)) {
+            pairs.push((na, nb));
+        }
+    }
+    let (rest_a, rest_b) = (Pose::rest(sa), Pose::rest(sb));
+    Ok(poses
+        .into_iter()
+        .map(|(name, pa)| {
+            let mut pb = rest_b.clone();
+            for &(na, nb) in &pairs {
+                let (ra, posed) = (&rest_a.locals[na], &pa.locals[na]);
+                let turn = ra.rotation.inverse() * posed.rotation;
+                let t = &mut pb.locals[nb];
+                t.rotation = (t.rotation * turn).normalize();
+                t.translation += posed.translation - ra.translation;
+            }
+            PosePair { name, a: pa, b: pb }
         })
         .collect())
 }

@@ -260,3 +260,35 @@ fn added_and_removed_joints_and_missing_skins() {
         }
     );
 }
+
+#[test]
+fn a_pose_of_a_is_carried_to_the_same_joints_of_a_renamed_b() {
+    let a = humanoid();
+    let mut b = a.clone();
+    let forearm = source_of(&a, "forearm.L");
+    rebuild(&mut b, |raw| raw[forearm].name = "lowerarm_l".into());
+    let s = &a.skeleton;
+    let find = |name: &str| (0..s.len()).find(|&i| s.name(i) == name).unwrap();
+    let mut pose = Pose::rest(s);
+    let (fa, root) = (find("forearm.L"), 0);
+    pose.locals[fa].rotation *= glam::Quat::from_rotation_z(0.7);
+    pose.locals[root].translation += Vec3::new(0.0, 0.2, 0.0);
+    let o = RigDiffOptions::default();
+    let pairs = carried_pose_pairs(&a, &b, &o, vec![("bent".into(), pose.clone())]).unwrap();
+    let fb = (0..b.skeleton.len())
+        .find(|&i| b.skeleton.name(i) == "lowerarm_l")
+        .unwrap();
+    let pb = &pairs[0].b;
+    assert!(
+        pb.locals[fb]
+            .rotation
+            .angle_between(pose.locals[fa].rotation)
+            < 1e-5
+    );
+    let rb = b.skeleton.from_source(s.source_index(root));
+    assert!((pb.locals[rb].translation - pose.locals[root].translation).length() < 1e-6);
+    // Posed alike, the renamed rig's surface does not move apart.
+    let d = diff_rigs(&a, &b, &o, &pairs).unwrap();
+    assert!(d.poses.as_ref().unwrap().largest < 1e-5, "{}", d.to_text());
+    assert_eq!(d.renamed.len(), 1);
+}
