@@ -498,6 +498,31 @@ fn fuzz_manifest() {
 }
 
 #[test]
+fn fuzz_joint_snapshot() {
+    // A joint golden is input too: read it, and compare the real snapshot against it.
+    let golden = root().join("samples/golden/humanoid-walk.joints.json");
+    let seeds = read_all(std::slice::from_ref(&golden));
+    let actual = rigpose::read_snapshot(&golden).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("case.joints.json");
+    fuzz(
+        "joint snapshot",
+        &seeds,
+        cases(300),
+        |s, o, r| mutate_text(s, o, r, true),
+        |bytes| {
+            std::fs::write(&path, bytes).unwrap();
+            let Ok(expected) = rigpose::read_snapshot(&path) else {
+                return false;
+            };
+            actual
+                .compare(&expected, rigpose::SnapshotTolerance::default())
+                .passed
+        },
+    );
+}
+
+#[test]
 fn fuzz_png_decode() {
     let mut paths = files_in(&root().join("tests/golden/render"), &["png"]);
     paths.truncate(4);
