@@ -173,6 +173,22 @@ fn joint_and_rig_case_keys_and_snapshot_arguments_are_checked() {
         ),
         ("golden = \"g.png\"\nrandom_poses = 3", "random_poses"),
         (
+            "kind = \"joints\"\ngolden = \"g.json\"\nview = \"front\"",
+            "view",
+        ),
+        (
+            "kind = \"rig\"\ngolden = \"g.glb\"\nthreshold = 0.2",
+            "threshold",
+        ),
+        (
+            "golden = \"g.png\"\nposition_tolerance = 1e-3",
+            "position_tolerance",
+        ),
+        (
+            "kind = \"joints\"\ngolden = \"g.json\"\nweight_tolerance = 0.1",
+            "weight_tolerance",
+        ),
+        (
             "kind = \"joints\"\ngolden = \"g.json\"\nposition_tolerance = -1.0",
             "position_tolerance",
         ),

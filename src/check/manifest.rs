@@ -27,6 +27,16 @@ pub enum CaseKind {
     Rig,
 }
 
+impl std::fmt::Display for CaseKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            CaseKind::Image => "image",
+            CaseKind::Joints => "joints",
+            CaseKind::Rig => "rig",
+        })
+    }
+}
+
 /// One case as written.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -210,7 +220,7 @@ pub enum CaseProblem {
         problem: FrameError,
     },
     /// A key that does not go with the case's kind.
-    #[error("{key} goes with {goes_with} cases, not {kind:?} ones")]
+    #[error("{key} goes with {goes_with} cases, not {kind} ones")]
     Kind {
         /// The key.
         key: &'static str,
@@ -220,7 +230,7 @@ pub enum CaseProblem {
         kind: CaseKind,
     },
     /// A golden whose extension does not fit the case's kind.
-    #[error("golden {}: a {kind:?} case's golden must end in .{extension}", golden.display())]
+    #[error("golden {}: a {kind} case's golden must end in .{extension}", golden.display())]
     GoldenExtension {
         /// The golden.
         golden: PathBuf,
@@ -349,11 +359,24 @@ const MAX_RANDOM_POSES: u32 = 1000;
 
 /// The keys that go with one kind of case only, and the golden's extension.
 fn check_kind(c: &Case) -> Result<(), (&'static str, CaseProblem)> {
+    let t = &c.settings;
+    // Render and image-comparison keys: a joint or rig case renders nothing.
     let image_only = [
         ("ignore", !c.ignore.is_empty()),
         ("mask", c.mask.is_some()),
         ("sheet", c.sheet.is_some()),
         ("columns", c.columns.is_some()),
+        ("size", t.size.is_some()),
+        ("view", t.view.is_some()),
+        ("ortho", t.ortho.is_some()),
+        ("fov", t.fov.is_some()),
+        ("ssaa", t.ssaa.is_some()),
+        ("skeleton", t.skeleton.is_some()),
+        ("threshold", t.threshold.is_some()),
+        ("max_diff_pixels", t.max_diff_pixels.is_some()),
+        ("max_diff_percent", t.max_diff_percent.is_some()),
+        ("include_aa", t.include_aa.is_some()),
+        ("max_channel_delta", t.max_channel_delta.is_some()),
     ];
     let posed = [
         ("pose", c.pose.is_some()),
@@ -361,9 +384,14 @@ fn check_kind(c: &Case) -> Result<(), (&'static str, CaseProblem)> {
         ("frames", c.frames.is_some()),
         ("every", c.every.is_some()),
     ];
+    let numeric = [
+        ("position_tolerance", t.position_tolerance.is_some()),
+        ("rotation_tolerance_deg", t.rotation_tolerance_deg.is_some()),
+    ];
     let rig_only = [
         ("random_poses", c.random_poses.is_some()),
         ("seed", c.seed.is_some()),
+        ("weight_tolerance", t.weight_tolerance.is_some()),
     ];
     let refuse = |keys: &[(&'static str, bool)], goes_with| {
         keys.iter().find(|(_, set)| *set).map(|(key, _)| {
@@ -384,7 +412,7 @@ fn check_kind(c: &Case) -> Result<(), (&'static str, CaseProblem)> {
         ));
     }
     let problem = match c.kind {
-        CaseKind::Image => refuse(&rig_only, "rig"),
+        CaseKind::Image => refuse(&numeric, "joints and rig").or_else(|| refuse(&rig_only, "rig")),
         CaseKind::Joints => refuse(&image_only, "image").or_else(|| refuse(&rig_only, "rig")),
         CaseKind::Rig => {
             refuse(&image_only, "image").or_else(|| refuse(&posed, "image and joints"))
