@@ -37,20 +37,9 @@ fn describe_failure(c: &SnapshotComparison, size: f32) -> String {
     )
 }
 
-/// Runs a joint case (see the module's documentation); never fails.
-pub(super) fn run_joints_case(
-    manifest: &Manifest,
-    case: &Case,
-    out: &Path,
-    bless: bool,
-) -> CaseResult {
-    let golden = manifest.dir.join(&case.golden);
-    CaseResult::of_comparison(&case.name, golden.clone(), |r| {
-        compare(manifest, case, &golden, out, bless, r)
-    })
-}
-
-fn compare(
+/// Compares the joint case with its golden (see the module's documentation), blessing or
+/// leaving evidence, into `r`.
+pub(super) fn compare(
     manifest: &Manifest,
     case: &Case,
     golden: &Path,

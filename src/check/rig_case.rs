@@ -20,19 +20,6 @@ pub const DEFAULT_RANDOM_POSES: u32 = 8;
 /// The seed of a rig case's random poses unless it says otherwise.
 pub const DEFAULT_SEED: u64 = 1;
 
-/// Runs a rig case (see the module's documentation); never fails.
-pub(super) fn run_rig_case(
-    manifest: &Manifest,
-    case: &Case,
-    out: &Path,
-    bless: bool,
-) -> CaseResult {
-    let golden = manifest.dir.join(&case.golden);
-    CaseResult::of_comparison(&case.name, golden.clone(), |r| {
-        compare(manifest, case, &golden, out, bless, r)
-    })
-}
-
 /// Writes `model` as a GLB at `golden` (creating its folder).
 fn write_golden(model: &GltfFile, golden: &Path) -> Result<(), CaseError> {
     let (bytes, _) = posed_bytes(
@@ -52,7 +39,9 @@ fn write_golden(model: &GltfFile, golden: &Path) -> Result<(), CaseError> {
     write_atomically(golden, &bytes).map_err(io)
 }
 
-fn compare(
+/// Compares the rig case with its golden (see the module's documentation), blessing or
+/// leaving evidence, into `r`.
+pub(super) fn compare(
     manifest: &Manifest,
     case: &Case,
     golden: &Path,
