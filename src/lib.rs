@@ -44,6 +44,7 @@ pub mod bvh;
 mod check;
 pub mod codec;
 mod error_chain;
+mod frames;
 mod gltf_io;
 pub mod humanoid;
 mod ik;
@@ -115,7 +116,11 @@ pub use inspect::{
     JointReport, MeshReport, MorphTargetReport, SkinReport, BIND_ERROR_FLAG,
 };
 
-// Previews.
+// Previews, and frames of a clip.
+pub use frames::{
+    check_distinct, clip_bounds, clip_poses, find_clip, frame_label, render_poses, FrameError,
+    FrameTimes, Framing, MAX_FRAMES,
+};
 pub use render::{
     render, CameraSpec, Marker, MarkerKind, Projection, RenderError, RenderOptions, RenderWarning,
     Rendered, TextureError, View,
@@ -123,14 +128,22 @@ pub use render::{
 
 // Golden-image regression testing.
 pub use check::{
-    junit_report, load_manifest, run_case, select_cases, Case, CaseError, CaseResult, CaseSettings,
-    CaseStatus, Manifest, ManifestError, Partition, PartitionError, SettingsError,
+    attachment_path, case_goldens, frame_golden, html_report, junit_report, load_manifest,
+    read_snapshot, rebless_command, run_case, select_cases, shell_word, snapshot_json,
+    unused_goldens, write_snapshot, Case, CaseError, CaseKind, CaseProblem, CaseResult,
+    CaseSettings, CaseStatus, CaseTolerance, Manifest, ManifestError, Partition, PartitionError,
+    ReportContext, SettingsError, SnapshotFileError, UnusedError, DEFAULT_RANDOM_POSES,
+    DEFAULT_SEED, INLINE_BUDGET,
 };
+pub use image::animated::{encode_apng, encode_gif, frame_delays_ms, AnimatedError};
 pub use image::diff::{
-    diff as diff_images, DiffOptions, DiffStats, ImageView, Tolerance, ToleranceError,
+    diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats, ImageView,
+    Tolerance, ToleranceError,
 };
 pub use image::golden::GoldenError;
 pub use image::io::{ImageError, Rgba};
+pub use image::mask::{Mask, MaskError, Rect};
+pub use image::sheet::{contact_sheet, SheetLayout};
 pub use testing::assert_golden;
 
 // Motion between characters, and rig versions compared.
@@ -143,9 +156,9 @@ pub use retarget::motion::{Motion, MotionFrames};
 pub use retarget::{detect_map, Character, RetargetError, RetargetScratch, Retargeter};
 pub use rig_diff::matching::MatchedBy;
 pub use rig_diff::{
-    diff_rigs, random_pose_pairs, BindChange, JointWeightChange, MeshChange, PoseDisplacement,
-    PosePair, RegionDisplacement, Renamed, Reparented, RestChange, RigDiff, RigDiffError,
-    RigDiffOptions, WeightChanges,
+    carried_pose_pairs, diff_rigs, random_pose_pairs, BindChange, JointWeightChange, MeshChange,
+    PoseDisplacement, PosePair, RegionDisplacement, Renamed, Reparented, RestChange, RigDiff,
+    RigDiffError, RigDiffOptions, WeightChanges,
 };
 pub use snapshot::{
     JointError, JointSnapshot, SnapshotComparison, SnapshotFrame, SnapshotJoint, SnapshotTolerance,

@@ -1,22 +1,12 @@
 //! `rigpose diff` and `rigpose check`: exit codes, counts, the bless → pass → fail cycle,
 //! partitions and reports.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
+use common::rigpose;
 use rigpose::Rgba;
-
-fn rigpose(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn s(p: &Path) -> String {
     p.display().to_string()
@@ -330,6 +320,7 @@ fn diff_refuses_bad_numbers_and_reports_a_size_mismatch_with_the_documented_fiel
         "aa_pixels",
         "diff_percent",
         "max_delta",
+        "ignored_pixels",
     ] {
         assert!(v[key].is_null(), "{key} is not measured across sizes: {v}");
     }
@@ -357,4 +348,410 @@ fn assert_golden_into_a_missing_folder_fails_clearly_and_leaves_the_render_there
     assert!(message.starts_with("no golden at "), "{message}");
     assert!(message.contains("RIGPOSE_BLESS=1"), "{message}");
     assert!(dir.path().join("not/yet/x.actual.png").exists());
+}
+
+#[test]
+fn diff_leaves_out_ignored_rectangles_and_masks_and_small_channel_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, c, mask) = (
+        dir.path().join("a.png"),
+        dir.path().join("c.png"),
+        dir.path().join("mask.png"),
+    );
+    let white = solid(40, 30, [255, 255, 255, 255]);
+    white.write_png(&a).unwrap();
+    let mut changed = white.clone();
+    let mut m = solid(40, 30, [0, 0, 0, 255]);
+    for y in 10..14 {
+        for x in 5..15 {
+            let i = ((y * 40 + x) * 4) as usize;
+            changed.pixels[i..i + 4].copy_from_slice(&[200, 0, 0, 255]);
+            m.pixels[i + 3] = 0;
+        }
+    }
+    changed.write_png(&c).unwrap();
+    m.write_png(&mask).unwrap();
+    let json = |extra: &[&str]| {
+        let mut args = vec!["diff", a.to_str().unwrap(), c.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let (code, stdout, stderr) = rigpose(&args);
+        let v: serde_json::Value = serde_json::from_str(&stdout)
+            .unwrap_or_else(|_| serde_json::json!({ "stderr": stderr }));
+        (code, v)
+    };
+    let (code, v) = json(&["--ignore", "5,10,10,4"]);
+    assert_eq!(
+        (
+            code,
+            v["diff_pixels"].as_u64(),
+            v["ignored_pixels"].as_u64()
+        ),
+        (0, Some(0), Some(40)),
+        "{v}"
+    );
+    // One row of the block left uncovered: exactly its 10 pixels count.
+    let (code, v) = json(&["--ignore", "5,10,10,3"]);
+    assert_eq!((code, v["diff_pixels"].as_u64()), (1, Some(10)), "{v}");
+    let (code, v) = json(&["--mask", mask.to_str().unwrap()]);
+    assert_eq!((code, v["ignored_pixels"].as_u64()), (0, Some(40)), "{v}");
+    // 200,0,0 against white: channels differ by 55 and 255.
+    assert_eq!(json(&["--max-channel-delta", "254"]).0, 1);
+    assert_eq!(json(&["--max-channel-delta", "255"]).0, 0);
+    let (code, _, stderr) = rigpose(&["diff", &s(&a), &s(&c), "--ignore", "35,0,10,1"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--ignore 35,0,10,1: [35, 0, 10, 1] must have a positive width and height and lie inside the 40x30 image"), "{stderr}");
+    let (code, _, stderr) = rigpose(&["diff", &s(&a), &s(&c), "--ignore", "1,2,3"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("X,Y,W,H"), "{stderr}");
+}
+
+#[test]
+fn a_case_mask_hides_exactly_its_region_and_bad_masks_are_refused_with_their_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    let write = |extra: &str| {
+        std::fs::write(
+            &m,
+            format!(
+                "[defaults]\nsize = [64, 64]\nssaa = 1\n\n[[case]]\nname = \"x\"\nmodel = {:?}\ngolden = \"g/x.png\"\n{extra}\n",
+                s(&sample())
+            ),
+        )
+        .unwrap()
+    };
+    let check = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--json", "--out"];
+        let out = dir.path().join("out");
+        let out = s(&out);
+        args.push(&out);
+        args.extend_from_slice(extra);
+        let (code, stdout, stderr) = rigpose(&args);
+        (
+            code,
+            serde_json::from_str::<serde_json::Value>(&stdout).ok(),
+            stderr,
+        )
+    };
+    write("");
+    assert_eq!(check(&["--bless"]).0, 0);
+    // Damage a 10x6 block of the golden at (20, 30).
+    let golden = dir.path().join("g/x.png");
+    let mut g = Rgba::read(&golden).unwrap();
+    for y in 30..36 {
+        for x in 20..30 {
+            let i = ((y * 64 + x) * 4) as usize;
+            g.pixels[i..i + 4].copy_from_slice(&[0, 0, 255, 255]);
+        }
+    }
+    g.write_png(&golden).unwrap();
+    let (code, v, _) = check(&[]);
+    assert_eq!(code, 1);
+    let damaged = v.unwrap()["cases"][0]["stats"]["diff_pixels"]
+        .as_u64()
+        .unwrap();
+    assert!(damaged > 0);
+    write("ignore = [[20, 30, 10, 6]]");
+    let (code, v, stderr) = check(&[]);
+    let v = v.unwrap_or_else(|| panic!("{stderr}"));
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(v["cases"][0]["stats"]["ignored_pixels"], 60);
+    assert_eq!(v["cases"][0]["stats"]["diff_pixels"], 0);
+    // One column short: that column's damaged pixels count again.
+    write("ignore = [[20, 30, 9, 6]]");
+    let (code, v, _) = check(&[]);
+    assert_eq!(code, 1);
+    let left = v.unwrap()["cases"][0]["stats"]["diff_pixels"]
+        .as_u64()
+        .unwrap();
+    assert!((1..=6).contains(&left), "{left}");
+    // The same region as a mask image (alpha 0 = ignored).
+    let mut mask = Rgba::solid(64, 64, [0, 0, 0, 255]);
+    for y in 30..36 {
+        for x in 20..30 {
+            mask.pixels[((y * 64 + x) * 4 + 3) as usize] = 0;
+        }
+    }
+    std::fs::create_dir_all(dir.path().join("masks")).unwrap();
+    mask.write_png(&dir.path().join("masks/x.png")).unwrap();
+    write("mask = \"masks/x.png\"");
+    assert_eq!(check(&[]).0, 0);
+    Rgba::solid(32, 64, [0; 4])
+        .write_png(&dir.path().join("masks/small.png"))
+        .unwrap();
+    // Refused, with the line and column of the key (line 9 is the first after `golden`).
+    for (extra, needle) in [
+        (
+            "ignore = [[60, 0, 5, 5]]",
+            "line 9, column 1: case \"x\": ignore[0]: [60, 0, 5, 5] must have a positive width and height and lie inside the 64x64 image",
+        ),
+        (
+            "ignore = [[0, 0, 5]]",
+            "line 9, column 1: case \"x\": ignore[0] must be [x, y, width, height]",
+        ),
+        (
+            "ignore = [[0, -1, 5, 5]]",
+            "ignore[0] must be [x, y, width, height]: four whole numbers >= 0",
+        ),
+        (
+            "mask = \"../x.png\"",
+            "line 9, column 1: case \"x\": mask ../x.png: must be a relative path inside",
+        ),
+        (
+            "mask = \"masks/small.png\"",
+            "the mask is 32x64, the images are 64x64",
+        ),
+        ("mask = \"masks/none.png\"", "masks/none.png: cannot read"),
+        (
+            "max_channel_delta = 256",
+            "line 9, column 1: case \"x\": max_channel_delta 256 must be a whole number from 0 to 255",
+        ),
+        (
+            "size = [1, 2, 3]",
+            "line 9, column 1: case \"x\": size must be [width, height]",
+        ),
+    ] {
+        write(extra);
+        let (code, _, stderr) = check(&[]);
+        assert_eq!(code, 2, "{extra}: {stderr}");
+        assert!(
+            stderr.contains("m.toml: ") && stderr.contains(needle),
+            "{needle:?} not in {stderr}"
+        );
+    }
+}
+
+/// `[[ATTACHMENT|path]]` lines of a JUnit report, in order.
+fn attachments(xml: &str) -> Vec<String> {
+    xml.lines()
+        .filter_map(|l| l.strip_prefix("[[ATTACHMENT|")?.strip_suffix("]]"))
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn junit_attachments_and_json_name_the_evidence_files_that_exist() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), &[("front", "front"), ("side", "left")]);
+    let out = dir.path().join("out");
+    let reports = dir.path().join("reports");
+    std::fs::create_dir_all(&reports).unwrap();
+    let junit = reports.join("junit.xml");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        rigpose(&args)
+    };
+    assert_eq!(run(&["--bless"]).0, 0);
+    let golden = dir.path().join("golden/front.png");
+    let mut g = Rgba::read(&golden).unwrap();
+    g.pixels[..400].fill(0);
+    g.write_png(&golden).unwrap();
+    // Absolute by default.
+    let (code, stdout, _) = run(&["--junit", junit.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 1);
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    let files = attachments(&xml);
+    assert_eq!(files.len(), 2, "{xml}");
+    assert!(files[0].ends_with("front.actual.png") && files[1].ends_with("front.diff.png"));
+    for f in &files {
+        assert!(Path::new(f).is_absolute() && Path::new(f).exists(), "{f}");
+    }
+    assert_eq!(
+        xml.matches("<system-out>").count(),
+        1,
+        "only the failing case: {xml}"
+    );
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let front = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "front")
+        .unwrap();
+    assert_eq!(front["attachments"], serde_json::json!(files));
+    // Relative to a folder: the report's own folder here, so they resolve from the JUnit file.
+    let (code, stdout, _) = run(&[
+        "--junit",
+        junit.to_str().unwrap(),
+        "--json",
+        "--attachments-relative-to",
+        reports.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    let files = attachments(&std::fs::read_to_string(&junit).unwrap());
+    assert_eq!(files[0], "../out/front.actual.png");
+    for f in &files {
+        assert!(reports.join(f).exists(), "{f}");
+    }
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let front = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "front")
+        .unwrap();
+    assert_eq!(front["attachments"], serde_json::json!(files));
+    // --case runs exactly the named case.
+    let (code, stdout, _) = run(&["--case", "side", "--json"]);
+    assert_eq!(code, 0, "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["cases"].as_array().unwrap().len(), 1);
+    let (code, _, stderr) = run(&["--case", "sid"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("--case sid: ") && stderr.contains("has no case of that name"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn check_unused_finds_a_planted_golden_and_nothing_a_case_uses() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(sample(), dir.path().join("walk.glb")).unwrap();
+    std::fs::create_dir_all(dir.path().join("poses")).unwrap();
+    std::fs::write(dir.path().join("poses/p.json"), "{\"version\": 1}").unwrap();
+    let m = dir.path().join("check.toml");
+    std::fs::write(
+        &m,
+        "[defaults]\nsize = [32, 32]\nssaa = 1\n\n\
+         [[case]]\nname = \"rest\"\nmodel = \"walk.glb\"\npose = \"poses/p.json\"\ngolden = \"golden/rest.png\"\n\n\
+         [[case]]\nname = \"walk\"\nmodel = \"walk.glb\"\nanimation = \"Walk\"\nevery = 0.5\ngolden = \"golden/clips/walk.png\"\n",
+    )
+    .unwrap();
+    let out = dir.path().join("golden/out");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        rigpose(&args)
+    };
+    assert_eq!(run(&["--bless"]).0, 0);
+    // Evidence in --out (inside the golden folder here) is never listed.
+    std::fs::create_dir_all(&out).unwrap();
+    Rgba::solid(2, 2, [0; 4])
+        .write_png(&out.join("x.actual.png"))
+        .unwrap();
+    let (code, stdout, _) = run(&["--unused"]);
+    assert_eq!((code, stdout.trim()), (0, "0 unused golden(s)"), "{stdout}");
+    // Planted: an old golden, a frame the clip no longer has, a stale joint golden.
+    for planted in [
+        "golden/old.png",
+        "golden/clips/walk@1.500.png",
+        "golden/clips/deep/x.joints.json",
+    ] {
+        let p = dir.path().join(planted);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(&p, b"x").unwrap();
+    }
+    std::fs::write(dir.path().join("golden/notes.txt"), b"not a golden").unwrap();
+    let (code, stdout, _) = run(&["--unused", "--json"]);
+    assert_eq!(code, 1, "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let listed: Vec<String> = v["unused"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            Path::new(p.as_str().unwrap())
+                .strip_prefix(dir.path())
+                .unwrap()
+                .display()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(
+        listed,
+        [
+            "golden/clips/deep/x.joints.json",
+            "golden/clips/walk@1.500.png",
+            "golden/old.png"
+        ]
+    );
+    let (code, stdout, _) = run(&["--unused"]);
+    assert_eq!(code, 1);
+    assert!(
+        stdout.contains("unused ") && stdout.ends_with("3 unused golden(s)\n"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn the_html_report_lists_failures_first_with_their_images_figures_and_bless_command() {
+    use base64::Engine as _;
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), &[("a-pass", "front"), ("b-fail", "left")]);
+    let out = dir.path().join("out");
+    let report = dir.path().join("report.html");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        rigpose(&args)
+    };
+    assert_eq!(run(&["--bless"]).0, 0);
+    // b-fail's golden becomes a-pass's: every image of b-fail differs.
+    std::fs::copy(
+        dir.path().join("golden/a-pass.png"),
+        dir.path().join("golden/b-fail.png"),
+    )
+    .unwrap();
+    let (code, _, stderr) = run(&["--report", report.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    // Nothing is fetched: no http(s) URL, no external script or style.
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "the page fetches nothing"
+    );
+    let fail = html.find("id=\"case-b-fail\"").expect("the failing case");
+    let pass = html.find("id=\"case-a-pass\"").expect("the passing case");
+    assert!(fail < pass, "failures first");
+    let section = &html[fail..pass];
+    for needle in [
+        "pixels differing",
+        "percent",
+        "max delta",
+        "anti-aliased pixels",
+        "tolerance</th><td>at most 0 pixels beyond threshold 0.1",
+        "type=\"range\"",
+        "flip expected / actual",
+        &format!("rigpose check {} --bless --case b-fail", m.display()),
+    ] {
+        assert!(
+            section.contains(needle),
+            "{needle:?} not in the failing case"
+        );
+    }
+    // Its expected, actual and diff images are inlined PNGs of the case's size: the golden,
+    // the render and the diff image written under --out, byte for byte.
+    let uris: Vec<&str> = section
+        .split("src=\"data:image/png;base64,")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
+    assert_eq!(uris.len(), 5, "three figures, and the slider's two");
+    let bytes: Vec<Vec<u8>> = uris
+        .iter()
+        .map(|u| base64::engine::general_purpose::STANDARD.decode(u).unwrap())
+        .collect();
+    assert_eq!(
+        bytes[0],
+        std::fs::read(dir.path().join("golden/b-fail.png")).unwrap()
+    );
+    assert_eq!(
+        bytes[1],
+        std::fs::read(out.join("b-fail.actual.png")).unwrap()
+    );
+    assert_eq!(
+        bytes[2],
+        std::fs::read(out.join("b-fail.diff.png")).unwrap()
+    );
+    for b in &bytes {
+        let img = image::load_from_memory(b).unwrap();
+        assert_eq!((img.width(), img.height()), (64, 64));
+    }
+    // The passing case shows its golden.
+    assert_eq!(
+        html[pass..].matches("src=\"data:image/png;base64,").count(),
+        1
+    );
 }

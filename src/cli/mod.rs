@@ -16,8 +16,10 @@ mod args;
 mod bench_ik;
 mod check;
 mod diff;
+mod diff_rig;
 mod edits;
 mod export_bvh;
+mod frames;
 mod inspect;
 mod inspect_bvh;
 mod load;
@@ -26,6 +28,7 @@ mod pose;
 mod render;
 mod retarget;
 mod sample;
+mod snapshot;
 mod thumbnails;
 
 use std::process::ExitCode;
@@ -64,6 +67,11 @@ enum Command {
     /// Write a model's skin, posed or playing a clip, as a BVH take.
     #[command(name = "export-bvh")]
     ExportBvh(export_bvh::Args),
+    /// Write a joint golden: every joint's world transform and the posed bounds, as JSON.
+    Snapshot(snapshot::Args),
+    /// Show what changed between two versions of a rig; exit 1 when they differ.
+    #[command(name = "diff-rig")]
+    DiffRig(diff_rig::Args),
 }
 
 /// An error to report on stderr as one line (the error and its causes, `a: b: c`), with the
@@ -158,6 +166,8 @@ pub fn run() -> ExitCode {
         Command::Thumbnails(args) => thumbnails::run(args),
         Command::Retarget(args) => retarget::run(args),
         Command::ExportBvh(args) => export_bvh::run(args),
+        Command::Snapshot(args) => snapshot::run(args),
+        Command::DiffRig(args) => diff_rig::run(args),
     };
     match result {
         Ok(code) => code,

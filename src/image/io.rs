@@ -48,6 +48,20 @@ pub struct Rgba {
 }
 
 impl Rgba {
+    /// A `width × height` image filled with `color`.
+    pub fn solid(width: u32, height: u32, color: [u8; 4]) -> Rgba {
+        Rgba {
+            width,
+            height,
+            pixels: color
+                .iter()
+                .copied()
+                .cycle()
+                .take(width as usize * height as usize * 4)
+                .collect(),
+        }
+    }
+
     /// A borrowed view for [`super::diff::diff`].
     pub fn view(&self) -> ImageView<'_> {
         ImageView {
@@ -94,6 +108,21 @@ impl Rgba {
             height: img.height(),
             pixels: img.into_raw(),
         })
+    }
+
+    /// The width and height of an image file, from its header (nothing is decoded).
+    pub fn dimensions(path: &Path) -> Result<(u32, u32), ImageError> {
+        ::image::ImageReader::open(path)
+            .and_then(|r| r.with_guessed_format())
+            .map_err(|source| ImageError::Read {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .into_dimensions()
+            .map_err(|source| ImageError::Decode {
+                path: path.to_path_buf(),
+                source,
+            })
     }
 
     /// Encodes as PNG.

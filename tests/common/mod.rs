@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 pub mod approx;
+pub mod glb;
 #[allow(unused_imports)]
 pub use approx::assert_approx_eq;
 
@@ -227,4 +228,17 @@ pub fn output_within(cmd: &mut std::process::Command, seconds: u64) -> std::proc
         stdout: out.join().unwrap_or_default(),
         stderr: err.join().unwrap_or_default(),
     }
+}
+
+/// Runs the rigpose binary with `args`: its exit code, stdout and stderr.
+pub fn rigpose(args: &[&str]) -> (i32, String, String) {
+    let out = output_within(
+        std::process::Command::new(env!("CARGO_BIN_EXE_rigpose")).args(args),
+        120,
+    );
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }

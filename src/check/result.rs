@@ -1,0 +1,300 @@
+//! What a case's run came to, and why a case could not run.
+
+use std::path::PathBuf;
+
+use super::manifest::CaseProblem;
+use super::settings::SettingsError;
+use crate::frames::FrameError;
+use crate::gltf_io::GltfError;
+use crate::image::diff::{DiffStats, Tolerance};
+use crate::image::golden::GoldenError;
+use crate::pose_file::PoseFileError;
+use crate::posing::PosingError;
+use crate::render::RenderError;
+use crate::rig_diff::{RigDiff, RigDiffError};
+use crate::snapshot::SnapshotComparison;
+
+/// How a case ended.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CaseStatus {
+    /// Within tolerance.
+    Pass,
+    /// Differs from the golden (or the sizes differ).
+    Fail,
+    /// No golden yet.
+    Missing,
+    /// The golden was written (it was missing or differed).
+    Blessed,
+    /// The case could not run (bad model or pose file).
+    Error,
+}
+
+/// The result of one case, or of one frame of a case that takes frames of a clip.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CaseResult {
+    /// The result's name: the case's name, or `NAME@0.500` for the frame at 0.5 s.
+    pub name: String,
+    /// The manifest case it belongs to (what `--case` selects).
+    pub case: String,
+    /// The frame's time in seconds, for a frame of a clip.
+    pub frame: Option<f32>,
+    /// Outcome.
+    pub status: CaseStatus,
+    /// A sentence about it.
+    pub message: String,
+    /// Comparison statistics, when a comparison ran.
+    pub stats: Option<DiffStats>,
+    /// What the comparison allowed, when settings could be read.
+    pub tolerance: Option<CaseTolerance>,
+    /// The golden's path.
+    pub golden: PathBuf,
+    /// Where the render was written (failures only).
+    pub actual: Option<PathBuf>,
+    /// Where the diff image was written (failures only).
+    pub diff: Option<PathBuf>,
+    /// Joint cases: the comparison with the golden snapshot.
+    pub joints: Option<SnapshotComparison>,
+    /// Rig cases: the difference from the golden rig.
+    pub rig: Option<RigDiff>,
+    /// What the render drew around (a texture it could not read), one sentence each.
+    pub warnings: Vec<String>,
+    /// Wall time in milliseconds.
+    pub time_ms: f64,
+}
+
+impl CaseResult {
+    /// An error result (until the run says otherwise) of the case `case` named `name`.
+    pub(super) fn new(case: &str, name: String, frame: Option<f32>, golden: PathBuf) -> CaseResult {
+        CaseResult {
+            name,
+            case: case.to_string(),
+            frame,
+            status: CaseStatus::Error,
+            message: String::new(),
+            stats: None,
+            tolerance: None,
+            golden,
+            actual: None,
+            diff: None,
+            joints: None,
+            rig: None,
+            warnings: Vec::new(),
+            time_ms: 0.0,
+        }
+    }
+
+    /// The one result of case `case` comparing with `golden` by `compare`, timed; an error
+    /// result (the error and its causes) when `compare` fails.
+    pub(super) fn of_comparison(
+        case: &str,
+        golden: PathBuf,
+        compare: impl FnOnce(&mut CaseResult) -> Result<(), CaseError>,
+    ) -> CaseResult {
+        let start = std::time::Instant::now();
+        let mut r = CaseResult::new(case, case.to_string(), None, golden);
+        if let Err(e) = compare(&mut r) {
+            r.status = CaseStatus::Error;
+            r.message = crate::error_chain::ErrorChain(&e).to_string();
+        }
+        r.time_ms = start.elapsed().as_secs_f64() * 1e3;
+        r
+    }
+
+    /// Marks the result as having no golden, with the hint to bless.
+    pub(super) fn missing_golden(&mut self) {
+        self.status = CaseStatus::Missing;
+        self.message = format!(
+            "no golden at {}; run with --bless to create it",
+            self.golden.display()
+        );
+    }
+
+    /// The files a failing result left to look at (its render and diff image), in that order.
+    pub fn evidence(&self) -> Vec<&PathBuf> {
+        [self.actual.as_ref(), self.diff.as_ref()]
+            .into_iter()
+            .flatten()
+            .collect()
+    }
+}
+
+/// What a comparison allowed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum CaseTolerance {
+    /// An image comparison.
+    Image {
+        /// The perceptual threshold.
+        threshold: f64,
+        /// Whether anti-aliased pixels count.
+        include_aa: bool,
+        /// A pixel counts only when a channel differs by more than this.
+        max_channel_delta: u8,
+        /// Most differing pixels.
+        max_diff_pixels: u64,
+        /// Most differing pixels in percent.
+        max_diff_percent: Option<f64>,
+    },
+    /// A rig comparison.
+    Rig {
+        /// Positions (rest, binds, posed vertices) may differ by this × the character's size.
+        position: f32,
+        /// Rest rotations may differ by this many degrees.
+        rotation_deg: f32,
+        /// Weights may differ by this.
+        weight: f32,
+    },
+    /// A joint snapshot comparison.
+    Joints {
+        /// Positions may differ by this × the character's size.
+        position: f32,
+        /// Rotations may differ by this many degrees.
+        rotation_deg: f32,
+    },
+}
+
+impl CaseTolerance {
+    /// The tolerance of an image comparison.
+    pub(super) fn image(t: &Tolerance) -> CaseTolerance {
+        CaseTolerance::Image {
+            threshold: t.options.threshold,
+            include_aa: t.options.include_aa,
+            max_channel_delta: t.options.max_channel_delta,
+            max_diff_pixels: t.max_diff_pixels,
+            max_diff_percent: t.max_diff_percent,
+        }
+    }
+
+    /// The tolerance in words, for people.
+    pub fn describe(&self) -> String {
+        match self {
+            CaseTolerance::Image {
+                threshold,
+                include_aa,
+                max_channel_delta,
+                max_diff_pixels,
+                max_diff_percent,
+            } => {
+                let mut s = format!("at most {max_diff_pixels} pixels");
+                if let Some(p) = max_diff_percent {
+                    s += &format!(" or {p}%");
+                }
+                s += &format!(" beyond threshold {threshold}");
+                if *max_channel_delta > 0 {
+                    s += &format!(" and a channel delta of {max_channel_delta}");
+                }
+                if *include_aa {
+                    s += ", anti-aliasing counted";
+                }
+                s
+            }
+            CaseTolerance::Joints {
+                position,
+                rotation_deg,
+            } => format!("joints within {position:e} × size and {rotation_deg}°"),
+            CaseTolerance::Rig {
+                position,
+                rotation_deg,
+                weight,
+            } => format!(
+                "rigs equal within {position:e} × size, {rotation_deg}° and weights {weight}"
+            ),
+        }
+    }
+}
+
+/// Why a case could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    /// Its settings are out of range.
+    #[error("settings")]
+    Settings(#[source] SettingsError),
+    /// The model does not load.
+    #[error("the model does not load")]
+    Model(#[source] GltfError),
+    /// The pose file cannot be read.
+    #[error("{}: cannot read", path.display())]
+    PoseRead {
+        /// The pose file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The pose file is not valid.
+    #[error("the pose file is not valid")]
+    PoseFile(#[source] PoseFileError),
+    /// The pose does not apply to the model.
+    #[error("the pose does not apply to {}", model.display())]
+    Posing {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: Box<PosingError>,
+    },
+    /// The case's frames cannot be taken.
+    #[error("{}: frames", model.display())]
+    Frames {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: FrameError,
+    },
+    /// The contact sheet would be too large.
+    #[error("a contact sheet of {frames} frames in {columns} columns would be more than {} pixels a side", crate::image::sheet::MAX_SHEET_SIDE)]
+    Sheet {
+        /// Frames.
+        frames: usize,
+        /// Columns.
+        columns: u32,
+    },
+    /// The render failed.
+    #[error("{}: cannot render", model.display())]
+    Render {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: RenderError,
+    },
+    /// The case's own keys cannot be used (a case not checked by `load_manifest`, or a mask
+    /// changed since).
+    #[error("case keys")]
+    Keys(#[source] CaseProblem),
+    /// The golden rig does not load.
+    #[error("the golden rig does not load")]
+    GoldenModel(#[source] GltfError),
+    /// The rigs cannot be compared.
+    #[error("{}: cannot compare with the golden rig", model.display())]
+    RigDiff {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: RigDiffError,
+    },
+    /// A golden or evidence file cannot be written.
+    #[error("{}: cannot write", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A joint snapshot cannot be read or written.
+    #[error("joint snapshot")]
+    Snapshot(#[source] Box<super::snapshot_file::SnapshotFileError>),
+    /// The comparison failed.
+    #[error("golden {}", golden.display())]
+    Golden {
+        /// The golden.
+        golden: PathBuf,
+        /// Why.
+        #[source]
+        source: GoldenError,
+    },
+}

@@ -1,0 +1,220 @@
+//! A case's render options and tolerance: its own settings over the manifest's defaults.
+
+use serde::Deserialize;
+
+use crate::image::diff::{DiffOptions, Tolerance, ToleranceError};
+use crate::render::RenderError;
+use crate::render::{CameraSpec, Projection, RenderOptions, View};
+use crate::rig_diff::RigDiffOptions;
+use crate::snapshot::SnapshotTolerance;
+
+/// Settings a case may give, and `[defaults]` may give for all.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSettings {
+    /// Image size `[w, h]`: exactly two numbers (default 256×256).
+    pub size: Option<Vec<u32>>,
+    /// View name: front, back, left, right, top, three-quarter (default three-quarter).
+    pub view: Option<String>,
+    /// Orthographic projection.
+    pub ortho: Option<bool>,
+    /// Field of view in degrees.
+    pub fov: Option<f32>,
+    /// Supersampling factor.
+    pub ssaa: Option<u32>,
+    /// Colour threshold (default 0.1).
+    pub threshold: Option<f64>,
+    /// Most differing pixels (default 0).
+    pub max_diff_pixels: Option<u64>,
+    /// Most differing pixels in percent.
+    pub max_diff_percent: Option<f64>,
+    /// Count anti-aliased pixels.
+    pub include_aa: Option<bool>,
+    /// A pixel counts only when a channel differs by more than this (0 to 255; default 0).
+    pub max_channel_delta: Option<i64>,
+    /// Draw the skeleton.
+    pub skeleton: Option<bool>,
+    /// Joint and rig cases: positions may differ by this × the character's size (finite, ≥ 0;
+    /// default 1e-4 for joints, 1e-5 for rigs).
+    pub position_tolerance: Option<f64>,
+    /// Joint and rig cases: rotations may differ by this many degrees (finite, ≥ 0; default
+    /// 0.01).
+    pub rotation_tolerance_deg: Option<f64>,
+    /// Rig cases: per-vertex weights may differ by this (finite, ≥ 0; default 0.002).
+    pub weight_tolerance: Option<f64>,
+}
+
+/// Render or comparison settings that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SettingsError {
+    /// A size that is not two numbers.
+    #[error("size must be [width, height]: two numbers, not {0}")]
+    Size(usize),
+    /// An unknown view name.
+    #[error("unknown view {0:?} ({names})", names = View::ALL.map(View::name).join(", "))]
+    View(String),
+    /// A render option out of range.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// A tolerance out of range.
+    #[error(transparent)]
+    Tolerance(#[from] ToleranceError),
+    /// A channel delta outside 0 to 255.
+    #[error("max_channel_delta {0} must be a whole number from 0 to 255")]
+    ChannelDelta(i64),
+    /// A tolerance that is negative, NaN or infinite.
+    #[error("{key} {value} must be a finite number >= 0")]
+    Number {
+        /// The key.
+        key: &'static str,
+        /// The value given.
+        value: f64,
+    },
+}
+
+impl SettingsError {
+    /// The manifest key the problem is about.
+    pub fn key(&self) -> &'static str {
+        match self {
+            SettingsError::Size(_) => "size",
+            SettingsError::View(_) => "view",
+            SettingsError::Render(RenderError::Size { .. }) => "size",
+            SettingsError::Render(RenderError::Ssaa(_)) => "ssaa",
+            SettingsError::Render(_) => "fov",
+            SettingsError::Tolerance(ToleranceError::Threshold(_)) => "threshold",
+            SettingsError::Tolerance(ToleranceError::Percent(_)) => "max_diff_percent",
+            SettingsError::ChannelDelta(_) => "max_channel_delta",
+            SettingsError::Number { key, .. } => key,
+        }
+    }
+}
+
+/// Render options and tolerance from defaults overlaid by a case.
+pub(crate) fn settings(
+    defaults: &CaseSettings,
+    case: &CaseSettings,
+) -> Result<(RenderOptions, Tolerance), SettingsError> {
+    let pick = |a: &Option<_>, b: &Option<_>| a.clone().or(b.clone());
+    let (width, height) = match case.size.as_ref().or(defaults.size.as_ref()) {
+        None => (RenderOptions::THUMBNAIL_SIZE, RenderOptions::THUMBNAIL_SIZE),
+        Some(size) => match size[..] {
+            [w, h] => (w, h),
+            _ => return Err(SettingsError::Size(size.len())),
+        },
+    };
+    let view = match pick(&case.view, &defaults.view) {
+        None => View::ThreeQuarter,
+        Some(name) => View::from_name(&name).ok_or(SettingsError::View(name))?,
+    };
+    let projection = if case.ortho.or(defaults.ortho).unwrap_or(false) {
+        Projection::Orthographic
+    } else {
+        Projection::Perspective {
+            fov_deg: case
+                .fov
+                .or(defaults.fov)
+                .unwrap_or(Projection::DEFAULT_FOV_DEG),
+        }
+    };
+    let mut options = RenderOptions {
+        width,
+        height,
+        camera: CameraSpec::view(view, projection),
+        ..Default::default()
+    };
+    if let Some(s) = case.ssaa.or(defaults.ssaa) {
+        options.ssaa = s;
+    }
+    options.skeleton = case.skeleton.or(defaults.skeleton).unwrap_or(false);
+    options.validate()?;
+    let threshold = case
+        .threshold
+        .or(defaults.threshold)
+        .unwrap_or(DiffOptions::DEFAULT_THRESHOLD);
+    let channel = case
+        .max_channel_delta
+        .or(defaults.max_channel_delta)
+        .unwrap_or(0);
+    let max_channel_delta =
+        u8::try_from(channel).map_err(|_| SettingsError::ChannelDelta(channel))?;
+    let tolerance = Tolerance {
+        options: DiffOptions {
+            threshold,
+            include_aa: case.include_aa.or(defaults.include_aa).unwrap_or(false),
+            max_channel_delta,
+        },
+        max_diff_pixels: case
+            .max_diff_pixels
+            .or(defaults.max_diff_pixels)
+            .unwrap_or(0),
+        max_diff_percent: case.max_diff_percent.or(defaults.max_diff_percent),
+    };
+    tolerance.validate()?;
+    Ok((options, tolerance))
+}
+
+/// `key` of the case, else of the defaults, else `default`, checked finite and ≥ 0.
+fn tolerance_value(
+    key: &'static str,
+    case: Option<f64>,
+    defaults: Option<f64>,
+    default: f64,
+) -> Result<f32, SettingsError> {
+    let value = case.or(defaults).unwrap_or(default);
+    if value.is_finite() && value >= 0.0 {
+        Ok(value as f32)
+    } else {
+        Err(SettingsError::Number { key, value })
+    }
+}
+
+/// The tolerance of a joint case.
+pub(crate) fn joint_tolerance(
+    defaults: &CaseSettings,
+    case: &CaseSettings,
+) -> Result<SnapshotTolerance, SettingsError> {
+    let d = SnapshotTolerance::default();
+    Ok(SnapshotTolerance {
+        position: tolerance_value(
+            "position_tolerance",
+            case.position_tolerance,
+            defaults.position_tolerance,
+            d.position as f64,
+        )?,
+        rotation_deg: tolerance_value(
+            "rotation_tolerance_deg",
+            case.rotation_tolerance_deg,
+            defaults.rotation_tolerance_deg,
+            d.rotation_deg as f64,
+        )?,
+    })
+}
+
+/// The options of a rig case.
+pub(crate) fn rig_options(
+    defaults: &CaseSettings,
+    case: &CaseSettings,
+) -> Result<RigDiffOptions, SettingsError> {
+    let d = RigDiffOptions::default();
+    Ok(RigDiffOptions {
+        position_tolerance: tolerance_value(
+            "position_tolerance",
+            case.position_tolerance,
+            defaults.position_tolerance,
+            d.position_tolerance as f64,
+        )?,
+        angle_tolerance_deg: tolerance_value(
+            "rotation_tolerance_deg",
+            case.rotation_tolerance_deg,
+            defaults.rotation_tolerance_deg,
+            d.angle_tolerance_deg as f64,
+        )?,
+        weight_tolerance: tolerance_value(
+            "weight_tolerance",
+            case.weight_tolerance,
+            defaults.weight_tolerance,
+            d.weight_tolerance as f64,
+        )?,
+        ..d
+    })
+}
