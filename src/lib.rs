@@ -41,6 +41,7 @@ mod approx;
 mod atomic;
 pub mod bvh;
 mod check;
+mod closest;
 pub mod codec;
 mod error_chain;
 mod gltf_io;
@@ -88,8 +89,8 @@ pub use pose_file::{
     NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
 };
 pub use posing::{
-    find_joint, ik_report, IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError,
-    TargetReport,
+    detect_humanoid, find_joint, humanoid_map, ik_report, HumanoidMapError, HumanoidReport,
+    IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError, TargetReport,
 };
 
 // Inverse kinematics.

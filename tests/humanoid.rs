@@ -137,3 +137,339 @@ fn cmu_mocap_names_map_every_required_bone() {
     }
     assert!(map.missing_required().is_empty());
 }
+
+/// Renamed copies of the fixture humanoid (a Rigify export with non-identity rest rotations):
+/// the same skeleton under the names other tools give it, and under meaningless names with a
+/// VRM humanoid section. Each is written as a GLB and mapped by `rigpose inspect --humanoid`.
+mod conventions {
+    use std::path::{Path, PathBuf};
+    use std::process::Command;
+
+    use rigpose::{write_glb, Container};
+    use serde_json::{json, Value};
+
+    /// The Rigify names of the fixture and what each convention calls them.
+    const NAMES: &[(&str, &str, &str, &str)] = &[
+        // (Rigify, Mixamo, Unreal, VRoid)
+        ("spine", "mixamorig:Hips", "pelvis", "J_Bip_C_Hips"),
+        ("spine.001", "mixamorig:Spine", "spine_01", "J_Bip_C_Spine"),
+        ("spine.002", "mixamorig:Spine1", "spine_02", "J_Bip_C_Chest"),
+        (
+            "spine.003",
+            "mixamorig:Spine2",
+            "spine_03",
+            "J_Bip_C_UpperChest",
+        ),
+        ("spine.004", "mixamorig:Neck", "neck_01", "J_Bip_C_Neck"),
+        ("spine.005", "mixamorig:Neck1", "neck_02", "J_Adj_C_Neck2"),
+        ("spine.006", "mixamorig:Head", "head", "J_Bip_C_Head"),
+        (
+            "shoulder.L",
+            "mixamorig:LeftShoulder",
+            "clavicle_l",
+            "J_Bip_L_Shoulder",
+        ),
+        (
+            "upper_arm.L",
+            "mixamorig:LeftArm",
+            "upperarm_l",
+            "J_Bip_L_UpperArm",
+        ),
+        (
+            "forearm.L",
+            "mixamorig:LeftForeArm",
+            "lowerarm_l",
+            "J_Bip_L_LowerArm",
+        ),
+        ("hand.L", "mixamorig:LeftHand", "hand_l", "J_Bip_L_Hand"),
+        (
+            "shoulder.R",
+            "mixamorig:RightShoulder",
+            "clavicle_r",
+            "J_Bip_R_Shoulder",
+        ),
+        (
+            "upper_arm.R",
+            "mixamorig:RightArm",
+            "upperarm_r",
+            "J_Bip_R_UpperArm",
+        ),
+        (
+            "forearm.R",
+            "mixamorig:RightForeArm",
+            "lowerarm_r",
+            "J_Bip_R_LowerArm",
+        ),
+        ("hand.R", "mixamorig:RightHand", "hand_r", "J_Bip_R_Hand"),
+        (
+            "breast.L",
+            "mixamorig:LeftBreast",
+            "breast_l",
+            "J_Sec_L_Bust1",
+        ),
+        (
+            "breast.R",
+            "mixamorig:RightBreast",
+            "breast_r",
+            "J_Sec_R_Bust1",
+        ),
+        (
+            "pelvis.L",
+            "mixamorig:LeftPelvis",
+            "pelvis_l",
+            "J_Adj_L_Pelvis",
+        ),
+        (
+            "pelvis.R",
+            "mixamorig:RightPelvis",
+            "pelvis_r",
+            "J_Adj_R_Pelvis",
+        ),
+        (
+            "thigh.L",
+            "mixamorig:LeftUpLeg",
+            "thigh_l",
+            "J_Bip_L_UpperLeg",
+        ),
+        ("shin.L", "mixamorig:LeftLeg", "calf_l", "J_Bip_L_LowerLeg"),
+        ("foot.L", "mixamorig:LeftFoot", "foot_l", "J_Bip_L_Foot"),
+        (
+            "toe.L",
+            "mixamorig:LeftToeBase",
+            "ball_l",
+            "J_Bip_L_ToeBase",
+        ),
+        ("heel.02.L", "mixamorig:LeftHeel", "heel_l", "J_Adj_L_Heel"),
+        (
+            "thigh.R",
+            "mixamorig:RightUpLeg",
+            "thigh_r",
+            "J_Bip_R_UpperLeg",
+        ),
+        ("shin.R", "mixamorig:RightLeg", "calf_r", "J_Bip_R_LowerLeg"),
+        ("foot.R", "mixamorig:RightFoot", "foot_r", "J_Bip_R_Foot"),
+        (
+            "toe.R",
+            "mixamorig:RightToeBase",
+            "ball_r",
+            "J_Bip_R_ToeBase",
+        ),
+        ("heel.02.R", "mixamorig:RightHeel", "heel_r", "J_Adj_R_Heel"),
+    ];
+
+    /// The 15 required VRM bones and the fixture's joint for each.
+    const REQUIRED: &[(&str, &str)] = &[
+        ("hips", "spine"),
+        ("spine", "spine.001"),
+        ("head", "spine.006"),
+        ("leftUpperLeg", "thigh.L"),
+        ("leftLowerLeg", "shin.L"),
+        ("leftFoot", "foot.L"),
+        ("rightUpperLeg", "thigh.R"),
+        ("rightLowerLeg", "shin.R"),
+        ("rightFoot", "foot.R"),
+        ("leftUpperArm", "upper_arm.L"),
+        ("leftLowerArm", "forearm.L"),
+        ("leftHand", "hand.L"),
+        ("rightUpperArm", "upper_arm.R"),
+        ("rightLowerArm", "forearm.R"),
+        ("rightHand", "hand.R"),
+    ];
+
+    fn fixture() -> (Container, Value) {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/models/humanoid_basic.glb");
+        let container = Container::parse(&path, std::fs::read(&path).unwrap()).unwrap();
+        let doc: Value = serde_json::from_slice(container.json_bytes()).unwrap();
+        (container, doc)
+    }
+
+    /// The fixture with each node renamed by `rename`, and `extensions` merged into the root;
+    /// written as `name.glb` in `dir`.
+    fn variant(
+        dir: &Path,
+        name: &str,
+        rename: impl Fn(&str) -> String,
+        extensions: Option<Value>,
+    ) -> PathBuf {
+        let (container, mut doc) = fixture();
+        for node in doc["nodes"].as_array_mut().unwrap() {
+            if let Some(n) = node.get("name").and_then(Value::as_str) {
+                let renamed = rename(n);
+                node["name"] = json!(renamed);
+            }
+        }
+        if let Some(ext) = extensions {
+            doc["extensions"] = ext;
+        }
+        let json = serde_json::to_vec(&doc).unwrap();
+        let path = dir.join(format!("{name}.glb"));
+        std::fs::write(&path, write_glb(&json, container.bin_bytes())).unwrap();
+        path
+    }
+
+    fn node_index(doc: &Value, name: &str) -> usize {
+        doc["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|n| n["name"] == json!(name))
+            .unwrap_or_else(|| panic!("no node {name}"))
+    }
+
+    fn inspect_humanoid(path: &Path, extra: &[&str]) -> Value {
+        let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
+            .arg("inspect")
+            .arg(path)
+            .arg("--humanoid")
+            .args(extra)
+            .arg("--json")
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    }
+
+    fn renamed(column: usize) -> impl Fn(&str) -> String {
+        move |n: &str| {
+            NAMES
+                .iter()
+                .find(|r| r.0 == n)
+                .map(|r| [r.0, r.1, r.2, r.3][column].to_string())
+                .unwrap_or_else(|| n.to_string())
+        }
+    }
+
+    #[test]
+    fn mixamo_unreal_and_vroid_names_map_the_fifteen_required_bones() {
+        let dir = tempfile::tempdir().unwrap();
+        for (column, convention) in [(1, "mixamo"), (2, "unreal"), (3, "vroid")] {
+            let rename = renamed(column);
+            let path = variant(dir.path(), convention, &rename, None);
+            let report = inspect_humanoid(&path, &[]);
+            assert_eq!(report["source"], "names", "{convention}");
+            for (bone, rigify) in REQUIRED {
+                assert_eq!(
+                    report["humanoid"][bone],
+                    json!(rename(rigify)),
+                    "{convention}: {bone}"
+                );
+            }
+            let missing = report["missing"].as_array().unwrap();
+            for (bone, _) in REQUIRED {
+                assert!(!missing.contains(&json!(bone)), "{convention}: {bone}");
+            }
+            let mut keys: Vec<&String> = report.as_object().unwrap().keys().collect();
+            keys.sort();
+            assert_eq!(
+                keys,
+                ["guessed", "humanoid", "missing", "source"],
+                "{convention}"
+            );
+        }
+    }
+
+    #[test]
+    fn vrm_1_0_and_0_x_sections_map_meaningless_names() {
+        let dir = tempfile::tempdir().unwrap();
+        let (_, doc) = fixture();
+        let scramble = |n: &str| {
+            let k = NAMES.iter().position(|r| r.0 == n);
+            k.map_or(n.to_string(), |k| format!("Bone.{k:03}"))
+        };
+        let node = |rigify: &str| node_index(&doc, rigify);
+        let v1: serde_json::Map<String, Value> = REQUIRED
+            .iter()
+            .map(|(bone, rigify)| (bone.to_string(), json!({"node": node(rigify)})))
+            .collect();
+        let v1 = variant(
+            dir.path(),
+            "vrm1",
+            scramble,
+            Some(json!({"VRMC_vrm": {"specVersion": "1.0", "humanoid": {"humanBones": v1}}})),
+        );
+        let v0: Vec<Value> = REQUIRED
+            .iter()
+            .map(|(bone, rigify)| json!({"bone": bone, "node": node(rigify)}))
+            .collect();
+        let v0 = variant(
+            dir.path(),
+            "vrm0",
+            scramble,
+            Some(json!({"VRM": {"humanoid": {"humanBones": v0}}})),
+        );
+        for path in [v1, v0] {
+            let report = inspect_humanoid(&path, &[]);
+            assert_eq!(report["source"], "vrm", "{}", path.display());
+            for (bone, rigify) in REQUIRED {
+                assert_eq!(
+                    report["humanoid"][bone],
+                    json!(scramble(rigify)),
+                    "{}: {bone}",
+                    path.display()
+                );
+                let guessed = report["guessed"].as_array().unwrap();
+                assert!(!guessed.contains(&json!(bone)), "{bone} came from the file");
+            }
+        }
+    }
+
+    #[test]
+    fn a_map_file_overrides_and_completes_and_names_its_mistakes() {
+        let dir = tempfile::tempdir().unwrap();
+        let rename = renamed(2);
+        let path = variant(dir.path(), "unreal", &rename, None);
+        // Make the neck_02 joint the neck, and drop the toes.
+        let map = dir.path().join("map.toml");
+        std::fs::write(&map, "neck = \"neck_02\"\nleftToes = false\n").unwrap();
+        let report = inspect_humanoid(&path, &[map.to_str().unwrap()]);
+        assert_eq!(report["source"], "file");
+        assert_eq!(report["humanoid"]["neck"], "neck_02");
+        assert!(report["humanoid"].get("leftToes").is_none());
+        assert!(report["missing"]
+            .as_array()
+            .unwrap()
+            .contains(&json!("leftToes")));
+        std::fs::write(&map, "hips = \"pelvis\"\nleftHand = \"hand_left\"\n").unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
+            .arg("inspect")
+            .arg(&path)
+            .arg("--humanoid")
+            .arg(&map)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            stderr.contains(
+                "map.toml:2:12: leftHand: unknown joint \"hand_left\" in skin 0; closest: hand_l"
+            ),
+            "{stderr}"
+        );
+    }
+
+    #[test]
+    fn humanoid_bone_names_pose_the_same_joints_as_their_node_names() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = variant(dir.path(), "mixamo", renamed(1), None);
+        let pose = |rotate: &str, out: &str| {
+            let out = dir.path().join(out);
+            let status = Command::new(env!("CARGO_BIN_EXE_rigpose"))
+                .arg("pose")
+                .arg(&path)
+                .args(["--rotate", rotate, "--quiet", "-o"])
+                .arg(&out)
+                .status()
+                .unwrap();
+            assert!(status.success());
+            std::fs::read(out).unwrap()
+        };
+        let by_bone = pose("@leftLowerArm=0,0,40", "bone.glb");
+        let by_name = pose("mixamorig:LeftForeArm=0,0,40", "name.glb");
+        assert_eq!(by_bone, by_name, "the same file either way");
+    }
+}

@@ -1,16 +1,18 @@
 //! Pose edits shared by `pose` and `inspect`: a pose file and the quick command-line forms.
 
 use std::io::Read;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
 use glam::Vec3;
 
 use super::args::{self, JacobianArg, SolverArg};
+use super::warn;
 use super::CliError;
+use rigpose::humanoid::{parse_map_file, HumanoidMap};
 use rigpose::{
-    euler_deg, parse_pose, quaternion, EulerOrder, GltfFile, IkOutcome, IkSection, IkTarget,
-    JointOp, NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
+    euler_deg, humanoid_map, parse_pose, quaternion, EulerOrder, GltfFile, IkOutcome, IkSection,
+    IkTarget, JointOp, NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
 };
 
 /// Edits that do not apply to the model they were given for.
@@ -161,19 +163,65 @@ impl PoseArgs {
         Ok(edits)
     }
 
-    /// Builds the pose for a loaded file, running IK when the edits ask for it.
+    /// Builds the pose for a loaded file, running IK when the edits ask for it; humanoid bones
+    /// (`@leftHand`) come from the file's own map (VRM section, names, shape).
     pub fn pose(&self, file: &GltfFile) -> Result<(Pose, Option<IkOutcome>), CliError> {
+        self.pose_with_map(file, None)
+    }
+
+    /// As [`PoseArgs::pose`], with the humanoid map file `map_file` (`--humanoid`) applied
+    /// over the file's own map.
+    pub fn pose_with_map(
+        &self,
+        file: &GltfFile,
+        map_file: Option<&Path>,
+    ) -> Result<(Pose, Option<IkOutcome>), CliError> {
         if self.is_empty() && self.skin.is_none() && self.solver.is_none() {
             return Ok((Pose::rest(&file.rig.skeleton), None));
         }
         let edits = self.edits()?;
-        edits.apply_with_ik(&file.rig).map_err(|source| {
-            // A pose file error names the pose file; say which model it was applied to.
-            CliError::from(Posing {
-                model: file.path.clone(),
-                source,
+        let map = self.humanoid(file, map_file)?;
+        edits
+            .apply_with_ik_mapped(&file.rig, map.as_ref())
+            .map_err(|source| {
+                // A pose file error names the pose file; say which model it was applied to.
+                CliError::from(Posing {
+                    model: file.path.clone(),
+                    source,
+                })
             })
-        })
+    }
+}
+
+impl PoseArgs {
+    /// The humanoid map of the skin the edits name (`None` when the model has no skin), with
+    /// `map_file` over it; warnings about the file's VRM section are printed.
+    pub fn humanoid(
+        &self,
+        file: &GltfFile,
+        map_file: Option<&Path>,
+    ) -> Result<Option<HumanoidMap>, CliError> {
+        if file.rig.skins.is_empty() {
+            return Ok(None);
+        }
+        let skin = PoseEdits {
+            skin: self.skin.as_deref().map(NameOrIndex::parse),
+            ..PoseEdits::new("command line")
+        }
+        .skin_index(&file.rig)?;
+        let entries = match map_file {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+                Some(parse_map_file(path, &text)?)
+            }
+            None => None,
+        };
+        let (map, warnings) = humanoid_map(file, skin, map_file.zip(entries.as_deref()))?;
+        for w in &warnings {
+            warn(w);
+        }
+        Ok(Some(map))
     }
 }
 

@@ -8,7 +8,7 @@ use clap::Args as ClapArgs;
 use super::edits::PoseArgs;
 use super::{warn, CliError};
 use rigpose::load_with;
-use rigpose::{inspect, InspectReport, BIND_ERROR_FLAG};
+use rigpose::{inspect, HumanoidReport, InspectReport, BIND_ERROR_FLAG};
 
 /// Arguments of `rigpose inspect`.
 #[derive(Debug, ClapArgs)]
@@ -22,6 +22,11 @@ pub struct Args {
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Print the humanoid map instead (VRM 1.0 bone, joint; guessed and missing bones, and
+    /// where the map came from), with the map file MAP.toml over it when given; the same map
+    /// serves `@bone` names in the edits.
+    #[arg(long, value_name = "MAP.toml")]
+    pub humanoid: Option<Option<PathBuf>>,
 }
 
 /// Runs `rigpose inspect`.
@@ -30,7 +35,24 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
-    let (pose, _) = args.edits.pose(&file)?;
+    let map_file = args.humanoid.as_ref().and_then(|m| m.as_deref());
+    if args.humanoid.is_some() {
+        let Some(map) = args.edits.humanoid(&file, map_file)? else {
+            return Err(format!(
+                "{}: skins: the model has no skin to map",
+                args.model.display()
+            )
+            .into());
+        };
+        let report = HumanoidReport::new(&file.rig, &map);
+        if args.json {
+            outln!("{}", serde_json::to_string_pretty(&report)?);
+        } else {
+            out!("{}", humanoid_text(&report));
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let (pose, _) = args.edits.pose_with_map(&file, map_file)?;
     let report = inspect(&file.rig, &pose);
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
@@ -38,6 +60,45 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         out!("{}", text(&args.model.display().to_string(), &report));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The humanoid map as text: one `bone = joint` line per mapped bone, then what is missing.
+fn humanoid_text(r: &HumanoidReport) -> String {
+    use std::fmt::Write;
+    let mut s = format!("humanoid map from {}\n", r.source.as_str());
+    let width = r
+        .bones
+        .iter()
+        .map(|(b, _)| b.name().len())
+        .max()
+        .unwrap_or(0);
+    for (bone, joint) in &r.bones {
+        let guessed = if r.guessed.contains(bone) {
+            "  (guessed)"
+        } else {
+            ""
+        };
+        let _ = writeln!(s, "  {:width$} = {joint:?}{guessed}", bone.name());
+    }
+    let required: Vec<&str> = r
+        .missing
+        .iter()
+        .filter(|b| b.required())
+        .map(|b| b.name())
+        .collect();
+    if !required.is_empty() {
+        let _ = writeln!(s, "missing required bones: {}", required.join(", "));
+    }
+    let optional: Vec<&str> = r
+        .missing
+        .iter()
+        .filter(|b| !b.required())
+        .map(|b| b.name())
+        .collect();
+    if !optional.is_empty() {
+        let _ = writeln!(s, "not mapped: {}", optional.join(", "));
+    }
+    s
 }
 
 /// Joint tree levels shown by indentation in the text report.

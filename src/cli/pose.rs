@@ -25,6 +25,10 @@ pub struct Args {
     pub model: PathBuf,
     #[command(flatten)]
     pub edits: PoseArgs,
+    /// Humanoid map file (TOML, `bone = "joint name"`): overrides and completes the map
+    /// detected from the model, for `@bone` names and the humanoid defaults.
+    #[arg(long, value_name = "MAP.toml")]
+    pub humanoid: Option<PathBuf>,
     #[command(flatten)]
     pub load: super::load::LoadArgs,
     /// Output file; .glb or .gltf decides the container.
@@ -103,7 +107,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
-    let (pose, ik) = args.edits.pose(&file)?;
+    let (pose, ik) = args.edits.pose_with_map(&file, args.humanoid.as_deref())?;
     if (args.report.is_some() || args.json) && ik.is_none() {
         return Err(
             "--report and --json describe an IK solve: give --target or an \"ik\" section".into(),

@@ -15,6 +15,7 @@
 use std::path::{Path, PathBuf};
 
 use super::bones::HumanBone;
+use crate::closest::edit_distance;
 
 /// One line of a map file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -134,21 +135,6 @@ fn closest_bone(name: &str) -> Option<&'static str> {
         .filter(|&(d, _)| d <= 3.max(name.len() / 3))
         .min()
         .map(|(_, n)| n)
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
 }
 
 /// A TOML table whose keys and values keep their spans, in file order.

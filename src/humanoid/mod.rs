@@ -23,7 +23,7 @@ pub use bones::{Finger, HumanBone, Limb, Side};
 pub use map_file::{parse_map_file, MapFileEntry, MapFileError};
 pub use names::{mirror_name, words as name_words};
 pub use tree::JointTree;
-pub use vrm::{vrm_humanoid, VrmBone, VrmVersion};
+pub use vrm::{vrm_humanoid, vrm_humanoid_in, VrmBone, VrmVersion};
 
 /// Where a humanoid map came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

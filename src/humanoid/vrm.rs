@@ -33,9 +33,16 @@ pub struct VrmBone {
 /// as warnings with their JSON path, not errors: the rest of the map still serves.
 pub fn vrm_humanoid(root: &Value) -> Option<(VrmVersion, Vec<VrmBone>, Vec<String>)> {
     let ext = root.get("extensions")?;
+    vrm_humanoid_in(|name| ext.get(name))
+}
+
+/// The humanoid section among a document's root-level extensions, `extension(name)` giving the
+/// raw JSON of each (as [`crate::GltfFile::root_extensions`] holds them); as [`vrm_humanoid`].
+pub fn vrm_humanoid_in<'a>(
+    extension: impl Fn(&str) -> Option<&'a Value>,
+) -> Option<(VrmVersion, Vec<VrmBone>, Vec<String>)> {
     let mut warnings = Vec::new();
-    if let Some(bones) = ext
-        .get("VRMC_vrm")
+    if let Some(bones) = extension("VRMC_vrm")
         .and_then(|v| v.get("humanoid"))
         .and_then(|h| h.get("humanBones"))
     {
@@ -54,8 +61,7 @@ pub fn vrm_humanoid(root: &Value) -> Option<(VrmVersion, Vec<VrmBone>, Vec<Strin
         }
         return Some((VrmVersion::V1, out, warnings));
     }
-    let bones = ext
-        .get("VRM")
+    let bones = extension("VRM")
         .and_then(|v| v.get("humanoid"))
         .and_then(|h| h.get("humanBones"))?;
     let mut out = Vec::new();

@@ -131,6 +131,12 @@ impl GltfFile {
         Ok((mesh, importer.warnings))
     }
 
+    /// The document's root-level `extensions` (extension name to its JSON, unparsed): the
+    /// sections no importer reads, such as a VRM model's humanoid map (`VRMC_vrm`, `VRM`).
+    pub fn root_extensions(&self) -> &std::collections::BTreeMap<String, serde_json::Value> {
+        &self.document.extensions
+    }
+
     /// Whether every mesh's geometry was decoded while loading.
     pub fn geometry_decoded(&self) -> bool {
         self.options.geometry == Geometry::Decode

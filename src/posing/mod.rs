@@ -6,9 +6,17 @@
 //! closest names of the skin. Command-line edits are the same operations appended after the
 //! file's, so both share one code path.
 
+mod humanoid;
+mod lookup;
+
 use glam::Vec3;
 use serde::Serialize;
 
+pub use humanoid::{humanoid_map, HumanoidMapError, HumanoidReport};
+use lookup::Joints;
+pub use lookup::{detect_humanoid, find_joint, JointLookupError};
+
+use crate::humanoid::HumanoidMap;
 use crate::ik::{self, IkError, IkParams, IkProblem, NodeRole, SolveReport, StopReason, Workspace};
 use crate::inspect::{joints_in_pose, JointReport};
 use crate::model::fk::forward_kinematics;
@@ -169,103 +177,6 @@ pub enum PosingError {
     },
 }
 
-/// Why a joint name does not resolve in a skin.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum JointLookupError {
-    /// No joint of the skin has the name.
-    #[error("unknown joint {name:?} in skin {skin}; closest: {}", closest.join(", "))]
-    Unknown {
-        /// The name asked for.
-        name: String,
-        /// The skin searched.
-        skin: usize,
-        /// The closest joint names, nearest first.
-        closest: Vec<String>,
-    },
-    /// A node has the name, but it is not a joint of the skin.
-    #[error("node {name:?} is not a joint of skin {skin}")]
-    NotAJoint {
-        /// The name asked for.
-        name: String,
-        /// The skin searched.
-        skin: usize,
-    },
-    /// Several joints share the name.
-    #[error("{count} joints of skin {skin} are named {name:?}; rename them to pose them by name")]
-    Ambiguous {
-        /// The name asked for.
-        name: String,
-        /// The skin searched.
-        skin: usize,
-        /// How many joints have it.
-        count: usize,
-    },
-}
-
-/// How many close names an unknown-joint error lists.
-const CLOSEST_NAMES: usize = 3;
-
-/// The skeleton index of the joint called `name` in skin `skin`.
-pub fn find_joint(rig: &Rig, skin: usize, name: &str) -> Result<usize, JointLookupError> {
-    let joints = &rig.skins[skin].joints;
-    let mut matches = joints
-        .iter()
-        .copied()
-        .filter(|&j| rig.skeleton.name(j) == name);
-    match (matches.next(), matches.count()) {
-        (Some(one), 0) => Ok(one),
-        (Some(_), more) => Err(JointLookupError::Ambiguous {
-            name: name.to_string(),
-            skin,
-            count: more + 1,
-        }),
-        (None, _) => {
-            if (0..rig.skeleton.len()).any(|i| rig.skeleton.name(i) == name) {
-                return Err(JointLookupError::NotAJoint {
-                    name: name.to_string(),
-                    skin,
-                });
-            }
-            let names: Vec<&str> = joints.iter().map(|&j| rig.skeleton.name(j)).collect();
-            Err(JointLookupError::Unknown {
-                name: name.to_string(),
-                skin,
-                closest: closest(name, &names, CLOSEST_NAMES)
-                    .into_iter()
-                    .map(str::to_string)
-                    .collect(),
-            })
-        }
-    }
-}
-
-/// The `n` candidates nearest to `name` by edit distance (case-insensitive).
-pub(crate) fn closest<'a>(name: &str, candidates: &[&'a str], n: usize) -> Vec<&'a str> {
-    let name = name.to_lowercase();
-    let mut scored: Vec<(usize, &str)> = candidates
-        .iter()
-        .map(|c| (edit_distance(&name, &c.to_lowercase()), *c))
-        .collect();
-    scored.sort();
-    scored.dedup_by_key(|s| s.1);
-    scored.into_iter().take(n).map(|s| s.1).collect()
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + (ca != cb) as usize).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
-}
-
 /// `index "name"` for each item, or `none`.
 fn listing<'a>(names: impl Iterator<Item = &'a str>) -> String {
     let list: Vec<String> = names
@@ -331,9 +242,22 @@ impl PoseEdits {
         })
     }
 
-    /// Builds the pose these edits describe on `rig` (IK not run).
+    /// Builds the pose these edits describe on `rig` (IK not run); `@bone` names use the
+    /// humanoid map detected from the skin's names and shape.
     pub fn apply(&self, rig: &Rig) -> Result<Pose, PosingError> {
+        self.apply_mapped(rig, None)
+    }
+
+    /// As [`PoseEdits::apply`], with `@bone` names looked up in `map` (from [`humanoid_map`]),
+    /// or in the detected map when `None`.
+    pub fn apply_mapped(&self, rig: &Rig, map: Option<&HumanoidMap>) -> Result<Pose, PosingError> {
         let skin_index = self.skin_index(rig)?;
+        let names = Joints::new(rig, skin_index, map);
+        self.apply_named(&names)
+    }
+
+    fn apply_named(&self, names: &Joints) -> Result<Pose, PosingError> {
+        let (rig, skin_index) = (names.rig, names.skin);
         let mut pose = Pose::rest(&rig.skeleton);
         if let Some((anim, time)) = &self.base {
             if !time.is_finite() {
@@ -359,12 +283,11 @@ impl PoseEdits {
                 })?;
         }
         for op in &self.joints {
-            let node =
-                find_joint(rig, skin_index, &op.joint).map_err(|error| PosingError::Joint {
-                    source_name: op.origin.0.clone(),
-                    location: op.origin.1.clone(),
-                    error,
-                })?;
+            let node = names.find(&op.joint).map_err(|error| PosingError::Joint {
+                source_name: op.origin.0.clone(),
+                location: op.origin.1.clone(),
+                error,
+            })?;
             let local = &mut pose.locals[node];
             local.rotation = match op.op {
                 JointOp::Set(q) => q,
@@ -401,21 +324,31 @@ impl PoseEdits {
 
     /// Builds the pose on `rig` and then runs the IK section, if any.
     pub fn apply_with_ik(&self, rig: &Rig) -> Result<(Pose, Option<IkOutcome>), PosingError> {
-        let mut pose = self.apply(rig)?;
+        self.apply_with_ik_mapped(rig, None)
+    }
+
+    /// As [`PoseEdits::apply_with_ik`], with `@bone` names looked up in `map` (from
+    /// [`humanoid_map`]), or in the detected map when `None`.
+    pub fn apply_with_ik_mapped(
+        &self,
+        rig: &Rig,
+        map: Option<&HumanoidMap>,
+    ) -> Result<(Pose, Option<IkOutcome>), PosingError> {
+        let skin = self.skin_index(rig)?;
+        let names = Joints::new(rig, skin, map);
+        let mut pose = self.apply_named(&names)?;
         let Some((section, source)) = &self.ik else {
             return Ok((pose, None));
         };
-        let skin = self.skin_index(rig)?;
-        let outcome = solve_section(rig, skin, section, source, &mut pose)?;
+        let outcome = solve_section(&names, section, source, &mut pose)?;
         Ok((pose, Some(outcome)))
     }
 }
 
 /// Resolves `section` against skin `skin` of `rig` and solves it from `pose` (left solved).
 /// Lengths are relative to the size of the character in `pose`.
-pub(crate) fn solve_section(
-    rig: &Rig,
-    skin: usize,
+fn solve_section(
+    names: &Joints,
     section: &IkSection,
     source: &str,
     pose: &mut Pose,
@@ -425,8 +358,9 @@ pub(crate) fn solve_section(
             source_name: source.to_string(),
         });
     }
+    let (rig, skin) = (names.rig, names.skin);
     let joint = |name: &str, location: &str| {
-        find_joint(rig, skin, name).map_err(|error| PosingError::Joint {
+        names.find(name).map_err(|error| PosingError::Joint {
             source_name: source.to_string(),
             location: location.to_string(),
             error,
@@ -458,7 +392,7 @@ pub(crate) fn solve_section(
     }
     let ik_error = |error: IkError| PosingError::Ik {
         source_name: source.to_string(),
-        location: locate(section, rig, &error),
+        location: locate(section, names, &error),
         error,
     };
     let problem = builder.build().map_err(ik_error)?;
@@ -474,7 +408,7 @@ pub(crate) fn solve_section(
 }
 
 /// The place in the section that an IK error is about.
-fn locate(section: &IkSection, rig: &Rig, error: &IkError) -> String {
+fn locate(section: &IkSection, names: &Joints, error: &IkError) -> String {
     let found = match *error {
         IkError::NonFiniteTarget { target }
         | IkError::BadTargetRotation { target }
@@ -483,9 +417,9 @@ fn locate(section: &IkSection, rig: &Rig, error: &IkError) -> String {
             role: NodeRole::Target(target),
             ..
         } => section.targets.get(target).map(|t| t.location.clone()),
-        IkError::BadLimit { node, .. } => named_in(&section.limits, rig, node),
-        IkError::BadStiffness { node, .. } => named_in(&section.stiffness, rig, node),
-        IkError::BadPole { node, .. } => named_in(&section.poles, rig, node),
+        IkError::BadLimit { node, .. } => named_in(&section.limits, names, node),
+        IkError::BadStiffness { node, .. } => named_in(&section.stiffness, names, node),
+        IkError::BadPole { node, .. } => named_in(&section.poles, names, node),
         IkError::NoRoot { .. } => Some("ik.root_translation".into()),
         IkError::BadParameter { name, .. } => Some(IkSection::location_of_parameter(name)),
         _ => None,
@@ -494,10 +428,9 @@ fn locate(section: &IkSection, rig: &Rig, error: &IkError) -> String {
 }
 
 /// The location of the entry of `list` that names `node`.
-fn named_in<T>(list: &[Named<T>], rig: &Rig, node: usize) -> Option<String> {
-    let name = rig.skeleton.name(node);
+fn named_in<T>(list: &[Named<T>], names: &Joints, node: usize) -> Option<String> {
     list.iter()
-        .find(|n| n.joint == name)
+        .find(|n| names.find(&n.joint) == Ok(node))
         .map(|n| n.location.clone())
 }
 
@@ -570,19 +503,5 @@ pub fn ik_report(rig: &Rig, outcome: &IkOutcome, pose: &Pose) -> IkReport {
             })
             .collect(),
         joints: joints_in_pose(rig, outcome.skin, pose),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn closest_names_rank_by_edit_distance() {
-        let names = ["upper_arm.L", "upper_arm.R", "forearm.L", "head"];
-        assert_eq!(
-            closest("uper_arm.L", &names, 2),
-            vec!["upper_arm.L", "upper_arm.R"]
-        );
     }
 }
