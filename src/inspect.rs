@@ -86,6 +86,11 @@ pub struct JointReport {
     pub world_position: [f32; 3],
     /// World rotation `[x, y, z, w]` in the reported pose.
     pub world_rotation: [f32; 4],
+    /// Local rotation `[x, y, z, w]` (relative to the parent node) in the reported pose.
+    pub local_rotation: [f32; 4],
+    /// The unit world direction from the joint to its main child (the child joint with the
+    /// most joints below it), `null` for a joint without child joints or at its child's place.
+    pub bone_direction: Option<[f32; 3]>,
 }
 
 /// One mesh.
@@ -153,7 +158,7 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
             index,
             name: rig.skins[index].name.clone(),
             root_node: rig.skins[index].root.map(|r| skeleton.source_index(r)),
-            joints: joint_reports(rig, index, &rest_world, rest_size, &world),
+            joints: joint_reports(rig, index, (&rest_world, rest_size), pose, &world),
         })
         .collect();
     let meshes = rig
@@ -207,22 +212,30 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
     }
 }
 
-/// The joints of skin `skin` in `skin.joints` order, with world values from `world` and bind
-/// errors from `rest_world`, in time linear in the nodes (a 10 000-joint chain included).
+/// The joints of skin `skin` in `skin.joints` order, with local rotations from `pose`, world
+/// values from `world` (its FK) and bind errors from `rest_world`, in time linear in the nodes
+/// (a 10 000-joint chain included).
 pub fn joint_reports(
     rig: &Rig,
     skin: usize,
-    rest_world: &WorldTransforms,
-    rest_size: f32,
+    (rest_world, rest_size): (&WorldTransforms, f32),
+    pose: &Pose,
     world: &WorldTransforms,
 ) -> Vec<JointReport> {
     let skeleton = &rig.skeleton;
     let skin = &rig.skins[skin];
     let tree = skin.joint_tree(skeleton);
+    let main_child = main_children(&tree.parents, &tree.depths);
     skin.joints
         .iter()
         .enumerate()
         .map(|(k, &node)| {
+            let bone_direction = main_child[k].and_then(|c| {
+                let d = Vec3::from(world.matrices[skin.joints[c]].translation)
+                    - Vec3::from(world.matrices[node].translation);
+                let d = d.normalize_or_zero();
+                (d != Vec3::ZERO).then(|| d.to_array())
+            });
             let (parent, depth) = (tree.parents[k], tree.depths[k]);
             let m = world.matrices[node];
             let (_, rotation, _) = m.to_scale_rotation_translation();
@@ -238,9 +251,34 @@ pub fn joint_reports(
                 ),
                 world_position: Vec3::from(m.translation).to_array(),
                 world_rotation: canonical(rotation).to_array(),
+                local_rotation: canonical(pose.locals[node].rotation).to_array(),
+                bone_direction,
             }
         })
         .collect()
+}
+
+/// For each joint (by index into the skin's list), its child joint with the largest subtree
+/// (the first listed on ties), from the joint tree's `parents` and `depths`.
+fn main_children(parents: &[Option<usize>], depths: &[usize]) -> Vec<Option<usize>> {
+    let n = parents.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&k| std::cmp::Reverse(depths[k]));
+    let mut size = vec![1usize; n];
+    for &k in &order {
+        if let Some(p) = parents[k] {
+            size[p] += size[k];
+        }
+    }
+    let mut main: Vec<Option<usize>> = vec![None; n];
+    for k in 0..n {
+        if let Some(p) = parents[k] {
+            if main[p].is_none_or(|m| size[k] > size[m]) {
+                main[p] = Some(k);
+            }
+        }
+    }
+    main
 }
 
 /// The joints of skin `skin` in `pose` (as in [`inspect`]).
@@ -251,7 +289,7 @@ pub fn joints_in_pose(rig: &Rig, skin: usize, pose: &Pose) -> Vec<JointReport> {
     let rest_size = character_size(posed_bounds(rig, &rest_world));
     let mut world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, pose, &mut world);
-    joint_reports(rig, skin, &rest_world, rest_size, &world)
+    joint_reports(rig, skin, (&rest_world, rest_size), pose, &world)
 }
 
 /// Largest deviation of `m` from the identity; translations relative to `size`.

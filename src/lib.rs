@@ -85,7 +85,7 @@ pub use gltf_io::{
 
 // Pose files and posing.
 pub use pose_file::{
-    euler_deg, parse_pose, quaternion, IkSection, JointEdit, JointOp, NameOrIndex, Named,
+    euler_deg, parse_pose, quaternion, Frame, IkSection, JointEdit, JointOp, NameOrIndex, Named,
     NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
 };
 pub use posing::{

@@ -11,8 +11,9 @@ use super::warn;
 use super::CliError;
 use rigpose::humanoid::{parse_map_file, HumanoidMap};
 use rigpose::{
-    euler_deg, humanoid_map, parse_pose, quaternion, EulerOrder, GltfFile, IkOutcome, IkSection,
-    IkTarget, JointOp, NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
+    euler_deg, humanoid_map, parse_pose, quaternion, EulerOrder, Frame, GltfFile, IkOutcome,
+    IkSection, IkTarget, JointOp, NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits,
+    PosingError,
 };
 
 /// Edits that do not apply to the model they were given for.
@@ -36,6 +37,13 @@ pub struct PoseArgs {
     /// Replace a joint's local rotation by a quaternion. Repeatable.
     #[arg(long = "set-rotation", value_name = "JOINT=X,Y,Z,W")]
     pub set_rotation: Vec<String>,
+    /// Give a joint this world rotation (quaternion): R_local = Q_parent⁻¹·Q. Repeatable.
+    #[arg(long = "set-world-rotation", value_name = "JOINT=X,Y,Z,W")]
+    pub set_world_rotation: Vec<String>,
+    /// Rotate a joint about the world axes by Euler XYZ degrees: Q_world = Rx·Ry·Rz·Q_world.
+    /// Repeatable.
+    #[arg(long = "rotate-world", value_name = "JOINT=RX,RY,RZ")]
+    pub rotate_world: Vec<String>,
     /// Move the skeleton root by this world-space offset.
     #[arg(long = "root-offset", value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub root_offset: Option<String>,
@@ -93,6 +101,8 @@ impl PoseArgs {
         self.pose.is_none()
             && self.rotate.is_empty()
             && self.set_rotation.is_empty()
+            && self.set_world_rotation.is_empty()
+            && self.rotate_world.is_empty()
             && self.root_offset.is_none()
             && self.animation.is_none()
             && self.target.is_empty()
@@ -118,18 +128,34 @@ impl PoseArgs {
             None => PoseEdits::new("command line"),
         };
         let mut cli = PoseEdits::new("command line");
-        for r in &self.rotate {
-            let (joint, values) = joint_and_values("--rotate", r)?;
-            let q = euler_deg(numbers::<3>("--rotate", r, values)?, EulerOrder::XYZ)?;
-            cli.joints
-                .push(named(joint, JointOp::Rotate(q), "--rotate", r));
-        }
-        for r in &self.set_rotation {
-            let (joint, values) = joint_and_values("--set-rotation", r)?;
-            let q = quaternion(numbers::<4>("--set-rotation", r, values)?)
-                .map_err(|e| format!("--set-rotation {r}: {e}"))?;
-            cli.joints
-                .push(named(joint, JointOp::Set(q), "--set-rotation", r));
+        // Within the command line, one joint's edits apply in this order of options; joints
+        // apply parents first.
+        let options = [
+            ("--rotate", &self.rotate, Frame::Local, false),
+            ("--set-rotation", &self.set_rotation, Frame::Local, true),
+            (
+                "--set-world-rotation",
+                &self.set_world_rotation,
+                Frame::World,
+                true,
+            ),
+            ("--rotate-world", &self.rotate_world, Frame::World, false),
+        ];
+        for (option, list, frame, set) in options {
+            for r in list {
+                let (joint, values) = joint_and_values(option, r)?;
+                let op = if set {
+                    let q = quaternion(numbers::<4>(option, r, values)?)
+                        .map_err(|e| format!("{option} {r}: {e}"))?;
+                    JointOp::Set(q, frame)
+                } else {
+                    JointOp::Rotate(
+                        euler_deg(numbers::<3>(option, r, values)?, EulerOrder::XYZ)?,
+                        frame,
+                    )
+                };
+                cli.joints.push(named(joint, op, option, r));
+            }
         }
         if let Some(o) = &self.root_offset {
             cli.root_offset = Vec3::from(numbers::<3>("--root-offset", o, o)?);

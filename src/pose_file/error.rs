@@ -57,6 +57,9 @@ pub enum ValueProblem {
     /// An Euler limit's order.
     #[error(transparent)]
     Order(EulerOrderError),
+    /// A stretch ratio that is not a finite number > 0.
+    #[error("the stretch ratio {0} must be a finite number > 0")]
+    Stretch(f32),
 }
 
 /// What is wrong with a rotation.
@@ -83,4 +86,10 @@ pub enum RotationError {
     /// A zero or non-finite axis, or a non-finite angle.
     #[error("the axis must be finite and non-zero, the angle finite")]
     AxisAngle,
+    /// A frame name other than local, parent and world.
+    #[error("\"frame\" {0:?} must be one of local, parent, world")]
+    Frame(String),
+    /// A frame on a rotation that is not a joint edit (IK goals are world rotations).
+    #[error("\"frame\" belongs to joint edits; IK goal rotations are always world rotations")]
+    FrameNotHere,
 }

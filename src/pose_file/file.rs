@@ -5,9 +5,9 @@ use std::collections::BTreeMap;
 use glam::{Quat, Vec3};
 use serde::Deserialize;
 
-use super::error::{PoseFileError, ValueProblem};
+use super::error::{PoseFileError, RotationError, ValueProblem};
 use super::ik::{IkSection, IkSpec};
-use super::rotation::RotationSpec;
+use super::rotation::{Frame, RotationSpec};
 use crate::gltf_io::without_position;
 
 /// A skin or animation named by index or by name.
@@ -61,10 +61,13 @@ pub struct RootSpec {
 #[derive(Debug, Clone, PartialEq, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct JointSpec {
-    /// Replace the local rotation (applied first).
+    /// Replace the rotation (applied first), in its `frame`.
     pub set: Option<RotationSpec>,
-    /// Compose a delta on the right of the local rotation.
+    /// Turn by a delta, in its `frame` (local by default: on the right of the local rotation).
     pub rotate: Option<RotationSpec>,
+    /// Scale the bone to the joint's children (their translations) by this ratio (applied
+    /// last).
+    pub stretch: Option<f32>,
 }
 
 /// The pose file as written.
@@ -86,13 +89,17 @@ pub struct PoseSpec {
     pub ik: Option<IkSpec>,
 }
 
-/// One edit of a joint's local rotation.
+/// One edit of a joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum JointOp {
-    /// R_local = q.
-    Set(Quat),
-    /// R_local = R_local·q.
-    Rotate(Quat),
+    /// Give the joint rotation q in `frame`: R_local = q (local, parent), or the world rotation
+    /// q, R_local = Q_parent⁻¹·q (world).
+    Set(Quat, Frame),
+    /// Turn the joint by q in `frame`: R_local·q (local), q·R_local (parent), or the world
+    /// rotation q·Q_world (world).
+    Rotate(Quat, Frame),
+    /// Scale the translations of the joint's children by this ratio (finite, > 0).
+    Stretch(f32),
 }
 
 /// A joint edit with the joint still named.
@@ -118,7 +125,7 @@ pub struct PoseFile {
     pub base: Option<(NameOrIndex, f32)>,
     /// World-space root offset.
     pub root_offset: Vec3,
-    /// Joint edits: per joint in name order, `set` before `rotate`.
+    /// Joint edits: per joint in name order, `set`, then `rotate`, then `stretch`.
     pub joints: Vec<JointEdit>,
     /// Inverse kinematics after the edits.
     pub ik: Option<IkSection>,
@@ -154,16 +161,27 @@ impl PoseSpec {
             for (kind, rot) in [("set", &spec.set), ("rotate", &spec.rotate)] {
                 let Some(rot) = rot else { continue };
                 let location = format!("joints.{name:?}.{kind}");
-                let q = rot
-                    .to_quat()
-                    .map_err(|p| value(location.clone(), p.into()))?;
+                let problem = |p: RotationError| value(location.clone(), p.into());
+                let q = rot.to_quat().map_err(problem)?;
+                let frame = rot.frame().map_err(problem)?;
                 joints.push(JointEdit {
                     joint: name.clone(),
                     op: if kind == "set" {
-                        JointOp::Set(q)
+                        JointOp::Set(q, frame)
                     } else {
-                        JointOp::Rotate(q)
+                        JointOp::Rotate(q, frame)
                     },
+                    location,
+                });
+            }
+            if let Some(ratio) = spec.stretch {
+                let location = format!("joints.{name:?}.stretch");
+                if !(ratio.is_finite() && ratio > 0.0) {
+                    return Err(value(location, ValueProblem::Stretch(ratio)));
+                }
+                joints.push(JointEdit {
+                    joint: name.clone(),
+                    op: JointOp::Stretch(ratio),
                     location,
                 });
             }

@@ -307,7 +307,7 @@ impl IkSpec {
             let location = format!("ik.targets[{k}]");
             let rotation = match &t.rotation {
                 Some(r) => Some(
-                    r.to_quat()
+                    r.goal_quat()
                         .map_err(|e| (format!("{location}.rotation"), e.into()))?,
                 ),
                 None => None,

@@ -2,8 +2,10 @@
 //! its own. Applying it to a rig (names, animations, IK) is [`crate::posing`]'s work.
 //!
 //! A pose starts from a base (the rest pose, or an animation sampled at a time), then applies
-//! per-joint edits in the joint's own local frame (`rotate`: R_local = R_base·ΔR, as a DCC's pose
-//! mode does; `set`: R_local = R), then offsets the skeleton root in world space, then runs IK.
+//! per-joint edits (`rotate` and `set`, by default in the joint's own local frame: R_local =
+//! R_base·ΔR, as a DCC's pose mode does, and R_local = R; or about the parent's or the world's
+//! axes; `stretch` scales the bone to the children), then offsets the skeleton root in world
+//! space, then runs IK.
 //!
 //! ```json
 //! { "version": 1, "skin": 0,
@@ -20,4 +22,4 @@ mod rotation;
 pub use error::{PoseFileError, RotationError, ValueProblem};
 pub use file::{parse_pose, JointEdit, JointOp, NameOrIndex, PoseFile};
 pub use ik::{IkSection, Named, NamedTarget};
-pub use rotation::{euler_deg, quaternion};
+pub use rotation::{euler_deg, quaternion, Frame};

@@ -7,6 +7,35 @@ use serde::Deserialize;
 use super::error::RotationError;
 use crate::model::rotation::EulerOrder;
 
+/// The frame a joint edit's rotation is expressed in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Frame {
+    /// The joint's own frame: `rotate` composes on the right, R = R_base·ΔR (a DCC's pose mode);
+    /// `set` replaces the local rotation. The default.
+    #[default]
+    Local,
+    /// The parent's frame: `rotate` composes on the left, R = ΔR·R_base (turning about the
+    /// parent's axes); `set` replaces the local rotation, as with `local`.
+    Parent,
+    /// World axes: `rotate` turns the joint's world rotation, Q' = ΔR·Q; `set` gives the joint
+    /// the world rotation Q, R_local = Q_parent⁻¹·Q.
+    World,
+}
+
+impl Frame {
+    /// Every frame, the default first.
+    pub const ALL: [Frame; 3] = [Frame::Local, Frame::Parent, Frame::World];
+
+    /// The name used in pose files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Frame::Local => "local",
+            Frame::Parent => "parent",
+            Frame::World => "world",
+        }
+    }
+}
+
 /// A rotation in one of three notations; exactly one must be given.
 #[derive(Debug, Clone, PartialEq, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -21,6 +50,8 @@ pub struct RotationSpec {
     pub axis: Option<[f32; 3]>,
     /// Angle about `axis`, in degrees.
     pub angle_deg: Option<f32>,
+    /// For joint edits, the frame: "local" (default), "parent" or "world".
+    pub frame: Option<String>,
 }
 
 impl RotationSpec {
@@ -52,6 +83,27 @@ impl RotationSpec {
             return Err(RotationError::AxisAngle);
         }
         Ok(Quat::from_axis_angle(axis.normalize(), angle.to_radians()))
+    }
+}
+
+impl RotationSpec {
+    /// The frame a joint edit gives (local when absent).
+    pub fn frame(&self) -> Result<Frame, RotationError> {
+        match self.frame.as_deref() {
+            None => Ok(Frame::Local),
+            Some(name) => Frame::ALL
+                .into_iter()
+                .find(|f| f.name() == name)
+                .ok_or_else(|| RotationError::Frame(name.to_string())),
+        }
+    }
+
+    /// The rotation of an IK goal, which has no frame (goals are world rotations).
+    pub fn goal_quat(&self) -> Result<Quat, RotationError> {
+        if self.frame.is_some() {
+            return Err(RotationError::FrameNotHere);
+        }
+        self.to_quat()
     }
 }
 

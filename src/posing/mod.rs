@@ -9,7 +9,7 @@
 mod humanoid;
 mod lookup;
 
-use glam::Vec3;
+use glam::{Quat, Vec3};
 use serde::Serialize;
 
 pub use humanoid::{humanoid_map, HumanoidMapError, HumanoidReport};
@@ -23,7 +23,8 @@ use crate::model::fk::forward_kinematics;
 use crate::model::geometry::{character_size, posed_bounds};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
-use crate::pose_file::{IkSection, JointOp, NameOrIndex, Named, PoseFile};
+use crate::model::rotation::world_rotation;
+use crate::pose_file::{Frame, IkSection, JointOp, NameOrIndex, Named, PoseFile};
 
 /// A joint edit with the joint's name and the place that asked for it.
 #[derive(Debug, Clone, PartialEq)]
@@ -282,17 +283,25 @@ impl PoseEdits {
                     time: *time,
                 })?;
         }
+        let mut ops = Vec::with_capacity(self.joints.len());
         for op in &self.joints {
             let node = names.find(&op.joint).map_err(|error| PosingError::Joint {
                 source_name: op.origin.0.clone(),
                 location: op.origin.1.clone(),
                 error,
             })?;
-            let local = &mut pose.locals[node];
-            local.rotation = match op.op {
-                JointOp::Set(q) => q,
-                JointOp::Rotate(q) => (local.rotation * q).normalize(),
-            };
+            ops.push((node, op));
+        }
+        // Each source's edits apply parents first (a stable sort keeps one joint's edits in
+        // their order), so a world rotation is the joint's world rotation after its parents'
+        // edits, whatever the order of the names; later sources still apply after earlier ones.
+        let mut world = WorldTransforms::new(&rig.skeleton);
+        let mut world_valid = false;
+        for group in ops.chunk_by_mut(|a, b| a.1.origin.0 == b.1.origin.0) {
+            group.sort_by_key(|&(node, _)| node);
+            for &(node, op) in group.iter() {
+                apply_op(rig, &mut pose, &mut world, &mut world_valid, node, op.op);
+            }
         }
         if self.root_offset != Vec3::ZERO {
             self.move_root(rig, skin_index, &mut pose)?;
@@ -343,6 +352,47 @@ impl PoseEdits {
         let outcome = solve_section(&names, section, source, &mut pose)?;
         Ok((pose, Some(outcome)))
     }
+}
+
+/// Applies one joint edit to `pose`; `world` holds the pose's FK when `world_valid` (refreshed
+/// here when a world-frame edit needs it, and marked stale by every edit).
+fn apply_op(
+    rig: &Rig,
+    pose: &mut Pose,
+    world: &mut WorldTransforms,
+    world_valid: &mut bool,
+    node: usize,
+    op: JointOp,
+) {
+    let s = &rig.skeleton;
+    let mut parent_rotation = || {
+        if !*world_valid {
+            forward_kinematics(s, pose, world);
+            *world_valid = true;
+        }
+        s.parent(node)
+            .map_or(Quat::IDENTITY, |p| world_rotation(&world.matrices[p]))
+    };
+    let rotation = pose.locals[node].rotation;
+    let new = match op {
+        JointOp::Set(q, Frame::Local | Frame::Parent) => q,
+        JointOp::Set(q, Frame::World) => parent_rotation().inverse() * q,
+        JointOp::Rotate(q, Frame::Local) => rotation * q,
+        JointOp::Rotate(q, Frame::Parent) => q * rotation,
+        JointOp::Rotate(q, Frame::World) => {
+            let qp = parent_rotation();
+            qp.inverse() * q * qp * rotation
+        }
+        JointOp::Stretch(ratio) => {
+            for child in (node + 1..s.subtree_end(node)).filter(|&c| s.parent(c) == Some(node)) {
+                pose.locals[child].translation *= ratio;
+            }
+            *world_valid = false;
+            return;
+        }
+    };
+    pose.locals[node].rotation = new.normalize();
+    *world_valid = false;
 }
 
 /// Resolves `section` against skin `skin` of `rig` and solves it from `pose` (left solved).
