@@ -85,19 +85,21 @@ pub use gltf_io::{
 
 // Pose files and posing.
 pub use pose_file::{
-    euler_deg, parse_pose, quaternion, Frame, IkSection, JointEdit, JointOp, NameOrIndex, Named,
-    NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
+    euler_deg, parse_pose, quaternion, AimAxes, Frame, IkSection, JointEdit, JointOp, NameOrIndex,
+    Named, NamedAim, NamedPin, NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
 };
 pub use posing::{
-    detect_humanoid, find_joint, humanoid_map, ik_report, HumanoidMapError, HumanoidReport,
-    IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError, TargetReport,
+    detect_humanoid, find_joint, humanoid_map, ik_report, GoalOrigin, HumanoidMapError,
+    HumanoidReport, IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError,
+    StretchReport, TargetReport, HIPS_STIFFNESS, SOFT_PIN_WEIGHT, SPINE_STIFFNESS,
 };
 
 // Inverse kinematics.
 pub use ik::{
-    solve as solve_ik, BenchResult as IkBenchResult, IkBenchmark, IkError, IkParams, IkProblem,
-    IkProblemBuilder, IkTarget, JacobianKind, JointLimit, LimitProblem, NodeRole, PoseProblem,
-    Regularization, SolveReport, SolverKind, StopReason, TargetResult, Workspace as IkWorkspace,
+    solve as solve_ik, Aim, BenchResult as IkBenchResult, IkBenchmark, IkError, IkParams,
+    IkProblem, IkProblemBuilder, IkTarget, JacobianKind, JointLimit, LimitProblem, NodeRole,
+    PoseProblem, Regularization, SolveReport, SolverKind, StopReason, Stretch, TargetResult,
+    Workspace as IkWorkspace,
 };
 
 // Reports.

@@ -72,7 +72,7 @@ fn dls_reaches_random_reachable_hand_and_foot_targets_with_root_translation() {
                 // Converged means within 1e-4 × size, measured on the final pose.
                 for (t, r) in problem.targets().iter().zip(&report.targets) {
                     let p = position(&rig, &pose, t.node);
-                    let d = (p - t.position).length();
+                    let d = (p - t.position.unwrap()).length();
                     assert!(
                         d <= 1e-4 * problem.size() + 1e-7,
                         "{}: converged, but {d} from the goal",
@@ -161,7 +161,7 @@ fn limits_hold_in_every_output_of_every_solver() {
             let targets = reachable.problem(case).unwrap().targets().to_vec();
             let wide = targets.iter().map(|t| {
                 let at_rest = position(&rig, &rest, t.node);
-                IkTarget::new(t.node, at_rest + (t.position - at_rest) * 2.5)
+                IkTarget::new(t.node, at_rest + (t.position.unwrap() - at_rest) * 2.5)
             });
             let problem = base.with_targets(wide).unwrap();
             let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
@@ -172,7 +172,10 @@ fn limits_hold_in_every_output_of_every_solver() {
             };
             let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws)
                 .unwrap_or_else(|e| panic!("{solver:?} case {case}: {e}"));
-            assert!(report.targets.iter().all(|t| t.error.is_finite()));
+            assert!(report
+                .targets
+                .iter()
+                .all(|t| t.error.is_some_and(f32::is_finite)));
             let mut limits = 0;
             for (j, limit) in problem.limits() {
                 let offset = problem.rest_rotation(j).inverse() * pose.locals[j].rotation;
@@ -427,7 +430,11 @@ fn many_targets_solve_in_the_unknowns_form_without_an_m_by_m_matrix() {
     let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
     assert_eq!(report.targets.len(), 400);
     // Conflicting goals: the best compromise is a small, finite error everywhere.
-    let worst = report.targets.iter().map(|t| t.error).fold(0.0, f32::max);
+    let worst = report
+        .targets
+        .iter()
+        .filter_map(|t| t.error)
+        .fold(0.0, f32::max);
     assert!(worst.is_finite() && worst < 0.1, "worst error {worst}");
     // Two targets (6 rows) keep the rows form.
     let few = IkProblem::builder(&rig, 0)
@@ -458,6 +465,10 @@ fn variant(e: &IkError) -> usize {
         IkError::WorkspaceMismatch { .. } => 15,
         IkError::NoProblems => 16,
         IkError::BadPose(_) => 17,
+        IkError::NoGoal { .. } => 18,
+        IkError::BadAim { .. } => 19,
+        IkError::BadStretch { .. } => 20,
+        IkError::Unsupported { .. } => 21,
     }
 }
 

@@ -53,6 +53,13 @@ named_enum!(
     [JacobianKind::Analytic, JacobianKind::FiniteDifference]
 );
 
+/// A joint limits preset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LimitsArg {
+    /// Anatomical ranges for the bones of the humanoid map.
+    Humanoid,
+}
+
 /// How the camera projects.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ProjectionArg {

@@ -6,14 +6,14 @@ use std::path::{Path, PathBuf};
 use clap::Args as ClapArgs;
 use glam::Vec3;
 
-use super::args::{self, JacobianArg, SolverArg};
+use super::args::{self, JacobianArg, LimitsArg, SolverArg};
 use super::warn;
 use super::CliError;
 use rigpose::humanoid::{parse_map_file, HumanoidMap};
 use rigpose::{
-    euler_deg, humanoid_map, parse_pose, quaternion, EulerOrder, Frame, GltfFile, IkOutcome,
-    IkSection, IkTarget, JointOp, NameOrIndex, Named, NamedOp, NamedTarget, Pose, PoseEdits,
-    PosingError,
+    euler_deg, humanoid_map, parse_pose, quaternion, AimAxes, EulerOrder, Frame, GltfFile,
+    IkOutcome, IkSection, IkTarget, JointOp, NameOrIndex, Named, NamedAim, NamedOp, NamedPin,
+    NamedTarget, Pose, PoseEdits, PosingError,
 };
 
 /// Edits that do not apply to the model they were given for.
@@ -59,6 +59,39 @@ pub struct PoseArgs {
     /// IK target: move a joint to this world position (repeatable; adds to the file's targets).
     #[arg(long, value_name = "JOINT=X,Y,Z", allow_hyphen_values = true)]
     pub target: Vec<String>,
+    /// IK aim goal: turn a joint so that its axis facing the character's front points at this
+    /// world point, its up axis kept up (repeatable).
+    #[arg(
+        long = "look-at",
+        value_name = "JOINT=X,Y,Z",
+        allow_hyphen_values = true
+    )]
+    pub look_at: Vec<String>,
+    /// IK: hold a joint's world position where the edits left it (repeatable; replaces the
+    /// humanoid defaults' soft pins).
+    #[arg(long, value_name = "JOINT")]
+    pub pin: Vec<String>,
+    /// IK: keep a joint from moving (repeatable).
+    #[arg(long, value_name = "JOINT")]
+    pub lock: Vec<String>,
+    /// IK: a joint's stiffness, finite and > 0 (1 neutral; larger moves less; repeatable).
+    #[arg(long, value_name = "JOINT=K")]
+    pub stiffness: Vec<String>,
+    /// IK: how many joints above each target may move (Blender's chain count; 0: the whole
+    /// chain), for targets that do not give their own.
+    #[arg(long = "chain-length", value_name = "N")]
+    pub chain_length: Option<usize>,
+    /// IK: joint limits preset: `humanoid` (anatomical ranges for the mapped bones).
+    #[arg(long, value_enum, value_name = "PRESET")]
+    pub limits: Option<LimitsArg>,
+    /// IK: no humanoid defaults (no soft pins on the untargeted hands and feet, no stiffer
+    /// trunk): the whole body may reach.
+    #[arg(long = "full-body")]
+    pub full_body: bool,
+    /// Mirror the final pose across the character's plane of symmetry (left and right
+    /// swapped).
+    #[arg(long)]
+    pub mirror: bool,
     /// IK solver [default: dls].
     #[arg(long, value_enum, value_name = "NAME")]
     pub solver: Option<SolverArg>,
@@ -106,6 +139,8 @@ impl PoseArgs {
             && self.root_offset.is_none()
             && self.animation.is_none()
             && self.target.is_empty()
+            && self.look_at.is_empty()
+            && !self.mirror
     }
 
     /// Collects the file's and the command line's edits, file first.
@@ -164,26 +199,9 @@ impl PoseArgs {
             cli.base = Some((NameOrIndex::parse(a), self.time.unwrap_or(0.0)));
         }
         cli.skin = self.skin.as_deref().map(NameOrIndex::parse);
-        if !self.target.is_empty() || self.solver.is_some() || self.jacobian.is_some() {
-            let mut ik = IkSection {
-                solver: self.solver.map(|s| s.0),
-                jacobian: self.jacobian.map(|j| j.0),
-                ..Default::default()
-            };
-            for t in &self.target {
-                let (joint, values) = joint_and_values("--target", t)?;
-                ik.targets.push(Named {
-                    joint: joint.to_string(),
-                    location: format!("--target {t}"),
-                    value: NamedTarget {
-                        position: Vec3::from(numbers::<3>("--target", t, values)?),
-                        rotation: None,
-                        weight: IkTarget::DEFAULT_WEIGHT,
-                        rotation_weight: IkTarget::DEFAULT_ROTATION_WEIGHT,
-                    },
-                });
-            }
-            cli.ik = Some((ik, "command line".into()));
+        cli.mirror = self.mirror;
+        if self.asks_for_ik() {
+            cli.ik = Some((self.ik_section()?, "command line".into()));
         }
         edits = edits.then(cli);
         Ok(edits)
@@ -220,6 +238,97 @@ impl PoseArgs {
 }
 
 impl PoseArgs {
+    /// Whether an IK option was given.
+    fn asks_for_ik(&self) -> bool {
+        !(self.target.is_empty()
+            && self.look_at.is_empty()
+            && self.pin.is_empty()
+            && self.lock.is_empty()
+            && self.stiffness.is_empty()
+            && self.chain_length.is_none()
+            && self.limits.is_none()
+            && !self.full_body
+            && self.solver.is_none()
+            && self.jacobian.is_none())
+    }
+
+    /// The IK options as a section (merged after the pose file's).
+    fn ik_section(&self) -> Result<IkSection, CliError> {
+        let mut ik = IkSection {
+            solver: self.solver.map(|s| s.0),
+            jacobian: self.jacobian.map(|j| j.0),
+            chain_length: self.chain_length,
+            humanoid_limits: self.limits.is_some(),
+            natural: self.full_body.then_some(false),
+            ..Default::default()
+        };
+        let named =
+            |joint: &str, option: &str, text: &str| (joint.to_string(), format!("{option} {text}"));
+        for t in &self.target {
+            let (joint, values) = joint_and_values("--target", t)?;
+            let position = Vec3::from(numbers::<3>("--target", t, values)?);
+            let (joint, location) = named(joint, "--target", t);
+            ik.targets.push(Named {
+                joint,
+                location,
+                value: NamedTarget::position(position),
+            });
+        }
+        for t in &self.look_at {
+            let (joint, values) = joint_and_values("--look-at", t)?;
+            let at = Vec3::from(numbers::<3>("--look-at", t, values)?);
+            let (joint, location) = named(joint, "--look-at", t);
+            ik.targets.push(Named {
+                joint,
+                location,
+                value: NamedTarget {
+                    position: None,
+                    aim: Some(NamedAim {
+                        axes: AimAxes::Facing,
+                        at,
+                        world_up: Vec3::Y,
+                        weight: IkTarget::DEFAULT_ROTATION_WEIGHT,
+                    }),
+                    ..NamedTarget::position(Vec3::ZERO)
+                },
+            });
+        }
+        if !self.pin.is_empty() {
+            let pins = ik.pins.get_or_insert_with(Vec::new);
+            for p in &self.pin {
+                let (joint, location) = named(p, "--pin", p);
+                pins.push(Named {
+                    joint,
+                    location,
+                    value: NamedPin {
+                        rotation: false,
+                        weight: IkTarget::DEFAULT_WEIGHT,
+                        chain_length: None,
+                    },
+                });
+            }
+        }
+        for l in &self.lock {
+            let (joint, location) = named(l, "--lock", l);
+            ik.locked.push(Named {
+                joint,
+                location,
+                value: (),
+            });
+        }
+        for k in &self.stiffness {
+            let (joint, values) = joint_and_values("--stiffness", k)?;
+            let [value] = numbers::<1>("--stiffness", k, values)?;
+            let (joint, location) = named(joint, "--stiffness", k);
+            ik.stiffness.push(Named {
+                joint,
+                location,
+                value,
+            });
+        }
+        Ok(ik)
+    }
+
     /// The humanoid map of the skin the edits name (`None` when the model has no skin), with
     /// `map_file` over it; warnings about the file's VRM section are printed.
     pub fn humanoid(

@@ -75,12 +75,26 @@ fn worst_target(report: &IkReport) -> String {
     report
         .targets
         .iter()
-        .max_by(|a, b| a.error.total_cmp(&b.error))
+        .filter(|t| t.kind != "soft pin" && !t.reached)
+        .max_by(|a, b| {
+            let e = |t: &rigpose::TargetReport| t.error.unwrap_or(0.0);
+            e(a).total_cmp(&e(b))
+        })
         .map_or(String::new(), |t| {
-            format!(
-                "; worst {} off by {:.3e} (tolerance {:.3e})",
-                t.joint, t.error, report.tolerance
-            )
+            let mut parts = Vec::new();
+            if let Some(e) = t.error {
+                parts.push(format!("{e:.3e} (tolerance {:.3e})", report.tolerance));
+            }
+            for (what, d) in [
+                ("rotation", t.rotation_error_deg),
+                ("aim", t.aim_error_deg),
+                ("up", t.up_error_deg),
+            ] {
+                if let Some(d) = d {
+                    parts.push(format!("{what} {d:.3}°"));
+                }
+            }
+            format!("; worst {} off by {}", t.joint, parts.join(", "))
         })
 }
 

@@ -133,9 +133,13 @@ pub fn ik_markers(outcome: &IkOutcome) -> Vec<Marker> {
         .iter()
         .zip(&outcome.report.targets)
     {
-        let reached = r.error <= tol;
+        // Goals without a position (rotations, aims) have no point to mark.
+        let (Some(goal), Some(error)) = (t.position, r.error) else {
+            continue;
+        };
+        let reached = error <= tol;
         markers.push(Marker {
-            position: t.position,
+            position: goal,
             color: Color::from_rgba8(40, 90, 220, 255),
             kind: MarkerKind::Target,
         });

@@ -14,6 +14,8 @@ pub enum NodeRole {
     Locked,
     /// The middle joint of a pole.
     Pole,
+    /// A joint given a stretch range.
+    Stretch,
 }
 
 impl std::fmt::Display for NodeRole {
@@ -24,6 +26,7 @@ impl std::fmt::Display for NodeRole {
             NodeRole::Stiffness => f.write_str("stiffness"),
             NodeRole::Locked => f.write_str("locked joint"),
             NodeRole::Pole => f.write_str("pole"),
+            NodeRole::Stretch => f.write_str("stretch"),
         }
     }
 }
@@ -62,6 +65,42 @@ pub enum IkError {
         node: usize,
         /// Nodes in the skeleton.
         nodes: usize,
+    },
+    /// A target has no goal: no position, no rotation, no aim.
+    #[error("target {target}: give a position, a rotation or an aim")]
+    NoGoal {
+        /// The target's index.
+        target: usize,
+    },
+    /// An aim goal cannot be used.
+    #[error("target {target}: {why}")]
+    BadAim {
+        /// The target's index.
+        target: usize,
+        /// What is wrong.
+        why: &'static str,
+    },
+    /// A stretch range is not finite with 0 < min <= max.
+    #[error("{role} at node {node}: stretch from {min} to {max} needs finite ratios with 0 < min <= max")]
+    BadStretch {
+        /// The target or the stretch entry that gave it.
+        role: NodeRole,
+        /// The node (the target's node, or the stretching joint).
+        node: usize,
+        /// The smallest ratio given.
+        min: f32,
+        /// The largest ratio given.
+        max: f32,
+    },
+    /// The solver does not handle a part of the problem.
+    #[error("the {solver} solver does not handle {what}; {instead}")]
+    Unsupported {
+        /// The solver's name (as `--solver` takes it).
+        solver: &'static str,
+        /// What it does not handle.
+        what: &'static str,
+        /// What to use instead.
+        instead: &'static str,
     },
     /// A target's position is not a finite point.
     #[error("target {target}: the position is not finite")]

@@ -1,29 +1,39 @@
 //! FABRIK with several end effectors and constraints (Aristidou & Lasenby 2011).
 //!
-//! The chains from every target up to the top-most moving joint form a tree. Each iteration
-//! runs the paper's two stages on joint positions: forward, from the effectors (placed on their
-//! goals) toward the top, each joint placed at its bone length from its child; where chains meet
-//! (a sub-base such as the chest) the joint goes to the centroid of its children's proposals;
-//! backward, from the fixed top (moved too, with root translation) out to the effectors. The
-//! positions are then turned back into joint rotations, parent first: a joint with one child on
-//! the tree turns by the shortest arc that maps its current bone direction onto the new one,
-//! which keeps the bone's twist; a sub-base takes the best-fit (Kabsch) rotation of all its
-//! child directions. Limits are projected on those rotations and the next iteration starts from
-//! the resulting FK, so the constraints hold exactly in every output.
+//! The position goals' chains form a tree (a node's tree parent is the next joint of a chain
+//! through it). Each iteration runs the paper's two stages. Forward, from the effectors (placed
+//! on their goals) toward the tops, on virtual positions: each parent is placed at its bone
+//! length from its child, toward where it stands; where chains meet (a sub-base such as the
+//! chest) it goes to the centroid of its children's proposals. Backward, from the tops (which
+//! stay, or follow the forward stage with root translation) out to the effectors, on the
+//! skeleton itself: each joint, parents first, turns about its own origin so that its tree
+//! children point at their forward-stage positions (the shortest arc for one child, which keeps
+//! the bone's twist; the best-fit rotation of all their directions at a sub-base), and the FK
+//! of its subtree is refreshed before its children turn. The backward stage is thus made of
+//! real rotations: rigid sub-bases (two shoulders hanging off one chest) and limits (projected
+//! on every turn) hold exactly, and the next forward stage starts from a pose the skeleton can
+//! take. Rotation and aim goals turn their own joint last.
 
 use glam::{Mat3, Quat, Vec3};
 use nalgebra::Matrix3;
 
+use super::chains::Chains;
 use super::params::{IkParams, StopReason};
 use super::problem::IkProblem;
 use super::residual::converged;
-use super::step::{match_rotation_goal, rotate_joint_world, translate_root, NO_PROGRESS};
+use super::step::{match_rotation_goal, mean_error, rotate_joint_world, translate_root};
 use super::workspace::Workspace;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::Pose;
 use crate::model::skeleton::Skeleton;
 
 const NONE: usize = usize::MAX;
+
+/// An iteration that lowers the summed position error by less than this share of it has
+/// stalled (after [`PATIENCE`] such iterations in a row).
+const STALL_GAIN: f32 = 1e-4;
+/// Stalled iterations in a row before FABRIK gives up.
+const PATIENCE: usize = 10;
 
 /// Runs FABRIK; returns (iterations, stop reason).
 pub(crate) fn solve(
@@ -34,44 +44,35 @@ pub(crate) fn solve(
     ws: &mut Workspace,
 ) -> (usize, StopReason) {
     let n = skeleton.len();
-    // The tree: targets and their moving ancestors; tree parent = nearest moving ancestor.
+    let chains = Chains::new(problem);
+    // The tree: position goals' nodes and their chains; a node's tree parent is the nearest of
+    // the next joints of the chains through it.
     let mut in_tree = vec![false; n];
+    let mut tree_parent = vec![NONE; n];
     let mut goal = vec![None; n];
-    for t in &problem.targets {
+    for (g, t) in problem.targets.iter().enumerate() {
+        let Some(position) = t.position else { continue };
         in_tree[t.node] = true;
-        goal[t.node] = Some(t.position);
-        let mut j = skeleton.parent(t.node);
-        while let Some(a) = j {
-            if problem.is_free(a) {
-                in_tree[a] = true;
+        goal[t.node] = Some(position);
+        let mut below = t.node;
+        for j in chains.chain(g).filter(|&j| j != t.node) {
+            in_tree[j] = true;
+            if tree_parent[below] == NONE || j > tree_parent[below] {
+                tree_parent[below] = j;
             }
-            j = skeleton.parent(a);
+            below = j;
         }
     }
-    let tree_parent: Vec<usize> = (0..n)
-        .map(|i| {
-            let mut j = skeleton.parent(i);
-            while let Some(a) = j {
-                if in_tree[a] {
-                    return a;
-                }
-                j = skeleton.parent(a);
-            }
-            NONE
-        })
-        .collect();
     let nodes: Vec<usize> = (0..n).filter(|&i| in_tree[i]).collect();
-    let mut length = vec![0.0f32; n];
-    let mut forward = vec![Vec3::ZERO; n];
-    let mut backward = vec![Vec3::ZERO; n];
-    let mut sum = vec![Vec3::ZERO; n];
-    let mut count = vec![0u32; n];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
     for &i in &nodes {
         if tree_parent[i] != NONE {
             children[tree_parent[i]].push(i);
         }
     }
+    let mut length = vec![0.0f32; n];
+    let mut forward = vec![Vec3::ZERO; n];
+    let mut fit_rotation = vec![Quat::IDENTITY; n];
     forward_kinematics(skeleton, pose, &mut ws.world);
     let pos = |ws: &Workspace, i: usize| Vec3::from(ws.world.matrices[i].translation);
     for &i in &nodes {
@@ -79,47 +80,46 @@ pub(crate) fn solve(
             length[i] = (pos(ws, i) - pos(ws, tree_parent[i])).length();
         }
     }
+    let root_in_tree = problem.root.is_some_and(|r| in_tree[r]);
     let mut previous = f32::INFINITY;
+    let mut stalled = 0;
     for it in 0..params.max_iterations {
         if converged(problem, params, &ws.world) {
             return (it, StopReason::Reached);
         }
-        // Forward stage: effectors to goals, then each parent at bone length from its children.
-        sum.iter_mut().for_each(|s| *s = Vec3::ZERO);
-        count.iter_mut().for_each(|c| *c = 0);
+        // Forward stage: effectors to goals, then each parent at bone length from its child, or
+        // where its children, as the rigid body it makes with them, fit their positions best.
         for &i in nodes.iter().rev() {
-            forward[i] = match goal[i] {
-                Some(g) => g,
-                None if count[i] > 0 => sum[i] / count[i] as f32,
-                None => pos(ws, i),
-            };
-            let p = tree_parent[i];
-            if p != NONE {
-                let dir = (pos(ws, p) - forward[i]).normalize_or_zero();
-                sum[p] += forward[i] + dir * length[i];
-                count[p] += 1;
+            if let Some(g) = goal[i] {
+                forward[i] = g;
+                continue;
             }
-        }
-        // Backward stage: tops stay put (or follow the forward stage with root translation).
-        for &i in &nodes {
-            let p = tree_parent[i];
-            backward[i] = if p == NONE {
-                if problem.root.is_some() {
-                    forward[i]
-                } else {
-                    pos(ws, i)
+            forward[i] = match children[i][..] {
+                [] => pos(ws, i),
+                [c] => {
+                    let dir = (pos(ws, i) - forward[c]).normalize_or_zero();
+                    forward[c] + dir * length[c]
                 }
-            } else {
-                let dir = (forward[i] - backward[p]).normalize_or_zero();
-                backward[p] + dir * length[i]
+                _ => {
+                    let (fit, offset) =
+                        rigid_fit(&children[i], |c| pos(ws, c) - pos(ws, i), &forward);
+                    fit_rotation[i] = fit;
+                    offset
+                }
             };
         }
-        // Positions back to rotations, parents first.
+        // The root follows the forward stage (or, outside the tree, the mean error).
+        if let Some(root) = problem.root {
+            let offset = if root_in_tree {
+                forward[root] - pos(ws, root)
+            } else {
+                mean_error(problem, ws)
+            };
+            translate_root(skeleton, problem, pose, &mut ws.world, offset);
+        }
+        // Backward stage, on the skeleton: parents first, each joint turns its tree children
+        // toward their forward positions.
         for &i in &nodes {
-            if tree_parent[i] == NONE && problem.root.is_some() {
-                let offset = backward[i] - pos(ws, i);
-                translate_root(skeleton, problem, pose, &mut ws.world, offset);
-            }
             if children[i].is_empty() || !problem.is_free(i) {
                 continue;
             }
@@ -127,19 +127,16 @@ pub(crate) fn solve(
             let q = if let [c] = children[i][..] {
                 let (from, to) = (
                     (pos(ws, c) - pi).normalize_or_zero(),
-                    (backward[c] - backward[i]).normalize_or_zero(),
+                    (forward[c] - pi).normalize_or_zero(),
                 );
                 if from == Vec3::ZERO || to == Vec3::ZERO {
-                    Quat::IDENTITY
-                } else {
-                    Quat::from_rotation_arc(from, to)
+                    continue;
                 }
+                Quat::from_rotation_arc(from, to)
             } else {
-                best_fit(
-                    children[i]
-                        .iter()
-                        .map(|&c| (pos(ws, c) - pi, backward[c] - backward[i])),
-                )
+                // The sub-base turns as the rigid fit of its children says (their offsets are
+                // fixed in its frame), wherever its parents put it.
+                rigid_fit(&children[i], |c| pos(ws, c) - pi, &forward).0
             };
             rotate_joint_world(skeleton, problem, pose, &mut ws.world, i, q);
         }
@@ -149,18 +146,46 @@ pub(crate) fn solve(
         let total: f32 = problem
             .targets
             .iter()
-            .map(|t| (t.position - pos(ws, t.node)).length())
+            .filter_map(|t| Some((t.position? - pos(ws, t.node)).length()))
             .sum();
-        if (previous - total).abs() <= NO_PROGRESS * problem.size {
+        stalled = if previous - total <= STALL_GAIN * total {
+            stalled + 1
+        } else {
+            0
+        };
+        if stalled == PATIENCE {
             return (it + 1, StopReason::Stalled);
         }
-        previous = total;
+        previous = previous.min(total);
     }
-    (params.max_iterations, StopReason::MaxIterations)
+    if converged(problem, params, &ws.world) {
+        (params.max_iterations, StopReason::Reached)
+    } else {
+        (params.max_iterations, StopReason::MaxIterations)
+    }
+}
+
+/// The rigid motion that best carries a sub-base and its children (at `offset(c)` from it)
+/// onto the children's forward positions: its rotation (Kabsch on the centred sets) and where
+/// it puts the sub-base, Σ(f_c − R·o_c)/n. No allocation: two passes over the children.
+fn rigid_fit(children: &[usize], offset: impl Fn(usize) -> Vec3, forward: &[Vec3]) -> (Quat, Vec3) {
+    let n = children.len() as f32;
+    let (mut o_mean, mut f_mean) = (Vec3::ZERO, Vec3::ZERO);
+    for &c in children {
+        o_mean += offset(c);
+        f_mean += forward[c];
+    }
+    let (o_mean, f_mean) = (o_mean / n, f_mean / n);
+    let q = best_fit(
+        children
+            .iter()
+            .map(|&c| (offset(c) - o_mean, forward[c] - f_mean)),
+    );
+    (q, f_mean - q * o_mean)
 }
 
 /// The rotation that best maps each `from` onto its `to` (Kabsch; a proper rotation).
-fn best_fit(pairs: impl Iterator<Item = (Vec3, Vec3)>) -> Quat {
+pub(crate) fn best_fit(pairs: impl Iterator<Item = (Vec3, Vec3)>) -> Quat {
     let mut h = Matrix3::<f32>::zeros();
     for (f, t) in pairs {
         h += nalgebra::Vector3::new(f.x, f.y, f.z)

@@ -22,8 +22,10 @@
 //! the one root move), `line_search` (the loop of Gauss–Newton and Jacobian transpose), one
 //! file per solver, `pole`, `limits`, and the benchmark with its random problems.
 
+mod aim;
 mod benchmark;
 mod ccd;
+mod chains;
 mod dls;
 mod error;
 mod fabrik;
@@ -46,6 +48,6 @@ pub use benchmark::{BenchResult, IkBenchmark};
 pub use error::{IkError, LimitProblem, NodeRole, PoseProblem};
 pub use limits::JointLimit;
 pub use params::{IkParams, JacobianKind, Regularization, SolverKind, StopReason};
-pub use problem::{IkProblem, IkProblemBuilder, IkTarget};
+pub use problem::{Aim, IkProblem, IkProblemBuilder, IkTarget, Stretch};
 pub use solve::{solve, SolveReport, TargetResult};
 pub use workspace::Workspace;

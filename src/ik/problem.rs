@@ -24,20 +24,82 @@ use crate::model::rig::Rig;
 use crate::model::rotation::rotation_vector;
 use crate::model::skeleton::Skeleton;
 
-/// A world-space goal for one node.
+/// A goal for one node: a world position, a world rotation, a local axis aimed at a point, or
+/// any of them together. Pins are goals too (a position, and optionally a rotation, held where
+/// they are); a soft goal is pursued like any other but does not count toward
+/// [`super::SolveReport::converged`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkTarget {
-    /// Skeleton index of the node whose origin should reach `position`.
+    /// Skeleton index of the node.
     pub node: usize,
-    /// Goal position in world (scene) space.
-    pub position: Vec3,
-    /// Optional goal world rotation (normalised by the builder).
+    /// Goal position of the node's origin in world (scene) space; `None` for a goal without one.
+    pub position: Option<Vec3>,
+    /// Goal world rotation (normalised by the builder).
     pub rotation: Option<Quat>,
+    /// A local axis to point at a world point.
+    pub aim: Option<Aim>,
     /// Weight w_i of the position residual. Default [`IkTarget::DEFAULT_WEIGHT`]; finite, ≥ 0.
     pub weight: f32,
     /// Weight of the rotation residual, in character sizes per radian. Default
     /// [`IkTarget::DEFAULT_ROTATION_WEIGHT`]; finite, ≥ 0.
     pub rotation_weight: f32,
+    /// How many joints nearest the node may move for this goal, Blender's chain count:
+    /// counted from the node itself for goals with a rotation or an aim, from its parent
+    /// otherwise; joints of the skin count, locked ones too. `None` or `Some(0)`: the whole
+    /// chain up to the skin's root. Several goals move the union of their chains.
+    pub chain_length: Option<usize>,
+    /// Lets the bones of this goal's chain stretch (one length unknown per bone). Default none.
+    pub stretch: Option<Stretch>,
+    /// A preference rather than a requirement: solved for, but left out of `converged`. The
+    /// default pins of a mapped humanoid are soft. Default false.
+    pub soft: bool,
+}
+
+/// A local axis of a node aimed at a world point, with an optional second axis that fixes the
+/// roll about it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aim {
+    /// The axis, in the node's frame, that points at `at` (normalised by the builder).
+    pub axis: Vec3,
+    /// The world point to point at.
+    pub at: Vec3,
+    /// A local axis kept as close to `world_up` as the aim allows (made perpendicular to
+    /// `axis` by the builder); `None` leaves the roll free.
+    pub up: Option<Vec3>,
+    /// The world direction `up` turns toward. Default +Y (glTF's up).
+    pub world_up: Vec3,
+    /// Weight of the aim (and up) residuals, per radian as for rotations. Default
+    /// [`IkTarget::DEFAULT_ROTATION_WEIGHT`]; finite, ≥ 0.
+    pub weight: f32,
+}
+
+impl Aim {
+    /// `axis` of the node pointing at `at`, roll free, default weight.
+    pub fn new(axis: Vec3, at: Vec3) -> Aim {
+        Aim {
+            axis,
+            at,
+            up: None,
+            world_up: Vec3::Y,
+            weight: IkTarget::DEFAULT_ROTATION_WEIGHT,
+        }
+    }
+}
+
+/// The range of a bone's length ratio (relative to its rest length) that IK may choose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stretch {
+    /// Smallest ratio, finite and > 0. Default 1: bones only lengthen.
+    pub min: f32,
+    /// Largest ratio, finite and ≥ `min`.
+    pub max: f32,
+}
+
+impl Stretch {
+    /// Ratios from 1 (the rest length) up to `max`.
+    pub fn up_to(max: f32) -> Stretch {
+        Stretch { min: 1.0, max }
+    }
 }
 
 impl IkTarget {
@@ -46,15 +108,50 @@ impl IkTarget {
     /// 0.1: one radian of rotation error counts as a tenth of the character's size.
     pub const DEFAULT_ROTATION_WEIGHT: f32 = 0.1;
 
-    /// A position goal with the default weights and no rotation goal.
+    /// A position goal with the default weights.
     pub fn new(node: usize, position: Vec3) -> IkTarget {
         IkTarget {
             node,
-            position,
+            position: Some(position),
             rotation: None,
+            aim: None,
             weight: Self::DEFAULT_WEIGHT,
             rotation_weight: Self::DEFAULT_ROTATION_WEIGHT,
+            chain_length: None,
+            stretch: None,
+            soft: false,
         }
+    }
+
+    /// A rotation goal (no position) with the default weight.
+    pub fn rotation(node: usize, rotation: Quat) -> IkTarget {
+        IkTarget {
+            position: None,
+            rotation: Some(rotation),
+            ..IkTarget::new(node, Vec3::ZERO)
+        }
+    }
+
+    /// An aim goal (no position).
+    pub fn aim(node: usize, aim: Aim) -> IkTarget {
+        IkTarget {
+            position: None,
+            aim: Some(aim),
+            ..IkTarget::new(node, Vec3::ZERO)
+        }
+    }
+
+    /// The goal's residual rows: three for the position, the rotation and the aim each, three
+    /// more for the aim's up axis.
+    pub(crate) fn rows(&self) -> usize {
+        3 * (self.position.is_some() as usize
+            + self.rotation.is_some() as usize
+            + self.aim.map_or(0, |a| 1 + a.up.is_some() as usize))
+    }
+
+    /// Whether the node's own rotation moves the goal (a rotation or an aim).
+    pub(crate) fn turns_node(&self) -> bool {
+        self.rotation.is_some() || self.aim.is_some()
     }
 }
 
@@ -70,6 +167,22 @@ pub(crate) enum Dof {
         /// Unit axis in the node's frame.
         axis: Vec3,
     },
+    /// The length ratio of the bone from a node to its children: entry `k` of
+    /// [`Layout::stretches`].
+    Stretch(usize),
+}
+
+/// A stretchable bone: a node whose children's translations scale together.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct StretchDof {
+    /// Skeleton index of the node.
+    pub node: usize,
+    /// The child whose translation measures the ratio (the longest at rest).
+    pub main_child: usize,
+    /// The node's children, in skeleton order.
+    pub children: Vec<usize>,
+    /// The ratio's range.
+    pub range: Stretch,
 }
 
 /// The unknowns of a problem, in solver order.
@@ -85,7 +198,9 @@ pub(crate) struct Layout {
     pub position: Vec<u32>,
     /// Column scale 1/sqrt(stiffness) per DoF.
     pub scale: Vec<f32>,
-    /// Rows of the residual vector: three per target, six with a goal rotation.
+    /// The stretchable bones.
+    pub stretches: Vec<StretchDof>,
+    /// Rows of the residual vector: [`IkTarget::rows`] per target.
     pub rows: usize,
 }
 
@@ -106,6 +221,12 @@ pub struct IkProblem {
     pub(super) stiffness: Vec<f32>,
     /// Per node: may rotate (a joint of the skin, not locked).
     pub(super) free: Vec<bool>,
+    /// Per node: a joint of the skin (what chain lengths count).
+    pub(super) joint: Vec<bool>,
+    /// Per node: the stretch range given for it by name.
+    pub(super) stretch: Vec<Option<Stretch>>,
+    /// Rest translations, the reference of stretch ratios.
+    pub(super) rest_translations: Vec<Vec3>,
     /// Pole targets: (middle node, world position) for two-joint chains.
     pub(super) poles: Vec<(usize, Vec3)>,
     /// Rest rotations, the reference of the limits.
@@ -131,6 +252,7 @@ impl IkProblem {
             stiffness: Vec::new(),
             locked: Vec::new(),
             poles: Vec::new(),
+            stretch: Vec::new(),
             size: None,
         }
     }
@@ -171,6 +293,39 @@ impl IkProblem {
     /// The pole positions by middle node.
     pub fn poles(&self) -> &[(usize, Vec3)] {
         &self.poles
+    }
+
+    /// The nodes whose bones may stretch, in skeleton order.
+    pub fn stretchable(&self) -> impl Iterator<Item = usize> + '_ {
+        self.layout.stretches.iter().map(|s| s.node)
+    }
+
+    /// The length ratio of the bone from `node` to its children in `pose`, relative to the rest
+    /// pose (1 when the node has no child away from it).
+    pub fn stretch_ratio(&self, pose: &Pose, node: usize) -> f32 {
+        self.main_child(node)
+            .map_or(1.0, |c| self.ratio_of_child(pose, c))
+    }
+
+    /// The length ratio measured on `child` (non-zero at rest): its translation projected on
+    /// the rest one, over the rest one.
+    pub(crate) fn ratio_of_child(&self, pose: &Pose, child: usize) -> f32 {
+        let rest = self.rest_translations[child];
+        pose.locals[child].translation.dot(rest) / rest.length_squared()
+    }
+
+    /// The child of `node` with the longest rest translation, if any is non-zero.
+    fn main_child(&self, node: usize) -> Option<usize> {
+        (0..self.parents.len())
+            .filter(|&c| self.parent(c) == Some(node))
+            .filter(|&c| self.rest_translations[c].length_squared() > 1e-20)
+            .max_by(|&a, &b| {
+                let (la, lb) = (
+                    self.rest_translations[a].length_squared(),
+                    self.rest_translations[b].length_squared(),
+                );
+                la.total_cmp(&lb).then(b.cmp(&a))
+            })
     }
 
     /// The same problem with other targets (same rig, root, limits, stiffness, locks, poles and
@@ -216,24 +371,44 @@ impl IkProblem {
         std::iter::successors(Some(node), |&j| self.parent(j))
     }
 
-    /// The joints that can influence some target: ancestors of each target node (the node
-    /// itself too when it has a rotation goal) that are free.
+    /// The free joints of goal `t`'s chain, nearest first: from its node (rotation and aim
+    /// goals) or its parent up the skeleton, as far as its chain length allows (skin joints
+    /// count, locked ones too; a joint that may not move does not stop its ancestors).
+    pub(crate) fn chain_of<'a>(&'a self, t: &IkTarget) -> impl Iterator<Item = usize> + 'a {
+        let first = if t.turns_node() {
+            Some(t.node)
+        } else {
+            self.parent(t.node)
+        };
+        let limit = t.chain_length.filter(|&l| l > 0).unwrap_or(usize::MAX);
+        let mut counted = 0;
+        first
+            .into_iter()
+            .flat_map(|f| self.up_from(f))
+            .take_while(move |&j| {
+                let within = counted < limit;
+                counted += self.joint[j] as usize;
+                within
+            })
+            .filter(|&j| self.free[j])
+    }
+
+    /// The unknowns: the free joints of every goal's chain (its node too for rotation and aim
+    /// goals, within its chain length), their free axes, and the length of each stretchable
+    /// bone among them.
     fn compute_layout(&self) -> Layout {
         let n = self.parents.len();
         let mut active = vec![false; n];
+        let mut stretching: Vec<Option<Stretch>> = vec![None; n];
         for t in &self.targets {
-            let first = if t.rotation.is_some() {
-                Some(t.node)
-            } else {
-                self.parent(t.node)
-            };
-            for j in first.into_iter().flat_map(|f| self.up_from(f)) {
-                if active[j] {
-                    // An earlier walk passed here and marked every free joint above.
-                    break;
+            for j in self.chain_of(t) {
+                active[j] = true;
+                // The node's own stretch moves its children, not the goal.
+                if j != t.node {
+                    if let Some(range) = self.stretch[j].or(t.stretch) {
+                        stretching[j] = Some(range);
+                    }
                 }
-                // A joint that may not move does not stop its ancestors from moving.
-                active[j] = self.free[j];
             }
         }
         let mut dofs = Vec::new();
@@ -247,11 +422,23 @@ impl IkProblem {
         let mut nodes = Vec::new();
         let mut node_dofs = Vec::new();
         let mut position = vec![Layout::NOT_MOVING; n];
+        let mut stretches = Vec::new();
         for j in (0..n).filter(|&j| active[j]) {
             let start = dofs.len();
+            let column_scale = 1.0 / self.stiffness[j].max(1e-6).sqrt();
             for axis in free_axes(self.limits[j].as_ref()) {
                 dofs.push(Dof::Rotation { node: j, axis });
-                scale.push(1.0 / self.stiffness[j].max(1e-6).sqrt());
+                scale.push(column_scale);
+            }
+            if let (Some(range), Some(main_child)) = (stretching[j], self.main_child(j)) {
+                dofs.push(Dof::Stretch(stretches.len()));
+                scale.push(column_scale);
+                stretches.push(StretchDof {
+                    node: j,
+                    main_child,
+                    children: (0..n).filter(|&c| self.parent(c) == Some(j)).collect(),
+                    range,
+                });
             }
             if dofs.len() > start {
                 position[j] = nodes.len() as u32;
@@ -259,17 +446,14 @@ impl IkProblem {
                 node_dofs.push(start..dofs.len());
             }
         }
-        let rows = self
-            .targets
-            .iter()
-            .map(|t| if t.rotation.is_some() { 6 } else { 3 })
-            .sum();
+        let rows = self.targets.iter().map(IkTarget::rows).sum();
         Layout {
             dofs,
             nodes,
             node_dofs,
             position,
             scale,
+            stretches,
             rows,
         }
     }
@@ -288,6 +472,10 @@ impl IkProblem {
                     let d = reference.locals[node].rotation.inverse() * pose.locals[node].rotation;
                     rotation_vector(d).dot(axis) as f64
                 }
+                Dof::Stretch(k) => {
+                    let c = self.layout.stretches[k].main_child;
+                    (self.ratio_of_child(pose, c) - self.ratio_of_child(reference, c)) as f64
+                }
             };
         }
     }
@@ -305,7 +493,7 @@ fn free_axes(limit: Option<&JointLimit>) -> Vec<Vec3> {
     }
 }
 
-/// Checks node indices, positions, rotations and weights; normalises goal rotations.
+/// Checks node indices, goals, weights and stretch ranges; normalises rotations and axes.
 fn check_targets(mut targets: Vec<IkTarget>, nodes: usize) -> Result<Vec<IkTarget>, IkError> {
     for (k, t) in targets.iter_mut().enumerate() {
         if t.node >= nodes {
@@ -315,7 +503,10 @@ fn check_targets(mut targets: Vec<IkTarget>, nodes: usize) -> Result<Vec<IkTarge
                 nodes,
             });
         }
-        if !t.position.is_finite() {
+        if t.position.is_none() && t.rotation.is_none() && t.aim.is_none() {
+            return Err(IkError::NoGoal { target: k });
+        }
+        if t.position.is_some_and(|p| !p.is_finite()) {
             return Err(IkError::NonFiniteTarget { target: k });
         }
         if let Some(q) = t.rotation {
@@ -324,7 +515,12 @@ fn check_targets(mut targets: Vec<IkTarget>, nodes: usize) -> Result<Vec<IkTarge
             }
             t.rotation = Some(q.normalize());
         }
-        for (what, value) in [("weight", t.weight), ("rotation_weight", t.rotation_weight)] {
+        let mut weights = vec![("weight", t.weight), ("rotation_weight", t.rotation_weight)];
+        if let Some(aim) = &mut t.aim {
+            check_aim(aim).map_err(|why| IkError::BadAim { target: k, why })?;
+            weights.push(("aim.weight", aim.weight));
+        }
+        for (what, value) in weights {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(IkError::BadWeight {
                     target: k,
@@ -333,8 +529,49 @@ fn check_targets(mut targets: Vec<IkTarget>, nodes: usize) -> Result<Vec<IkTarge
                 });
             }
         }
+        if let Some(range) = t.stretch {
+            check_stretch(range).map_err(|_| IkError::BadStretch {
+                role: NodeRole::Target(k),
+                node: t.node,
+                min: range.min,
+                max: range.max,
+            })?;
+        }
+        if t.chain_length == Some(0) {
+            t.chain_length = None;
+        }
     }
     Ok(targets)
+}
+
+/// The smallest length of an axis that can be normalised.
+const MIN_AXIS: f32 = 1e-6;
+
+/// Checks an aim and normalises its axes (the up axis made perpendicular to the aimed one).
+fn check_aim(aim: &mut Aim) -> Result<(), &'static str> {
+    let unit = |v: Vec3| (v.is_finite() && v.length() > MIN_AXIS).then(|| v.normalize());
+    aim.axis = unit(aim.axis).ok_or("the aimed axis must be finite and not zero")?;
+    if !aim.at.is_finite() {
+        return Err("the point aimed at is not finite");
+    }
+    aim.world_up =
+        unit(aim.world_up).ok_or("the world up direction must be finite and not zero")?;
+    if let Some(up) = aim.up {
+        let up = unit(up).ok_or("the up axis must be finite and not zero")?;
+        let across = up - aim.axis * up.dot(aim.axis);
+        aim.up = Some(unit(across).ok_or("the up axis must not be parallel to the aimed axis")?);
+    }
+    Ok(())
+}
+
+/// Checks a stretch range: finite, 0 < min ≤ max.
+fn check_stretch(range: Stretch) -> Result<(), ()> {
+    let ok = range.min.is_finite() && range.max.is_finite() && range.min > 0.0;
+    if ok && range.min <= range.max {
+        Ok(())
+    } else {
+        Err(())
+    }
 }
 
 /// Checks that every pole has a parent joint above it and a target below it.
@@ -384,6 +621,7 @@ pub struct IkProblemBuilder<'a> {
     stiffness: Vec<(usize, f32)>,
     locked: Vec<usize>,
     poles: Vec<(usize, Vec3)>,
+    stretch: Vec<(usize, Stretch)>,
     size: Option<f32>,
 }
 
@@ -424,6 +662,13 @@ impl IkProblemBuilder<'_> {
         self
     }
 
+    /// Lets the bone from joint `node` to its children stretch within `range` when the joint
+    /// moves for some goal (a later range of the same node replaces an earlier one).
+    pub fn stretch(mut self, node: usize, range: Stretch) -> Self {
+        self.stretch.push((node, range));
+        self
+    }
+
     /// Bends the two-joint chain whose middle joint is `middle` toward a world point.
     pub fn pole(mut self, middle: usize, position: Vec3) -> Self {
         self.poles.push((middle, position));
@@ -461,6 +706,7 @@ impl IkProblemBuilder<'_> {
         for &j in &skin.joints {
             free[j] = true;
         }
+        let joint = free.clone();
         for &j in &self.locked {
             free[in_range(NodeRole::Locked, j)?] = false;
         }
@@ -482,6 +728,17 @@ impl IkProblemBuilder<'_> {
         }
         for &(j, _) in &self.poles {
             in_range(NodeRole::Pole, j)?;
+        }
+        let mut stretch = vec![None; n];
+        for &(j, range) in &self.stretch {
+            let j = in_range(NodeRole::Stretch, j)?;
+            check_stretch(range).map_err(|_| IkError::BadStretch {
+                role: NodeRole::Stretch,
+                node: j,
+                min: range.min,
+                max: range.max,
+            })?;
+            stretch[j] = Some(range);
         }
         let root = if self.root_translation {
             Some(skin.root.ok_or(IkError::NoRoot { skin: self.skin })?)
@@ -505,6 +762,9 @@ impl IkProblemBuilder<'_> {
             limits,
             stiffness,
             free,
+            joint,
+            stretch,
+            rest_translations: s.rest().iter().map(|t| t.translation).collect(),
             poles: self.poles,
             rest_rotations: s.rest().iter().map(|t| t.rotation).collect(),
             size,
@@ -514,6 +774,7 @@ impl IkProblemBuilder<'_> {
                 node_dofs: Vec::new(),
                 position: Vec::new(),
                 scale: Vec::new(),
+                stretches: Vec::new(),
                 rows: 0,
             },
             parents: s.parents().to_vec(),

@@ -1,16 +1,21 @@
 //! Residuals, their Jacobian, and when a pose counts as solved.
 //!
-//! Residuals are r = x̃ − f(θ): for each target three position rows √w·(x̃ − p)/s and, with a
-//! goal rotation, three rows √w_r·log(R̃·R⁻¹). Lengths are divided by the character's size s so
-//! damping, tolerances and the root-translation unknowns are scale-free (assimp rigs measure in
-//! centimetres with scales of 100).
+//! Residuals are r = x̃ − f(θ), per goal in this order: three position rows √w·(x̃ − p)/s;
+//! three rotation rows √w_r·log(R̃·R⁻¹); for an aim, three rows √w_a·(d − v), the unit
+//! direction d from the node to the point aimed at minus the aimed axis v = R·a (the chord
+//! between two unit vectors: zero only when they agree, largest when opposite), and with an up
+//! axis three more, √w_a·(U⊥ − u), the world up made perpendicular to d minus the up axis
+//! u = R·b. Lengths are divided by the character's size s so damping, tolerances and the
+//! root-translation unknowns are scale-free (assimp rigs measure in centimetres with scales of
+//! 100).
 
 use glam::Vec3;
 use nalgebra::DVector;
 
+use super::aim::AimState;
 use super::normal::jacobian_changed;
 use super::params::{IkParams, JacobianKind};
-use super::problem::{Dof, IkProblem, Layout};
+use super::problem::{Dof, IkProblem, IkTarget, Layout};
 use super::step::apply_step_raw;
 use super::workspace::Workspace;
 use crate::model::fk::forward_kinematics;
@@ -20,6 +25,13 @@ use crate::model::skeleton::Skeleton;
 
 /// Step of the central finite differences, in the solver's (scaled) coordinates.
 const FINITE_DIFFERENCE_STEP: f64 = 1e-3;
+
+#[inline]
+fn put(out: &mut DVector<f64>, row: usize, e: Vec3) {
+    out[row] = e.x as f64;
+    out[row + 1] = e.y as f64;
+    out[row + 2] = e.z as f64;
+}
 
 /// Fills `out` with r = x̃ − f(θ) for the pose whose world transforms are `world`; returns ½‖r‖².
 pub(crate) fn residuals(
@@ -31,19 +43,25 @@ pub(crate) fn residuals(
     let h = problem.size;
     for t in &problem.targets {
         let m = &world.matrices[t.node];
-        let p = Vec3::from(m.translation);
-        let w = t.weight.sqrt();
-        let e = (t.position - p) * (w / h);
-        out[row] = e.x as f64;
-        out[row + 1] = e.y as f64;
-        out[row + 2] = e.z as f64;
-        row += 3;
+        if let Some(goal) = t.position {
+            let e = (goal - Vec3::from(m.translation)) * (t.weight.sqrt() / h);
+            put(out, row, e);
+            row += 3;
+        }
         if let Some(goal) = t.rotation {
             let e = rotation_vector(goal * world_rotation(m).inverse()) * t.rotation_weight.sqrt();
-            out[row] = e.x as f64;
-            out[row + 1] = e.y as f64;
-            out[row + 2] = e.z as f64;
+            put(out, row, e);
             row += 3;
+        }
+        if let Some(aim) = &t.aim {
+            let a = AimState::of(aim, m, h);
+            let w = aim.weight.sqrt();
+            put(out, row, (a.d - a.v) * w);
+            row += 3;
+            if aim.up.is_some() {
+                put(out, row, (a.up_goal - a.u) * w);
+                row += 3;
+            }
         }
     }
     0.5 * out.norm_squared()
@@ -55,17 +73,33 @@ pub(crate) fn trial_cost(skeleton: &Skeleton, problem: &IkProblem, ws: &mut Work
     residuals(problem, &ws.trial_world, &mut ws.r_trial)
 }
 
-/// Whether every target of the pose whose world transforms are `world` is within tolerance
-/// (no allocation).
-pub(crate) fn converged(problem: &IkProblem, params: &IkParams, world: &WorldTransforms) -> bool {
+/// Whether goal `t` of the pose whose world transforms are `world` is within tolerance.
+pub(crate) fn goal_met(
+    problem: &IkProblem,
+    params: &IkParams,
+    world: &WorldTransforms,
+    t: &IkTarget,
+) -> bool {
+    let m = &world.matrices[t.node];
     let tol = params.tolerance * problem.size;
-    problem.targets.iter().all(|t| {
-        let m = &world.matrices[t.node];
-        let ok = (Vec3::from(m.translation) - t.position).length() <= tol;
-        ok && t
-            .rotation
-            .is_none_or(|goal| goal.angle_between(world_rotation(m)) <= params.rotation_tolerance)
-    })
+    let angle = params.rotation_tolerance;
+    t.position
+        .is_none_or(|goal| (Vec3::from(m.translation) - goal).length() <= tol)
+        && t.rotation
+            .is_none_or(|goal| goal.angle_between(world_rotation(m)) <= angle)
+        && t.aim.as_ref().is_none_or(|aim| {
+            let a = AimState::of(aim, m, problem.size);
+            a.axis_error() <= angle && a.up_error() <= angle
+        })
+}
+
+/// Whether every goal of the pose whose world transforms are `world` is within tolerance, soft
+/// ones included (what the solvers iterate for; no allocation).
+pub(crate) fn converged(problem: &IkProblem, params: &IkParams, world: &WorldTransforms) -> bool {
+    problem
+        .targets
+        .iter()
+        .all(|t| goal_met(problem, params, world, t))
 }
 
 /// The world direction of a rotation axis of `node` (its own frame, after its local rotation).
@@ -113,10 +147,80 @@ pub(crate) fn jacobian(
     jacobian_changed(ws);
 }
 
-/// The analytic Jacobian of f (column-scaled by 1/√stiffness) into `ws.jt` and `ws.j`:
-/// a × (p − p_j) for positions, a for rotations, the unit axes for the root translation. Each
-/// target fills the columns of the moving joints on its own path up the skeleton only, so the
-/// cost is the targets' chain lengths, not targets × unknowns.
+/// How one unknown moves a goal's node: the world angular velocity of its frame and the
+/// velocity of its origin (per unit of the unknown, in scene units).
+#[derive(Debug, Clone, Copy)]
+struct Motion {
+    omega: Vec3,
+    velocity: Vec3,
+}
+
+/// The goal's Jacobian rows for `motion`, written into column `c` of `jt` from `row` on
+/// (scaled by `s`, the column's 1/√stiffness): the derivative of f = x̃ − r.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn goal_column(
+    jt: &mut nalgebra::DMatrix<f64>,
+    c: usize,
+    row: usize,
+    t: &IkTarget,
+    h: f32,
+    phi: Option<Vec3>,
+    aim: Option<&AimState>,
+    motion: Motion,
+    s: f32,
+) {
+    let mut put = |r: usize, v: Vec3| {
+        jt[(c, r)] = v.x as f64;
+        jt[(c, r + 1)] = v.y as f64;
+        jt[(c, r + 2)] = v.z as f64;
+    };
+    let mut r = row;
+    if t.position.is_some() {
+        put(r, motion.velocity * (t.weight.sqrt() * s / h));
+        r += 3;
+    }
+    if let Some(phi) = phi {
+        // The residual is log(R̃·R⁻¹); turning R by δ about ω changes it by −J_r⁻¹(φ)·ω·δ
+        // (exact, so large rotation errors converge too).
+        put(
+            r,
+            right_jacobian_inverse(phi, motion.omega) * (t.rotation_weight.sqrt() * s),
+        );
+        r += 3;
+    }
+    if let (Some(aim), Some(a)) = (&t.aim, aim) {
+        let w = aim.weight.sqrt() * s;
+        // r = d − v: v turns with the frame, d with the node's motion across the line of sight.
+        let dv = motion.omega.cross(a.v);
+        let dd = if a.distance > 0.0 {
+            let dp = motion.velocity;
+            -(dp - a.d * a.d.dot(dp)) / a.distance
+        } else {
+            Vec3::ZERO
+        };
+        put(r, (dv - dd) * w);
+        r += 3;
+        if aim.up.is_some() {
+            // r = U⊥ − u with U⊥ = P_d·U/|P_d·U|: d(P_d·U) = −(dd·(d·U) + d·(dd·U)).
+            let du = motion.omega.cross(a.u);
+            let dgoal = if a.up_across > 0.0 {
+                let dp = -(dd * a.d.dot(aim.world_up) + a.d * dd.dot(aim.world_up));
+                (dp - a.up_goal * a.up_goal.dot(dp)) / a.up_across
+            } else {
+                Vec3::ZERO
+            };
+            put(r, (du - dgoal) * w);
+        }
+    }
+}
+
+/// The analytic Jacobian of f (column-scaled by 1/√stiffness) into `ws.jt` and `ws.j`. For a
+/// rotation about world axis a at joint j the node's frame turns at ω = a and its origin moves
+/// at a × (p − p_j); a root translation moves it at the unit axis (× the size); a stretch of
+/// joint j moves it at (p_c − p_j)/ratio, c the child of j on the way down. Each goal fills
+/// the columns of the moving joints on its own path up the skeleton only, so the cost is the
+/// goals' chain lengths, not goals × unknowns.
 pub(crate) fn analytic_jacobian(
     skeleton: &Skeleton,
     problem: &IkProblem,
@@ -136,40 +240,52 @@ pub(crate) fn analytic_jacobian(
     }
     let mut row = 0;
     for t in &problem.targets {
-        let wt = t.weight.sqrt();
-        if problem.root.is_some() {
-            for axis in 0..3 {
-                jt[(axis, row + axis)] = (wt * layout.scale[axis]) as f64;
-            }
-        }
-        let p = Vec3::from(world.matrices[t.node].translation);
-        // The residual is log(R̃·R⁻¹); turning R by δ about a changes it by −J_r⁻¹(φ)·a·δ
-        // (exact, so large rotation errors converge too).
+        let m = &world.matrices[t.node];
+        let p = Vec3::from(m.translation);
         let phi = t
             .rotation
-            .map(|goal| rotation_vector(goal * world_rotation(&world.matrices[t.node]).inverse()));
+            .map(|goal| rotation_vector(goal * world_rotation(m).inverse()));
+        let aim = t.aim.as_ref().map(|a| AimState::of(a, m, h));
+        if problem.root.is_some() {
+            for k in 0..3 {
+                let motion = Motion {
+                    omega: Vec3::ZERO,
+                    velocity: Vec3::AXES[k] * h,
+                };
+                goal_column(jt, k, row, t, h, phi, aim.as_ref(), motion, layout.scale[k]);
+            }
+        }
+        let mut below: Option<usize> = None;
         let mut node = Some(t.node);
         while let Some(j) = node {
             let k = layout.position[j];
             if k != Layout::NOT_MOVING {
                 let pj = Vec3::from(world.matrices[j].translation);
                 for c in layout.node_dofs[k as usize].clone() {
-                    let (a, s) = (axes[c], layout.scale[c]);
-                    let d = a.cross(p - pj) * (wt * s / h);
-                    jt[(c, row)] = d.x as f64;
-                    jt[(c, row + 1)] = d.y as f64;
-                    jt[(c, row + 2)] = d.z as f64;
-                    if let Some(phi) = phi {
-                        let d = right_jacobian_inverse(phi, a) * (t.rotation_weight.sqrt() * s);
-                        jt[(c, row + 3)] = d.x as f64;
-                        jt[(c, row + 4)] = d.y as f64;
-                        jt[(c, row + 5)] = d.z as f64;
-                    }
+                    let motion = match layout.dofs[c] {
+                        Dof::Rotation { .. } => Motion {
+                            omega: axes[c],
+                            velocity: axes[c].cross(p - pj),
+                        },
+                        Dof::Stretch(s) => {
+                            let Some(child) = below else { continue };
+                            let ratio =
+                                problem.ratio_of_child(pose, layout.stretches[s].main_child);
+                            let bone = Vec3::from(world.matrices[child].translation) - pj;
+                            Motion {
+                                omega: Vec3::ZERO,
+                                velocity: bone / ratio.max(1e-6),
+                            }
+                        }
+                        Dof::RootTranslation(_) => continue,
+                    };
+                    goal_column(jt, c, row, t, h, phi, aim.as_ref(), motion, layout.scale[c]);
                 }
             }
+            below = Some(j);
             node = skeleton.parent(j);
         }
-        row += if t.rotation.is_some() { 6 } else { 3 };
+        row += t.rows();
     }
     ws.jt.transpose_to(&mut ws.j);
 }

@@ -9,6 +9,7 @@
 use glam::{Quat, Vec3};
 use nalgebra::DVector;
 
+use super::aim::aim_turn;
 use super::normal::jacobian_changed;
 use super::problem::{Dof, IkProblem, IkTarget};
 use super::workspace::Workspace;
@@ -79,12 +80,48 @@ pub(crate) fn apply_step_raw(
     for (node, range) in layout.nodes.iter().zip(&layout.node_dofs) {
         let mut v = Vec3::ZERO;
         for c in range.clone() {
-            if let Dof::Rotation { axis, .. } = layout.dofs[c] {
-                v += axis * (delta[c] as f32 * layout.scale[c]);
+            let d = delta[c] as f32 * layout.scale[c];
+            match layout.dofs[c] {
+                Dof::Rotation { axis, .. } => v += axis * d,
+                Dof::Stretch(k) => {
+                    let ratio = problem.ratio_of_child(pose, layout.stretches[k].main_child);
+                    set_ratio(problem, pose, k, ratio, ratio + d);
+                }
+                Dof::RootTranslation(_) => {}
             }
         }
         let r = &mut pose.locals[*node].rotation;
         *r = (*r * from_rotation_vector(v)).normalize();
+    }
+}
+
+/// The smallest stretch ratio a step may leave (the limits then project onto the range).
+const MIN_RATIO: f32 = 1e-3;
+
+/// Scales the children of stretchable bone `k` from ratio `from` to ratio `to`.
+fn set_ratio(problem: &IkProblem, pose: &mut Pose, k: usize, from: f32, to: f32) {
+    if from <= 0.0 || !to.is_finite() || to == from {
+        return;
+    }
+    let factor = to.max(MIN_RATIO) / from;
+    for &child in &problem.layout.stretches[k].children {
+        pose.locals[child].translation *= factor;
+    }
+}
+
+/// Clamps every stretchable bone's ratio to its range; `blocked[k]` (per moving joint) is set
+/// for the joints whose ratio was cut.
+fn project_stretches(problem: &IkProblem, pose: &mut Pose, mut blocked: Option<&mut [bool]>) {
+    let layout = &problem.layout;
+    for (k, st) in layout.stretches.iter().enumerate() {
+        let ratio = problem.ratio_of_child(pose, st.main_child);
+        let clamped = ratio.clamp(st.range.min, st.range.max);
+        if clamped != ratio {
+            set_ratio(problem, pose, k, ratio, clamped);
+            if let Some(b) = blocked.as_deref_mut() {
+                b[layout.position[st.node] as usize] = true;
+            }
+        }
     }
 }
 
@@ -108,13 +145,15 @@ pub(crate) fn project_limits_tracking(problem: &IkProblem, pose: &mut Pose, bloc
         pose.locals[node].rotation = rotation;
         blocked[k] = cut;
     }
+    project_stretches(problem, pose, Some(blocked));
 }
 
-/// Projects the moving joints onto their limits.
+/// Projects the moving joints onto their limits (and stretch ratios onto their ranges).
 pub(crate) fn project_limits(problem: &IkProblem, pose: &mut Pose) {
     for &node in &problem.layout.nodes {
         pose.locals[node].rotation = limit_rotation(problem, node, pose.locals[node].rotation).0;
     }
+    project_stretches(problem, pose, None);
 }
 
 /// Caps every component of `delta` at [`MAX_STEP`], keeping its direction.
@@ -156,7 +195,8 @@ pub(crate) fn rotate_joint_world(
     forward_kinematics_subtree(skeleton, pose, world, j);
 }
 
-/// Turns a target's own joint onto its rotation goal, if it has one and may move.
+/// Turns a target's own joint onto its rotation goal and its aim, if it has them and may move
+/// (the geometric solvers' last step for a goal).
 pub(crate) fn match_rotation_goal(
     skeleton: &Skeleton,
     problem: &IkProblem,
@@ -164,7 +204,10 @@ pub(crate) fn match_rotation_goal(
     world: &mut WorldTransforms,
     t: &IkTarget,
 ) {
-    if let (Some(goal), true) = (t.rotation, problem.is_free(t.node)) {
+    if !problem.is_free(t.node) {
+        return;
+    }
+    if let Some(goal) = t.rotation {
         let current = world_rotation(&world.matrices[t.node]);
         rotate_joint_world(
             skeleton,
@@ -174,6 +217,10 @@ pub(crate) fn match_rotation_goal(
             t.node,
             goal * current.inverse(),
         );
+    }
+    if let Some(aim) = &t.aim {
+        let q = aim_turn(aim, &world.matrices[t.node], problem.size);
+        rotate_joint_world(skeleton, problem, pose, world, t.node, q);
     }
 }
 
@@ -188,5 +235,22 @@ pub(crate) fn translate_root(
 ) {
     if move_root(skeleton, problem, world, pose, offset) {
         forward_kinematics(skeleton, pose, world);
+    }
+}
+
+/// The weighted mean of the position goals' remaining errors (world): the best translation of
+/// the whole skeleton for the goals as they stand.
+pub(crate) fn mean_error(problem: &IkProblem, ws: &Workspace) -> Vec3 {
+    let (mut sum, mut weight) = (Vec3::ZERO, 0.0);
+    for t in &problem.targets {
+        if let Some(goal) = t.position {
+            sum += (goal - Vec3::from(ws.world.matrices[t.node].translation)) * t.weight;
+            weight += t.weight;
+        }
+    }
+    if weight > 0.0 {
+        sum / weight
+    } else {
+        Vec3::ZERO
     }
 }

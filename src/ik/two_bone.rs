@@ -9,7 +9,7 @@
 use glam::{Quat, Vec3};
 
 use super::error::IkError;
-use super::params::StopReason;
+use super::params::{SolverKind, StopReason};
 use super::problem::IkProblem;
 use super::step::{match_rotation_goal, rotate_joint_world};
 use super::workspace::Workspace;
@@ -30,8 +30,29 @@ pub(crate) fn solve(
             why: "the analytic solver does not move the root; disable root_translation",
         });
     }
+    if !problem.layout.stretches.is_empty() {
+        return Err(IkError::Unsupported {
+            solver: SolverKind::TwoBone.name(),
+            what: "stretching bones",
+            instead: "use dls, gauss-newton or jt",
+        });
+    }
     let moving = |j: usize| problem.is_free(j);
     for t in &problem.targets {
+        let Some(position) = t.position else {
+            return Err(IkError::Unsupported {
+                solver: SolverKind::TwoBone.name(),
+                what: "goals without a position (rotation-only and aim goals)",
+                instead: "use dls, ccd or fabrik",
+            });
+        };
+        if t.chain_length.is_some_and(|l| l < 2) {
+            return Err(IkError::Unsupported {
+                solver: SolverKind::TwoBone.name(),
+                what: "a chain_length below 2 (it always moves the two joints above the goal)",
+                instead: "use dls, ccd or fabrik",
+            });
+        }
         let mid = skeleton
             .parent(t.node)
             .filter(|&m| moving(m))
@@ -50,7 +71,7 @@ pub(crate) fn solve(
         let p = |ws: &Workspace, i: usize| Vec3::from(ws.world.matrices[i].translation);
         let (pu, pm, pe) = (p(ws, upper), p(ws, mid), p(ws, t.node));
         let (a, b) = ((pm - pu).length(), (pe - pm).length());
-        let to_goal = t.position - pu;
+        let to_goal = position - pu;
         let d = to_goal
             .length()
             .clamp((a - b).abs() + 1e-6 * (a + b), (a + b) * (1.0 - 1e-6));

@@ -87,6 +87,8 @@ pub struct PoseSpec {
     pub joints: BTreeMap<String, JointSpec>,
     /// Inverse kinematics, applied after `base` and the joint edits.
     pub ik: Option<IkSpec>,
+    /// Mirror the final pose across the character's plane of symmetry (default false).
+    pub mirror: Option<bool>,
 }
 
 /// One edit of a joint.
@@ -129,6 +131,8 @@ pub struct PoseFile {
     pub joints: Vec<JointEdit>,
     /// Inverse kinematics after the edits.
     pub ik: Option<IkSection>,
+    /// Mirror the final pose.
+    pub mirror: bool,
 }
 
 /// Reads a pose file's text; `source_name` names it in errors.
@@ -200,6 +204,7 @@ impl PoseSpec {
                 .map_or(Vec3::ZERO, |r| Vec3::from(r.translation)),
             joints,
             ik,
+            mirror: self.mirror.unwrap_or(false),
         })
     }
 }

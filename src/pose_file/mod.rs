@@ -21,5 +21,5 @@ mod rotation;
 
 pub use error::{PoseFileError, RotationError, ValueProblem};
 pub use file::{parse_pose, JointEdit, JointOp, NameOrIndex, PoseFile};
-pub use ik::{IkSection, Named, NamedTarget};
+pub use ik::{AimAxes, IkSection, Named, NamedAim, NamedPin, NamedTarget};
 pub use rotation::{euler_deg, quaternion, Frame};

@@ -6,25 +6,32 @@
 //! closest names of the skin. Command-line edits are the same operations appended after the
 //! file's, so both share one code path.
 
+mod defaults;
+mod error;
+mod frame;
 mod humanoid;
 mod lookup;
+mod mirror;
+mod outcome;
+mod report;
+mod solve;
 
 use glam::{Quat, Vec3};
-use serde::Serialize;
 
+pub use defaults::{HIPS_STIFFNESS, SOFT_PIN_WEIGHT, SPINE_STIFFNESS};
+pub use error::PosingError;
 pub use humanoid::{humanoid_map, HumanoidMapError, HumanoidReport};
 use lookup::Joints;
 pub use lookup::{detect_humanoid, find_joint, JointLookupError};
+pub use outcome::{GoalOrigin, IkOutcome};
+pub use report::{ik_report, IkReport, StretchReport, TargetReport};
 
 use crate::humanoid::HumanoidMap;
-use crate::ik::{self, IkError, IkParams, IkProblem, NodeRole, SolveReport, StopReason, Workspace};
-use crate::inspect::{joints_in_pose, JointReport};
 use crate::model::fk::forward_kinematics;
-use crate::model::geometry::{character_size, posed_bounds};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 use crate::model::rotation::world_rotation;
-use crate::pose_file::{Frame, IkSection, JointOp, NameOrIndex, Named, PoseFile};
+use crate::pose_file::{Frame, IkSection, JointOp, NameOrIndex, PoseFile};
 
 /// A joint edit with the joint's name and the place that asked for it.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,6 +60,8 @@ pub struct PoseEdits {
     pub source_name: String,
     /// Inverse kinematics to run after the edits, with the name of its source.
     pub ik: Option<(IkSection, String)>,
+    /// Mirror the final pose across the character's plane of symmetry.
+    pub mirror: bool,
 }
 
 impl From<PoseFile> for PoseEdits {
@@ -72,110 +81,10 @@ impl From<PoseFile> for PoseEdits {
                 })
                 .collect(),
             ik: file.ik.map(|ik| (ik, source.clone())),
+            mirror: file.mirror,
             source_name: source,
         }
     }
-}
-
-/// The result of the IK step of a pose.
-#[derive(Debug, Clone)]
-pub struct IkOutcome {
-    /// The resolved problem.
-    pub problem: IkProblem,
-    /// The settings used.
-    pub params: IkParams,
-    /// The skin whose joints the targets name.
-    pub skin: usize,
-    /// What the solver did.
-    pub report: SolveReport,
-}
-
-impl IkOutcome {
-    /// The position tolerance in scene units.
-    pub fn tolerance(&self) -> f32 {
-        self.params.tolerance * self.problem.size()
-    }
-}
-
-/// Why edits cannot be applied to a rig.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum PosingError {
-    /// The rig has no skin.
-    #[error("{source_name}: skin: the model has no skin to pose")]
-    NoSkin {
-        /// Where the edits came from.
-        source_name: String,
-    },
-    /// The named skin does not exist.
-    #[error("{source_name}: skin: no skin {skin}; the model has: {available}")]
-    UnknownSkin {
-        /// Where the edits came from.
-        source_name: String,
-        /// The skin asked for.
-        skin: NameOrIndex,
-        /// The skins there are, as `index "name"`.
-        available: String,
-    },
-    /// The named animation does not exist.
-    #[error("{source_name}: base.animation: no animation {animation}; the model has: {available}")]
-    UnknownAnimation {
-        /// Where the edits came from.
-        source_name: String,
-        /// The animation asked for.
-        animation: NameOrIndex,
-        /// The animations there are, as `index "name"`, or `none`.
-        available: String,
-    },
-    /// The animation time is not a finite number.
-    #[error("{source_name}: base.time: {time} is not a finite number of seconds")]
-    BadTime {
-        /// Where the edits came from.
-        source_name: String,
-        /// The time given.
-        time: f32,
-    },
-    /// A joint name does not name one joint of the skin.
-    #[error("{source_name}: {location}")]
-    Joint {
-        /// The pose file or `command line`.
-        source_name: String,
-        /// The place that names the joint.
-        location: String,
-        /// Why the name does not resolve.
-        #[source]
-        error: JointLookupError,
-    },
-    /// The root offset is not finite.
-    #[error("{source_name}: root.translation: the offset is not finite")]
-    BadRootOffset {
-        /// Where the edits came from.
-        source_name: String,
-    },
-    /// The root offset cannot be applied.
-    #[error("{source_name}: root: {problem}")]
-    Root {
-        /// Where the edits came from.
-        source_name: String,
-        /// What is wrong.
-        problem: &'static str,
-    },
-    /// The IK section has no targets.
-    #[error("{source_name}: ik.targets: the IK section has no targets")]
-    NoTargets {
-        /// Where the IK section came from.
-        source_name: String,
-    },
-    /// The IK problem or settings are invalid.
-    #[error("{source_name}: {location}")]
-    Ik {
-        /// Where the IK section came from.
-        source_name: String,
-        /// The place in it, as far as the error names one.
-        location: String,
-        /// What the solver refused.
-        #[source]
-        error: IkError,
-    },
 }
 
 /// `index "name"` for each item, or `none`.
@@ -201,9 +110,10 @@ impl PoseEdits {
     }
 
     /// Appends `other` after these edits: its joint edits apply afterwards, its root offset adds,
-    /// its skin and base replace these when given, its IK targets join these (its solver and
-    /// Jacobian, when given, replace these).
+    /// its skin and base replace these when given, its IK section merges into these (see
+    /// [`IkSection::merge`]), and either asking for a mirror mirrors.
     pub fn then(mut self, other: PoseEdits) -> PoseEdits {
+        self.mirror |= other.mirror;
         if other.skin.is_some() {
             self.skin = other.skin;
         }
@@ -243,8 +153,8 @@ impl PoseEdits {
         })
     }
 
-    /// Builds the pose these edits describe on `rig` (IK not run); `@bone` names use the
-    /// humanoid map detected from the skin's names and shape.
+    /// Builds the pose these edits describe on `rig` (IK not run; mirrored if asked); `@bone`
+    /// names use the humanoid map detected from the skin's names and shape.
     pub fn apply(&self, rig: &Rig) -> Result<Pose, PosingError> {
         self.apply_mapped(rig, None)
     }
@@ -254,7 +164,22 @@ impl PoseEdits {
     pub fn apply_mapped(&self, rig: &Rig, map: Option<&HumanoidMap>) -> Result<Pose, PosingError> {
         let skin_index = self.skin_index(rig)?;
         let names = Joints::new(rig, skin_index, map);
-        self.apply_named(&names)
+        let pose = self.apply_named(&names)?;
+        self.mirrored(&names, pose)
+    }
+
+    /// `pose`, mirrored when the edits ask for it.
+    fn mirrored(&self, names: &Joints, pose: Pose) -> Result<Pose, PosingError> {
+        if !self.mirror {
+            return Ok(pose);
+        }
+        let frame = frame::CharacterFrame::new(names.rig, names.skin, names.map());
+        if !frame.paired {
+            return Err(PosingError::NoMirrorPairs {
+                source_name: self.source_name.clone(),
+            });
+        }
+        Ok(mirror::mirror_pose(names.rig, names.skin, &frame, &pose))
     }
 
     fn apply_named(&self, names: &Joints) -> Result<Pose, PosingError> {
@@ -346,11 +271,13 @@ impl PoseEdits {
         let skin = self.skin_index(rig)?;
         let names = Joints::new(rig, skin, map);
         let mut pose = self.apply_named(&names)?;
-        let Some((section, source)) = &self.ik else {
-            return Ok((pose, None));
+        let outcome = match &self.ik {
+            Some((section, source)) => {
+                Some(solve::solve_section(&names, section, source, &mut pose)?)
+            }
+            None => None,
         };
-        let outcome = solve_section(&names, section, source, &mut pose)?;
-        Ok((pose, Some(outcome)))
+        Ok((self.mirrored(&names, pose)?, outcome))
     }
 }
 
@@ -393,165 +320,4 @@ fn apply_op(
     };
     pose.locals[node].rotation = new.normalize();
     *world_valid = false;
-}
-
-/// Resolves `section` against skin `skin` of `rig` and solves it from `pose` (left solved).
-/// Lengths are relative to the size of the character in `pose`.
-fn solve_section(
-    names: &Joints,
-    section: &IkSection,
-    source: &str,
-    pose: &mut Pose,
-) -> Result<IkOutcome, PosingError> {
-    if section.targets.is_empty() {
-        return Err(PosingError::NoTargets {
-            source_name: source.to_string(),
-        });
-    }
-    let (rig, skin) = (names.rig, names.skin);
-    let joint = |name: &str, location: &str| {
-        names.find(name).map_err(|error| PosingError::Joint {
-            source_name: source.to_string(),
-            location: location.to_string(),
-            error,
-        })
-    };
-    let s = &rig.skeleton;
-    let mut world = WorldTransforms::new(s);
-    forward_kinematics(s, pose, &mut world);
-    let mut builder = IkProblem::builder(rig, skin)
-        .root_translation(section.root_translation)
-        .size(character_size(posed_bounds(rig, &world)));
-    for t in &section.targets {
-        builder = builder.target(
-            t.value
-                .on(joint(&t.joint, &format!("{}.joint", t.location))?),
-        );
-    }
-    for k in &section.stiffness {
-        builder = builder.stiffness(joint(&k.joint, &k.location)?, k.value);
-    }
-    for l in &section.locked {
-        builder = builder.lock(joint(&l.joint, &l.location)?);
-    }
-    for l in &section.limits {
-        builder = builder.limit(joint(&l.joint, &l.location)?, l.value);
-    }
-    for p in &section.poles {
-        builder = builder.pole(joint(&p.joint, &p.location)?, p.value);
-    }
-    let ik_error = |error: IkError| PosingError::Ik {
-        source_name: source.to_string(),
-        location: locate(section, names, &error),
-        error,
-    };
-    let problem = builder.build().map_err(ik_error)?;
-    let params = section.params();
-    let mut ws = Workspace::new(s, &problem);
-    let report = ik::solve(s, &problem, &params, pose, &mut ws).map_err(ik_error)?;
-    Ok(IkOutcome {
-        problem,
-        params,
-        skin,
-        report,
-    })
-}
-
-/// The place in the section that an IK error is about.
-fn locate(section: &IkSection, names: &Joints, error: &IkError) -> String {
-    let found = match *error {
-        IkError::NonFiniteTarget { target }
-        | IkError::BadTargetRotation { target }
-        | IkError::BadWeight { target, .. }
-        | IkError::NodeOutOfRange {
-            role: NodeRole::Target(target),
-            ..
-        } => section.targets.get(target).map(|t| t.location.clone()),
-        IkError::BadLimit { node, .. } => named_in(&section.limits, names, node),
-        IkError::BadStiffness { node, .. } => named_in(&section.stiffness, names, node),
-        IkError::BadPole { node, .. } => named_in(&section.poles, names, node),
-        IkError::NoRoot { .. } => Some("ik.root_translation".into()),
-        IkError::BadParameter { name, .. } => Some(IkSection::location_of_parameter(name)),
-        _ => None,
-    };
-    found.unwrap_or_else(|| "ik".into())
-}
-
-/// The location of the entry of `list` that names `node`.
-fn named_in<T>(list: &[Named<T>], names: &Joints, node: usize) -> Option<String> {
-    list.iter()
-        .find(|n| names.find(&n.joint) == Ok(node))
-        .map(|n| n.location.clone())
-}
-
-/// One target's result in the report.
-#[derive(Debug, Clone, Serialize)]
-pub struct TargetReport {
-    /// Joint name.
-    pub joint: String,
-    /// Goal position.
-    pub target: [f32; 3],
-    /// Reached position.
-    pub achieved: [f32; 3],
-    /// Distance in scene units.
-    pub error: f32,
-    /// Rotation error in degrees, when the target has a rotation.
-    pub rotation_error_deg: Option<f32>,
-}
-
-/// The IK report written by `rigpose pose --report`/`--json`: solver statistics, per-target
-/// errors measured on the final pose, and the joints as `inspect` reports them.
-#[derive(Debug, Clone, Serialize)]
-pub struct IkReport {
-    /// Solver name.
-    pub solver: &'static str,
-    /// Iterations run.
-    pub iterations: usize,
-    /// Every target within tolerance.
-    pub converged: bool,
-    /// Why the solver stopped.
-    pub stop_reason: StopReason,
-    /// Solve time in microseconds.
-    pub time_us: f64,
-    /// The character's size: the largest side of its bounds in the pose IK started from, the
-    /// unit of the relative tolerance.
-    pub size: f32,
-    /// The same value as `size`, under the name earlier versions gave it; kept in the JSON for
-    /// scripts that read it.
-    pub height: f32,
-    /// Tolerance in scene units.
-    pub tolerance: f32,
-    /// Per target.
-    pub targets: Vec<TargetReport>,
-    /// Joints of the solved skin in the final pose.
-    pub joints: Vec<JointReport>,
-}
-
-/// The report of `outcome`, whose final pose is `pose`.
-pub fn ik_report(rig: &Rig, outcome: &IkOutcome, pose: &Pose) -> IkReport {
-    let r = &outcome.report;
-    IkReport {
-        solver: outcome.params.solver.name(),
-        iterations: r.iterations,
-        converged: r.converged,
-        stop_reason: r.stop_reason,
-        time_us: r.time_us,
-        size: outcome.problem.size(),
-        height: outcome.problem.size(),
-        tolerance: outcome.tolerance(),
-        targets: outcome
-            .problem
-            .targets()
-            .iter()
-            .zip(&r.targets)
-            .map(|(t, res)| TargetReport {
-                joint: rig.skeleton.name(t.node).to_string(),
-                target: t.position.to_array(),
-                achieved: res.achieved.to_array(),
-                error: res.error,
-                rotation_error_deg: res.rotation_error_deg,
-            })
-            .collect(),
-        joints: joints_in_pose(rig, outcome.skin, pose),
-    }
 }
