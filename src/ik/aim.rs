@@ -62,7 +62,7 @@ impl AimState {
 
     /// Angle between the aimed axis and the direction to the point, radians.
     pub fn axis_error(&self) -> f32 {
-        self.v.angle_between(self.d)
+        angle(self.v, self.d)
     }
 
     /// Angle between the up axis and its goal, radians (0 without an up axis).
@@ -70,9 +70,15 @@ impl AimState {
         if self.u == Vec3::ZERO {
             0.0
         } else {
-            self.u.angle_between(self.up_goal)
+            angle(self.u, self.up_goal)
         }
     }
+}
+
+/// The angle between two vectors, radians, accurate for small angles too (atan2 of the cross
+/// and dot products; acos of the dot product cannot resolve angles below about 0.02° in f32).
+fn angle(a: Vec3, b: Vec3) -> f32 {
+    a.cross(b).length().atan2(a.dot(b))
 }
 
 /// The world rotation, about the node's origin, that points its aimed axis at the aim's point
