@@ -208,10 +208,19 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         if let (Some(outcome), Some(report)) = (&ik, &report) {
             let r = &outcome.report;
             if r.converged {
+                let soft = report
+                    .targets
+                    .iter()
+                    .filter(|t| t.kind == "soft pin")
+                    .count();
                 eprintln!(
-                    "IK ({}) reached {} target(s) in {} iterations, {:.0} µs",
+                    "IK ({}) reached {} target(s){} in {} iterations, {:.0} µs",
                     report.solver,
-                    report.targets.len(),
+                    report.targets.len() - soft,
+                    match soft {
+                        0 => String::new(),
+                        n => format!(" (and held {n} soft pin(s))"),
+                    },
                     r.iterations,
                     r.time_us
                 );

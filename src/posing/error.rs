@@ -73,9 +73,8 @@ pub enum PosingError {
         /// Where the IK section came from.
         source_name: String,
     },
-    /// Humanoid limits (or mirroring) were asked for on a rig whose humanoid map lacks bones
-    /// they need.
-    #[error("{source_name}: ik.limits: \"humanoid\" needs a humanoid map with hips, hands and feet; this rig's map lacks {missing} (give them with --humanoid MAP.toml)")]
+    /// Humanoid limits were asked for on a rig whose humanoid map lacks bones they need.
+    #[error("{source_name}: ik.limits (--limits): \"humanoid\" needs a humanoid map with hips, hands and feet; this rig's map lacks {missing} (give them with --humanoid MAP.toml)")]
     NotHumanoid {
         /// Where the edits came from.
         source_name: String,

@@ -45,7 +45,13 @@ pub(super) fn solve_section(
     let mut targets = Vec::new();
     let mut goals = Vec::new();
     for t in &section.targets {
-        let node = joint(&t.joint, &format!("{}.joint", t.location))?;
+        // A file's target is an object (`ik.targets[0].joint`); an option names the joint itself.
+        let location = if t.location.starts_with("ik.") {
+            format!("{}.joint", t.location)
+        } else {
+            t.location.clone()
+        };
+        let node = joint(&t.joint, &location)?;
         let v = &t.value;
         targets.push(IkTarget {
             node,
