@@ -29,11 +29,14 @@ use crate::model::skeleton::Skeleton;
 
 const NONE: usize = usize::MAX;
 
+/// The pull of a best-fit rotation toward no rotation, relative to the fitted pairs' size.
+const FIT_BIAS: f32 = 1e-3;
+
 /// An iteration that lowers the summed position error by less than this share of it has
 /// stalled (after [`PATIENCE`] such iterations in a row).
 const STALL_GAIN: f32 = 1e-4;
 /// Stalled iterations in a row before FABRIK gives up.
-const PATIENCE: usize = 10;
+const PATIENCE: usize = 40;
 
 /// Runs FABRIK; returns (iterations, stop reason).
 pub(crate) fn solve(
@@ -187,10 +190,17 @@ fn rigid_fit(children: &[usize], offset: impl Fn(usize) -> Vec3, forward: &[Vec3
 /// The rotation that best maps each `from` onto its `to` (Kabsch; a proper rotation).
 pub(crate) fn best_fit(pairs: impl Iterator<Item = (Vec3, Vec3)>) -> Quat {
     let mut h = Matrix3::<f32>::zeros();
+    let mut scale = 0.0;
     for (f, t) in pairs {
         h += nalgebra::Vector3::new(f.x, f.y, f.z)
             * nalgebra::Vector3::new(t.x, t.y, t.z).transpose();
+        scale += f.length() * t.length();
     }
+    // Two centred points (a chest's two shoulders) fix no roll about the line through them:
+    // the fit is then any rotation about it. A small pull toward no rotation (trace(R) is
+    // largest at R = I) picks the least one; at a solution, where no rotation is needed, it
+    // changes nothing.
+    h += Matrix3::identity() * (FIT_BIAS * scale);
     let svd = h.svd(true, true);
     let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
         return Quat::IDENTITY;
