@@ -89,17 +89,18 @@ pub use pose_file::{
     Named, NamedAim, NamedPin, NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
 };
 pub use posing::{
-    detect_humanoid, find_joint, humanoid_map, ik_report, GoalOrigin, HumanoidMapError,
-    HumanoidReport, IkOutcome, IkReport, JointLookupError, NamedOp, PoseEdits, PosingError,
-    StretchReport, TargetReport, HIPS_STIFFNESS, SOFT_PIN_WEIGHT, SPINE_STIFFNESS,
+    detect_humanoid, find_joint, humanoid_benchmark, humanoid_map, ik_report, GoalOrigin,
+    HumanoidBench, HumanoidMapError, HumanoidReport, IkOutcome, IkReport, JointLookupError,
+    NamedOp, PoseEdits, PosingError, StretchReport, TargetReport, HIPS_STIFFNESS, SOFT_PIN_WEIGHT,
+    SPINE_STIFFNESS,
 };
 
 // Inverse kinematics.
 pub use ik::{
-    solve as solve_ik, Aim, BenchResult as IkBenchResult, IkBenchmark, IkError, IkParams,
-    IkProblem, IkProblemBuilder, IkTarget, JacobianKind, JointLimit, LimitProblem, NodeRole,
-    PoseProblem, Regularization, SolveReport, SolverKind, StopReason, Stretch, TargetResult,
-    Workspace as IkWorkspace,
+    solve as solve_ik, Aim, BenchResult as IkBenchResult, BenchSpec as IkBenchSpec, IkBenchmark,
+    IkError, IkParams, IkProblem, IkProblemBuilder, IkTarget, JacobianKind, JointLimit,
+    LimitProblem, NodeRole, PoseProblem, Regularization, SolveReport, SolverKind, StopReason,
+    Stretch, TargetResult, Workspace as IkWorkspace,
 };
 
 // Reports.

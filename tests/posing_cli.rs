@@ -249,3 +249,49 @@ fn humanoid_limits_need_a_humanoid_and_solvers_refuse_what_they_cannot_do() {
     );
     assert!(!Path::new(out).exists());
 }
+
+#[test]
+fn bench_ik_runs_the_aim_humanoid_limits_and_natural_problem_sets() {
+    let sample = sample();
+    let out = rigpose_ok(&[
+        "bench-ik",
+        sample.to_str().unwrap(),
+        "--count",
+        "5",
+        "--solvers",
+        "dls,gauss-newton,two-bone",
+        "--problems",
+        "aim,humanoid-limits,natural",
+    ]);
+    let lines: Vec<&str> = out.lines().collect();
+    let header = |start: &str| {
+        lines
+            .iter()
+            .position(|l| l.starts_with(start))
+            .unwrap_or_else(|| panic!("no {start:?} table in {out}"))
+    };
+    for (set, solved) in [
+        ("aim:", true),
+        ("humanoid limits:", false),
+        ("natural:", true),
+    ] {
+        let at = header(set);
+        assert!(lines[at].contains("5 problems"), "{}", lines[at]);
+        // Two rows: two-bone only runs on the four limbs.
+        assert!(lines[at + 3].starts_with("| dls | "), "{}", lines[at + 3]);
+        assert!(
+            lines[at + 4].starts_with("| gauss-newton | "),
+            "{}",
+            lines[at + 4]
+        );
+        assert!(lines.get(at + 5).is_none_or(|l| l.is_empty()), "{out}");
+        if solved {
+            // Reachable by construction; dls solves every one of them.
+            assert!(
+                lines[at + 3].starts_with("| dls | 100.0% |"),
+                "{}",
+                lines[at + 3]
+            );
+        }
+    }
+}

@@ -3,11 +3,28 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::Args as ClapArgs;
+use clap::{Args as ClapArgs, ValueEnum};
 
 use super::args::{self, Solvers};
 use super::CliError;
-use rigpose::{load_with, IkBenchmark, IkParams, SolverKind};
+use rigpose::{
+    detect_humanoid, humanoid_benchmark, load_with, HumanoidBench, IkBenchSpec, IkBenchmark,
+    IkParams, IkProblem, Rig, SolverKind,
+};
+
+/// A set of benchmark problems.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ProblemSet {
+    /// Hands and feet (or the four farthest leaves), plus the root.
+    Limbs,
+    /// The same effectors, each with a position and an aim goal (its local X axis at a point).
+    Aim,
+    /// Hands and feet of a humanoid under `--limits humanoid` (random poses within the limits).
+    HumanoidLimits,
+    /// One left-hand target the arm alone reaches, with the natural defaults (soft pins on the
+    /// other hand and the feet, stiffer trunk), root fixed.
+    Natural,
+}
 
 /// Arguments of `rigpose bench-ik`.
 #[derive(Debug, ClapArgs)]
@@ -32,6 +49,10 @@ pub struct Args {
     /// Iteration limit per problem.
     #[arg(long, default_value_t = IkParams::DEFAULT_MAX_ITERATIONS, value_parser = args::at_least_one)]
     pub max_iterations: usize,
+    /// Problem sets, separated by commas; each gets its own table (two-bone runs on `limbs`
+    /// only).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "limbs")]
+    pub problems: Vec<ProblemSet>,
 }
 
 /// Runs `rigpose bench-ik`.
@@ -41,6 +62,22 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         return Err(format!("{}: skins: the model has no skin", args.model.display()).into());
     }
     let rig = &file.rig;
+    let mut first = true;
+    for &set in &args.problems {
+        if !first {
+            outln!("");
+        }
+        first = false;
+        match set {
+            ProblemSet::Limbs => limbs(&args, rig)?,
+            other => extra(&args, rig, other)?,
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The four-limb table: every listed solver, two-bone with a fixed root.
+fn limbs(args: &Args, rig: &Rig) -> Result<(), CliError> {
     // Each solver moves the root unless the root is fixed or the solver cannot (two-bone).
     let moves_root = |s: SolverKind| !args.fixed_root && s.moves_root();
     let any_root = args.solvers.0.iter().any(|&s| moves_root(s));
@@ -101,5 +138,81 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             r.p95_us
         );
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
+}
+
+/// The table of problem set `set` (not `limbs`): every listed solver but two-bone.
+fn extra(args: &Args, rig: &Rig, set: ProblemSet) -> Result<(), CliError> {
+    let root = !args.fixed_root;
+    let (bench, what) = match set {
+        ProblemSet::Aim => {
+            let base = IkProblem::builder(rig, 0).root_translation(root).build()?;
+            let effectors = IkBenchmark::new(rig, 0, 1, args.seed, false)?
+                .effectors()
+                .to_vec();
+            let spec = IkBenchSpec {
+                base,
+                effectors,
+                moving: None,
+                aim: true,
+                shared: Vec::new(),
+            };
+            let bench = IkBenchmark::from_spec(rig, 0, spec, args.count, args.seed)?;
+            (
+                Some(bench),
+                "aim: four effectors, position and aim goals each",
+            )
+        }
+        ProblemSet::HumanoidLimits | ProblemSet::Natural => {
+            let (kind, what) = if set == ProblemSet::Natural {
+                (
+                    HumanoidBench::Natural,
+                    "natural: one left-hand target, soft pins, stiffer trunk",
+                )
+            } else {
+                (
+                    HumanoidBench::Limits,
+                    "humanoid limits: hands and feet under --limits humanoid",
+                )
+            };
+            let map = detect_humanoid(rig, 0);
+            let bench = humanoid_benchmark(rig, 0, &map, kind, root, args.count, args.seed)?;
+            (bench, what)
+        }
+        ProblemSet::Limbs => unreachable!("limbs has its own table"),
+    };
+    let root_note = if root && set != ProblemSet::Natural {
+        " + root"
+    } else {
+        ""
+    };
+    outln!(
+        "{what}{root_note}, {} problems, seed {}",
+        args.count,
+        args.seed
+    );
+    let Some(bench) = bench else {
+        outln!("(skipped: the skin's humanoid map lacks the hips, hands or feet)");
+        return Ok(());
+    };
+    outln!("| solver | solved | median iterations | p95 iterations | median time | p95 time |");
+    outln!("|---|---|---|---|---|---|");
+    for &solver in args.solvers.0.iter().filter(|&&s| s != SolverKind::TwoBone) {
+        let params = IkParams {
+            solver,
+            max_iterations: args.max_iterations,
+            ..Default::default()
+        };
+        let r = bench.run(rig, &params);
+        outln!(
+            "| {} | {:.1}% | {} | {} | {:.1} µs | {:.1} µs |",
+            solver.name(),
+            r.rate(),
+            r.median_iterations,
+            r.p95_iterations,
+            r.median_us,
+            r.p95_us
+        );
+    }
+    Ok(())
 }

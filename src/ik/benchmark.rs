@@ -25,6 +25,23 @@ pub struct IkBenchmark {
     effectors: Vec<usize>,
 }
 
+/// A set of random problems other than the four limbs of [`IkBenchmark::new`]: any base problem
+/// (its limits, stiffness and locks are kept, and the random poses respect the limits), any
+/// effectors, only some joints turned at random, aim goals, and goals every case shares.
+#[derive(Debug, Clone)]
+pub struct BenchSpec<'a> {
+    /// The problem every case shares; its targets are replaced.
+    pub base: IkProblem,
+    /// The nodes that get a goal where the random pose puts them.
+    pub effectors: Vec<usize>,
+    /// The joints turned at random (`None`: every free joint of the skin).
+    pub moving: Option<&'a [usize]>,
+    /// Each effector's goal adds an aim: its local X axis at a point one size along it.
+    pub aim: bool,
+    /// Goals added to every case after the effectors' (pins).
+    pub shared: Vec<IkTarget>,
+}
+
 /// Results for one solver.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BenchResult {
@@ -94,6 +111,47 @@ impl IkBenchmark {
             base,
             cases,
             effectors,
+        })
+    }
+
+    /// `count` (≥ 1) random problems on skin `skin` of `rig` as `spec` says, seeded by `seed`;
+    /// the root is offset at random when `spec.base` translates it.
+    pub fn from_spec(
+        rig: &Rig,
+        skin: usize,
+        spec: BenchSpec,
+        count: usize,
+        seed: u64,
+    ) -> Result<IkBenchmark, IkError> {
+        if count == 0 {
+            return Err(IkError::NoProblems);
+        }
+        let settings = RandomSettings {
+            root_offset: if spec.base.root().is_some() {
+                ROOT_OFFSET
+            } else {
+                0.0
+            },
+            moving: spec.moving,
+            aim: spec.aim,
+            ..Default::default()
+        };
+        let mut rng = SplitMix64::new(seed);
+        let cases = (0..count)
+            .map(|_| {
+                random_problem(rig, skin, &spec.effectors, &spec.base, settings, &mut rng).map(
+                    |(p, _)| {
+                        let mut targets = p.targets().to_vec();
+                        targets.extend_from_slice(&spec.shared);
+                        targets
+                    },
+                )
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(IkBenchmark {
+            base: spec.base,
+            cases,
+            effectors: spec.effectors,
         })
     }
 

@@ -44,7 +44,7 @@ mod step;
 mod two_bone;
 mod workspace;
 
-pub use benchmark::{BenchResult, IkBenchmark};
+pub use benchmark::{BenchResult, BenchSpec, IkBenchmark};
 pub use error::{IkError, LimitProblem, NodeRole, PoseProblem};
 pub use limits::JointLimit;
 pub use params::{IkParams, JacobianKind, Regularization, SolverKind, StopReason};

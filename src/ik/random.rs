@@ -8,11 +8,12 @@
 use glam::{Quat, Vec3};
 
 use super::error::IkError;
-use super::problem::{IkProblem, IkTarget};
+use super::problem::{Aim, IkProblem, IkTarget};
 use super::step::limit_rotation;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
+use crate::model::rotation::world_rotation;
 pub(crate) use crate::rng::SplitMix64;
 
 /// The end effectors of skin `skin` used by random problems: the hands and feet when the rig
@@ -62,18 +63,24 @@ pub(crate) const ROOT_OFFSET: f32 = 0.1;
 
 /// Settings of random problems.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct RandomSettings {
+pub(crate) struct RandomSettings<'a> {
     /// Largest random rotation per joint, radians.
     pub max_angle: f32,
     /// Largest root offset, in character sizes (0 disables root translation).
     pub root_offset: f32,
+    /// The joints turned at random (`None`: every free joint of the skin).
+    pub moving: Option<&'a [usize]>,
+    /// Each effector's goal adds an aim: its local X axis at a point one size along it.
+    pub aim: bool,
 }
 
-impl Default for RandomSettings {
+impl Default for RandomSettings<'_> {
     fn default() -> Self {
         RandomSettings {
             max_angle: MAX_ANGLE,
             root_offset: ROOT_OFFSET,
+            moving: None,
+            aim: false,
         }
     }
 }
@@ -91,7 +98,7 @@ pub(crate) fn random_problem(
     let s = &rig.skeleton;
     let mut pose = Pose::rest(s);
     for &j in &rig.skins[skin].joints {
-        if !base.is_free(j) {
+        if !base.is_free(j) || settings.moving.is_some_and(|m| !m.contains(&j)) {
             continue;
         }
         let q = Quat::from_axis_angle(rng.direction(), rng.range(0.0, settings.max_angle));
@@ -106,11 +113,17 @@ pub(crate) fn random_problem(
         }
     }
     forward_kinematics(s, &pose, &mut world);
-    let problem = base.with_targets(
-        effectors
-            .iter()
-            .map(|&e| IkTarget::new(e, Vec3::from(world.matrices[e].translation))),
-    )?;
+    let problem = base.with_targets(effectors.iter().map(|&e| {
+        let m = &world.matrices[e];
+        let position = Vec3::from(m.translation);
+        IkTarget {
+            aim: settings.aim.then(|| {
+                let along = world_rotation(m) * Vec3::X;
+                Aim::new(Vec3::X, position + along * base.size())
+            }),
+            ..IkTarget::new(e, position)
+        }
+    }))?;
     Ok((problem, pose))
 }
 

@@ -6,6 +6,7 @@
 //! closest names of the skin. Command-line edits are the same operations appended after the
 //! file's, so both share one code path.
 
+mod bench;
 mod defaults;
 mod error;
 mod frame;
@@ -18,6 +19,7 @@ mod solve;
 
 use glam::{Quat, Vec3};
 
+pub use bench::{humanoid_benchmark, HumanoidBench};
 pub use defaults::{HIPS_STIFFNESS, SOFT_PIN_WEIGHT, SPINE_STIFFNESS};
 pub use error::PosingError;
 pub use humanoid::{humanoid_map, HumanoidMapError, HumanoidReport};
