@@ -295,3 +295,130 @@ fn bench_ik_runs_the_aim_humanoid_limits_and_natural_problem_sets() {
         }
     }
 }
+
+/// A deterministic stream of numbers in [-1, 1).
+fn numbers(seed: u64) -> impl FnMut() -> f32 {
+    let mut state = seed;
+    move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 40) as f32 / (1u64 << 23) as f32) - 1.0
+    }
+}
+
+#[test]
+fn under_limits_humanoid_the_written_joint_angles_lie_in_range() {
+    let model = fixture_humanoid();
+    let rest = load(&model).unwrap().rig;
+    let wr = world(&rest);
+    let h = height(&rest);
+    let mut next = numbers(5);
+    for case in 0..3 {
+        let mut offset = || Vec3::new(next(), next(), next()) * (0.4 * h);
+        let hand = position(&wr, joint(&rest, B::RightHand)) + offset();
+        let foot = position(&wr, joint(&rest, B::LeftFoot)) + offset();
+        let (t1, t2) = (
+            format!("@rightHand={}", target(hand)),
+            format!("@leftFoot={}", target(foot)),
+        );
+        let written = posed(
+            &model,
+            &["--target", &t1, "--target", &t2, "--limits", "humanoid"],
+        );
+        // The limits the solver used, from the same edits through the library.
+        let text = format!(
+            r#"{{ "ik": {{ "limits": "humanoid", "targets": [
+                {{ "joint": "@rightHand", "position": [{}, {}, {}] }},
+                {{ "joint": "@leftFoot", "position": [{}, {}, {}] }} ] }} }}"#,
+            hand.x, hand.y, hand.z, foot.x, foot.y, foot.z
+        );
+        let edits = rigpose::PoseEdits::from(rigpose::parse_pose("p.json", &text).unwrap());
+        let (_, outcome) = edits.apply_with_ik(&rest).unwrap();
+        let problem = outcome.unwrap().problem;
+        let mut checked = 0;
+        for (j, limit) in problem.limits() {
+            let offset =
+                rest.skeleton.rest()[j].rotation.inverse() * written.skeleton.rest()[j].rotation;
+            // The angle from the offset to the nearest allowed one, in f64 (2·atan2(|v|, |w|)
+            // of their difference).
+            let (a, b) = (
+                limit.project(offset).as_dquat().normalize(),
+                offset.as_dquat().normalize(),
+            );
+            let d = a * b.inverse();
+            let angle = 2.0 * glam::DVec3::new(d.x, d.y, d.z).length().atan2(d.w.abs());
+            assert!(
+                angle <= 2e-3,
+                "case {case}: {} is {angle} rad outside {limit:?} in the written file",
+                rest.skeleton.name(j)
+            );
+            checked += 1;
+        }
+        assert!(checked >= 15, "only {checked} limits");
+    }
+}
+
+#[test]
+fn stretch_is_written_as_the_childrens_translations() {
+    let model = fixture_humanoid();
+    let rest = load(&model).unwrap().rig;
+    let wr = world(&rest);
+    let [upper, lower, hand] =
+        [B::LeftUpperArm, B::LeftLowerArm, B::LeftHand].map(|b| joint(&rest, b));
+    let (pu, pl, ph) = (
+        position(&wr, upper),
+        position(&wr, lower),
+        position(&wr, hand),
+    );
+    let reach = (pl - pu).length() + (ph - pl).length();
+    let goal = pu + Vec3::new(1.0, -0.2, 0.3).normalize() * (1.1 * reach);
+    let dir = tempfile::tempdir().unwrap();
+    let pose = dir.path().join("stretch.json");
+    std::fs::write(
+        &pose,
+        format!(
+            r#"{{ "ik": {{ "targets": [ {{ "joint": "@leftHand", "position": [{}, {}, {}],
+                "chain_length": 2, "stretch": {{ "max": 1.2 }} }} ] }} }}"#,
+            goal.x, goal.y, goal.z
+        ),
+    )
+    .unwrap();
+    let report = dir.path().join("report.json");
+    let written = posed(
+        &model,
+        &[
+            "--pose",
+            pose.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+        ],
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(report["converged"], true, "{report}");
+    let ratios = report["stretch"].as_array().unwrap();
+    assert!(!ratios.is_empty());
+    for r in ratios {
+        let name = r["joint"].as_str().unwrap();
+        let ratio = r["ratio"].as_f64().unwrap() as f32;
+        assert!((1.0..=1.2 + 1e-5).contains(&ratio), "{name}: {ratio}");
+        // Each child's translation in the written file is its rest translation × the ratio.
+        let j = (0..rest.skeleton.len())
+            .find(|&j| rest.skeleton.name(j) == name)
+            .unwrap();
+        for c in (0..rest.skeleton.len()).filter(|&c| rest.skeleton.parent(c) == Some(j)) {
+            let (before, after) = (
+                rest.skeleton.rest()[c].translation,
+                written.skeleton.rest()[c].translation,
+            );
+            assert!(
+                (after - before * ratio).length() <= 1e-5 * before.length().max(1.0),
+                "{}: {after} is not {before} × {ratio}",
+                rest.skeleton.name(c)
+            );
+        }
+    }
+    let reached = (position(&world(&written), hand) - goal).length();
+    assert!(reached <= 1e-3 * height(&rest), "{reached}");
+}
