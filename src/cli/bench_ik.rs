@@ -8,8 +8,8 @@ use clap::{Args as ClapArgs, ValueEnum};
 use super::args::{self, Solvers};
 use super::CliError;
 use rigpose::{
-    detect_humanoid, humanoid_benchmark, load_with, HumanoidBench, IkBenchSpec, IkBenchmark,
-    IkParams, IkProblem, Rig, SolverKind,
+    detect_humanoid, humanoid_benchmark, load_with, HumanoidBench, IkBenchResult, IkBenchSpec,
+    IkBenchmark, IkParams, IkProblem, Rig, SolverKind,
 };
 
 /// A set of benchmark problems.
@@ -121,21 +121,15 @@ fn limbs(args: &Args, rig: &Rig) -> Result<(), CliError> {
             max_iterations: args.max_iterations,
             ..Default::default()
         };
-        let r = bench.run(rig, &params);
-        outln!(
-            "| {}{} | {:.1}% | {} | {} | {:.1} µs | {:.1} µs |",
-            solver.name(),
-            // The header says "+ root"; a solver that does not move it says so.
-            if any_root && !root {
-                " (fixed root)"
-            } else {
-                ""
-            },
-            r.rate(),
-            r.median_iterations,
-            r.p95_iterations,
-            r.median_us,
-            r.p95_us
+        // The header says "+ root"; a solver that does not move it says so.
+        let note = if any_root && !root {
+            " (fixed root)"
+        } else {
+            ""
+        };
+        row(
+            &format!("{}{note}", solver.name()),
+            &bench.run(rig, &params),
         );
     }
     Ok(())
@@ -203,16 +197,19 @@ fn extra(args: &Args, rig: &Rig, set: ProblemSet) -> Result<(), CliError> {
             max_iterations: args.max_iterations,
             ..Default::default()
         };
-        let r = bench.run(rig, &params);
-        outln!(
-            "| {} | {:.1}% | {} | {} | {:.1} µs | {:.1} µs |",
-            solver.name(),
-            r.rate(),
-            r.median_iterations,
-            r.p95_iterations,
-            r.median_us,
-            r.p95_us
-        );
+        row(solver.name(), &bench.run(rig, &params));
     }
     Ok(())
+}
+
+/// One table row.
+fn row(label: &str, r: &IkBenchResult) {
+    outln!(
+        "| {label} | {:.1}% | {} | {} | {:.1} µs | {:.1} µs |",
+        r.rate(),
+        r.median_iterations,
+        r.p95_iterations,
+        r.median_us,
+        r.p95_us
+    );
 }

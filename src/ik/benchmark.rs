@@ -89,29 +89,17 @@ impl IkBenchmark {
         seed: u64,
         root_translation: bool,
     ) -> Result<IkBenchmark, IkError> {
-        if count == 0 {
-            return Err(IkError::NoProblems);
-        }
         let base = IkProblem::builder(rig, skin)
             .root_translation(root_translation)
             .build()?;
-        let effectors = end_effectors(rig, skin);
-        let settings = RandomSettings {
-            root_offset: if root_translation { ROOT_OFFSET } else { 0.0 },
-            ..Default::default()
-        };
-        let mut rng = SplitMix64::new(seed);
-        let cases = (0..count)
-            .map(|_| {
-                random_problem(rig, skin, &effectors, &base, settings, &mut rng)
-                    .map(|(p, _)| p.targets().to_vec())
-            })
-            .collect::<Result<_, _>>()?;
-        Ok(IkBenchmark {
+        let spec = BenchSpec {
             base,
-            cases,
-            effectors,
-        })
+            effectors: end_effectors(rig, skin),
+            moving: None,
+            aim: false,
+            shared: Vec::new(),
+        };
+        IkBenchmark::from_spec(rig, skin, spec, count, seed)
     }
 
     /// `count` (≥ 1) random problems on skin `skin` of `rig` as `spec` says, seeded by `seed`;

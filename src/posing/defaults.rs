@@ -41,17 +41,23 @@ const LIMBS: [(HumanBone, [HumanBone; 2]); 4] = [
     (B::RightFoot, [B::RightUpperLeg, B::RightUpperLeg]),
 ];
 
+/// The bones the defaults (and the humanoid limits) need: the hips and the limbs' ends.
+const NEEDED: [HumanBone; 5] = [
+    B::Hips,
+    B::LeftHand,
+    B::RightHand,
+    B::LeftFoot,
+    B::RightFoot,
+];
+
+/// The bones of [`NEEDED`] that `map` lacks.
+pub(crate) fn missing_bones(map: &HumanoidMap) -> impl Iterator<Item = HumanBone> + '_ {
+    NEEDED.into_iter().filter(|&b| map.get(b).is_none())
+}
+
 /// Whether `map` has what the defaults need: hips, both hands and both feet.
 pub(crate) fn is_humanoid(map: &HumanoidMap) -> bool {
-    [
-        B::Hips,
-        B::LeftHand,
-        B::RightHand,
-        B::LeftFoot,
-        B::RightFoot,
-    ]
-    .iter()
-    .all(|&b| map.get(b).is_some())
+    missing_bones(map).next().is_none()
 }
 
 /// The default soft pins: each hand and foot whose limb (from its shoulder or upper leg down)

@@ -4,7 +4,9 @@
 
 use glam::Vec3;
 
-use super::defaults::{facing_axes, humanoid_limits, is_humanoid, soft_pins, trunk_stiffness};
+use super::defaults::{
+    facing_axes, humanoid_limits, is_humanoid, missing_bones, soft_pins, trunk_stiffness,
+};
 use super::error::PosingError;
 use super::frame::CharacterFrame;
 use super::lookup::Joints;
@@ -159,20 +161,10 @@ pub(super) fn solve_section(
 
 /// The humanoid bones the defaults need that the map lacks, comma-separated.
 fn missing_limbs(names: &Joints) -> String {
-    use crate::humanoid::HumanBone as B;
-    let map = names.map();
-    [
-        B::Hips,
-        B::LeftHand,
-        B::RightHand,
-        B::LeftFoot,
-        B::RightFoot,
-    ]
-    .iter()
-    .filter(|&&b| map.get(b).is_none())
-    .map(|b| b.name())
-    .collect::<Vec<_>>()
-    .join(", ")
+    missing_bones(names.map())
+        .map(|b| b.name())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The place in the section that an IK error is about.
