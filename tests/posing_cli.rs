@@ -247,6 +247,13 @@ fn humanoid_limits_need_a_humanoid_and_solvers_refuse_what_they_cannot_do() {
         line.contains("the two-bone solver does not handle goals without a position"),
         "{line}"
     );
+    let simple = common::fixture_models().join("simple_skin.gltf");
+    let line = rigpose_error(&["pose", simple.to_str().unwrap(), "-o", out, "--mirror"]);
+    assert!(
+        line.contains("simple_skin.gltf")
+            && line.contains("mirror: the skin has no left/right pairs"),
+        "{line}"
+    );
     assert!(!Path::new(out).exists());
 }
 

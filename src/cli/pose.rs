@@ -208,18 +208,20 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         if let (Some(outcome), Some(report)) = (&ik, &report) {
             let r = &outcome.report;
             if r.converged {
-                let soft = report
+                let soft: Vec<bool> = report
                     .targets
                     .iter()
                     .filter(|t| t.kind == "soft pin")
-                    .count();
+                    .map(|t| t.reached)
+                    .collect();
+                let held = soft.iter().filter(|&&r| r).count();
                 eprintln!(
                     "IK ({}) reached {} target(s){} in {} iterations, {:.0} µs",
                     report.solver,
-                    report.targets.len() - soft,
-                    match soft {
+                    report.targets.len() - soft.len(),
+                    match soft.len() {
                         0 => String::new(),
-                        n => format!(" (and held {n} soft pin(s))"),
+                        n => format!(" (soft pins: {held} of {n} held)"),
                     },
                     r.iterations,
                     r.time_us
