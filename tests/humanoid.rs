@@ -373,6 +373,99 @@ mod conventions {
         }
     }
 
+    /// World positions of every node of a written file (its rest pose is the pose written).
+    fn written_positions(path: &Path) -> (rigpose::Rig, Vec<glam::Vec3>) {
+        let rig = rigpose::load(path).unwrap().rig;
+        let mut w = rigpose::WorldTransforms::new(&rig.skeleton);
+        rigpose::forward_kinematics(&rig.skeleton, &rigpose::Pose::rest(&rig.skeleton), &mut w);
+        let p = w
+            .matrices
+            .iter()
+            .map(|m| glam::Vec3::from(m.translation))
+            .collect();
+        (rig, p)
+    }
+
+    fn pose(model: &Path, out: &Path, args: &[&str]) {
+        let status = Command::new(env!("CARGO_BIN_EXE_rigpose"))
+            .arg("pose")
+            .arg(model)
+            .arg("-o")
+            .arg(out)
+            .arg("-q")
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            status.status.success(),
+            "{}",
+            String::from_utf8_lossy(&status.stderr)
+        );
+    }
+
+    #[test]
+    fn natural_defaults_and_mirroring_hold_under_other_naming_conventions() {
+        let dir = tempfile::tempdir().unwrap();
+        for (column, convention) in [(1, "mixamo"), (2, "unreal"), (3, "vroid")] {
+            let rename = renamed(column);
+            let model = variant(dir.path(), convention, &rename, None);
+            let (rest, at_rest) = written_positions(&model);
+            let node = |rigify: &str| {
+                let name = rename(rigify);
+                (0..rest.skeleton.len())
+                    .find(|&j| rest.skeleton.name(j) == name)
+                    .unwrap()
+            };
+            let h = rigpose::character_size(rigpose::posed_bounds(&rest, &{
+                let mut w = rigpose::WorldTransforms::new(&rest.skeleton);
+                rigpose::forward_kinematics(
+                    &rest.skeleton,
+                    &rigpose::Pose::rest(&rest.skeleton),
+                    &mut w,
+                );
+                w
+            }));
+            // A hand target the arm reaches: forward and up a little.
+            let goal = at_rest[node("hand.L")] + glam::Vec3::new(-0.05, 0.15, 0.2) * h;
+            let out = dir.path().join(format!("{convention}.reach.glb"));
+            let target = format!("@leftHand={},{},{}", goal.x, goal.y, goal.z);
+            pose(&model, &out, &["--target", &target]);
+            let (posed, p) = written_positions(&out);
+            assert!(
+                (p[node("hand.L")] - goal).length() <= 1e-3 * h,
+                "{convention}"
+            );
+            for rigify in ["spine", "spine.001", "spine.002", "spine.003"] {
+                let j = node(rigify);
+                let turn = posed.skeleton.rest()[j]
+                    .rotation
+                    .angle_between(rest.skeleton.rest()[j].rotation)
+                    .to_degrees();
+                assert!(turn < 5.0, "{convention}: {rigify} turned {turn}°");
+            }
+            for rigify in ["hand.R", "foot.L", "foot.R"] {
+                let moved = (p[node(rigify)] - at_rest[node(rigify)]).length() / h;
+                assert!(
+                    moved <= 0.01,
+                    "{convention}: {rigify} moved {moved} of the height"
+                );
+            }
+            // Mirrored, the right hand goes to the mirror image of the goal.
+            let mirrored = dir.path().join(format!("{convention}.mirrored.glb"));
+            pose(&model, &mirrored, &["--target", &target, "--mirror"]);
+            let (_, m) = written_positions(&mirrored);
+            let (l, r) = (at_rest[node("hand.L")], at_rest[node("hand.R")]);
+            let normal = (l - r).normalize();
+            let centre = (l + r) / 2.0;
+            let image = goal - 2.0 * (goal - centre).dot(normal) * normal;
+            let off = (m[node("hand.R")] - image).length() / h;
+            assert!(
+                off <= 1e-3,
+                "{convention}: mirrored hand {off} of the height off"
+            );
+        }
+    }
+
     #[test]
     fn vrm_1_0_and_0_x_sections_map_meaningless_names() {
         let dir = tempfile::tempdir().unwrap();
