@@ -167,6 +167,13 @@ fn task_step(problem: &IkProblem, ws: &mut Workspace, mu: f64, beta: f64) -> boo
         for (z, o) in ws.z.iter_mut().zip(&ws.offsets) {
             *z = -beta * o;
         }
+        for (k, range) in problem.layout.node_dofs.iter().enumerate() {
+            if ws.frozen[k] || ws.blocked[k] {
+                for c in range.clone() {
+                    ws.z[c] = 0.0;
+                }
+            }
+        }
         add_null_space_motion(ws, eps);
     }
     true
