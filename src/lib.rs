@@ -42,6 +42,7 @@ mod approx;
 mod atomic;
 pub mod bvh;
 mod check;
+mod closest;
 pub mod codec;
 mod error_chain;
 mod frames;
@@ -93,21 +94,26 @@ pub use gltf_io::{
 };
 
 // Pose files and posing.
+pub use closest::closest as closest_names;
 pub use morphing::{MorphLookupError, NamedMorph};
 pub use pose_file::{
-    euler_deg, parse_pose, quaternion, IkSection, JointEdit, JointOp, MorphEdit, NameOrIndex,
-    Named, NamedTarget, PoseFile, PoseFileError, RotationError, ValueProblem,
+    euler_deg, parse_pose, quaternion, AimAxes, Frame, IkSection, JointEdit, JointOp, MorphEdit,
+    NameOrIndex, Named, NamedAim, NamedPin, NamedTarget, PoseFile, PoseFileError, RotationError,
+    ValueProblem,
 };
 pub use posing::{
-    closest as closest_names, find_joint, ik_report, IkOutcome, IkReport, JointLookupError,
-    NamedOp, PoseEdits, PosingError, TargetReport,
+    detect_humanoid, find_joint, humanoid_benchmark, humanoid_map, ik_report, GoalOrigin,
+    HumanoidBench, HumanoidMapError, HumanoidReport, IkOutcome, IkReport, JointLookupError,
+    NamedOp, PoseEdits, PosingError, StretchReport, TargetReport, HIPS_STIFFNESS, SOFT_PIN_WEIGHT,
+    SPINE_STIFFNESS,
 };
 
 // Inverse kinematics.
 pub use ik::{
-    solve as solve_ik, BenchResult as IkBenchResult, IkBenchmark, IkError, IkParams, IkProblem,
-    IkProblemBuilder, IkTarget, JacobianKind, JointLimit, LimitProblem, NodeRole, PoseProblem,
-    Regularization, SolveReport, SolverKind, StopReason, TargetResult, Workspace as IkWorkspace,
+    solve as solve_ik, Aim, BenchResult as IkBenchResult, BenchSpec as IkBenchSpec, IkBenchmark,
+    IkError, IkParams, IkProblem, IkProblemBuilder, IkTarget, JacobianKind, JointLimit,
+    LimitProblem, NodeRole, PoseProblem, Regularization, SolveReport, SolverKind, StopReason,
+    Stretch, TargetResult, Workspace as IkWorkspace,
 };
 
 // Reports.

@@ -1,16 +1,19 @@
 //! Pose edits shared by `pose` and `inspect`: a pose file and the quick command-line forms.
 
 use std::io::Read;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
 use glam::Vec3;
 
-use super::args::{self, JacobianArg, SolverArg};
+use super::args::{self, JacobianArg, LimitsArg, SolverArg};
+use super::warn;
 use super::CliError;
+use rigpose::humanoid::{parse_map_file, HumanoidMap};
 use rigpose::{
-    euler_deg, parse_pose, quaternion, EulerOrder, GltfFile, IkOutcome, IkSection, IkTarget,
-    JointOp, NameOrIndex, Named, NamedMorph, NamedOp, NamedTarget, Pose, PoseEdits, PosingError,
+    euler_deg, humanoid_map, parse_pose, quaternion, AimAxes, EulerOrder, Frame, GltfFile,
+    IkOutcome, IkSection, IkTarget, JointOp, NameOrIndex, Named, NamedAim, NamedMorph, NamedOp,
+    NamedPin, NamedTarget, Pose, PoseEdits, PosingError,
 };
 
 /// Edits that do not apply to the model they were given for.
@@ -34,6 +37,13 @@ pub struct PoseArgs {
     /// Replace a joint's local rotation by a quaternion. Repeatable.
     #[arg(long = "set-rotation", value_name = "JOINT=X,Y,Z,W")]
     pub set_rotation: Vec<String>,
+    /// Give a joint this world rotation (quaternion): R_local = Q_parent⁻¹·Q. Repeatable.
+    #[arg(long = "set-world-rotation", value_name = "JOINT=X,Y,Z,W")]
+    pub set_world_rotation: Vec<String>,
+    /// Rotate a joint about the world axes by Euler XYZ degrees: Q_world = Rx·Ry·Rz·Q_world.
+    /// Repeatable.
+    #[arg(long = "rotate-world", value_name = "JOINT=RX,RY,RZ")]
+    pub rotate_world: Vec<String>,
     /// Move the skeleton root by this world-space offset.
     #[arg(long = "root-offset", value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub root_offset: Option<String>,
@@ -50,6 +60,39 @@ pub struct PoseArgs {
     /// IK target: move a joint to this world position (repeatable; adds to the file's targets).
     #[arg(long, value_name = "JOINT=X,Y,Z", allow_hyphen_values = true)]
     pub target: Vec<String>,
+    /// IK aim goal: turn a joint so that its axis facing the character's front points at this
+    /// world point, its up axis kept up (repeatable).
+    #[arg(
+        long = "look-at",
+        value_name = "JOINT=X,Y,Z",
+        allow_hyphen_values = true
+    )]
+    pub look_at: Vec<String>,
+    /// IK: hold a joint's world position where the edits left it (repeatable; replaces the
+    /// humanoid defaults' soft pins).
+    #[arg(long, value_name = "JOINT")]
+    pub pin: Vec<String>,
+    /// IK: keep a joint from moving (repeatable).
+    #[arg(long, value_name = "JOINT")]
+    pub lock: Vec<String>,
+    /// IK: a joint's stiffness, finite and > 0 (1 neutral; larger moves less; repeatable).
+    #[arg(long, value_name = "JOINT=K")]
+    pub stiffness: Vec<String>,
+    /// IK: how many joints above each target may move (Blender's chain count; 0: the whole
+    /// chain), for targets that do not give their own.
+    #[arg(long = "chain-length", value_name = "N")]
+    pub chain_length: Option<usize>,
+    /// IK: joint limits preset: `humanoid` (anatomical ranges for the mapped bones).
+    #[arg(long, value_enum, value_name = "PRESET")]
+    pub limits: Option<LimitsArg>,
+    /// IK: no humanoid defaults (no soft pins on the untargeted hands and feet, no stiffer
+    /// trunk): the whole body may reach.
+    #[arg(long = "full-body")]
+    pub full_body: bool,
+    /// Mirror the final pose across the character's plane of symmetry (left and right
+    /// swapped).
+    #[arg(long)]
+    pub mirror: bool,
     /// IK solver [default: dls].
     #[arg(long, value_enum, value_name = "NAME")]
     pub solver: Option<SolverArg>,
@@ -97,10 +140,14 @@ impl PoseArgs {
         self.pose.is_none()
             && self.rotate.is_empty()
             && self.set_rotation.is_empty()
+            && self.set_world_rotation.is_empty()
+            && self.rotate_world.is_empty()
             && self.root_offset.is_none()
             && self.animation.is_none()
             && self.target.is_empty()
             && self.morph.is_empty()
+            && self.look_at.is_empty()
+            && !self.mirror
     }
 
     /// Collects the file's and the command line's edits, file first.
@@ -126,18 +173,34 @@ impl PoseArgs {
             None => PoseEdits::new("command line"),
         };
         let mut cli = PoseEdits::new("command line");
-        for r in &self.rotate {
-            let (joint, values) = joint_and_values("--rotate", r)?;
-            let q = euler_deg(numbers::<3>("--rotate", r, values)?, EulerOrder::XYZ)?;
-            cli.joints
-                .push(named(joint, JointOp::Rotate(q), "--rotate", r));
-        }
-        for r in &self.set_rotation {
-            let (joint, values) = joint_and_values("--set-rotation", r)?;
-            let q = quaternion(numbers::<4>("--set-rotation", r, values)?)
-                .map_err(|e| format!("--set-rotation {r}: {e}"))?;
-            cli.joints
-                .push(named(joint, JointOp::Set(q), "--set-rotation", r));
+        // Within the command line, one joint's edits apply in this order of options; joints
+        // apply parents first.
+        let options = [
+            ("--rotate", &self.rotate, Frame::Local, false),
+            ("--set-rotation", &self.set_rotation, Frame::Local, true),
+            (
+                "--set-world-rotation",
+                &self.set_world_rotation,
+                Frame::World,
+                true,
+            ),
+            ("--rotate-world", &self.rotate_world, Frame::World, false),
+        ];
+        for (option, list, frame, set) in options {
+            for r in list {
+                let (joint, values) = joint_and_values(option, r)?;
+                let op = if set {
+                    let q = quaternion(numbers::<4>(option, r, values)?)
+                        .map_err(|e| format!("{option} {r}: {e}"))?;
+                    JointOp::Set(q, frame)
+                } else {
+                    JointOp::Rotate(
+                        euler_deg(numbers::<3>(option, r, values)?, EulerOrder::XYZ)?,
+                        frame,
+                    )
+                };
+                cli.joints.push(named(joint, op, option, r));
+            }
         }
         if let Some(o) = &self.root_offset {
             cli.root_offset = Vec3::from(numbers::<3>("--root-offset", o, o)?);
@@ -149,37 +212,31 @@ impl PoseArgs {
             cli.morphs.push(morph_edit(m)?);
         }
         cli.skin = self.skin.as_deref().map(NameOrIndex::parse);
-        if !self.target.is_empty() || self.solver.is_some() || self.jacobian.is_some() {
-            let mut ik = IkSection {
-                solver: self.solver.map(|s| s.0),
-                jacobian: self.jacobian.map(|j| j.0),
-                ..Default::default()
-            };
-            for t in &self.target {
-                let (joint, values) = joint_and_values("--target", t)?;
-                ik.targets.push(Named {
-                    joint: joint.to_string(),
-                    location: format!("--target {t}"),
-                    value: NamedTarget {
-                        position: Vec3::from(numbers::<3>("--target", t, values)?),
-                        rotation: None,
-                        weight: IkTarget::DEFAULT_WEIGHT,
-                        rotation_weight: IkTarget::DEFAULT_ROTATION_WEIGHT,
-                    },
-                });
-            }
-            cli.ik = Some((ik, "command line".into()));
+        cli.mirror = self.mirror;
+        if self.asks_for_ik() {
+            cli.ik = Some((self.ik_section()?, "command line".into()));
         }
         edits = edits.then(cli);
         Ok(edits)
     }
 
-    /// Builds the pose for a loaded file, running IK when the edits ask for it.
+    /// Builds the pose for a loaded file, running IK when the edits ask for it; humanoid bones
+    /// (`@leftHand`) come from the file's own map (VRM section, names, shape).
     pub fn pose(&self, file: &GltfFile) -> Result<(Pose, Option<IkOutcome>), CliError> {
+        self.pose_with_map(file, None)
+    }
+
+    /// As [`PoseArgs::pose`], with the humanoid map file `map_file` (`--humanoid`) applied
+    /// over the file's own map.
+    pub fn pose_with_map(
+        &self,
+        file: &GltfFile,
+        map_file: Option<&Path>,
+    ) -> Result<(Pose, Option<IkOutcome>), CliError> {
         if self.is_rest() {
             return Ok((Pose::rest(&file.rig.skeleton), None));
         }
-        self.pose_from(self.edits()?, file)
+        self.pose_from_with_map(self.edits()?, file, map_file)
     }
 
     /// Whether the arguments ask for the rest pose and nothing else.
@@ -187,23 +244,150 @@ impl PoseArgs {
         self.is_empty() && self.skin.is_none() && self.solver.is_none()
     }
 
-    /// [`PoseArgs::pose`] with the edits already collected by [`PoseArgs::edits`] (a pose file
-    /// on standard input can be read only once).
-    pub fn pose_from(
+    /// [`PoseArgs::pose_with_map`] with the edits already collected by [`PoseArgs::edits`] (a
+    /// pose file on standard input can be read only once).
+    pub fn pose_from_with_map(
         &self,
         edits: PoseEdits,
         file: &GltfFile,
+        map_file: Option<&Path>,
     ) -> Result<(Pose, Option<IkOutcome>), CliError> {
         if self.is_rest() {
             return Ok((Pose::rest(&file.rig.skeleton), None));
         }
-        edits.apply_with_ik(&file.rig).map_err(|source| {
-            // A pose file error names the pose file; say which model it was applied to.
-            CliError::from(Posing {
-                model: file.path.clone(),
-                source,
+        let map = self.humanoid(file, map_file)?;
+        edits
+            .apply_with_ik_mapped(&file.rig, map.as_ref())
+            .map_err(|source| {
+                // A pose file error names the pose file; say which model it was applied to.
+                CliError::from(Posing {
+                    model: file.path.clone(),
+                    source,
+                })
             })
-        })
+    }
+}
+
+impl PoseArgs {
+    /// Whether an IK option was given.
+    fn asks_for_ik(&self) -> bool {
+        !(self.target.is_empty()
+            && self.look_at.is_empty()
+            && self.pin.is_empty()
+            && self.lock.is_empty()
+            && self.stiffness.is_empty()
+            && self.chain_length.is_none()
+            && self.limits.is_none()
+            && !self.full_body
+            && self.solver.is_none()
+            && self.jacobian.is_none())
+    }
+
+    /// The IK options as a section (merged after the pose file's).
+    fn ik_section(&self) -> Result<IkSection, CliError> {
+        let mut ik = IkSection {
+            solver: self.solver.map(|s| s.0),
+            jacobian: self.jacobian.map(|j| j.0),
+            chain_length: self.chain_length,
+            humanoid_limits: self.limits.is_some(),
+            natural: self.full_body.then_some(false),
+            ..Default::default()
+        };
+        let named =
+            |joint: &str, option: &str, text: &str| (joint.to_string(), format!("{option} {text}"));
+        for t in &self.target {
+            let (joint, values) = joint_and_values("--target", t)?;
+            let position = Vec3::from(numbers::<3>("--target", t, values)?);
+            let (joint, location) = named(joint, "--target", t);
+            ik.targets.push(Named {
+                joint,
+                location,
+                value: NamedTarget::position(position),
+            });
+        }
+        for t in &self.look_at {
+            let (joint, values) = joint_and_values("--look-at", t)?;
+            let at = Vec3::from(numbers::<3>("--look-at", t, values)?);
+            let (joint, location) = named(joint, "--look-at", t);
+            ik.targets.push(Named {
+                joint,
+                location,
+                value: NamedTarget {
+                    position: None,
+                    aim: Some(NamedAim {
+                        axes: AimAxes::Facing,
+                        at,
+                        world_up: Vec3::Y,
+                        weight: IkTarget::DEFAULT_ROTATION_WEIGHT,
+                    }),
+                    ..NamedTarget::position(Vec3::ZERO)
+                },
+            });
+        }
+        if !self.pin.is_empty() {
+            let pins = ik.pins.get_or_insert_with(Vec::new);
+            for p in &self.pin {
+                let (joint, location) = named(p, "--pin", p);
+                pins.push(Named {
+                    joint,
+                    location,
+                    value: NamedPin {
+                        rotation: false,
+                        weight: IkTarget::DEFAULT_WEIGHT,
+                        chain_length: None,
+                    },
+                });
+            }
+        }
+        for l in &self.lock {
+            let (joint, location) = named(l, "--lock", l);
+            ik.locked.push(Named {
+                joint,
+                location,
+                value: (),
+            });
+        }
+        for k in &self.stiffness {
+            let (joint, values) = joint_and_values("--stiffness", k)?;
+            let [value] = numbers::<1>("--stiffness", k, values)?;
+            let (joint, location) = named(joint, "--stiffness", k);
+            ik.stiffness.push(Named {
+                joint,
+                location,
+                value,
+            });
+        }
+        Ok(ik)
+    }
+
+    /// The humanoid map of the skin the edits name (`None` when the model has no skin), with
+    /// `map_file` over it; warnings about the file's VRM section are printed.
+    pub fn humanoid(
+        &self,
+        file: &GltfFile,
+        map_file: Option<&Path>,
+    ) -> Result<Option<HumanoidMap>, CliError> {
+        if file.rig.skins.is_empty() {
+            return Ok(None);
+        }
+        let skin = PoseEdits {
+            skin: self.skin.as_deref().map(NameOrIndex::parse),
+            ..PoseEdits::new("command line")
+        }
+        .skin_index(&file.rig)?;
+        let entries = match map_file {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+                Some(parse_map_file(path, &text)?)
+            }
+            None => None,
+        };
+        let (map, warnings) = humanoid_map(file, skin, map_file.zip(entries.as_deref()))?;
+        for w in &warnings {
+            warn(w);
+        }
+        Ok(Some(map))
     }
 }
 

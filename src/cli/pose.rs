@@ -26,6 +26,10 @@ pub struct Args {
     pub model: PathBuf,
     #[command(flatten)]
     pub edits: PoseArgs,
+    /// Humanoid map file (TOML, `bone = "joint name"`): overrides and completes the map
+    /// detected from the model, for `@bone` names and the humanoid defaults.
+    #[arg(long, value_name = "MAP.toml")]
+    pub humanoid: Option<PathBuf>,
     #[command(flatten)]
     pub load: super::load::LoadArgs,
     /// Output file; .glb or .gltf decides the container.
@@ -82,12 +86,26 @@ fn worst_target(report: &IkReport) -> String {
     report
         .targets
         .iter()
-        .max_by(|a, b| a.error.total_cmp(&b.error))
+        .filter(|t| t.kind != "soft pin" && !t.reached)
+        .max_by(|a, b| {
+            let e = |t: &rigpose::TargetReport| t.error.unwrap_or(0.0);
+            e(a).total_cmp(&e(b))
+        })
         .map_or(String::new(), |t| {
-            format!(
-                "; worst {} off by {:.3e} (tolerance {:.3e})",
-                t.joint, t.error, report.tolerance
-            )
+            let mut parts = Vec::new();
+            if let Some(e) = t.error {
+                parts.push(format!("{e:.3e} (tolerance {:.3e})", report.tolerance));
+            }
+            for (what, d) in [
+                ("rotation", t.rotation_error_deg),
+                ("aim", t.aim_error_deg),
+                ("up", t.up_error_deg),
+            ] {
+                if let Some(d) = d {
+                    parts.push(format!("{what} {d:.3}°"));
+                }
+            }
+            format!("; worst {} off by {}", t.joint, parts.join(", "))
         })
 }
 
@@ -136,17 +154,21 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
+    if args.humanoid.is_some() && args.maps.map.is_some() {
+        return Err("--humanoid and --map both name the model's humanoid map: give one".into());
+    }
+    let map_file = args.humanoid.as_deref().or(args.maps.map.as_deref());
     let (pose, ik) = match &args.from {
         None => {
-            if args.maps.map.is_some() || args.maps.source_map.is_some() {
-                return Err("--map and --source-map match bones for --from".into());
+            if args.maps.source_map.is_some() {
+                return Err("--source-map matches the source's bones for --from".into());
             }
             match edits {
-                Some(edits) => args.edits.pose_from(edits, &file)?,
-                None => args.edits.pose(&file)?,
+                Some(edits) => args.edits.pose_from_with_map(edits, &file, map_file)?,
+                None => args.edits.pose_with_map(&file, map_file)?,
             }
         }
-        Some(from) => posed_from(&args, from, &file)?,
+        Some(from) => posed_from(&args, from, map_file, &file)?,
     };
     if (args.report.is_some() || args.json) && ik.is_none() {
         return Err(
@@ -239,10 +261,21 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         if let (Some(outcome), Some(report)) = (&ik, &report) {
             let r = &outcome.report;
             if r.converged {
+                let soft: Vec<bool> = report
+                    .targets
+                    .iter()
+                    .filter(|t| t.kind == "soft pin")
+                    .map(|t| t.reached)
+                    .collect();
+                let held = soft.iter().filter(|&&r| r).count();
                 eprintln!(
-                    "IK ({}) reached {} target(s) in {} iterations, {:.0} µs",
+                    "IK ({}) reached {} target(s){} in {} iterations, {:.0} µs",
                     report.solver,
-                    report.targets.len(),
+                    report.targets.len() - soft.len(),
+                    match soft.len() {
+                        0 => String::new(),
+                        n => format!(" (soft pins: {held} of {n} held)"),
+                    },
                     r.iterations,
                     r.time_us
                 );
@@ -256,6 +289,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
 fn posed_from(
     args: &Args,
     from: &std::path::Path,
+    map_file: Option<&std::path::Path>,
     file: &rigpose::GltfFile,
 ) -> Result<(rigpose::Pose, Option<rigpose::IkOutcome>), CliError> {
     let bvh = is_bvh(from);
@@ -290,7 +324,7 @@ fn posed_from(
     }
     let source = source.load(&args.load.options())?;
     let skin = main_skin(&file.rig);
-    let map = model_map(&file.rig, skin, args.maps.map.as_deref())?;
+    let map = model_map(&file.rig, skin, map_file)?;
     let r = retargeter(from, &source, &args.model, &file.rig, &map)?;
     let motion = source.motion();
     let t = match args.frame {

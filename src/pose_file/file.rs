@@ -5,10 +5,10 @@ use std::collections::BTreeMap;
 use glam::{Quat, Vec3};
 use serde::Deserialize;
 
-use super::error::{PoseFileError, ValueProblem};
+use super::error::{PoseFileError, RotationError, ValueProblem};
 use super::ik::{IkSection, IkSpec};
 use super::morphs::{morph_edits, MorphEdit};
-use super::rotation::RotationSpec;
+use super::rotation::{Frame, RotationSpec};
 use crate::gltf_io::without_position;
 
 /// A skin or animation named by index or by name.
@@ -62,10 +62,13 @@ pub struct RootSpec {
 #[derive(Debug, Clone, PartialEq, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct JointSpec {
-    /// Replace the local rotation (applied first).
+    /// Replace the rotation (applied first), in its `frame`.
     pub set: Option<RotationSpec>,
-    /// Compose a delta on the right of the local rotation.
+    /// Turn by a delta, in its `frame` (local by default: on the right of the local rotation).
     pub rotate: Option<RotationSpec>,
+    /// Scale the bone to the joint's children (their translations) by this ratio (applied
+    /// last).
+    pub stretch: Option<f32>,
 }
 
 /// The pose file as written.
@@ -88,15 +91,21 @@ pub struct PoseSpec {
     /// Morph target weights by node (or mesh) name, then target name (or index).
     #[serde(default)]
     pub morphs: BTreeMap<String, BTreeMap<String, f32>>,
+    /// Mirror the final pose across the character's plane of symmetry (default false).
+    pub mirror: Option<bool>,
 }
 
-/// One edit of a joint's local rotation.
+/// One edit of a joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum JointOp {
-    /// R_local = q.
-    Set(Quat),
-    /// R_local = R_local·q.
-    Rotate(Quat),
+    /// Give the joint rotation q in `frame`: R_local = q (local, parent), or the world rotation
+    /// q, R_local = Q_parent⁻¹·q (world).
+    Set(Quat, Frame),
+    /// Turn the joint by q in `frame`: R_local·q (local), q·R_local (parent), or the world
+    /// rotation q·Q_world (world).
+    Rotate(Quat, Frame),
+    /// Scale the translations of the joint's children by this ratio (finite, > 0).
+    Stretch(f32),
 }
 
 /// A joint edit with the joint still named.
@@ -122,12 +131,14 @@ pub struct PoseFile {
     pub base: Option<(NameOrIndex, f32)>,
     /// World-space root offset.
     pub root_offset: Vec3,
-    /// Joint edits: per joint in name order, `set` before `rotate`.
+    /// Joint edits: per joint in name order, `set`, then `rotate`, then `stretch`.
     pub joints: Vec<JointEdit>,
     /// Inverse kinematics after the edits.
     pub ik: Option<IkSection>,
     /// Morph weights, in node then target name order.
     pub morphs: Vec<MorphEdit>,
+    /// Mirror the final pose.
+    pub mirror: bool,
 }
 
 /// Reads a pose file's text; `source_name` names it in errors.
@@ -160,16 +171,27 @@ impl PoseSpec {
             for (kind, rot) in [("set", &spec.set), ("rotate", &spec.rotate)] {
                 let Some(rot) = rot else { continue };
                 let location = format!("joints.{name:?}.{kind}");
-                let q = rot
-                    .to_quat()
-                    .map_err(|p| value(location.clone(), p.into()))?;
+                let problem = |p: RotationError| value(location.clone(), p.into());
+                let q = rot.to_quat().map_err(problem)?;
+                let frame = rot.frame().map_err(problem)?;
                 joints.push(JointEdit {
                     joint: name.clone(),
                     op: if kind == "set" {
-                        JointOp::Set(q)
+                        JointOp::Set(q, frame)
                     } else {
-                        JointOp::Rotate(q)
+                        JointOp::Rotate(q, frame)
                     },
+                    location,
+                });
+            }
+            if let Some(ratio) = spec.stretch {
+                let location = format!("joints.{name:?}.stretch");
+                if !(ratio.is_finite() && ratio > 0.0) {
+                    return Err(value(location, ValueProblem::Stretch(ratio)));
+                }
+                joints.push(JointEdit {
+                    joint: name.clone(),
+                    op: JointOp::Stretch(ratio),
                     location,
                 });
             }
@@ -189,6 +211,7 @@ impl PoseSpec {
             joints,
             ik,
             morphs: morph_edits(source_name, &self.morphs)?,
+            mirror: self.mirror.unwrap_or(false),
         })
     }
 }
