@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::Args as ClapArgs;
 
-use super::motion::main_skin;
+use super::motion::chosen_skin;
 use super::{warn, CliError};
 use rigpose::bvh::{self, PositionChannels, RotationOrder, WriteOptions};
 use rigpose::{
@@ -64,20 +64,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
-    if file.rig.skins.is_empty() {
-        return Err(format!(
-            "{}: skins: the model has no skin to export",
-            args.model.display()
-        )
-        .into());
-    }
-    let skin = match &args.skin {
-        Some(s) => file
-            .rig
-            .find_skin(s)
-            .ok_or_else(|| format!("{}: no skin {s:?}", args.model.display()))?,
-        None => main_skin(&file.rig),
-    };
+    let skin = chosen_skin(&file, &args.model, args.skin.as_deref(), "to export")?;
     let fps = args.fps.unwrap_or(DEFAULT_FPS);
     let poses: Vec<Pose> = match &args.animation {
         Some(name) => {

@@ -248,6 +248,30 @@ pub fn retargeter(
     })
 }
 
+/// The skin `skin` names (name or index) in a loaded model, or its largest; an error naming
+/// `model` when the model has no skin (`purpose`: "to animate", "to export") or not that one.
+pub fn chosen_skin(
+    file: &GltfFile,
+    model: &Path,
+    skin: Option<&str>,
+    purpose: &str,
+) -> Result<usize, CliError> {
+    if file.rig.skins.is_empty() {
+        return Err(format!(
+            "{}: skins: the model has no skin {purpose}",
+            model.display()
+        )
+        .into());
+    }
+    match skin {
+        Some(s) => Ok(file
+            .rig
+            .find_skin(s)
+            .ok_or_else(|| format!("{}: no skin {s:?}", model.display()))?),
+        None => Ok(main_skin(&file.rig)),
+    }
+}
+
 /// The skin with the most joints (the character's body, in files with several skins).
 pub fn main_skin(rig: &Rig) -> usize {
     (0..rig.skins.len())

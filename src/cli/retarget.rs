@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::{Args as ClapArgs, ValueEnum};
 use serde::Serialize;
 
-use super::motion::{main_skin, model_map, retargeter, MapArgs, SourceSpec};
+use super::motion::{chosen_skin, model_map, retargeter, MapArgs, SourceSpec};
 use super::{warn, CliError};
 use rigpose::humanoid::HumanBone;
 use rigpose::{
@@ -118,20 +118,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
-    if file.rig.skins.is_empty() {
-        return Err(format!(
-            "{}: skins: the model has no skin to animate",
-            args.model.display()
-        )
-        .into());
-    }
-    let skin = match &args.skin {
-        Some(s) => file
-            .rig
-            .find_skin(s)
-            .ok_or_else(|| format!("{}: no skin {s:?}", args.model.display()))?,
-        None => main_skin(&file.rig),
-    };
+    let skin = chosen_skin(&file, &args.model, args.skin.as_deref(), "to animate")?;
     let source = SourceSpec {
         from: &args.from,
         animation: args.animation.as_deref(),

@@ -18,6 +18,7 @@ use glam::Vec3;
 use super::bones::{Finger, HumanBone, Limb, Side};
 use super::names::{classify, NameClass, Part, SpineHint};
 use super::tree::{JointTree, Topology};
+use crate::model::geometry::points_size;
 
 /// What a detection found, in tree indices.
 #[derive(Debug, Default)]
@@ -40,7 +41,7 @@ struct Ctx<'a> {
 pub(crate) fn detect(tree: &JointTree) -> Found {
     let topo = tree.topology();
     let classes: Vec<Option<NameClass>> = tree.names.iter().map(|n| classify(n)).collect();
-    let size = extent(&tree.rest_positions);
+    let size = points_size(&tree.rest_positions);
     let mut cx = Ctx {
         tree,
         topo,
@@ -90,21 +91,6 @@ pub(crate) fn detect(tree: &JointTree) -> Found {
     }
     cx.head_parts();
     cx.found
-}
-
-fn extent(points: &[Vec3]) -> f32 {
-    let Some(&first) = points.first() else {
-        return 1.0;
-    };
-    let (lo, hi) = points
-        .iter()
-        .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-    let e = (hi - lo).max_element();
-    if e > 0.0 && e.is_finite() {
-        e
-    } else {
-        1.0
-    }
 }
 
 impl Ctx<'_> {

@@ -110,6 +110,12 @@ pub fn posed_bounds_morphed(
     bounds.or_else(|| Bounds::of(world.matrices.iter().map(|m| Vec3::from(m.translation))))
 }
 
+/// [`character_size`] of a set of points (joint positions, say): the largest side of their
+/// bounding box, 1 when they have no extent.
+pub(crate) fn points_size(points: &[Vec3]) -> f32 {
+    character_size(Bounds::of(points.iter().copied()))
+}
+
 /// The character's size used for relative tolerances: the largest side of its posed bounds
 /// (1 when the rig has no extent at all).
 pub fn character_size(bounds: Option<Bounds>) -> f32 {

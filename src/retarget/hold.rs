@@ -19,6 +19,7 @@ use super::Retargeter;
 use crate::humanoid::{HumanBone, HumanoidMap, Side};
 use crate::ik::{solve, IkError, IkParams, IkProblem, IkTarget, Workspace};
 use crate::model::fk::forward_kinematics;
+use crate::model::geometry::points_size;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 
@@ -100,7 +101,7 @@ pub fn hold_feet(
             .map(|(_, node)| Vec3::from(sw.matrices[node].translation))
             .collect()
     };
-    let source_size = extent(&rest_points);
+    let source_size = points_size(&rest_points);
     let sides = [
         (
             Side::Left,
@@ -276,14 +277,4 @@ pub fn hold_feet(
 fn smooth(x: f32) -> f32 {
     let x = x.clamp(0.0, 1.0);
     x * x * (3.0 - 2.0 * x)
-}
-
-fn extent(points: &[Vec3]) -> f32 {
-    let Some(&first) = points.first() else {
-        return 1.0;
-    };
-    let (lo, hi) = points
-        .iter()
-        .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-    (hi - lo).max_element().max(f32::MIN_POSITIVE)
 }

@@ -34,6 +34,7 @@ use glam::{Mat3, Quat, Vec3};
 
 use crate::humanoid::{HumanBone, HumanoidMap, JointTree};
 use crate::model::fk::forward_kinematics;
+use crate::model::geometry::points_size;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::skeleton::Skeleton;
 
@@ -139,7 +140,7 @@ impl Retargeter {
         });
         let size = |c: &Character, w: &WorldTransforms| {
             let pts: Vec<Vec3> = c.map.iter().map(|(_, n)| pos(w, n)).collect();
-            extent(&pts)
+            points_size(&pts)
         };
         let (ssize, tsize) = (size(&source, &sw), size(&target, &tw));
         let mut pairs = Vec::new();
@@ -332,16 +333,6 @@ fn rest_world(skeleton: &Skeleton) -> WorldTransforms {
     let mut w = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, &Pose::rest(skeleton), &mut w);
     w
-}
-
-fn extent(points: &[Vec3]) -> f32 {
-    let Some(&first) = points.first() else {
-        return 1.0;
-    };
-    let (lo, hi) = points
-        .iter()
-        .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-    (hi - lo).max_element().max(f32::MIN_POSITIVE)
 }
 
 /// The character's rest axes as a rotation taking (X = its left, Y = its up) to world: left from
