@@ -728,7 +728,10 @@ fn the_html_report_lists_failures_first_with_their_images_figures_and_bless_comm
         .skip(1)
         .map(|s| &s[..s.find('"').unwrap()])
         .collect();
-    assert_eq!(uris.len(), 5, "three figures, and the slider's two");
+    assert_eq!(uris.len(), 3, "three figures, each inlined once");
+    // The slider's two images take the figures' sources in the page's script.
+    assert_eq!(section.matches("data-copy=\"expected\"").count(), 1);
+    assert_eq!(section.matches("data-copy=\"actual\"").count(), 1);
     let bytes: Vec<Vec<u8>> = uris
         .iter()
         .map(|u| base64::engine::general_purpose::STANDARD.decode(u).unwrap())

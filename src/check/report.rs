@@ -8,7 +8,8 @@
 //! button that flips between the two.
 //!
 //! Images are inlined as `data:` URIs, so the file can be moved, attached or uploaded alone.
-//! A failing case inlines its three images; a passing case inlines its golden (its render
+//! A failing case inlines its three images (the slider reuses expected and actual: the page's
+//! script copies their sources); a passing case inlines its golden (its render
 //! matched it within the tolerance) while the report stays under [`INLINE_BUDGET`] bytes of
 //! images, and links it by a path relative to the report after that, so a suite of many
 //! hundreds of cases stays a file a browser opens quickly. The page has no timestamps: the same
@@ -278,18 +279,16 @@ fn case_section(
     );
     if failing && matches!(expected, Source::Data(_)) && matches!(actual, Source::Data(_)) {
         three_figures(out, [&expected, &actual, &diff], &names);
-        if let (Source::Data(e), Source::Data(a)) = (&expected, &actual) {
-            let _ = write!(
-                out,
-                r#"<div class="wipe"><div class="stack"><img class="under" alt="{alt_e}" src="{e}"><img class="over" alt="{alt_a}" src="{a}"></div>
+        // The slider shows the same two images: the page's script copies their sources from
+        // the figures above, so each image is inlined once.
+        let _ = write!(
+            out,
+            r#"<div class="wipe"><div class="stack"><img class="under" alt="{alt_e}" data-copy="expected"><img class="over" alt="{alt_a}" data-copy="actual"></div>
 <label>expected <input type="range" min="0" max="100" value="50" aria-label="wipe from expected to actual"> actual</label> <button type="button" class="flip">flip expected / actual</button></div>
 "#,
-                alt_e = esc(&names.0),
-                alt_a = esc(&names.1),
-                e = esc(e),
-                a = esc(a)
-            );
-        }
+            alt_e = esc(&names.0),
+            alt_a = esc(&names.1),
+        );
     } else if failing && !is_image(&r.golden) {
         // A joint or rig case: no images; the figures below say what differs.
     } else if failing {
@@ -403,6 +402,11 @@ code.command { background: #eee; padding: 2px 4px; user-select: all; }
 
 const SCRIPT: &str = r#"
 document.querySelectorAll('.wipe').forEach(function (w) {
+  var section = w.closest('section');
+  w.querySelectorAll('img[data-copy]').forEach(function (img) {
+    var from = section && section.querySelector('figure img.' + img.getAttribute('data-copy'));
+    if (from) img.src = from.src;
+  });
   var stack = w.querySelector('.stack'), over = w.querySelector('img.over');
   var range = w.querySelector('input[type=range]'), flip = w.querySelector('button.flip');
   range.addEventListener('input', function () {
