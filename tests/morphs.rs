@@ -5,7 +5,6 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use common::{assert_approx_eq, fixture_models, write_gltf, zip_exact, Builder, F32, U16, U8};
 use glam::Vec3;
@@ -289,18 +288,6 @@ fn weights_come_from_the_mesh_the_node_the_pose_and_the_animation() {
     }
 }
 
-fn rigpose_cli(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 #[test]
 fn morph_edits_from_the_command_line_reach_the_written_file() {
     let dir = tempfile::tempdir().unwrap();
@@ -309,7 +296,7 @@ fn morph_edits_from_the_command_line_reach_the_written_file() {
     let out = dir.path().join("out.gltf");
     let out_s = out.to_str().unwrap();
     // By node name and target name, and by target index.
-    let (code, _, err) = rigpose_cli(&[
+    let (code, _, err) = common::rigpose(&[
         "pose",
         model,
         "-o",
@@ -329,7 +316,7 @@ fn morph_edits_from_the_command_line_reach_the_written_file() {
     let original = load(Path::new(model)).unwrap();
     assert_eq!(written.rig.skeleton.rest(), original.rig.skeleton.rest());
     // inspect lists the targets and the weights the node draws them with.
-    let (code, stdout, _) = rigpose_cli(&["inspect", out_s]);
+    let (code, stdout, _) = common::rigpose(&["inspect", out_s]);
     assert_eq!(code, 0);
     assert!(
         stdout.contains("morph targets (default weight): \"Bulge\" 0.5, \"Lift\" 0")
@@ -349,9 +336,66 @@ fn morph_edits_from_the_command_line_reach_the_written_file() {
         ("Body:Lift=x", "expected 1 comma-separated numbers"),
         ("Lift=1", "expected NODE:TARGET=WEIGHT"),
     ] {
-        let (code, _, err) = rigpose_cli(&["pose", model, "-o", out_s, "--morph", arg]);
+        let (code, _, err) = common::rigpose(&["pose", model, "-o", out_s, "--morph", arg]);
         assert_eq!(code, 2, "{arg}: {err}");
         assert!(err.contains(needle), "{arg}: {err}");
         assert_eq!(err.lines().count(), 1, "{err}");
     }
+}
+
+/// The render of a morphed, posed character draws exactly the geometry its bake holds (which
+/// `posed_written_and_baked_morphs_equal_three_js_skinning` checks against three.js), so the
+/// preview shows the shape three.js would draw.
+#[test]
+fn the_render_of_a_morphed_pose_is_the_render_of_its_bake() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let model = morph_rig().display().to_string();
+    let pose = manifest()
+        .join("tests/fixtures/morph/wave-smile.json")
+        .display()
+        .to_string();
+    for (args, out) in [
+        (
+            vec!["pose", &model, "--pose", &pose, "--morph", "Body:1=0.8"],
+            "posed.glb",
+        ),
+        (
+            vec![
+                "pose",
+                &model,
+                "--pose",
+                &pose,
+                "--morph",
+                "Body:1=0.8",
+                "--bake",
+            ],
+            "baked.glb",
+        ),
+    ] {
+        let out = path(out);
+        let (code, _, err) = common::rigpose(&[args.as_slice(), &["-o", &out, "-q"]].concat());
+        assert_eq!(code, 0, "{err}");
+    }
+    let mut images = Vec::new();
+    for model in [path("posed.glb"), path("baked.glb"), model.clone()] {
+        let png = format!("{model}.png");
+        let (code, _, err) =
+            common::rigpose(&["render", &model, "--size", "128x128", "-o", &png, "-q"]);
+        assert_eq!(code, 0, "{err}");
+        images.push(image::open(&png).unwrap().to_rgba8());
+    }
+    let differing = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count()
+    };
+    assert_eq!(
+        differing(&images[0], &images[1]),
+        0,
+        "render and bake differ"
+    );
+    let moved = differing(&images[0], &images[2]);
+    assert!(
+        moved > 500,
+        "the pose changed only {moved} pixels of the rest render"
+    );
 }

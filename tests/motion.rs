@@ -7,26 +7,12 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use common::fixture_models;
 use glam::{Quat, Vec3};
 use serde_json::Value;
 
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn rigpose(args: &[&str]) -> Run {
-    let out = common::output_within(Command::new(env!("CARGO_BIN_EXE_rigpose")).args(args), 60);
-    Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
+use common::{run_rigpose as rigpose, Run};
 
 #[track_caller]
 fn ok(args: &[&str]) -> Run {

@@ -8,21 +8,7 @@ use std::process::Command;
 use common::{fixture_models, textured_square, write_gltf, Builder};
 use serde_json::json;
 
-struct Run {
-    code: i32,
-    stderr: String,
-}
-
-fn rigpose(args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
-        .args(args)
-        .output()
-        .unwrap();
-    Run {
-        code: out.status.code().unwrap_or(-1),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
+use common::run_rigpose as rigpose;
 
 fn sample() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))

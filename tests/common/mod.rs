@@ -230,6 +230,26 @@ pub fn output_within(cmd: &mut std::process::Command, seconds: u64) -> std::proc
     }
 }
 
+/// A finished run of the rigpose binary.
+pub struct Run {
+    /// Exit code (-1 when killed by a signal).
+    pub code: i32,
+    /// Standard output, lossily decoded.
+    pub stdout: String,
+    /// Standard error, lossily decoded.
+    pub stderr: String,
+}
+
+/// Runs the rigpose binary with `args` (failing the test if it hangs for 120 s).
+pub fn run_rigpose(args: &[&str]) -> Run {
+    let (code, stdout, stderr) = rigpose(args);
+    Run {
+        code,
+        stdout,
+        stderr,
+    }
+}
+
 /// Runs the rigpose binary with `args`: its exit code, stdout and stderr.
 pub fn rigpose(args: &[&str]) -> (i32, String, String) {
     let out = output_within(
