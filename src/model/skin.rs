@@ -97,6 +97,36 @@ impl Skin {
 /// block stays in cache between the two steps (48 KiB of positions and normals).
 const MORPH_BLOCK: usize = 2048;
 
+/// Vertex count from which skinning splits its work over rayon's threads. Each vertex is
+/// computed alone, so the result is the same bytes whatever the thread count.
+const PARALLEL_VERTICES: usize = 16_384;
+/// Vertices a thread takes at a time when skinning in parallel (a multiple of [`MORPH_BLOCK`]).
+const PARALLEL_CHUNK: usize = 4 * MORPH_BLOCK;
+
+/// Runs `f(start, positions, normals, scratch)` over the output: in one call for few
+/// vertices (with `scratch`), else over chunks of [`PARALLEL_CHUNK`] vertices on rayon's
+/// threads, each thread with a scratch of its own. `normals` is empty when `has_normals` is
+/// false.
+fn for_each_chunk<S: Default + Send>(
+    out: &mut SkinnedVertices,
+    has_normals: bool,
+    scratch: &mut S,
+    f: impl Fn(usize, &mut [Vec3], &mut [Vec3], &mut S) + Sync,
+) {
+    use rayon::prelude::*;
+    if out.positions.len() < PARALLEL_VERTICES {
+        return f(0, &mut out.positions, &mut out.normals, scratch);
+    }
+    let positions = out.positions.par_chunks_mut(PARALLEL_CHUNK).enumerate();
+    if has_normals {
+        positions
+            .zip(out.normals.par_chunks_mut(PARALLEL_CHUNK))
+            .for_each_init(S::default, |s, ((i, p), n)| f(i * PARALLEL_CHUNK, p, n, s));
+    } else {
+        positions.for_each_init(S::default, |s, (i, p)| f(i * PARALLEL_CHUNK, p, &mut [], s));
+    }
+}
+
 /// Output buffers of [`skin_vertices`].
 #[derive(Debug, Clone, Default)]
 pub struct SkinnedVertices {
@@ -120,14 +150,17 @@ pub fn skin_vertices(
     let n = positions.len();
     out.positions.resize(n, Vec3::ZERO);
     out.normals.resize(normals.map_or(0, |_| n), Vec3::ZERO);
-    skin_range(
-        influences,
-        joint_matrices,
-        0,
-        positions,
-        normals,
-        (&mut out.positions, &mut out.normals),
-    );
+    for_each_chunk(out, normals.is_some(), &mut (), |start, out_p, out_n, _| {
+        let end = start + out_p.len();
+        skin_range(
+            influences,
+            joint_matrices,
+            start,
+            &positions[start..end],
+            normals.map(|n| &n[start..end]),
+            (out_p, out_n),
+        );
+    });
     for &v in &influences.unweighted {
         let v = v as usize;
         out.positions[v] = positions[v];
@@ -202,29 +235,33 @@ pub fn skin_vertices_morphed(
     let n = base.len();
     out.positions.resize(n, Vec3::ZERO);
     out.normals.resize(normals.map_or(0, |_| n), Vec3::ZERO);
-    for start in (0..n).step_by(MORPH_BLOCK) {
-        let end = (start + MORPH_BLOCK).min(n);
-        let positions = active.clone().map(|(t, w)| (&t.positions, w));
-        displace(&base[start..end], start, positions, &mut block.positions);
-        block.normals.clear();
-        if let Some(normals) = normals {
-            let deltas = active.clone().map(|(t, w)| (&t.normals, w));
-            displace(&normals[start..end], start, deltas, &mut block.normals);
+    let has_normals = normals.is_some();
+    for_each_chunk(out, has_normals, block, |first, out_p, out_n, block| {
+        for from in (0..out_p.len()).step_by(MORPH_BLOCK) {
+            let to = (from + MORPH_BLOCK).min(out_p.len());
+            let (start, end) = (first + from, first + to);
+            let positions = active.clone().map(|(t, w)| (&t.positions, w));
+            displace(&base[start..end], start, positions, &mut block.positions);
+            block.normals.clear();
+            if let Some(normals) = normals {
+                let deltas = active.clone().map(|(t, w)| (&t.normals, w));
+                displace(&normals[start..end], start, deltas, &mut block.normals);
+            }
+            let out_n = if has_normals {
+                &mut out_n[from..to]
+            } else {
+                &mut out_n[..]
+            };
+            skin_range(
+                influences,
+                joint_matrices,
+                start,
+                &block.positions,
+                normals.map(|_| block.normals.as_slice()),
+                (&mut out_p[from..to], out_n),
+            );
         }
-        let out_normals = if normals.is_some() {
-            &mut out.normals[start..end]
-        } else {
-            &mut out.normals[..]
-        };
-        skin_range(
-            influences,
-            joint_matrices,
-            start,
-            &block.positions,
-            normals.map(|_| block.normals.as_slice()),
-            (&mut out.positions[start..end], out_normals),
-        );
-    }
+    });
     // Unweighted vertices keep their displaced bind position.
     for &v in &influences.unweighted {
         let v = v as usize;
@@ -361,85 +398,109 @@ mod tests {
     #[test]
     fn skinning_displaced_blocks_equals_displacing_then_skinning() {
         use crate::model::morph::{apply_morphs, Deltas, MorphTarget, MorphedVertices};
-        // More vertices than a block, two influence layouts, dense and sparse targets, one
-        // unweighted vertex.
-        let n = 2 * MORPH_BLOCK + 37;
-        let joints = [
-            Affine3A::from_translation(Vec3::new(1.0, 0.0, 0.0)),
-            Affine3A::from_quat(Quat::from_rotation_z(0.7)),
-        ];
-        let mut infl = Influences {
-            sets: vec![InfluenceSet {
-                joints: (0..n).map(|v| [(v % 2) as u16, 1, 0, 0]).collect(),
-                weights: (0..n)
-                    .map(|v| {
-                        [
-                            0.3 + 0.4 * (v % 3) as f32 / 3.0,
-                            0.7 - 0.4 * (v % 3) as f32 / 3.0,
-                            0.0,
-                            0.0,
-                        ]
-                    })
+        // More vertices than a block (and, the second time, enough to run in parallel
+        // chunks), two influence layouts, dense and sparse targets, one unweighted vertex.
+        for n in [
+            2 * MORPH_BLOCK + 37,
+            PARALLEL_VERTICES + PARALLEL_CHUNK + 37,
+        ] {
+            let joints = [
+                Affine3A::from_translation(Vec3::new(1.0, 0.0, 0.0)),
+                Affine3A::from_quat(Quat::from_rotation_z(0.7)),
+            ];
+            let mut infl = Influences {
+                sets: vec![InfluenceSet {
+                    joints: (0..n).map(|v| [(v % 2) as u16, 1, 0, 0]).collect(),
+                    weights: (0..n)
+                        .map(|v| {
+                            [
+                                0.3 + 0.4 * (v % 3) as f32 / 3.0,
+                                0.7 - 0.4 * (v % 3) as f32 / 3.0,
+                                0.0,
+                                0.0,
+                            ]
+                        })
+                        .collect(),
+                }],
+                unweighted: vec![5],
+            };
+            infl.sets[0].weights[5] = [0.0; 4];
+            let pos: Vec<Vec3> = (0..n)
+                .map(|v| Vec3::new(v as f32 * 1e-3, 1.0, 0.0))
+                .collect();
+            let nrm: Vec<Vec3> = (0..n).map(|_| Vec3::Y).collect();
+            let dense = Deltas::Dense(
+                (0..n)
+                    .map(|v| Vec3::new(0.0, 0.0, v as f32 * 1e-4))
                     .collect(),
-            }],
-            unweighted: vec![5],
-        };
-        infl.sets[0].weights[5] = [0.0; 4];
-        let pos: Vec<Vec3> = (0..n)
-            .map(|v| Vec3::new(v as f32 * 1e-3, 1.0, 0.0))
-            .collect();
-        let nrm: Vec<Vec3> = (0..n).map(|_| Vec3::Y).collect();
-        let dense = Deltas::Dense(
-            (0..n)
-                .map(|v| Vec3::new(0.0, 0.0, v as f32 * 1e-4))
-                .collect(),
-        );
-        let mut moved = vec![Vec3::ZERO; n];
-        for v in [5, MORPH_BLOCK - 1, MORPH_BLOCK, n - 1] {
-            moved[v] = Vec3::new(0.5, 0.25, 0.0);
-        }
-        let sparse = Deltas::from_dense(moved);
-        assert!(matches!(sparse, Deltas::Sparse { .. }));
-        let targets = [
-            MorphTarget {
-                positions: dense.clone(),
-                normals: dense,
-            },
-            MorphTarget::default(),
-            MorphTarget {
-                positions: sparse.clone(),
-                normals: sparse,
-            },
-        ];
-        let weights = [0.5, 1.0, -0.75];
-        for normals in [None, Some(nrm.as_slice())] {
-            let mut displaced = MorphedVertices::default();
-            assert!(apply_morphs(
-                &pos,
-                normals,
-                &targets,
-                &weights,
-                &mut displaced
-            ));
-            let mut expected = SkinnedVertices::default();
-            let dn = normals.map(|_| displaced.normals.as_slice());
-            skin_vertices(&infl, &joints, &displaced.positions, dn, &mut expected);
-            let mut got = SkinnedVertices::default();
-            let mut block = MorphedVertices::default();
-            skin_vertices_morphed(
-                &infl,
-                &joints,
-                (&pos, normals),
-                (&targets, &weights),
-                &mut block,
-                &mut got,
             );
-            assert_eq!(got.positions, expected.positions);
-            assert_eq!(got.normals, expected.normals);
-            assert_eq!(
-                got.positions[5], displaced.positions[5],
-                "unweighted keeps its displaced bind position"
-            );
+            let mut moved = vec![Vec3::ZERO; n];
+            for v in [5, MORPH_BLOCK - 1, MORPH_BLOCK, n - 1] {
+                moved[v] = Vec3::new(0.5, 0.25, 0.0);
+            }
+            let sparse = Deltas::from_dense(moved);
+            assert!(matches!(sparse, Deltas::Sparse { .. }));
+            let targets = [
+                MorphTarget {
+                    positions: dense.clone(),
+                    normals: dense,
+                },
+                MorphTarget::default(),
+                MorphTarget {
+                    positions: sparse.clone(),
+                    normals: sparse,
+                },
+            ];
+            let weights = [0.5, 1.0, -0.75];
+            for normals in [None, Some(nrm.as_slice())] {
+                let mut displaced = MorphedVertices::default();
+                assert!(apply_morphs(
+                    &pos,
+                    normals,
+                    &targets,
+                    &weights,
+                    &mut displaced
+                ));
+                let mut expected = SkinnedVertices::default();
+                let dn = normals.map(|_| displaced.normals.as_slice());
+                skin_vertices(&infl, &joints, &displaced.positions, dn, &mut expected);
+                // Against one sequential pass over every vertex (the parallel chunks change
+                // nothing).
+                let mut whole = SkinnedVertices {
+                    positions: vec![Vec3::ZERO; n],
+                    normals: vec![Vec3::ZERO; dn.map_or(0, |_| n)],
+                };
+                skin_range(
+                    &infl,
+                    &joints,
+                    0,
+                    &displaced.positions,
+                    dn,
+                    (&mut whole.positions, &mut whole.normals),
+                );
+                whole.positions[5] = displaced.positions[5];
+                if let Some(dn) = dn {
+                    whole.normals[5] = dn[5];
+                }
+                assert_eq!(whole.positions, expected.positions);
+                assert_eq!(whole.normals, expected.normals);
+                let mut got = SkinnedVertices::default();
+                let mut block = MorphedVertices::default();
+                skin_vertices_morphed(
+                    &infl,
+                    &joints,
+                    (&pos, normals),
+                    (&targets, &weights),
+                    &mut block,
+                    &mut got,
+                );
+                assert_eq!(got.positions, expected.positions);
+                assert_eq!(got.normals, expected.normals);
+                assert_eq!(
+                    got.positions[5], displaced.positions[5],
+                    "unweighted keeps its displaced bind position"
+                );
+            }
         }
     }
 }
