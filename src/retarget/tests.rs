@@ -229,17 +229,23 @@ fn a_z_up_source_is_turned_into_the_targets_y_up() {
     assert!(err < 0.05, "{err}°");
 }
 
-#[test]
-fn cmu_mocap_drives_the_sample_within_three_degrees() {
-    let rig = sample();
-    let s = &rig.skeleton;
-    let map = detect_map(s, &rig.skins[0].joints);
+/// CMU take 01_01, its skeleton and its detected humanoid map.
+fn cmu_take() -> (crate::bvh::Bvh, crate::bvh::BvhSkeleton, HumanoidMap) {
     let bvh = crate::bvh::read(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh"),
     )
     .unwrap();
     let bs = bvh.to_skeleton();
     let bmap = detect_map(&bs.skeleton, &bs.joint_nodes);
+    (bvh, bs, bmap)
+}
+
+#[test]
+fn cmu_mocap_drives_the_sample_within_three_degrees() {
+    let rig = sample();
+    let s = &rig.skeleton;
+    let map = detect_map(s, &rig.skins[0].joints);
+    let (bvh, bs, bmap) = cmu_take();
     let r = Retargeter::new(
         Character {
             skeleton: &bs.skeleton,
@@ -282,12 +288,7 @@ fn cmu_mocap_drives_the_rigify_export_within_three_degrees() {
     let rig = crate::gltf_io::load(&p).unwrap().rig;
     let s = &rig.skeleton;
     let map = detect_map(s, &rig.skins[0].joints);
-    let bvh = crate::bvh::read(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh"),
-    )
-    .unwrap();
-    let bs = bvh.to_skeleton();
-    let bmap = detect_map(&bs.skeleton, &bs.joint_nodes);
+    let (bvh, bs, bmap) = cmu_take();
     let r = Retargeter::new(
         Character {
             skeleton: &bs.skeleton,
@@ -320,12 +321,7 @@ fn a_retargeted_clip_samples_back_to_its_poses_and_holds_planted_feet() {
     let rig = sample();
     let s = &rig.skeleton;
     let map = detect_map(s, &rig.skins[0].joints);
-    let bvh = crate::bvh::read(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh"),
-    )
-    .unwrap();
-    let bs = bvh.to_skeleton();
-    let bmap = detect_map(&bs.skeleton, &bs.joint_nodes);
+    let (bvh, bs, bmap) = cmu_take();
     let source = Motion {
         skeleton: &bs.skeleton,
         map: &bmap,
