@@ -9,9 +9,7 @@ fn rig() -> &'static rigpose::Rig {
     static RIG: OnceLock<rigpose::Rig> = OnceLock::new();
     RIG.get_or_init(|| {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../samples/humanoid.glb");
-        rigpose::load(path.as_ref())
-            .expect("the sample loads")
-            .rig
+        rigpose::load(path.as_ref()).expect("the sample loads").rig
     })
 }
 

@@ -322,7 +322,10 @@ fn check_usable(b: &Bvh) -> Result<(), String> {
         }
         _ => {}
     }
-    retarget_onto_sample(b, &s)
+    if crate::exercise::retarget_onto(b, &s, sample())? {
+        RETARGETED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+    Ok(())
 }
 
 /// Cases that reached the retarget (their bones mapped).
@@ -335,50 +338,6 @@ fn sample() -> &'static rigpose::Rig {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
         rigpose::load(&path).unwrap().rig
     })
-}
-
-/// What `retarget --contacts feet` does with a take whose bones map: up to 20 frames onto the
-/// sample, feet held by IK; the poses must stay finite.
-fn retarget_onto_sample(b: &Bvh, s: &bvh::BvhSkeleton) -> Result<(), String> {
-    use rigpose::humanoid::{HumanoidMap, JointTree};
-    let map = HumanoidMap::detect(&JointTree::from_nodes(&s.skeleton, &s.joint_nodes));
-    let rig = sample();
-    let rig_map = HumanoidMap::detect(&JointTree::from_skin(rig, 0));
-    let Ok(retargeter) = rigpose::Retargeter::new(
-        rigpose::Character {
-            skeleton: &s.skeleton,
-            map: &map,
-        },
-        rigpose::Character {
-            skeleton: &rig.skeleton,
-            map: &rig_map,
-        },
-    ) else {
-        return Ok(());
-    };
-    let motion = rigpose::Motion {
-        skeleton: &s.skeleton,
-        map: &map,
-        frames: rigpose::MotionFrames::Bvh(b, s),
-    };
-    let times: Vec<f32> = motion.native_times().into_iter().take(20).collect();
-    RETARGETED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let r = retargeter;
-    let mut poses = rigpose::retarget_times(&r, &motion, &rig.skeleton, &times)
-        .map_err(|e| format!("retarget: {e}"))?;
-    let params = rigpose::IkParams::default();
-    // IK may refuse (a degenerate take); it must not panic or leave non-finite poses.
-    let _ = rigpose::hold_feet(&r, &motion, rig, 0, &rig_map, &times, &mut poses, &params);
-    let finite = poses.iter().all(|p| {
-        p.locals
-            .iter()
-            .all(|t| t.translation.is_finite() && t.rotation.is_finite())
-    });
-    if finite {
-        Ok(())
-    } else {
-        Err("retargeted pose not finite".into())
-    }
 }
 
 fn failure_dir() -> PathBuf {

@@ -4,6 +4,8 @@
 
 mod blender;
 mod errors;
+#[path = "../../fuzz/exercise.rs"]
+mod exercise;
 mod fuzz;
 mod read;
 mod write;
