@@ -452,6 +452,32 @@ fn decode_rows(w: &Window, offsets: &[usize], rows: &mut [f32], decode: impl Fn(
     }
 }
 
+/// Applies an accessor's sparse values to `out` (`n` values an element): checks each index of
+/// `indices` (a window and its component type) against the element count, then `write(k,
+/// row)` puts sparse value `k` into the row it names. `path` names the accessor in errors.
+fn apply_sparse<T>(
+    data: &Data,
+    path: &str,
+    (indices, index_type): (&Window, DataType),
+    n: usize,
+    out: &mut [T],
+    mut write: impl FnMut(usize, &mut [T]),
+) -> Result<(), GltfError> {
+    let count = out.len() / n.max(1);
+    for k in 0..indices.count {
+        let target = decode_u32(indices.element(k), index_type).unwrap_or(u32::MAX) as usize;
+        if target >= count {
+            return Err(GltfError::at(
+                data.file,
+                format!("{path}.sparse.indices"),
+                format!("sparse index {target} at position {k} is out of range (count {count})"),
+            ));
+        }
+        write(k, &mut out[target * n..(target + 1) * n]);
+    }
+    Ok(())
+}
+
 /// Reads accessor `index` as `count × components` floats (row of components per element,
 /// matrices column-major), dequantising normalised integers and applying sparse values.
 pub(crate) fn read_f32(data: &Data, index: usize) -> Result<Vec<f32>, GltfError> {
@@ -497,19 +523,9 @@ pub(crate) fn read_f32(data: &Data, index: usize) -> Result<Vec<f32>, GltfError>
         }
     }
     if let Some((iw, index_type, vw)) = sparse {
-        for k in 0..iw.count {
-            let target = decode_u32(iw.element(k), index_type).unwrap_or(u32::MAX) as usize;
-            if target >= count {
-                return Err(GltfError::at(
-                    data.file,
-                    format!("{}.sparse.indices", path()),
-                    format!(
-                        "sparse index {target} at position {k} is out of range (count {count})"
-                    ),
-                ));
-            }
-            decode_into(&vw, &mut out[target * n..(target + 1) * n], k);
-        }
+        apply_sparse(data, &path(), (&iw, index_type), n, &mut out, |k, row| {
+            decode_into(&vw, row, k)
+        })?;
     }
     if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
         return Err(GltfError::at(
@@ -692,22 +708,12 @@ pub(crate) fn read_u32(data: &Data, index: usize) -> Result<Vec<u32>, GltfError>
         }
     }
     if let Some((iw, index_type, vw)) = sparse {
-        for k in 0..iw.count {
-            let target = decode_u32(iw.element(k), index_type).unwrap_or(u32::MAX) as usize;
-            if target >= count {
-                return Err(GltfError::at(
-                    data.file,
-                    format!("{}.sparse.indices", path()),
-                    format!(
-                        "sparse index {target} at position {k} is out of range (count {count})"
-                    ),
-                ));
-            }
+        apply_sparse(data, &path(), (&iw, index_type), n, &mut out, |k, row| {
             let e = vw.element(k);
-            for (c, &o) in l.offsets.iter().enumerate() {
-                out[target * n + c] = decode_u32(&e[o..], t).unwrap_or(0);
+            for (dst, &o) in row.iter_mut().zip(&l.offsets) {
+                *dst = decode_u32(&e[o..], t).unwrap_or(0);
             }
-        }
+        })?;
     }
     Ok(out)
 }
