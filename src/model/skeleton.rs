@@ -88,6 +88,30 @@ pub struct Skeleton {
 }
 
 impl Skeleton {
+    /// The nodes as [`Skeleton::build`] takes them, in the file's (source) order: what tests
+    /// edit to make a changed copy of a skeleton.
+    #[cfg(test)]
+    pub(crate) fn raw_nodes(&self) -> Vec<RawNode> {
+        let mut raw: Vec<RawNode> = (0..self.len())
+            .map(|src| {
+                let i = self.from_source(src);
+                RawNode {
+                    name: self.name(i).to_string(),
+                    children: Vec::new(),
+                    rest: self.rest()[i],
+                }
+            })
+            .collect();
+        for i in 0..self.len() {
+            if let Some(p) = self.parent(i) {
+                raw[self.source_index(p)]
+                    .children
+                    .push(self.source_index(i));
+            }
+        }
+        raw
+    }
+
     /// Sorts `raw` depth-first (roots in index order, children in listed order) and checks it is
     /// a forest.
     pub fn build(raw: &[RawNode]) -> Result<Skeleton, BuildError> {

@@ -20,22 +20,7 @@ fn node(s: &Skeleton, name: &str) -> usize {
 
 /// A copy of `s` whose raw nodes went through `edit` (source order kept).
 fn edited(s: &Skeleton, edit: impl FnOnce(&mut Vec<RawNode>)) -> Skeleton {
-    let n = s.len();
-    let mut raw: Vec<RawNode> = (0..n)
-        .map(|src| {
-            let i = s.from_source(src);
-            RawNode {
-                name: s.name(i).to_string(),
-                children: Vec::new(),
-                rest: s.rest()[i],
-            }
-        })
-        .collect();
-    for i in 0..n {
-        if let Some(p) = s.parent(i) {
-            raw[s.source_index(p)].children.push(s.source_index(i));
-        }
-    }
+    let mut raw = s.raw_nodes();
     edit(&mut raw);
     Skeleton::build(&raw).unwrap()
 }
@@ -108,17 +93,7 @@ fn between_identical_rigs_the_pose_is_copied() {
     let rig = sample();
     let s = &rig.skeleton;
     let map = detect_map(s, &rig.skins[0].joints);
-    let r = Retargeter::new(
-        Character {
-            skeleton: s,
-            map: &map,
-        },
-        Character {
-            skeleton: s,
-            map: &map,
-        },
-    )
-    .unwrap();
+    let r = retargeter((s, &map), (s, &map));
     assert_eq!(r.frame(), Quat::IDENTITY);
     assert!((r.hip_scale() - 1.0).abs() < 1e-5);
     let pose = some_pose(s);
@@ -157,17 +132,7 @@ fn a_t_pose_source_drives_an_a_pose_target_by_bone_direction() {
             .map(|&n| target.from_source(s.source_index(n)))
             .collect::<Vec<_>>(),
     );
-    let r = Retargeter::new(
-        Character {
-            skeleton: s,
-            map: &map,
-        },
-        Character {
-            skeleton: &target,
-            map: &tmap,
-        },
-    )
-    .unwrap();
+    let r = retargeter((s, &map), (&target, &tmap));
     assert!((r.hip_scale() - 0.8).abs() < 1e-3, "{}", r.hip_scale());
     for pose in [Pose::rest(s), some_pose(s)] {
         let out = r.retarget(s, &target, &pose).unwrap();
@@ -201,17 +166,7 @@ fn a_z_up_source_is_turned_into_the_targets_y_up() {
         .map(|&n| zup.from_source(s.source_index(n)))
         .collect();
     let zmap = detect_map(&zup, &joints);
-    let r = Retargeter::new(
-        Character {
-            skeleton: &zup,
-            map: &zmap,
-        },
-        Character {
-            skeleton: s,
-            map: &map,
-        },
-    )
-    .unwrap();
+    let r = retargeter((&zup, &zmap), (s, &map));
     assert!(
         r.frame()
             .angle_between(Quat::from_rotation_x(-90f32.to_radians()))
@@ -227,6 +182,21 @@ fn a_z_up_source_is_turned_into_the_targets_y_up() {
     let out = r.retarget(&zup, s, &pose).unwrap();
     let err = worst_direction_error((&zup, &zmap, &pose), (s, &map, &out), r.frame());
     assert!(err < 0.05, "{err}°");
+}
+
+/// A retargeter from (skeleton, map) `source` to `target`, which must be valid.
+fn retargeter(source: (&Skeleton, &HumanoidMap), target: (&Skeleton, &HumanoidMap)) -> Retargeter {
+    Retargeter::new(
+        Character {
+            skeleton: source.0,
+            map: source.1,
+        },
+        Character {
+            skeleton: target.0,
+            map: target.1,
+        },
+    )
+    .unwrap()
 }
 
 /// CMU take 01_01, its skeleton and its detected humanoid map.
@@ -246,17 +216,7 @@ fn cmu_mocap_drives_the_sample_within_three_degrees() {
     let s = &rig.skeleton;
     let map = detect_map(s, &rig.skins[0].joints);
     let (bvh, bs, bmap) = cmu_take();
-    let r = Retargeter::new(
-        Character {
-            skeleton: &bs.skeleton,
-            map: &bmap,
-        },
-        Character {
-            skeleton: s,
-            map: &map,
-        },
-    )
-    .unwrap();
+    let r = retargeter((&bs.skeleton, &bmap), (s, &map));
     assert_eq!(
         r.frame(),
         Quat::IDENTITY,
@@ -289,17 +249,7 @@ fn cmu_mocap_drives_the_rigify_export_within_three_degrees() {
     let s = &rig.skeleton;
     let map = detect_map(s, &rig.skins[0].joints);
     let (bvh, bs, bmap) = cmu_take();
-    let r = Retargeter::new(
-        Character {
-            skeleton: &bs.skeleton,
-            map: &bmap,
-        },
-        Character {
-            skeleton: s,
-            map: &map,
-        },
-    )
-    .unwrap();
+    let r = retargeter((&bs.skeleton, &bmap), (s, &map));
     let mut worst = 0.0f32;
     for f in (0..bvh.frame_count()).step_by(131) {
         let pose = bvh.pose(&bs, f).unwrap();
@@ -327,17 +277,7 @@ fn a_retargeted_clip_samples_back_to_its_poses_and_holds_planted_feet() {
         map: &bmap,
         frames: MotionFrames::Bvh(&bvh, &bs),
     };
-    let r = Retargeter::new(
-        Character {
-            skeleton: &bs.skeleton,
-            map: &bmap,
-        },
-        Character {
-            skeleton: s,
-            map: &map,
-        },
-    )
-    .unwrap();
+    let r = retargeter((&bs.skeleton, &bmap), (s, &map));
     // Two seconds at 60 fps.
     let times = sample_times(&source, Some((0.0, 2.0)), Some(60.0)).unwrap();
     assert_eq!(times.len(), 121);

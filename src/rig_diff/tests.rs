@@ -23,22 +23,7 @@ fn humanoid() -> Rig {
 /// skins and instances pointing at the same source nodes.
 fn rebuild(rig: &mut Rig, edit: impl FnOnce(&mut Vec<RawNode>)) {
     let s = &rig.skeleton;
-    let n = s.len();
-    let mut raw: Vec<RawNode> = (0..n)
-        .map(|src| {
-            let i = s.from_source(src);
-            RawNode {
-                name: s.name(i).to_string(),
-                children: Vec::new(),
-                rest: s.rest()[i],
-            }
-        })
-        .collect();
-    for i in 0..n {
-        if let Some(p) = s.parent(i) {
-            raw[s.source_index(p)].children.push(s.source_index(i));
-        }
-    }
+    let mut raw = s.raw_nodes();
     edit(&mut raw);
     let new = Skeleton::build(&raw).unwrap();
     let remap = |i: usize| new.from_source(s.source_index(i));

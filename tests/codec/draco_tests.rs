@@ -16,23 +16,7 @@ fn draco_primitives(glb: &Glb) -> Vec<(usize, usize, Result<draco::DracoPrimitiv
             let Some(ext) = prim["extensions"].get("KHR_draco_mesh_compression") else {
                 continue;
             };
-            let requests: Vec<draco::AttributeRequest<'_>> = ext["attributes"]
-                .as_object()
-                .unwrap()
-                .iter()
-                .map(|(semantic, id)| {
-                    let accessor = glb.get("accessors", &prim["attributes"][semantic]);
-                    draco::AttributeRequest {
-                        semantic,
-                        unique_id: id.as_u64().unwrap() as u32,
-                        component_type: draco::ComponentType::from_gltf(
-                            accessor["componentType"].as_u64().unwrap() as u32,
-                        )
-                        .unwrap(),
-                        components: components(accessor),
-                    }
-                })
-                .collect();
+            let requests = requests(glb, prim, ext);
             out.push((
                 m,
                 p,
@@ -164,23 +148,7 @@ fn draco_hostile_streams_are_errors_never_panics() {
         let glb = Glb::read(name);
         let prim = &glb.json["meshes"][0]["primitives"][0];
         let ext = &prim["extensions"]["KHR_draco_mesh_compression"];
-        let requests: Vec<draco::AttributeRequest<'_>> = ext["attributes"]
-            .as_object()
-            .unwrap()
-            .iter()
-            .map(|(semantic, id)| {
-                let accessor = glb.get("accessors", &prim["attributes"][semantic]);
-                draco::AttributeRequest {
-                    semantic,
-                    unique_id: id.as_u64().unwrap() as u32,
-                    component_type: draco::ComponentType::from_gltf(
-                        accessor["componentType"].as_u64().unwrap() as u32,
-                    )
-                    .unwrap(),
-                    components: components(accessor),
-                }
-            })
-            .collect();
+        let requests = requests(&glb, prim, ext);
         let (_, err) = mutations(glb.view(&ext["bufferView"]), cases, 0xD5AC0, |m| {
             draco::decode(m, &requests, 1 << 22)
         });
@@ -189,4 +157,26 @@ fn draco_hostile_streams_are_errors_never_panics() {
             "{name}: only {err} of {cases} mutations refused"
         );
     }
+}
+
+/// The attribute requests of Draco extension `ext` on primitive `prim`, typed from its
+/// accessors.
+fn requests<'a>(glb: &'a Glb, prim: &'a Value, ext: &'a Value) -> Vec<draco::AttributeRequest<'a>> {
+    ext["attributes"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(semantic, id)| {
+            let accessor = glb.get("accessors", &prim["attributes"][semantic]);
+            draco::AttributeRequest {
+                semantic,
+                unique_id: id.as_u64().unwrap() as u32,
+                component_type: draco::ComponentType::from_gltf(
+                    accessor["componentType"].as_u64().unwrap() as u32,
+                )
+                .unwrap(),
+                components: components(accessor),
+            }
+        })
+        .collect()
 }
