@@ -162,12 +162,19 @@ pub struct BoundsReport {
 /// Builds the report for `rig` in `pose`.
 pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
     let skeleton = &rig.skeleton;
+    let rest = Pose::rest(skeleton);
     let mut rest_world = WorldTransforms::new(skeleton);
-    forward_kinematics(skeleton, &Pose::rest(skeleton), &mut rest_world);
-    let rest_size = character_size(posed_bounds(rig, &rest_world));
+    forward_kinematics(skeleton, &rest, &mut rest_world);
+    let rest_bounds = posed_bounds(rig, &rest_world);
+    let rest_size = character_size(rest_bounds);
     let mut world = WorldTransforms::new(skeleton);
     forward_kinematics(skeleton, pose, &mut world);
-    let bounds = posed_bounds_morphed(rig, &world, &pose.morphs);
+    // Plain `inspect` asks about the rest pose: its geometry is skinned once, not twice.
+    let bounds = if *pose == rest {
+        rest_bounds
+    } else {
+        posed_bounds_morphed(rig, &world, &pose.morphs)
+    };
     let size = character_size(bounds);
     let skins = (0..rig.skins.len())
         .map(|index| SkinReport {
