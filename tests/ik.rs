@@ -309,6 +309,38 @@ fn locked_joints_stay_put_and_stiff_joints_move_less() {
 }
 
 #[test]
+fn geometric_solvers_reach_tolerances_far_below_a_milliradian() {
+    // A joint turned by a shortest arc that snaps small angles to none cannot move a 0.7 m arm
+    // its last half millimetre; the solvers must get to 1e-6 × size.
+    let rig = sample();
+    let hand = node(&rig, "hand.L");
+    let mut goal_pose = Pose::rest(&rig.skeleton);
+    goal_pose.locals[node(&rig, "upper_arm.L")].rotation = Quat::from_rotation_z(-0.4);
+    goal_pose.locals[node(&rig, "forearm.L")].rotation = Quat::from_rotation_y(0.5);
+    let problem = IkProblem::builder(&rig, 0)
+        .target(IkTarget::new(hand, position(&rig, &goal_pose, hand)))
+        .build()
+        .unwrap();
+    for solver in [SolverKind::Ccd, SolverKind::Fabrik] {
+        let params = IkParams {
+            solver,
+            tolerance: 1e-6,
+            max_iterations: 200,
+            ..Default::default()
+        };
+        let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
+        let mut pose = Pose::rest(&rig.skeleton);
+        let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+        let error = report.targets[0].error.unwrap() / problem.size();
+        assert!(
+            report.converged && error <= 1e-6,
+            "{solver:?}: {error:.2e} × size after {} iterations",
+            report.iterations
+        );
+    }
+}
+
+#[test]
 fn every_solver_reaches_single_chain_targets() {
     let rig = sample();
     let upper = node(&rig, "upper_arm.L");

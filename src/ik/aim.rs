@@ -4,7 +4,7 @@
 use glam::{Affine3A, Quat, Vec3};
 
 use super::problem::Aim;
-use crate::model::rotation::world_rotation;
+use crate::model::rotation::{rotation_arc, world_rotation};
 
 /// Below this distance (× the size) from the point it aims at, a node has no direction to aim
 /// in: the aim residual is zero.
@@ -85,7 +85,7 @@ fn angle(a: Vec3, b: Vec3) -> f32 {
 /// and then turns its up axis toward the up goal (the roll about the aimed direction).
 pub(crate) fn aim_turn(aim: &Aim, m: &Affine3A, size: f32) -> Quat {
     let a = AimState::of(aim, m, size);
-    let swing = Quat::from_rotation_arc(a.v, a.d);
+    let swing = rotation_arc(a.v, a.d);
     if aim.up.is_none() || a.up_across == 0.0 {
         return swing;
     }

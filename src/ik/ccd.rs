@@ -25,6 +25,7 @@ use super::step::{
 use super::workspace::Workspace;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::Pose;
+use crate::model::rotation::rotation_arc;
 use crate::model::skeleton::Skeleton;
 
 /// The angle (radians) by which a stalled chain is bent to leave the straight-chain fixed point.
@@ -99,7 +100,7 @@ fn sweep(
                 if from == Vec3::ZERO || to == Vec3::ZERO {
                     continue;
                 }
-                Quat::from_rotation_arc(from, to)
+                rotation_arc(from, to)
             }
             _ => best_fit(pairs(problem, chains, ws, k, pj).map(|(from, to, w)| (from * w, to))),
         };

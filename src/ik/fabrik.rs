@@ -25,6 +25,7 @@ use super::step::{match_rotation_goal, mean_error, rotate_joint_world, translate
 use super::workspace::Workspace;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::Pose;
+use crate::model::rotation::rotation_arc;
 use crate::model::skeleton::Skeleton;
 
 const NONE: usize = usize::MAX;
@@ -135,7 +136,7 @@ pub(crate) fn solve(
                 if from == Vec3::ZERO || to == Vec3::ZERO {
                     continue;
                 }
-                Quat::from_rotation_arc(from, to)
+                rotation_arc(from, to)
             } else {
                 // The sub-base turns as the rigid fit of its children says (their offsets are
                 // fixed in its frame), wherever its parents put it.

@@ -6,7 +6,8 @@
 //! straightens the limb toward it instead of failing. Each joint then turns by the shortest arc
 //! onto its new bone direction, keeping its twist. Targets are solved one after another.
 
-use glam::{Quat, Vec3};
+use crate::model::rotation::rotation_arc;
+use glam::Vec3;
 
 use super::error::IkError;
 use super::params::{SolverKind, StopReason};
@@ -101,7 +102,7 @@ pub(crate) fn solve(
             pose,
             &mut ws.world,
             upper,
-            Quat::from_rotation_arc((pm - pu) / a, (new_mid - pu) / a),
+            rotation_arc((pm - pu) / a, (new_mid - pu) / a),
         );
         let (pm, pe) = (p(ws, mid), p(ws, t.node));
         let (from, to) = (
@@ -115,7 +116,7 @@ pub(crate) fn solve(
                 pose,
                 &mut ws.world,
                 mid,
-                Quat::from_rotation_arc(from, to),
+                rotation_arc(from, to),
             );
         }
         match_rotation_goal(skeleton, problem, pose, &mut ws.world, t);

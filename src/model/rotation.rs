@@ -138,6 +138,23 @@ pub fn from_rotation_vector(v: Vec3) -> Quat {
     Quat::from_axis_angle(v / angle, angle)
 }
 
+/// The shortest rotation that turns unit direction `from` onto unit direction `to`, exact down
+/// to the smallest angles.
+///
+/// glam's `Quat::from_rotation_arc` returns the identity whenever the cosine of the angle is
+/// within 2ε of one, that is below about 7e-4 rad: a metre-long bone can then never be turned
+/// the last 0.7 mm onto its goal, which was the error floor of the geometric IK solvers. Here
+/// q ∝ (from × to, 1 + from·to), whose half-angle form holds at any angle short of opposite
+/// directions (turned by π about any axis across them, as glam does).
+pub fn rotation_arc(from: Vec3, to: Vec3) -> Quat {
+    let dot = from.dot(to);
+    if dot < -1.0 + 2.0 * f32::EPSILON {
+        return Quat::from_axis_angle(from.any_orthonormal_vector(), std::f32::consts::PI);
+    }
+    let c = from.cross(to);
+    Quat::from_xyzw(c.x, c.y, c.z, 1.0 + dot).normalize()
+}
+
 /// The rotation part of a world transform, scale removed (identity when the matrix is
 /// degenerate).
 pub fn world_rotation(m: &Affine3A) -> Quat {
@@ -153,6 +170,29 @@ pub fn world_rotation(m: &Affine3A) -> Quat {
 mod tests {
     use super::*;
     use crate::approx::assert_approx_eq;
+
+    #[test]
+    fn rotation_arc_turns_by_the_smallest_angles_too() {
+        let from = Vec3::new(0.3, 0.9, -0.2).normalize();
+        let axis = from.any_orthonormal_vector();
+        for angle in [1e-5f32, 1e-4, 7e-4, 0.3, 2.0, 2.8] {
+            let to = Quat::from_axis_angle(axis, angle) * from;
+            let q = rotation_arc(from, to);
+            // Within a few ulps of the angle, and onto `to`.
+            let turned = rotation_vector(q).length();
+            assert!(
+                (turned - angle).abs() <= 1e-3 * angle + 1e-7,
+                "angle {angle}: turned by {turned}"
+            );
+            assert!(
+                (q * from - to).length() <= 1e-6,
+                "angle {angle}: misses `to`"
+            );
+        }
+        // Opposite directions: a half turn about an axis across them.
+        let q = rotation_arc(from, -from);
+        assert!((q * from + from).length() <= 1e-6);
+    }
 
     #[test]
     fn xyz_is_rx_ry_rz_and_every_order_round_trips() {

@@ -30,6 +30,7 @@ pub mod contacts;
 pub mod hold;
 pub mod motion;
 
+use crate::model::rotation::rotation_arc;
 use glam::{Mat3, Quat, Vec3};
 
 use crate::humanoid::{HumanBone, HumanoidMap, JointTree};
@@ -160,7 +161,7 @@ impl Retargeter {
                     let ds = pos(&sw, source.map.get(c)?) - pos(&sw, s);
                     let dt = pos(&tw, target.map.get(c)?) - pos(&tw, t);
                     (ds.length() > MIN_BONE_LENGTH * ssize && dt.length() > MIN_BONE_LENGTH * tsize)
-                        .then(|| Quat::from_rotation_arc(dt.normalize(), (frame * ds).normalize()))
+                        .then(|| rotation_arc(dt.normalize(), (frame * ds).normalize()))
                 })
                 .unwrap_or(Quat::IDENTITY);
             pair_of_target[t] = pairs.len();
