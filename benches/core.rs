@@ -191,6 +191,12 @@ fn bench_load(c: &mut Criterion) {
 
 /// Times DLS solves from the rest pose over 64 random 4-limb + root problems of `rig`.
 fn bench_dls(c: &mut Criterion, name: &str, rig: &rigpose::Rig) {
+    bench_solver(c, name, rig, rigpose::SolverKind::Dls);
+}
+
+/// Times `solver` from the rest pose over 64 random 4-limb + root problems of `rig` (at most
+/// 200 iterations, as bench-ik asks of the geometric solvers).
+fn bench_solver(c: &mut Criterion, name: &str, rig: &rigpose::Rig, solver: rigpose::SolverKind) {
     use rigpose::{solve_ik, IkBenchmark, IkParams, IkWorkspace};
     let bench = IkBenchmark::new(rig, 0, 64, 1, true).unwrap();
     let problems: Vec<_> = (0..bench.len())
@@ -199,7 +205,11 @@ fn bench_dls(c: &mut Criterion, name: &str, rig: &rigpose::Rig) {
     let mut ws = IkWorkspace::new(&rig.skeleton, &problems[0]);
     let rest = Pose::rest(&rig.skeleton);
     let mut pose = rest.clone();
-    let params = IkParams::default();
+    let params = IkParams {
+        solver,
+        max_iterations: 200,
+        ..Default::default()
+    };
     let mut k = 0;
     c.bench_function(name, |b| {
         b.iter(|| {
@@ -214,6 +224,19 @@ fn bench_ik(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
     let rig = rigpose::load(&path).unwrap().rig;
     bench_dls(c, "ik/dls/humanoid_4_limbs_and_root", &rig);
+    // The geometric solvers' loop: a sweep (or two FABRIK stages) and an accelerated step.
+    bench_solver(
+        c,
+        "ik/ccd/humanoid_4_limbs_and_root",
+        &rig,
+        rigpose::SolverKind::Ccd,
+    );
+    bench_solver(
+        c,
+        "ik/fabrik/humanoid_4_limbs_and_root",
+        &rig,
+        rigpose::SolverKind::Fabrik,
+    );
 }
 
 /// A 64-joint humanoid skeleton as one skin, no mesh (IK needs joints only): root, 5 spine

@@ -309,6 +309,37 @@ fn locked_joints_stay_put_and_stiff_joints_move_less() {
 }
 
 #[test]
+fn ccd_and_fabrik_solve_four_limb_problems_with_a_moving_root() {
+    // The bench-ik full-body problems: hands and feet plus root translation, within 200
+    // iterations to 1e-4 × size. Plain CCD and FABRIK converge linearly where the chains meet
+    // (6% and 51% on the sample before their steps were accelerated).
+    let rigs = [
+        sample(),
+        load(&common::fixture_models().join("humanoid_basic.glb"))
+            .unwrap()
+            .rig,
+    ];
+    for rig in &rigs {
+        let bench = IkBenchmark::new(rig, 0, 60, 11, true).unwrap();
+        for solver in [SolverKind::Ccd, SolverKind::Fabrik] {
+            let params = IkParams {
+                solver,
+                max_iterations: 200,
+                ..Default::default()
+            };
+            let result = bench.run(rig, &params);
+            assert!(
+                result.rate() >= 95.0,
+                "{solver:?} solved {} of {} on {} joints",
+                result.solved,
+                result.problems,
+                rig.skeleton.len()
+            );
+        }
+    }
+}
+
+#[test]
 fn geometric_solvers_reach_tolerances_far_below_a_milliradian() {
     // A joint turned by a shortest arc that snaps small angles to none cannot move a 0.7 m arm
     // its last half millimetre; the solvers must get to 1e-6 × size.

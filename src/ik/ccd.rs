@@ -11,9 +11,14 @@
 //!
 //! Straight chains pointing at a goal they overshoot are a fixed point of CCD (no joint can aim
 //! better); a stalled sweep bends each unmet chain a little and goes on, a few times.
+//!
+//! Where chains meet, plain CCD converges slowly (each sweep moves the trunk a little further the
+//! same way); every sweep is followed by an Anderson-accelerated step ([`super::accelerate`]),
+//! kept only when it lowers the goals' cost.
 
 use glam::{Quat, Vec3};
 
+use super::accelerate::Anderson;
 use super::chains::Chains;
 use super::fabrik::best_fit;
 use super::params::{IkParams, StopReason};
@@ -46,10 +51,12 @@ pub(crate) fn solve(
     forward_kinematics(skeleton, pose, &mut ws.world);
     let mut previous = f32::INFINITY;
     let mut kicks = 0;
+    let mut relax = Anderson::new(problem, pose);
     for it in 0..params.max_iterations {
         if converged(problem, params, &ws.world) {
             return (it, StopReason::Reached);
         }
+        relax.begin(problem, pose);
         sweep(skeleton, problem, &chains, pose, ws);
         if problem.root.is_some() {
             let offset = mean_error(problem, ws);
@@ -58,6 +65,7 @@ pub(crate) fn solve(
         for t in &problem.targets {
             match_rotation_goal(skeleton, problem, pose, &mut ws.world, t);
         }
+        relax.accelerate(skeleton, problem, pose, ws);
         let total = total_error(problem, ws);
         if (previous - total).abs() <= NO_PROGRESS * problem.size {
             if kicks == MAX_KICKS {

@@ -13,10 +13,17 @@
 //! real rotations: rigid sub-bases (two shoulders hanging off one chest) and limits (projected
 //! on every turn) hold exactly, and the next forward stage starts from a pose the skeleton can
 //! take. Rotation and aim goals turn their own joint last.
+//!
+//! A joint whose tree child is limited (a hinged elbow or knee) also twists about its new bone
+//! so that the grandchild's side faces the grandchild's forward position: the shortest arc
+//! would keep the twist, and with it a hinge plane the chain cannot bend in. Each iteration is
+//! followed by an Anderson-accelerated step ([`super::accelerate`]), kept only when it lowers
+//! the goals' cost.
 
 use glam::{Mat3, Quat, Vec3};
 use nalgebra::Matrix3;
 
+use super::accelerate::Anderson;
 use super::chains::Chains;
 use super::params::{IkParams, StopReason};
 use super::problem::IkProblem;
@@ -87,10 +94,12 @@ pub(crate) fn solve(
     let root_in_tree = problem.root.is_some_and(|r| in_tree[r]);
     let mut previous = f32::INFINITY;
     let mut stalled = 0;
+    let mut relax = Anderson::new(problem, pose);
     for it in 0..params.max_iterations {
         if converged(problem, params, &ws.world) {
             return (it, StopReason::Reached);
         }
+        relax.begin(problem, pose);
         // Forward stage: effectors to goals, then each parent at bone length from its child, or
         // where its children, as the rigid body it makes with them, fit their positions best.
         for &i in nodes.iter().rev() {
@@ -136,7 +145,23 @@ pub(crate) fn solve(
                 if from == Vec3::ZERO || to == Vec3::ZERO {
                     continue;
                 }
-                rotation_arc(from, to)
+                let aim = rotation_arc(from, to);
+                match children[c][..] {
+                    [g] if problem.limits[c].is_some() => {
+                        // The child's limit lets it bend only some ways: twist about the new
+                        // bone so that the grandchild's side of it faces its forward position.
+                        let a = aim * (pos(ws, g) - pi);
+                        let b = forward[g] - pi;
+                        let (a, b) = (a - to * a.dot(to), b - to * b.dot(to));
+                        let (a, b) = (a.normalize_or_zero(), b.normalize_or_zero());
+                        if a == Vec3::ZERO || b == Vec3::ZERO {
+                            aim
+                        } else {
+                            rotation_arc(a, b) * aim
+                        }
+                    }
+                    _ => aim,
+                }
             } else {
                 // The sub-base turns as the rigid fit of its children says (their offsets are
                 // fixed in its frame), wherever its parents put it.
@@ -147,6 +172,7 @@ pub(crate) fn solve(
         for t in &problem.targets {
             match_rotation_goal(skeleton, problem, pose, &mut ws.world, t);
         }
+        relax.accelerate(skeleton, problem, pose, ws);
         let total: f32 = problem
             .targets
             .iter()

@@ -9,8 +9,8 @@
 //! | `dls` (default) | damped least squares / Levenberg–Marquardt over all targets, adaptive damping with step acceptance, regularisation in the null space |
 //! | `gauss-newton` | pseudoinverse J⁺ in the JJᵀ form with a tiny Tikhonov term, backtracking |
 //! | `jt` | gradient descent along Jᵀr with an Armijo line search |
-//! | `ccd` | cyclic coordinate descent over every target's chain |
-//! | `fabrik` | FABRIK with sub-bases for several end effectors (Aristidou & Lasenby 2011) |
+//! | `ccd` | cyclic coordinate descent over every target's chain, Anderson-accelerated |
+//! | `fabrik` | FABRIK with sub-bases for several end effectors (Aristidou & Lasenby 2011), Anderson-accelerated |
 //! | `two-bone` | the analytic two-joint solution (law of cosines) with a pole vector |
 //!
 //! Not converging is a report, not an error: unreachable targets end with the best compromise
@@ -19,9 +19,11 @@
 //! The rooms: `problem` (what to solve, built and checked once), `params` (how), `solve` (the
 //! entry), `workspace` (per-solve buffers), `residual` (r and J), `normal` (the normal
 //! equations in their smaller form), `step` (how a pose changes: the one limit projection and
-//! the one root move), `line_search` (the loop of Gauss–Newton and Jacobian transpose), one
-//! file per solver, `pole`, `limits`, and the benchmark with its random problems.
+//! the one root move), `line_search` (the loop of Gauss–Newton and Jacobian transpose),
+//! `accelerate` (the Anderson step after each CCD or FABRIK iteration), one file per solver,
+//! `pole`, `limits`, and the benchmark with its random problems.
 
+mod accelerate;
 mod aim;
 mod benchmark;
 mod ccd;
