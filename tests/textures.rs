@@ -228,8 +228,9 @@ fn texture_transforms_offset_rotate_and_scale_the_coordinates() {
         ext(json!({"offset": [0.5, 0.0], "scale": [0.5, 0.5]})),
     );
     assert_eq!(quadrant_colours(&draw(&zoomed, &o)), ["green"; 4]);
-    // A quarter turn: (u, v) reads (v, 1 - u) with offset (0, 1), as three.js's matrix
-    // [[sx·cos, sy·sin, tx], [−sx·sin, sy·cos, ty]] does.
+    // A quarter turn: (u, v) reads (v, 1 - u) with offset (0, 1): counter-clockwise in UV
+    // space (V down), [[sx·cos, sy·sin, tx], [−sx·sin, sy·cos, ty]], as the extension's text and
+    // its TextureTransformTest model read it (glTF issue #1563).
     let turned = quad(
         &image,
         UPRIGHT,
@@ -239,6 +240,21 @@ fn texture_transforms_offset_rotate_and_scale_the_coordinates() {
     assert_eq!(
         quadrant_colours(&draw(&turned, &o)),
         ["blue", "red", "white", "green"]
+    );
+    // Scaled first, then turned (T·R·S): with scale (1, 0.5), (u, v) reads (v/2, 1 − u), so
+    // the quad shows the texture's left half. Turning first and scaling after (S·R) would read
+    // (v, 1 − u/2): blue, blue, white, white.
+    let scaled_then_turned = quad(
+        &image,
+        UPRIGHT,
+        WHITE,
+        ext(
+            json!({"rotation": std::f32::consts::FRAC_PI_2, "offset": [0.0, 1.0], "scale": [1.0, 0.5]}),
+        ),
+    );
+    assert_eq!(
+        quadrant_colours(&draw(&scaled_then_turned, &o)),
+        ["blue", "red", "blue", "red"]
     );
     // The same render as coordinates transformed beforehand, byte for byte.
     let t = rigpose::UvTransform {

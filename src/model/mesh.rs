@@ -195,8 +195,10 @@ pub struct UvTransform {
 }
 
 impl UvTransform {
-    /// The transformed coordinates of `uv`: the matrix three.js builds for the extension,
-    /// `[[sx·cos, sy·sin, tx], [−sx·sin, sy·cos, ty]]`.
+    /// The transformed coordinates of `uv`: T·R·S, `[[sx·cos, sy·sin, tx], [−sx·sin, sy·cos,
+    /// ty]]`. The rotation turns counter-clockwise in UV space (V down), as the extension's text,
+    /// its TextureTransformTest sample model, Blender, Babylon.js and three.js read it; the GLSL
+    /// listing in the extension's README has the transposed matrix (glTF issue #1563).
     #[inline]
     pub fn apply(&self, uv: Vec2) -> Vec2 {
         let (s, c) = self.rotation.sin_cos();
