@@ -124,7 +124,9 @@ fn element_size(d: Dimensions, t: DataType) -> usize {
     offsets.last().copied().unwrap_or(0) + component_size(t)
 }
 
-/// Decodes one component to `f32`, dequantising when `normalized` is set.
+/// Decodes one component to `f32`, dequantising when `normalized` is set. Inlined so that a
+/// call with a constant type compiles to that type's formula alone.
+#[inline(always)]
 fn decode_f32(bytes: &[u8], t: DataType, normalized: bool) -> f32 {
     match t {
         DataType::F32 => f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]),
@@ -478,73 +480,184 @@ fn apply_sparse<T>(
     Ok(())
 }
 
+/// Whether the components of an element lie back to back, `n` of them from its first byte:
+/// every accessor type except the matrices whose columns carry padding (MAT2 of 1-byte, MAT3
+/// of 1- and 2-byte components).
+fn back_to_back(l: &Layout) -> bool {
+    l.elem == l.n * component_size(l.t)
+}
+
 /// Reads accessor `index` as `count × components` floats (row of components per element,
 /// matrices column-major), dequantising normalised integers and applying sparse values.
 pub(crate) fn read_f32(data: &Data, index: usize) -> Result<Vec<f32>, GltfError> {
-    let path = || format!("accessors[{index}]");
     let l = layout(data, index)?;
-    let (t, n, count, elem) = (l.t, l.n, l.count, l.elem);
-    let len = count.saturating_mul(n);
-    let main = main_window(data, index, &l, len.saturating_mul(4))?;
-    let sparse = sparse_windows(data, index, &l)?;
-    // Every byte this allocation stands for has been checked to exist (or was budgeted).
-    let mut out = vec![0.0f32; len];
-    let normalized = l.accessor.normalized;
-    let offsets = &l.offsets;
-    let decode_into = |w: &Window, dst: &mut [f32], i: usize| {
-        let e = w.element(i);
-        for (c, &o) in offsets.iter().enumerate() {
-            dst[c] = decode_f32(&e[o..], t, normalized);
-        }
+    if !back_to_back(&l) {
+        return read_f32_generic(data, index, &l);
+    }
+    let out = match l.n {
+        1 => read_elements::<1>(data, index, &l)?.into_flattened(),
+        2 => read_elements::<2>(data, index, &l)?.into_flattened(),
+        3 => read_elements::<3>(data, index, &l)?.into_flattened(),
+        4 => read_elements::<4>(data, index, &l)?.into_flattened(),
+        16 => read_elements::<16>(data, index, &l)?.into_flattened(),
+        // MAT3 of floats: rare enough for the per-component loop.
+        _ => return read_f32_generic(data, index, &l),
     };
-    if let Some(w) = main {
-        if t == DataType::F32 && w.stride == elem {
-            // Tightly packed floats (the usual layout): one straight, vectorisable copy.
-            let bytes = &w.bytes[..count * elem];
-            for (dst, b) in out.iter_mut().zip(bytes.chunks_exact(4)) {
-                *dst = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-            }
-        } else {
-            // One loop per type, so the component type is not matched per component
-            // (quantized attributes, KHR_mesh_quantization, are read this way).
-            use DataType::*;
-            let rows = &mut out[..w.count * n];
-            match (t, normalized) {
-                (U8, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U8, true)),
-                (U8, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U8, false)),
-                (I8, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I8, true)),
-                (I8, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I8, false)),
-                (U16, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U16, true)),
-                (U16, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U16, false)),
-                (I16, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I16, true)),
-                (I16, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I16, false)),
-                (t, normalized) => decode_rows(&w, offsets, rows, |b| decode_f32(b, t, normalized)),
-            }
-        }
-    }
-    if let Some((iw, index_type, vw)) = sparse {
-        apply_sparse(data, &path(), (&iw, index_type), n, &mut out, |k, row| {
-            decode_into(&vw, row, k)
-        })?;
-    }
-    if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
-        return Err(GltfError::at(
-            data.file,
-            path(),
-            format!(
-                "element {} holds a non-finite value ({})",
-                bad / n,
-                out[bad]
-            ),
-        ));
+    if l.t == DataType::F32 {
+        check_finite(data, index, &out, l.n)?;
     }
     Ok(out)
 }
 
-/// Reads accessor `index`, of `N` components per element, as one array per element.
+/// Refuses the first non-finite value of `values` (`n` an element) of accessor `index`.
+fn check_finite(data: &Data, index: usize, values: &[f32], n: usize) -> Result<(), GltfError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(bad) => Err(GltfError::at(
+            data.file,
+            format!("accessors[{index}]"),
+            format!(
+                "element {} holds a non-finite value ({})",
+                bad / n,
+                values[bad]
+            ),
+        )),
+    }
+}
+
+/// [`read_f32`] for any layout, one component at a time through its byte offset: the padded
+/// matrices need it, and it is the reference the faster [`read_elements`] is tested against.
+fn read_f32_generic(data: &Data, index: usize, l: &Layout) -> Result<Vec<f32>, GltfError> {
+    let path = || format!("accessors[{index}]");
+    let (t, n, count) = (l.t, l.n, l.count);
+    let len = count.saturating_mul(n);
+    let main = main_window(data, index, l, len.saturating_mul(4))?;
+    let sparse = sparse_windows(data, index, l)?;
+    // Every byte this allocation stands for has been checked to exist (or was budgeted).
+    let mut out = vec![0.0f32; len];
+    let normalized = l.accessor.normalized;
+    let offsets = &l.offsets;
+    if let Some(w) = main {
+        // One loop per type, so the component type is not matched per component.
+        use DataType::*;
+        let rows = &mut out[..w.count * n];
+        match (t, normalized) {
+            (U8, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U8, true)),
+            (U8, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U8, false)),
+            (I8, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I8, true)),
+            (I8, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I8, false)),
+            (U16, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U16, true)),
+            (U16, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, U16, false)),
+            (I16, true) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I16, true)),
+            (I16, false) => decode_rows(&w, offsets, rows, |b| decode_f32(b, I16, false)),
+            (t, normalized) => decode_rows(&w, offsets, rows, |b| decode_f32(b, t, normalized)),
+        }
+    }
+    if let Some((iw, index_type, vw)) = sparse {
+        apply_sparse(data, &path(), (&iw, index_type), n, &mut out, |k, row| {
+            sparse_row(&vw, offsets, t, normalized, k, row)
+        })?;
+    }
+    // Integers dequantise to finite values; only floats can hold anything else.
+    if t == DataType::F32 {
+        check_finite(data, index, &out, n)?;
+    }
+    Ok(out)
+}
+
+/// Decodes element `k` of `w` (a sparse part's values) into `row`, one component per offset.
+fn sparse_row(
+    w: &Window,
+    offsets: &[usize],
+    t: DataType,
+    normalized: bool,
+    k: usize,
+    row: &mut [f32],
+) {
+    let e = w.element(k);
+    for (dst, &o) in row.iter_mut().zip(offsets) {
+        *dst = decode_f32(&e[o..], t, normalized);
+    }
+}
+
+/// Reads accessor `index` (laid out by `l`, `N` components back to back, see
+/// [`back_to_back`]) as one array per element, sparse values applied; non-finite floats are
+/// left to the caller to refuse, in the words it uses.
 ///
-/// Tightly packed floats (the usual layout) decode straight from the bytes into the output, with
-/// no zero-filled intermediate; every other layout goes through [`read_f32`].
+/// This is the fast path of every usual layout (floats and the quantized integers of
+/// `KHR_mesh_quantization`, packed or strided): the component type is matched once per
+/// accessor, not per component, and each element is decoded from one slice of `N`
+/// components straight into the output, which is allocated once and never zero-filled.
+fn read_elements<const N: usize>(
+    data: &Data,
+    index: usize,
+    l: &Layout,
+) -> Result<Vec<[f32; N]>, GltfError> {
+    debug_assert!(l.n == N && back_to_back(l));
+    let main = main_window(data, index, l, l.count.saturating_mul(4 * N))?;
+    let sparse = sparse_windows(data, index, l)?;
+    // Every byte these allocations stand for has been checked to exist (or was budgeted).
+    let normalized = l.accessor.normalized;
+    let mut out = match main {
+        Some(w) => decode_elements::<N>(&w, l.t, normalized),
+        None => vec![[0.0; N]; l.count],
+    };
+    if let Some((iw, index_type, vw)) = sparse {
+        let path = format!("accessors[{index}]");
+        let flat = out.as_flattened_mut();
+        apply_sparse(data, &path, (&iw, index_type), N, flat, |k, row| {
+            sparse_row(&vw, &l.offsets, l.t, normalized, k, row)
+        })?;
+    }
+    Ok(out)
+}
+
+/// Decodes the `w.count` elements of `w`, each `N` components of type `t` back to back, with
+/// one loop specialised for the type and normalisation.
+fn decode_elements<const N: usize>(w: &Window, t: DataType, normalized: bool) -> Vec<[f32; N]> {
+    use DataType::*;
+    match (t, normalized) {
+        (F32, _) => decode_packed::<N, 4>(w, |b| decode_f32(&b, F32, false)),
+        (U8, true) => decode_packed::<N, 1>(w, |b| decode_f32(&b, U8, true)),
+        (U8, false) => decode_packed::<N, 1>(w, |b| decode_f32(&b, U8, false)),
+        (I8, true) => decode_packed::<N, 1>(w, |b| decode_f32(&b, I8, true)),
+        (I8, false) => decode_packed::<N, 1>(w, |b| decode_f32(&b, I8, false)),
+        (U16, true) => decode_packed::<N, 2>(w, |b| decode_f32(&b, U16, true)),
+        (U16, false) => decode_packed::<N, 2>(w, |b| decode_f32(&b, U16, false)),
+        (I16, true) => decode_packed::<N, 2>(w, |b| decode_f32(&b, I16, true)),
+        (I16, false) => decode_packed::<N, 2>(w, |b| decode_f32(&b, I16, false)),
+        (U32, _) => decode_packed::<N, 4>(w, |b| decode_f32(&b, U32, false)),
+    }
+}
+
+/// Decodes the `w.count` elements of `w`, `N` components of `S` bytes each from the element's
+/// first byte, with `decode` (one component's bytes to its value). The bytes are viewed as
+/// arrays of components (and, tightly packed, of elements), so every component decodes with
+/// no further bounds check and the loop unrolls over `N`; the window was checked to hold all
+/// the elements.
+#[inline(always)]
+fn decode_packed<const N: usize, const S: usize>(
+    w: &Window,
+    decode: impl Fn([u8; S]) -> f32,
+) -> Vec<[f32; N]> {
+    let elem = N * S;
+    if w.stride == elem {
+        let (components, _) = w.bytes[..w.count * elem].as_chunks::<S>();
+        let (elements, _) = components.as_chunks::<N>();
+        elements.iter().map(|e| e.map(&decode)).collect()
+    } else {
+        w.bytes
+            .chunks(w.stride)
+            .take(w.count)
+            .map(|e| {
+                let (components, _) = e[..elem].as_chunks::<S>();
+                std::array::from_fn(|c| decode(components[c]))
+            })
+            .collect()
+    }
+}
+
+/// Reads accessor `index`, of `N` components per element, as one array per element.
 pub(crate) fn read_arrays<const N: usize>(
     data: &Data,
     index: usize,
@@ -557,28 +670,35 @@ pub(crate) fn read_arrays<const N: usize>(
             format!("expected {N} components per element, found {}", l.n),
         ));
     }
-    if l.t == DataType::F32 && l.accessor.sparse.is_none() {
-        if let Some(w) = main_window(data, index, &l, 0)?.filter(|w| w.stride == l.elem) {
-            let bytes = &w.bytes[..l.count * l.elem];
-            let out: Vec<[f32; N]> = bytes
-                .chunks_exact(4 * N)
-                .map(|e| std::array::from_fn(|c| f32_at(e, 4 * c)))
-                .collect();
-            if let Some(bad) = out.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
-                return Err(GltfError::at(
-                    data.file,
-                    format!("accessors[{index}]"),
-                    format!("element {bad} holds a non-finite value ({:?})", out[bad]),
-                ));
-            }
-            return Ok(out);
+    if !back_to_back(&l) {
+        let flat = read_f32_generic(data, index, &l)?;
+        return Ok(flat
+            .chunks_exact(N)
+            .map(|c| std::array::from_fn(|k| c[k]))
+            .collect());
+    }
+    let out = read_elements::<N>(data, index, &l)?;
+    if l.t == DataType::F32 {
+        // Tightly packed floats without sparse values name the whole element when one is not
+        // finite; every other layout names the value (the two messages loading has given).
+        let packed = l.accessor.sparse.is_none()
+            && l.accessor.buffer_view.is_some_and(|v| {
+                data.root
+                    .buffer_views
+                    .get(v)
+                    .is_some_and(|bv| bv.byte_stride.is_none_or(|s| s == l.elem))
+            });
+        if !packed {
+            check_finite(data, index, out.as_flattened(), N)?;
+        } else if let Some(bad) = out.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+            return Err(GltfError::at(
+                data.file,
+                format!("accessors[{index}]"),
+                format!("element {bad} holds a non-finite value ({:?})", out[bad]),
+            ));
         }
     }
-    let flat = read_f32(data, index)?;
-    Ok(flat
-        .chunks_exact(N)
-        .map(|c| std::array::from_fn(|k| c[k]))
-        .collect())
+    Ok(out)
 }
 
 /// The layout of accessor `index` for `packed`, tightly packed elements that a decoder wrote
@@ -654,11 +774,6 @@ pub(crate) fn read_packed_u32(
         .collect())
 }
 
-#[inline(always)]
-fn f32_at(bytes: &[u8], at: usize) -> f32 {
-    f32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
-}
-
 /// Reads an accessor of unsigned integers (indices, joint indices) as `u32`.
 pub(crate) fn read_u32(data: &Data, index: usize) -> Result<Vec<u32>, GltfError> {
     let path = || format!("accessors[{index}]");
@@ -721,6 +836,408 @@ pub(crate) fn read_u32(data: &Data, index: usize) -> Result<Vec<u32>, GltfError>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gltf_io::container::{write_glb, Container};
+    use crate::gltf_io::resources::Store;
+    use crate::rng::SplitMix64;
+    use std::path::Path;
+
+    const TYPES: [DataType; 6] = [
+        DataType::I8,
+        DataType::U8,
+        DataType::I16,
+        DataType::U16,
+        DataType::U32,
+        DataType::F32,
+    ];
+
+    /// Component values worth meeting: each type's extremes (-128, -32768, the maxima), their
+    /// neighbours, zero and -1, and non-finite floats and a subnormal.
+    fn edge_components(t: DataType) -> Vec<Vec<u8>> {
+        match t {
+            DataType::I8 => [-128i8, -127, -1, 0, 1, 126, 127]
+                .iter()
+                .map(|v| v.to_le_bytes().to_vec())
+                .collect(),
+            DataType::U8 => [0u8, 1, 127, 128, 254, 255]
+                .iter()
+                .map(|v| v.to_le_bytes().to_vec())
+                .collect(),
+            DataType::I16 => [-32768i16, -32767, -1, 0, 1, 16384, 32766, 32767]
+                .iter()
+                .map(|v| v.to_le_bytes().to_vec())
+                .collect(),
+            DataType::U16 => [0u16, 1, 32767, 32768, 65534, 65535]
+                .iter()
+                .map(|v| v.to_le_bytes().to_vec())
+                .collect(),
+            DataType::U32 => [0u32, 1, 16_777_217, u32::MAX]
+                .iter()
+                .map(|v| v.to_le_bytes().to_vec())
+                .collect(),
+            DataType::F32 => [0.0f32, -0.0, 1.5, -2.25e-3, f32::MAX, 1e-45, f32::NAN]
+                .iter()
+                .map(|v| v.to_le_bytes().to_vec())
+                .collect(),
+        }
+    }
+
+    /// `len` bytes in which every component slot of `size` bytes holds an edge value of `t`
+    /// or random bits (so the padding between strided elements is random too).
+    fn test_bytes(rng: &mut SplitMix64, t: DataType, len: usize) -> Vec<u8> {
+        let edges = edge_components(t);
+        let size = component_size(t);
+        let mut bytes: Vec<u8> = (0..len).map(|_| rng.next_u64() as u8).collect();
+        for slot in bytes.chunks_exact_mut(size) {
+            if rng.next_u64() & 1 == 0 {
+                let e = &edges[(rng.next_u64() % edges.len() as u64) as usize];
+                slot.copy_from_slice(e);
+            }
+        }
+        bytes
+    }
+
+    /// The generic decoder on the same bytes: one component at a time through its offset.
+    fn generic_rows(w: &Window, d: Dimensions, t: DataType, normalized: bool) -> Vec<f32> {
+        let offsets = component_offsets(d, t);
+        let mut out = vec![0.0; w.count * offsets.len()];
+        decode_rows(w, &offsets, &mut out, |b| decode_f32(b, t, normalized));
+        out
+    }
+
+    fn same_bits(a: &[f32], b: &[f32]) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+
+    /// Checks [`decode_elements`] against the generic decoder for `N` components of every type,
+    /// normalised or not, tightly packed and strided (odd strides included), starting at byte
+    /// offsets that are not aligned to the component size.
+    fn fast_matches_generic<const N: usize>(d: Dimensions) {
+        let mut rng = SplitMix64::new(0x5eed_0000 + N as u64);
+        for t in TYPES {
+            let elem = element_size(d, t);
+            assert_eq!(elem, N * component_size(t), "{d:?} {t:?} is back to back");
+            for normalized in [false, true] {
+                for stride in [elem, elem + 1, elem + 3, elem.div_ceil(4) * 4 + 4] {
+                    for offset in [0, 1, 3] {
+                        for count in [0, 1, 2, 37] {
+                            let len = offset + stride * count + 5;
+                            let bytes = test_bytes(&mut rng, t, len);
+                            let w = Window {
+                                bytes: &bytes[offset..],
+                                stride,
+                                count,
+                            };
+                            let fast = decode_elements::<N>(&w, t, normalized);
+                            let generic = generic_rows(&w, d, t, normalized);
+                            assert!(
+                                same_bits(fast.as_flattened(), &generic),
+                                "{d:?} {t:?} normalized {normalized} stride {stride} offset {offset} count {count}:\n fast {:?}\n generic {generic:?}",
+                                fast.as_flattened()
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fast_scalar_decoding_matches_the_generic_decoder() {
+        fast_matches_generic::<1>(Dimensions::Scalar);
+    }
+
+    #[test]
+    fn fast_vec2_decoding_matches_the_generic_decoder() {
+        fast_matches_generic::<2>(Dimensions::Vec2);
+    }
+
+    #[test]
+    fn fast_vec3_decoding_matches_the_generic_decoder() {
+        fast_matches_generic::<3>(Dimensions::Vec3);
+    }
+
+    #[test]
+    fn fast_vec4_decoding_matches_the_generic_decoder() {
+        fast_matches_generic::<4>(Dimensions::Vec4);
+    }
+
+    #[test]
+    fn fast_mat4_decoding_matches_the_generic_decoder() {
+        fast_matches_generic::<16>(Dimensions::Mat4);
+    }
+
+    #[test]
+    fn normalized_extremes_decode_to_minus_one_and_one_on_the_fast_path() {
+        let cases: [(DataType, Vec<u8>, [f32; 2]); 4] = [
+            (DataType::I8, vec![0x80, 0x7f], [-1.0, 1.0]),
+            (DataType::I8, vec![0x81, 0x00], [-1.0, 0.0]),
+            (
+                DataType::I16,
+                [0x00, 0x80, 0xff, 0x7f].to_vec(),
+                [-1.0, 1.0],
+            ),
+            (DataType::U16, [0x00, 0x00, 0xff, 0xff].to_vec(), [0.0, 1.0]),
+        ];
+        for (t, bytes, want) in cases {
+            let w = Window {
+                bytes: &bytes,
+                stride: 2 * component_size(t),
+                count: 1,
+            };
+            assert_eq!(decode_elements::<2>(&w, t, true), vec![want], "{t:?}");
+        }
+    }
+
+    /// One accessor of a test document: its JSON and where its bytes start in the buffer.
+    struct TestAccessor {
+        json: String,
+        view: Option<usize>,
+    }
+
+    /// A GLB holding `bin` and one buffer view per entry of `views` (offset, length, stride),
+    /// with `accessors`; returns what [`Data`] needs, parsed.
+    fn document(
+        bin: &[u8],
+        views: &[(usize, usize, Option<usize>)],
+        accessors: &[TestAccessor],
+    ) -> (Container, document::Root) {
+        let views: Vec<String> = views
+            .iter()
+            .map(|&(offset, length, stride)| {
+                let stride = stride.map_or(String::new(), |s| format!(r#","byteStride":{s}"#));
+                format!(r#"{{"buffer":0,"byteOffset":{offset},"byteLength":{length}{stride}}}"#)
+            })
+            .collect();
+        let accessors: Vec<&str> = accessors.iter().map(|a| a.json.as_str()).collect();
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{}}}],"bufferViews":[{}],"accessors":[{}]}}"#,
+            bin.len(),
+            views.join(","),
+            accessors.join(",")
+        );
+        let file = Path::new("t.glb");
+        let container = Container::parse(file, write_glb(json.as_bytes(), Some(bin))).unwrap();
+        let root = document::parse(file, container.json_bytes()).unwrap();
+        (container, root)
+    }
+
+    fn accessor(
+        view: Option<usize>,
+        offset: usize,
+        t: DataType,
+        kind: &str,
+        count: usize,
+        normalized: bool,
+        sparse: Option<&str>,
+    ) -> TestAccessor {
+        let code = match t {
+            DataType::I8 => 5120,
+            DataType::U8 => 5121,
+            DataType::I16 => 5122,
+            DataType::U16 => 5123,
+            DataType::U32 => 5125,
+            DataType::F32 => 5126,
+        };
+        let view_json = view.map_or(String::new(), |v| format!(r#""bufferView":{v},"#));
+        let sparse = sparse.map_or(String::new(), |s| format!(r#","sparse":{s}"#));
+        TestAccessor {
+            json: format!(
+                r#"{{{view_json}"byteOffset":{offset},"componentType":{code},"type":"{kind}","count":{count},"normalized":{normalized}{sparse}}}"#
+            ),
+            view,
+        }
+    }
+
+    /// Reads every accessor of a document through `read_f32` and `read_arrays` (the fast paths
+    /// for their layouts) and through the generic reader, and checks that all agree bit for bit.
+    fn check_reads_agree(
+        bin: &[u8],
+        views: &[(usize, usize, Option<usize>)],
+        accessors: &[TestAccessor],
+    ) -> usize {
+        let mut read = 0;
+        let (container, root) = document(bin, views, accessors);
+        let store = Store::new(&root);
+        let data = Data {
+            file: Path::new("t.glb"),
+            root: &root,
+            container: &container,
+            store: &store,
+            allow_external: false,
+        };
+        for (index, a) in accessors.iter().enumerate() {
+            let l = layout(&data, index).unwrap();
+            let generic = read_f32_generic(&data, index, &l);
+            let fast = read_f32(&data, index);
+            let what = format!("accessor {index} (view {:?}): {}", a.view, a.json);
+            match (&fast, &generic) {
+                (Ok(f), Ok(g)) => {
+                    assert!(same_bits(f, g), "{what}\n fast {f:?}\n generic {g:?}");
+                    read += 1;
+                }
+                (Err(f), Err(g)) => assert_eq!(f.to_string(), g.to_string(), "{what}"),
+                _ => panic!("{what}: fast {fast:?}, generic {generic:?}"),
+            }
+            let arrays = match l.n {
+                1 => read_arrays::<1>(&data, index).map(|v| v.into_flattened()),
+                2 => read_arrays::<2>(&data, index).map(|v| v.into_flattened()),
+                3 => read_arrays::<3>(&data, index).map(|v| v.into_flattened()),
+                4 => read_arrays::<4>(&data, index).map(|v| v.into_flattened()),
+                16 => read_arrays::<16>(&data, index).map(|v| v.into_flattened()),
+                n => panic!("no array width {n}"),
+            };
+            match (&arrays, &generic) {
+                (Ok(f), Ok(g)) => assert!(same_bits(f, g), "{what}\n arrays {f:?}\n generic {g:?}"),
+                (Err(_), Err(_)) => {}
+                _ => panic!("{what}: arrays {arrays:?}, generic {generic:?}"),
+            }
+        }
+        read
+    }
+
+    #[test]
+    fn fast_reads_match_the_generic_reader_on_strided_sparse_and_unaligned_accessors() {
+        let mut rng = SplitMix64::new(7);
+        for t in TYPES {
+            let size = component_size(t);
+            // View 0: packed; view 1: strided (stride 19, odd); view 2: sparse indices (u16,
+            // then u8 at an odd offset); view 3: sparse values at an odd offset.
+            let mut bin = test_bytes(&mut rng, t, 1024);
+            if t == DataType::F32 {
+                // Finite floats at every alignment (bit 6 of each byte clear, so no exponent is
+                // all ones): the reads succeed and their values are compared. The refusal of
+                // non-finite ones is tested on its own.
+                bin.iter_mut().for_each(|b| *b &= 0xbf);
+            }
+            let mut indices = Vec::new();
+            for i in [5u16, 0, 9, 5] {
+                indices.extend_from_slice(&i.to_le_bytes());
+            }
+            indices.extend_from_slice(&[0, 3, 8, 1]);
+            bin[512..512 + indices.len()].copy_from_slice(&indices);
+            let views = [
+                (0, 400, None),
+                (1, 500, Some(19)),
+                (512, 16, None),
+                (601, 300, None),
+            ];
+            let sparse_u16 = r#"{"count":4,"indices":{"bufferView":2,"componentType":5123},"values":{"bufferView":3,"byteOffset":1}}"#;
+            let sparse_u8 = r#"{"count":3,"indices":{"bufferView":2,"byteOffset":9,"componentType":5121},"values":{"bufferView":3}}"#;
+            let mut accessors = Vec::new();
+            for normalized in [false, true] {
+                for kind in ["SCALAR", "VEC2", "VEC3", "VEC4"] {
+                    let n = component_count(Dimensions::from_name(kind).unwrap());
+                    let tight = 400 / (n * size);
+                    accessors.push(accessor(
+                        Some(0),
+                        0,
+                        t,
+                        kind,
+                        tight.min(10),
+                        normalized,
+                        None,
+                    ));
+                    accessors.push(accessor(Some(0), 1, t, kind, 10, normalized, None));
+                    accessors.push(accessor(
+                        Some(0),
+                        3,
+                        t,
+                        kind,
+                        10,
+                        normalized,
+                        Some(sparse_u16),
+                    ));
+                    accessors.push(accessor(Some(1), 0, t, kind, 20, normalized, None));
+                    accessors.push(accessor(
+                        Some(1),
+                        2,
+                        t,
+                        kind,
+                        20,
+                        normalized,
+                        Some(sparse_u8),
+                    ));
+                    accessors.push(accessor(None, 0, t, kind, 12, normalized, Some(sparse_u16)));
+                }
+                accessors.push(accessor(Some(0), 1, t, "MAT4", 3, normalized, None));
+                accessors.push(accessor(
+                    Some(0),
+                    0,
+                    t,
+                    "MAT4",
+                    2,
+                    normalized,
+                    Some(sparse_u8),
+                ));
+            }
+            let read = check_reads_agree(&bin, &views, &accessors);
+            // Only the MAT4 read with sparse index 8 of 2 elements is refused.
+            assert_eq!(read, accessors.len() - 2, "{t:?}");
+            // The padded matrices (and MAT3 of floats) keep the generic reader.
+            for kind in ["MAT2", "MAT3"] {
+                let a = [accessor(Some(0), 1, t, kind, 4, false, None)];
+                let (container, root) = document(&bin, &views, &a);
+                let store = Store::new(&root);
+                let data = Data {
+                    file: Path::new("t.glb"),
+                    root: &root,
+                    container: &container,
+                    store: &store,
+                    allow_external: false,
+                };
+                let l = layout(&data, 0).unwrap();
+                let generic = read_f32_generic(&data, 0, &l);
+                match (read_f32(&data, 0), generic) {
+                    (Ok(f), Ok(g)) => assert!(same_bits(&f, &g), "{t:?} {kind}"),
+                    (Err(f), Err(g)) => assert_eq!(f.to_string(), g.to_string()),
+                    (f, g) => panic!("{t:?} {kind}: {f:?} vs {g:?}"),
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn non_finite_floats_are_refused_in_the_words_loading_has_always_used() {
+        let mut bin = Vec::new();
+        let inf = f32::INFINITY;
+        for v in [
+            0.0f32, 1.0, 2.0, 3.0, inf, 5.0, inf, 7.0, 8.0, 9.0, 10.0, 11.0,
+        ] {
+            bin.extend_from_slice(&v.to_le_bytes());
+        }
+        // Packed, the infinities are in elements 2 and 3; strided by 12 bytes, in 1 and 2.
+        let views = [(0, 32, None), (0, 48, Some(12))];
+        let accessors = [
+            accessor(Some(0), 0, DataType::F32, "VEC2", 4, false, None),
+            accessor(Some(1), 0, DataType::F32, "VEC2", 4, false, None),
+        ];
+        let (container, root) = document(&bin, &views, &accessors);
+        let store = Store::new(&root);
+        let data = Data {
+            file: Path::new("t.glb"),
+            root: &root,
+            container: &container,
+            store: &store,
+            allow_external: false,
+        };
+        let message = |e: GltfError| e.to_string();
+        // Packed floats read as arrays name the element; other reads name the value.
+        let packed = message(read_arrays::<2>(&data, 0).unwrap_err());
+        assert!(
+            packed.contains("element 2 holds a non-finite value ([inf, 5.0])"),
+            "{packed}"
+        );
+        let flat = message(read_f32(&data, 0).unwrap_err());
+        assert!(
+            flat.contains("element 2 holds a non-finite value (inf)"),
+            "{flat}"
+        );
+        let strided = message(read_arrays::<2>(&data, 1).unwrap_err());
+        assert!(
+            strided.contains("element 1 holds a non-finite value (inf)"),
+            "{strided}"
+        );
+    }
 
     #[test]
     fn matrix_columns_of_small_components_are_padded() {
