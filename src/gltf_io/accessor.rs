@@ -774,6 +774,24 @@ pub(crate) fn read_packed_u32(
         .collect())
 }
 
+/// Unsigned integers of type `t` (U8, U16 or U32) packed back to back in `bytes`, widened.
+fn packed_u32(bytes: &[u8], t: DataType) -> Vec<u32> {
+    match t {
+        DataType::U8 => bytes.iter().map(|&b| u32::from(b)).collect(),
+        DataType::U16 => {
+            let (values, _) = bytes.as_chunks::<2>();
+            values
+                .iter()
+                .map(|&b| u32::from(u16::from_le_bytes(b)))
+                .collect()
+        }
+        _ => {
+            let (values, _) = bytes.as_chunks::<4>();
+            values.iter().map(|&b| u32::from_le_bytes(b)).collect()
+        }
+    }
+}
+
 /// Reads an accessor of unsigned integers (indices, joint indices) as `u32`.
 pub(crate) fn read_u32(data: &Data, index: usize) -> Result<Vec<u32>, GltfError> {
     let path = || format!("accessors[{index}]");
@@ -797,31 +815,25 @@ pub(crate) fn read_u32(data: &Data, index: usize) -> Result<Vec<u32>, GltfError>
     let main = main_window(data, index, &l, len.saturating_mul(4))?;
     let sparse = sparse_windows(data, index, &l)?;
     // Integer values decode exactly through f32 only up to 2^24; decode them directly instead.
-    let mut out = vec![0u32; len];
-    if let Some(w) = main {
-        let size = component_size(t);
-        if w.stride == elem && l.offsets.len() * size == elem {
-            let bytes = &w.bytes[..count * elem];
-            match t {
-                DataType::U8 => out.iter_mut().zip(bytes).for_each(|(d, &b)| *d = b as u32),
-                DataType::U16 => out
-                    .iter_mut()
-                    .zip(bytes.chunks_exact(2))
-                    .for_each(|(d, b)| *d = u16::from_le_bytes([b[0], b[1]]) as u32),
-                _ => out
-                    .iter_mut()
-                    .zip(bytes.chunks_exact(4))
-                    .for_each(|(d, b)| *d = u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-            }
-        } else {
-            for i in 0..w.count {
-                let e = w.element(i);
-                for (c, &o) in l.offsets.iter().enumerate() {
-                    out[i * n + c] = decode_u32(&e[o..], t).unwrap_or(0);
+    let size = component_size(t);
+    let mut out = match main {
+        // Tightly packed (indices, most joint indices): collected straight from the bytes.
+        Some(w) if w.stride == elem && l.offsets.len() * size == elem => {
+            packed_u32(&w.bytes[..count * elem], t)
+        }
+        main => {
+            let mut out = vec![0u32; len];
+            if let Some(w) = main {
+                for i in 0..w.count {
+                    let e = w.element(i);
+                    for (c, &o) in l.offsets.iter().enumerate() {
+                        out[i * n + c] = decode_u32(&e[o..], t).unwrap_or(0);
+                    }
                 }
             }
+            out
         }
-    }
+    };
     if let Some((iw, index_type, vw)) = sparse {
         apply_sparse(data, &path(), (&iw, index_type), n, &mut out, |k, row| {
             let e = vw.element(k);
@@ -1192,6 +1204,50 @@ mod tests {
                     (Err(f), Err(g)) => assert_eq!(f.to_string(), g.to_string()),
                     (f, g) => panic!("{t:?} {kind}: {f:?} vs {g:?}"),
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn packed_unsigned_integers_read_as_the_per_component_decoder_reads_them() {
+        let mut rng = SplitMix64::new(11);
+        for t in [DataType::U8, DataType::U16, DataType::U32] {
+            let bin = test_bytes(&mut rng, t, 256);
+            let size = component_size(t);
+            let views = [(0, 200, None), (0, 200, Some(4 * size + 3))];
+            let mut accessors = Vec::new();
+            let mut expected = Vec::new();
+            for (view, offset) in [(0, 0), (0, 1), (0, 3), (1, 1)] {
+                for kind in ["SCALAR", "VEC4"] {
+                    let n = component_count(Dimensions::from_name(kind).unwrap());
+                    let stride = if view == 1 { 4 * size + 3 } else { n * size };
+                    let count = 9;
+                    accessors.push(accessor(Some(view), offset, t, kind, count, false, None));
+                    let values: Vec<u32> = (0..count * n)
+                        .map(|k| {
+                            let at = offset + (k / n) * stride + (k % n) * size;
+                            decode_u32(&bin[at..], t).unwrap()
+                        })
+                        .collect();
+                    expected.push(values);
+                }
+            }
+            let (container, root) = document(&bin, &views, &accessors);
+            let store = Store::new(&root);
+            let data = Data {
+                file: Path::new("t.glb"),
+                root: &root,
+                container: &container,
+                store: &store,
+                allow_external: false,
+            };
+            for (index, want) in expected.iter().enumerate() {
+                let got = read_u32(&data, index).unwrap();
+                assert_eq!(
+                    &got, want,
+                    "{t:?} accessor {index}: {}",
+                    accessors[index].json
+                );
             }
         }
     }
