@@ -645,6 +645,22 @@ fn decode_packed<const N: usize, const S: usize>(
         let (components, _) = w.bytes[..w.count * elem].as_chunks::<S>();
         let (elements, _) = components.as_chunks::<N>();
         elements.iter().map(|e| e.map(&decode)).collect()
+    } else if N == 3 && w.stride >= 4 * S && w.count > 0 {
+        // Three components padded to four (quantized positions and normals: u16 in 8 bytes,
+        // i8 in 4): every element but the last is decoded as four lanes at once, the fourth
+        // dropped. The last element's padding may lie past the window, so it is decoded alone.
+        let decode3 = |e: &[u8]| -> [f32; N] {
+            let (components, _) = e[..elem].as_chunks::<S>();
+            std::array::from_fn(|c| decode(components[c]))
+        };
+        let mut out = Vec::with_capacity(w.count);
+        out.extend(w.bytes.chunks(w.stride).take(w.count - 1).map(|e| {
+            let (components, _) = e[..4 * S].as_chunks::<S>();
+            let lanes: [f32; 4] = std::array::from_fn(|c| decode(components[c]));
+            std::array::from_fn(|c| lanes[c])
+        }));
+        out.push(decode3(&w.bytes[(w.count - 1) * w.stride..]));
+        out
     } else {
         w.bytes
             .chunks(w.stride)
@@ -931,8 +947,11 @@ mod tests {
             for normalized in [false, true] {
                 for stride in [elem, elem + 1, elem + 3, elem.div_ceil(4) * 4 + 4] {
                     for offset in [0, 1, 3] {
-                        for count in [0, 1, 2, 37] {
-                            let len = offset + stride * count + 5;
+                        // The bytes end right after the last element (no padding after it)
+                        // or a little further.
+                        for (count, slack) in [(0, 0), (1, 0), (2, 0), (37, 0), (1, 5), (37, 5)] {
+                            let len =
+                                offset + (stride * count + elem).saturating_sub(stride) + slack;
                             let bytes = test_bytes(&mut rng, t, len);
                             let w = Window {
                                 bytes: &bytes[offset..],
@@ -943,7 +962,7 @@ mod tests {
                             let generic = generic_rows(&w, d, t, normalized);
                             assert!(
                                 same_bits(fast.as_flattened(), &generic),
-                                "{d:?} {t:?} normalized {normalized} stride {stride} offset {offset} count {count}:\n fast {:?}\n generic {generic:?}",
+                                "{d:?} {t:?} normalized {normalized} stride {stride} offset {offset} count {count} slack {slack}:\n fast {:?}\n generic {generic:?}",
                                 fast.as_flattened()
                             );
                         }
