@@ -179,6 +179,19 @@ fn bench_load(c: &mut Criterion) {
             b.iter(|| rigpose::load(black_box(&path)).unwrap())
         });
     }
+    // A production-sized character (88k triangles) and its meshopt copy, when
+    // tools/perf/make-big-character.sh has made them: compression pays off at this size.
+    let big = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/perf");
+    for name in ["split6.glb", "split6.gltfpack-cc-khr.glb"] {
+        let path = big.join(name);
+        if !path.exists() {
+            eprintln!("load/full/{name}: skipped, run tools/perf/make-big-character.sh first");
+            continue;
+        }
+        c.bench_function(&format!("load/full/{name}"), |b| {
+            b.iter(|| rigpose::load(black_box(&path)).unwrap())
+        });
+    }
     let bytes = std::fs::read(&path).unwrap();
     c.bench_function("load/parse_only/humanoid_basic", |b| {
         b.iter_batched(
