@@ -441,10 +441,10 @@ pub(crate) fn check_declared(data: &Data, index: usize) -> Result<(), GltfError>
     Ok(())
 }
 
-/// Decodes the elements of `w` into `rows` (one row of `offsets.len()` floats per element)
+/// Decodes the elements of `w` into `rows` (one row of `offsets.len()` values per element)
 /// with `decode`, which reads one component.
 #[inline(always)]
-fn decode_rows(w: &Window, offsets: &[usize], rows: &mut [f32], decode: impl Fn(&[u8]) -> f32) {
+fn decode_rows<T>(w: &Window, offsets: &[usize], rows: &mut [T], decode: impl Fn(&[u8]) -> T) {
     let n = offsets.len();
     for (i, row) in rows.chunks_exact_mut(n).enumerate() {
         let e = w.element(i);
@@ -840,11 +840,18 @@ pub(crate) fn read_u32(data: &Data, index: usize) -> Result<Vec<u32>, GltfError>
         main => {
             let mut out = vec![0u32; len];
             if let Some(w) = main {
-                for i in 0..w.count {
-                    let e = w.element(i);
-                    for (c, &o) in l.offsets.iter().enumerate() {
-                        out[i * n + c] = decode_u32(&e[o..], t).unwrap_or(0);
-                    }
+                // Strided (interleaved vertex buffers): one loop per type, not a match per
+                // component.
+                let rows = &mut out[..w.count * n];
+                let offsets = &l.offsets;
+                match t {
+                    DataType::U8 => decode_rows(&w, offsets, rows, |b| u32::from(b[0])),
+                    DataType::U16 => decode_rows(&w, offsets, rows, |b| {
+                        u32::from(u16::from_le_bytes([b[0], b[1]]))
+                    }),
+                    _ => decode_rows(&w, offsets, rows, |b| {
+                        u32::from_le_bytes([b[0], b[1], b[2], b[3]])
+                    }),
                 }
             }
             out
