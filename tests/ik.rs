@@ -5,32 +5,20 @@ mod common;
 
 use std::path::Path;
 
-use common::fixture_model_files;
+use common::{fixture_model_files, node, world};
 use glam::{Quat, Vec3};
 use rigpose::load;
 use rigpose::EulerOrder;
-use rigpose::{forward_kinematics, Pose, Rig, WorldTransforms};
 use rigpose::{
     solve_ik, IkBenchmark, IkError, IkParams, IkProblem, IkProblemBuilder, IkTarget, IkWorkspace,
     JointLimit, LimitProblem, NodeRole, PoseProblem, Regularization, SolverKind, StopReason,
 };
+use rigpose::{Pose, Rig};
 
 fn sample() -> Rig {
     load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb"))
         .unwrap()
         .rig
-}
-
-fn node(rig: &Rig, name: &str) -> usize {
-    (0..rig.skeleton.len())
-        .find(|&i| rig.skeleton.name(i) == name)
-        .unwrap_or_else(|| panic!("no {name}"))
-}
-
-fn world(rig: &Rig, pose: &Pose) -> WorldTransforms {
-    let mut w = WorldTransforms::new(&rig.skeleton);
-    forward_kinematics(&rig.skeleton, pose, &mut w);
-    w
 }
 
 fn position(rig: &Rig, pose: &Pose, n: usize) -> Vec3 {

@@ -6,9 +6,11 @@ mod common;
 
 use std::path::Path;
 
+use common::{node, world};
+
 use glam::{Quat, Vec3};
 use rigpose::inspect;
-use rigpose::{forward_kinematics, load, parse_pose, world_rotation, Pose, PoseEdits, Rig};
+use rigpose::{load, parse_pose, world_rotation, Pose, PoseEdits, Rig};
 use rigpose::{GltfFile, WorldTransforms};
 
 fn sample() -> GltfFile {
@@ -17,18 +19,6 @@ fn sample() -> GltfFile {
 
 fn fixture_humanoid() -> GltfFile {
     load(&common::fixture_models().join("humanoid_basic.glb")).unwrap()
-}
-
-fn node(rig: &Rig, name: &str) -> usize {
-    (0..rig.skeleton.len())
-        .find(|&i| rig.skeleton.name(i) == name)
-        .unwrap_or_else(|| panic!("no {name}"))
-}
-
-fn world(rig: &Rig, pose: &Pose) -> WorldTransforms {
-    let mut w = WorldTransforms::new(&rig.skeleton);
-    forward_kinematics(&rig.skeleton, pose, &mut w);
-    w
 }
 
 fn posed(rig: &Rig, text: &str) -> Pose {

@@ -12,6 +12,20 @@ pub use approx::assert_approx_eq;
 use base64::Engine as _;
 use serde_json::{json, Value};
 
+/// The skeleton index of the node named `name` (panics, naming it, when there is none).
+pub fn node(rig: &rigpose::Rig, name: &str) -> usize {
+    (0..rig.skeleton.len())
+        .find(|&i| rig.skeleton.name(i) == name)
+        .unwrap_or_else(|| panic!("no {name}"))
+}
+
+/// The world transforms of `pose` of `rig`.
+pub fn world(rig: &rigpose::Rig, pose: &rigpose::Pose) -> rigpose::WorldTransforms {
+    let mut w = rigpose::WorldTransforms::new(&rig.skeleton);
+    rigpose::forward_kinematics(&rig.skeleton, pose, &mut w);
+    w
+}
+
 /// The folder of real rigs (Blender and assimp exports) committed with their attribution in
 /// `tests/fixtures/models/SOURCES.md`.
 pub fn fixture_models() -> PathBuf {
