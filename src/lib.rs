@@ -77,7 +77,8 @@ pub use model::morph::{apply_morphs, Deltas, MorphTarget, MorphWeights, MorphedV
 pub use model::pose::{Pose, WorldTransforms, SINGULAR_DETERMINANT};
 pub use model::rig::{Bounds, CameraInfo, CameraProjection, MeshInstance, Rig};
 pub use model::rotation::{
-    from_rotation_vector, rotation_vector, world_rotation, EulerOrder, EulerOrderError,
+    from_rotation_vector, rotation_vector, unit_quat, unit_vec3, world_rotation, EulerOrder,
+    EulerOrderError,
 };
 pub use model::skeleton::{BuildError, RawNode, Skeleton, NO_PARENT};
 pub use model::skin::{

@@ -173,7 +173,8 @@ impl JointSnapshot {
                 };
                 let position = (Vec3::from(a.position) - Vec3::from(e.position)).length();
                 let (qa, qe) = (Quat::from_array(a.rotation), Quat::from_array(e.rotation));
-                let rel = qe.normalize().inverse() * qa.normalize();
+                let unit = |q| crate::model::rotation::unit_quat(q).unwrap_or(Quat::IDENTITY);
+                let rel = unit(qe).inverse() * unit(qa);
                 let rotation_deg = (2.0 * rel.xyz().length().atan2(rel.w.abs())).to_degrees();
                 let err = JointError {
                     frame: f,

@@ -121,12 +121,9 @@ impl Animation {
                 Property::Translation => local.translation = c.sample(time).truncate(),
                 Property::Scale => local.scale = c.sample(time).truncate(),
                 Property::Rotation => {
-                    let q = Quat::from_vec4(c.sample(time));
-                    local.rotation = if q.length_squared() > 0.0 {
-                        q.normalize()
-                    } else {
-                        Quat::IDENTITY
-                    };
+                    local.rotation =
+                        crate::model::rotation::unit_quat(Quat::from_vec4(c.sample(time)))
+                            .unwrap_or(Quat::IDENTITY);
                 }
             }
         }
@@ -168,11 +165,11 @@ impl Channel {
             Interpolation::Linear => {
                 let (a, b) = (self.key(k), self.key(k + 1));
                 if self.property == Property::Rotation {
-                    Vec4::from(
-                        Quat::from_vec4(a)
-                            .normalize()
-                            .slerp(Quat::from_vec4(b).normalize(), u),
-                    )
+                    let unit = |q: Vec4| {
+                        crate::model::rotation::unit_quat(Quat::from_vec4(q))
+                            .unwrap_or(Quat::IDENTITY)
+                    };
+                    Vec4::from(unit(a).slerp(unit(b), u))
                 } else {
                     a.lerp(b, u)
                 }

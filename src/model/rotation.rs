@@ -118,6 +118,45 @@ impl std::fmt::Display for EulerOrder {
     }
 }
 
+/// `q / |q|`, computed without overflow or underflow: the components are divided by the
+/// largest of them before the norm is taken, so any finite, non-zero quaternion has a unit
+/// one (a plain `normalize` turns a component above about 1.8e19 into NaN, and one below
+/// about 1e-19 into a division by zero). `None` for zero or non-finite input.
+pub fn unit_quat(q: Quat) -> Option<Quat> {
+    // The common case exactly as glam computes it, so results stay bit for bit the same.
+    if (1e-30..1e30).contains(&q.length_squared()) {
+        return Some(q.normalize());
+    }
+    unit_vec4(glam::Vec4::from(q)).map(Quat::from_vec4)
+}
+
+/// `v / |v|` without overflow or underflow (see [`unit_quat`]); `None` for zero or
+/// non-finite input.
+pub fn unit_vec3(v: Vec3) -> Option<Vec3> {
+    // The common case (with room to spare on both sides of f32's range) as glam computes it.
+    if (1e-30..1e30).contains(&v.length_squared()) {
+        return Some(v.normalize());
+    }
+    let m = v.abs().max_element();
+    if !v.is_finite() || m == 0.0 {
+        return None;
+    }
+    Some((v / m).normalize())
+}
+
+/// `v / |v|` for four components without overflow or underflow; `None` for zero or
+/// non-finite input.
+pub fn unit_vec4(v: glam::Vec4) -> Option<glam::Vec4> {
+    if (1e-30..1e30).contains(&v.length_squared()) {
+        return Some(v.normalize());
+    }
+    let m = v.abs().max_element();
+    if !v.is_finite() || m == 0.0 {
+        return None;
+    }
+    Some((v / m).normalize())
+}
+
 /// The rotation vector (axis × angle, angle in [0, π]) of a unit quaternion.
 pub fn rotation_vector(q: Quat) -> Vec3 {
     let q = if q.w < 0.0 { -q } else { q };
@@ -169,6 +208,34 @@ pub fn world_rotation(m: &Affine3A) -> Quat {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unit_quaternions_and_vectors_survive_huge_and_tiny_components() {
+        for scale in [1.0f32, 1e-30, 1e-37, 1e19, 1e30, 5e37] {
+            let q = unit_quat(Quat::from_xyzw(3.0 * scale, 0.0, 4.0 * scale, 0.0)).unwrap();
+            assert!((q.length() - 1.0).abs() < 1e-6, "{scale}: {q:?}");
+            assert!(
+                (q.x - 0.6).abs() < 1e-6 && (q.z - 0.8).abs() < 1e-6,
+                "{scale}: {q:?}"
+            );
+            let v = unit_vec3(Vec3::new(0.0, -scale, scale)).unwrap();
+            assert!(
+                (v - Vec3::new(0.0, -1.0, 1.0) / 2f32.sqrt()).length() < 1e-6,
+                "{scale}"
+            );
+        }
+        assert_eq!(unit_quat(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0)), None);
+        assert_eq!(unit_vec3(Vec3::new(f32::INFINITY, 0.0, 0.0)), None);
+        assert_eq!(unit_vec3(Vec3::new(f32::NAN, 1.0, 0.0)), None);
+        // A plain normalisation overflows where these do not.
+        let plain = Quat::from_xyzw(2e19, 0.0, 0.0, 1.0).normalize();
+        assert!(
+            !plain.is_finite() || (plain.length() - 1.0).abs() > 0.5,
+            "{plain:?}"
+        );
+        let safe = unit_quat(Quat::from_xyzw(2e19, 0.0, 0.0, 1.0)).unwrap();
+        assert!(safe.x == 1.0 && safe.w.abs() < 1e-18, "{safe:?}");
+    }
     use crate::approx::assert_approx_eq;
 
     #[test]

@@ -321,7 +321,12 @@ pub fn transform_normal(m: &Mat3A, n: Vec3) -> Vec3 {
     // Columns of det·M⁻ᵀ; the determinant's sign keeps mirrored normals pointing outward.
     let sign = a.dot(bc).signum();
     let r = (bc * n.x + ca * n.y + ab * n.z) * sign;
-    Vec3::from(r.normalize_or_zero())
+    // `normalize_or_zero` with its overflow taken care of: a plain norm of a normal whose
+    // blend holds huge (finite) values overflows to a zero normal.
+    if (1e-30..1e30).contains(&r.length_squared()) {
+        return Vec3::from(r.normalize_or_zero());
+    }
+    crate::model::rotation::unit_vec3(Vec3::from(r)).unwrap_or(Vec3::ZERO)
 }
 
 #[cfg(test)]

@@ -78,11 +78,10 @@ impl RotationSpec {
         let (Some(axis), Some(angle)) = (self.axis, self.angle_deg) else {
             return Err(RotationError::AxisAlone);
         };
-        let axis = Vec3::from(axis);
-        if !axis.is_finite() || axis.length_squared() < 1e-12 || !angle.is_finite() {
-            return Err(RotationError::AxisAngle);
-        }
-        Ok(Quat::from_axis_angle(axis.normalize(), angle.to_radians()))
+        let axis = crate::model::rotation::unit_vec3(Vec3::from(axis))
+            .filter(|_| angle.is_finite())
+            .ok_or(RotationError::AxisAngle)?;
+        Ok(Quat::from_axis_angle(axis, angle.to_radians()))
     }
 }
 
@@ -109,11 +108,7 @@ impl RotationSpec {
 
 /// The unit quaternion of `[x, y, z, w]`, which must be finite and not zero.
 pub fn quaternion(q: [f32; 4]) -> Result<Quat, RotationError> {
-    let q = Quat::from_array(q);
-    if !q.is_finite() || q.length_squared() < 1e-12 {
-        return Err(RotationError::Quaternion);
-    }
-    Ok(q.normalize())
+    crate::model::rotation::unit_quat(Quat::from_array(q)).ok_or(RotationError::Quaternion)
 }
 
 /// Euler angles `[x, y, z]` in degrees composed in `order` ("XYZ" gives R = Rx·Ry·Rz).

@@ -371,6 +371,6 @@ fn apply_op(
             return;
         }
     };
-    pose.locals[node].rotation = new.normalize();
+    pose.locals[node].rotation = crate::model::rotation::unit_quat(new).unwrap_or(Quat::IDENTITY);
     *world_valid = false;
 }

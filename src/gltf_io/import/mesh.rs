@@ -215,7 +215,9 @@ impl Importer<'_> {
             .attribute::<3>(path, a, "NORMAL", &[Dimensions::Vec3], n)?
             .map(|v| {
                 v.into_iter()
-                    .map(|c| Vec3::from_array(c).normalize_or_zero())
+                    .map(|c| {
+                        crate::model::rotation::unit_vec3(Vec3::from_array(c)).unwrap_or(Vec3::ZERO)
+                    })
                     .collect()
             });
         let tangents = self

@@ -31,14 +31,14 @@ impl Importer<'_> {
                             "non-finite value in translation, rotation or scale",
                         ));
                     }
-                    if q.length_squared() < 1e-12 {
+                    let Some(rotation) = crate::model::rotation::unit_quat(q) else {
                         return Err(
                             self.err(format!("nodes[{i}].rotation"), "zero-length quaternion")
                         );
-                    }
+                    };
                     Trs {
                         translation: t,
-                        rotation: q.normalize(),
+                        rotation,
                         scale: s,
                     }
                 }
