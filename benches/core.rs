@@ -117,12 +117,14 @@ fn bench_skinning(c: &mut Criterion) {
     // Ten targets, dense (every vertex moves: the costly case), two of them active.
     let targets: Vec<MorphTarget> = (0..10)
         .map(|t| MorphTarget {
-            positions: Deltas::Dense(
+            positions: std::sync::Arc::new(Deltas::Dense(
                 (0..n)
                     .map(|v| Vec3::new(1e-3 * t as f32, 1e-4 * v as f32, 0.01))
                     .collect(),
-            ),
-            normals: Deltas::Dense((0..n).map(|_| Vec3::new(0.0, 0.01, 0.0)).collect()),
+            )),
+            normals: std::sync::Arc::new(Deltas::Dense(
+                (0..n).map(|_| Vec3::new(0.0, 0.01, 0.0)).collect(),
+            )),
         })
         .collect();
     let mut weights = vec![0.0f32; 10];

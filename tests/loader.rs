@@ -589,3 +589,56 @@ fn the_cli_reports_hostile_files_on_one_line_with_exit_2() {
         &["--time", "must be a finite number"],
     );
 }
+
+/// A mesh of `vertices` vertices (a strip of triangles) with `targets` morph targets that all
+/// name one POSITION accessor, every weight 0.
+fn shared_morph_targets(vertices: usize, targets: usize) -> Value {
+    let mut b = common::Builder::default();
+    let positions: Vec<f32> = (0..vertices)
+        .flat_map(|v| [v as f32 * 0.01, (v % 2) as f32, 0.0])
+        .collect();
+    let deltas: Vec<f32> = (0..vertices)
+        .flat_map(|v| [0.0, 0.001 * (v % 7) as f32, 0.0])
+        .collect();
+    let pos = b.floats("VEC3", &positions);
+    let delta = b.floats("VEC3", &deltas);
+    let indices: Vec<u32> = (0..vertices as u32 - 2)
+        .flat_map(|i| [i, i + 1, i + 2])
+        .collect();
+    let idx = b.ints("SCALAR", common::U32, &indices, false);
+    let target_list: Vec<Value> = (0..targets).map(|_| json!({"POSITION": delta})).collect();
+    b.document(json!({
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos}, "indices": idx,
+                                     "targets": target_list}],
+                    "weights": vec![0.0; targets]}],
+        "nodes": [{"mesh": 0}],
+        "scenes": [{"nodes": [0]}],
+    }))
+}
+
+#[test]
+fn morph_targets_sharing_one_accessor_load_in_linear_time() {
+    // Expanding the shared accessor once per target cost targets × vertices (27 s for 4 000
+    // targets of 1.5 M vertices); decoded once, ten times the file costs about ten times.
+    let time = |vertices: usize, targets: usize| {
+        let doc = shared_morph_targets(vertices, targets);
+        let best = (0..3)
+            .map(|_| {
+                let start = Instant::now();
+                let file = load_json(&doc).unwrap();
+                let report = rigpose::inspect(&file.rig, &Pose::rest(&file.rig.skeleton));
+                assert_eq!(report.meshes[0].vertices, vertices);
+                assert_eq!(file.rig.meshes[0].primitives[0].targets.len(), targets);
+                start.elapsed()
+            })
+            .min()
+            .unwrap();
+        best
+    };
+    let small = time(5_000, 100);
+    let big = time(50_000, 1_000);
+    assert!(
+        big < small * 15 + Duration::from_millis(50),
+        "5 000 vertices × 100 targets {small:?}, 50 000 × 1 000 {big:?}"
+    );
+}

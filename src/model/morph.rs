@@ -9,6 +9,8 @@
 //! Displacements are stored dense or sparse, whichever is smaller (faces and corrective shapes
 //! move few vertices), and a target of weight 0 is skipped, so inactive targets cost nothing.
 
+use std::sync::Arc;
+
 use glam::Vec3;
 
 /// The displacements of one attribute by one target.
@@ -94,12 +96,15 @@ impl Deltas {
 
 /// One morph target of a primitive (`TANGENT` displacements are not kept: tangents are not
 /// used by previews and are dropped by baking).
+///
+/// The displacements are shared: targets that name the same accessor (files do this, and a
+/// hostile one can name one accessor from thousands of targets) hold one decoded copy.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct MorphTarget {
     /// `POSITION` displacements.
-    pub positions: Deltas,
+    pub positions: Arc<Deltas>,
     /// `NORMAL` displacements.
-    pub normals: Deltas,
+    pub normals: Arc<Deltas>,
 }
 
 /// Morph weights a pose sets, by skeleton node (the node that draws the mesh); nodes not listed
@@ -182,7 +187,7 @@ pub fn apply_morphs(
     displace(
         positions,
         0,
-        active().map(|(t, w)| (&t.positions, w)),
+        active().map(|(t, w)| (&*t.positions, w)),
         &mut out.positions,
     );
     out.normals.clear();
@@ -190,7 +195,7 @@ pub fn apply_morphs(
         displace(
             n,
             0,
-            active().map(|(t, w)| (&t.normals, w)),
+            active().map(|(t, w)| (&*t.normals, w)),
             &mut out.normals,
         );
     }
@@ -278,12 +283,12 @@ mod tests {
         let dense = Deltas::Dense(moved);
         let targets = [
             MorphTarget {
-                positions: sparse,
-                normals: Deltas::none(),
+                positions: Arc::new(sparse),
+                normals: Default::default(),
             },
             MorphTarget {
-                positions: dense,
-                normals: Deltas::none(),
+                positions: Arc::new(dense),
+                normals: Default::default(),
             },
         ];
         let mut out = MorphedVertices::default();

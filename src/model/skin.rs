@@ -240,11 +240,11 @@ pub fn skin_vertices_morphed(
         for from in (0..out_p.len()).step_by(MORPH_BLOCK) {
             let to = (from + MORPH_BLOCK).min(out_p.len());
             let (start, end) = (first + from, first + to);
-            let positions = active.clone().map(|(t, w)| (&t.positions, w));
+            let positions = active.clone().map(|(t, w)| (&*t.positions, w));
             displace(&base[start..end], start, positions, &mut block.positions);
             block.normals.clear();
             if let Some(normals) = normals {
-                let deltas = active.clone().map(|(t, w)| (&t.normals, w));
+                let deltas = active.clone().map(|(t, w)| (&*t.normals, w));
                 displace(&normals[start..end], start, deltas, &mut block.normals);
             }
             let out_n = if has_normals {
@@ -265,11 +265,11 @@ pub fn skin_vertices_morphed(
     // Unweighted vertices keep their displaced bind position.
     for &v in &influences.unweighted {
         let v = v as usize;
-        let positions = active.clone().map(|(t, w)| (&t.positions, w));
+        let positions = active.clone().map(|(t, w)| (&*t.positions, w));
         displace(&base[v..v + 1], v, positions, &mut block.positions);
         out.positions[v] = block.positions[0];
         if let Some(normals) = normals {
-            let deltas = active.clone().map(|(t, w)| (&t.normals, w));
+            let deltas = active.clone().map(|(t, w)| (&*t.normals, w));
             displace(&normals[v..v + 1], v, deltas, &mut block.normals);
             out.normals[v] = block.normals[0];
         }
@@ -447,13 +447,13 @@ mod tests {
             assert!(matches!(sparse, Deltas::Sparse { .. }));
             let targets = [
                 MorphTarget {
-                    positions: dense.clone(),
-                    normals: dense,
+                    positions: std::sync::Arc::new(dense.clone()),
+                    normals: std::sync::Arc::new(dense),
                 },
                 MorphTarget::default(),
                 MorphTarget {
-                    positions: sparse.clone(),
-                    normals: sparse,
+                    positions: std::sync::Arc::new(sparse.clone()),
+                    normals: std::sync::Arc::new(sparse),
                 },
             ];
             let weights = [0.5, 1.0, -0.75];

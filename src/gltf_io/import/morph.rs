@@ -9,6 +9,9 @@
 //! `bufferView` (zeros), and may be quantized (KHR_mesh_quantization); they are read like any
 //! accessor.
 
+use std::collections::HashMap;
+use std::sync::Arc;
+
 use glam::Vec3;
 
 use super::importer::Importer;
@@ -135,11 +138,16 @@ impl Importer<'_> {
         vertices: usize,
     ) -> Result<Vec<MorphTarget>, GltfError> {
         let mut targets = Vec::with_capacity(count);
+        // Each accessor is decoded once, however many targets name it.
+        let mut decoded: HashMap<usize, Arc<Deltas>> = HashMap::new();
         for (t, target) in prim.targets.iter().take(count).enumerate() {
-            let read = |name: &str| -> Result<Deltas, GltfError> {
+            let mut read = |name: &str| -> Result<Arc<Deltas>, GltfError> {
                 let Some(&index) = target.get(name) else {
-                    return Ok(Deltas::none());
+                    return Ok(Arc::default());
                 };
+                if let Some(d) = decoded.get(&index) {
+                    return Ok(Arc::clone(d));
+                }
                 let at = || format!("{path}.targets[{t}].{name}");
                 let acc = &self.root().accessors[index];
                 if accessor::kind_of(acc).map(|k| k.1) != Some(Dimensions::Vec3) {
@@ -156,9 +164,11 @@ impl Importer<'_> {
                 }
                 let values =
                     accessor::read_arrays::<3>(&self.data, index).map_err(|e| e.used_by(at))?;
-                Ok(Deltas::from_dense(
+                let d = Arc::new(Deltas::from_dense(
                     values.into_iter().map(Vec3::from_array).collect(),
-                ))
+                ));
+                decoded.insert(index, Arc::clone(&d));
+                Ok(d)
             };
             targets.push(MorphTarget {
                 positions: read("POSITION")?,
