@@ -270,16 +270,40 @@ impl Parser<'_> {
     }
 }
 
-/// A set of span replacements over one text.
+/// A set of edits over one text: span replacements, and member removals and additions that
+/// are resolved per object when the edits are applied, so that any combination of removals
+/// (first, middle, last, only member, several in a row) and additions leaves valid JSON with
+/// the object's own separators and the rest's key order and whitespace.
 #[derive(Debug, Default)]
 pub struct Edits {
     list: Vec<(Range<usize>, String)>,
+    objects: Vec<ObjectEdit>,
+}
+
+/// The member changes of one object, resolved by [`Edits::apply`].
+#[derive(Debug)]
+struct ObjectEdit {
+    /// The object's span.
+    span: Range<usize>,
+    /// Each member's key, key span start and value span, in text order.
+    members: Vec<(String, usize, Range<usize>)>,
+    /// Whether each member is removed.
+    removed: Vec<bool>,
+    /// Members to add after the last kept one: key and value text.
+    added: Vec<(String, String)>,
+    /// The separator and colon text new members copy.
+    separator: String,
+    colon: String,
 }
 
 impl Edits {
     /// Whether there is nothing to change.
     pub fn is_empty(&self) -> bool {
         self.list.is_empty()
+            && self
+                .objects
+                .iter()
+                .all(|o| o.added.is_empty() && !o.removed.contains(&true))
     }
 
     /// Replaces the text of `node`.
@@ -287,43 +311,78 @@ impl Edits {
         self.list.push((node.span.clone(), text));
     }
 
-    /// Removes member `key` of `object` (with its separating comma), if present.
-    pub fn remove_member(&mut self, object: &Node, key: &str) {
+    /// The pending member changes of `object`.
+    fn object(&mut self, text: &str, object: &Node) -> &mut ObjectEdit {
+        if let Some(i) = self.objects.iter().position(|o| o.span == object.span) {
+            return &mut self.objects[i];
+        }
         let members = object.members();
-        let Some(k) = members.iter().position(|m| m.key == key) else {
+        let (separator, colon) = match members.last() {
+            None => (",".to_string(), ":".to_string()),
+            Some(last) => (
+                separator(text, object, members),
+                text[last.key_end..last.value.span.start].to_string(),
+            ),
+        };
+        self.objects.push(ObjectEdit {
+            span: object.span.clone(),
+            members: members
+                .iter()
+                .map(|m| (m.key.clone(), m.key_start, m.value.span.clone()))
+                .collect(),
+            removed: vec![false; members.len()],
+            added: Vec::new(),
+            separator,
+            colon,
+        });
+        self.objects.last_mut().expect("just pushed")
+    }
+
+    /// Removes member `key` of `object` (with its separating comma), if present.
+    pub fn remove_member(&mut self, text: &str, object: &Node, key: &str) {
+        if object.member(key).is_none() && !self.objects.iter().any(|o| o.span == object.span) {
             return;
-        };
-        let range = if k + 1 < members.len() {
-            members[k].key_start..members[k + 1].key_start
-        } else if k > 0 {
-            members[k - 1].value.span.end..members[k].value.span.end
-        } else {
-            members[k].key_start..members[k].value.span.end
-        };
-        self.list.push((range, String::new()));
+        }
+        if let Some(m) = object.member(key) {
+            // A value set earlier goes with its member.
+            self.list.retain(|(r, _)| *r != m.value.span);
+        }
+        let o = self.object(text, object);
+        o.added.retain(|(k, _)| k != key);
+        for (i, (k, _, _)) in o.members.iter().enumerate() {
+            if k == key {
+                o.removed[i] = true;
+            }
+        }
     }
 
     /// Sets member `key` of `object` to `value`: replaces it if present, else appends it in the
-    /// style of the object's existing members.
+    /// style of the object's existing members. Setting a member that was removed keeps it.
     pub fn set_member(&mut self, text: &str, object: &Node, key: &str, value: String) {
+        let removed_here = self.objects.iter().any(|o| {
+            o.span == object.span
+                && o.members
+                    .iter()
+                    .zip(&o.removed)
+                    .any(|(m, r)| *r && m.0 == key)
+        });
         if let Some(m) = object.member(key) {
+            if removed_here {
+                let o = self.object(text, object);
+                for (i, (k, _, _)) in o.members.iter().enumerate() {
+                    if k == key {
+                        o.removed[i] = false;
+                    }
+                }
+            }
+            self.list.retain(|(r, _)| *r != m.value.span);
             self.replace(&m.value, value);
             return;
         }
-        let members = object.members();
-        let key_json = serde_json::to_string(key).unwrap_or_default();
-        match members.last() {
-            None => {
-                let at = object.span.start + 1;
-                self.list.push((at..at, format!("{key_json}:{value}")));
-            }
-            Some(last) => {
-                let sep = separator(text, object, members);
-                let colon = &text[last.key_end..last.value.span.start];
-                let at = last.value.span.end;
-                self.list
-                    .push((at..at, format!("{sep}{key_json}{colon}{value}")));
-            }
+        let o = self.object(text, object);
+        match o.added.iter_mut().find(|(k, _)| k == key) {
+            Some(entry) => entry.1 = value,
+            None => o.added.push((key.to_string(), value)),
         }
     }
 
@@ -350,19 +409,20 @@ impl Edits {
     pub fn apply_within(self, text: &str, span: Range<usize>) -> String {
         let start = span.start;
         let mut shifted = Edits::default();
-        for (r, t) in self.list {
+        for (r, t) in self.resolved() {
             debug_assert!(r.start >= span.start && r.end <= span.end);
             shifted.list.push((r.start - start..r.end - start, t));
         }
         shifted.apply(&text[span])
     }
 
-    /// Applies the edits to `text`; spans must not overlap.
-    pub fn apply(mut self, text: &str) -> String {
-        self.list.sort_by_key(|(r, _)| (r.start, r.end));
+    /// Applies the edits to `text`; replaced spans must not overlap.
+    pub fn apply(self, text: &str) -> String {
+        let mut list = self.resolved();
+        list.sort_by_key(|(r, _)| (r.start, r.end));
         let mut out = String::with_capacity(text.len() + 256);
         let mut at = 0;
-        for (range, replacement) in self.list {
+        for (range, replacement) in list {
             debug_assert!(range.start >= at, "overlapping JSON edits");
             out.push_str(&text[at..range.start.max(at)]);
             out.push_str(&replacement);
@@ -370,6 +430,67 @@ impl Edits {
         }
         out.push_str(&text[at..]);
         out
+    }
+
+    /// Every edit as a span replacement, the objects' member changes resolved.
+    fn resolved(self) -> Vec<(Range<usize>, String)> {
+        let mut list = self.list;
+        for o in self.objects {
+            o.resolve(&mut list);
+        }
+        list
+    }
+}
+
+impl ObjectEdit {
+    /// Turns the removals and additions into span replacements. Each run of removed members is
+    /// cut with the separator after it when a kept member follows, else with the separator
+    /// before it; additions go after the last kept member, or fill the emptied object.
+    fn resolve(self, out: &mut Vec<(Range<usize>, String)>) {
+        let n = self.members.len();
+        let kept: Vec<usize> = (0..n).filter(|&i| !self.removed[i]).collect();
+        let added: String = self
+            .added
+            .iter()
+            .map(|(k, v)| {
+                let key = serde_json::to_string(k).unwrap_or_default();
+                format!("{key}{}{v}", self.colon)
+            })
+            .collect::<Vec<_>>()
+            .join(&self.separator);
+        if kept.is_empty() {
+            // Nothing of the old members stays: the object's inside is the new members.
+            let range = match (self.members.first(), self.members.last()) {
+                (Some(first), Some(last)) => first.1..last.2.end,
+                _ => self.span.start + 1..self.span.start + 1,
+            };
+            if n > 0 || !added.is_empty() {
+                out.push((range, added));
+            }
+            return;
+        }
+        let mut i = 0;
+        while i < n {
+            if !self.removed[i] {
+                i += 1;
+                continue;
+            }
+            let a = i;
+            while i < n && self.removed[i] {
+                i += 1;
+            }
+            let b = i - 1;
+            let range = if i < n {
+                self.members[a].1..self.members[i].1
+            } else {
+                self.members[a - 1].2.end..self.members[b].2.end
+            };
+            out.push((range, String::new()));
+        }
+        if !added.is_empty() {
+            let at = self.members[*kept.last().expect("not empty")].2.end;
+            out.push((at..at, format!("{}{added}", self.separator)));
+        }
     }
 }
 
@@ -438,8 +559,118 @@ mod tests {
         ] {
             let root = parse(text).unwrap();
             let mut e = Edits::default();
-            e.remove_member(&root, key);
+            e.remove_member(text, &root, key);
             assert_eq!(e.apply(text), expect);
+        }
+    }
+
+    #[test]
+    fn adjacent_last_members_are_removed_without_a_trailing_comma() {
+        // A baked node whose `skin` and `weights` are its last members.
+        let text = "{\"children\":[1],\"mesh\":1, \"skin\":0,\"weights\":[0.5]}";
+        let root = parse(text).unwrap();
+        let mut e = Edits::default();
+        e.remove_member(text, &root, "skin");
+        e.remove_member(text, &root, "weights");
+        e.set_member(text, &root, "mesh", "2".into());
+        assert_eq!(e.apply(text), "{\"children\":[1],\"mesh\":2}");
+        // An only member removed and new ones added (a `matrix` node rewritten as TRS).
+        let text = "{\n  \"matrix\": [1]\n}";
+        let root = parse(text).unwrap();
+        let mut e = Edits::default();
+        e.remove_member(text, &root, "matrix");
+        e.set_member(text, &root, "rotation", "[0,0,0,1]".into());
+        e.set_member(text, &root, "scale", "[2,2,2]".into());
+        assert_eq!(
+            e.apply(text),
+            "{\n  \"rotation\": [0,0,0,1],\n  \"scale\": [2,2,2]\n}"
+        );
+        // Two members added to an empty object.
+        let text = "{}";
+        let root = parse(text).unwrap();
+        let mut e = Edits::default();
+        e.set_member(text, &root, "a", "1".into());
+        e.set_member(text, &root, "b", "2".into());
+        assert_eq!(e.apply(text), "{\"a\":1,\"b\":2}");
+    }
+
+    mod random_objects {
+        use super::*;
+        use proptest::prelude::*;
+
+        /// An object's members after the edits: keys in order with their value texts.
+        fn members_of(text: &str) -> Vec<(String, String)> {
+            parse(text)
+                .unwrap()
+                .members()
+                .iter()
+                .map(|m| (m.key.clone(), text[m.value.span.clone()].to_string()))
+                .collect()
+        }
+
+        /// `(remove, key, value)`: removes or sets member `k{key}`; keys past the object's
+        /// members are new ones.
+        fn op() -> impl Strategy<Value = (bool, usize, u8)> {
+            (any::<bool>(), 0..9usize, any::<u8>())
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig::with_cases(500))]
+            #[test]
+            fn removals_and_additions_in_any_position_keep_valid_json_and_order(
+                n in 0..7usize,
+                style in 0..4usize,
+                ops in proptest::collection::vec(op(), 0..10),
+            ) {
+                let (open, sep, colon, close) = [
+                    ("{", ",", ":", "}"),
+                    ("{ ", ", ", ": ", " }"),
+                    ("{\n  ", ",\n  ", ": ", "\n}"),
+                    ("{\t", " ,\t", " : ", "\t}"),
+                ][style];
+                let body: Vec<String> =
+                    (0..n).map(|i| format!("\"k{i}\"{colon}[{i}]")).collect();
+                let text = format!("{open}{}{close}", body.join(sep));
+                let root = parse(&text).unwrap();
+                // The model: the old members (kept or not, with their values), then the new
+                // ones in the order they were first set since their last removal.
+                let mut old: Vec<(bool, String)> = (0..n).map(|i| (true, format!("[{i}]"))).collect();
+                let mut new: Vec<(usize, String)> = Vec::new();
+                let mut e = Edits::default();
+                for (remove, k, v) in ops {
+                    let key = format!("k{k}");
+                    if remove {
+                        e.remove_member(&text, &root, &key);
+                        match old.get_mut(k) {
+                            Some(m) => m.0 = false,
+                            None => new.retain(|(x, _)| *x != k),
+                        }
+                    } else {
+                        e.set_member(&text, &root, &key, v.to_string());
+                        match old.get_mut(k) {
+                            Some(m) => *m = (true, v.to_string()),
+                            None => match new.iter_mut().find(|(x, _)| *x == k) {
+                                Some(m) => m.1 = v.to_string(),
+                                None => new.push((k, v.to_string())),
+                            },
+                        }
+                    }
+                }
+                let out = e.apply(&text);
+                prop_assert!(serde_json::from_str::<serde_json::Value>(&out).is_ok(), "{:?}", out);
+                let expect: Vec<(String, String)> = old
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, m)| m.0)
+                    .map(|(i, m)| (format!("k{i}"), m.1.clone()))
+                    .chain(new.iter().map(|(k, v)| (format!("k{k}"), v.clone())))
+                    .collect();
+                prop_assert_eq!(members_of(&out), expect, "{:?}", out);
+                // Whitespace around the members is the object's own.
+                if n > 0 && !members_of(&out).is_empty() {
+                    prop_assert!(out.starts_with(open) && out.ends_with(close), "{:?}", out);
+                }
+            }
         }
     }
 

@@ -88,14 +88,7 @@ impl Appender {
         let view = self.push_view(&bytes, None, target);
         let count = values.len() / components.max(1);
         let bounds = if with_bounds && count > 0 {
-            let mut lo = vec![f32::INFINITY; components];
-            let mut hi = vec![f32::NEG_INFINITY; components];
-            for element in values.chunks_exact(components) {
-                for (k, &v) in element.iter().enumerate() {
-                    lo[k] = lo[k].min(v);
-                    hi[k] = hi[k].max(v);
-                }
-            }
+            let (lo, hi) = bounds(values, components);
             format!(",\"min\":{},\"max\":{}", float_array(&lo), float_array(&hi))
         } else {
             String::new()
@@ -154,6 +147,28 @@ impl Appender {
     ) -> usize {
         let count = json["count"].as_u64().unwrap_or(0) as usize;
         let elem = packed.len().checked_div(count).unwrap_or(0);
+        // The copied bounds were the compressed stream's; write the decoded data's own (floats)
+        // or none (integer types, where bounds are optional outside POSITION).
+        let mut json = json;
+        if json.get("min").is_some() || json.get("max").is_some() {
+            let components = elem / 4;
+            match json.as_object_mut() {
+                Some(object) if json_float(object) && components > 0 && count > 0 => {
+                    let values: Vec<f32> = packed
+                        .chunks_exact(4)
+                        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                        .collect();
+                    let (lo, hi) = bounds(&values, components);
+                    object.insert("min".into(), serde_json::json!(lo));
+                    object.insert("max".into(), serde_json::json!(hi));
+                }
+                Some(object) => {
+                    object.remove("min");
+                    object.remove("max");
+                }
+                None => {}
+            }
+        }
         let stride = elem.div_ceil(4) * 4;
         let view = if stride == elem || elem == 0 {
             self.push_view(packed, None, target)
@@ -262,4 +277,22 @@ impl Appender {
             }
         }
     }
+}
+
+/// Whether an accessor's JSON says its components are floats.
+fn json_float(object: &serde_json::Map<String, serde_json::Value>) -> bool {
+    object.get("componentType").and_then(|c| c.as_u64()) == Some(5126)
+}
+
+/// The per-component minimum and maximum of `values`, elements of `components`.
+fn bounds(values: &[f32], components: usize) -> (Vec<f32>, Vec<f32>) {
+    let mut lo = vec![f32::INFINITY; components];
+    let mut hi = vec![f32::NEG_INFINITY; components];
+    for element in values.chunks_exact(components) {
+        for (k, &v) in element.iter().enumerate() {
+            lo[k] = lo[k].min(v);
+            hi[k] = hi[k].max(v);
+        }
+    }
+    (lo, hi)
 }

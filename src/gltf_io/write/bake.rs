@@ -47,7 +47,8 @@ pub(super) fn bake_into(
     for inst in rig.instances.iter().filter(|i| i.skin.is_some()) {
         let source_node = rig.skeleton.source_index(inst.node);
         let node_world = world.matrices[inst.node];
-        if node_world.matrix3.determinant().abs() < 1e-20 {
+        let det = node_world.matrix3.determinant();
+        if det.abs() < 1e-20 {
             return Err(GltfError::at(
                 &file.path,
                 format!("nodes[{source_node}]"),
@@ -55,7 +56,27 @@ pub(super) fn bake_into(
             ));
         }
         let local_from_world: Affine3A = node_world.inverse();
+        if !det.is_finite() || !node_world.is_finite() || !local_from_world.is_finite() {
+            return Err(GltfError::at(
+                &file.path,
+                format!("nodes[{source_node}]"),
+                "the skinned mesh node's transform overflows (its scale or translation is too large for 32-bit floats), so its geometry cannot be baked under it",
+            ));
+        }
         instance_geometry_morphed(rig, &world, &pose.morphs, inst, &mut scratch, &mut prims);
+        let overflow = |what: &str| {
+            let weights = rig.morph_weights(&pose.morphs, inst);
+            let cause = if weights.iter().any(|w| w.abs() > 1e3) {
+                format!("under the morph weights {weights:?}; use smaller morph weights")
+            } else {
+                "under this pose's joint transforms".to_string()
+            };
+            GltfError::at(
+                &file.path,
+                format!("meshes[{}] drawn by nodes[{source_node}]", inst.mesh),
+                format!("the baked {what} overflow 32-bit floats {cause}"),
+            )
+        };
         let mesh_text = json_meshes
             .and_then(|m| m.element(inst.mesh))
             .map(|n| &text[n.span.clone()])
@@ -126,14 +147,32 @@ pub(super) fn bake_into(
                 .iter()
                 .flat_map(|&v| local_from_world.transform_point3(v).to_array())
                 .collect();
+            if !positions.iter().all(|v| v.is_finite()) {
+                return Err(overflow("positions"));
+            }
             let position = out.push_floats(&positions, "VEC3", 3, Some(ARRAY_BUFFER), true);
             attributes.insert("POSITION".into(), position.into());
             if !geometry.normals.is_empty() {
+                // A vertex whose joints collapse (a zero scale) has no normal; it keeps its
+                // bind normal so the attribute stays unit, as the specification requires.
+                let source = rig.meshes[inst.mesh]
+                    .primitives
+                    .get(p)
+                    .and_then(|prim| prim.normals.as_deref())
+                    .unwrap_or(&[]);
                 let normals: Vec<f32> = geometry
                     .normals
                     .iter()
-                    .flat_map(|&n| {
-                        crate::model::skin::transform_normal(&local_from_world.matrix3, n)
+                    .enumerate()
+                    .flat_map(|(v, &n)| {
+                        let n = crate::model::skin::transform_normal(&local_from_world.matrix3, n);
+                        if n != glam::Vec3::ZERO {
+                            return n.to_array();
+                        }
+                        source
+                            .get(v)
+                            .and_then(|&b| crate::model::rotation::unit_vec3(b))
+                            .unwrap_or(glam::Vec3::Y)
                             .to_array()
                     })
                     .collect();
@@ -146,8 +185,8 @@ pub(super) fn bake_into(
         }
         let new_mesh = out.push_element("meshes", mesh.to_string());
         if let Some(node) = nodes.and_then(|n| n.element(source_node)) {
-            edits.remove_member(node, "skin");
-            edits.remove_member(node, "weights");
+            edits.remove_member(text, node, "skin");
+            edits.remove_member(text, node, "weights");
             edits.set_member(text, node, "mesh", new_mesh.to_string());
         }
         baked += 1;

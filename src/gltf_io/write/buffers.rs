@@ -17,7 +17,7 @@ impl PackedBuffers {
     /// The array's text once the BIN chunk is `bin_len` bytes long.
     pub(super) fn render(&self, text: &str, bin_len: usize) -> String {
         let mut e = Edits::default();
-        e.remove_member(&self.first, "uri");
+        e.remove_member(text, &self.first, "uri");
         e.set_member(text, &self.first, "byteLength", bin_len.to_string());
         let span = self.first.span.clone();
         // The edits lie inside buffer 0's span, so applying them to that slice alone is enough.

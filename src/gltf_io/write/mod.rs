@@ -11,6 +11,7 @@ mod animation;
 mod append;
 mod bake;
 mod buffers;
+mod invariant;
 mod resources;
 mod trs;
 
@@ -151,7 +152,15 @@ pub fn posed_bytes_with_clips(
     let mut summary = WriteSummary::default();
     let skeleton = &file.rig.skeleton;
     let nodes = root.member("nodes").map(|m| &m.value);
+    let count = |key: &str| root.member(key).map_or(0, |m| m.value.elements().len());
+    let mut written = invariant::Written {
+        nodes: Vec::new(),
+        first_accessor: count("accessors"),
+        first_mesh: count("meshes"),
+        first_animation: count("animations"),
+    };
     for i in pose.moved_nodes(skeleton) {
+        written.nodes.push(skeleton.source_index(i));
         let node = nodes
             .and_then(|n| n.element(skeleton.source_index(i)))
             .ok_or_else(|| GltfError::at(&file.path, "nodes", "node missing from the JSON"))?;
@@ -205,6 +214,18 @@ pub fn posed_bytes_with_clips(
                 packed = Some(p.1);
             }
         }
+        // A `.glb` whose buffer 0 is a URI has no BIN chunk of its own (the chunk belongs to
+        // buffer 0 only when it has none); appended bytes need one, so buffer 0 and the
+        // data-URI buffers move into it, as for a `.gltf` written as `.glb`.
+        (ContainerKind::Glb, ContainerKind::Glb)
+            if (bake || !clips.is_empty())
+                && buffer0.is_some_and(|b| b.member("uri").is_some()) =>
+        {
+            if let Some(p) = pack_buffers_for_glb(file, text, &root, &mut edits)? {
+                bin = Some(p.0);
+                packed = Some(p.1);
+            }
+        }
         _ => {}
     }
     if bake && !file.geometry_decoded() {
@@ -231,6 +252,8 @@ pub fn posed_bytes_with_clips(
         return Ok((file.container.bytes.clone(), summary));
     }
     let new_json = edits.apply(text);
+    // Nothing is published that is not valid glTF (see `invariant`).
+    invariant::check(&file.path, &new_json, bin.as_deref(), kind, &written)?;
     let bytes = match kind {
         ContainerKind::Glb => write_glb(new_json.as_bytes(), bin.as_deref()),
         ContainerKind::Json if file.container.kind == ContainerKind::Json => {

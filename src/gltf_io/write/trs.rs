@@ -9,7 +9,7 @@ use crate::model::transform::Trs;
 /// Writes the components of `new` that differ from `rest` into the node object.
 pub(super) fn write_trs(edits: &mut Edits, text: &str, node: &Node, new: &Trs, rest: &Trs) {
     if node.member("matrix").is_some() {
-        edits.remove_member(node, "matrix");
+        edits.remove_member(text, node, "matrix");
         if new.translation != Vec3::ZERO {
             edits.set_member(
                 text,
