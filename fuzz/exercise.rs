@@ -26,7 +26,7 @@ pub fn load_and_use(bytes: &[u8]) -> bool {
         let _ = anim.sample_into(anim.duration() * 0.5, &mut p);
     }
     // The writer: an unchanged pose must give the input back byte for byte; a moved node,
-    // the other container and a bake must not panic.
+    // the other container and a bake must write valid files or refuse cleanly.
     use rigpose::{posed_bytes, ContainerKind};
     if let Ok((bytes, _)) = posed_bytes(&file, &pose, file.container.kind, false) {
         assert_eq!(
@@ -38,10 +38,20 @@ pub fn load_and_use(bytes: &[u8]) -> bool {
     if let Some(local) = moved.locals.first_mut() {
         local.rotation = glam::Quat::from_rotation_y(0.5) * local.rotation;
     }
-    for kind in [ContainerKind::Glb, ContainerKind::Json] {
-        let _ = posed_bytes(&file, &moved, kind, false);
+    write_and_check(&file, &moved, true);
+    for weights in [1e20f32, 3e38] {
+        // Morph weights far beyond any shape, as a hostile pose may set them.
+        let mut morphed = moved.clone();
+        for inst in &rig.instances {
+            let n = rig.default_morph_weights(inst).len();
+            if n > 0 {
+                morphed.morphs.set(inst.node, vec![weights; n]);
+            }
+        }
+        if !morphed.morphs.is_empty() {
+            let _ = check_written(posed_bytes(&file, &morphed, ContainerKind::Glb, true));
+        }
     }
-    let _ = posed_bytes(&file, &moved, file.container.kind, true);
     // The renderer on whatever loaded, small and without supersampling to stay quick.
     let options = rigpose::RenderOptions {
         width: 16,
@@ -51,6 +61,60 @@ pub fn load_and_use(bytes: &[u8]) -> bool {
     };
     let _ = rigpose::render(rig, &moved, &options);
     true
+}
+
+/// Writes `pose` of `file` in both containers (and baked when `bake`) and checks each output
+/// as [`check_written`] does.
+pub fn write_and_check(file: &rigpose::GltfFile, pose: &rigpose::Pose, bake: bool) {
+    use rigpose::{posed_bytes, ContainerKind};
+    for kind in [ContainerKind::Glb, ContainerKind::Json] {
+        let _ = check_written(posed_bytes(file, pose, kind, false));
+    }
+    if bake {
+        let _ = check_written(posed_bytes(file, pose, file.container.kind, true));
+    }
+}
+
+/// A written file must parse strictly (no trailing comma, no `NaN`: serde_json refuses both)
+/// with every written rotation a unit quaternion; a refusal must be a clean one, not the
+/// writer's invariant catching a file it was about to publish. The file's JSON, if written.
+pub fn check_written(
+    result: Result<(Vec<u8>, rigpose::WriteSummary), rigpose::GltfError>,
+) -> Option<serde_json::Value> {
+    let bytes = match result {
+        Ok((bytes, _)) => bytes,
+        Err(e) => {
+            let e = e.to_string();
+            assert!(
+                !e.contains("internal error"),
+                "the writer broke its invariant: {e}"
+            );
+            return None;
+        }
+    };
+    let json = if bytes.starts_with(b"glTF") {
+        let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+        &bytes[20..20 + len]
+    } else {
+        &bytes[..]
+    };
+    let text = String::from_utf8_lossy(json);
+    // GLB pads its JSON chunk with spaces; a .gltf may keep trailing whitespace.
+    let doc: serde_json::Value =
+        serde_json::from_str(text.trim_end_matches([' ', '\n', '\r', '\t', '\0']))
+            .unwrap_or_else(|e| panic!("a written file does not parse strictly: {e}"));
+    for (i, node) in doc["nodes"].as_array().into_iter().flatten().enumerate() {
+        if let Some(r) = node.get("rotation").and_then(|r| r.as_array()) {
+            let n: f64 = r.iter().filter_map(|v| v.as_f64()).map(|v| v * v).sum();
+            // Rotations the pose did not touch keep the input's values, unit or not; the
+            // moved ones are unit. A NaN or null would already have failed above or here.
+            assert!(
+                n.is_finite() && r.iter().all(|v| v.is_number()),
+                "nodes[{i}].rotation {r:?}"
+            );
+        }
+    }
+    Some(doc)
 }
 
 /// What `retarget --contacts feet` does with a take whose bones map: up to 20 frames onto

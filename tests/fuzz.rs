@@ -418,9 +418,9 @@ fn fuzz_gltf_load() {
 #[test]
 fn fuzz_pose_file() {
     let seeds = read_all(&files_in(&root().join("samples/poses"), &["json"]));
-    let rig = rigpose::load(&root().join("samples/humanoid.glb"))
-        .unwrap()
-        .rig;
+    let file = rigpose::load(&root().join("samples/humanoid.glb")).unwrap();
+    let rig = &file.rig;
+    let written = std::cell::Cell::new(0usize);
     fuzz(
         "pose",
         &seeds,
@@ -431,7 +431,27 @@ fn fuzz_pose_file() {
             let Ok(spec) = rigpose::parse_pose("case.json", &text) else {
                 return false;
             };
-            rigpose::PoseEdits::from(spec).apply_with_ik(&rig).is_ok()
+            let Ok((pose, _)) = rigpose::PoseEdits::from(spec).apply_with_ik(rig) else {
+                return false;
+            };
+            // What the pose writes must be valid; every moved rotation unit.
+            let doc = exercise::check_written(rigpose::posed_bytes(
+                &file,
+                &pose,
+                rigpose::ContainerKind::Glb,
+                written.get() % 16 == 0,
+            ));
+            written.set(written.get() + 1);
+            if let Some(doc) = doc {
+                for i in pose.moved_nodes(&rig.skeleton) {
+                    let node = &doc["nodes"][rig.skeleton.source_index(i)];
+                    if let Some(r) = node["rotation"].as_array() {
+                        let n: f64 = r.iter().map(|v| v.as_f64().unwrap().powi(2)).sum();
+                        assert!((n.sqrt() - 1.0).abs() < 1e-5, "moved rotation {r:?}");
+                    }
+                }
+            }
+            true
         },
     );
 }
@@ -519,4 +539,17 @@ fn fuzz_regressions_fail_cleanly() {
         checked += 1;
     }
     assert!(checked >= 8, "only {checked} regression files checked");
+}
+
+/// Replays the files named by `RIGPOSE_FUZZ_REPLAY` (colon-separated) through the glTF target
+/// without catching panics, to see where a failure found above comes from.
+#[test]
+fn replay_gltf_cases() {
+    let Ok(list) = std::env::var("RIGPOSE_FUZZ_REPLAY") else {
+        return;
+    };
+    for path in list.split(':') {
+        let bytes = std::fs::read(path).unwrap();
+        load_and_use(&bytes);
+    }
 }

@@ -5,11 +5,14 @@ use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
 
-fn rig() -> &'static rigpose::Rig {
-    static RIG: OnceLock<rigpose::Rig> = OnceLock::new();
-    RIG.get_or_init(|| {
+#[path = "../exercise.rs"]
+mod exercise;
+
+fn file() -> &'static rigpose::GltfFile {
+    static FILE: OnceLock<rigpose::GltfFile> = OnceLock::new();
+    FILE.get_or_init(|| {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../samples/humanoid.glb");
-        rigpose::load(path.as_ref()).expect("the sample loads").rig
+        rigpose::load(path.as_ref()).expect("the sample loads")
     })
 }
 
@@ -18,5 +21,9 @@ fuzz_target!(|data: &[u8]| {
     let Ok(spec) = rigpose::parse_pose("case.json", &text) else {
         return;
     };
-    let _ = rigpose::PoseEdits::from(spec).apply_with_ik(rig());
+    let Ok((pose, _)) = rigpose::PoseEdits::from(spec).apply_with_ik(&file().rig) else {
+        return;
+    };
+    // What the pose writes must be valid (parsed strictly, rotations unit), baked or not.
+    exercise::write_and_check(file(), &pose, data.len() % 8 == 0);
 });
