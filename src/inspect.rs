@@ -42,6 +42,10 @@ pub struct SkinReport {
     pub root_node: Option<usize>,
     /// Joints in `skin.joints` order.
     pub joints: Vec<JointReport>,
+    /// Whether this is not a skin of the file but its node hierarchy (the file has none; see
+    /// [`crate::Rig::node_hierarchy`]); absent from the JSON when false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub node_hierarchy: bool,
 }
 
 impl SkinReport {
@@ -146,7 +150,7 @@ pub struct AnimationReport {
     pub name: String,
     /// Last key time in seconds.
     pub duration: f32,
-    /// Number of node channels.
+    /// Number of channels: node transforms, morph weights and those not sampled.
     pub channels: usize,
 }
 
@@ -182,6 +186,7 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
             name: rig.skins[index].name.clone(),
             root_node: rig.skins[index].root.map(|r| skeleton.source_index(r)),
             joints: joint_reports(rig, index, (&rest_world, rest_size), pose, &world),
+            node_hierarchy: rig.node_hierarchy,
         })
         .collect();
     let meshes = rig
@@ -231,7 +236,7 @@ pub fn inspect(rig: &Rig, pose: &Pose) -> InspectReport {
             index,
             name: a.name.clone(),
             duration: a.duration(),
-            channels: a.channels.len(),
+            channels: a.channel_count(),
         })
         .collect();
     InspectReport {

@@ -115,7 +115,19 @@ fn broken_documents_name_the_place() {
         d.as_object_mut().unwrap().remove("skins");
         d["nodes"][0].as_object_mut().unwrap().remove("skin");
     });
-    assert_pose_error(&s(&p), &["--rotate", "hip=0,0,10"], &["no skin"]);
+    // Without a skin the nodes pose as joints (tests/node_hierarchy.rs has more).
+    let turned = p.with_extension("turned.gltf");
+    let r = rigpose(&[
+        "pose",
+        &s(&p),
+        "--rotate",
+        "hips=0,0,10",
+        "-o",
+        &s(&turned),
+        "-q",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_ne!(std::fs::read(&turned).unwrap(), std::fs::read(&p).unwrap());
     // Without edits the file is written back as it is: every valid file poses with exit 0.
     let out = p.with_extension("out.gltf");
     let r = rigpose(&["pose", &s(&p), "-o", &s(&out), "--quiet"]);

@@ -130,13 +130,21 @@ fn text(name: &str, r: &InspectReport) -> String {
             .map_or("none (joints share no root)".to_string(), |n| {
                 format!("node {n}")
             });
-        let _ = writeln!(
-            s,
-            "skin {} {:?}: {} joints, root {root}",
-            skin.index,
-            skin.name,
-            skin.joints.len()
-        );
+        if skin.node_hierarchy {
+            let _ = writeln!(
+                s,
+                "no skin: the {} nodes pose as joints, root {root}",
+                skin.joints.len()
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "skin {} {:?}: {} joints, root {root}",
+                skin.index,
+                skin.name,
+                skin.joints.len()
+            );
+        }
         let flagged = skin
             .joints
             .iter()

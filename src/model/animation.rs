@@ -80,6 +80,11 @@ pub struct Animation {
     pub channels: Vec<Channel>,
     /// The channels that drive morph weights.
     pub morph_channels: Vec<MorphChannel>,
+    /// Channels of the file that are not sampled (`KHR_animation_pointer` targets, extension
+    /// paths): they count in the clip and its length, and stay in written files.
+    pub unsampled_channels: usize,
+    /// The last key time of the unsampled channels' samplers (0 when none).
+    pub unsampled_end: f32,
 }
 
 impl Animation {
@@ -89,17 +94,25 @@ impl Animation {
             name: name.into(),
             channels,
             morph_channels: Vec::new(),
+            unsampled_channels: 0,
+            unsampled_end: 0.0,
         }
     }
 
-    /// The clip's length: the last key time over all channels.
+    /// The clip's length: the last key time over all of its samplers' inputs, those of the
+    /// channels that are not sampled included.
     pub fn duration(&self) -> f32 {
         self.channels
             .iter()
             .map(|c| &c.times)
             .chain(self.morph_channels.iter().map(|c| &c.times))
             .filter_map(|t| t.last().copied())
-            .fold(0.0, f32::max)
+            .fold(self.unsampled_end.max(0.0), f32::max)
+    }
+
+    /// Every channel of the clip: node transforms, morph weights and those not sampled.
+    pub fn channel_count(&self) -> usize {
+        self.channels.len() + self.morph_channels.len() + self.unsampled_channels
     }
 
     /// Overwrites the animated properties of `pose` (node transforms and morph weights) with

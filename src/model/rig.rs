@@ -59,7 +59,8 @@ impl Bounds {
 pub struct Rig {
     /// Every node of the file, parent before child.
     pub skeleton: Skeleton,
-    /// Skins in file order.
+    /// Skins in file order; for a file without skins, one skin of every node (see
+    /// [`Rig::node_hierarchy`]).
     pub skins: Vec<Skin>,
     /// Meshes in file order.
     pub meshes: Vec<Mesh>,
@@ -75,6 +76,11 @@ pub struct Rig {
     pub cameras: Vec<CameraInfo>,
     /// The morph weights nodes set in the file (`node.weights`, which override their mesh's).
     pub node_weights: MorphWeights,
+    /// Whether `skins[0]` is not the file's but the node hierarchy: the file has no skin (an
+    /// animated prop, a face mesh with morph targets, a node hierarchy), so every node is a
+    /// joint of skin 0 with an identity inverse bind matrix, and posing, IK, animations and
+    /// inspection work on the nodes as they do on joints. Written files gain no skin.
+    pub node_hierarchy: bool,
 }
 
 /// A glTF camera and the node that places it (the camera looks down the node's -Z, +Y up).
@@ -129,7 +135,29 @@ impl Rig {
             animations: Vec::new(),
             cameras: Vec::new(),
             node_weights: MorphWeights::new(),
+            node_hierarchy: false,
         }
+    }
+
+    /// Makes `skins[0]` the node hierarchy when the rig has no skin (see
+    /// [`Rig::node_hierarchy`]); the skeleton root is the one root node, if there is one.
+    pub fn add_node_hierarchy_skin(&mut self) {
+        if !self.skins.is_empty() || self.skeleton.is_empty() {
+            return;
+        }
+        let n = self.skeleton.len();
+        let mut roots = (0..n).filter(|&i| self.skeleton.parent(i).is_none());
+        let root = match (roots.next(), roots.next()) {
+            (Some(r), None) => Some(r),
+            _ => None,
+        };
+        self.skins.push(Skin {
+            name: String::new(),
+            joints: (0..n).collect(),
+            inverse_bind: vec![glam::Affine3A::IDENTITY; n],
+            root,
+        });
+        self.node_hierarchy = true;
     }
 
     /// The morph weights `instance` is drawn with under pose weights `morphs`: the pose's for

@@ -101,6 +101,8 @@ pub fn clip_from_poses(
         channels,
         // Morph weights are not retargeted: targets are per mesh and rarely shared.
         morph_channels: Vec::new(),
+        unsampled_channels: 0,
+        unsampled_end: 0.0,
     }
 }
 

@@ -20,6 +20,21 @@ impl Importer<'_> {
         for (a, anim) in root.animations.iter().enumerate() {
             let mut channels = Vec::new();
             let mut morph_channels = Vec::new();
+            let (mut unsampled_channels, mut unsampled_end) = (0usize, 0.0f32);
+            // A channel that is not sampled still counts, and its keys still make the clip's
+            // length (a clip of KHR_animation_pointer channels alone lasts as long as they do).
+            let data = self.data;
+            let last_key = |sampler: usize| -> f32 {
+                let input = anim.samplers.get(sampler).map(|s| s.input);
+                input
+                    .and_then(|i| accessor::read_f32(&data, i).ok())
+                    .map_or(0.0, |t| {
+                        t.iter()
+                            .copied()
+                            .filter(|t| t.is_finite())
+                            .fold(0.0, f32::max)
+                    })
+            };
             for (c, ch) in anim.channels.iter().enumerate() {
                 let path = format!("animations[{a}].channels[{c}]");
                 let property = match ch.target.path.as_str() {
@@ -29,11 +44,15 @@ impl Importer<'_> {
                     "weights" => None,
                     _ => {
                         not_sampled += 1;
+                        unsampled_channels += 1;
+                        unsampled_end = unsampled_end.max(last_key(ch.sampler));
                         continue;
                     }
                 };
                 let Some(node) = ch.target.node else {
                     not_sampled += 1;
+                    unsampled_channels += 1;
+                    unsampled_end = unsampled_end.max(last_key(ch.sampler));
                     continue;
                 };
                 // Weights per key: the number of targets of the node's mesh.
@@ -114,6 +133,8 @@ impl Importer<'_> {
                 name: anim.name.clone().unwrap_or_default(),
                 channels,
                 morph_channels,
+                unsampled_channels,
+                unsampled_end,
             });
         }
         if not_sampled > 0 {

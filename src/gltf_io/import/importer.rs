@@ -43,7 +43,7 @@ impl Importer<'_> {
         let animations = self.animations(&skeleton)?;
         let cameras = self.cameras(&skeleton);
         let node_weights = self.node_weights(&skeleton)?;
-        Ok(Rig {
+        let mut rig = Rig {
             skeleton,
             skins,
             meshes,
@@ -53,6 +53,9 @@ impl Importer<'_> {
             animations,
             cameras,
             node_weights,
-        })
+            node_hierarchy: false,
+        };
+        rig.add_node_hierarchy_skin();
+        Ok(rig)
     }
 }

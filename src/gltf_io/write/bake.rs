@@ -20,7 +20,7 @@ use crate::model::geometry::{instance_geometry_morphed, GeometryScratch};
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::skin::SkinnedVertices;
 
-/// Appends baked static copies of every skinned mesh instance to `out`; returns how many.
+/// Appends baked static copies of every skinned or morphed mesh instance to `out`; returns how many.
 pub(super) fn bake_into(
     file: &GltfFile,
     pose: &Pose,
@@ -44,7 +44,7 @@ pub(super) fn bake_into(
     let mut scratch = GeometryScratch::default();
     let mut prims: Vec<SkinnedVertices> = Vec::new();
     let mut baked = 0;
-    for inst in rig.instances.iter().filter(|i| i.skin.is_some()) {
+    for inst in rig.instances.iter().filter(|i| is_baked(rig, i)) {
         let source_node = rig.skeleton.source_index(inst.node);
         let node_world = world.matrices[inst.node];
         let det = node_world.matrix3.determinant();
@@ -52,7 +52,7 @@ pub(super) fn bake_into(
             return Err(GltfError::at(
                 &file.path,
                 format!("nodes[{source_node}]"),
-                "the skinned mesh node's transform is singular, so its geometry cannot be baked under it",
+                "the mesh node's transform is singular, so its geometry cannot be baked under it",
             ));
         }
         let local_from_world: Affine3A = node_world.inverse();
@@ -60,7 +60,7 @@ pub(super) fn bake_into(
             return Err(GltfError::at(
                 &file.path,
                 format!("nodes[{source_node}]"),
-                "the skinned mesh node's transform overflows (its scale or translation is too large for 32-bit floats), so its geometry cannot be baked under it",
+                "the mesh node's transform overflows (its scale or translation is too large for 32-bit floats), so its geometry cannot be baked under it",
             ));
         }
         instance_geometry_morphed(rig, &world, &pose.morphs, inst, &mut scratch, &mut prims);
@@ -192,6 +192,19 @@ pub(super) fn bake_into(
         baked += 1;
     }
     Ok(baked)
+}
+
+/// Whether `--bake` replaces the mesh `inst` draws: a skinned mesh, or one with morph targets
+/// (a face without a skin bakes with its weights).
+pub(super) fn is_baked(
+    rig: &crate::model::rig::Rig,
+    inst: &crate::model::rig::MeshInstance,
+) -> bool {
+    inst.skin.is_some()
+        || rig.meshes[inst.mesh]
+            .primitives
+            .iter()
+            .any(|p| !p.targets.is_empty())
 }
 
 /// Whether attribute `name` is a skin attribute, which a baked mesh drops.

@@ -173,7 +173,7 @@ pub fn posed_bytes_with_clips(
         let Some(inst) = rig
             .instances
             .iter()
-            .find(|inst| inst.node == i && !(bake && inst.skin.is_some()))
+            .find(|inst| inst.node == i && !(bake && bake::is_baked(rig, inst)))
         else {
             continue;
         };
