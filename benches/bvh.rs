@@ -21,7 +21,7 @@ fn take() -> (String, &'static Path) {
 
 fn benches(c: &mut Criterion) {
     let (text, path) = take();
-    let b = bvh::parse(&text, path).unwrap();
+    let b = bvh::parse(&text, path).unwrap().bvh;
     let mut group = c.benchmark_group("bvh 01_01 (31 joints, 2752 frames)");
     group.sample_size(20);
     group.bench_function("parse", |bench| {

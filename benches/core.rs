@@ -417,7 +417,7 @@ fn bench_retarget(c: &mut Criterion) {
     use rigpose::humanoid::{HumanBone, HumanoidMap, JointTree};
     use rigpose::{clip_from_poses, hold_feet, retarget_times, Character, Motion, MotionFrames};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh");
-    let bvh = rigpose::bvh::read(&path).unwrap();
+    let bvh = rigpose::bvh::read(&path).unwrap().bvh;
     let bs = bvh.to_skeleton();
     let source_map = HumanoidMap::detect(&JointTree::from_nodes(&bs.skeleton, &bs.joint_nodes));
     let rig = humanoid64();

@@ -109,7 +109,7 @@ fn rigs_that_are_not_humanoids_map_no_limbs() {
 #[test]
 fn cmu_mocap_names_map_every_required_bone() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh");
-    let bvh = rigpose::bvh::read(&path).unwrap();
+    let bvh = rigpose::bvh::read(&path).unwrap().bvh;
     let tree = JointTree::from_bvh(&bvh);
     let map = HumanoidMap::detect(&tree);
     let want = [

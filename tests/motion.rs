@@ -208,6 +208,69 @@ fn bvh_errors_name_file_line_and_column() {
 }
 
 #[test]
+fn a_take_with_one_line_more_than_declared_is_read_with_one_warning() {
+    // tests/fixtures/bvh/extra_line.bvh: `Frames: 5` and 6 motion lines, as MotionBuilder
+    // exports; Blender reads all 6 (tests/bvh/blender.rs).
+    let take = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/extra_line.bvh");
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("f5.png");
+    let one_warning = |r: &Run, take: &Path, declared: usize, lines: usize, line: usize| {
+        let warnings: Vec<&str> = r.stderr.lines().collect();
+        assert_eq!(
+            warnings,
+            [format!(
+                "rigpose: warning: {}: line {line}: `Frames:` declares {declared} frames but \
+                 {lines} follow (the first past the count on line {}); reading {lines}",
+                take.display(),
+                line + 2 + declared
+            )]
+        );
+    };
+    let r = ok(&["inspect", &s(&take), "--frame", "5", "--json"]);
+    one_warning(&r, &take, 5, 6, 59);
+    assert_eq!(json(&r)["frames"], 6);
+    let r = ok(&[
+        "render",
+        &s(&take),
+        "--frame",
+        "5",
+        "--size",
+        "64x64",
+        "-o",
+        &s(&png),
+        "-q",
+    ]);
+    one_warning(&r, &take, 5, 6, 59);
+    assert!(png.exists());
+
+    // The CMU take declaring one frame fewer than it has: its last frame retargets as the
+    // original's does, byte for byte.
+    let text = std::fs::read_to_string(cmu()).unwrap();
+    assert!(text.contains("Frames: 2752"));
+    let short = dir.path().join("short.bvh");
+    std::fs::write(&short, text.replace("Frames: 2752", "Frames: 2751")).unwrap();
+    let line = text.lines().position(|l| l.starts_with("Frames:")).unwrap() + 1;
+    let (_sdir, sample) = with_sample();
+    let (a, b) = (dir.path().join("a.glb"), dir.path().join("b.glb"));
+    let pose = |from: &Path, out: &Path| {
+        ok(&[
+            "pose",
+            &s(&sample),
+            "--from",
+            &s(from),
+            "--frame",
+            "2751",
+            "-o",
+            &s(out),
+            "-q",
+        ])
+    };
+    one_warning(&pose(&short, &a), &short, 2751, 2752, line);
+    assert_eq!(pose(&cmu(), &b).stderr, "");
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}
+
+#[test]
 fn render_bvh_draws_each_frame_of_the_skeleton() {
     let dir = tempfile::tempdir().unwrap();
     let mut images = Vec::new();

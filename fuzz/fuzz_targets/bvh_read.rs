@@ -19,9 +19,14 @@ fn rig() -> &'static rigpose::Rig {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(bvh) = rigpose::bvh::parse_bytes(data, Path::new("case.bvh")) else {
+    let Ok(rigpose::bvh::BvhFile { bvh, warnings }) =
+        rigpose::bvh::parse_bytes(data, Path::new("case.bvh"))
+    else {
         return;
     };
+    for w in &warnings {
+        assert!(!w.to_string().contains('\n'));
+    }
     let last = bvh.frame_count().saturating_sub(1);
     let _ = bvh.summary(last);
     let _ = bvh.world(0);

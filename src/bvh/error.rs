@@ -211,20 +211,58 @@ pub enum Problem {
         /// The hierarchy's channel count.
         expected: usize,
     },
-    /// The file ends before the declared number of frames.
-    #[error("the file ends after {found} of the {declared} frames that `Frames:` declares")]
-    MissingFrames {
+}
+
+/// Something a BVH file gets wrong that does not stop it from being read: the reader returns it
+/// beside the document ([`super::BvhFile::warnings`]) for the caller to show.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}: line {line}: {kind}", file.display())]
+pub struct BvhWarning {
+    /// The file concerned.
+    pub file: PathBuf,
+    /// 1-based line the warning is about.
+    pub line: usize,
+    /// What is wrong.
+    pub kind: WarningKind,
+}
+
+/// What a [`BvhWarning`] is about.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum WarningKind {
+    /// The motion has more or fewer frame lines than `Frames:` declares (the warning's line is
+    /// the `Frames:` line). Every line present is read, as Blender's importer does: exporters
+    /// such as MotionBuilder write one line more than they declare.
+    FrameCount {
         /// The declared frame count.
         declared: u64,
         /// Frame lines read.
         found: usize,
+        /// The 1-based line of the first frame past the declared count, if there are more.
+        first_extra: Option<usize>,
     },
-    /// More frame lines than declared.
-    #[error("more frame lines than the {declared} that `Frames:` declares")]
-    ExtraFrames {
-        /// The declared frame count.
-        declared: u64,
-    },
+}
+
+impl fmt::Display for WarningKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            WarningKind::FrameCount {
+                declared,
+                found,
+                first_extra,
+            } => {
+                let s = if *declared == 1 { "" } else { "s" };
+                let follow = if *found == 1 { "follows" } else { "follow" };
+                write!(
+                    f,
+                    "`Frames:` declares {declared} frame{s} but {found} {follow}"
+                )?;
+                if let Some(line) = first_extra {
+                    write!(f, " (the first past the count on line {line})")?;
+                }
+                write!(f, "; reading {found}")
+            }
+        }
+    }
 }
 
 /// A frame index past the end of the motion.

@@ -6,21 +6,37 @@
 //! hierarchy's channel count. Keywords, channel names and the `Frames:` / `Frame Time:` labels
 //! are matched without regard to ASCII case, as Blender's importer does.
 //!
+//! Every frame line present is read, whatever `Frames:` declares: Blender's importer (4.2's
+//! `io_anim_bvh`) reads every non-empty line after `Frame Time:` and uses the count only for the
+//! scene's length, and exporters such as MotionBuilder write one line more than they declare. A
+//! count that differs from the lines is a [`BvhWarning`] returned beside the document. A line
+//! with fewer values than channels stays an error: Blender fails on it too.
+//!
 //! Hostile input is bounded: at most [`MAX_JOINTS`] joints, channel counts of 0, 3 or 6, every
 //! number finite and within ±[`MAX_ABS_VALUE`], and memory for frames reserved from what the
 //! rest of the text can hold, never from the `Frames:` header alone (a header claiming four
-//! billion frames followed by three lines fails at the end of the third line, having reserved
+//! billion frames followed by three lines reads three frames, with a warning, having reserved
 //! what those lines could hold).
 
 use std::path::Path;
 
 use super::channel::{Channel, RotationOrder};
 use super::document::{Bvh, EndSite, Joint};
-use super::error::{BvhError, Found, Problem, MAX_ABS_VALUE, MAX_JOINTS};
+use super::error::{BvhError, BvhWarning, Found, Problem, WarningKind, MAX_ABS_VALUE, MAX_JOINTS};
 use super::lex::{Lexer, Pos, Token};
 
+/// A BVH file as read: the document, and the problems that did not stop reading it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BvhFile {
+    /// The hierarchy and motion.
+    pub bvh: Bvh,
+    /// Problems that did not stop reading (each one line, file and line included), for the
+    /// caller to show; the reader prints nothing.
+    pub warnings: Vec<BvhWarning>,
+}
+
 /// Reads the BVH file at `path`.
-pub fn read(path: &Path) -> Result<Bvh, BvhError> {
+pub fn read(path: &Path) -> Result<BvhFile, BvhError> {
     let bytes = std::fs::read(path).map_err(|source| BvhError::Io {
         file: path.to_path_buf(),
         source,
@@ -29,7 +45,7 @@ pub fn read(path: &Path) -> Result<Bvh, BvhError> {
 }
 
 /// Parses BVH bytes (UTF-8, with or without a byte-order mark); `path` names the file in errors.
-pub fn parse_bytes(bytes: &[u8], path: &Path) -> Result<Bvh, BvhError> {
+pub fn parse_bytes(bytes: &[u8], path: &Path) -> Result<BvhFile, BvhError> {
     match std::str::from_utf8(bytes) {
         Ok(text) => parse(text, path),
         Err(e) => {
@@ -43,18 +59,30 @@ pub fn parse_bytes(bytes: &[u8], path: &Path) -> Result<Bvh, BvhError> {
 }
 
 /// Parses BVH text; `path` names the file in errors.
-pub fn parse(text: &str, path: &Path) -> Result<Bvh, BvhError> {
+pub fn parse(text: &str, path: &Path) -> Result<BvhFile, BvhError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lx = Lexer::new(text, path);
     let (joints, end_sites, channel_count) = hierarchy(&mut lx)?;
-    let (frame_count, frame_time, values) = motion(&mut lx, channel_count)?;
-    Ok(Bvh {
-        joints,
-        end_sites,
-        channel_count,
-        frame_count,
-        frame_time,
-        values,
+    let motion = motion(&mut lx, channel_count)?;
+    let warnings = motion
+        .count_mismatch
+        .map(|(line, kind)| BvhWarning {
+            file: path.to_path_buf(),
+            line,
+            kind,
+        })
+        .into_iter()
+        .collect();
+    Ok(BvhFile {
+        bvh: Bvh {
+            joints,
+            end_sites,
+            channel_count,
+            frame_count: motion.frames,
+            frame_time: motion.frame_time,
+            values: motion.values,
+        },
+        warnings,
     })
 }
 
@@ -321,7 +349,14 @@ fn labelled<'a>(
     }
 }
 
-type Motion = (usize, f64, Vec<f64>);
+/// The `MOTION` section as read.
+struct Motion {
+    frames: usize,
+    frame_time: f64,
+    values: Vec<f64>,
+    /// The `Frames:` line and the warning, when the lines do not match the declared count.
+    count_mismatch: Option<(usize, WarningKind)>,
+}
 
 fn motion(lx: &mut Lexer<'_>, channels: usize) -> Result<Motion, BvhError> {
     let frames_word = labelled(lx, "frames:", "`Frames:`")?;
@@ -366,13 +401,14 @@ fn motion(lx: &mut Lexer<'_>, channels: usize) -> Result<Motion, BvhError> {
     let wanted = declared as u128 * channels as u128;
     let mut values: Vec<f64> = Vec::with_capacity(wanted.min(affordable) as usize);
     let mut frame = 0usize;
+    let mut first_extra = None;
     loop {
         lx.skip_whitespace();
         if lx.at_end() {
             break;
         }
         if frame as u64 == declared {
-            return Err(lx.error(lx.here(), Problem::ExtraFrames { declared }));
+            first_extra = Some(lx.here().line);
         }
         let mut count = 0usize;
         while let Some(w) = lx.word_on_line() {
@@ -400,16 +436,20 @@ fn motion(lx: &mut Lexer<'_>, channels: usize) -> Result<Motion, BvhError> {
         }
         frame += 1;
     }
-    if (frame as u64) < declared {
-        return Err(lx.error(
-            lx.here(),
-            Problem::MissingFrames {
-                declared,
-                found: frame,
-            },
-        ));
-    }
-    Ok((frame, frame_time, values))
+    let count_mismatch = (frame as u64 != declared).then_some((
+        frames_word.pos.line,
+        WarningKind::FrameCount {
+            declared,
+            found: frame,
+            first_extra,
+        },
+    ));
+    Ok(Motion {
+        frames: frame,
+        frame_time,
+        values,
+        count_mismatch,
+    })
 }
 
 #[cfg(test)]

@@ -591,10 +591,11 @@ fn end_site_offset(layout: &Layout, offsets: &[DVec3], leaf: usize) -> DVec3 {
 
 /// Reads `text` back and returns the worst joint position error against `targets` (frame-major,
 /// `n` joints per frame); infinite if the file read back does not have `n` joints and `frames`
-/// frames.
+/// frames, or raises a warning (its `Frames:` would not match its lines).
 fn reread_error(text: &str, n: usize, frames: usize, targets: &[DVec3]) -> Result<f64, WriteError> {
-    let bvh = super::parse(text, Path::new("<written BVH>")).map_err(WriteError::Reread)?;
-    if bvh.joints().len() != n || bvh.frame_count() != frames {
+    let read = super::parse(text, Path::new("<written BVH>")).map_err(WriteError::Reread)?;
+    let bvh = read.bvh;
+    if bvh.joints().len() != n || bvh.frame_count() != frames || !read.warnings.is_empty() {
         return Ok(f64::INFINITY);
     }
     let mut world = BvhWorld::default();

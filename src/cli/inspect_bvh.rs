@@ -6,7 +6,6 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use super::CliError;
-use rigpose::bvh;
 
 /// Describes `path` at `frame` (default 0), as text or JSON.
 pub fn run(
@@ -22,7 +21,7 @@ pub fn run(
         )
         .into());
     }
-    let take = bvh::read(path)?;
+    let take = super::motion::read_bvh(path)?;
     let frame = frame.unwrap_or(0);
     let summary = take
         .summary(frame)

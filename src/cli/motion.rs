@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
 
-use super::CliError;
+use super::{warn, CliError};
 use rigpose::bvh::{self, Bvh, BvhSkeleton};
 use rigpose::humanoid::{parse_map_file, HumanoidMap, JointTree, MapSource};
 use rigpose::{
@@ -89,6 +89,15 @@ pub fn is_bvh(path: &Path) -> bool {
         .unwrap_or(false)
 }
 
+/// Reads a BVH take, printing the warnings reading it raised.
+pub fn read_bvh(path: &Path) -> Result<Bvh, CliError> {
+    let file = bvh::read(path)?;
+    for w in &file.warnings {
+        warn(&w.to_string());
+    }
+    Ok(file.bvh)
+}
+
 impl SourceSpec<'_> {
     /// Loads the source.
     pub fn load(&self, load: &LoadOptions) -> Result<Source, CliError> {
@@ -100,7 +109,7 @@ impl SourceSpec<'_> {
                 )
                 .into());
             }
-            let bvh = bvh::read(self.from)?;
+            let bvh = read_bvh(self.from)?;
             let skeleton = bvh.to_skeleton();
             let mut map = HumanoidMap::detect(&JointTree::from_nodes(
                 &skeleton.skeleton,

@@ -259,7 +259,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
 /// A BVH take as a rig of bones (one skin over every joint and End Site, no meshes) and the
 /// pose of `frame`.
 fn bvh_rig(path: &Path, frame: usize) -> Result<(rigpose::Rig, rigpose::Pose), CliError> {
-    let take = rigpose::bvh::read(path)?;
+    let take = super::motion::read_bvh(path)?;
     let bs = take.to_skeleton();
     let pose = if take.frame_count() == 0 && frame == 0 {
         rigpose::Pose::rest(&bs.skeleton)

@@ -204,7 +204,8 @@ fn cmu_take() -> (crate::bvh::Bvh, crate::bvh::BvhSkeleton, HumanoidMap) {
     let bvh = crate::bvh::read(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh"),
     )
-    .unwrap();
+    .unwrap()
+    .bvh;
     let bs = bvh.to_skeleton();
     let bmap = detect_map(&bs.skeleton, &bs.joint_nodes);
     (bvh, bs, bmap)

@@ -15,6 +15,8 @@ pub type BlenderFrame = HashMap<String, (DVec3, Option<DVec3>)>;
 
 /// Blender's positions: (0-based file frame, positions) for each frame it was asked for.
 pub struct BlenderPositions {
+    /// How many frames Blender's importer read from the file.
+    pub frame_count: usize,
     pub frames: Vec<(usize, BlenderFrame)>,
 }
 
@@ -47,7 +49,10 @@ pub fn blender_positions(name: &str) -> BlenderPositions {
             (f["frame"].as_u64().unwrap() as usize, joints)
         })
         .collect();
-    BlenderPositions { frames }
+    BlenderPositions {
+        frame_count: v["frame_count"].as_u64().expect("frame_count") as usize,
+        frames,
+    }
 }
 
 /// The worst distance between our FK and Blender's, over every joint head and End Site of every
@@ -100,6 +105,40 @@ fn mixed_orders_roots_and_position_channels_agree_with_blender() {
     let (worst, _) = worst_against_blender(&b, &blender);
     eprintln!("mixed.bvh vs Blender: worst {worst:.3e} × size");
     assert!(worst < 1e-4, "worst {worst} × size");
+}
+
+#[test]
+fn frame_counts_that_differ_from_the_lines_read_every_line_as_blender_does() {
+    // extra_line.bvh declares 5 frames and has 6 lines (as MotionBuilder exports do);
+    // missing_lines.bvh declares 8 and has 5. Blender reads every line of both.
+    for (name, declared, lines) in [("extra_line", 5, 6), ("missing_lines", 8, 5)] {
+        let file = rigpose::bvh::read(&fixture(&format!("{name}.bvh"))).unwrap();
+        let warnings: Vec<String> = file.warnings.iter().map(|w| w.to_string()).collect();
+        assert_eq!(warnings.len(), 1, "{name}: {warnings:?}");
+        assert!(
+            warnings[0].contains(&format!(
+                "{name}.bvh: line 59: `Frames:` declares {declared} frames but {lines} follow"
+            )) && warnings[0].ends_with(&format!("reading {lines}")),
+            "{warnings:?}"
+        );
+        let b = file.bvh;
+        let blender = blender_positions(&format!("{name}.blender.json"));
+        assert_eq!(b.frame_count(), lines, "{name}");
+        assert_eq!(blender.frame_count, lines, "{name}: Blender's frame count");
+        assert_eq!(blender.frames.len(), lines, "{name}: every frame compared");
+        let (worst, compared) = worst_against_blender(&b, &blender);
+        eprintln!("{name}.bvh vs Blender: {compared} points, worst {worst:.3e} × size");
+        assert!(worst < 1e-4, "{name}: worst {worst} × size");
+        // The frames the count covers are mixed.bvh's.
+        let mixed = read_fixture("mixed.bvh");
+        for f in 0..lines.min(5) {
+            assert_eq!(
+                b.frame(f).unwrap(),
+                mixed.frame(f).unwrap(),
+                "{name} frame {f}"
+            );
+        }
+    }
 }
 
 /// The elementary rotation about `axis` by `deg` degrees, written out.

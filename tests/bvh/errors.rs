@@ -3,7 +3,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use rigpose::bvh::{self, Problem, MAX_JOINTS};
+use rigpose::bvh::{self, Bvh, Problem, MAX_JOINTS};
 
 /// A small valid file; cases below replace one of its lines.
 const BASE: &[&str] = &[
@@ -89,16 +89,6 @@ fn each_malformed_line_is_reported_where_it_is() {
             19,
             "0 0 0 0 0 0 0 0 0 0",
             "line 19, column 19: frame 0 has more than the hierarchy's 9 channels",
-        ),
-        (
-            17,
-            "Frames: 3",
-            "line 21, column 1: the file ends after 2 of the 3 frames that `Frames:` declares",
-        ),
-        (
-            17,
-            "Frames: 1",
-            "line 20, column 1: more frame lines than the 1 that `Frames:` declares",
         ),
         (
             19,
@@ -208,17 +198,108 @@ fn whole_file_problems() {
     );
 }
 
+/// BASE with `Frames:` replaced and `extra` motion lines appended; the file and its warnings.
+fn with_frames(declared: &str, extra: &[&str]) -> (Bvh, Vec<String>) {
+    let mut lines: Vec<&str> = BASE.to_vec();
+    lines[16] = declared;
+    lines.extend_from_slice(extra);
+    let text = lines.join("\n") + "\n";
+    let file = bvh::parse(&text, Path::new("test.bvh")).unwrap_or_else(|e| panic!("{e}"));
+    let warnings = file.warnings.iter().map(|w| w.to_string()).collect();
+    (file.bvh, warnings)
+}
+
 #[test]
-fn a_huge_frame_count_fails_fast_at_the_end_of_the_data() {
+fn a_motion_line_past_the_declared_count_is_read_with_a_warning() {
+    // What MotionBuilder exports: one line more than `Frames:` says.
+    let (b, warnings) = with_frames("Frames: 2", &["-1 -2 -3 -4 -5 -6 -7 -8 -9"]);
+    assert_eq!(
+        warnings,
+        ["test.bvh: line 17: `Frames:` declares 2 frames but 3 follow (the first past the count \
+          on line 21); reading 3"]
+    );
+    assert_eq!(b.frame_count(), 3);
+    let base = super::parse(&with_line(1, "HIERARCHY"));
+    for f in 0..2 {
+        assert_eq!(b.frame(f).unwrap(), base.frame(f).unwrap(), "frame {f}");
+    }
+    let last: Vec<f64> = (1..=9).map(|v| -f64::from(v)).collect();
+    assert_eq!(b.frame(2).unwrap(), &last[..]);
+    // FK of the extra frame: the root's position channels place it.
+    let w = b.world(2).unwrap();
+    assert_eq!(w.positions[0], glam::DVec3::new(-1.0, -2.0, -3.0));
+
+    // `Frames: 0` followed by lines, and several lines past the count.
+    let (b, warnings) = with_frames("Frames: 0", &[]);
+    assert_eq!(b.frame_count(), 2);
+    assert_eq!(
+        warnings,
+        ["test.bvh: line 17: `Frames:` declares 0 frames but 2 follow (the first past the count \
+          on line 19); reading 2"]
+    );
+    let (b, warnings) = with_frames("Frames: 1", &["0 0 0 0 0 0 0 0 0", "", "1 1 1 1 1 1 1 1 1"]);
+    assert_eq!(b.frame_count(), 4);
+    assert_eq!(b.frame(3).unwrap(), &[1.0; 9]);
+    assert!(
+        warnings[0].ends_with(
+            "declares 1 frame but 4 follow (the first past the count on line 20); reading 4"
+        ),
+        "{warnings:?}"
+    );
+}
+
+#[test]
+fn fewer_motion_lines_than_declared_are_read_with_a_warning() {
+    let (b, warnings) = with_frames("Frames: 3", &[]);
+    assert_eq!(
+        warnings,
+        ["test.bvh: line 17: `Frames:` declares 3 frames but 2 follow; reading 2"]
+    );
+    assert_eq!(b.frame_count(), 2);
+    assert_eq!(
+        b.frame(1).unwrap(),
+        &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
+    );
+    assert!(b.frame(2).is_err());
+    // The count and the lines agreeing gives no warning.
+    assert!(with_frames("Frames: 2", &[]).1.is_empty());
+    // Every line gone: a take without frames, as `Frames: 0` gives.
+    let text = BASE[..18].join("\n") + "\n";
+    let file = bvh::parse(&text, Path::new("test.bvh")).unwrap();
+    assert_eq!(file.bvh.frame_count(), 0);
+    assert_eq!(
+        file.warnings[0].to_string(),
+        "test.bvh: line 17: `Frames:` declares 2 frames but 0 follow; reading 0"
+    );
+}
+
+#[test]
+fn a_truncated_last_line_is_still_an_error_whatever_the_count() {
+    // Blender's importer fails on a line with fewer values than channels too.
+    for declared in ["Frames: 2", "Frames: 3", "Frames: 1"] {
+        let mut lines: Vec<&str> = BASE.to_vec();
+        lines[16] = declared;
+        lines[19] = "1 2 3 4 5";
+        let text = lines.join("\n");
+        assert_eq!(
+            error_of(&text),
+            "test.bvh: line 20, column 10: frame 1 has 5 values, but the hierarchy has 9 channels",
+            "{declared}"
+        );
+    }
+}
+
+#[test]
+fn a_huge_frame_count_reads_what_is_there_fast() {
     let start = Instant::now();
     for frames in ["4000000000", "18446744073709551615"] {
-        let text = with_line(17, &format!("Frames: {frames}"));
-        let e = error_of(&text);
-        assert!(
-            e.ends_with(&format!(
-                "the file ends after 2 of the {frames} frames that `Frames:` declares"
-            )),
-            "{e}"
+        let (b, warnings) = with_frames(&format!("Frames: {frames}"), &[]);
+        assert_eq!(b.frame_count(), 2);
+        assert_eq!(
+            warnings,
+            [format!(
+                "test.bvh: line 17: `Frames:` declares {frames} frames but 2 follow; reading 2"
+            )]
         );
     }
     let e = error_of(&with_line(17, "Frames: 18446744073709551616"));

@@ -2,7 +2,7 @@
 //! token swaps, hostile numbers and keywords, deep nesting, over real and hand-written seeds.
 //!
 //! Every case must either fail with a one-line message that gives a line and column, or give a
-//! file on which FK of every frame, the summary and the model conversion run and stay finite,
+//! file (with warnings of one line each, naming a line) on which FK of every frame, the summary and the model conversion run and stay finite,
 //! and, when its bones map to a humanoid, a retarget onto the sample with feet held.
 //! Nothing may panic. `cargo test` runs 3 000 cases; `RIGPOSE_FUZZ_CASES=N` runs N, and
 //! `RIGPOSE_FUZZ_SEED=S` starts from another seed. A failing case is written to
@@ -249,7 +249,18 @@ fn mutate(rng: &mut Rng, data: &mut Vec<u8>) {
 /// Reads `data` and exercises everything a file that reads can be used for.
 fn exercise(data: &[u8]) -> Result<(), String> {
     let b = match bvh::parse_bytes(data, Path::new("case.bvh")) {
-        Ok(b) => b,
+        Ok(file) => {
+            // Warnings are one line each, with the line they are about, like errors.
+            for w in &file.warnings {
+                let msg = w.to_string();
+                let ok =
+                    msg.starts_with("case.bvh: line ") && !msg.contains('\n') && msg.len() < 400;
+                if !ok {
+                    return Err(format!("bad warning: {msg:?}"));
+                }
+            }
+            file.bvh
+        }
         Err(e) => {
             let msg = e.to_string();
             let ok = msg.starts_with("case.bvh: line ")

@@ -22,15 +22,24 @@ pub fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// Reads a BVH fixture.
+/// Reads a BVH fixture, which must read without warnings.
 pub fn read_fixture(name: &str) -> Bvh {
     let path = fixture(name);
-    bvh::read(&path).unwrap_or_else(|e| panic!("{e}"))
+    let file = bvh::read(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(file.warnings.is_empty(), "{name}: {:?}", file.warnings);
+    file.bvh
 }
 
-/// Parses BVH text named `test.bvh`, panicking with the message on failure.
+/// Parses BVH text named `test.bvh`, panicking with the message on failure or on a warning.
 pub fn parse(text: &str) -> Bvh {
-    bvh::parse(text, Path::new("test.bvh")).unwrap_or_else(|e| panic!("{e}"))
+    parse_named(text, "test.bvh")
+}
+
+/// Parses BVH text named `name`, panicking with the message on failure or on a warning.
+pub fn parse_named(text: &str, name: &str) -> Bvh {
+    let file = bvh::parse(text, Path::new(name)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(file.warnings.is_empty(), "{name}: {:?}", file.warnings);
+    file.bvh
 }
 
 /// The largest distance between two equally long lists of points.

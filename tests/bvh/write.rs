@@ -58,7 +58,7 @@ fn model_positions_f32(skeleton: &Skeleton, poses: &[Pose], nodes: &[usize]) -> 
 
 /// Reads a written file back and returns the worst joint distance to `expected` per frame.
 fn reread_worst(written: &WrittenBvh, expected: &[Vec<DVec3>]) -> f64 {
-    let b = bvh::parse(&written.text, Path::new("written.bvh")).unwrap();
+    let b = super::parse_named(&written.text, "written.bvh");
     assert_eq!(b.frame_count(), expected.len());
     let names: Vec<&str> = b.joints().iter().map(|j| j.name()).collect();
     assert_eq!(names, written.names);
@@ -90,7 +90,7 @@ fn cmu_take_round_trips_through_the_writer_in_every_order() {
             &options,
         )
         .unwrap();
-        let back = bvh::parse(&written.text, Path::new("written.bvh")).unwrap();
+        let back = super::parse_named(&written.text, "written.bvh");
         assert_eq!(back.frame_time(), b.frame_time());
         assert_eq!(back.joints().len(), b.joints().len());
         for (a, j) in back.joints().iter().zip(b.joints()) {
@@ -245,7 +245,7 @@ fn non_joint_nodes_fold_into_offsets_in_scene_space() {
     let joints = [1, 3, 4, 5].map(|i| s.from_source(i));
     let poses = folded_poses(&s);
     let written = bvh::write(&s, &joints, &poses, 1.0 / 30.0, &WriteOptions::default()).unwrap();
-    let b = bvh::parse(&written.text, Path::new("written.bvh")).unwrap();
+    let b = super::parse_named(&written.text, "written.bvh");
     let names: Vec<&str> = b.joints().iter().map(|j| j.name()).collect();
     assert_eq!(names, ["hips", "thigh", "shin", "tail"]);
     assert_eq!(b.joints()[1].parent(), Some(0));
@@ -470,7 +470,7 @@ fn an_fbx_conversion_with_two_roots_under_a_scaled_armature_exports_its_clip() {
         &WriteOptions::default(),
     )
     .unwrap();
-    let b: Bvh = bvh::parse(&written.text, Path::new("x.bvh")).unwrap();
+    let b: Bvh = super::parse_named(&written.text, "x.bvh");
     assert_eq!(b.roots().count(), 2);
     check_export(
         "animation_export.bvh",
