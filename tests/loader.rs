@@ -589,3 +589,113 @@ fn the_cli_reports_hostile_files_on_one_line_with_exit_2() {
         &["--time", "must be a finite number"],
     );
 }
+
+#[test]
+fn loading_without_geometry_reads_no_image() {
+    // images[0] lies in buffer 1, a file nothing else reads and that is not there; images[1]
+    // is a data URI. Loaded for drawing, the first is a warning; loaded for posing
+    // (`Geometry::Skip`, what `rigpose pose` does), neither is read.
+    let mut doc = triangle();
+    let views = doc["bufferViews"].as_array().unwrap().len();
+    doc["buffers"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"uri": "images.bin", "byteLength": 8}));
+    doc["bufferViews"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"buffer": 1, "byteLength": 8}));
+    doc["images"] = json!([
+        {"bufferView": views, "mimeType": "image/png"},
+        {"uri": "data:image/png;base64,AAECAw=="}
+    ]);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.gltf");
+    std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+
+    let drawn = load(&path).unwrap();
+    assert!(matches!(
+        drawn.rig.images[0].source,
+        ImageSource::Unavailable(_)
+    ));
+    assert_eq!(
+        drawn.rig.images[1].source,
+        ImageSource::Embedded(vec![0, 1, 2, 3])
+    );
+    // (The triangle's own warning, about its pointer channel, is left out.)
+    let about_images = |file: &rigpose::GltfFile| -> Vec<String> {
+        let w = file.warnings.iter().filter(|w| w.contains("images"));
+        w.cloned().collect()
+    };
+    let said = about_images(&drawn);
+    assert_eq!(said.len(), 1, "{said:?}");
+    assert!(
+        said[0].contains("images[0]") && said[0].contains("images.bin"),
+        "{said:?}"
+    );
+
+    let skip = LoadOptions {
+        geometry: Geometry::Skip,
+        ..Default::default()
+    };
+    let posed = load_with(&path, &skip).unwrap();
+    assert_eq!(about_images(&posed), Vec::<String>::new());
+    for image in &posed.rig.images {
+        assert_eq!(image.source, ImageSource::Skipped);
+    }
+}
+
+#[test]
+fn an_image_outside_the_folder_is_a_warning_and_a_buffer_there_an_error() {
+    let (d, path) = with_external_buffer("triangle.bin");
+    let mut doc: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    std::fs::create_dir(d.path().join("tex")).unwrap();
+    std::fs::write(d.path().join("tex/skin.png"), b"not read").unwrap();
+    doc["images"] = json!([{"uri": "../tex/skin.png"}]);
+    std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+    for geometry in [Geometry::Decode, Geometry::Skip] {
+        let options = LoadOptions {
+            geometry,
+            ..Default::default()
+        };
+        let file = load_with(&path, &options).unwrap();
+        assert!(matches!(
+            file.rig.images[0].source,
+            ImageSource::Unavailable(_)
+        ));
+        let said: Vec<&String> = file
+            .warnings
+            .iter()
+            .filter(|w| w.contains("images"))
+            .collect();
+        assert_eq!(
+            said,
+            [&format!(
+                "{}: images[0].uri: \"../tex/skin.png\" climbs out of the model's folder; pass \
+                 --allow-external to read it; textures using it are drawn without it",
+                path.display()
+            )]
+        );
+    }
+    let allow = LoadOptions {
+        allow_external: true,
+        ..Default::default()
+    };
+    let file = load_with(&path, &allow).unwrap();
+    assert!(
+        !file.warnings.iter().any(|w| w.contains("images")),
+        "{:?}",
+        file.warnings
+    );
+    assert_eq!(
+        file.rig.images[0].source,
+        ImageSource::File(path.parent().unwrap().join("../tex/skin.png"))
+    );
+    // The same URI on a buffer stays an error.
+    let (_d, up) = with_external_buffer("../outside.bin");
+    let e = load(&up).unwrap_err().to_string();
+    assert!(
+        e.contains("buffers[0].uri") && e.contains("--allow-external"),
+        "{e}"
+    );
+}

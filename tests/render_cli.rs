@@ -369,3 +369,206 @@ fn a_missing_or_undecodable_texture_draws_the_mesh_untextured_with_one_warning()
         );
     }
 }
+
+/// A folder with `models/m.gltf`, the textured square whose image is `image_uri`, beside
+/// `tex/x.png` (a solid green PNG, so a square drawn with it is green, not red) and
+/// `models/plain.gltf`, the same square with no texture at all.
+fn square_with_image(image_uri: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let models = dir.path().join("models");
+    for d in [&models, &dir.path().join("tex"), &models.join("tex")] {
+        std::fs::create_dir_all(d).unwrap();
+    }
+    let green = image::RgbaImage::from_pixel(4, 4, image::Rgba([0, 255, 0, 255]));
+    green.save(dir.path().join("tex/x.png")).unwrap();
+    green.save(models.join("tex/x.png")).unwrap();
+    let doc = textured_square(json!({"uri": image_uri}));
+    std::fs::write(
+        models.join("m.gltf"),
+        serde_json::to_vec_pretty(&doc).unwrap(),
+    )
+    .unwrap();
+    let mut plain = doc.clone();
+    let material = plain["materials"][0]["pbrMetallicRoughness"]
+        .as_object_mut()
+        .unwrap();
+    material.remove("baseColorTexture");
+    let plain = plain.as_object_mut().unwrap();
+    plain.remove("textures");
+    plain.remove("images");
+    std::fs::write(
+        models.join("plain.gltf"),
+        serde_json::to_vec_pretty(&plain).unwrap(),
+    )
+    .unwrap();
+    (dir, models.join("m.gltf"))
+}
+
+fn render_square(model: &Path, out: &Path, extra: &[&str]) -> common::Run {
+    let (m, o) = (model.display().to_string(), out.display().to_string());
+    let mut args = vec![
+        "render", &m, "-o", &o, "--size", "32x32", "--view", "front", "-q",
+    ];
+    args.extend_from_slice(extra);
+    rigpose(&args)
+}
+
+#[test]
+fn an_image_outside_the_folder_is_one_warning_and_the_mesh_is_drawn_untextured() {
+    let (dir, model) = square_with_image("../tex/x.png");
+    let models = model.parent().unwrap();
+    let m = model.display().to_string();
+    let warning = format!(
+        "rigpose: warning: {m}: images[0].uri: \"../tex/x.png\" climbs out of the model's \
+         folder; pass --allow-external to read it; textures using it are drawn without it"
+    );
+    let only_the_warning = |r: &common::Run, what: &str| {
+        assert_eq!(r.code, 0, "{what}: {}", r.stderr);
+        let lines: Vec<&str> = r.stderr.lines().collect();
+        assert_eq!(lines, [warning.as_str()], "{what}");
+    };
+
+    // render: drawn exactly as the same square without a texture.
+    let (out, plain_out, allowed_out) = (
+        dir.path().join("m.png"),
+        dir.path().join("plain.png"),
+        dir.path().join("allowed.png"),
+    );
+    only_the_warning(&render_square(&model, &out, &[]), "render");
+    let r = render_square(&models.join("plain.gltf"), &plain_out, &[]);
+    assert_eq!((r.code, r.stderr.as_str()), (0, ""));
+    let drawn = image::open(&out).unwrap().to_rgba8();
+    assert_eq!(drawn, image::open(&plain_out).unwrap().to_rgba8());
+    let [red, green, _, _] = drawn.get_pixel(16, 16).0;
+    assert!(
+        red > 100 && green < red / 2,
+        "{:?}",
+        drawn.get_pixel(16, 16)
+    );
+    // With --allow-external the texture is read and drawn (green), with no warning.
+    let r = render_square(&model, &allowed_out, &["--allow-external"]);
+    assert_eq!((r.code, r.stderr.as_str()), (0, ""));
+    let textured = image::open(&allowed_out).unwrap().to_rgba8();
+    let [red, green, _, _] = textured.get_pixel(16, 16).0;
+    assert!(green > 2 * red, "{:?}", textured.get_pixel(16, 16));
+
+    // inspect
+    let r = rigpose(&["inspect", &m]);
+    only_the_warning(&r, "inspect");
+    assert!(!r.stdout.is_empty());
+
+    // thumbnails: the warning, then the summary.
+    let thumbs = dir.path().join("thumbs");
+    let r = rigpose(&[
+        "thumbnails",
+        &m,
+        "-o",
+        &thumbs.display().to_string(),
+        "--size",
+        "16x16",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let lines: Vec<&str> = r.stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{}", r.stderr);
+    assert_eq!(lines[0], warning);
+    assert!(
+        lines[1].starts_with("thumbnails: made 1, failed 0"),
+        "{}",
+        lines[1]
+    );
+    assert!(thumbs.join("m.png").exists());
+
+    // pose, beside the model: the output names the image as the input did.
+    let posed = models.join("posed.gltf");
+    let r = rigpose(&["pose", &m, "-o", &posed.display().to_string(), "-q"]);
+    only_the_warning(&r, "pose");
+    let written: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&posed).unwrap()).unwrap();
+    assert_eq!(written["images"][0]["uri"], "../tex/x.png");
+    // pose into another folder: the image is not copied from outside the folder, and says so.
+    let elsewhere = dir.path().join("a/b");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let posed = elsewhere.join("posed.gltf");
+    let r = rigpose(&["pose", &m, "-o", &posed.display().to_string(), "-q"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let lines: Vec<&str> = r.stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{}", r.stderr);
+    assert_eq!(lines[0], warning);
+    assert!(
+        lines[1].starts_with("rigpose: warning: ")
+            && lines[1].contains("images[0].uri")
+            && lines[1].contains("../tex/x.png")
+            && lines[1].contains("--allow-external")
+            && lines[1].ends_with("the output names it but it was not copied"),
+        "{}",
+        lines[1]
+    );
+    assert!(posed.exists());
+    assert!(!dir.path().join("a/tex").exists());
+}
+
+#[test]
+fn an_image_inside_the_folder_is_copied_beside_an_output_elsewhere() {
+    let (dir, model) = square_with_image("tex/x.png");
+    let elsewhere = dir.path().join("out");
+    std::fs::create_dir(&elsewhere).unwrap();
+    let posed = elsewhere.join("posed.gltf");
+    let r = rigpose(&[
+        "pose",
+        &model.display().to_string(),
+        "-o",
+        &posed.display().to_string(),
+        "-q",
+    ]);
+    assert_eq!((r.code, r.stderr.as_str()), (0, ""));
+    assert_eq!(
+        std::fs::read(elsewhere.join("tex/x.png")).unwrap(),
+        std::fs::read(dir.path().join("models/tex/x.png")).unwrap()
+    );
+}
+
+#[test]
+fn a_buffer_outside_the_folder_is_still_an_error() {
+    let (dir, model) = square_with_image("tex/x.png");
+    let mut doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
+    let data = {
+        use base64::Engine as _;
+        let uri = doc["buffers"][0]["uri"].as_str().unwrap().to_string();
+        base64::engine::general_purpose::STANDARD
+            .decode(uri.split_once(',').unwrap().1)
+            .unwrap()
+    };
+    std::fs::write(dir.path().join("square.bin"), &data).unwrap();
+    doc["buffers"][0]["uri"] = json!("../square.bin");
+    std::fs::write(&model, serde_json::to_vec(&doc).unwrap()).unwrap();
+    let m = model.display().to_string();
+    let out = dir.path().join("out.png").display().to_string();
+    let posed = dir.path().join("posed.gltf").display().to_string();
+    let thumbs = dir.path().join("thumbs").display().to_string();
+    for args in [
+        vec!["inspect", &m],
+        vec!["render", &m, "-o", &out, "--size", "16x16"],
+        vec!["pose", &m, "-o", &posed],
+        vec!["thumbnails", &m, "-o", &thumbs, "--size", "16x16"],
+    ] {
+        let r = rigpose(&args);
+        assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
+        let errors: Vec<&str> = r
+            .stderr
+            .lines()
+            .filter(|l| l.starts_with("rigpose: error: "))
+            .collect();
+        assert_eq!(errors.len(), 1, "{args:?}: {}", r.stderr);
+        assert!(
+            errors[0].contains("buffers[0].uri")
+                && errors[0].contains("../square.bin")
+                && errors[0].contains("--allow-external"),
+            "{args:?}: {}",
+            errors[0]
+        );
+    }
+    assert!(!Path::new(&out).exists() && !Path::new(&posed).exists());
+    let r = render_square(&model, Path::new(&out), &["--allow-external"]);
+    assert_eq!((r.code, r.stderr.as_str()), (0, ""));
+}

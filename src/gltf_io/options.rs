@@ -22,7 +22,9 @@ pub enum Geometry {
     #[default]
     Decode,
     /// Decode no mesh: `rig.meshes` keep their names but no primitives, and nothing a mesh
-    /// alone needs is read or decompressed (a meshopt or Draco mesh stays compressed); its
+    /// alone needs is read or decompressed (a meshopt or Draco mesh stays compressed), nor any
+    /// embedded image (`rig.images` hold [`ImageSource::Skipped`](crate::ImageSource::Skipped)
+    /// for them; image files are located as always, never read); its
     /// accessors are only checked against the sizes the document declares. `rig.instances`
     /// keep each node's skin as the file states it (the check that a skinned mesh has
     /// JOINTS/WEIGHTS needs its geometry). For callers that only pose and write (FK needs no

@@ -96,12 +96,6 @@ impl Resolver<'_> {
     }
 }
 
-/// Whether `uri` names a remote resource (a scheme other than `data:` or `file:`), which
-/// rigpose never fetches.
-pub(crate) fn is_remote(uri: &str) -> bool {
-    scheme(uri).is_some_and(|s| !s.eq_ignore_ascii_case("data") && !s.eq_ignore_ascii_case("file"))
-}
-
 /// The folder relative URIs of `model` resolve against.
 pub(crate) fn folder_of(model: &Path) -> &Path {
     model.parent().unwrap_or(Path::new(""))

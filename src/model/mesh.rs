@@ -260,7 +260,11 @@ pub enum ImageSource {
     /// unless external resources were allowed). It may be missing: images are read only when a
     /// renderer needs them.
     File(std::path::PathBuf),
-    /// No bytes can be had (no `uri` nor `bufferView`, or a buffer that cannot be read); the
-    /// reason, for the warning of whoever wanted the image.
+    /// No bytes can be had (no `uri` nor `bufferView`, a URI outside the model's folder, a
+    /// remote URI, or a buffer that cannot be read): the reason. The loader has warned with it
+    /// already, so a renderer draws without the image and does not say it again.
     Unavailable(String),
+    /// Embedded bytes the loader was asked not to read (a file loaded without geometry, for
+    /// posing and writing only).
+    Skipped,
 }

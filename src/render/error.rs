@@ -100,6 +100,7 @@ fn describe(source: &ImageSource) -> String {
         ImageSource::Embedded(bytes) => format!("embedded, {} bytes", bytes.len()),
         ImageSource::File(path) => path.display().to_string(),
         ImageSource::Unavailable(reason) => format!("unavailable: {reason}"),
+        ImageSource::Skipped => "embedded, not read".into(),
     }
 }
 
@@ -115,8 +116,9 @@ pub enum TextureError {
     /// The image has no pixels.
     #[error("the image is empty")]
     Empty,
-    /// The loader could not provide the image (a missing or remote file, an undecodable
-    /// extension image); the reason says which.
+    /// The loader could not provide the image (a file outside the model's folder, a remote
+    /// file, an unreadable buffer, or embedded bytes it was asked not to read); the reason says
+    /// which.
     #[error("{0}")]
     Unavailable(String),
 }

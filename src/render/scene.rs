@@ -13,7 +13,7 @@ use super::draw::{Draw, Mirror, TextureUse};
 use super::error::RenderWarning;
 use super::texture::Texture;
 use crate::model::geometry::{instance_geometry_morphed, GeometryScratch};
-use crate::model::mesh::{AlphaMode, Influences, Primitive, Topology, UvTransform};
+use crate::model::mesh::{AlphaMode, ImageSource, Influences, Primitive, Topology, UvTransform};
 use crate::model::morph::MorphWeights;
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::Rig;
@@ -82,6 +82,17 @@ impl Scene {
                         if textures[k].is_none() {
                             textures[k] = Some(match Texture::decode(&rig.images[k]) {
                                 Ok(texture) => Some(texture),
+                                // The loader has said why an unavailable image is; drawn
+                                // without it, it needs no second line.
+                                Err(_)
+                                    if fallback.is_none()
+                                        && matches!(
+                                            rig.images[k].source,
+                                            ImageSource::Unavailable(_)
+                                        ) =>
+                                {
+                                    None
+                                }
                                 Err(error) => {
                                     let image_source = rig.images[k].source.clone();
                                     warnings.push(match fallback {

@@ -46,6 +46,11 @@ impl Texture {
             ImageSource::Unavailable(reason) => {
                 return Err(TextureError::Unavailable(reason.clone()))
             }
+            ImageSource::Skipped => {
+                return Err(TextureError::Unavailable(
+                    "not read: the file was loaded without geometry (Geometry::Skip)".into(),
+                ))
+            }
         };
         let decoded = crate::codec::decode_image(bytes, crate::codec::DEFAULT_MAX_PIXELS)
             .map_err(TextureError::Decode)?;

@@ -30,7 +30,7 @@ impl Importer<'_> {
     pub(super) fn import(&mut self, geometry: Geometry) -> Result<Rig, GltfError> {
         let skeleton = self.skeleton()?;
         let skins = self.skins(&skeleton)?;
-        let images = self.images()?;
+        let images = self.images(geometry == Geometry::Decode);
         let materials = self.materials();
         let mut meshes = Vec::with_capacity(self.root().meshes.len());
         for index in 0..self.root().meshes.len() {

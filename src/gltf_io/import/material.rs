@@ -1,20 +1,21 @@
 //! Materials, textures and images, as far as a preview needs them.
 //!
-//! Images are never decoded here (the renderer decodes what it draws) and a missing or
-//! unreadable image never fails a load: `pose` needs no image at all. An image file is only
-//! located (inside the model's folder unless external resources are allowed); an embedded one is
-//! copied out of its buffer view; one whose bytes cannot be had is kept as
-//! [`ImageSource::Unavailable`] with the reason. A texture whose image comes from an extension
-//! uses that image when rigpose can decode its format, else the texture's `source`, else the
-//! material is drawn without it, with a warning.
+//! Images are never decoded here (the renderer decodes what it draws) and no image ever fails a
+//! load: `pose` needs no image at all. An image file is only located (inside the model's folder
+//! unless external resources are allowed), never opened; an embedded one is copied out of its
+//! buffer view or data URI, unless the file is loaded without geometry (then nothing of it is
+//! read: [`ImageSource::Skipped`]); one whose bytes cannot be had (a URI outside the folder
+//! without `allow_external`, a remote URI, a malformed data URI, an unreadable buffer) is kept
+//! as [`ImageSource::Unavailable`] with the reason, warned once. A texture whose image comes
+//! from an extension uses that image when rigpose can decode its format, else the texture's
+//! `source`, else the material is drawn without it, with a warning.
 
 use glam::{Vec2, Vec4};
 
 use super::importer::Importer;
 use crate::gltf_io::document;
-use crate::gltf_io::error::GltfError;
 use crate::gltf_io::extensions::texture_images;
-use crate::gltf_io::uri::{is_remote, Resolver, Target};
+use crate::gltf_io::uri::{Resolver, Target};
 use crate::model::mesh::{
     AlphaMode, ExtensionImage, ImageData, ImageSource, Material, TexelFilter, TextureRef,
     UvTransform, Wrap,
@@ -144,34 +145,38 @@ impl Importer<'_> {
         })
     }
 
-    pub(super) fn images(&mut self) -> Result<Vec<ImageData>, GltfError> {
+    /// The images: files located, never opened; embedded bytes copied out (a data URI decoded)
+    /// only with `read_embedded` (false for a file loaded without geometry, for posing).
+    pub(super) fn images(&mut self, read_embedded: bool) -> Vec<ImageData> {
         let root = self.data.root;
         let mut images = Vec::with_capacity(root.images.len());
         for (i, image) in root.images.iter().enumerate() {
             let path = format!("images[{i}]");
             let source = match (&image.uri, image.buffer_view) {
+                (Some(uri), _) if uri.starts_with("data:") && !read_embedded => {
+                    ImageSource::Skipped
+                }
                 (Some(uri), _) => {
                     let resolver = Resolver {
                         model: self.data.file,
                         allow_external: self.data.allow_external,
                     };
-                    // A URI that reaches outside the folder is refused like a buffer's; a
-                    // malformed data URI or a remote one (never fetched) only costs the image.
+                    // Nothing needs an image to pose, so an image that cannot be had (outside
+                    // the folder, remote, a malformed data URI) only costs the image; buffers,
+                    // which geometry and skins need, stay errors.
                     match resolver.resolve(&format!("{path}.uri"), uri) {
                         Ok(Target::Data(bytes)) => ImageSource::Embedded(bytes),
                         Ok(Target::File(file)) => ImageSource::File(file),
-                        Err(e) if uri.starts_with("data:") || is_remote(uri) => {
-                            self.unavailable(&path, e.in_file())
-                        }
-                        Err(e) => return Err(e),
+                        Err(e) => self.unavailable(&e.in_file()),
                     }
                 }
+                (None, Some(_)) if !read_embedded => ImageSource::Skipped,
                 (None, Some(view)) => match self.data.view(view) {
                     Ok(bytes) => ImageSource::Embedded(bytes.to_vec()),
-                    Err(e) => self.unavailable(&path, e.in_file()),
+                    Err(e) => self.unavailable(&format!("{path}: {}", e.in_file())),
                 },
                 (None, None) => {
-                    self.unavailable(&path, "the image has neither uri nor bufferView".into())
+                    self.unavailable(&format!("{path}: the image has neither uri nor bufferView"))
                 }
             };
             images.push(ImageData {
@@ -179,15 +184,17 @@ impl Importer<'_> {
                 source,
             });
         }
-        Ok(images)
+        images
     }
 
-    fn unavailable(&mut self, path: &str, reason: String) -> ImageSource {
-        self.warn(
-            path,
-            format!("{reason}; textures using it are drawn without it"),
-        );
-        ImageSource::Unavailable(reason)
+    /// An image whose bytes cannot be had: warned once here, with `reason` (which starts with
+    /// the JSON path), and kept as [`ImageSource::Unavailable`] so a renderer draws around it.
+    fn unavailable(&mut self, reason: &str) -> ImageSource {
+        self.warnings.push(format!(
+            "{}: {reason}; textures using it are drawn without it",
+            self.data.file.display()
+        ));
+        ImageSource::Unavailable(reason.to_string())
     }
 }
 

@@ -4,9 +4,11 @@
 use std::path::{Path, PathBuf};
 
 use super::super::container::ContainerKind;
-use super::super::error::GltfError;
+use super::super::error::{GltfError, Location};
 use super::super::import::GltfFile;
-use super::super::uri::{folder_of, percent_decode, read_regular, read_resource, Resolver, Target};
+use super::super::uri::{
+    folder_of, percent_decode, read_image_file, read_regular, read_resource, Resolver, Target,
+};
 use crate::atomic::write_atomically;
 
 /// Relative URIs of external buffers and images that the output must be able to find, with
@@ -44,8 +46,20 @@ fn external_uris(file: &GltfFile, kind: ContainerKind) -> Vec<(String, String, u
 /// Largest image file copied beside an output.
 const MAX_IMAGE_COPY_BYTES: u64 = 1 << 30;
 
+/// Reads image file `src` (named at JSON path `at` of `model`) whole, up to `limit` bytes: an
+/// image has no declared length, unlike a buffer.
+fn read_image(model: &Path, at: &str, src: &Path, limit: u64) -> Result<Vec<u8>, GltfError> {
+    read_image_file(src, limit).map_err(|source| GltfError::Resource {
+        file: model.to_path_buf(),
+        location: Location::Json(at.to_string()),
+        resource: src.to_path_buf(),
+        source,
+    })
+}
+
 /// Copies external resources next to `output` when it lies in another folder than the input.
-/// Buffers must be there; a missing image is skipped with a warning (posing never needs one).
+/// Buffers must be there; an image that is missing, unreadable, or outside the folder without
+/// `allow_external` is skipped with a warning (posing never needs one).
 pub(super) fn copy_resources(
     file: &GltfFile,
     output: &Path,
@@ -69,13 +83,27 @@ pub(super) fn copy_resources(
     };
     let mut copied = Vec::new();
     for (at, uri, limit) in external_uris(file, kind) {
-        let Target::File(src) = resolver.resolve(&at, &uri)? else {
-            continue;
+        let image = at.starts_with("images");
+        // An image that may not be read (outside the folder without `allow_external`) is not
+        // copied either, with a warning; a buffer there is an error, as when loading.
+        let src = match resolver.resolve(&at, &uri) {
+            Ok(Target::File(src)) => src,
+            Ok(Target::Data(_)) => continue,
+            Err(e) if image => {
+                warnings.push(format!("{e}; the output names it but it was not copied"));
+                continue;
+            }
+            Err(e) => return Err(e),
         };
         let dst = folder_of(output).join(percent_decode(&uri));
-        let data = match read_resource(&file.path, &at, &src, limit) {
+        let read = if image {
+            read_image(&file.path, &at, &src, limit)
+        } else {
+            read_resource(&file.path, &at, &src, limit)
+        };
+        let data = match read {
             Ok(data) => data,
-            Err(e) if at.starts_with("images") => {
+            Err(e) if image => {
                 warnings.push(format!("{e}; the output names it but it was not copied"));
                 continue;
             }
