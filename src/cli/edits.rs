@@ -44,6 +44,11 @@ pub struct PoseArgs {
     /// Repeatable.
     #[arg(long = "rotate-world", value_name = "JOINT=RX,RY,RZ")]
     pub rotate_world: Vec<String>,
+    /// Rotate a joint from the rig's T-pose by Euler XYZ degrees about the character's axes
+    /// (X its left, Y up, Z front): the same look on every humanoid rig, whatever its joint
+    /// axes or rest pose. Repeatable.
+    #[arg(long = "rotate-humanoid", value_name = "JOINT=RX,RY,RZ")]
+    pub rotate_humanoid: Vec<String>,
     /// Move the skeleton root by this world-space offset.
     #[arg(long = "root-offset", value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub root_offset: Option<String>,
@@ -142,6 +147,7 @@ impl PoseArgs {
             && self.set_rotation.is_empty()
             && self.set_world_rotation.is_empty()
             && self.rotate_world.is_empty()
+            && self.rotate_humanoid.is_empty()
             && self.root_offset.is_none()
             && self.animation.is_none()
             && self.target.is_empty()
@@ -185,6 +191,12 @@ impl PoseArgs {
                 true,
             ),
             ("--rotate-world", &self.rotate_world, Frame::World, false),
+            (
+                "--rotate-humanoid",
+                &self.rotate_humanoid,
+                Frame::Humanoid,
+                false,
+            ),
         ];
         for (option, list, frame, set) in options {
             for r in list {

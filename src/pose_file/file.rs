@@ -108,6 +108,16 @@ pub enum JointOp {
     Stretch(f32),
 }
 
+impl JointOp {
+    /// The frame a rotation is given in (none for a stretch).
+    pub fn frame(&self) -> Option<Frame> {
+        match self {
+            JointOp::Set(_, f) | JointOp::Rotate(_, f) => Some(*f),
+            JointOp::Stretch(_) => None,
+        }
+    }
+}
+
 /// A joint edit with the joint still named.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointEdit {

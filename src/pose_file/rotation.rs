@@ -20,11 +20,14 @@ pub enum Frame {
     /// World axes: `rotate` turns the joint's world rotation, Q' = ΔR·Q; `set` gives the joint
     /// the world rotation Q, R_local = Q_parent⁻¹·Q.
     World,
+    /// The humanoid frame: the rotation from the rig's T-pose about the character's axes (X
+    /// its left, Y up, Z front), the same on every rig; `rotate` and `set` alike.
+    Humanoid,
 }
 
 impl Frame {
     /// Every frame, the default first.
-    pub const ALL: [Frame; 3] = [Frame::Local, Frame::Parent, Frame::World];
+    pub const ALL: [Frame; 4] = [Frame::Local, Frame::Parent, Frame::World, Frame::Humanoid];
 
     /// The name used in pose files.
     pub fn name(self) -> &'static str {
@@ -32,6 +35,7 @@ impl Frame {
             Frame::Local => "local",
             Frame::Parent => "parent",
             Frame::World => "world",
+            Frame::Humanoid => "humanoid",
         }
     }
 }

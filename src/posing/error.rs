@@ -20,6 +20,16 @@ pub enum PosingError {
         #[source]
         error: MorphLookupError,
     },
+    /// A humanoid-frame rotation on a rig whose humanoid map lacks what the frame needs.
+    #[error("{source_name}: {location}: the humanoid frame needs the humanoid map's {missing}, which it does not have; name the bones with --humanoid MAP.toml")]
+    NoHumanoidFrame {
+        /// The pose file or `command line`.
+        source_name: String,
+        /// The place that asks for the frame.
+        location: String,
+        /// The missing bones.
+        missing: String,
+    },
     /// The rig has no skin.
     #[error("{source_name}: skin: the model has no skin to pose")]
     NoSkin {

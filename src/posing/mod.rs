@@ -13,6 +13,7 @@ mod frame;
 mod humanoid;
 mod lookup;
 mod mirror;
+mod normalized;
 mod outcome;
 mod report;
 mod solve;
@@ -199,6 +200,46 @@ impl PoseEdits {
         self.solve_and_mirror(&names, pose)
     }
 
+    /// The humanoid frame of the skin, for the edit `op` that asks for it; refused when the map
+    /// lacks the hips, arms or legs that define the character's axes and T-pose.
+    fn normalized_frame(
+        &self,
+        names: &Joints,
+        op: &NamedOp,
+    ) -> Result<normalized::NormalizedFrame, PosingError> {
+        use crate::humanoid::HumanBone as B;
+        let map = names.map();
+        let needed = [
+            B::Hips,
+            B::LeftUpperArm,
+            B::LeftLowerArm,
+            B::LeftHand,
+            B::RightUpperArm,
+            B::RightLowerArm,
+            B::RightHand,
+            B::LeftUpperLeg,
+            B::LeftLowerLeg,
+            B::LeftFoot,
+            B::RightUpperLeg,
+            B::RightLowerLeg,
+            B::RightFoot,
+        ];
+        let missing: Vec<&str> = needed
+            .iter()
+            .filter(|b| map.get(**b).is_none())
+            .map(|b| b.name())
+            .collect();
+        if !missing.is_empty() {
+            return Err(PosingError::NoHumanoidFrame {
+                source_name: op.origin.0.clone(),
+                location: op.origin.1.clone(),
+                missing: missing.join(", "),
+            });
+        }
+        let frame = frame::CharacterFrame::new(names.rig, names.skin, map);
+        Ok(normalized::NormalizedFrame::new(names.rig, map, &frame))
+    }
+
     /// `pose`, mirrored when the edits ask for it.
     fn mirrored(&self, names: &Joints, pose: Pose) -> Result<Pose, PosingError> {
         if !self.mirror {
@@ -266,10 +307,18 @@ impl PoseEdits {
         // edits, whatever the order of the names; later sources still apply after earlier ones.
         let mut world = WorldTransforms::new(&rig.skeleton);
         let mut world_valid = false;
+        let humanoid_op = ops
+            .iter()
+            .find(|(_, op)| op.op.frame() == Some(Frame::Humanoid));
+        let normalized = match humanoid_op {
+            Some((_, op)) => Some(self.normalized_frame(names, op)?),
+            None => None,
+        };
         for group in ops.chunk_by_mut(|a, b| a.1.origin.0 == b.1.origin.0) {
             group.sort_by_key(|&(node, _)| node);
             for &(node, op) in group.iter() {
-                apply_op(rig, &mut pose, &mut world, &mut world_valid, node, op.op);
+                let n = normalized.as_ref();
+                apply_op(rig, &mut pose, &mut world, &mut world_valid, node, op.op, n);
             }
         }
         if self.root_offset != Vec3::ZERO {
@@ -343,6 +392,7 @@ fn apply_op(
     world_valid: &mut bool,
     node: usize,
     op: JointOp,
+    normalized: Option<&normalized::NormalizedFrame>,
 ) {
     let s = &rig.skeleton;
     let mut parent_rotation = || {
@@ -355,6 +405,13 @@ fn apply_op(
     };
     let rotation = pose.locals[node].rotation;
     let new = match op {
+        // Relative to the T-pose, about the character's axes: rotate and set alike.
+        JointOp::Set(q, Frame::Humanoid) | JointOp::Rotate(q, Frame::Humanoid) => {
+            match normalized {
+                Some(n) => n.local(rig, node, q),
+                None => return,
+            }
+        }
         JointOp::Set(q, Frame::Local | Frame::Parent) => q,
         JointOp::Set(q, Frame::World) => parent_rotation().inverse() * q,
         JointOp::Rotate(q, Frame::Local) => rotation * q,

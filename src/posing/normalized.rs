@@ -1,0 +1,112 @@
+//! The humanoid frame: rotations given in a normalised T-pose space that is the same on every
+//! rig, as VRM 1.0's normalised humanoid bones (and three-vrm's normalised rig) define it.
+//!
+//! In that space X is the character's left, Y its up and Z its front, and the rest is the
+//! T-pose: arms straight out along ±X, legs straight down. A rotation ΔR of bone b in that space
+//! turns b from its T-pose about the character's axes, so `@leftUpperArm` about Z by −60° lowers
+//! the left arm whatever the rig's joint axes, rest pose or units.
+//!
+//! With F the rotation from the normalised axes to the world (the columns left, up, forward of
+//! [`CharacterFrame`]) and T_n the world rotation of node n in the rig's T-pose, the normalised
+//! world rotation of b is the parent's normalised world rotation times ΔR, and the raw bone's
+//! world rotation is F·(normalised world)·F⁻¹·T_b. Its local rotation is then
+//!
+//!   R_b = T_p⁻¹ · (F·ΔR·F⁻¹) · T_b,
+//!
+//! with p the raw parent node: the parent's pose cancels, so the edit does not depend on what
+//! the parents did, and ΔR = identity puts the bone in its T-pose relative to its parent.
+//!
+//! The T-pose is the rest pose with the limbs turned, parents first, by the shortest arc from
+//! their rest direction to the T direction: upper and lower arms and hands along ±X, upper and
+//! lower legs along −Y. A rig whose rest is a T-pose is unchanged; an A-pose or arms-down rest
+//! gets its arms raised. Only directions are set; a bone's roll about itself stays the rig's,
+//! and does not matter, since ΔR turns about the character's axes.
+
+use glam::{Mat3, Quat, Vec3};
+
+use super::frame::CharacterFrame;
+use crate::humanoid::{HumanBone, HumanoidMap};
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::rig::Rig;
+use crate::model::rotation::{rotation_arc, unit_vec3, world_rotation};
+
+/// Each limb bone turned to its T direction, the bone its direction points at, and that
+/// direction in normalised axes (left, up, front).
+const T_DIRECTIONS: [(HumanBone, HumanBone, Vec3); 10] = [
+    (
+        HumanBone::LeftUpperLeg,
+        HumanBone::LeftLowerLeg,
+        Vec3::NEG_Y,
+    ),
+    (HumanBone::LeftLowerLeg, HumanBone::LeftFoot, Vec3::NEG_Y),
+    (
+        HumanBone::RightUpperLeg,
+        HumanBone::RightLowerLeg,
+        Vec3::NEG_Y,
+    ),
+    (HumanBone::RightLowerLeg, HumanBone::RightFoot, Vec3::NEG_Y),
+    (HumanBone::LeftUpperArm, HumanBone::LeftLowerArm, Vec3::X),
+    (HumanBone::LeftLowerArm, HumanBone::LeftHand, Vec3::X),
+    (HumanBone::LeftHand, HumanBone::LeftMiddleProximal, Vec3::X),
+    (
+        HumanBone::RightUpperArm,
+        HumanBone::RightLowerArm,
+        Vec3::NEG_X,
+    ),
+    (HumanBone::RightLowerArm, HumanBone::RightHand, Vec3::NEG_X),
+    (
+        HumanBone::RightHand,
+        HumanBone::RightMiddleProximal,
+        Vec3::NEG_X,
+    ),
+];
+
+/// The humanoid frame of one skin: F and the T-pose world rotation of every node.
+#[derive(Debug, Clone)]
+pub(crate) struct NormalizedFrame {
+    /// Normalised axes to world.
+    axes: Quat,
+    /// World rotation of every node in the T-pose.
+    t_world: Vec<Quat>,
+}
+
+impl NormalizedFrame {
+    /// The frame of `rig` under `map`, whose character axes are `frame`'s.
+    pub fn new(rig: &Rig, map: &HumanoidMap, frame: &CharacterFrame) -> NormalizedFrame {
+        let s = &rig.skeleton;
+        let axes = Quat::from_mat3(&Mat3::from_cols(frame.left, frame.up, frame.forward));
+        let mut pose = Pose::rest(s);
+        let mut world = WorldTransforms::new(s);
+        for (bone, toward, direction) in T_DIRECTIONS {
+            let (Some(b), Some(c)) = (map.get(bone), map.get(toward)) else {
+                continue;
+            };
+            forward_kinematics(s, &pose, &mut world);
+            let at = |n: usize| Vec3::from(world.matrices[n].translation);
+            let Some(now) = unit_vec3(at(c) - at(b)) else {
+                continue;
+            };
+            let turn = rotation_arc(now, axes * direction);
+            let w = world_rotation(&world.matrices[b]);
+            let parent = s
+                .parent(b)
+                .map_or(Quat::IDENTITY, |p| world_rotation(&world.matrices[p]));
+            pose.locals[b].rotation = (parent.inverse() * turn * w).normalize();
+        }
+        forward_kinematics(s, &pose, &mut world);
+        let t_world = world.matrices.iter().map(world_rotation).collect();
+        NormalizedFrame { axes, t_world }
+    }
+
+    /// The local rotation that gives `node` the rotation `delta` from its T-pose, about the
+    /// character's axes (left, up, front).
+    pub fn local(&self, rig: &Rig, node: usize, delta: Quat) -> Quat {
+        let t_parent = rig
+            .skeleton
+            .parent(node)
+            .map_or(Quat::IDENTITY, |p| self.t_world[p]);
+        let turn = self.axes * delta * self.axes.inverse();
+        (t_parent.inverse() * turn * self.t_world[node]).normalize()
+    }
+}
