@@ -20,25 +20,30 @@ use glam::{Quat, Vec3};
 use super::frame::CharacterFrame;
 use crate::humanoid::{HumanBone, HumanoidMap};
 use crate::ik::{IkTarget, JointLimit};
-use crate::model::pose::WorldTransforms;
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 use crate::model::rotation::world_rotation;
 
 use HumanBone as B;
 
 /// Stiffness of the hips and of the joints above them, by default.
-pub const HIPS_STIFFNESS: f32 = 10.0;
-/// Stiffness of the spine, chest and upper chest, by default.
-pub const SPINE_STIFFNESS: f32 = 5.0;
+pub const HIPS_STIFFNESS: f32 = 50.0;
+/// Stiffness of the trunk between the hips and the neck as a whole, by default: spread over
+/// its joints (mapped or not) by their share of the trunk's length, so a trunk of one joint and
+/// one of five resist alike (see [`trunk_stiffness`]).
+pub const SPINE_STIFFNESS: f32 = 50.0;
 /// Weight of a default soft pin's position (and, on a foot, its rotation weight).
 pub const SOFT_PIN_WEIGHT: f32 = 1.0;
 
-/// The limbs whose end a soft pin holds: (end, limb root candidates from the top).
-const LIMBS: [(HumanBone, [HumanBone; 2]); 4] = [
+/// The limbs whose end a soft pin holds: (end, limb root candidates from the top). The head is
+/// held by its neck, so a trunk that gives a little does not carry the head with it.
+const LIMBS: [(HumanBone, [HumanBone; 2]); 5] = [
     (B::LeftHand, [B::LeftShoulder, B::LeftUpperArm]),
     (B::RightHand, [B::RightShoulder, B::RightUpperArm]),
     (B::LeftFoot, [B::LeftUpperLeg, B::LeftUpperLeg]),
     (B::RightFoot, [B::RightUpperLeg, B::RightUpperLeg]),
+    (B::Head, [B::Neck, B::Neck]),
 ];
 
 /// The bones the defaults (and the humanoid limits) need: the hips and the limbs' ends.
@@ -61,7 +66,7 @@ pub(crate) fn is_humanoid(map: &HumanoidMap) -> bool {
 }
 
 /// The default soft pins: each hand and foot whose limb (from its shoulder or upper leg down)
-/// holds none of `goal_nodes`, held where `world` (the pose IK starts from) has it; feet hold
+/// holds none of `goal_nodes`, and the head when its neck holds none, held where `world` (the pose IK starts from) has it; feet hold
 /// their rotation too. Each pin moves its own limb only (its chain ends at the limb's root).
 pub(crate) fn soft_pins(
     rig: &Rig,
@@ -78,9 +83,15 @@ pub(crate) fn soft_pins(
         else {
             continue;
         };
-        if !s.is_ancestor_or_self(root, node)
-            || goal_nodes.iter().any(|&g| s.is_ancestor_or_self(root, g))
-        {
+        // A limb with a goal is the goal's to move. The head is free when a goal is on it, its
+        // neck or below it; an arm hanging under the neck (a 3ds Max Biped's clavicles) leaves
+        // it held.
+        let head = end == B::Head;
+        let has_goal = |g: usize| match head {
+            true => g == root || s.is_ancestor_or_self(node, g),
+            false => s.is_ancestor_or_self(root, g),
+        };
+        if !s.is_ancestor_or_self(root, node) || goal_nodes.iter().any(|&g| has_goal(g)) {
             continue;
         }
         let foot = matches!(end, B::LeftFoot | B::RightFoot);
@@ -109,27 +120,87 @@ pub(crate) fn soft_pins(
     pins
 }
 
-/// The default stiffness of the trunk: the hips and the skin joints above them, and the spine
-/// bones.
+/// The default stiffness of the trunk: the hips and the skin joints above them, and every skin
+/// joint between the hips and the neck, mapped or not (intermediate and helper joints
+/// included).
+///
+/// The trunk acts as one spring of stiffness [`SPINE_STIFFNESS`] whatever its number of joints:
+/// joint j of a trunk of length L gets SPINE_STIFFNESS·L/L_j (its segment L_j; in series the
+/// compliances L_j/(SPINE_STIFFNESS·L) add up to 1/SPINE_STIFFNESS), so five short spine
+/// joints do not bend five times as far as one long one.
 pub(crate) fn trunk_stiffness(rig: &Rig, skin: usize, map: &HumanoidMap) -> Vec<(usize, f32)> {
     let s = &rig.skeleton;
     let joints = &rig.skins[skin].joints;
     let mut out = Vec::new();
-    if let Some(hips) = map.get(B::Hips) {
-        let mut j = Some(hips);
-        while let Some(a) = j {
-            if joints.contains(&a) {
-                out.push((a, HIPS_STIFFNESS));
-            }
-            j = s.parent(a);
+    let Some(hips) = map.get(B::Hips) else {
+        return out;
+    };
+    let mut j = Some(hips);
+    while let Some(a) = j {
+        if joints.contains(&a) {
+            out.push((a, HIPS_STIFFNESS));
         }
+        j = s.parent(a);
     }
-    for bone in [B::Spine, B::Chest, B::UpperChest] {
-        if let Some(j) = map.get(bone) {
-            out.push((j, SPINE_STIFFNESS));
-        }
+    let path = trunk_joints(rig, skin, map);
+    let mut rest = WorldTransforms::new(s);
+    forward_kinematics(s, &Pose::rest(s), &mut rest);
+    let p = |n: usize| Vec3::from(rest.matrices[n].translation);
+    // Each joint's segment: from it to the next joint up the trunk (the neck, or the top).
+    let top = trunk_top(map);
+    let segments: Vec<f32> = path
+        .iter()
+        .enumerate()
+        .map(|(k, &a)| {
+            let above = if k == 0 { top } else { Some(path[k - 1]) };
+            above.map_or(0.0, |b| (p(b) - p(a)).length())
+        })
+        .collect();
+    let total: f32 = segments.iter().sum();
+    let n = path.len() as f32;
+    for (&a, &len) in path.iter().zip(&segments) {
+        // A joint without length of its own (a helper at its parent's place) is counted as
+        // a quarter of an even share, so it neither escapes the trunk's stiffness nor locks it.
+        let share = if total > 0.0 {
+            (len / total).max(0.25 / n)
+        } else {
+            1.0 / n
+        };
+        out.push((a, SPINE_STIFFNESS / share));
     }
     out
+}
+
+/// The top of the trunk: the neck, else the head, else the upper chest or chest.
+fn trunk_top(map: &HumanoidMap) -> Option<usize> {
+    [B::Neck, B::Head, B::UpperChest, B::Chest]
+        .into_iter()
+        .find_map(|b| map.get(b))
+}
+
+/// The skin joints strictly between the trunk's top (neck) and the hips, top first: the spine,
+/// chest and upper chest, and every joint the map does not name between them.
+pub(crate) fn trunk_joints(rig: &Rig, skin: usize, map: &HumanoidMap) -> Vec<usize> {
+    let s = &rig.skeleton;
+    let joints = &rig.skins[skin].joints;
+    let (Some(hips), Some(top)) = (map.get(B::Hips), trunk_top(map)) else {
+        return Vec::new();
+    };
+    if !s.is_ancestor_or_self(hips, top) {
+        return Vec::new();
+    }
+    let mut path = Vec::new();
+    let mut j = s.parent(top);
+    while let Some(a) = j {
+        if a == hips {
+            break;
+        }
+        if joints.contains(&a) {
+            path.push(a);
+        }
+        j = s.parent(a);
+    }
+    path
 }
 
 /// One anatomical range, relative to the rest pose in the bone's frame.

@@ -75,6 +75,14 @@ pub(super) fn solve_section(
     }
     let humanoid = || is_humanoid(names.map());
     let natural = section.natural.unwrap_or(true) && humanoid();
+    if natural {
+        // A look-at within the neck's reach turns the head and neck, not the body.
+        for t in targets.iter_mut().filter(|t| t.chain_length.is_none()) {
+            if let Some(aim) = &t.aim {
+                t.chain_length = look_at_chain(rig, skin, names.map(), &world, t.node, aim);
+            }
+        }
+    }
     match &section.pins {
         Some(pins) => {
             for p in pins {
@@ -205,4 +213,48 @@ fn named_in<T>(list: &[Named<T>], names: &Joints, node: usize) -> Option<String>
     list.iter()
         .find(|n| names.find(&n.joint) == Ok(node))
         .map(|n| n.location.clone())
+}
+
+/// How far a look-at may turn the head and neck alone before the upper body helps (the
+/// humanoid limits' neck and head swings, 35° each).
+const NECK_REACH_DEGREES: f32 = 70.0;
+
+/// The chain a natural look-at of `node` moves: from it up to the neck when the goal lies
+/// within [`NECK_REACH_DEGREES`] of where the node faces; `None` (the whole body, the trunk's
+/// stiffness resisting) beyond, or for a node that is not the head, the neck, an eye or the jaw.
+fn look_at_chain(
+    rig: &crate::model::rig::Rig,
+    skin: usize,
+    map: &crate::humanoid::HumanoidMap,
+    world: &WorldTransforms,
+    node: usize,
+    aim: &crate::ik::Aim,
+) -> Option<usize> {
+    use crate::humanoid::HumanBone as B;
+    let bone = map.bone_of(node)?;
+    if !matches!(bone, B::Head | B::Neck | B::LeftEye | B::RightEye | B::Jaw) {
+        return None;
+    }
+    let neck = map.get(B::Neck).or_else(|| map.get(B::Head))?;
+    let s = &rig.skeleton;
+    if !s.is_ancestor_or_self(neck, node) {
+        return None;
+    }
+    let m = &world.matrices[node];
+    let facing = crate::model::rotation::unit_vec3(world_rotation(m) * aim.axis)?;
+    let wanted = crate::model::rotation::unit_vec3(aim.at - Vec3::from(m.translation))?;
+    if facing.angle_between(wanted).to_degrees() > NECK_REACH_DEGREES {
+        return None;
+    }
+    let joints = &rig.skins[skin].joints;
+    let mut count = 0;
+    let mut j = Some(node);
+    while let Some(a) = j {
+        count += joints.contains(&a) as usize;
+        if a == neck {
+            break;
+        }
+        j = s.parent(a);
+    }
+    Some(count.max(1))
 }
