@@ -4,27 +4,30 @@
 //! Names are reliable for limbs (`LeftForeArm`, `upperarm_l`, `thigh.R`) but not for the trunk:
 //! Rigify calls its hips `spine`, Mixamo numbers its spine `Spine`, `Spine1`, `Spine2`, UE5 has
 //! five `spine_0N`. So limbs come from names, checked against the hierarchy (a lower arm must lie
-//! below its upper arm), and the trunk from structure: the hips are where the legs meet, the
-//! bones between hips and the arms' common ancestor are spine, chest and upper chest, the chain
-//! from there that is not an arm leads through the neck to the head. When names find no limbs
-//! at all, the limbs are the longest mirror-symmetric chains: the pair that runs down is the
-//! legs, the pair above it the arms. Every bone settled without a name saying so is reported as
-//! guessed.
+//! below its upper arm), and the trunk from structure: the hips are where the legs' chains and
+//! the spine's meet (a joint named pelvis above wins when that is a spine bone), the bones
+//! between hips and the arms' common ancestor are spine, chest and upper chest (names that say
+//! chest or upper chest place those two), the chain from there that is not an arm leads
+//! through the neck to the head, which ends where the eyes and jaw hang. When names find no
+//! limbs at all, the limbs are the longest mirror-symmetric chains: the pair that runs down is
+//! the legs, the pair above it the arms. Each bone keeps its evidence: a name, the shape, or a
+//! guess (a limb part taken for its place between named ones).
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 
 use glam::Vec3;
 
 use super::bones::{Finger, HumanBone, Limb, Side};
 use super::names::{classify, NameClass, Part, SpineHint};
 use super::tree::{JointTree, Topology};
+use super::Evidence;
 use crate::model::geometry::points_size;
 
 /// What a detection found, in tree indices.
 #[derive(Debug, Default)]
 pub(crate) struct Found {
     pub bones: BTreeMap<HumanBone, usize>,
-    pub guessed: BTreeSet<HumanBone>,
+    pub evidence: BTreeMap<HumanBone, Evidence>,
     /// Whether the limbs came from the skeleton's shape rather than names.
     pub by_shape: bool,
 }
@@ -106,11 +109,19 @@ impl Ctx<'_> {
         .all(|b| self.found.bones.contains_key(b))
     }
 
-    fn set(&mut self, bone: HumanBone, joint: usize, guessed: bool) {
+    /// Maps `bone` to `joint`, settled by structure (`by_structure`) or by its name.
+    fn set(&mut self, bone: HumanBone, joint: usize, by_structure: bool) {
+        let evidence = if by_structure {
+            Evidence::Shape
+        } else {
+            Evidence::Name
+        };
+        self.set_as(bone, joint, evidence);
+    }
+
+    fn set_as(&mut self, bone: HumanBone, joint: usize, evidence: Evidence) {
         self.found.bones.insert(bone, joint);
-        if guessed {
-            self.found.guessed.insert(bone);
-        }
+        self.found.evidence.insert(bone, evidence);
     }
 
     fn candidates(&self, side: Side, limb: Limb) -> Vec<usize> {
@@ -216,15 +227,23 @@ impl Ctx<'_> {
         }
         for (k, (&limb, joint)) in parts.iter().zip(&chain).enumerate() {
             if let Some(j) = *joint {
-                self.set(HumanBone::limb(side, limb), j, !named[k]);
+                // A part taken for its place next to named ones is a guess.
+                let evidence = if named[k] {
+                    Evidence::Name
+                } else {
+                    Evidence::Guessed
+                };
+                self.set_as(HumanBone::limb(side, limb), j, evidence);
             }
         }
         if let (Some(above), Some(top)) = (above, chain[0]) {
+            // Of several shoulder words above the arm (MakeHuman's `clavicle.L` above its
+            // `shoulder01.L` helper), the one nearest the trunk is the clavicle.
             let shoulder = self
                 .candidates(side, above)
                 .into_iter()
                 .filter(|&s| self.topo.is_ancestor(s, top))
-                .max_by_key(|&s| self.topo.depth[s]);
+                .min_by_key(|&s| self.topo.depth[s]);
             if let Some(s) = shoulder {
                 self.set(HumanBone::limb(side, above), s, false);
             }
@@ -391,26 +410,38 @@ impl Ctx<'_> {
             get(&self.found, B::LeftUpperLeg),
             get(&self.found, B::RightUpperLeg),
         );
-        let hips = match legs {
-            (Some(l), Some(r)) => self.common_ancestor(l, r),
-            (Some(x), None) | (None, Some(x)) => self.tree.parents[x],
-            (None, None) => (0..self.tree.len())
-                .filter(|&j| self.named_as(j, Part::Hips))
-                .min_by_key(|&j| self.topo.depth[j]),
-        };
-        let Some(hips) = hips else { return };
-        let guessed = self.found.by_shape || !self.named_as(hips, Part::Hips);
-        self.set(B::Hips, hips, guessed);
         let arm_roots = (
             get(&self.found, B::LeftShoulder).or(get(&self.found, B::LeftUpperArm)),
             get(&self.found, B::RightShoulder).or(get(&self.found, B::RightUpperArm)),
         );
-        let branch = match arm_roots {
+        let arms_branch = match arm_roots {
             (Some(l), Some(r)) => self.common_ancestor(l, r),
             (Some(x), None) | (None, Some(x)) => self.tree.parents[x],
             (None, None) => None,
-        }
-        .filter(|&b| self.topo.is_ancestor(hips, b));
+        };
+        let (hips, evidence) = match legs {
+            (Some(l), Some(r)) => match self.common_ancestor(l, r) {
+                Some(legs_root) => self.hips_above(legs_root, arms_branch),
+                None => return,
+            },
+            (Some(x), None) | (None, Some(x)) => match self.tree.parents[x] {
+                Some(p) => (p, Evidence::Guessed),
+                None => return,
+            },
+            (None, None) => match (0..self.tree.len())
+                .filter(|&j| self.named_as(j, Part::Hips))
+                .min_by_key(|&j| self.topo.depth[j])
+            {
+                Some(h) => (h, Evidence::Name),
+                None => return,
+            },
+        };
+        let evidence = match evidence {
+            Evidence::Name if self.found.by_shape => Evidence::Shape,
+            e => e,
+        };
+        self.set_as(B::Hips, hips, evidence);
+        let branch = arms_branch.filter(|&b| self.topo.is_ancestor(hips, b));
         let Some(mut branch) = branch else {
             // No arms: the spine is the main chain above the hips, the head its named top.
             self.spine_without_arms(hips);
@@ -423,7 +454,8 @@ impl Ctx<'_> {
             branch = self.tree.parents[branch].unwrap_or(branch);
         }
         let path = self.path_down(hips, branch);
-        self.assign_spine(&path);
+        let path = self.without_hips_helpers(hips, &path);
+        self.assign_spine(path);
         // The head chain: from the branch (or the neck) the child that leads to no arm.
         let arm_joints: Vec<usize> = [arm_roots.0, arm_roots.1].into_iter().flatten().collect();
         let top = neck.unwrap_or(branch);
@@ -455,6 +487,58 @@ impl Ctx<'_> {
         }
     }
 
+    /// The hips, given the joint the legs meet at (`legs_root`) and the one the arms meet at:
+    /// the joint where the legs' chains and the spine's chain meet. Legs that hang under a
+    /// sibling of the spine's root (assimp's `LowerPelvis`, Daz's and Character Creator's
+    /// `pelvis` beside `hip`) make the hips their common parent. When that joint is a spine
+    /// bone (a 3ds Max Biped with its thighs under `Bip01 Spine`), a joint above it named
+    /// pelvis or hips wins.
+    fn hips_above(&self, legs_root: usize, arms_branch: Option<usize>) -> (usize, Evidence) {
+        let meet = arms_branch
+            .and_then(|a| self.common_ancestor(legs_root, a))
+            .unwrap_or(legs_root);
+        if self.named_as(meet, Part::Hips) {
+            return (meet, Evidence::Name);
+        }
+        let mut up = self.tree.parents[meet];
+        let mut named = None;
+        // The nearest ancestor named hips (bounded by the depth, so a malformed tree ends).
+        for _ in 0..self.topo.depth[meet] {
+            let Some(a) = up else { break };
+            if self.named_as(a, Part::Hips) {
+                named = Some(a);
+                break;
+            }
+            up = self.tree.parents[a];
+        }
+        match named {
+            Some(a) => (a, Evidence::Name),
+            None => (meet, Evidence::Shape),
+        }
+    }
+
+    /// `path` (the joints from the hips up to the arms' branch) without its first joints that
+    /// sit where the hips are and have no spine name: parts of a split pelvis (assimp's
+    /// `Pelvis_T`), not spine bones. At least one joint is kept.
+    fn without_hips_helpers<'p>(&self, hips: usize, path: &'p [usize]) -> &'p [usize] {
+        let p = &self.tree.rest_positions;
+        let tol = 0.01 * self.size;
+        let spine_named = |j: usize| {
+            matches!(
+                self.classes[j],
+                Some(NameClass {
+                    part: Part::Spine(_),
+                    ..
+                })
+            )
+        };
+        let skip = path
+            .iter()
+            .take_while(|&&j| !spine_named(j) && (p[j] - p[hips]).length() <= tol)
+            .count();
+        &path[skip.min(path.len().saturating_sub(1))..]
+    }
+
     fn common_ancestor(&self, a: usize, b: usize) -> Option<usize> {
         let mut x = a;
         loop {
@@ -465,7 +549,9 @@ impl Ctx<'_> {
         }
     }
 
-    /// Spine, chest and upper chest from the joints between the hips and the arms' branch.
+    /// Spine, chest and upper chest from the joints between the hips and the arms' branch: the
+    /// first is the spine; the last (the arms' parent), or the one named upper chest, is the
+    /// upper chest; the one named chest below it, or the middle one, is the chest.
     fn assign_spine(&mut self, path: &[usize]) {
         use HumanBone as B;
         let named = |cx: &Self, j: usize| {
@@ -496,11 +582,18 @@ impl Ctx<'_> {
                 };
                 vec![(B::Spine, path[0]), (second, path[1])]
             }
-            n => vec![
-                (B::Spine, path[0]),
-                (B::Chest, path[(n - 1) / 2]),
-                (B::UpperChest, path[n - 1]),
-            ],
+            n => {
+                let named_at = |h: SpineHint, range: std::ops::Range<usize>| {
+                    range.into_iter().find(|&k| hint(self, path[k]) == Some(h))
+                };
+                let upper = named_at(SpineHint::UpperChest, 2..n).unwrap_or(n - 1);
+                let chest = named_at(SpineHint::Chest, 1..upper).unwrap_or(upper / 2);
+                vec![
+                    (B::Spine, path[0]),
+                    (B::Chest, path[chest]),
+                    (B::UpperChest, path[upper]),
+                ]
+            }
         };
         for (bone, j) in picks {
             let guessed = !named(self, j);
@@ -526,6 +619,15 @@ impl Ctx<'_> {
             return Vec::new();
         };
         let mut chain = self.chain_from(child);
+        // The head carries the face: the chain ends at the joint whose children are named eyes
+        // or jaw (Rigify's head is `DEF-spine.006`, its main chain runs on into an eye).
+        if let Some(k) = chain.iter().position(|&j| {
+            self.topo.children[j]
+                .iter()
+                .any(|&c| self.named_as(c, Part::Jaw) || self.named_as(c, Part::Limb(Limb::Eye)))
+        }) {
+            chain.truncate(k + 1);
+        }
         while chain.len() > 1 {
             let last = *chain.last().unwrap();
             let name = &self.tree.names[last];

@@ -8,7 +8,11 @@
 //! - joint names (Mixamo, Rigify, Unreal, VRoid, Biped, Daz, CC, assimp, CMU BVH);
 //! - the skeleton's shape (the mirror-symmetric chains below the hips) when names say nothing.
 //!
-//! Bones settled by structure rather than by a name or a file are listed as guessed.
+//! Each bone keeps its evidence ([`Evidence`]): a name rule, the skeleton's shape, a guess (a
+//! joint taken because its neighbours were named), the VRM section or the map file. Bones
+//! settled by structure (shape or guess) rather than by a name or a file are listed as guessed;
+//! a required bone that is missing or only a guess is a gap ([`HumanoidMap::gaps`]) that
+//! commands warn about, or refuse to work with when they need the whole body.
 
 mod bones;
 mod detect;
@@ -18,6 +22,7 @@ mod tree;
 mod vrm;
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::fmt;
 
 pub use bones::{Finger, HumanBone, Limb, Side};
 pub use map_file::{parse_map_file, MapFileEntry, MapFileError};
@@ -51,12 +56,107 @@ impl MapSource {
     }
 }
 
+/// What settled one bone of a map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Evidence {
+    /// The joint's name says it (`LeftForeArm`, `J_Bip_C_Head`, `Bip01 Pelvis`).
+    #[serde(rename = "name")]
+    Name,
+    /// The skeleton's structure: the joint where the legs and the spine meet, the chain above
+    /// it that carries the arms and reaches highest, the mirror-symmetric limb chains.
+    #[serde(rename = "shape")]
+    Shape,
+    /// A guess: the joint sits where the bone would (next to named neighbours, or below a
+    /// single leg), and nothing else says so.
+    #[serde(rename = "guessed")]
+    Guessed,
+    /// The file's VRM humanoid section.
+    #[serde(rename = "vrm")]
+    Vrm,
+    /// The user's map file.
+    #[serde(rename = "map file")]
+    MapFile,
+}
+
+impl Evidence {
+    /// The name used in reports (`"name"`, `"shape"`, `"guessed"`, `"vrm"`, `"map file"`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Evidence::Name => "name",
+            Evidence::Shape => "shape",
+            Evidence::Guessed => "guessed",
+            Evidence::Vrm => "vrm",
+            Evidence::MapFile => "map file",
+        }
+    }
+
+    /// Whether the bone was settled by structure (shape or guess) rather than by a name, the
+    /// VRM section or a map file.
+    pub fn is_structural(self) -> bool {
+        matches!(self, Evidence::Shape | Evidence::Guessed)
+    }
+}
+
+/// Required bones a map lacks or only guessed: what a command that uses the map warns about,
+/// and what one that needs the whole body refuses to work with.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct MapGaps {
+    /// Required bones without a joint (and not removed on purpose by a map file), VRM order.
+    pub not_found: Vec<HumanBone>,
+    /// Required bones whose joint is only a guess, VRM order.
+    pub guessed: Vec<HumanBone>,
+}
+
+impl MapGaps {
+    /// Whether the map has every required bone, none of them guessed.
+    pub fn is_empty(&self) -> bool {
+        self.not_found.is_empty() && self.guessed.is_empty()
+    }
+
+    /// The gaps as one line, telling the user to name the bones with `flag` (`--humanoid`,
+    /// `--map`, `--source-map`): `humanoid map: spine not found; name it with --humanoid
+    /// MAP.toml`.
+    pub fn message(&self, flag: &str) -> String {
+        let list = |bones: &[HumanBone]| {
+            bones
+                .iter()
+                .map(|b| b.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut parts = Vec::new();
+        if !self.not_found.is_empty() {
+            parts.push(format!("{} not found", list(&self.not_found)));
+        }
+        if !self.guessed.is_empty() {
+            parts.push(format!("{} only guessed", list(&self.guessed)));
+        }
+        let pronoun = if self.not_found.len() + self.guessed.len() == 1 {
+            "it"
+        } else {
+            "them"
+        };
+        format!(
+            "humanoid map: {}; name {pronoun} with {flag} MAP.toml",
+            parts.join(", ")
+        )
+    }
+}
+
+impl fmt::Display for MapGaps {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message("--humanoid"))
+    }
+}
+
 /// Which joint is each humanoid bone; joints are the caller's ids (skeleton node indices for a
 /// rig, joint indices for a BVH).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HumanoidMap {
     bones: BTreeMap<HumanBone, usize>,
-    guessed: BTreeSet<HumanBone>,
+    evidence: BTreeMap<HumanBone, Evidence>,
+    /// Bones a map file says the rig does not have (`leftToes = false`).
+    removed: BTreeSet<HumanBone>,
     source: MapSource,
 }
 
@@ -65,7 +165,8 @@ impl HumanoidMap {
     pub fn empty(source: MapSource) -> HumanoidMap {
         HumanoidMap {
             bones: BTreeMap::new(),
-            guessed: BTreeSet::new(),
+            evidence: BTreeMap::new(),
+            removed: BTreeSet::new(),
             source,
         }
     }
@@ -79,7 +180,8 @@ impl HumanoidMap {
                 .iter()
                 .map(|(&b, &j)| (b, tree.ids[j]))
                 .collect(),
-            guessed: found.guessed,
+            evidence: found.evidence,
+            removed: BTreeSet::new(),
             source: if found.by_shape {
                 MapSource::Shape
             } else {
@@ -89,8 +191,8 @@ impl HumanoidMap {
     }
 
     /// The map a VRM file declares, with `node_to_id` turning glTF node indices into the
-    /// caller's ids. Bones the VRM section does not list are completed from `detected`
-    /// (and reported as coming from there by [`HumanoidMap::guessed`] when they were guessed).
+    /// caller's ids. Bones the VRM section does not list are completed from `detected`, with
+    /// the evidence detection had for them.
     pub fn from_vrm(
         declared: &[VrmBone],
         node_to_id: impl Fn(usize) -> Option<usize>,
@@ -100,6 +202,7 @@ impl HumanoidMap {
         for b in declared {
             if let Some(id) = node_to_id(b.node) {
                 map.bones.insert(b.bone, id);
+                map.evidence.insert(b.bone, Evidence::Vrm);
             }
         }
         if let Some(d) = detected {
@@ -108,31 +211,43 @@ impl HumanoidMap {
         map
     }
 
-    /// Adds the bones of `other` that this map lacks, and their guessed flags.
+    /// Adds the bones of `other` that this map lacks, with their evidence.
     pub fn complete_from(&mut self, other: &HumanoidMap) {
         let used: BTreeSet<usize> = self.bones.values().copied().collect();
         for (&b, &j) in &other.bones {
             if !self.bones.contains_key(&b) && !used.contains(&j) {
                 self.bones.insert(b, j);
-                if other.guessed.contains(&b) {
-                    self.guessed.insert(b);
+                if let Some(&e) = other.evidence.get(&b) {
+                    self.evidence.insert(b, e);
                 }
             }
         }
     }
 
-    /// Sets `bone` to `joint` (a user's override: no longer guessed). A joint can stand for one
-    /// bone only, so another bone mapped to the same joint is dropped.
+    /// Sets `bone` to `joint` (a user's override: its evidence becomes the map file). A joint
+    /// can stand for one bone only, so another bone mapped to the same joint is dropped.
     pub fn set(&mut self, bone: HumanBone, joint: usize) {
-        self.bones.retain(|_, j| *j != joint);
+        let dropped: Vec<HumanBone> = self
+            .bones
+            .iter()
+            .filter(|&(_, &j)| j == joint)
+            .map(|(&b, _)| b)
+            .collect();
+        for b in dropped {
+            self.bones.remove(&b);
+            self.evidence.remove(&b);
+        }
         self.bones.insert(bone, joint);
-        self.guessed.remove(&bone);
+        self.evidence.insert(bone, Evidence::MapFile);
+        self.removed.remove(&bone);
     }
 
-    /// Removes `bone` from the map.
+    /// Removes `bone` from the map: the user's word that the rig has no such bone, so its
+    /// absence is no gap.
     pub fn remove(&mut self, bone: HumanBone) {
         self.bones.remove(&bone);
-        self.guessed.remove(&bone);
+        self.evidence.remove(&bone);
+        self.removed.insert(bone);
     }
 
     /// Marks where the map came from.
@@ -168,14 +283,74 @@ impl HumanoidMap {
         self.bones.is_empty()
     }
 
-    /// Bones settled by structure rather than by a name, the VRM section or a file.
+    /// Bones settled by structure (evidence shape or guessed) rather than by a name, the VRM
+    /// section or a file, in VRM order.
     pub fn guessed(&self) -> impl Iterator<Item = HumanBone> + '_ {
-        self.guessed.iter().copied()
+        self.evidence
+            .iter()
+            .filter(|(_, e)| e.is_structural())
+            .map(|(&b, _)| b)
     }
 
-    /// Whether `bone` was guessed.
+    /// Whether `bone` was settled by structure (see [`HumanoidMap::guessed`]).
     pub fn is_guessed(&self, bone: HumanBone) -> bool {
-        self.guessed.contains(&bone)
+        self.evidence(bone).is_some_and(Evidence::is_structural)
+    }
+
+    /// What settled `bone`, if mapped.
+    pub fn evidence(&self, bone: HumanBone) -> Option<Evidence> {
+        self.bones.contains_key(&bone).then(|| {
+            self.evidence
+                .get(&bone)
+                .copied()
+                .unwrap_or(Evidence::MapFile)
+        })
+    }
+
+    /// Required bones that are missing (unless a map file removed them) or only guessed.
+    pub fn gaps(&self) -> MapGaps {
+        let required = HumanBone::ALL.iter().copied().filter(|b| b.required());
+        let mut gaps = MapGaps::default();
+        for b in required {
+            match self.evidence(b) {
+                None if !self.removed.contains(&b) => gaps.not_found.push(b),
+                Some(Evidence::Guessed) => gaps.guessed.push(b),
+                _ => {}
+            }
+        }
+        gaps
+    }
+
+    /// Every joint on the trunk, mapped or not: the path from the hips up to the head (or the
+    /// highest trunk bone mapped: neck, upper chest, chest, spine), hips first. `parent` gives
+    /// a joint's parent joint (in the caller's ids). Empty when the hips are not mapped or are
+    /// not an ancestor of that top bone.
+    pub fn trunk_joints(&self, parent: impl Fn(usize) -> Option<usize>) -> Vec<usize> {
+        use HumanBone as B;
+        let Some(hips) = self.get(B::Hips) else {
+            return Vec::new();
+        };
+        let top = [B::Head, B::Neck, B::UpperChest, B::Chest, B::Spine]
+            .into_iter()
+            .find_map(|b| self.get(b));
+        let Some(top) = top else {
+            return vec![hips];
+        };
+        let mut path = vec![top];
+        let mut seen = BTreeSet::from([top]);
+        let mut j = top;
+        while j != hips {
+            // A parent chain that loops never reaches the hips.
+            match parent(j).filter(|&p| seen.insert(p)) {
+                Some(p) => {
+                    path.push(p);
+                    j = p;
+                }
+                None => return Vec::new(),
+            }
+        }
+        path.reverse();
+        path
     }
 
     /// VRM bones the map lacks, in VRM order.

@@ -8,7 +8,9 @@
 //! Blender/Rigify (`upper_arm.L`, `DEF-thigh.R`), Unreal (`upperarm_l`, `calf_r`), VRoid
 //! (`J_Bip_L_UpperArm`), 3ds Max Biped (`Bip01 L Forearm`), Daz (`lShldrBend`), Character
 //! Creator (`CC_Base_L_Calf`), assimp/FBX (`B_UpperArm_Left`), CMU BVH (`LeftUpLeg`,
-//! `LHipJoint`). Helper bones (twist, roll, IK, pole, end, nub) are recognised and left out.
+//! `LHipJoint`), Maya HumanIK (`Character1_LeftForeArm`), MakeHuman (`upperarm01.L`), and the
+//! face's eyes and jaw (`J_Adj_L_FaceEye`, `lEye`, `DEF-eye.L`, `lowerJaw`, `CC_Base_JawRoot`).
+//! Helper bones (twist, roll, IK, pole, end, nub) are recognised and left out.
 //! Structure, not names, settles the spine chain; see `detect`.
 
 use super::bones::{Finger, Limb, Side};
@@ -85,7 +87,8 @@ const HELPER_WORDS: &[&str] = &[
     "driver",
 ];
 
-/// Decorations exporters put around the meaningful words.
+/// Decorations exporters put around the meaningful words (`J_Adj_` is VRoid's prefix for its
+/// eyes, `FaceEye`; `Root` ends Character Creator's `JawRoot`).
 const DECORATION_WORDS: &[&str] = &[
     "mixamorig",
     "def",
@@ -107,6 +110,9 @@ const DECORATION_WORDS: &[&str] = &[
     "deform",
     "f",
     "c",
+    "adj",
+    "face",
+    "root",
 ];
 
 /// Splits a name into words: at non-alphanumerics, at lower→Upper humps (so Daz's glued side
@@ -203,11 +209,27 @@ fn side_word(w: &str) -> Option<Side> {
 }
 
 /// Classifies a joint name; `None` for names that say nothing useful (or name helper bones).
+/// A name that says nothing as a whole but starts with a word and a number before more words
+/// (Maya HumanIK's `Character1_LeftArm`, `Genesis3_`, `rig01_`) is read without that namespace.
 pub fn classify(name: &str) -> Option<NameClass> {
     let words = words(name);
+    classify_words(&words).or_else(|| match words.as_slice() {
+        [first, number, rest @ ..]
+            if !rest.is_empty()
+                && first.chars().all(char::is_alphabetic)
+                && lookup(&first.to_ascii_lowercase()).is_none()
+                && number.chars().all(|c| c.is_ascii_digit()) =>
+        {
+            classify_words(rest)
+        }
+        _ => None,
+    })
+}
+
+fn classify_words(words: &[String]) -> Option<NameClass> {
     let mut side = None;
     let mut core: Vec<String> = Vec::new();
-    for w in &words {
+    for w in words {
         let lower = w.to_ascii_lowercase();
         if HELPER_WORDS.contains(&lower.as_str()) {
             return None;
@@ -269,7 +291,7 @@ fn lookup(core: &str) -> Option<Part> {
         "upperchest" | "chestupper" | "upperback" => Part::Spine(SpineHint::UpperChest),
         "neck" | "necklower" | "neckupper" => Part::Neck,
         "head" => Part::Head,
-        "jaw" => Part::Jaw,
+        "jaw" | "lowerjaw" | "jawlower" | "mandible" => Part::Jaw,
         "eye" | "eyeball" => Part::Limb(L::Eye),
         "shoulder" | "clavicle" | "collar" | "clav" | "collarbone" => Part::Limb(L::Shoulder),
         "arm" | "upperarm" | "uparm" | "armupper" | "shldr" | "shldrbend" | "humerus" => {
@@ -382,6 +404,16 @@ mod tests {
             ("l_hand", Side::Left, L::Hand),
             ("r_foot", Side::Right, L::Foot),
             ("Left_Eye", Side::Left, L::Eye),
+            ("Character1_LeftForeArm", Side::Left, L::LowerArm),
+            ("Character1_RightUpLeg", Side::Right, L::UpperLeg),
+            ("Character12_LeftShoulder", Side::Left, L::Shoulder),
+            ("upperarm01.L", Side::Left, L::UpperArm),
+            ("clavicle.R", Side::Right, L::Shoulder),
+            ("toe1-1.L", Side::Left, L::Toes),
+            ("J_Adj_L_FaceEye", Side::Left, L::Eye),
+            ("lEye", Side::Left, L::Eye),
+            ("DEF-eye.R", Side::Right, L::Eye),
+            ("CC_Base_R_Eye", Side::Right, L::Eye),
         ];
         for (name, side, part) in cases {
             assert_eq!(limb(name), Some((side, part)), "{name}");
@@ -402,6 +434,10 @@ mod tests {
             "Bone.001",
             "",
             "root",
+            "Character1_LeftArmRoll",
+            "Character1_Reference",
+            "CC_Base_BoneRoot",
+            "J_Adj_L_Pelvis",
         ] {
             let c = classify(helper);
             assert!(
@@ -420,6 +456,17 @@ mod tests {
         assert_eq!(classify("Bip01 Pelvis").unwrap().part, Part::Hips);
         assert_eq!(classify("neck_01").unwrap().part, Part::Neck);
         assert_eq!(classify("J_Bip_C_Head").unwrap().part, Part::Head);
+        assert_eq!(classify("Character1_Hips").unwrap().part, Part::Hips);
+        for jaw in ["jaw", "DEF-jaw", "lowerJaw", "CC_Base_JawRoot"] {
+            assert_eq!(classify(jaw).map(|c| c.part), Some(Part::Jaw), "{jaw}");
+        }
+        // A leading word and number is a namespace only before more words, and only when the
+        // word is no body part.
+        assert_eq!(
+            classify("Spine1").unwrap().part,
+            Part::Spine(SpineHint::Spine)
+        );
+        assert_eq!(classify("Neck1_Head").map(|c| c.part), None);
         assert_eq!(
             classify("J_Bip_C_UpperChest").unwrap().part,
             Part::Spine(SpineHint::UpperChest)

@@ -483,3 +483,271 @@ fn overrides_replace_detected_bones_and_vrm_completes_from_names() {
     );
     assert_eq!(map.bone_of(head), Some(HumanBone::Neck));
 }
+
+/// `tree` with a joint `name` added at `at`, under `parent`, and `children` moved under it.
+fn insert(tree: &mut JointTree, name: &str, parent: &str, at: Vec3, children: &[&str]) {
+    let index = |t: &JointTree, n: &str| t.names.iter().position(|x| x == n).unwrap();
+    let p = index(tree, parent);
+    let new = tree.names.len();
+    for c in children {
+        let c = index(tree, c);
+        tree.parents[c] = Some(new);
+    }
+    tree.ids.push(100 + new);
+    tree.names.push(name.to_string());
+    tree.parents.push(Some(p));
+    tree.rest_positions.push(at);
+}
+
+fn joint_name<'t>(tree: &'t JointTree, map: &HumanoidMap, bone: HumanBone) -> Option<&'t str> {
+    let id = map.get(bone)?;
+    let i = tree.ids.iter().position(|&x| x == id)?;
+    Some(tree.names[i].as_str())
+}
+
+const ASSIMP: &[(&str, &str)] = &[
+    ("hips", "Pelvis_L"),
+    ("spine", "Spine1"),
+    ("chest", "Spine2"),
+    ("upperChest", "Spine3"),
+    ("neck", "Neck"),
+    ("head", "Head"),
+    ("shoulder", "Clavicle_{}"),
+    ("upperArm", "UpperArm_{}"),
+    ("lowerArm", "Forearm_{}"),
+    ("hand", "Hand_{}"),
+    ("upperLeg", "Thigh_{}"),
+    ("lowerLeg", "Calf_{}"),
+    ("foot", "Foot_{}"),
+    ("toes", "Toe_{}"),
+];
+
+#[test]
+fn legs_under_a_sibling_of_the_spines_root_make_their_common_parent_the_hips() {
+    // assimp splits the pelvis: Pelvis_L carries Pelvis_T (at the same place, above the spine)
+    // and LowerPelvis (which carries the legs).
+    let mut tree = humanoid(ASSIMP, ("L", "R"), &[]);
+    let hips = Vec3::new(0.0, 1.0, 0.0);
+    insert(&mut tree, "Pelvis_T", "Pelvis_L", hips, &["Spine1"]);
+    insert(
+        &mut tree,
+        "LowerPelvis",
+        "Pelvis_L",
+        hips,
+        &["Thigh_L", "Thigh_R"],
+    );
+    let map = HumanoidMap::detect(&tree);
+    expect(&tree, &map, ASSIMP, ("L", "R"));
+    assert_eq!(joint_name(&tree, &map, HumanBone::Chest), Some("Spine2"));
+    assert_eq!(
+        joint_name(&tree, &map, HumanBone::UpperChest),
+        Some("Spine3")
+    );
+    assert_eq!(joint_name(&tree, &map, HumanBone::Neck), Some("Neck"));
+    // Found where legs and spine meet, not by a name.
+    assert_eq!(map.evidence(HumanBone::Hips), Some(Evidence::Shape));
+    assert_eq!(map.evidence(HumanBone::Spine), Some(Evidence::Name));
+    assert!(map.gaps().is_empty(), "{:?}", map.gaps());
+    // The trunk holds the unmapped Pelvis_T between the hips and the spine.
+    let parent = |id: usize| {
+        let i = tree.ids.iter().position(|&x| x == id)?;
+        tree.parents[i].map(|p| tree.ids[p])
+    };
+    let trunk: Vec<&str> = map
+        .trunk_joints(parent)
+        .into_iter()
+        .map(|id| tree.names[tree.ids.iter().position(|&x| x == id).unwrap()].as_str())
+        .collect();
+    assert_eq!(
+        trunk,
+        ["Pelvis_L", "Pelvis_T", "Spine1", "Spine2", "Spine3", "Neck", "Head"]
+    );
+}
+
+#[test]
+fn biped_thighs_under_the_spine_leave_the_hips_to_the_pelvis_name() {
+    let names = [
+        ("root", "Bip01"),
+        ("hips", "Bip01 Pelvis"),
+        ("spine", "Bip01 Spine"),
+        ("chest", "Bip01 Spine1"),
+        ("upperChest", "Bip01 Spine2"),
+        ("neck", "Bip01 Neck"),
+        ("head", "Bip01 Head"),
+        ("headEnd", "Bip01 HeadNub"),
+        ("shoulder", "Bip01 {} Clavicle"),
+        ("upperArm", "Bip01 {} UpperArm"),
+        ("lowerArm", "Bip01 {} Forearm"),
+        ("hand", "Bip01 {} Hand"),
+        ("upperLeg", "Bip01 {} Thigh"),
+        ("lowerLeg", "Bip01 {} Calf"),
+        ("foot", "Bip01 {} Foot"),
+        ("toes", "Bip01 {} Toe0"),
+    ];
+    let map = check(
+        &names,
+        ("L", "R"),
+        &[("upperLeg", "spine"), ("shoulder", "neck")],
+    );
+    let tree = humanoid(
+        &names,
+        ("L", "R"),
+        &[("upperLeg", "spine"), ("shoulder", "neck")],
+    );
+    assert_eq!(map.evidence(HumanBone::Hips), Some(Evidence::Name));
+    assert_eq!(
+        joint_name(&tree, &map, HumanBone::Chest),
+        Some("Bip01 Spine1")
+    );
+    assert_eq!(
+        joint_name(&tree, &map, HumanBone::UpperChest),
+        Some("Bip01 Spine2")
+    );
+    assert_eq!(joint_name(&tree, &map, HumanBone::Neck), Some("Bip01 Neck"));
+}
+
+#[test]
+fn a_head_without_a_head_name_ends_where_the_eyes_and_jaw_hang() {
+    // Rigify's deform head is DEF-spine.006; its main chain would run on into an eye.
+    let names = [
+        ("hips", "DEF-spine"),
+        ("spine", "DEF-spine.001"),
+        ("chest", "DEF-spine.002"),
+        ("upperChest", "DEF-spine.003"),
+        ("neck", "DEF-spine.004"),
+        ("head", "DEF-spine.006"),
+        ("shoulder", "DEF-shoulder.{}"),
+        ("upperArm", "DEF-upper_arm.{}"),
+        ("lowerArm", "DEF-forearm.{}"),
+        ("hand", "DEF-hand.{}"),
+        ("upperLeg", "DEF-thigh.{}"),
+        ("lowerLeg", "DEF-shin.{}"),
+        ("foot", "DEF-foot.{}"),
+        ("toes", "DEF-toe.{}"),
+    ];
+    let mut tree = humanoid(&names, ("L", "R"), &[]);
+    insert(
+        &mut tree,
+        "DEF-eye.L",
+        "DEF-spine.006",
+        Vec3::new(0.03, 1.72, 0.08),
+        &[],
+    );
+    insert(
+        &mut tree,
+        "DEF-eye.R",
+        "DEF-spine.006",
+        Vec3::new(-0.03, 1.72, 0.08),
+        &[],
+    );
+    insert(
+        &mut tree,
+        "DEF-jaw",
+        "DEF-spine.006",
+        Vec3::new(0.0, 1.66, 0.03),
+        &[],
+    );
+    let map = HumanoidMap::detect(&tree);
+    expect(&tree, &map, &names, ("L", "R"));
+    assert_eq!(map.evidence(HumanBone::Head), Some(Evidence::Shape));
+    assert_eq!(
+        joint_name(&tree, &map, HumanBone::LeftEye),
+        Some("DEF-eye.L")
+    );
+    assert_eq!(
+        joint_name(&tree, &map, HumanBone::RightEye),
+        Some("DEF-eye.R")
+    );
+    assert_eq!(joint_name(&tree, &map, HumanBone::Jaw), Some("DEF-jaw"));
+}
+
+#[test]
+fn of_two_shoulder_words_the_one_nearest_the_trunk_is_the_shoulder() {
+    // MakeHuman: clavicle.L, then the shoulder01.L helper, then upperarm01.L.
+    let names = [
+        ("hips", "root"),
+        ("spine", "spine05"),
+        ("chest", "spine04"),
+        ("upperChest", "spine03"),
+        ("neck", "neck01"),
+        ("head", "head"),
+        ("shoulder", "clavicle.{}"),
+        ("upperArm", "upperarm01.{}"),
+        ("lowerArm", "lowerarm01.{}"),
+        ("hand", "wrist.{}"),
+        ("upperLeg", "upperleg01.{}"),
+        ("lowerLeg", "lowerleg01.{}"),
+        ("foot", "foot.{}"),
+        ("toes", "toe1-1.{}"),
+    ];
+    let mut tree = humanoid(&names, ("L", "R"), &[]);
+    insert(
+        &mut tree,
+        "shoulder01.L",
+        "clavicle.L",
+        Vec3::new(0.14, 1.5, 0.0),
+        &["upperarm01.L"],
+    );
+    let map = HumanoidMap::detect(&tree);
+    expect(&tree, &map, &names, ("L", "R"));
+    assert_eq!(
+        joint_name(&tree, &map, HumanBone::LeftShoulder),
+        Some("clavicle.L")
+    );
+}
+
+#[test]
+fn a_limb_part_taken_for_its_place_is_a_guess_and_a_gap() {
+    // The left forearm's name says nothing: it is the joint between the named upper arm and
+    // hand, a guess the map reports as a gap.
+    let names = [
+        ("hips", "Hips"),
+        ("spine", "Spine"),
+        ("head", "Head"),
+        ("upperArm", "{}Arm"),
+        ("lowerArm", "{}ForeArm"),
+        ("hand", "{}Hand"),
+        ("upperLeg", "{}UpLeg"),
+        ("lowerLeg", "{}Leg"),
+        ("foot", "{}Foot"),
+    ];
+    let mut tree = humanoid(&names, ("Left", "Right"), &[]);
+    let i = tree.names.iter().position(|n| n == "LeftForeArm").unwrap();
+    tree.names[i] = "Bone.007".into();
+    let map = HumanoidMap::detect(&tree);
+    assert_eq!(
+        joint_name(&tree, &map, HumanBone::LeftLowerArm),
+        Some("Bone.007")
+    );
+    assert_eq!(
+        map.evidence(HumanBone::LeftLowerArm),
+        Some(Evidence::Guessed)
+    );
+    assert_eq!(map.evidence(HumanBone::RightLowerArm), Some(Evidence::Name));
+    let gaps = map.gaps();
+    assert_eq!(gaps.guessed, [HumanBone::LeftLowerArm]);
+    assert!(gaps.not_found.is_empty());
+    assert_eq!(
+        gaps.message("--humanoid"),
+        "humanoid map: leftLowerArm only guessed; name it with --humanoid MAP.toml"
+    );
+    // Named in a map file, it is no gap; removed by one, its absence is none either.
+    let mut named = map.clone();
+    named.set(HumanBone::LeftLowerArm, tree.ids[i]);
+    assert_eq!(
+        named.evidence(HumanBone::LeftLowerArm),
+        Some(Evidence::MapFile)
+    );
+    assert!(named.gaps().is_empty());
+    let mut without = map.clone();
+    without.remove(HumanBone::Spine);
+    without.remove(HumanBone::LeftLowerArm);
+    assert!(without.gaps().is_empty());
+    let mut lacking = map;
+    lacking.bones.remove(&HumanBone::Spine);
+    lacking.evidence.remove(&HumanBone::Spine);
+    assert_eq!(
+        lacking.gaps().message("--map"),
+        "humanoid map: spine not found, leftLowerArm only guessed; name them with --map MAP.toml"
+    );
+}
