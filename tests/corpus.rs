@@ -258,6 +258,84 @@ fn detected_humanoid_maps_differ_from_the_truth_only_where_recorded() {
     );
 }
 
+/// Every rig's map is whole (no required bone missing or only guessed, so no command warns),
+/// its limbs come from names (from the shape on the unnamed rig), and its trunk runs from the
+/// truth's hips to its head through every trunk bone, mapped or not, each joint the parent of
+/// the next.
+#[test]
+fn every_map_is_whole_and_its_trunk_runs_from_the_hips_to_the_head() {
+    use rigpose::humanoid::{Evidence, HumanBone};
+    let mut trunks = BTreeMap::new();
+    for case in corpus() {
+        let file = load(&case);
+        let rig = &file.rig;
+        let (map, _) = rigpose::humanoid_map(&file, 0, None).unwrap();
+        assert!(map.gaps().is_empty(), "{}: {}", case.name, map.gaps());
+        let unnamed = case.name == "unnamed_child";
+        for &bone in HumanBone::ALL.iter().filter(|b| b.required()) {
+            let trunk = matches!(bone, HumanBone::Hips | HumanBone::Spine | HumanBone::Head);
+            let want = if unnamed {
+                Some(Evidence::Shape)
+            } else if trunk {
+                continue;
+            } else {
+                Some(Evidence::Name)
+            };
+            assert_eq!(map.evidence(bone), want, "{}: {bone}", case.name);
+        }
+        // The nearest ancestor that is a joint of the skin.
+        let joints = &rig.skins[0].joints;
+        let parent = |j: usize| {
+            let mut p = rig.skeleton.parent(j);
+            while let Some(n) = p.filter(|n| !joints.contains(n)) {
+                p = rig.skeleton.parent(n);
+            }
+            p
+        };
+        let trunk = map.trunk_joints(parent);
+        for pair in trunk.windows(2) {
+            assert_eq!(parent(pair[1]), Some(pair[0]), "{}", case.name);
+        }
+        let names: Vec<&str> = trunk.iter().map(|&j| rig.skeleton.name(j)).collect();
+        let truth = case.truth["humanoid"].as_object().unwrap();
+        assert_eq!(
+            names.first().copied(),
+            truth["hips"].as_str(),
+            "{}",
+            case.name
+        );
+        assert_eq!(
+            names.last().copied(),
+            truth["head"].as_str(),
+            "{}",
+            case.name
+        );
+        for bone in ["spine", "chest", "upperChest", "neck"] {
+            if let Some(j) = truth.get(bone).and_then(Value::as_str) {
+                assert!(
+                    names.contains(&j),
+                    "{}: {bone} {j} not in {names:?}",
+                    case.name
+                );
+            }
+        }
+        trunks.insert(case.name.clone(), names.join(" "));
+    }
+    // Unmapped joints on the trunk: assimp's Pelvis_T, UE5's spine_02, spine_04 and neck_02.
+    assert_eq!(
+        trunks["assimp_pelvis"],
+        "Pelvis_L Pelvis_T Spine1 Spine2 Spine3 Spine4 Neck Head"
+    );
+    assert_eq!(
+        trunks["unreal_mannequin"],
+        "pelvis spine_01 spine_02 spine_03 spine_04 spine_05 neck_01 neck_02 head"
+    );
+    assert_eq!(
+        trunks["daz_genesis"],
+        "hip abdomenLower abdomenUpper chestLower chestUpper neckLower neckUpper head"
+    );
+}
+
 /// The corpus covers what it is for: each kind of rest pose, axes, units, node form and bone
 /// axis, heights from a child's to a tall adult's, fingers, eyes and jaw, and no two rigs with
 /// the same skeleton under other names.

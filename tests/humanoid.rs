@@ -362,12 +362,14 @@ mod conventions {
             let missing = report["missing"].as_array().unwrap();
             for (bone, _) in REQUIRED {
                 assert!(!missing.contains(&json!(bone)), "{convention}: {bone}");
+                // Each convention names all fifteen (the Rigify original names its hips spine).
+                assert_eq!(report["evidence"][bone], "name", "{convention}: {bone}");
             }
             let mut keys: Vec<&String> = report.as_object().unwrap().keys().collect();
             keys.sort();
             assert_eq!(
                 keys,
-                ["guessed", "humanoid", "missing", "source"],
+                ["evidence", "guessed", "humanoid", "missing", "source"],
                 "{convention}"
             );
         }
@@ -507,6 +509,7 @@ mod conventions {
                 );
                 let guessed = report["guessed"].as_array().unwrap();
                 assert!(!guessed.contains(&json!(bone)), "{bone} came from the file");
+                assert_eq!(report["evidence"][bone], "vrm", "{bone}");
             }
         }
     }
@@ -522,6 +525,8 @@ mod conventions {
         let report = inspect_humanoid(&path, &[map.to_str().unwrap()]);
         assert_eq!(report["source"], "file");
         assert_eq!(report["humanoid"]["neck"], "neck_02");
+        assert_eq!(report["evidence"]["neck"], "map file");
+        assert_eq!(report["evidence"]["head"], "name");
         assert!(report["humanoid"].get("leftToes").is_none());
         assert!(report["missing"]
             .as_array()
@@ -543,6 +548,147 @@ mod conventions {
             ),
             "{stderr}"
         );
+    }
+
+    /// Runs rigpose with `args`: (exit code, stderr).
+    fn run(args: &[std::ffi::OsString]) -> (i32, String) {
+        let out = Command::new(env!("CARGO_BIN_EXE_rigpose"))
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    }
+
+    #[test]
+    fn a_guessed_bone_warns_where_the_map_is_used_and_stops_what_needs_the_whole_body() {
+        let dir = tempfile::tempdir().unwrap();
+        // The left forearm's name says nothing: detection takes the joint between the named
+        // upper arm and hand, a guess.
+        let rename = |n: &str| match n {
+            "forearm.L" => "Bone.007".to_string(),
+            n => n.to_string(),
+        };
+        let model = variant(dir.path(), "guess", rename, None);
+        let report = inspect_humanoid(&model, &[]);
+        assert_eq!(report["humanoid"]["leftLowerArm"], "Bone.007");
+        assert_eq!(report["evidence"]["leftLowerArm"], "guessed");
+        assert_eq!(report["evidence"]["rightLowerArm"], "name");
+        assert_eq!(
+            report["evidence"]["hips"], "shape",
+            "Rigify calls its hips spine"
+        );
+        let warning = format!(
+            "rigpose: warning: {}: humanoid map: leftLowerArm only guessed; name it with --humanoid MAP.toml",
+            model.display()
+        );
+        let out = dir.path().join("out.glb");
+        let bvh = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bvh/01_01.bvh");
+        let os = |s: &str| std::ffi::OsString::from(s);
+        let pose = |extra: &[&str]| {
+            let mut a = vec![
+                os("pose"),
+                model.clone().into(),
+                os("-o"),
+                out.clone().into(),
+                os("-q"),
+            ];
+            a.extend(extra.iter().map(|s| os(s)));
+            a
+        };
+        // inspect --humanoid shows the map and warns.
+        let (code, stderr) = run(&[os("inspect"), model.clone().into(), os("--humanoid")]);
+        assert_eq!(code, 0, "{stderr}");
+        assert_eq!(stderr.trim_end(), warning);
+        // Edits that use the map, but not the guessed bone, pose and warn.
+        let (code, stderr) = run(&pose(&["--rotate", "@leftHand=0,0,10"]));
+        assert_eq!(code, 0, "{stderr}");
+        assert_eq!(stderr.trim_end(), warning);
+        // Edits that do not use the map say nothing about it.
+        let (code, stderr) = run(&pose(&["--rotate", "forearm.R=0,0,10"]));
+        assert_eq!((code, stderr.as_str()), (0, ""));
+        std::fs::remove_file(&out).unwrap();
+        // Posing the guessed bone, mirroring, humanoid limits and retargeting refuse it.
+        let refused = [
+            pose(&["--rotate", "@leftLowerArm=0,0,10"]),
+            pose(&["--rotate", "@leftHand=0,0,10", "--mirror"]),
+            pose(&["--target", "@leftHand=0.5,1.2,0.2", "--limits", "humanoid"]),
+            vec![
+                os("retarget"),
+                model.clone().into(),
+                os("--from"),
+                bvh.clone().into(),
+                os("-o"),
+                out.clone().into(),
+            ],
+        ];
+        let flags = ["--humanoid", "--humanoid", "--humanoid", "--map"];
+        for (a, flag) in refused.iter().zip(flags) {
+            let (code, stderr) = run(a);
+            assert_eq!(code, 2, "{a:?}: {stderr}");
+            assert_eq!(stderr.lines().count(), 1, "{a:?}: {stderr}");
+            assert!(stderr.starts_with("rigpose: error: "), "{a:?}: {stderr}");
+            assert!(
+                stderr.contains("humanoid map: leftLowerArm only guessed")
+                    && stderr.contains(&format!("name it with {flag} MAP.toml")),
+                "{a:?}: {stderr}"
+            );
+            assert!(!out.exists(), "{a:?} wrote its output");
+        }
+        // A map file that names the bone settles it: no warning, nothing refused.
+        let map = dir.path().join("map.toml");
+        std::fs::write(&map, "leftLowerArm = \"Bone.007\"\n").unwrap();
+        let m = map.to_str().unwrap();
+        for a in [
+            pose(&[
+                "--humanoid",
+                m,
+                "--rotate",
+                "@leftLowerArm=0,0,10",
+                "--mirror",
+            ]),
+            pose(&[
+                "--humanoid",
+                m,
+                "--target",
+                "@leftHand=0.5,1.2,0.2",
+                "--limits",
+                "humanoid",
+            ]),
+            vec![
+                os("retarget"),
+                model.clone().into(),
+                os("--from"),
+                bvh.clone().into(),
+                os("-o"),
+                out.clone().into(),
+                os("--map"),
+                os(m),
+                os("--range"),
+                os("0..2"),
+                os("-q"),
+            ],
+        ] {
+            let (code, stderr) = run(&a);
+            assert_eq!(code, 0, "{a:?}: {stderr}");
+            assert!(!stderr.contains("humanoid map"), "{a:?}: {stderr}");
+        }
+        // The fixture as it is has no gap: the same edits pose without a word.
+        let fixture =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/models/humanoid_basic.glb");
+        let (code, stderr) = run(&[
+            os("pose"),
+            fixture.into(),
+            os("-o"),
+            out.into(),
+            os("-q"),
+            os("--rotate"),
+            os("@leftLowerArm=0,0,10"),
+            os("--mirror"),
+        ]);
+        assert_eq!((code, stderr.as_str()), (0, ""));
     }
 
     #[test]

@@ -256,7 +256,7 @@ impl PoseArgs {
             return Ok((Pose::rest(&file.rig.skeleton), None));
         }
         let map = self.humanoid(file, map_file)?;
-        edits
+        let posed = edits
             .apply_with_ik_mapped(&file.rig, map.as_ref())
             .map_err(|source| {
                 // A pose file error names the pose file; say which model it was applied to.
@@ -264,7 +264,12 @@ impl PoseArgs {
                     model: file.path.clone(),
                     source,
                 })
-            })
+            })?;
+        // Edits that refused the map's gaps said so; those that used it anyway warn.
+        if let (Some(map), true) = (&map, edits.uses_humanoid_map()) {
+            super::warn_map_gaps(map, &file.path, "--humanoid");
+        }
+        Ok(posed)
     }
 }
 

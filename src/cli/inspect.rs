@@ -25,9 +25,9 @@ pub struct Args {
     /// For a .bvh file: the frame whose world positions are reported (default 0).
     #[arg(long, value_name = "N")]
     pub frame: Option<usize>,
-    /// Print the humanoid map instead (VRM 1.0 bone, joint; guessed and missing bones, and
-    /// where the map came from), with the map file MAP.toml over it when given; the same map
-    /// serves `@bone` names in the edits.
+    /// Print the humanoid map instead (VRM 1.0 bone, joint and the evidence for it: name,
+    /// shape, guessed, vrm or map file; missing bones, and where the map came from), with the
+    /// map file MAP.toml over it when given; the same map serves `@bone` names in the edits.
     #[arg(long, value_name = "MAP.toml")]
     pub humanoid: Option<Option<PathBuf>>,
 }
@@ -56,6 +56,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             )
             .into());
         };
+        super::warn_map_gaps(&map, &args.model, "--humanoid");
         let report = HumanoidReport::new(&file.rig, &map);
         if args.json {
             outln!("{}", serde_json::to_string_pretty(&report)?);
@@ -84,13 +85,19 @@ fn humanoid_text(r: &HumanoidReport) -> String {
         .map(|(b, _)| b.name().len())
         .max()
         .unwrap_or(0);
+    let joint_width = r.bones.iter().map(|(_, j)| j.len() + 2).max().unwrap_or(0);
     for (bone, joint) in &r.bones {
-        let guessed = if r.guessed.contains(bone) {
-            "  (guessed)"
-        } else {
-            ""
-        };
-        let _ = writeln!(s, "  {:width$} = {joint:?}{guessed}", bone.name());
+        let evidence = r
+            .evidence
+            .iter()
+            .find(|(b, _)| b == bone)
+            .map_or("", |(_, e)| e.as_str());
+        let joint = format!("{joint:?}");
+        let _ = writeln!(
+            s,
+            "  {:width$} = {joint:joint_width$}  ({evidence})",
+            bone.name()
+        );
     }
     let required: Vec<&str> = r
         .missing

@@ -31,9 +31,11 @@ mod sample;
 mod snapshot;
 mod thumbnails;
 
+use std::path::Path;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use rigpose::humanoid::HumanoidMap;
 
 /// Pose glTF skinned characters from the command line.
 #[derive(Debug, Parser)]
@@ -128,6 +130,32 @@ pub fn write_stdout(args: std::fmt::Arguments, newline: bool) {
 /// Prints a warning line.
 pub fn warn(message: &str) {
     eprintln!("rigpose: warning: {message}");
+}
+
+/// The one place a humanoid map's gaps (required bones missing or only guessed, see
+/// [`rigpose::humanoid::HumanoidMap::gaps`]) become a line for the user: `FILE: humanoid map:
+/// spine not found; name it with FLAG MAP.toml`. `None` when the map has no gap, or no bone at
+/// all (the rig is no humanoid; commands that need one say so themselves).
+fn map_gaps_line(map: &HumanoidMap, file: &Path, flag: &str) -> Option<String> {
+    let gaps = map.gaps();
+    (!map.is_empty() && !gaps.is_empty())
+        .then(|| format!("{}: {}", file.display(), gaps.message(flag)))
+}
+
+/// Warns about the gaps of `file`'s humanoid map, for a command that uses the map.
+pub fn warn_map_gaps(map: &HumanoidMap, file: &Path, flag: &str) {
+    if let Some(line) = map_gaps_line(map, file, flag) {
+        warn(&line);
+    }
+}
+
+/// Refuses (exit 2) a map with gaps, for a command that moves the whole body by it
+/// (`retarget`, `pose --from`).
+pub fn require_map(map: &HumanoidMap, file: &Path, flag: &str) -> Result<(), CliError> {
+    match map_gaps_line(map, file, flag) {
+        Some(line) => Err(line.into()),
+        None => Ok(()),
+    }
 }
 
 /// A clap error as one line: its message up to the usage hint, lines joined.

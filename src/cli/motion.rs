@@ -228,6 +228,10 @@ pub fn retargeter(
     rig: &Rig,
     map: &HumanoidMap,
 ) -> Result<Retargeter, CliError> {
+    // Motion carried onto a guessed joint, or dropped for a missing one, is a wrong take: both
+    // maps must be whole (an empty one is no humanoid, which Retargeter::new reports).
+    super::require_map(source.map(), source_path, "--source-map")?;
+    super::require_map(map, model_path, "--map")?;
     Retargeter::new(
         Character {
             skeleton: source.skeleton(),

@@ -300,7 +300,7 @@ fn lookup(core: &str) -> Option<Part> {
         "forearm" | "lowerarm" | "loarm" | "armlower" | "forearmbend" | "elbow" | "radius" => {
             Part::Limb(L::LowerArm)
         }
-        "hand" | "wrist" => Part::Limb(L::Hand),
+        "hand" | "wrist" | "fist" => Part::Limb(L::Hand),
         "upleg" | "upperleg" | "thigh" | "thighbend" | "legupper" | "femur" => {
             Part::Limb(L::UpperLeg)
         }

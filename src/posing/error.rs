@@ -85,19 +85,29 @@ pub enum PosingError {
         /// Where the IK section came from.
         source_name: String,
     },
-    /// Humanoid limits were asked for on a rig whose humanoid map lacks bones they need.
-    #[error("{source_name}: ik.limits (--limits): \"humanoid\" needs a humanoid map with hips, hands and feet; this rig's map lacks {missing} (give them with --humanoid MAP.toml)")]
+    /// Humanoid limits were asked for on a rig whose humanoid map lacks required bones or only
+    /// guessed some.
+    #[error("{source_name}: ik.limits (--limits): \"humanoid\" needs a humanoid map; {gaps}")]
     NotHumanoid {
         /// Where the edits came from.
         source_name: String,
-        /// The bones missing, comma-separated.
-        missing: String,
+        /// What the map lacks ([`crate::humanoid::MapGaps::message`]).
+        gaps: String,
     },
     /// Mirroring was asked for, but the rig has no left/right joint pairs.
     #[error("{source_name}: mirror: the skin has no left/right pairs of joints (by its humanoid map or names) to mirror across")]
     NoMirrorPairs {
         /// Where the edits came from.
         source_name: String,
+    },
+    /// Mirroring was asked for on a humanoid whose map lacks required bones or only guessed
+    /// some: left and right would be swapped on the wrong joints.
+    #[error("{source_name}: mirror: {gaps}")]
+    MirrorMapGaps {
+        /// Where the edits came from.
+        source_name: String,
+        /// What the map lacks ([`crate::humanoid::MapGaps::message`]).
+        gaps: String,
     },
     /// The IK problem or settings are invalid.
     #[error("{source_name}: {location}")]

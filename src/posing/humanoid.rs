@@ -8,7 +8,7 @@ use serde::ser::{Serialize, SerializeMap, SerializeStruct, Serializer};
 
 use super::lookup::{detect_humanoid, resolve, JointLookupError};
 use crate::gltf_io::GltfFile;
-use crate::humanoid::{vrm_humanoid_in, HumanBone, HumanoidMap, MapFileEntry, MapSource};
+use crate::humanoid::{vrm_humanoid_in, Evidence, HumanBone, HumanoidMap, MapFileEntry, MapSource};
 use crate::model::rig::Rig;
 
 /// A map file entry that names no joint of the skin.
@@ -105,12 +105,14 @@ fn apply_map_file(
 }
 
 /// A humanoid map with joint names, as `rigpose inspect --humanoid --json` prints it:
-/// `{"humanoid": {"hips": "JOINT", …}, "guessed": […], "missing": […], "source": "names"}`,
-/// bones in VRM order.
+/// `{"humanoid": {"hips": "JOINT", …}, "evidence": {"hips": "shape", …}, "guessed": […],
+/// "missing": […], "source": "names"}`, bones in VRM order.
 #[derive(Debug, Clone)]
 pub struct HumanoidReport {
     /// (bone, joint name) in VRM order.
     pub bones: Vec<(HumanBone, String)>,
+    /// (bone, what settled it) in VRM order, for every mapped bone.
+    pub evidence: Vec<(HumanBone, Evidence)>,
     /// Bones settled by structure rather than by a name, the VRM section or a file.
     pub guessed: Vec<HumanBone>,
     /// VRM bones without a joint, in VRM order.
@@ -126,6 +128,10 @@ impl HumanoidReport {
             bones: map
                 .iter()
                 .map(|(b, j)| (b, rig.skeleton.name(j).to_string()))
+                .collect(),
+            evidence: map
+                .iter()
+                .filter_map(|(b, _)| map.evidence(b).map(|e| (b, e)))
                 .collect(),
             guessed: map.guessed().collect(),
             missing: map.missing().collect(),
@@ -146,11 +152,24 @@ impl Serialize for Bones<'_> {
     }
 }
 
+struct EvidenceMap<'a>(&'a [(HumanBone, Evidence)]);
+
+impl Serialize for EvidenceMap<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (b, e) in self.0 {
+            m.serialize_entry(b.name(), e.as_str())?;
+        }
+        m.end()
+    }
+}
+
 impl Serialize for HumanoidReport {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let names = |bones: &[HumanBone]| bones.iter().map(|b| b.name()).collect::<Vec<_>>();
-        let mut r = s.serialize_struct("HumanoidReport", 4)?;
+        let mut r = s.serialize_struct("HumanoidReport", 5)?;
         r.serialize_field("humanoid", &Bones(&self.bones))?;
+        r.serialize_field("evidence", &EvidenceMap(&self.evidence))?;
         r.serialize_field("guessed", &names(&self.guessed))?;
         r.serialize_field("missing", &names(&self.missing))?;
         r.serialize_field("source", self.source.as_str())?;

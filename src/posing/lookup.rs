@@ -3,7 +3,7 @@
 //! nothing lists the closest names, so a typo is fixed from the message alone.
 
 use crate::closest::closest;
-use crate::humanoid::{HumanBone, HumanoidMap, JointTree};
+use crate::humanoid::{Evidence, HumanBone, HumanoidMap, JointTree};
 use crate::model::rig::Rig;
 
 /// Why a joint name does not resolve in a skin.
@@ -46,12 +46,22 @@ pub enum JointLookupError {
         closest: Vec<String>,
     },
     /// The humanoid bone has no joint in the rig's map.
-    #[error("humanoid bone @{bone} has no joint in skin {skin} (the map did not find one; name it in a --humanoid map file)")]
+    #[error("humanoid map: {bone} not found in skin {skin}; name it with --humanoid MAP.toml")]
     Unmapped {
         /// The bone.
         bone: HumanBone,
         /// The skin.
         skin: usize,
+    },
+    /// The humanoid bone's joint is only a guess (see [`crate::humanoid::Evidence::Guessed`]).
+    #[error("humanoid map: {bone} only guessed in skin {skin} (joint {joint:?}); name it with --humanoid MAP.toml")]
+    Guessed {
+        /// The bone.
+        bone: HumanBone,
+        /// The skin.
+        skin: usize,
+        /// The guessed joint's name.
+        joint: String,
     },
 }
 
@@ -117,7 +127,20 @@ impl<'a> Joints<'a> {
     /// The skeleton index of the joint `name` names.
     pub fn find(&self, name: &str) -> Result<usize, JointLookupError> {
         match name.strip_prefix('@') {
-            Some(bone) => humanoid_joint(self.map(), self.skin, bone),
+            Some(bone) => {
+                let joint = humanoid_joint(self.map(), self.skin, bone)?;
+                match HumanBone::from_name(bone) {
+                    // A guess is not good enough to pose by: the user names the joint.
+                    Some(b) if self.map().evidence(b) == Some(Evidence::Guessed) => {
+                        Err(JointLookupError::Guessed {
+                            bone: b,
+                            skin: self.skin,
+                            joint: self.rig.skeleton.name(joint).to_string(),
+                        })
+                    }
+                    _ => Ok(joint),
+                }
+            }
             None => node_named(self.rig, self.skin, name),
         }
     }

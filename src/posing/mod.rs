@@ -145,6 +145,12 @@ impl PoseEdits {
         self
     }
 
+    /// Whether the edits use the humanoid map: an `@bone` name, an IK section (its humanoid
+    /// defaults, limits and `@bone` goals) or a mirror.
+    pub fn uses_humanoid_map(&self) -> bool {
+        self.mirror || self.ik.is_some() || self.joints.iter().any(|op| op.joint.starts_with('@'))
+    }
+
     /// The skin the edits refer to.
     pub fn skin_index(&self, rig: &Rig) -> Result<usize, PosingError> {
         if rig.skins.is_empty() {
@@ -204,7 +210,19 @@ impl PoseEdits {
         if !self.mirror {
             return Ok(pose);
         }
-        let frame = frame::CharacterFrame::new(names.rig, names.skin, names.map());
+        // A humanoid's mirror swaps its map's bones: a gap would swap the wrong joints. (A rig
+        // with no humanoid map at all mirrors by its joints' names.)
+        let map = names.map();
+        if !map.is_empty() {
+            let gaps = map.gaps();
+            if !gaps.is_empty() {
+                return Err(PosingError::MirrorMapGaps {
+                    source_name: self.source_name.clone(),
+                    gaps: gaps.message("--humanoid"),
+                });
+            }
+        }
+        let frame = frame::CharacterFrame::new(names.rig, names.skin, map);
         if !frame.paired {
             return Err(PosingError::NoMirrorPairs {
                 source_name: self.source_name.clone(),

@@ -4,9 +4,7 @@
 
 use glam::Vec3;
 
-use super::defaults::{
-    facing_axes, humanoid_limits, is_humanoid, missing_bones, soft_pins, trunk_stiffness,
-};
+use super::defaults::{facing_axes, humanoid_limits, is_humanoid, soft_pins, trunk_stiffness};
 use super::error::PosingError;
 use super::frame::CharacterFrame;
 use super::lookup::Joints;
@@ -124,10 +122,12 @@ pub(super) fn solve_section(
         builder = builder.lock(joint(&l.joint, &l.location)?);
     }
     if section.humanoid_limits {
-        if !humanoid() {
+        // Limits on a guessed joint would bend the wrong one: the whole map is needed.
+        let gaps = names.map().gaps();
+        if !gaps.is_empty() {
             return Err(PosingError::NotHumanoid {
                 source_name: source.to_string(),
-                missing: missing_limbs(names),
+                gaps: gaps.message("--humanoid"),
             });
         }
         let mut rest = WorldTransforms::new(s);
@@ -161,14 +161,6 @@ pub(super) fn solve_section(
         report,
         goals,
     })
-}
-
-/// The humanoid bones the defaults need that the map lacks, comma-separated.
-fn missing_limbs(names: &Joints) -> String {
-    missing_bones(names.map())
-        .map(|b| b.name())
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// The place in the section that an IK error is about.
