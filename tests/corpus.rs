@@ -161,131 +161,10 @@ fn inspect_reports_the_height_floor_and_bounds_of_the_truth() {
 }
 
 /// The rigs whose detected humanoid map differs from the truth today, with each differing bone:
-/// (bone, the truth's joint, the detected joint). Detection is not fixed here; this records
-/// where it stands. A rig that becomes right must leave the table, one that becomes wrong
-/// elsewhere must not slip through.
-const KNOWN_MISMATCHES: &[(&str, &[Row])] = &[
-    // Legs under LowerPelvis, a sibling of the spine's root: the hips go to LowerPelvis, and
-    // the trunk above the real hips is not searched.
-    (
-        "assimp_pelvis",
-        &[
-            ("hips", Some("Pelvis_L"), Some("LowerPelvis")),
-            ("spine", Some("Spine1"), None),
-            ("chest", Some("Spine2"), None),
-            ("upperChest", Some("Spine4"), None),
-            ("neck", Some("Neck"), None),
-            ("head", Some("Head"), None),
-        ],
-    ),
-    // Thighs under Bip01 Spine: the legs' common ancestor wins over the name Bip01 Pelvis.
-    (
-        "biped_max",
-        &[
-            ("hips", Some("Bip01 Pelvis"), Some("Bip01 Spine")),
-            ("spine", Some("Bip01 Spine"), Some("Bip01 Spine1")),
-            ("chest", Some("Bip01 Spine1"), Some("Bip01 Spine2")),
-            ("upperChest", Some("Bip01 Spine2"), None),
-        ],
-    ),
-    // Legs under CC_Base_Pelvis, a sibling of the waist: as for assimp's layout, and without a
-    // head no eyes or jaw are searched (nor is CC_Base_JawRoot a jaw name).
-    (
-        "cc_base",
-        &[
-            ("hips", Some("CC_Base_Hip"), Some("CC_Base_Pelvis")),
-            ("spine", Some("CC_Base_Waist"), None),
-            ("chest", Some("CC_Base_Spine01"), None),
-            ("upperChest", Some("CC_Base_Spine02"), None),
-            ("neck", Some("CC_Base_NeckTwist01"), None),
-            ("head", Some("CC_Base_Head"), None),
-            ("leftEye", Some("CC_Base_L_Eye"), None),
-            ("rightEye", Some("CC_Base_R_Eye"), None),
-            ("jaw", Some("CC_Base_JawRoot"), None),
-        ],
-    ),
-    // Legs under pelvis, a sibling of abdomenLower: assimp's layout again (and lowerJaw is not a
-    // jaw name).
-    (
-        "daz_genesis",
-        &[
-            ("hips", Some("hip"), Some("pelvis")),
-            ("spine", Some("abdomenLower"), None),
-            ("chest", Some("chestLower"), None),
-            ("upperChest", Some("chestUpper"), None),
-            ("neck", Some("neckLower"), None),
-            ("head", Some("head"), None),
-            ("leftEye", Some("lEye"), None),
-            ("rightEye", Some("rEye"), None),
-            ("jaw", Some("lowerJaw"), None),
-        ],
-    ),
-    // Of clavicle.L and shoulder01.L (both shoulder words), the lower one is taken.
-    (
-        "makehuman_default",
-        &[
-            ("leftShoulder", Some("clavicle.L"), Some("shoulder01.L")),
-            ("rightShoulder", Some("clavicle.R"), Some("shoulder01.R")),
-        ],
-    ),
-    // `Character1_` is not taken off, so no name is read and the arms come from the shape; the
-    // forearm's main chain ends in the roll bone (a tie with the hand), which shifts the arm.
-    (
-        "maya_humanik",
-        &[
-            ("leftShoulder", Some("Character1_LeftShoulder"), None),
-            (
-                "leftUpperArm",
-                Some("Character1_LeftArm"),
-                Some("Character1_LeftShoulder"),
-            ),
-            (
-                "leftLowerArm",
-                Some("Character1_LeftForeArm"),
-                Some("Character1_LeftArm"),
-            ),
-            (
-                "leftHand",
-                Some("Character1_LeftHand"),
-                Some("Character1_LeftForeArm"),
-            ),
-            ("rightShoulder", Some("Character1_RightShoulder"), None),
-            (
-                "rightUpperArm",
-                Some("Character1_RightArm"),
-                Some("Character1_RightShoulder"),
-            ),
-            (
-                "rightLowerArm",
-                Some("Character1_RightForeArm"),
-                Some("Character1_RightArm"),
-            ),
-            (
-                "rightHand",
-                Some("Character1_RightHand"),
-                Some("Character1_RightForeArm"),
-            ),
-        ],
-    ),
-    // The head is named DEF-spine.006, so the end of the neck's main chain is taken: an eye.
-    (
-        "rigify_deform",
-        &[
-            ("head", Some("DEF-spine.006"), Some("DEF-eye.L")),
-            ("leftEye", Some("DEF-eye.L"), None),
-            ("rightEye", Some("DEF-eye.R"), None),
-            ("jaw", Some("DEF-jaw"), None),
-        ],
-    ),
-    // J_Adj_L_FaceEye is not read as an eye.
-    (
-        "vroid_avatar",
-        &[
-            ("leftEye", Some("J_Adj_L_FaceEye"), None),
-            ("rightEye", Some("J_Adj_R_FaceEye"), None),
-        ],
-    ),
-];
+/// (bone, the truth's joint, the detected joint). Empty: every rig of the corpus maps as its
+/// truth says. A rig that becomes wrong must be recorded here (or fixed), and one recorded that
+/// becomes right must leave the table, so nothing slips through either way.
+const KNOWN_MISMATCHES: &[(&str, &[Row])] = &[];
 
 /// A recorded difference: (bone, the truth's joint, the detected joint).
 type Row = (&'static str, Option<&'static str>, Option<&'static str>);
@@ -376,6 +255,84 @@ fn detected_humanoid_maps_differ_from_the_truth_only_where_recorded() {
         "{}\n\nThe table as it stands today:\n{}",
         problems.join("\n"),
         table.join("\n")
+    );
+}
+
+/// Every rig's map is whole (no required bone missing or only guessed, so no command warns),
+/// its limbs come from names (from the shape on the unnamed rig), and its trunk runs from the
+/// truth's hips to its head through every trunk bone, mapped or not, each joint the parent of
+/// the next.
+#[test]
+fn every_map_is_whole_and_its_trunk_runs_from_the_hips_to_the_head() {
+    use rigpose::humanoid::{Evidence, HumanBone};
+    let mut trunks = BTreeMap::new();
+    for case in corpus() {
+        let file = load(&case);
+        let rig = &file.rig;
+        let (map, _) = rigpose::humanoid_map(&file, 0, None).unwrap();
+        assert!(map.gaps().is_empty(), "{}: {}", case.name, map.gaps());
+        let unnamed = case.name == "unnamed_child";
+        for &bone in HumanBone::ALL.iter().filter(|b| b.required()) {
+            let trunk = matches!(bone, HumanBone::Hips | HumanBone::Spine | HumanBone::Head);
+            let want = if unnamed {
+                Some(Evidence::Shape)
+            } else if trunk {
+                continue;
+            } else {
+                Some(Evidence::Name)
+            };
+            assert_eq!(map.evidence(bone), want, "{}: {bone}", case.name);
+        }
+        // The nearest ancestor that is a joint of the skin.
+        let joints = &rig.skins[0].joints;
+        let parent = |j: usize| {
+            let mut p = rig.skeleton.parent(j);
+            while let Some(n) = p.filter(|n| !joints.contains(n)) {
+                p = rig.skeleton.parent(n);
+            }
+            p
+        };
+        let trunk = map.trunk_joints(parent);
+        for pair in trunk.windows(2) {
+            assert_eq!(parent(pair[1]), Some(pair[0]), "{}", case.name);
+        }
+        let names: Vec<&str> = trunk.iter().map(|&j| rig.skeleton.name(j)).collect();
+        let truth = case.truth["humanoid"].as_object().unwrap();
+        assert_eq!(
+            names.first().copied(),
+            truth["hips"].as_str(),
+            "{}",
+            case.name
+        );
+        assert_eq!(
+            names.last().copied(),
+            truth["head"].as_str(),
+            "{}",
+            case.name
+        );
+        for bone in ["spine", "chest", "upperChest", "neck"] {
+            if let Some(j) = truth.get(bone).and_then(Value::as_str) {
+                assert!(
+                    names.contains(&j),
+                    "{}: {bone} {j} not in {names:?}",
+                    case.name
+                );
+            }
+        }
+        trunks.insert(case.name.clone(), names.join(" "));
+    }
+    // Unmapped joints on the trunk: assimp's Pelvis_T, UE5's spine_02, spine_04 and neck_02.
+    assert_eq!(
+        trunks["assimp_pelvis"],
+        "Pelvis_L Pelvis_T Spine1 Spine2 Spine3 Spine4 Neck Head"
+    );
+    assert_eq!(
+        trunks["unreal_mannequin"],
+        "pelvis spine_01 spine_02 spine_03 spine_04 spine_05 neck_01 neck_02 head"
+    );
+    assert_eq!(
+        trunks["daz_genesis"],
+        "hip abdomenLower abdomenUpper chestLower chestUpper neckLower neckUpper head"
     );
 }
 
