@@ -49,6 +49,16 @@ pub struct PoseArgs {
     /// axes or rest pose. Repeatable.
     #[arg(long = "rotate-humanoid", value_name = "JOINT=RX,RY,RZ")]
     pub rotate_humanoid: Vec<String>,
+    /// Humanoid map file (TOML, `bone = "joint name"`, `false` removes a bone): overrides and
+    /// completes the map detected from the model, for `@bone` names, the humanoid frame and
+    /// the IK defaults (`--map` is the same option; `inspect --humanoid` prints the map).
+    #[arg(
+        long = "humanoid",
+        visible_alias = "map",
+        value_name = "MAP.toml",
+        num_args = 0..=1
+    )]
+    pub humanoid: Option<Option<PathBuf>>,
     /// Move the skeleton root by this world-space offset.
     #[arg(long = "root-offset", value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub root_offset: Option<String>,
@@ -235,7 +245,12 @@ impl PoseArgs {
     /// Builds the pose for a loaded file, running IK when the edits ask for it; humanoid bones
     /// (`@leftHand`) come from the file's own map (VRM section, names, shape).
     pub fn pose(&self, file: &GltfFile) -> Result<(Pose, Option<IkOutcome>), CliError> {
-        self.pose_with_map(file, None)
+        self.pose_with_map(file, self.map_file())
+    }
+
+    /// The map file `--humanoid MAP.toml` (or `--map`) names, if any.
+    pub fn map_file(&self) -> Option<&Path> {
+        self.humanoid.as_ref().and_then(|m| m.as_deref())
     }
 
     /// As [`PoseArgs::pose`], with the humanoid map file `map_file` (`--humanoid`) applied

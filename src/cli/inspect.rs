@@ -25,11 +25,6 @@ pub struct Args {
     /// For a .bvh file: the frame whose world positions are reported (default 0).
     #[arg(long, value_name = "N")]
     pub frame: Option<usize>,
-    /// Print the humanoid map instead (VRM 1.0 bone, joint and the evidence for it: name,
-    /// shape, guessed, vrm or map file; missing bones, and where the map came from), with the
-    /// map file MAP.toml over it when given; the same map serves `@bone` names in the edits.
-    #[arg(long, value_name = "MAP.toml")]
-    pub humanoid: Option<Option<PathBuf>>,
 }
 
 /// Runs `rigpose inspect`.
@@ -47,8 +42,11 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
-    let map_file = args.humanoid.as_ref().and_then(|m| m.as_deref());
-    if args.humanoid.is_some() {
+    // `--humanoid [MAP.toml]` prints the humanoid map instead (VRM 1.0 bone, joint and the
+    // evidence for it: name, shape, guessed, vrm or map file; missing bones, and where the map
+    // came from), with the map file over it when given.
+    let map_file = args.edits.map_file();
+    if args.edits.humanoid.is_some() {
         let Some(map) = args.edits.humanoid(&file, map_file)? else {
             return Err(format!(
                 "{}: skins: the model has no skin to map",

@@ -16,11 +16,7 @@ use rigpose::{
 /// How the motion's bones and the model's are matched: map files that override detection.
 #[derive(Debug, Clone, ClapArgs)]
 pub struct MapArgs {
-    /// Humanoid map of the model (TOML: `leftUpperArm = "JOINT"`, `false` removes a bone);
-    /// overrides and completes the detected map.
-    #[arg(long, value_name = "MAP.toml")]
-    pub map: Option<PathBuf>,
-    /// Humanoid map of the source, in the same form.
+    /// Humanoid map of the source, in the same form as the model's `--humanoid`.
     #[arg(long = "source-map", value_name = "MAP.toml")]
     pub source_map: Option<PathBuf>,
 }

@@ -26,10 +26,6 @@ pub struct Args {
     pub model: PathBuf,
     #[command(flatten)]
     pub edits: PoseArgs,
-    /// Humanoid map file (TOML, `bone = "joint name"`): overrides and completes the map
-    /// detected from the model, for `@bone` names and the humanoid defaults.
-    #[arg(long, value_name = "MAP.toml")]
-    pub humanoid: Option<PathBuf>,
     #[command(flatten)]
     pub load: super::load::LoadArgs,
     /// Output file; .glb or .gltf decides the container.
@@ -154,10 +150,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     for w in &file.warnings {
         warn(w);
     }
-    if args.humanoid.is_some() && args.maps.map.is_some() {
-        return Err("--humanoid and --map both name the model's humanoid map: give one".into());
-    }
-    let map_file = args.humanoid.as_deref().or(args.maps.map.as_deref());
+    let map_file = args.edits.map_file();
     let (pose, ik) = match &args.from {
         None => {
             if args.maps.source_map.is_some() {

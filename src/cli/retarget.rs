@@ -36,6 +36,10 @@ pub struct Args {
     /// A pose file applied to a glTF source: a one-frame clip.
     #[arg(long, value_name = "FILE", conflicts_with = "animation")]
     pub pose: Option<PathBuf>,
+    /// Humanoid map of the model (TOML: `leftUpperArm = "JOINT"`, `false` removes a bone);
+    /// overrides and completes the detected map (`--map` is the same option).
+    #[arg(long = "humanoid", visible_alias = "map", value_name = "MAP.toml")]
+    pub humanoid: Option<PathBuf>,
     #[command(flatten)]
     pub maps: MapArgs,
     #[command(flatten)]
@@ -126,7 +130,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         map: args.maps.source_map.as_deref(),
     }
     .load(&options)?;
-    let map = model_map(&file.rig, skin, args.maps.map.as_deref())?;
+    let map = model_map(&file.rig, skin, args.humanoid.as_deref())?;
     let r = retargeter(&args.from, &source, &args.model, &file.rig, &map)?;
     let motion = source.motion();
     let range = args

@@ -28,7 +28,7 @@ use crate::model::rotation::world_rotation;
 use HumanBone as B;
 
 /// Stiffness of the hips and of the joints above them, by default.
-pub const HIPS_STIFFNESS: f32 = 50.0;
+pub const HIPS_STIFFNESS: f32 = 10.0;
 /// Stiffness of the trunk between the hips and the neck as a whole, by default: spread over
 /// its joints (mapped or not) by their share of the trunk's length, so a trunk of one joint and
 /// one of five resist alike (see [`trunk_stiffness`]).
@@ -37,7 +37,8 @@ pub const SPINE_STIFFNESS: f32 = 50.0;
 pub const SOFT_PIN_WEIGHT: f32 = 1.0;
 
 /// The limbs whose end a soft pin holds: (end, limb root candidates from the top). The head is
-/// held by its neck, so a trunk that gives a little does not carry the head with it.
+/// held by its neck, so a trunk that gives a little does not carry the head with it (while no
+/// goal needs the hips to move; see [`soft_pins`]).
 const LIMBS: [(HumanBone, [HumanBone; 2]); 5] = [
     (B::LeftHand, [B::LeftShoulder, B::LeftUpperArm]),
     (B::RightHand, [B::RightShoulder, B::RightUpperArm]),
@@ -87,8 +88,18 @@ pub(crate) fn soft_pins(
         // neck or below it; an arm hanging under the neck (a 3ds Max Biped's clavicles) leaves
         // it held.
         let head = end == B::Head;
+        // The head is held only while the hips stay: a goal on a leg (or on the hips, or
+        // above them) may need the pelvis to move, which carries the head.
+        let moves_hips = |g: usize| {
+            !map.get(B::Hips).is_some_and(|h| s.is_ancestor_or_self(h, g))
+                || [B::LeftUpperLeg, B::RightUpperLeg]
+                    .iter()
+                    .filter_map(|&b| map.get(b))
+                    .any(|leg| s.is_ancestor_or_self(leg, g))
+                || map.get(B::Hips) == Some(g)
+        };
         let has_goal = |g: usize| match head {
-            true => g == root || s.is_ancestor_or_self(node, g),
+            true => g == root || s.is_ancestor_or_self(node, g) || moves_hips(g),
             false => s.is_ancestor_or_self(root, g),
         };
         if !s.is_ancestor_or_self(root, node) || goal_nodes.iter().any(|&g| has_goal(g)) {
