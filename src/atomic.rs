@@ -2,23 +2,29 @@
 //! target, so a reader never sees a half-written file and a failure leaves the old file intact.
 //!
 //! [`OutputSet`] does this for several files that belong together (a posed model, its IK
-//! report, its preview): every file is staged before any is renamed, so a failure in one part
-//! (a report into a folder that does not exist) leaves none of them behind.
+//! report, its preview; the thousand frames of a clip): every file is staged before any is
+//! renamed, so a failure in one part (a report into a folder that does not exist, a frame that
+//! cannot be rendered) leaves none of them behind. A staged file holds no open file, so a set
+//! may hold as many as a run writes; a large file can be written into its temporary file piece
+//! by piece ([`OutputSet::create`]) rather than built in memory first.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// A temporary file beside `path`, readable like any other output once renamed.
-fn temp_beside(path: &Path, bytes: &[u8]) -> std::io::Result<tempfile::NamedTempFile> {
+/// An empty temporary file beside `path`.
+fn create_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
+    tempfile::Builder::new()
         .prefix(".rigpose-")
         .suffix(".tmp")
-        .tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
+        .tempfile_in(dir)
+}
+
+/// Makes a written temporary file readable like any other output, and durable.
+fn seal(tmp: &tempfile::NamedTempFile) -> std::io::Result<()> {
     // Temporary files are private (0600); an output file should be readable like any other.
     #[cfg(unix)]
     {
@@ -26,7 +32,14 @@ fn temp_beside(path: &Path, bytes: &[u8]) -> std::io::Result<tempfile::NamedTemp
         tmp.as_file()
             .set_permissions(std::fs::Permissions::from_mode(0o644))?;
     }
-    tmp.as_file().sync_all()?;
+    tmp.as_file().sync_all()
+}
+
+/// A temporary file beside `path`, readable like any other output once renamed.
+fn temp_beside(path: &Path, bytes: &[u8]) -> std::io::Result<tempfile::NamedTempFile> {
+    let mut tmp = create_beside(path)?;
+    tmp.write_all(bytes)?;
+    seal(&tmp)?;
     Ok(tmp)
 }
 
@@ -86,8 +99,36 @@ pub enum OutputError {
 /// error in any part of a run) removes the staged files and leaves the targets as they were.
 #[derive(Debug, Default)]
 pub struct OutputSet {
-    staged: Vec<(tempfile::NamedTempFile, PathBuf)>,
+    staged: Vec<(tempfile::TempPath, PathBuf)>,
     inputs: Vec<PathBuf>,
+}
+
+/// A file of an [`OutputSet`] being written: a temporary file beside its target, written with
+/// [`Write`] and added to the set by [`OutputSet::add`]. Dropped unadded (an error while
+/// writing it), the temporary file is removed.
+#[derive(Debug)]
+pub struct StagedFile {
+    tmp: tempfile::NamedTempFile,
+    path: PathBuf,
+}
+
+impl StagedFile {
+    /// The target the file will be renamed to.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Write for StagedFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.tmp.as_file_mut().write(buf)
+    }
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.tmp.as_file_mut().write_all(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.tmp.as_file_mut().flush()
+    }
 }
 
 impl OutputSet {
@@ -103,6 +144,17 @@ impl OutputSet {
 
     /// Stages `bytes` for `path`.
     pub fn stage(&mut self, path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+        let mut file = self.create(path)?;
+        file.write_all(bytes).map_err(|source| OutputError::Stage {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        self.add(file)
+    }
+
+    /// Opens a temporary file beside `path` to write `path`'s contents into; [`OutputSet::add`]
+    /// stages it. The same checks as [`OutputSet::stage`] apply, before anything is written.
+    pub fn create(&self, path: &Path) -> Result<StagedFile, OutputError> {
         if path.is_dir() {
             return Err(OutputError::Folder {
                 path: path.to_path_buf(),
@@ -113,12 +165,35 @@ impl OutputSet {
                 path: path.to_path_buf(),
             });
         }
-        let tmp = temp_beside(path, bytes).map_err(|source| OutputError::Stage {
+        let tmp = create_beside(path).map_err(|source| OutputError::Stage {
             path: path.to_path_buf(),
             source,
         })?;
-        self.staged.push((tmp, path.to_path_buf()));
+        Ok(StagedFile {
+            tmp,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Stages a file written since [`OutputSet::create`]; its file is closed (the set keeps only
+    /// its name).
+    pub fn add(&mut self, file: StagedFile) -> Result<(), OutputError> {
+        let StagedFile { tmp, path } = file;
+        if let Err(source) = seal(&tmp) {
+            return Err(OutputError::Stage { path, source });
+        }
+        self.staged.push((tmp.into_temp_path(), path));
         Ok(())
+    }
+
+    /// How many files are staged.
+    pub fn len(&self) -> usize {
+        self.staged.len()
+    }
+
+    /// Whether no file is staged.
+    pub fn is_empty(&self) -> bool {
+        self.staged.is_empty()
     }
 
     /// Renames every staged file over its target, in the order staged.
@@ -172,5 +247,32 @@ mod tests {
         assert!(matches!(e, Err(OutputError::Input { .. })), "{e:?}");
         let e = set.stage(dir.path(), b"x");
         assert!(matches!(e, Err(OutputError::Folder { .. })), "{e:?}");
+    }
+
+    #[test]
+    fn a_file_written_piece_by_piece_is_staged_like_the_others() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.bin"), dir.path().join("b.bin"));
+        let mut set = OutputSet::new();
+        let mut file = set.create(&a).unwrap();
+        file.write_all(b"12").unwrap();
+        file.write_all(b"34").unwrap();
+        assert_eq!(file.path(), a);
+        set.add(file).unwrap();
+        // A file dropped while being written (its contents failed) leaves no temporary file.
+        let mut failed = set.create(&b).unwrap();
+        failed.write_all(b"half").unwrap();
+        drop(failed);
+        assert_eq!(entries(dir.path()).len(), 1, "{:?}", entries(dir.path()));
+        assert_eq!(set.len(), 1);
+        set.commit().unwrap();
+        assert_eq!(entries(dir.path()), ["a.bin"]);
+        assert_eq!(std::fs::read(&a).unwrap(), b"1234");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(&a).unwrap().permissions().mode();
+            assert_eq!(mode & 0o777, 0o644);
+        }
     }
 }

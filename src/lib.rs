@@ -172,5 +172,5 @@ pub use snapshot::{
 };
 
 // Files and errors.
-pub use atomic::{write_atomically, OutputError, OutputSet};
+pub use atomic::{write_atomically, OutputError, OutputSet, StagedFile};
 pub use error_chain::ErrorChain;
