@@ -141,7 +141,9 @@ pub use check::{
     ReportContext, SettingsError, SnapshotFileError, UnusedError, DEFAULT_RANDOM_POSES,
     DEFAULT_SEED, INLINE_BUDGET,
 };
-pub use image::animated::{encode_apng, encode_gif, frame_delays_ms, AnimatedError};
+pub use image::animated::{
+    encode_apng, encode_gif, frame_delays_ms, AnimatedError, ApngWriter, GifFrame, GifWriter,
+};
 pub use image::diff::{
     diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats, ImageView,
     Tolerance, ToleranceError,
