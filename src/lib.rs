@@ -151,7 +151,7 @@ pub use image::diff::{
 pub use image::golden::GoldenError;
 pub use image::io::{ImageError, Rgba};
 pub use image::mask::{Mask, MaskError, Rect};
-pub use image::sheet::{contact_sheet, SheetLayout};
+pub use image::sheet::{contact_sheet, ContactSheet, SheetLayout, SheetTooLarge, MAX_SHEET_SIDE};
 pub use testing::assert_golden;
 
 // Motion between characters, and rig versions compared.

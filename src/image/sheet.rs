@@ -32,37 +32,105 @@ impl SheetLayout {
     }
 }
 
+impl SheetLayout {
+    /// The size of this grid of frames of `frame_width` x `frame_height`, refused when a side
+    /// would be more than [`MAX_SHEET_SIDE`]: known before any frame is rendered.
+    pub fn sheet_size(
+        &self,
+        frame_width: u32,
+        frame_height: u32,
+    ) -> Result<(u32, u32), SheetTooLarge> {
+        let width = u64::from(frame_width) * u64::from(self.columns);
+        let height = u64::from(frame_height) * u64::from(self.rows);
+        let max = u64::from(MAX_SHEET_SIDE);
+        if width > max || height > max {
+            return Err(SheetTooLarge { width, height });
+        }
+        Ok((width as u32, height as u32))
+    }
+}
+
+/// A contact sheet that would be more than [`MAX_SHEET_SIDE`] pixels a side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("a {width}x{height} sheet is over the {MAX_SHEET_SIDE}x{MAX_SHEET_SIDE} limit")]
+pub struct SheetTooLarge {
+    /// The sheet's width, in pixels.
+    pub width: u64,
+    /// The sheet's height, in pixels.
+    pub height: u64,
+}
+
+/// A contact sheet filled one frame at a time, so that the frames need not all be in memory
+/// at once: the cells not filled are the background.
+#[derive(Debug, Clone)]
+pub struct ContactSheet {
+    layout: SheetLayout,
+    frame: (u32, u32),
+    image: Rgba,
+}
+
+impl ContactSheet {
+    /// An empty sheet (all `background`) for frames of `frame_width` x `frame_height` in
+    /// `layout`.
+    pub fn new(
+        layout: SheetLayout,
+        frame_width: u32,
+        frame_height: u32,
+        background: [u8; 4],
+    ) -> Result<ContactSheet, SheetTooLarge> {
+        let (width, height) = layout.sheet_size(frame_width, frame_height)?;
+        Ok(ContactSheet {
+            layout,
+            frame: (frame_width, frame_height),
+            image: Rgba::solid(width, height, background),
+        })
+    }
+
+    /// Draws `frame` in cell `k` (reading order). `false`, and nothing drawn, when the frame is
+    /// not of the sheet's frame size or `k` is past the grid.
+    pub fn place(&mut self, k: usize, frame: &Rgba) -> bool {
+        let (fw, fh) = self.frame;
+        let columns = self.layout.columns as usize;
+        if columns == 0
+            || (frame.width, frame.height) != (fw, fh)
+            || frame.pixels.len() != fw as usize * fh as usize * 4
+            || k / columns >= self.layout.rows as usize
+        {
+            return false;
+        }
+        let (cx, cy) = ((k % columns) as u32, (k / columns) as u32);
+        let width = self.image.width as usize;
+        let row_bytes = fw as usize * 4;
+        for y in 0..fh as usize {
+            let src = y * row_bytes;
+            let dst = ((cy as usize * fh as usize + y) * width + cx as usize * fw as usize) * 4;
+            self.image.pixels[dst..dst + row_bytes]
+                .copy_from_slice(&frame.pixels[src..src + row_bytes]);
+        }
+        true
+    }
+
+    /// The sheet.
+    pub fn into_image(self) -> Rgba {
+        self.image
+    }
+}
+
 /// A sheet of `frames` (all of the first frame's size) in `layout`, empty cells filled with
 /// `background`. `None` when there are no frames, the frames differ in size, or a side of the
 /// sheet would be more than [`MAX_SHEET_SIDE`].
 pub fn contact_sheet(frames: &[Rgba], layout: SheetLayout, background: [u8; 4]) -> Option<Rgba> {
     let first = frames.first()?;
-    let (fw, fh) = (first.width, first.height);
-    if frames
-        .iter()
-        .any(|f| (f.width, f.height) != (fw, fh) || f.pixels.len() != (fw * fh * 4) as usize)
-    {
-        return None;
-    }
-    let width = fw.checked_mul(layout.columns)?;
-    let height = fh.checked_mul(layout.rows)?;
-    if width > MAX_SHEET_SIDE || height > MAX_SHEET_SIDE {
-        return None;
-    }
-    let mut sheet = Rgba::solid(width, height, background);
-    let row_bytes = fw as usize * 4;
+    let mut sheet = ContactSheet::new(layout, first.width, first.height, background).ok()?;
     for (k, frame) in frames.iter().enumerate() {
-        let (cx, cy) = (k as u32 % layout.columns, k as u32 / layout.columns);
-        if cy >= layout.rows {
+        if k / layout.columns.max(1) as usize >= layout.rows as usize {
             break;
         }
-        for y in 0..fh {
-            let src = y as usize * row_bytes;
-            let dst = (((cy * fh + y) * width + cx * fw) * 4) as usize;
-            sheet.pixels[dst..dst + row_bytes].copy_from_slice(&frame.pixels[src..src + row_bytes]);
+        if !sheet.place(k, frame) {
+            return None;
         }
     }
-    Some(sheet)
+    Some(sheet.into_image())
 }
 
 #[cfg(test)]
@@ -111,5 +179,35 @@ mod tests {
         assert!(contact_sheet(&[], layout, [0; 4]).is_none());
         let mixed = [Rgba::solid(4, 3, [0; 4]), Rgba::solid(3, 3, [0; 4])];
         assert!(contact_sheet(&mixed, layout, [0; 4]).is_none());
+    }
+
+    #[test]
+    fn a_sheet_over_the_limit_is_refused_from_its_size_alone() {
+        // 1000 frames of 8192² on the default 32x32 grid.
+        let layout = SheetLayout::for_frames(1000, None);
+        let e = layout.sheet_size(8192, 8192).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "a 262144x262144 sheet is over the 16384x16384 limit"
+        );
+        assert!(ContactSheet::new(layout, 8192, 8192, [0; 4]).is_err());
+        // Exactly at the limit is allowed; one pixel more on either side is not.
+        let two = SheetLayout::for_frames(4, None);
+        assert_eq!(two.sheet_size(8192, 8192), Ok((16384, 16384)));
+        assert!(two.sheet_size(8193, 8192).is_err());
+        assert!(two.sheet_size(8192, 8193).is_err());
+        // Frames placed one at a time land where the whole-clip sheet has them.
+        let frames: Vec<Rgba> = (0..3).map(|k| Rgba::solid(2, 2, [k, 1, 2, 3])).collect();
+        let layout = SheetLayout::for_frames(3, None);
+        let mut sheet = ContactSheet::new(layout, 2, 2, [7; 4]).unwrap();
+        for (k, f) in frames.iter().enumerate().rev() {
+            assert!(sheet.place(k, f));
+        }
+        assert!(!sheet.place(4, &frames[0]), "past the 2x2 grid");
+        assert!(!sheet.place(3, &Rgba::solid(3, 2, [0; 4])), "another size");
+        assert_eq!(
+            Some(sheet.into_image()),
+            contact_sheet(&frames, layout, [7; 4])
+        );
     }
 }
