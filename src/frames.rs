@@ -5,6 +5,10 @@
 //! that time (the edits' own `base` is replaced). Poses and renders are computed in parallel and
 //! collected in frame order; every frame depends only on its inputs, so the results are
 //! identical whatever the thread count.
+//!
+//! A clip's renders need not all be in memory at once: [`ClipRender`] renders any one frame,
+//! and [`in_order`] runs a per-frame job in parallel over a bounded window of frames and hands
+//! the results on in frame order, so frames can be encoded and written as they are rendered.
 
 use rayon::prelude::*;
 
@@ -109,6 +113,18 @@ impl FrameTimes {
     }
 }
 
+impl FrameTimes {
+    /// How many frames this asks for, when that does not depend on the clip (not checked
+    /// against [`MAX_FRAMES`]); `None` for [`FrameTimes::Every`].
+    pub fn count(&self) -> Option<usize> {
+        match self {
+            FrameTimes::Count(n) => Some(*n),
+            FrameTimes::List(times) => Some(times.len()),
+            FrameTimes::Every(_) => None,
+        }
+    }
+}
+
 /// Checks that no two `times` share a [`frame_label`], as frames named by time must not.
 pub fn check_distinct(times: &[f32]) -> Result<(), FrameError> {
     let mut labelled: Vec<(String, f32)> = times.iter().map(|&t| (frame_label(t), t)).collect();
@@ -191,29 +207,128 @@ pub enum Framing {
     Frame,
 }
 
+/// The frames of a clip, ready to render one at a time: the poses, and the options with the
+/// camera framing chosen for the whole clip.
+#[derive(Debug, Clone)]
+pub struct ClipRender<'a> {
+    rig: &'a Rig,
+    poses: &'a [Pose],
+    options: RenderOptions,
+}
+
+impl<'a> ClipRender<'a> {
+    /// Checks that every pose is of `rig` and frames the clip as `framing` says (unless
+    /// `options` sets its own framing box: with [`Framing::Clip`], around every pose).
+    pub fn new(
+        rig: &'a Rig,
+        poses: &'a [Pose],
+        options: &RenderOptions,
+        framing: Framing,
+    ) -> Result<ClipRender<'a>, RenderError> {
+        if let Some(p) = poses.iter().find(|p| p.locals.len() != rig.skeleton.len()) {
+            return Err(RenderError::PoseMismatch {
+                pose: p.locals.len(),
+                rig: rig.skeleton.len(),
+            });
+        }
+        let mut options = options.clone();
+        if options.framing.is_none() && framing == Framing::Clip {
+            options.framing = clip_bounds(rig, poses);
+        }
+        Ok(ClipRender {
+            rig,
+            poses,
+            options,
+        })
+    }
+
+    /// How many frames.
+    pub fn len(&self) -> usize {
+        self.poses.len()
+    }
+
+    /// Whether there are no frames.
+    pub fn is_empty(&self) -> bool {
+        self.poses.is_empty()
+    }
+
+    /// The options every frame is rendered with.
+    pub fn options(&self) -> &RenderOptions {
+        &self.options
+    }
+
+    /// Renders frame `k` (which must be less than [`ClipRender::len`]).
+    pub fn render(&self, k: usize) -> Result<Rendered, RenderError> {
+        render(self.rig, &self.poses[k], &self.options)
+    }
+}
+
 /// Renders each pose, in parallel, returned in order, framed as `framing` says (unless
-/// `options` sets its own framing box).
+/// `options` sets its own framing box). Every frame is in memory at once; [`ClipRender`] with
+/// [`in_order`] renders a long clip in bounded memory.
 pub fn render_poses(
     rig: &Rig,
     poses: &[Pose],
     options: &RenderOptions,
     framing: Framing,
 ) -> Result<Vec<Rendered>, RenderError> {
-    if poses.iter().any(|p| p.locals.len() != rig.skeleton.len()) {
-        return Err(RenderError::PoseMismatch {
-            pose: poses
-                .iter()
-                .map(|p| p.locals.len())
-                .find(|&n| n != rig.skeleton.len())
-                .unwrap_or(0),
-            rig: rig.skeleton.len(),
-        });
+    let clip = ClipRender::new(rig, poses, options, framing)?;
+    (0..clip.len())
+        .into_par_iter()
+        .map(|k| clip.render(k))
+        .collect()
+}
+
+/// The window [`in_order`] is given by the callers of the library: twice the threads of the
+/// current rayon pool, so every thread has a frame to render while finished ones are written.
+pub fn frame_window() -> usize {
+    2 * rayon::current_num_threads()
+}
+
+/// Runs `prepare(k)` for every `k` below `count`, in parallel over windows of `window`
+/// consecutive frames, and `consume(k, item)` on the results in the order of `k`. Consuming one
+/// window overlaps preparing the next, so at most two windows of items (and the frames being
+/// prepared) are alive at once, whatever `count`. The first error, in frame order, is returned;
+/// no window after the failing one is consumed. Each `prepare` depends on its `k` alone and
+/// `consume` sees the items in order, so the results are the same whatever the thread count.
+pub fn in_order<T, E, P, C>(
+    count: usize,
+    window: usize,
+    prepare: P,
+    mut consume: C,
+) -> Result<(), E>
+where
+    T: Send,
+    E: Send,
+    P: Fn(usize) -> Result<T, E> + Sync,
+    C: FnMut(usize, T) -> Result<(), E> + Send,
+{
+    let window = window.max(1);
+    let prepare_window = |start: usize| -> Vec<Result<T, E>> {
+        (start..count.min(start.saturating_add(window)))
+            .into_par_iter()
+            .map(&prepare)
+            .collect()
+    };
+    let mut start = 0;
+    let mut current = prepare_window(0);
+    while start < count {
+        let next_start = start.saturating_add(window);
+        let consume = &mut consume;
+        let (next, done) = rayon::join(
+            || prepare_window(next_start),
+            move || -> Result<(), E> {
+                for (i, item) in current.into_iter().enumerate() {
+                    consume(start + i, item?)?;
+                }
+                Ok(())
+            },
+        );
+        done?;
+        current = next;
+        start = next_start;
     }
-    let mut options = options.clone();
-    if options.framing.is_none() && framing == Framing::Clip {
-        options.framing = clip_bounds(rig, poses);
-    }
-    poses.par_iter().map(|p| render(rig, p, &options)).collect()
+    Ok(())
 }
 
 #[cfg(test)]
@@ -261,5 +376,61 @@ mod tests {
             check_distinct(&[0.0, 0.5001, 0.5002]),
             Err(FrameError::SameFrame(0.5001, 0.5002))
         );
+        assert_eq!(FrameTimes::List(vec![0.0, 1.0]).count(), Some(2));
+        assert_eq!(FrameTimes::Count(7).count(), Some(7));
+        assert_eq!(FrameTimes::Every(0.5).count(), None);
+    }
+
+    #[test]
+    fn in_order_consumes_in_order_with_a_bounded_number_of_items_alive() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        let (alive, most) = (AtomicUsize::new(0), AtomicUsize::new(0));
+        /// An item that counts itself while it exists.
+        struct Item<'a>(usize, &'a AtomicUsize);
+        impl Drop for Item<'_> {
+            fn drop(&mut self) {
+                self.1.fetch_sub(1, Ordering::SeqCst);
+            }
+        }
+        let mut seen = Vec::new();
+        let r: Result<(), ()> = pool.install(|| {
+            in_order(
+                100,
+                4,
+                |k| {
+                    let n = alive.fetch_add(1, Ordering::SeqCst) + 1;
+                    most.fetch_max(n, Ordering::SeqCst);
+                    Ok(Item(k * 10, &alive))
+                },
+                |k, item| {
+                    assert_eq!(item.0, k * 10);
+                    seen.push(k);
+                    Ok(())
+                },
+            )
+        });
+        assert_eq!(r, Ok(()));
+        assert_eq!(seen, (0..100).collect::<Vec<_>>());
+        assert_eq!(alive.load(Ordering::SeqCst), 0);
+        let most = most.load(Ordering::SeqCst);
+        assert!((4..=8).contains(&most), "{most} items alive at once");
+        // The first error in frame order wins; nothing after its window is consumed.
+        let mut consumed = Vec::new();
+        let r = in_order(
+            20,
+            3,
+            |k| if k == 7 || k == 13 { Err(k) } else { Ok(k) },
+            |k, _| {
+                consumed.push(k);
+                Ok(())
+            },
+        );
+        assert_eq!(r, Err(7));
+        assert_eq!(consumed, [0, 1, 2, 3, 4, 5, 6]);
+        assert_eq!(in_order(0, 3, Ok::<_, ()>, |_, _| Ok(())), Ok(()));
     }
 }

@@ -27,7 +27,8 @@
 //! (the pose file's format), `posing` (edits applied to a rig, IK run, its report), `morphing`
 //! (morph weight edits resolved against a rig), `ik`
 //! (problem, checks, solvers), `inspect`, `render`, `image` (PNG, diff, golden), `check` (golden
-//! manifests), `testing` (the golden assertion for test suites), `atomic` (outputs),
+//! manifests), `testing` (the golden assertion for test suites), `atomic` (outputs), `frames` and
+//! `clip_output` (a clip's frames: sampled, rendered, written in bounded memory),
 //! `retarget` (posing one character like another), `rig_diff` (what changed between two rig
 //! versions), `snapshot` (numeric joint goldens). Three modules are public namespaces because
 //! their names would collide at the root: `bvh` (the motion format), `humanoid` (the VRM bone
@@ -42,6 +43,7 @@ mod approx;
 mod atomic;
 pub mod bvh;
 mod check;
+mod clip_output;
 mod closest;
 pub mod codec;
 mod error_chain;
@@ -123,9 +125,12 @@ pub use inspect::{
 };
 
 // Previews, and frames of a clip.
+pub use clip_output::{
+    render_sheet, stage_frame_pngs, write_apng, write_gif, ClipOutputError, OnWarning,
+};
 pub use frames::{
-    check_distinct, clip_bounds, clip_poses, find_clip, frame_label, render_poses, FrameError,
-    FrameTimes, Framing, MAX_FRAMES,
+    check_distinct, clip_bounds, clip_poses, find_clip, frame_label, frame_window, in_order,
+    render_poses, ClipRender, FrameError, FrameTimes, Framing, MAX_FRAMES,
 };
 pub use render::{
     render, CameraSpec, Marker, MarkerKind, Projection, RenderError, RenderOptions, RenderWarning,

@@ -231,6 +231,85 @@ fn frame_options_are_checked_and_a_failed_run_writes_nothing() {
 }
 
 #[test]
+fn a_sheet_over_the_limit_is_refused_before_rendering() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = s(&dir.path().join("s.png"));
+    let model = sample();
+    for (args, size) in [
+        // 1000 frames of 8192² on the default 32x32 grid: refused at once, not rendered.
+        (
+            vec!["--frames", "1000", "--size", "8192x8192"],
+            "262144x262144",
+        ),
+        (
+            vec![
+                "--times",
+                "0,0.5,1",
+                "--size",
+                "8192x6000",
+                "--columns",
+                "3",
+            ],
+            "24576x6000",
+        ),
+    ] {
+        let mut all = vec![
+            "render",
+            &model,
+            "--animation",
+            "Walk",
+            "--sheet",
+            "-o",
+            &out,
+        ];
+        all.extend(&args);
+        let (code, stderr) = rigpose_with(None, &all);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert_eq!(
+            stderr,
+            format!(
+                "rigpose: error: --sheet: a {size} sheet is over the 16384x16384 limit; \
+                 use a smaller --size or fewer frames\n"
+            )
+        );
+    }
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn a_frame_that_cannot_be_written_publishes_no_frame() {
+    // The third frame's name is taken by a folder: the first two, rendered and staged before
+    // it, are not published either, and no temporary file is left.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("w-002.png")).unwrap();
+    let out = s(&dir.path().join("w.png"));
+    let (code, stderr) = rigpose_with(
+        Some("2"),
+        &[
+            "render",
+            &sample(),
+            "--animation",
+            "Walk",
+            "--frames",
+            "6",
+            "--size",
+            "16x16",
+            "--ssaa",
+            "1",
+            "-o",
+            &out,
+        ],
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("w-002.png: is a folder"), "{stderr}");
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["w-002.png"]);
+}
+
+#[test]
 fn a_changed_keyframe_fails_its_frame_and_only_that_frame() {
     let dir = tempfile::tempdir().unwrap();
     let model = dir.path().join("walk.glb");

@@ -1,6 +1,7 @@
 //! `rigpose render`: a PNG preview of a posed model; and the render options every command that
 //! makes previews shares ([`RenderArgs`]).
 
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -12,9 +13,9 @@ use super::edits::PoseArgs;
 use super::frames::{check_animation_needs_time, frame_poses, FrameArgs};
 use super::{warn, CliError};
 use rigpose::{
-    contact_sheet, encode_apng, encode_gif, frame_delays_ms, load_with, render, render_poses,
-    CameraSpec, ErrorChain, FrameTimes, Framing, IkOutcome, Marker, MarkerKind, OutputSet,
-    Projection, RenderOptions, Rgba, SheetLayout, View,
+    frame_delays_ms, load_with, render, render_sheet, stage_frame_pngs, write_apng, write_gif,
+    CameraSpec, ClipOutputError, ClipRender, ErrorChain, FrameTimes, Framing, IkOutcome, Marker,
+    MarkerKind, OutputSet, Projection, RenderOptions, SheetLayout, View, MAX_FRAMES,
 };
 
 /// Options of every command that renders previews.
@@ -341,8 +342,26 @@ fn check_frames_output(args: &Args) -> Result<(), CliError> {
     Err(format!("{}: the output must be {wanted}", args.output.display()).into())
 }
 
-/// `render --frames/--times`: the clip's frames rendered in parallel, written as one PNG a
-/// frame, a contact sheet, a GIF or an APNG; all files or none.
+/// The grid of `render --sheet` for `frames` frames, refused when the sheet would be over the
+/// size limit.
+fn sheet_layout(
+    args: &Args,
+    frames: usize,
+    options: &RenderOptions,
+) -> Result<SheetLayout, CliError> {
+    let layout = SheetLayout::for_frames(
+        frames,
+        args.columns.map(|c| c.min(u32::MAX as usize) as u32),
+    );
+    layout
+        .sheet_size(options.width, options.height)
+        .map_err(|e| format!("--sheet: {e}; use a smaller --size or fewer frames"))?;
+    Ok(layout)
+}
+
+/// `render --frames/--times`: the clip's frames rendered in parallel, a bounded window at a
+/// time, and written as they are rendered: one PNG a frame, a contact sheet, a GIF or an APNG;
+/// all files or none (each is staged beside its target and renamed once every frame is done).
 fn run_frames(args: &Args, spec: &FrameTimes) -> Result<ExitCode, CliError> {
     check_frames_output(args)?;
     if args.render.targets {
@@ -352,91 +371,87 @@ fn run_frames(args: &Args, spec: &FrameTimes) -> Result<ExitCode, CliError> {
         );
     }
     let options = args.render.to_options(RenderOptions::DEFAULT_SIZE)?;
+    // A sheet too large is refused before the model is read (a count out of range is the
+    // frame options' own error, below).
+    if let Some(n) = spec.count().filter(|n| (1..=MAX_FRAMES).contains(n)) {
+        if args.sheet {
+            sheet_layout(args, n, &options)?;
+        }
+    }
     let file = load_with(&args.model, &args.load.options())?;
     for w in &file.warnings {
         warn(w);
     }
-    let model = args.model.display();
+    let model = args.model.display().to_string();
     let (times, poses) = frame_poses(&file, &args.edits, &args.frames, spec)?;
     let framing = match args.framing {
         FramingArg::Clip => Framing::Clip,
         FramingArg::Frame => Framing::Frame,
     };
-    let rendered =
-        render_poses(&file.rig, &poses, &options, framing).map_err(|e| format!("{model}: {e}"))?;
-    // Each distinct warning once (every frame draws around the same texture).
+    let clip = ClipRender::new(&file.rig, &poses, &options, framing)
+        .map_err(|e| format!("{model}: {e}"))?;
+    let count = clip.len();
+    let (width, height) = (options.width, options.height);
+    let output = args.output.display();
+    // Every frame draws around the same texture: each distinct warning is printed once.
     let mut warned = std::collections::BTreeSet::new();
-    for w in rendered.iter().flat_map(|r| &r.warnings) {
-        if warned.insert(w.to_string()) {
+    let mut on_warning = |_: usize, w: &rigpose::RenderWarning| {
+        let w = w.to_string();
+        if !warned.contains(&w) {
             warn(&format!("{model}: {w}"));
+            warned.insert(w);
         }
-    }
-    let frames: Vec<Rgba> = rendered
-        .iter()
-        .map(|r| Rgba::from_pixmap(&r.pixmap))
-        .collect();
+    };
+    let failed = |e: ClipOutputError| -> CliError {
+        match e {
+            ClipOutputError::Render { source, .. } => format!("{model}: {source}").into(),
+            ClipOutputError::Png { frame, message } => format!(
+                "{}: cannot encode the PNG: {message}",
+                frame_path(&args.output, frame).display()
+            )
+            .into(),
+            ClipOutputError::Output(e) => e.into(),
+            e => format!("{output}: {}", ErrorChain(&e)).into(),
+        }
+    };
     let mut set = OutputSet::new();
     set.protect(&args.model);
-    let encode_error =
-        |e: rigpose::AnimatedError| format!("{}: {}", args.output.display(), ErrorChain(&e));
     let written = if args.sheet {
-        let layout = SheetLayout::for_frames(
-            frames.len(),
-            args.columns.map(|c| c.min(u32::MAX as usize) as u32),
-        );
+        let layout = sheet_layout(args, count, &options)?;
         let bg = options.background.to_color_u8();
-        let sheet = contact_sheet(
-            &frames,
-            layout,
-            [bg.red(), bg.green(), bg.blue(), bg.alpha()],
-        )
-        .ok_or_else(|| {
-            format!(
-                "{}: the contact sheet would be too large",
-                args.output.display()
-            )
-        })?;
+        let background = [bg.red(), bg.green(), bg.blue(), bg.alpha()];
+        let sheet = render_sheet(&clip, layout, background, &mut on_warning).map_err(failed)?;
         set.stage(&args.output, &sheet.encode_png())?;
         format!(
-            "{} ({} frames on a {}x{} sheet, {}x{})",
-            args.output.display(),
-            frames.len(),
-            layout.columns,
-            layout.rows,
-            sheet.width,
-            sheet.height
+            "{output} ({count} frames on a {}x{} sheet, {}x{})",
+            layout.columns, layout.rows, sheet.width, sheet.height
         )
     } else if args.gif || args.apng {
         let delays = frame_delays_ms(&times);
-        let bytes = if args.gif {
-            encode_gif(&frames, &delays).map_err(encode_error)?
+        let mut file = set.create(&args.output)?;
+        let w = BufWriter::new(&mut file);
+        if args.gif {
+            write_gif(&clip, &delays, w, &mut on_warning)
+                .map_err(failed)?
+                .into_inner()
+                .map_err(|e| format!("{output}: cannot write: {}", e.error()))?;
         } else {
-            encode_apng(&frames, &delays).map_err(encode_error)?
-        };
-        set.stage(&args.output, &bytes)?;
-        format!(
-            "{} ({} frames, {}x{})",
-            args.output.display(),
-            frames.len(),
-            options.width,
-            options.height
-        )
-    } else {
-        for (k, r) in rendered.iter().enumerate() {
-            let path = frame_path(&args.output, k);
-            let bytes = r
-                .pixmap
-                .encode_png()
-                .map_err(|e| format!("{}: cannot encode the PNG: {e}", path.display()))?;
-            set.stage(&path, &bytes)?;
+            write_apng(&clip, &delays, w, &mut on_warning).map_err(failed)?;
         }
+        set.add(file)?;
+        format!("{output} ({count} frames, {width}x{height})")
+    } else {
+        stage_frame_pngs(
+            &clip,
+            &mut set,
+            |k| frame_path(&args.output, k),
+            &mut on_warning,
+        )
+        .map_err(failed)?;
         format!(
-            "{} … {} ({} frames, {}x{})",
+            "{} … {} ({count} frames, {width}x{height})",
             frame_path(&args.output, 0).display(),
-            frame_path(&args.output, frames.len() - 1).display(),
-            frames.len(),
-            options.width,
-            options.height
+            frame_path(&args.output, count - 1).display(),
         )
     };
     set.commit()?;
