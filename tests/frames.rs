@@ -460,7 +460,8 @@ fn frame_keys_are_checked_where_they_are_written() {
     std::fs::write(
         &m,
         format!(
-            "[defaults]\nsize = [16, 16]\n\n[[case]]\nname = \"x\"\nmodel = {:?}\ngolden = \"g/x.png\"\nanimation = \"Run\"\nframes = [0.0]\n\n[[case]]\nname = \"y\"\nmodel = {:?}\ngolden = \"g/y.png\"\nanimation = \"Walk\"\nevery = 0.0001\n",
+            "[defaults]\nsize = [16, 16]\n\n[[case]]\nname = \"x\"\nmodel = {:?}\ngolden = \"g/x.png\"\nanimation = \"Run\"\nframes = [0.0]\n\n[[case]]\nname = \"y\"\nmodel = {:?}\ngolden = \"g/y.png\"\nanimation = \"Walk\"\nevery = 0.0001\n\n[[case]]\nname = \"z\"\nmodel = {:?}\ngolden = \"g/z.png\"\nanimation = \"Walk\"\nevery = 0.5\nsheet = true\ncolumns = 3\nsize = [8192, 8192]\n",
+            sample(),
             sample(),
             sample()
         ),
@@ -482,5 +483,10 @@ fn frame_keys_are_checked_where_they_are_written() {
     assert!(
         messages[1].contains("10001 frames: must be 1 to 1000"),
         "{messages:?}"
+    );
+    // A sheet over the limit (3 frames of 8192² in a row) is refused before any is rendered.
+    assert_eq!(
+        messages[2],
+        "a contact sheet of 3 frames in 3 columns would be more than 16384 pixels a side"
     );
 }

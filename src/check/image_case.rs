@@ -13,13 +13,13 @@ use super::poses::{case_poses, load_model};
 use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
 use super::settings::settings;
 use crate::error_chain::ErrorChain;
-use crate::frames::frame_label;
+use crate::frames::{frame_label, frame_window, in_order};
 use crate::gltf_io::GltfFile;
 use crate::image::diff::Tolerance;
 use crate::image::golden::{self, Evidence, Outcome};
 use crate::image::io::Rgba;
 use crate::image::mask::Mask;
-use crate::image::sheet::{contact_sheet, SheetLayout};
+use crate::image::sheet::{ContactSheet, SheetLayout};
 use crate::model::pose::Pose;
 use crate::render::{render, RenderOptions};
 
@@ -139,7 +139,9 @@ fn render_pose(p: &Prepared, pose: &Pose, warnings: &mut Vec<String>) -> Result<
     Ok(Rgba::from_pixmap(&rendered.pixmap))
 }
 
-/// Renders every frame, lays them out in a contact sheet and compares it with the golden.
+/// Renders every frame, lays them out in a contact sheet and compares it with the golden. The
+/// sheet's size is checked before anything is rendered, and each frame is drawn into it as it
+/// is rendered (a bounded window of frames at a time).
 fn compare_sheet(
     case: &Case,
     p: &Prepared,
@@ -148,34 +150,37 @@ fn compare_sheet(
     bless: bool,
     result: &mut CaseResult,
 ) -> Result<(), CaseError> {
-    let rendered: Vec<(Result<Rgba, CaseError>, Vec<String>)> = p
-        .poses
-        .par_iter()
-        .map(|(_, pose)| {
-            let mut warnings = Vec::new();
-            (render_pose(p, pose, &mut warnings), warnings)
-        })
-        .collect();
-    let mut frames = Vec::with_capacity(rendered.len());
-    for (frame, warnings) in rendered {
-        frames.push(frame?);
-        for w in warnings {
-            if !result.warnings.contains(&w) {
-                result.warnings.push(w);
-            }
-        }
-    }
-    let layout = SheetLayout::for_frames(frames.len(), case.columns);
+    let layout = SheetLayout::for_frames(p.poses.len(), case.columns);
     let bg = p.options.background.to_color_u8();
-    let sheet = contact_sheet(
-        &frames,
+    let mut sheet = ContactSheet::new(
         layout,
+        p.options.width,
+        p.options.height,
         [bg.red(), bg.green(), bg.blue(), bg.alpha()],
     )
-    .ok_or(CaseError::Sheet {
-        frames: frames.len(),
+    .map_err(|_| CaseError::Sheet {
+        frames: p.poses.len(),
         columns: layout.columns,
     })?;
+    in_order(
+        p.poses.len(),
+        frame_window(),
+        |k| {
+            let mut warnings = Vec::new();
+            render_pose(p, &p.poses[k].1, &mut warnings).map(|frame| (frame, warnings))
+        },
+        |k, (frame, warnings)| {
+            // Every frame is of the options' size, and the grid holds them all.
+            let _ = sheet.place(k, &frame);
+            for w in warnings {
+                if !result.warnings.contains(&w) {
+                    result.warnings.push(w);
+                }
+            }
+            Ok(())
+        },
+    )?;
+    let sheet = sheet.into_image();
     let tiled = p
         .mask
         .as_ref()
