@@ -187,7 +187,8 @@ pub struct Args {
     /// --times and none of --sheet, --gif, --apng: one PNG a frame, OUT-000.png, OUT-001.png, …
     #[arg(short, long, value_name = "OUT.png")]
     pub output: PathBuf,
-    /// Lay the frames out in one contact sheet (a grid, in reading order).
+    /// Lay the frames out in one contact sheet (a grid, in reading order; at most 16384x16384
+    /// pixels).
     #[arg(long, requires = "frame_choice", conflicts_with_all = ["gif", "apng"])]
     pub sheet: bool,
     /// Cells per row of the contact sheet [default: the smallest square grid].
