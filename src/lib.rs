@@ -27,7 +27,8 @@
 //! (the pose file's format), `posing` (edits applied to a rig, IK run, its report), `morphing`
 //! (morph weight edits resolved against a rig), `ik`
 //! (problem, checks, solvers), `inspect`, `render`, `image` (PNG, diff, golden), `check` (golden
-//! manifests), `testing` (the golden assertion for test suites), `atomic` (outputs),
+//! manifests), `testing` (the golden assertion for test suites), `atomic` (outputs), `frames` and
+//! `clip_output` (a clip's frames: sampled, rendered, written in bounded memory),
 //! `retarget` (posing one character like another), `rig_diff` (what changed between two rig
 //! versions), `snapshot` (numeric joint goldens). Three modules are public namespaces because
 //! their names would collide at the root: `bvh` (the motion format), `humanoid` (the VRM bone
@@ -42,6 +43,7 @@ mod approx;
 mod atomic;
 pub mod bvh;
 mod check;
+mod clip_output;
 mod closest;
 pub mod codec;
 mod error_chain;
@@ -124,9 +126,12 @@ pub use inspect::{
 };
 
 // Previews, and frames of a clip.
+pub use clip_output::{
+    render_sheet, stage_frame_pngs, write_apng, write_gif, ClipOutputError, OnWarning,
+};
 pub use frames::{
-    check_distinct, clip_bounds, clip_poses, find_clip, frame_label, render_poses, FrameError,
-    FrameTimes, Framing, MAX_FRAMES,
+    check_distinct, clip_bounds, clip_poses, find_clip, frame_label, frame_window, in_order,
+    render_poses, ClipRender, FrameError, FrameTimes, Framing, MAX_FRAMES,
 };
 pub use render::{
     render, CameraSpec, Marker, MarkerKind, Projection, RenderError, RenderOptions, RenderWarning,
@@ -142,7 +147,9 @@ pub use check::{
     ReportContext, SettingsError, SnapshotFileError, UnusedError, DEFAULT_RANDOM_POSES,
     DEFAULT_SEED, INLINE_BUDGET,
 };
-pub use image::animated::{encode_apng, encode_gif, frame_delays_ms, AnimatedError};
+pub use image::animated::{
+    encode_apng, encode_gif, frame_delays_ms, AnimatedError, ApngWriter, GifFrame, GifWriter,
+};
 pub use image::diff::{
     diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats, ImageView,
     Tolerance, ToleranceError,
@@ -150,7 +157,7 @@ pub use image::diff::{
 pub use image::golden::GoldenError;
 pub use image::io::{ImageError, Rgba};
 pub use image::mask::{Mask, MaskError, Rect};
-pub use image::sheet::{contact_sheet, SheetLayout};
+pub use image::sheet::{contact_sheet, ContactSheet, SheetLayout, SheetTooLarge, MAX_SHEET_SIDE};
 pub use testing::assert_golden;
 
 // Motion between characters, and rig versions compared.
@@ -173,5 +180,5 @@ pub use snapshot::{
 };
 
 // Files and errors.
-pub use atomic::{write_atomically, OutputError, OutputSet};
+pub use atomic::{write_atomically, OutputError, OutputSet, StagedFile};
 pub use error_chain::ErrorChain;
