@@ -39,7 +39,8 @@ pub fn load_and_use(bytes: &[u8]) -> bool {
         local.rotation = glam::Quat::from_rotation_y(0.5) * local.rotation;
     }
     write_and_check(&file, &moved, true);
-    for weights in [1e20f32, 3e38] {
+    // One of two huge weights per input (which one by its length), to keep the case cheap.
+    for weights in [[1e20f32, 3e38][bytes.len() % 2]] {
         // Morph weights far beyond any shape, as a hostile pose may set them.
         let mut morphed = moved.clone();
         for inst in &rig.instances {
