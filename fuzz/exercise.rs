@@ -64,7 +64,7 @@ pub fn retarget_onto(
     use rigpose::humanoid::{HumanoidMap, JointTree};
     let map = HumanoidMap::detect(&JointTree::from_nodes(&s.skeleton, &s.joint_nodes));
     let rig_map = HumanoidMap::detect(&JointTree::from_skin(rig, 0));
-    let Ok(r) = rigpose::Retargeter::new(
+    let Ok(mut r) = rigpose::Retargeter::new(
         rigpose::Character {
             skeleton: &s.skeleton,
             map: &map,
@@ -82,11 +82,17 @@ pub fn retarget_onto(
         frames: rigpose::MotionFrames::Bvh(b, s),
     };
     let times: Vec<f32> = motion.native_times().into_iter().take(20).collect();
+    // Grounded on the take's feet, travelling from the origin.
+    r.ground(rigpose::SourceGround::Take(&motion), rig);
+    if let Some(start) = times.first().and_then(|&t| motion.hips_at(t)) {
+        r.set_root(rigpose::RootMode::Origin, start);
+    }
     let mut poses = rigpose::retarget_times(&r, &motion, &rig.skeleton, &times)
         .map_err(|e| format!("retarget: {e}"))?;
     let params = rigpose::IkParams::default();
     // IK may refuse (a degenerate take); it must not panic or leave non-finite poses.
     let _ = rigpose::hold_feet(&r, &motion, rig, 0, &rig_map, &times, &mut poses, &params);
+    let _ = rigpose::ground_report(&r, &motion, rig, &times, &poses);
     let finite = poses.iter().all(|p| {
         p.locals
             .iter()

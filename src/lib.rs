@@ -157,6 +157,10 @@ pub use retarget::clip::{
     clip_from_poses, retarget_times, sample_times, uniform_times, TooManyFrames, MAX_SAMPLES,
 };
 pub use retarget::contacts::{detect_contacts, Contact};
+pub use retarget::ground::{
+    ground_report, Floor, FloorFrom, GroundReport, RootMode, SourceGround, FLOOR_PERCENTILE,
+    TOUCH_FRACTION,
+};
 pub use retarget::hold::{hold_feet, ContactReport, HeldContact};
 pub use retarget::motion::{Motion, MotionFrames};
 pub use retarget::{detect_map, Character, RetargetError, RetargetScratch, Retargeter};

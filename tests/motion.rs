@@ -9,7 +9,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::fixture_models;
-use glam::{Quat, Vec3};
+use glam::{Quat, Vec3, Vec3Swizzles};
 use serde_json::Value;
 
 use common::{run_rigpose as rigpose, Run};
@@ -551,13 +551,34 @@ fn export_bvh_then_retarget_reproduces_the_clip() {
         &s(&out),
         "-q",
     ]);
+    // A BVH's floor is estimated from its feet, and Walk's toes dip 2 cm below the sample's rest
+    // floor at mid-stance (its legs swing without IK): the round trip stands on the floor the
+    // take's feet show. So every joint is where Walk puts it relative to the hips, the hips
+    // travel Walk's path horizontally, and only their height differs, by a few centimetres.
+    let mut lift = Vec::new();
     for t in ["0", "0.3", "0.55", "1"] {
         let (a, size) = joint_positions(&out, &["--animation", "Walk", "--time", t]);
         let (b, _) = joint_positions(&out, &["--animation", "Back", "--time", t]);
+        let (ha, hb) = (at(&a, "hips"), at(&b, "hips"));
         for ((name, p), (_, q)) in a.iter().zip(b.iter()) {
-            assert!((*p - *q).length() < 1e-4 * size, "t={t} {name}: {p} vs {q}");
+            // `root` is the hips' parent, on the ground.
+            let d = if name == "root" {
+                *p - *q
+            } else {
+                (*p - ha) - (*q - hb)
+            };
+            assert!(d.length() < 1e-4 * size, "t={t} {name}: {p} vs {q}");
         }
+        assert!(
+            (ha.xz() - hb.xz()).length() < 1e-4 * size,
+            "t={t}: {ha} vs {hb}"
+        );
+        lift.push((hb.y - ha.y) / size);
     }
+    assert!(
+        lift.iter().all(|&l| l > 0.0 && l < 0.025),
+        "hips raised by {lift:?} × size"
+    );
     // A still pose exports as one frame; the BVH reads back into the same positions.
     let one = dir.path().join("one.bvh");
     ok(&["export-bvh", &s(&sample), "-o", &s(&one), "-q"]);

@@ -3,15 +3,50 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::Args as ClapArgs;
+use clap::{Args as ClapArgs, ValueEnum};
 
 use super::CliError;
 use rigpose::bvh::{self, Bvh, BvhSkeleton};
 use rigpose::humanoid::{parse_map_file, HumanoidMap, JointTree, MapSource};
 use rigpose::{
     load_with, parse_pose, Character, GltfFile, LoadOptions, Motion, MotionFrames, Pose, PoseEdits,
-    RetargetError, Retargeter, Rig, Skeleton,
+    RetargetError, Retargeter, Rig, RootMode, Skeleton, SourceGround,
 };
+
+/// Where the retargeted hips travel (`--root`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum RootArg {
+    /// Keep the source's path, scaled to the model.
+    #[default]
+    Source,
+    /// Hold the hips over their start position horizontally (vertical motion kept).
+    InPlace,
+    /// Keep the path, translated so the first frame's hips are over the world origin.
+    Origin,
+}
+
+impl From<RootArg> for RootMode {
+    fn from(r: RootArg) -> RootMode {
+        match r {
+            RootArg::Source => RootMode::Source,
+            RootArg::InPlace => RootMode::InPlace,
+            RootArg::Origin => RootMode::Origin,
+        }
+    }
+}
+
+/// Grounds `r` on the source's floor and the model's (`rig`'s rest mesh), with the hips
+/// travelling as `root` says from where the source's are at `start` seconds.
+pub fn ground(r: &mut Retargeter, source: &Source, rig: &Rig, root: RootArg, start: f32) {
+    let motion = source.motion();
+    match source {
+        Source::Bvh { .. } => r.ground(SourceGround::Take(&motion), rig),
+        Source::Gltf { file, .. } => r.ground(SourceGround::Rig(&file.rig), rig),
+    }
+    if let Some(hips) = motion.hips_at(start) {
+        r.set_root(root.into(), hips);
+    }
+}
 
 /// How the motion's bones and the model's are matched: map files that override detection.
 #[derive(Debug, Clone, ClapArgs)]

@@ -11,7 +11,9 @@ use std::process::ExitCode;
 use clap::Args as ClapArgs;
 
 use super::edits::PoseArgs;
-use super::motion::{is_bvh, main_skin, model_map, retargeter, MapArgs, SourceSpec};
+use super::motion::{
+    ground, is_bvh, main_skin, model_map, retargeter, MapArgs, RootArg, SourceSpec,
+};
 use super::render::{check_png_path, ik_markers, RenderArgs};
 use super::{warn, CliError};
 use rigpose::{
@@ -66,6 +68,11 @@ pub struct Args {
     /// The BVH source's frame (from 0).
     #[arg(long, value_name = "N", requires = "from", conflicts_with = "time")]
     pub frame: Option<usize>,
+    /// With --from, where the hips go: the source's path scaled to the model (`source`), over
+    /// where they start in the take (`in-place`), or the path starting over the world origin
+    /// (`origin`); as in `retarget`, whose first frame is the take's.
+    #[arg(long, value_enum, requires = "from", default_value_t = RootArg::Source)]
+    pub root: RootArg,
     #[command(flatten)]
     pub maps: MapArgs,
 }
@@ -325,8 +332,10 @@ fn posed_from(
     let source = source.load(&args.load.options())?;
     let skin = main_skin(&file.rig);
     let map = model_map(&file.rig, skin, map_file)?;
-    let r = retargeter(from, &source, &args.model, &file.rig, &map)?;
+    let mut r = retargeter(from, &source, &args.model, &file.rig, &map)?;
     let motion = source.motion();
+    let start = motion.native_times().first().copied().unwrap_or(0.0);
+    ground(&mut r, &source, &file.rig, args.root, start);
     let t = match args.frame {
         Some(f) => {
             let times = motion.native_times();

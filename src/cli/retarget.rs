@@ -7,12 +7,12 @@ use std::process::ExitCode;
 use clap::{Args as ClapArgs, ValueEnum};
 use serde::Serialize;
 
-use super::motion::{chosen_skin, model_map, retargeter, MapArgs, SourceSpec};
+use super::motion::{chosen_skin, ground, model_map, retargeter, MapArgs, RootArg, SourceSpec};
 use super::{warn, CliError};
 use rigpose::humanoid::HumanBone;
 use rigpose::{
-    clip_from_poses, hold_feet, load_with, retarget_times, sample_times, write_posed_with_clips,
-    ContactReport, IkParams, OutputSet, Pose, WriteOptions,
+    clip_from_poses, ground_report, hold_feet, load_with, retarget_times, sample_times,
+    write_posed_with_clips, ContactReport, GroundReport, IkParams, OutputSet, Pose, WriteOptions,
 };
 
 /// What to keep in place while retargeting.
@@ -53,13 +53,18 @@ pub struct Args {
     /// Hold contacts with IK: `feet` keeps planted feet from sliding or sinking.
     #[arg(long, value_enum)]
     pub contacts: Option<ContactsArg>,
+    /// Where the hips travel: the source's path scaled to the model (`source`), held over the
+    /// start (`in-place`), or the path starting over the world origin (`origin`). The hips'
+    /// height always follows the source's above its floor.
+    #[arg(long, value_enum, default_value_t = RootArg::Source)]
+    pub root: RootArg,
     /// Skin of the model to drive (name or index). Default: the skin with the most joints.
     #[arg(long, value_name = "SKIN")]
     pub skin: Option<String>,
     /// Output file; .glb or .gltf decides the container.
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
-    /// Write a JSON report (frames, bones, contacts and their drift) to this file.
+    /// Write a JSON report (frames, bones, floors, contacts and their drift) to this file.
     #[arg(long, value_name = "FILE")]
     pub report: Option<PathBuf>,
     /// Allow overwriting the input.
@@ -79,6 +84,7 @@ struct Report {
     bones: Vec<&'static str>,
     hip_scale: f32,
     frame_rotation: [f32; 4],
+    ground: GroundReport,
     contacts: Option<ContactReport>,
 }
 
@@ -127,7 +133,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     .load(&options)?;
     let map = model_map(&file.rig, skin, args.maps.map.as_deref())?;
-    let r = retargeter(&args.from, &source, &args.model, &file.rig, &map)?;
+    let mut r = retargeter(&args.from, &source, &args.model, &file.rig, &map)?;
     let motion = source.motion();
     let range = args
         .range
@@ -139,6 +145,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if times.is_empty() {
         return Err("the range holds no frame of the source".into());
     }
+    ground(&mut r, &source, &file.rig, args.root, times[0]);
     let mut poses: Vec<Pose> = retarget_times(&r, &motion, &file.rig.skeleton, &times)?;
     let contacts = match args.contacts {
         Some(ContactsArg::Feet) => Some(hold_feet(
@@ -153,6 +160,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         )?),
         None => None,
     };
+    let grounded = ground_report(&r, &motion, &file.rig, &times, &poses);
     let name = args.name.clone().unwrap_or_else(|| {
         args.from
             .file_stem()
@@ -176,6 +184,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             .collect(),
         hip_scale: r.hip_scale(),
         frame_rotation: r.frame().to_array(),
+        ground: grounded,
         contacts,
     };
     let text = serde_json::to_string_pretty(&report)?;
@@ -207,6 +216,17 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             report.bones.len(),
             report.hip_scale
         );
+        let g = &report.ground;
+        eprintln!(
+            "floor: source {:.4} ({}), model {:.4} ({}); feet on the floor: worst float {:.2}% of the height, worst sink {:.2}% over {} frames",
+            g.source_floor.height,
+            floor_from(g.source_floor.from),
+            g.target_floor.height,
+            floor_from(g.target_floor.from),
+            100.0 * g.worst_float_fraction,
+            100.0 * g.worst_penetration_fraction,
+            g.touching_frames
+        );
         if let Some(c) = &report.contacts {
             eprintln!(
                 "contacts: {} held over {} frames; worst foot drift {:.2e} × size before IK, {:.2e} after",
@@ -218,4 +238,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn floor_from(f: rigpose::FloorFrom) -> &'static str {
+    match f {
+        rigpose::FloorFrom::RestMesh => "rest mesh",
+        rigpose::FloorFrom::RestJoints => "rest joints",
+        rigpose::FloorFrom::TakeFeet => "the take's feet",
+    }
 }

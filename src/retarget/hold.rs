@@ -6,7 +6,11 @@
 //! mean of where plain retargeting put it during the contact, and every frame of the contact is
 //! solved by IK so the foot sits there: the same damped-least-squares solver and regularisation
 //! as `pose`, with only that leg's upper and lower leg free (the rest of the pose is the
-//! retargeted one), and the foot's world rotation restored afterwards so it does not tilt. The IK
+//! retargeted one), and the foot's world rotation restored afterwards so it does not tilt. The
+//! held height is grounded: it is moved up or down so the foot's lowest point (mesh vertices
+//! moving with the foot) stands, on average over the contact, as high above its rest height as
+//! the source's lowest foot joint stands above the source's floor, scaled (never below it), but
+//! no lower than the leg reaches ([`REACH`]). The IK
 //! weight is blended in over [`BLEND_SECONDS`] before the contact and out after it (smoothstep),
 //! so the clip has no pop at the contact's start and end.
 
@@ -14,6 +18,7 @@ use glam::{Quat, Vec3};
 use serde::Serialize;
 
 use super::contacts::{detect_contacts, Contact};
+use super::ground::FootPoints;
 use super::motion::Motion;
 use super::Retargeter;
 use crate::humanoid::{HumanBone, HumanoidMap, Side};
@@ -25,6 +30,11 @@ use crate::model::rig::Rig;
 
 /// The IK weight ramps in and out over this many seconds around each contact.
 pub const BLEND_SECONDS: f32 = 0.1;
+
+/// A held foot is lowered towards the floor no further than this fraction of the leg's length
+/// (upper plus lower leg) from the hip joint, in every frame of its contact: the hips are not
+/// moved by the IK, so a straight leg cannot reach lower.
+pub const REACH: f32 = 0.995;
 
 /// One held contact, as the report gives it.
 #[derive(Debug, Clone, Serialize)]
@@ -89,8 +99,8 @@ pub fn hold_feet(
         return Ok(report);
     }
     let frame_time = (times[n - 1] - times[0]) / (n - 1) as f32;
-    let up = retargeter.frame().inverse() * Vec3::Y;
-    // The source's feet, lowest of foot and toes, at every time.
+    let (up, up_target) = retargeter.up();
+    // The source's feet, the lowest of each side's sole joints, at every time.
     let mut source_pose = Pose::rest(source.skeleton);
     let mut sw = WorldTransforms::new(source.skeleton);
     let rest_points: Vec<Vec3> = {
@@ -106,45 +116,43 @@ pub fn hold_feet(
         (
             Side::Left,
             HumanBone::LeftFoot,
-            HumanBone::LeftToes,
             HumanBone::LeftUpperLeg,
             HumanBone::LeftLowerLeg,
         ),
         (
             Side::Right,
             HumanBone::RightFoot,
-            HumanBone::RightToes,
             HumanBone::RightUpperLeg,
             HumanBone::RightLowerLeg,
         ),
     ];
+    let soles = &retargeter.source_soles;
     let mut lowest: Vec<Vec<Vec3>> = (0..2).map(|_| Vec::with_capacity(n)).collect();
     for &t in &times[..n] {
         source.pose_at(t, &mut source_pose);
         forward_kinematics(source.skeleton, &source_pose, &mut sw);
-        for (k, &(_, foot, toes, _, _)) in sides.iter().enumerate() {
-            let p = |b: HumanBone| {
-                source
-                    .map
-                    .get(b)
-                    .map(|i| Vec3::from(sw.matrices[i].translation))
-            };
-            let point = match (p(foot), p(toes)) {
-                (Some(f), Some(t)) => {
-                    if f.dot(up) <= t.dot(up) {
-                        f
-                    } else {
-                        t
-                    }
-                }
-                (Some(f), None) => f,
-                _ => Vec3::ZERO,
-            };
+        for (k, nodes) in soles.iter().enumerate() {
+            let point = nodes
+                .iter()
+                .map(|&i| Vec3::from(sw.matrices[i].translation))
+                .min_by(|a, b| a.dot(up).total_cmp(&b.dot(up)))
+                .unwrap_or(Vec3::ZERO);
             lowest[k].push(point);
         }
     }
+    // Where the target's feet stand: a planted foot's lowest point goes where the source's
+    // lowest foot joint is above its soles, scaled, above where it stands at rest.
+    let feet = FootPoints::new(target, retargeter.target_feet, up_target);
+    let feet_rest = feet.rest();
+    let source_soles = retargeter.source_floor.sole_level();
+    let scale = retargeter.hip_scale();
     let skeleton = &target.skeleton;
     let mut world = WorldTransforms::new(skeleton);
+    let rest_world = {
+        let mut w = WorldTransforms::new(skeleton);
+        forward_kinematics(skeleton, &Pose::rest(skeleton), &mut w);
+        w
+    };
     let target_size = {
         forward_kinematics(skeleton, &Pose::rest(skeleton), &mut world);
         crate::model::geometry::character_size(crate::model::geometry::posed_bounds(target, &world))
@@ -152,7 +160,7 @@ pub fn hold_feet(
     // Per foot: its contacts, the held position of each, and the per-frame blend weight.
     let blend_frames = (BLEND_SECONDS / frame_time.max(f32::MIN_POSITIVE)).round() as usize;
     let mut plans: Vec<FootPlan> = Vec::new();
-    for (k, &(side, foot, _, upper, lower)) in sides.iter().enumerate() {
+    for (k, &(side, foot, upper, lower)) in sides.iter().enumerate() {
         let (Some(foot_node), Some(upper_node), Some(lower_node)) = (
             target_map.get(foot),
             target_map.get(upper),
@@ -160,18 +168,52 @@ pub fn hold_feet(
         ) else {
             continue;
         };
-        if source.map.get(foot).is_none() {
+        if source.map.get(foot).is_none() || soles[k].is_empty() {
             continue;
         }
         let contacts = detect_contacts(side, &lowest[k], up, source_size, frame_time);
         let mut held = Vec::new();
+        let reach = {
+            let rest = |n: usize| Vec3::from(rest_world.matrices[n].translation);
+            REACH
+                * ((rest(lower_node) - rest(upper_node)).length()
+                    + (rest(foot_node) - rest(lower_node)).length())
+        };
+        let mut hips_track: Vec<Vec3> = Vec::new();
         for c in contacts {
-            let mut sum = Vec3::ZERO;
-            for p in &poses[c.start..=c.end.min(n - 1)] {
+            let (mut sum, mut lift) = (Vec3::ZERO, 0.0f32);
+            hips_track.clear();
+            for (f, p) in poses.iter().enumerate().take(c.end + 1).skip(c.start) {
                 forward_kinematics(skeleton, p, &mut world);
                 sum += Vec3::from(world.matrices[foot_node].translation);
+                hips_track.push(Vec3::from(world.matrices[upper_node].translation));
+                let want = feet_rest[k] + scale * (lowest[k][f].dot(up) - source_soles).max(0.0);
+                let lift_f = want - feet.lowest(&world)[k];
+                if lift_f.is_finite() {
+                    lift += lift_f;
+                }
             }
-            held.push((c, sum / c.len() as f32));
+            let len = c.len() as f32;
+            let mean = sum / len;
+            let mut at = mean + up_target * (lift / len);
+            // Lowered no further than the leg reaches from every frame's hip joint.
+            if lift < 0.0 {
+                let floor = hips_track
+                    .iter()
+                    .filter_map(|&hip| {
+                        let d = at - hip;
+                        let across = (d - up_target * d.dot(up_target)).length();
+                        (across < reach)
+                            .then(|| hip.dot(up_target) - (reach * reach - across * across).sqrt())
+                    })
+                    .fold(f32::NEG_INFINITY, f32::max)
+                    .min(mean.dot(up_target));
+                let h = at.dot(up_target);
+                if h < floor {
+                    at += up_target * (floor - h);
+                }
+            }
+            held.push((c, at));
         }
         plans.push(FootPlan {
             foot: foot_node,

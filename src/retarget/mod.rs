@@ -17,8 +17,11 @@
 //!    `T_b = (C·ΔS_b·C⁻¹)·A_b·T0_b`, so the bone points where the source bone points.
 //! 4. **Locals.** Walking the target parent-before-child, `R_local = Q_parent⁻¹·T_b` for mapped
 //!    bones (course Q1); unmapped bones keep their rest rotation.
-//! 5. **Root.** The hips move by the source hips' displacement from rest, in target axes,
-//!    scaled by the ratio of the hip heights (hips above the feet in the rest poses).
+//! 5. **Root.** The hips stand on the target's floor: the hip joints' height above the
+//!    target's standing ankles is the source's above its own, scaled by the ratio of the leg
+//!    lengths, and the hips travel the source's path, scaled the same way, in target axes
+//!    ([`ground`]: where the floors are, the correction that keeps the feet on them while the
+//!    source's feet touch its floor, and `--root`).
 //!
 //! Limits: world rotations are composed from local rotations, which is exact for uniform,
 //! positive scales (what rigs use); under non-uniform or negative joint scale the directions
@@ -27,13 +30,14 @@
 
 pub mod clip;
 pub mod contacts;
+pub mod ground;
 pub mod hold;
 pub mod motion;
 
 use crate::model::rotation::rotation_arc;
 use glam::{Mat3, Quat, Vec3};
 
-use crate::humanoid::{HumanBone, HumanoidMap, JointTree};
+use crate::humanoid::{HumanBone, HumanoidMap, JointTree, Limb, Side};
 use crate::model::fk::forward_kinematics;
 use crate::model::geometry::points_size;
 use crate::model::pose::{Pose, WorldTransforms};
@@ -104,6 +108,32 @@ pub struct Retargeter {
     source_rest_hips: Vec3,
     target_rest_hips: Vec3,
     hip_scale: f32,
+    /// Up in source and in target world axes (axis-aligned; `frame * up_source == up_target`).
+    up_source: Vec3,
+    up_target: Vec3,
+    /// Per side (left, right), the sole nodes of each character (see `sole_nodes`).
+    source_soles: [Vec<usize>; 2],
+    target_soles: [Vec<usize>; 2],
+    /// Both sides' sole nodes of the source, in one list.
+    source_sole_nodes: Vec<usize>,
+    /// Per side, the target's foot joint.
+    target_feet: [Option<usize>; 2],
+    /// The upper legs (left, right) on each side.
+    source_thighs: [usize; 2],
+    target_thighs: [usize; 2],
+    source_floor: ground::Floor,
+    target_floor: ground::Floor,
+    root: ground::RootMode,
+    /// The source hips' world position at the first frame (for [`ground::RootMode`]).
+    start: Vec3,
+    /// The source's rest height along its up axis (joints).
+    source_height: f32,
+    /// The target's feet, once grounded on its mesh ([`Retargeter::ground`]).
+    feet_points: Option<ground::FootPoints>,
+    /// Per side, the source's foot joint.
+    source_feet: [Option<usize>; 2],
+    /// The source's feet, when it is grounded on a rig's mesh.
+    source_feet_points: Option<ground::FootPoints>,
     target_rest: Pose,
     target_nodes: usize,
     source_nodes: usize,
@@ -195,18 +225,32 @@ impl Retargeter {
                 0.0
             }
         };
-        let up_t = axes_frame(&target, &tw).map_or(Vec3::Y, |q| q * Vec3::Y);
-        let up_s = frame.inverse() * up_t;
+        let up_t =
+            axes_frame(&target, &tw).map_or(Vec3::Y, |q| exact_axis(snap_to_axes(q) * Vec3::Y));
+        let up_s = exact_axis(frame.inverse() * up_t);
         let (hs, ht) = (
             hip_height(&source, &sw, up_s),
             hip_height(&target, &tw, up_t),
         );
-        let hip_scale = if hs > MIN_BONE_LENGTH * ssize && ht > MIN_BONE_LENGTH * tsize {
+        let (ls, lt) = (leg_length(&source, &sw), leg_length(&target, &tw));
+        let hip_scale = if ls > MIN_BONE_LENGTH * ssize && lt > MIN_BONE_LENGTH * tsize {
+            lt / ls
+        } else if hs > MIN_BONE_LENGTH * ssize && ht > MIN_BONE_LENGTH * tsize {
             ht / hs
         } else if ssize > 0.0 {
             tsize / ssize
         } else {
             1.0
+        };
+        let (source_soles, target_soles) = sole_nodes(&source, &target);
+        let feet = |c: &Character| {
+            [Side::Left, Side::Right].map(|side| c.map.get(HumanBone::limb(side, Limb::Foot)))
+        };
+        let target_feet = feet(&target);
+        let source_floor = ground::joints_floor(&sw, &source_soles, up_s);
+        let target_floor = ground::joints_floor(&tw, &target_soles, up_t);
+        let thighs = |c: &Character| {
+            [HumanBone::LeftUpperLeg, HumanBone::RightUpperLeg].map(|b| c.map.get(b).unwrap_or(0))
         };
         Ok(Retargeter {
             pairs,
@@ -217,6 +261,22 @@ impl Retargeter {
             source_rest_hips: pos(&sw, sh),
             target_rest_hips: pos(&tw, th),
             hip_scale,
+            up_source: up_s,
+            up_target: up_t,
+            source_sole_nodes: source_soles.concat(),
+            source_soles,
+            target_soles,
+            target_feet,
+            source_thighs: thighs(&source),
+            target_thighs: thighs(&target),
+            source_floor,
+            target_floor,
+            root: ground::RootMode::Source,
+            start: pos(&sw, sh),
+            source_height: ground::joints_height(&sw, up_s),
+            feet_points: None,
+            source_feet: feet(&source),
+            source_feet_points: None,
             target_rest: Pose::rest(target.skeleton),
             target_nodes: target.skeleton.len(),
             source_nodes: source.skeleton.len(),
@@ -228,7 +288,9 @@ impl Retargeter {
         self.frame
     }
 
-    /// The factor applied to the hips' displacement.
+    /// The factor applied to the hips' height above the ankles and to their travel: the ratio
+    /// of the leg lengths (target / source; the ratio of the rest hip heights, or of the sizes,
+    /// when a side maps no lower legs and feet).
     pub fn hip_scale(&self) -> f32 {
         self.hip_scale
     }
@@ -310,15 +372,21 @@ impl Retargeter {
             out.locals[i].rotation = local;
             rots[i] = world;
         }
-        // The hips' displacement, in target axes and scale.
-        let source_hips = Vec3::from(sw.matrices[self.source_hips].translation);
-        let want =
-            self.target_rest_hips + c * ((source_hips - self.source_rest_hips) * self.hip_scale);
+        // The hips, grounded, in target axes and scale.
         let tw = scratch
             .target_world
             .get_or_insert_with(|| WorldTransforms::new(target));
         tw.matrices.resize(target.len(), glam::Affine3A::IDENTITY);
         forward_kinematics(target, out, tw);
+        let at = |w: &WorldTransforms, n: usize| Vec3::from(w.matrices[n].translation);
+        let mid = |w: &WorldTransforms, [l, r]: [usize; 2]| (at(w, l) + at(w, r)) * 0.5;
+        let hips_now = at(tw, self.target_hips);
+        let want = self.hips_target(
+            at(sw, self.source_hips),
+            mid(sw, self.source_thighs),
+            mid(tw, self.target_thighs) - hips_now,
+        );
+        let want = self.on_floor(want, hips_now, sw, tw);
         let parent_world = target
             .parent(self.target_hips)
             .map_or(glam::Affine3A::IDENTITY, |p| tw.matrices[p]);
@@ -328,6 +396,55 @@ impl Retargeter {
         }
         Ok(())
     }
+}
+
+/// The mean length of the legs, hip to ankle along the bones (upper leg to lower leg to foot),
+/// over the sides that map all three; 0 when none does.
+fn leg_length(c: &Character, w: &WorldTransforms) -> f32 {
+    let pos = |b: HumanBone| c.map.get(b).map(|n| Vec3::from(w.matrices[n].translation));
+    let legs: Vec<f32> = [Side::Left, Side::Right]
+        .iter()
+        .filter_map(|&side| {
+            let [a, b, f] =
+                [Limb::UpperLeg, Limb::LowerLeg, Limb::Foot].map(|l| pos(HumanBone::limb(side, l)));
+            Some((b? - a?).length() + (f? - b?).length())
+        })
+        .collect();
+    if legs.is_empty() {
+        0.0
+    } else {
+        legs.iter().sum::<f32>() / legs.len() as f32
+    }
+}
+
+/// Per side (left, right), the nodes whose lowest stands for the sole, on the source and on the
+/// target, chosen alike on both: the foot joint (the ankle, always first), and the toes when
+/// both sides map them. A side without feet falls back on the lowest leg bone both map. Toe
+/// tips (End Sites, `*_end` joints) are left out: in CMU takes they swing with noisy toe
+/// rotations (01_01's left toe tip reaches 1.4 units, 8 cm at the sample's scale, below the
+/// level its toe joints stand on).
+fn sole_nodes(source: &Character, target: &Character) -> ([Vec<usize>; 2], [Vec<usize>; 2]) {
+    let mut out: ([Vec<usize>; 2], [Vec<usize>; 2]) = Default::default();
+    for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+        let both = |l: Limb| {
+            let b = HumanBone::limb(side, l);
+            Some((source.map.get(b)?, target.map.get(b)?))
+        };
+        let Some((level, (s, t))) = [Limb::Foot, Limb::LowerLeg, Limb::UpperLeg]
+            .into_iter()
+            .find_map(|l| Some((l, both(l)?)))
+        else {
+            continue;
+        };
+        let (mut ss, mut ts) = (vec![s], vec![t]);
+        if let (Limb::Foot, Some((st, tt))) = (level, both(Limb::Toes)) {
+            ss.push(st);
+            ts.push(tt);
+        }
+        out.0[k] = ss;
+        out.1[k] = ts;
+    }
+    out
 }
 
 fn rest_world(skeleton: &Skeleton) -> WorldTransforms {
@@ -362,6 +479,17 @@ fn axes_frame(c: &Character, w: &WorldTransforms) -> Option<Quat> {
     }
     let forward = left.cross(up);
     Some(Quat::from_mat3(&Mat3::from_cols(left, up, forward)).normalize())
+}
+
+/// `v` with its components rounded when it is (within rounding) a signed world axis, so heights
+/// along it are exact; `v` normalised otherwise.
+fn exact_axis(v: Vec3) -> Vec3 {
+    let r = v.round();
+    if r.abs().element_sum() == 1.0 && (v - r).length() < 1e-4 {
+        r
+    } else {
+        v.normalize_or(Vec3::Y)
+    }
 }
 
 /// The axis-aligned rotation (one of 24) nearest to `q`; `q` itself when rounding its columns
