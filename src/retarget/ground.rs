@@ -582,7 +582,8 @@ fn rest_height(rig: &Rig, up: Vec3) -> f32 {
 }
 
 /// Measures how the target's feet stand on its floor in `poses` (the target's, at `times` of
-/// `source`) while the source's feet touch the source's floor.
+/// `source`) while the source's feet touch the source's floor. `target` is the rig the
+/// retargeter was grounded on ([`Retargeter::ground`]), if it was.
 pub fn ground_report(
     retargeter: &Retargeter,
     source: &Motion,
@@ -591,7 +592,15 @@ pub fn ground_report(
     poses: &[Pose],
 ) -> GroundReport {
     let r = retargeter;
-    let feet = FootPoints::new(target, r.target_feet, r.up_target);
+    // The grounded retargeter's feet are `target`'s; others are found here.
+    let found;
+    let feet = match &r.feet_points {
+        Some(feet) => feet,
+        None => {
+            found = FootPoints::new(target, r.target_feet, r.up_target);
+            &found
+        }
+    };
     let rest = feet.rest()[0].min(feet.rest()[1]);
     let touch = TOUCH_FRACTION * r.source_height;
     let mut sp = Pose::rest(source.skeleton);
