@@ -113,13 +113,34 @@ fn stroke(width: f32) -> Stroke {
     }
 }
 
-fn lines(segments: &[(Vec2, Vec2)]) -> Option<tiny_skia::Path> {
-    let mut pb = PathBuilder::new();
-    for (a, b) in segments {
-        pb.move_to(a.x, a.y);
-        pb.line_to(b.x, b.y);
+/// Segments stroked as one path. tiny-skia's scan converter keeps a path's edges sorted by x,
+/// rippling each edge into place row by row, so one path costs about the square of its edges
+/// where they cross (every bone of a wide skeleton crosses the others at its root): 30 000 bones
+/// in one path took 9 s. Paths of a bounded number of segments keep the overlay's time linear in
+/// its bones. Ordinary rigs have fewer bones than this and are drawn as one path, as before.
+const SEGMENTS_PER_PATH: usize = 256;
+
+/// The segments as paths of at most [`SEGMENTS_PER_PATH`] segments each.
+fn lines(segments: &[(Vec2, Vec2)]) -> Vec<tiny_skia::Path> {
+    segments
+        .chunks(SEGMENTS_PER_PATH)
+        .filter_map(|batch| {
+            let mut pb = PathBuilder::new();
+            for (a, b) in batch {
+                pb.move_to(a.x, a.y);
+                pb.line_to(b.x, b.y);
+            }
+            pb.finish()
+        })
+        .collect()
+}
+
+/// Strokes every path of `paths` with `color` and `width`.
+fn stroke_all(pixmap: &mut Pixmap, paths: &[tiny_skia::Path], color: Color, width: f32) {
+    let (paint, stroke) = (paint(color), stroke(width));
+    for path in paths {
+        pixmap.stroke_path(path, &paint, &stroke, Transform::identity(), None);
     }
-    pb.finish()
 }
 
 fn disc(pixmap: &mut Pixmap, at: Vec2, radius: f32, fill: Color, outline: f32) {
@@ -197,15 +218,8 @@ pub(crate) fn grid(pixmap: &mut Pixmap, camera: &Camera, bounds: &Bounds) {
             Vec3::new(cx + half, y, cz + o),
         ));
     }
-    if let Some(path) = lines(&segments) {
-        pixmap.stroke_path(
-            &path,
-            &paint(rgba(GRID)),
-            &stroke(1.2 * scale(pixmap)),
-            Transform::identity(),
-            None,
-        );
-    }
+    let width = 1.2 * scale(pixmap);
+    stroke_all(pixmap, &lines(&segments), rgba(GRID), width);
 }
 
 /// Every skin's bones (parent joint to child joint, skipping non-joint nodes between them) and
@@ -233,23 +247,11 @@ pub(crate) fn skeleton(pixmap: &mut Pixmap, camera: &Camera, rig: &Rig, world: &
             joints.extend(pr.point(position(j)));
         }
     }
-    if let Some(path) = lines(&bones) {
-        let width = 2.6 * s;
-        pixmap.stroke_path(
-            &path,
-            &paint(rgba(OUTLINE)),
-            &stroke(width + 2.0 * s),
-            Transform::identity(),
-            None,
-        );
-        pixmap.stroke_path(
-            &path,
-            &paint(rgba(BONE)),
-            &stroke(width),
-            Transform::identity(),
-            None,
-        );
-    }
+    // Every outline before any bone, so no outline is drawn over a bone whatever the batching.
+    let paths = lines(&bones);
+    let width = 2.6 * s;
+    stroke_all(pixmap, &paths, rgba(OUTLINE), width + 2.0 * s);
+    stroke_all(pixmap, &paths, rgba(BONE), width);
     for j in joints {
         disc(pixmap, j, 3.2 * s, rgba(JOINT), 1.2 * s);
     }
