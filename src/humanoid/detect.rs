@@ -34,19 +34,49 @@ struct Ctx<'a> {
     topo: Topology,
     classes: Vec<Option<NameClass>>,
     size: f32,
+    /// Each joint's child on its main chain: the one with the largest subtree (first on ties).
+    main_child: Vec<Option<usize>>,
+    /// The number of joints of each joint's main chain (itself included), and its last joint.
+    chain_len: Vec<usize>,
+    chain_end: Vec<usize>,
     found: Found,
 }
+
+/// The most chains of one joint count below one joint that are searched for mirror-image
+/// pairs. A humanoid's limbs come in pairs; a crowd of equal chains is hair, cloth or a
+/// fuzzer's fan, and comparing every two of them costs the square of the crowd.
+const MAX_EQUAL_CHAINS: usize = 64;
 
 /// Detects the humanoid bones of `tree`.
 pub(crate) fn detect(tree: &JointTree) -> Found {
     let topo = tree.topology();
     let classes: Vec<Option<NameClass>> = tree.names.iter().map(|n| classify(n)).collect();
     let size = points_size(&tree.rest_positions);
+    let main_child: Vec<Option<usize>> = topo
+        .children
+        .iter()
+        .map(|kids| {
+            kids.iter()
+                .copied()
+                .max_by_key(|&c| (topo.subtree_size[c], std::cmp::Reverse(c)))
+        })
+        .collect();
+    let mut chain_len = vec![1; tree.len()];
+    let mut chain_end: Vec<usize> = (0..tree.len()).collect();
+    for &j in &topo.post_order {
+        if let Some(c) = main_child[j] {
+            chain_len[j] = 1 + chain_len[c];
+            chain_end[j] = chain_end[c];
+        }
+    }
     let mut cx = Ctx {
         tree,
         topo,
         classes,
         size,
+        main_child,
+        chain_len,
+        chain_end,
         found: Found::default(),
     };
     let named_limbs = cx.classes.iter().any(|c| {
@@ -127,12 +157,23 @@ impl Ctx<'_> {
         c
     }
 
-    /// The child of `node` on its main chain: the one with the largest subtree (first on ties).
-    fn main_child(&self, node: usize) -> Option<usize> {
-        self.topo.children[node]
-            .iter()
-            .copied()
-            .max_by_key(|&c| (self.topo.subtree_size[c], std::cmp::Reverse(c)))
+    /// For every joint, the first of `cands` (in their order) that lies below it, from one
+    /// children-before-parents pass rather than a scan of `cands` per joint asked about.
+    fn first_below(&self, cands: &[usize]) -> Vec<Option<usize>> {
+        let n = self.tree.len();
+        let mut rank = vec![usize::MAX; n];
+        for (r, &c) in cands.iter().enumerate().rev() {
+            rank[c] = r;
+        }
+        let mut below = vec![usize::MAX; n];
+        for &j in &self.topo.post_order {
+            below[j] = self.topo.children[j]
+                .iter()
+                .map(|&c| rank[c].min(below[c]))
+                .min()
+                .unwrap_or(usize::MAX);
+        }
+        below.into_iter().map(|r| cands.get(r).copied()).collect()
     }
 
     /// The path from `from` (exclusive) down to `to` (inclusive), top first.
@@ -155,6 +196,18 @@ impl Ctx<'_> {
     /// from the hierarchy.
     fn named_limb(&mut self, side: Side, parts: &[Limb], above: Option<Limb>) {
         let cands: Vec<Vec<usize>> = parts.iter().map(|&l| self.candidates(side, l)).collect();
+        // The first candidate of each later part below every joint: one pass per part, so
+        // many candidates (a fan of `LeftHand` children) cost no product of their counts.
+        let below: Vec<Vec<Option<usize>>> = cands[1..]
+            .iter()
+            .map(|c| {
+                if c.is_empty() {
+                    Vec::new()
+                } else {
+                    self.first_below(c)
+                }
+            })
+            .collect();
         // Pick, for each candidate of the first part that has one, the chain that lies below it.
         let mut best: Option<Vec<Option<usize>>> = None;
         let starts: Vec<Option<usize>> = if cands[0].is_empty() {
@@ -165,11 +218,12 @@ impl Ctx<'_> {
         for start in starts {
             let mut chain = vec![start];
             let mut last = start;
-            for c in &cands[1..] {
-                let pick = c
-                    .iter()
-                    .copied()
-                    .find(|&j| last.is_none_or(|l| self.topo.is_ancestor(l, j)));
+            for (c, below) in cands[1..].iter().zip(&below) {
+                let pick = match last {
+                    _ if c.is_empty() => None,
+                    None => c.first().copied(),
+                    Some(l) => below[l],
+                };
                 chain.push(pick);
                 if pick.is_some() {
                     last = pick;
@@ -210,7 +264,7 @@ impl Ctx<'_> {
                     let path = self.path_down(p, j);
                     (path.len() > m - k).then(|| path[0])
                 }
-                (Some(p), None) if k < 3 => self.main_child(p),
+                (Some(p), None) if k < 3 => self.main_child[p],
                 _ => None,
             };
         }
@@ -234,18 +288,47 @@ impl Ctx<'_> {
     /// The legs and arms from the skeleton's mirror symmetry, for rigs whose names say nothing.
     fn shape_limbs(&mut self) {
         let tol = 0.05 * self.size;
-        // Symmetric pairs of chains that start at the same branching joint.
+        // Symmetric pairs of chains that start at the same branching joint, in the order of
+        // the joints and of their children.
         let mut pairs: Vec<(usize, Vec<usize>, Vec<usize>)> = Vec::new();
         for j in 0..self.tree.len() {
             let kids = &self.topo.children[j];
-            for a in 0..kids.len() {
-                for b in a + 1..kids.len() {
-                    let (ca, cb) = (self.chain_from(kids[a]), self.chain_from(kids[b]));
-                    if ca.len() >= 2 && self.mirrored(&ca, &cb, tol) {
-                        pairs.push((j, ca, cb));
+            if kids.len() < 2 {
+                continue;
+            }
+            // Only chains of one joint count can mirror each other, and a leaf is no limb: the
+            // children by chain length, so a fan of leaves or of unequal chains costs no pairs.
+            let mut by_len: Vec<(usize, usize)> = kids
+                .iter()
+                .enumerate()
+                .map(|(k, &c)| (self.chain_len[c], k))
+                .filter(|&(len, _)| len >= 2)
+                .collect();
+            by_len.sort_unstable();
+            let mut found: Vec<(usize, usize, usize)> = Vec::new();
+            let mut chains: Vec<Vec<usize>> = Vec::new();
+            for group in by_len.chunk_by(|x, y| x.0 == y.0) {
+                if group.len() < 2 || group.len() > MAX_EQUAL_CHAINS {
+                    continue;
+                }
+                let first = chains.len();
+                chains.extend(group.iter().map(|&(_, k)| self.chain_from(kids[k])));
+                for a in 0..group.len() {
+                    for b in a + 1..group.len() {
+                        let (ca, cb) = (&chains[first + a], &chains[first + b]);
+                        if self.mirrored(ca, cb, tol) {
+                            found.push((group[a].1, first + a, first + b));
+                        }
                     }
                 }
             }
+            // Back in the children's order (b follows a within a group).
+            found.sort_unstable_by_key(|&(ka, _, b)| (ka, b));
+            pairs.extend(
+                found
+                    .into_iter()
+                    .map(|(_, a, b)| (j, chains[a].clone(), chains[b].clone())),
+            );
         }
         let p = &self.tree.rest_positions;
         // Legs: the pair whose chains drop furthest below their branching joint.
@@ -260,6 +343,10 @@ impl Ctx<'_> {
             return;
         };
         let hips = legs.0;
+        let mut in_legs = vec![false; self.tree.len()];
+        for &l in legs.1.iter().chain(&legs.2) {
+            in_legs[l] = true;
+        }
         // Arms: a pair branching below the hips (not inside a leg) that spreads sideways most.
         let spread = |(_, ca, cb): &(usize, Vec<usize>, Vec<usize>)| {
             (p[*ca.last().unwrap()] - p[*cb.last().unwrap()]).length()
@@ -268,7 +355,7 @@ impl Ctx<'_> {
             .iter()
             .filter(|(j, ca, _)| {
                 self.topo.is_ancestor(hips, *j)
-                    && !legs.1.iter().chain(&legs.2).any(|&l| l == *j)
+                    && !in_legs[*j]
                     && p[*ca.last().unwrap()].y > p[*legs.1.last().unwrap()].y + 0.25 * self.size
             })
             .max_by(|x, y| spread(x).total_cmp(&spread(y)))
@@ -296,9 +383,10 @@ impl Ctx<'_> {
 
     /// The main chain from `start` down to a leaf.
     fn chain_from(&self, start: usize) -> Vec<usize> {
-        let mut chain = vec![start];
+        let mut chain = Vec::with_capacity(self.chain_len[start]);
+        chain.push(start);
         let mut n = start;
-        while let Some(c) = self.main_child(n) {
+        while let Some(c) = self.main_child[n] {
             chain.push(c);
             n = c;
         }
@@ -516,12 +604,8 @@ impl Ctx<'_> {
             .iter()
             .copied()
             .filter(|&c| !arms.iter().any(|&a| self.topo.is_ancestor_or_self(c, a)))
-            .max_by(|&a, &b| {
-                // The neck goes up: prefer the child whose chain ends highest.
-                let ha = p[*self.chain_from(a).last().unwrap()].y;
-                let hb = p[*self.chain_from(b).last().unwrap()].y;
-                ha.total_cmp(&hb)
-            });
+            // The neck goes up: prefer the child whose chain ends highest.
+            .max_by(|&a, &b| p[self.chain_end[a]].y.total_cmp(&p[self.chain_end[b]].y));
         let Some(child) = child else {
             return Vec::new();
         };

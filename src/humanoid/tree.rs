@@ -29,6 +29,8 @@ pub(crate) struct Topology {
     enter: Vec<usize>,
     exit: Vec<usize>,
     pub subtree_size: Vec<usize>,
+    /// The joints reached from a root, children before parents.
+    pub post_order: Vec<usize>,
 }
 
 impl JointTree {
@@ -149,6 +151,7 @@ impl JointTree {
             enter,
             exit,
             subtree_size,
+            post_order: order,
         }
     }
 }
