@@ -1,6 +1,8 @@
 //! The humanoid map on real rigs: a Rigify export from Blender, the project's sample, and the
 //! non-humanoid assimp rigs (which must not be taken for humanoids).
 
+mod common;
+
 use std::path::Path;
 
 use rigpose::humanoid::{HumanBone, HumanoidMap, JointTree, MapSource};
@@ -69,11 +71,7 @@ fn the_sample_maps_by_names_and_by_shape_alike() {
         Some("toe.L")
     );
     // The same skeleton with its names scrambled: symmetry alone finds the same required bones.
-    let mut blind = tree.clone();
-    for (i, n) in blind.names.iter_mut().enumerate() {
-        *n = format!("Bone.{i:03}");
-    }
-    let by_shape = HumanoidMap::detect(&blind);
+    let by_shape = HumanoidMap::detect(&blind(&tree));
     assert_eq!(by_shape.source(), MapSource::Shape);
     let mut compared = 0;
     for &bone in HumanBone::ALL.iter().filter(|b| b.required()) {
@@ -136,6 +134,137 @@ fn cmu_mocap_names_map_every_required_bone() {
         assert_eq!(name(&tree, &map, bone).as_deref(), Some(joint), "{bone}");
     }
     assert!(map.missing_required().is_empty());
+}
+
+/// `tree` with the joints of the sample's skeleton renamed `Bone.NNN`: names say nothing.
+fn blind(tree: &JointTree) -> JointTree {
+    let mut blind = tree.clone();
+    for (i, n) in blind.names.iter_mut().enumerate() {
+        *n = format!("Bone.{i:03}");
+    }
+    blind
+}
+
+/// `tree` with `n` more chains of `depth` joints hanging from the joint named `under`, fanned
+/// out flat on a small circle around it (hair, a skirt, a fuzzer's 30 000 children); joint `k`
+/// of chain `i` is called `name(i, k)`.
+fn with_fan(
+    tree: &JointTree,
+    under: &str,
+    n: usize,
+    depth: usize,
+    name: impl Fn(usize, usize) -> String,
+) -> JointTree {
+    let mut t = tree.clone();
+    let root = t.names.iter().position(|x| x == under).unwrap();
+    let mut next_id = t.ids.iter().max().unwrap() + 1;
+    for i in 0..n {
+        let a = std::f32::consts::TAU * i as f32 / n as f32;
+        let step = 0.01 * glam::Vec3::new(a.cos(), 0.0, a.sin());
+        let mut parent = root;
+        for k in 0..depth {
+            t.ids.push(next_id);
+            next_id += 1;
+            t.names.push(name(i, k));
+            t.parents.push(Some(parent));
+            t.rest_positions.push(t.rest_positions[parent] + step);
+            parent = t.len() - 1;
+        }
+    }
+    t
+}
+
+// The fuzzed rig's joint with 30 000 children took 17 s to map in release: every two children
+// were compared as a possible pair of limbs. Detection is now linear in the joints whatever the
+// fan-out; the maps are those of the rig without the fan.
+
+#[test]
+fn a_fan_of_leaves_is_mapped_in_linear_time_and_changes_nothing() {
+    let (tree, _) = map_of("samples/humanoid.glb");
+    let blind = blind(&tree);
+    let by_shape = HumanoidMap::detect(&blind);
+    assert!(by_shape.missing_required().is_empty());
+    common::assert_linear(
+        "leaves under the hips",
+        2_000,
+        |n| with_fan(&blind, "Bone.001", n, 1, |i, _| format!("Leaf.{i}")),
+        |t| assert_eq!(HumanoidMap::detect(t), by_shape),
+    );
+}
+
+#[test]
+fn a_crowd_of_mirror_image_chains_is_mapped_in_linear_time_and_changes_nothing() {
+    // Every two chains of a flat fan mirror each other: the pairs alone would fill gigabytes.
+    let (tree, _) = map_of("samples/humanoid.glb");
+    let blind = blind(&tree);
+    let by_shape = HumanoidMap::detect(&blind);
+    common::assert_linear(
+        "two-joint chains under the hips",
+        1_000,
+        |n| with_fan(&blind, "Bone.001", n, 2, |i, k| format!("Hair.{i}.{k}")),
+        |t| assert_eq!(HumanoidMap::detect(t), by_shape),
+    );
+}
+
+#[test]
+fn a_fan_of_named_limbs_is_mapped_in_linear_time_and_changes_nothing() {
+    // Thousands of `thigh.L` > `shin.L` candidates beside the real left leg: the real one, with
+    // its foot and toes below it, stays the left leg.
+    let (tree, by_names) = map_of("samples/humanoid.glb");
+    common::assert_linear(
+        "named legs under the hips",
+        1_000,
+        |n| {
+            with_fan(&tree, "hips", n, 2, |_, k| {
+                ["thigh.L", "shin.L"][k].to_string()
+            })
+        },
+        |t| assert_eq!(HumanoidMap::detect(t), by_names),
+    );
+}
+
+#[test]
+fn a_joint_with_30_000_children_is_no_humanoid_and_is_mapped_quickly() {
+    // The fuzzed rigs, through the command line: `inspect --humanoid` of a glTF skin and
+    // `pose --from` a BVH take took 17 s and 19 s in release.
+    let dir = tempfile::tempdir().unwrap();
+    let (gltf, bvh) = (dir.path().join("wide.gltf"), dir.path().join("wide.bvh"));
+    std::fs::write(&gltf, common::wide_gltf(30_000).to_string()).unwrap();
+    std::fs::write(&bvh, common::wide_bvh(30_000)).unwrap();
+    let r = common::run_rigpose(&[
+        "inspect",
+        &gltf.display().to_string(),
+        "--humanoid",
+        "--json",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let report: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(
+        report["humanoid"],
+        serde_json::json!({}),
+        "a fan is not a body"
+    );
+    assert_eq!(report["source"], "shape");
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let out = dir.path().join("posed.glb");
+    let r = common::run_rigpose(&[
+        "pose",
+        &sample.display().to_string(),
+        "--from",
+        &bvh.display().to_string(),
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert_eq!(
+        r.stderr,
+        format!(
+            "rigpose: error: {}: the source's humanoid map lacks hips, leftUpperLeg, \
+             rightUpperLeg; name them with --source-map MAP.toml\n",
+            bvh.display()
+        )
+    );
+    assert!(!out.exists());
 }
 
 /// Renamed copies of the fixture humanoid (a Rigify export with non-identity rest rotations):

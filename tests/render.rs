@@ -142,3 +142,60 @@ fn renders_are_byte_identical_across_runs_and_thread_counts() {
     assert_eq!(one, on(2), "one thread and two");
     assert_eq!(one, on(3), "one thread and three");
 }
+
+/// [`common::wide_bvh`]'s take (a root with `n` children around it) drawn as the CLI draws a
+/// take: one skin over every joint, the first frame.
+fn wide_take(n: usize) -> (Rig, Pose) {
+    let text = common::wide_bvh(n);
+    let take = rigpose::bvh::parse(&text, Path::new("wide.bvh")).unwrap();
+    let bvh = take.to_skeleton();
+    let pose = take.pose(&bvh, 0).unwrap();
+    let joints: Vec<usize> = (0..bvh.skeleton.len()).collect();
+    let mut rig = Rig::from_skeleton(bvh.skeleton);
+    rig.skins.push(rigpose::Skin {
+        name: "bvh".into(),
+        inverse_bind: vec![glam::Affine3A::IDENTITY; joints.len()],
+        root: rig.skeleton.common_ancestor(&joints),
+        joints,
+    });
+    (rig, pose)
+}
+
+#[test]
+fn a_wide_skeleton_draws_in_time_linear_in_its_bones() {
+    // One stroked path of every bone cost the square of the bones where they cross at the root
+    // (30 000 children of a BVH root took 9 s in release); the overlay is now stroked in paths
+    // of a bounded number of bones. Framed on the root, the children's discs fall outside the
+    // picture and the bones, clipped to a band around it, are what the time is spent on.
+    let options = RenderOptions {
+        width: 48,
+        height: 48,
+        ssaa: 1,
+        skeleton: true,
+        framing: Some(rigpose::Bounds {
+            min: glam::Vec3::new(-0.1, 0.9, -0.1),
+            max: glam::Vec3::new(0.1, 1.1, 0.1),
+        }),
+        ..RenderOptions::default()
+    };
+    common::assert_linear("bones of one root", 1_000, wide_take, |(rig, pose)| {
+        let image = render_pixmap(rig, pose, &options);
+        // The bones radiate from the root over the whole picture: every quadrant is mostly
+        // bone orange.
+        let orange = |p: &tiny_skia::PremultipliedColorU8| {
+            p.red() > 200 && (110..190).contains(&p.green()) && p.blue() < 90
+        };
+        for (qx, qy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let count = (0..24 * 24)
+                .filter(|k| {
+                    let (x, y) = (qx * 24 + k % 24, qy * 24 + k / 24);
+                    orange(&image.pixels()[y * 48 + x])
+                })
+                .count();
+            assert!(
+                count > 24 * 24 / 2,
+                "quadrant ({qx}, {qy}): {count} bone pixels"
+            );
+        }
+    });
+}

@@ -369,3 +369,25 @@ fn a_missing_or_undecodable_texture_draws_the_mesh_untextured_with_one_warning()
         );
     }
 }
+
+#[test]
+fn a_bvh_root_with_30_000_children_renders_its_skeleton() {
+    // The fuzzed take: the skeleton overlay stroked every bone in one path, 9 s in release.
+    let dir = tempfile::tempdir().unwrap();
+    let take = dir.path().join("wide.bvh");
+    std::fs::write(&take, common::wide_bvh(30_000)).unwrap();
+    let out = dir.path().join("wide.png");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rigpose"));
+    cmd.arg("render")
+        .arg(&take)
+        .args(["--size", "128x128", "-o"])
+        .arg(&out);
+    let run = common::output_within(&mut cmd, 60);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(stderr.starts_with("wrote "), "{stderr}");
+    // The bones fill a disc around the root: bone orange at the middle of the picture.
+    let image = image::open(&out).unwrap().to_rgba8();
+    let [r, g, b, _] = image.get_pixel(64, 64).0;
+    assert!(r > 200 && (110..190).contains(&g) && b < 90, "{r} {g} {b}");
+}

@@ -276,3 +276,107 @@ pub fn rigpose(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// Asserts that `work` takes time linear in the size of its input: ten times the input (from
+/// `input(10 * small)`) in at most 15 times the time of `input(small)`. The inputs are built
+/// outside the timing. Each size is timed as the shortest of three runs, on one thread (with
+/// any rayon work it spawns) whose CPU time is what is measured where the system reports it, so
+/// a busy machine delaying a run fails nothing.
+#[track_caller]
+pub fn assert_linear<T: Sync>(
+    what: &str,
+    small: usize,
+    input: impl Fn(usize) -> T,
+    work: impl Fn(&T) + Sync,
+) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let best = |n: usize| {
+        let x = input(n);
+        pool.install(|| (0..3).map(|_| cpu_timed(|| work(&x))).min().unwrap())
+    };
+    let (a, b) = (best(small), best(10 * small));
+    let ratio = b.as_secs_f64() / a.as_secs_f64().max(1e-9);
+    assert!(
+        ratio <= 15.0,
+        "{what}: {small} in {a:?}, {} in {b:?}: {ratio:.1} times the time for 10 times the input",
+        10 * small
+    );
+}
+
+/// The CPU time the calling thread spends in `f` (Linux), or the wall time elsewhere.
+fn cpu_timed(f: impl FnOnce()) -> std::time::Duration {
+    let (cpu, wall) = (thread_cpu_time(), std::time::Instant::now());
+    f();
+    match (cpu, thread_cpu_time()) {
+        (Some(a), Some(b)) => b.saturating_sub(a),
+        _ => wall.elapsed(),
+    }
+}
+
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+fn thread_cpu_time() -> Option<std::time::Duration> {
+    #[repr(C)]
+    struct Timespec {
+        sec: i64,
+        nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, time: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: `t` is a valid, writable timespec for the duration of the call.
+    let ok = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0;
+    (ok && t.sec >= 0).then(|| std::time::Duration::new(t.sec as u64, t.nsec as u32))
+}
+
+#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
+fn thread_cpu_time() -> Option<std::time::Duration> {
+    None
+}
+
+/// The direction of child `i` of `n` spread on a circle in the xy plane.
+fn spoke(i: usize, n: usize) -> (f64, f64) {
+    let a = std::f64::consts::TAU * i as f64 / n as f64;
+    (a.cos(), a.sin())
+}
+
+/// A BVH take whose root (1 above the ground, rotation channels only) has `n` leaf children
+/// spread on a circle of radius 1 around it, with one frame of zeros (`tools/perf/make-wide.py`
+/// writes such takes, with End Sites, for timing the binary).
+pub fn wide_bvh(n: usize) -> String {
+    let mut text = String::from(
+        "HIERARCHY\nROOT root\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n",
+    );
+    for i in 0..n {
+        let (x, y) = spoke(i, n);
+        text.push_str(&format!(
+            "JOINT j{i}\n{{\nOFFSET {x:.6} {y:.6} 0\nCHANNELS 0\n}}\n"
+        ));
+    }
+    text.push_str("}\nMOTION\nFrames: 1\nFrame Time: 0.033333\n0 0 0\n");
+    text
+}
+
+/// The skeleton of [`wide_bvh`] as a glTF: one skin over the root and its `n` children, no mesh.
+pub fn wide_gltf(n: usize) -> Value {
+    let mut nodes = vec![json!({
+        "name": "root",
+        "translation": [0.0, 1.0, 0.0],
+        "children": (1..=n).collect::<Vec<_>>(),
+    })];
+    nodes.extend((0..n).map(|i| {
+        let (x, y) = spoke(i, n);
+        json!({"name": format!("j{i}"), "translation": [x, y, 0.0]})
+    }));
+    json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": nodes,
+        "skins": [{"joints": (0..=n).collect::<Vec<_>>()}],
+    })
+}
