@@ -439,7 +439,7 @@ fn fuzz_pose_file() {
                 &file,
                 &pose,
                 rigpose::ContainerKind::Glb,
-                written.get() % 16 == 0,
+                written.get().is_multiple_of(16),
             ));
             written.set(written.get() + 1);
             if let Some(doc) = doc {

@@ -416,7 +416,9 @@ fn take_text(hips_z: impl Fn(usize) -> f64) -> String {
 /// The hand-made take: its feet on the stage (the lowest foot or toe joint at [`STAGE`]) but
 /// while jumping.
 fn hand_made_take() -> String {
-    let flat = rigpose::bvh::parse(&take_text(|_| 0.0), Path::new("flat.bvh")).unwrap().bvh;
+    let flat = rigpose::bvh::parse(&take_text(|_| 0.0), Path::new("flat.bvh"))
+        .unwrap()
+        .bvh;
     let low = take_feet(&flat, DVec3::Z);
     take_text(|f| STAGE - low[f] + jump(f))
 }

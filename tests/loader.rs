@@ -622,7 +622,7 @@ fn morph_targets_sharing_one_accessor_load_in_linear_time() {
     // targets of 1.5 M vertices); decoded once, ten times the file costs about ten times.
     let time = |vertices: usize, targets: usize| {
         let doc = shared_morph_targets(vertices, targets);
-        let best = (0..3)
+        (0..3)
             .map(|_| {
                 let start = Instant::now();
                 let file = load_json(&doc).unwrap();
@@ -632,8 +632,7 @@ fn morph_targets_sharing_one_accessor_load_in_linear_time() {
                 start.elapsed()
             })
             .min()
-            .unwrap();
-        best
+            .unwrap()
     };
     let small = time(5_000, 100);
     let big = time(50_000, 1_000);

@@ -147,7 +147,9 @@ fn renders_are_byte_identical_across_runs_and_thread_counts() {
 /// take: one skin over every joint, the first frame.
 fn wide_take(n: usize) -> (Rig, Pose) {
     let text = common::wide_bvh(n);
-    let take = rigpose::bvh::parse(&text, Path::new("wide.bvh")).unwrap().bvh;
+    let take = rigpose::bvh::parse(&text, Path::new("wide.bvh"))
+        .unwrap()
+        .bvh;
     let bvh = take.to_skeleton();
     let pose = take.pose(&bvh, 0).unwrap();
     let joints: Vec<usize> = (0..bvh.skeleton.len()).collect();

@@ -297,3 +297,44 @@ mod tests {
         assert_eq!(HumanBone::finger(Side::Left, Finger::Ring, 3), None);
     }
 }
+
+/// What settled one bone of a map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Evidence {
+    /// The joint's name says it (`LeftForeArm`, `J_Bip_C_Head`, `Bip01 Pelvis`).
+    #[serde(rename = "name")]
+    Name,
+    /// The skeleton's structure: the joint where the legs and the spine meet, the chain above
+    /// it that carries the arms and reaches highest, the mirror-symmetric limb chains.
+    #[serde(rename = "shape")]
+    Shape,
+    /// A guess: the joint sits where the bone would (next to named neighbours, or below a
+    /// single leg), and nothing else says so.
+    #[serde(rename = "guessed")]
+    Guessed,
+    /// The file's VRM humanoid section.
+    #[serde(rename = "vrm")]
+    Vrm,
+    /// The user's map file.
+    #[serde(rename = "map file")]
+    MapFile,
+}
+
+impl Evidence {
+    /// The name used in reports (`"name"`, `"shape"`, `"guessed"`, `"vrm"`, `"map file"`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Evidence::Name => "name",
+            Evidence::Shape => "shape",
+            Evidence::Guessed => "guessed",
+            Evidence::Vrm => "vrm",
+            Evidence::MapFile => "map file",
+        }
+    }
+
+    /// Whether the bone was settled by structure (shape or guess) rather than by a name, the
+    /// VRM section or a map file.
+    pub fn is_structural(self) -> bool {
+        matches!(self, Evidence::Shape | Evidence::Guessed)
+    }
+}

@@ -20,7 +20,7 @@ use glam::Vec3;
 use super::bones::{Finger, HumanBone, Limb, Side};
 use super::names::{classify, NameClass, Part, SpineHint};
 use super::tree::{JointTree, Topology};
-use super::Evidence;
+use super::bones::Evidence;
 use crate::model::geometry::points_size;
 
 /// What a detection found, in tree indices.

@@ -91,7 +91,8 @@ pub(crate) fn soft_pins(
         // The head is held only while the hips stay: a goal on a leg (or on the hips, or
         // above them) may need the pelvis to move, which carries the head.
         let moves_hips = |g: usize| {
-            !map.get(B::Hips).is_some_and(|h| s.is_ancestor_or_self(h, g))
+            !map.get(B::Hips)
+                .is_some_and(|h| s.is_ancestor_or_self(h, g))
                 || [B::LeftUpperLeg, B::RightUpperLeg]
                     .iter()
                     .filter_map(|&b| map.get(b))
