@@ -5,37 +5,15 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use common::run_rigpose;
 use serde_json::Value;
 
-fn corpus() -> Vec<(PathBuf, Value)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/corpus");
-    let mut out = Vec::new();
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        let name = path.file_name().unwrap().to_str().unwrap().to_string();
-        if let Some(rig) = name.strip_suffix(".truth.json") {
-            let truth: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
-            let model = dir.join(truth["file"].as_str().unwrap());
-            assert!(model.exists(), "{rig}");
-            out.push((model, truth));
-        }
-    }
-    out.sort_by(|a, b| a.0.cmp(&b.0));
-    assert!(out.len() >= 10, "the corpus has {} rigs", out.len());
-    out
-}
-
+/// A truth's axis as f64 components.
 fn axis(text: &str) -> [f64; 3] {
-    let sign = if text.starts_with('-') { -1.0 } else { 1.0 };
-    match &text[1..] {
-        "X" => [sign, 0.0, 0.0],
-        "Y" => [0.0, sign, 0.0],
-        "Z" => [0.0, 0.0, sign],
-        other => panic!("axis {other}"),
-    }
+    let v = common::corpus::axis(text);
+    [v.x as f64, v.y as f64, v.z as f64]
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -65,15 +43,11 @@ fn the_same_humanoid_rotations_give_the_same_limb_directions_on_every_rig() {
         ("rightUpperLeg", "rightLowerLeg", [0.0, -c, s]),
     ];
     let mut worst = Vec::new();
-    for (model, truth) in corpus() {
+    for rig in common::corpus::corpus() {
+        let (model, truth) = (&rig.model, &rig.truth);
         let dir = tempfile::tempdir().unwrap();
-        let map = dir.path().join("map.toml");
+        let map = &rig.map;
         let bones = truth["humanoid"].as_object().unwrap();
-        let text: String = bones
-            .iter()
-            .map(|(bone, joint)| format!("{bone} = {joint}\n"))
-            .collect();
-        std::fs::write(&map, text).unwrap();
         let out = dir.path().join("posed.glb");
         let run = run_rigpose(&[
             "pose",

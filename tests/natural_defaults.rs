@@ -6,59 +6,12 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use common::corpus::{axis, corpus};
 use common::run_rigpose;
 use glam::{Quat, Vec3};
 use serde_json::Value;
-
-struct Rig {
-    name: String,
-    model: PathBuf,
-    truth: Value,
-    map: PathBuf,
-    _dir: tempfile::TempDir,
-}
-
-fn corpus() -> Vec<Rig> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/corpus");
-    let mut out = Vec::new();
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        let file = path.file_name().unwrap().to_str().unwrap().to_string();
-        let Some(name) = file.strip_suffix(".truth.json") else {
-            continue;
-        };
-        let truth: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
-        let tmp = tempfile::tempdir().unwrap();
-        let map = tmp.path().join("map.toml");
-        let text: String = truth["humanoid"]
-            .as_object()
-            .unwrap()
-            .iter()
-            .map(|(bone, joint)| format!("{bone} = {joint}\n"))
-            .collect();
-        std::fs::write(&map, text).unwrap();
-        out.push(Rig {
-            name: name.to_string(),
-            model: dir.join(truth["file"].as_str().unwrap()),
-            truth,
-            map,
-            _dir: tmp,
-        });
-    }
-    out.sort_by(|a, b| a.name.cmp(&b.name));
-    out
-}
-
-fn axis(text: &str) -> Vec3 {
-    let sign = if text.starts_with('-') { -1.0 } else { 1.0 };
-    sign * match &text[1..] {
-        "X" => Vec3::X,
-        "Y" => Vec3::Y,
-        _ => Vec3::Z,
-    }
-}
 
 /// Every joint's world position and rotation in `model` (or in its pose by `args`).
 fn joints(model: &Path, args: &[&str]) -> Vec<(String, Vec3, Quat)> {

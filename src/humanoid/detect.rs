@@ -17,10 +17,10 @@ use std::collections::BTreeMap;
 
 use glam::Vec3;
 
+use super::bones::Evidence;
 use super::bones::{Finger, HumanBone, Limb, Side};
 use super::names::{classify, NameClass, Part, SpineHint};
 use super::tree::{JointTree, Topology};
-use super::bones::Evidence;
 use crate::model::geometry::points_size;
 
 /// What a detection found, in tree indices.

@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 pub mod approx;
+pub mod corpus;
 pub mod glb;
 #[allow(unused_imports)]
 pub use approx::assert_approx_eq;
