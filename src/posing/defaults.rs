@@ -198,21 +198,17 @@ pub(crate) fn trunk_joints(rig: &Rig, skin: usize, map: &HumanoidMap) -> Vec<usi
     let (Some(hips), Some(top)) = (map.get(B::Hips), trunk_top(map)) else {
         return Vec::new();
     };
-    if !s.is_ancestor_or_self(hips, top) {
+    // The map's trunk runs hips to head, mapped joints or not; keep what lies between.
+    let trunk = map.trunk_joints(|j| s.parent(j));
+    let Some(end) = trunk.iter().position(|&j| j == top) else {
         return Vec::new();
-    }
-    let mut path = Vec::new();
-    let mut j = s.parent(top);
-    while let Some(a) = j {
-        if a == hips {
-            break;
-        }
-        if joints.contains(&a) {
-            path.push(a);
-        }
-        j = s.parent(a);
-    }
-    path
+    };
+    trunk[..end]
+        .iter()
+        .rev()
+        .copied()
+        .filter(|&j| j != hips && joints.contains(&j))
+        .collect()
 }
 
 /// One anatomical range, relative to the rest pose in the bone's frame.
