@@ -39,6 +39,39 @@ impl std::fmt::Display for NameOrIndex {
     }
 }
 
+/// `base`: `"t-pose"`, or an animation sampled at a time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BaseChoice {
+    /// `"t-pose"`: every humanoid limb starts from the rig's T-pose, the rest of the humanoid
+    /// frame (see [`super::Frame::Humanoid`]).
+    TPose,
+    /// `{"animation": …, "time": …}`.
+    Clip(BaseSpec),
+}
+
+impl<'de> Deserialize<'de> for BaseChoice {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<BaseChoice, D::Error> {
+        struct Choice;
+        impl<'de> serde::de::Visitor<'de> for Choice {
+            type Value = BaseChoice;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(r#""t-pose" or {"animation": NAME, "time": SECONDS}"#)
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<BaseChoice, E> {
+                match s {
+                    "t-pose" => Ok(BaseChoice::TPose),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(s), &self)),
+                }
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, m: A) -> Result<BaseChoice, A::Error> {
+                let spec = BaseSpec::deserialize(serde::de::value::MapAccessDeserializer::new(m))?;
+                Ok(BaseChoice::Clip(spec))
+            }
+        }
+        d.deserialize_any(Choice)
+    }
+}
+
 /// `base`: start from an animation sampled at `time` seconds.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -80,7 +113,7 @@ pub struct PoseSpec {
     /// Which skin the joint names refer to (default 0).
     pub skin: Option<NameOrIndex>,
     /// Starting pose; the rest pose when absent.
-    pub base: Option<BaseSpec>,
+    pub base: Option<BaseChoice>,
     /// Root offset.
     pub root: Option<RootSpec>,
     /// Per-joint edits by joint (node) name.
@@ -139,6 +172,8 @@ pub struct PoseFile {
     pub skin: Option<NameOrIndex>,
     /// Starting animation and time.
     pub base: Option<(NameOrIndex, f32)>,
+    /// `"base": "t-pose"`: start the humanoid limbs from the rig's T-pose.
+    pub t_pose: bool,
     /// World-space root offset.
     pub root_offset: Vec3,
     /// Joint edits: per joint in name order, `set`, then `rotate`, then `stretch`.
@@ -213,7 +248,11 @@ impl PoseSpec {
         Ok(PoseFile {
             source_name: source_name.to_string(),
             skin: self.skin.clone(),
-            base: self.base.as_ref().map(|b| (b.animation.clone(), b.time)),
+            base: match &self.base {
+                Some(BaseChoice::Clip(b)) => Some((b.animation.clone(), b.time)),
+                _ => None,
+            },
+            t_pose: self.base == Some(BaseChoice::TPose),
             root_offset: self
                 .root
                 .as_ref()

@@ -56,6 +56,9 @@ pub struct PoseEdits {
     pub skin: Option<NameOrIndex>,
     /// Starting animation and time.
     pub base: Option<(NameOrIndex, f32)>,
+    /// Start every humanoid limb from the rig's T-pose (the humanoid frame's rest) instead of
+    /// the rest pose.
+    pub t_pose: bool,
     /// World-space root offset (summed over all sources).
     pub root_offset: Vec3,
     /// Joint edits in application order, each with where it came from.
@@ -76,6 +79,7 @@ impl From<PoseFile> for PoseEdits {
         PoseEdits {
             skin: file.skin,
             base: file.base,
+            t_pose: file.t_pose,
             root_offset: file.root_offset,
             joints: file
                 .joints
@@ -128,8 +132,9 @@ impl PoseEdits {
         if other.skin.is_some() {
             self.skin = other.skin;
         }
-        if other.base.is_some() {
+        if other.base.is_some() || other.t_pose {
             self.base = other.base;
+            self.t_pose = other.t_pose;
         }
         self.root_offset += other.root_offset;
         self.joints.extend(other.joints);
@@ -211,7 +216,7 @@ impl PoseEdits {
     fn normalized_frame(
         &self,
         names: &Joints,
-        op: &NamedOp,
+        origin: &(String, String),
     ) -> Result<normalized::NormalizedFrame, PosingError> {
         use crate::humanoid::HumanBone as B;
         let map = names.map();
@@ -237,8 +242,8 @@ impl PoseEdits {
             .collect();
         if !missing.is_empty() {
             return Err(PosingError::NoHumanoidFrame {
-                source_name: op.origin.0.clone(),
-                location: op.origin.1.clone(),
+                source_name: origin.0.clone(),
+                location: origin.1.clone(),
                 missing: missing.join(", "),
             });
         }
@@ -275,6 +280,10 @@ impl PoseEdits {
     fn apply_named(&self, names: &Joints) -> Result<Pose, PosingError> {
         let rig = names.rig;
         let mut pose = Pose::rest(&rig.skeleton);
+        if self.t_pose {
+            let origin = (self.source_name.clone(), "base".to_string());
+            pose = self.normalized_frame(names, &origin)?.t_pose().clone();
+        }
         if let Some((anim, time)) = &self.base {
             if !time.is_finite() {
                 return Err(PosingError::BadTime {
@@ -311,8 +320,9 @@ impl PoseEdits {
                 error,
             },
         )?;
-        let mut ops = Vec::with_capacity(self.joints.len());
-        for op in &self.joints {
+        let folded = fold_missing_trunk_bones(names, &self.joints);
+        let mut ops = Vec::with_capacity(folded.len());
+        for op in &folded {
             let node = names.find(&op.joint).map_err(|error| PosingError::Joint {
                 source_name: op.origin.0.clone(),
                 location: op.origin.1.clone(),
@@ -329,7 +339,7 @@ impl PoseEdits {
             .iter()
             .find(|(_, op)| op.op.frame() == Some(Frame::Humanoid));
         let normalized = match humanoid_op {
-            Some((_, op)) => Some(self.normalized_frame(names, op)?),
+            Some((_, op)) => Some(self.normalized_frame(names, &op.origin)?),
             None => None,
         };
         for group in ops.chunk_by_mut(|a, b| a.1.origin.0 == b.1.origin.0) {
@@ -401,6 +411,90 @@ impl PoseEdits {
     }
 }
 
+/// `joints` with every humanoid-frame edit of an optional bone the rig lacks, and that other
+/// bones hang from (`chest`, `upperChest`, `neck`, a shoulder, a finger's first segments),
+/// folded into the nearest mapped bone above it. In the humanoid frame every bone's axes are
+/// the character's, so a parent's rotation followed by its child's is one rotation, the
+/// product: a pose that bends `@spine` and `@chest` gives a one-spine rig the same chest, arms
+/// and head directions as a rig with both. Leaf bones (toes, eyes, jaw, last finger segments)
+/// are not folded: their edit would turn their parent, so they stay unresolved errors.
+fn fold_missing_trunk_bones(names: &Joints, joints: &[NamedOp]) -> Vec<NamedOp> {
+    use crate::humanoid::HumanBone;
+    let humanoid = |op: &NamedOp| match op.op {
+        JointOp::Set(q, Frame::Humanoid) | JointOp::Rotate(q, Frame::Humanoid) => Some(q),
+        _ => None,
+    };
+    // Only edits that name a missing bone with children can fold; most pose files have none.
+    let foldable = |op: &NamedOp| -> Option<(HumanBone, HumanBone)> {
+        humanoid(op)?;
+        let bone = HumanBone::from_name(op.joint.strip_prefix('@')?)?;
+        let map = names.map();
+        if map.get(bone).is_some() || bone.required() {
+            return None;
+        }
+        HumanBone::ALL.iter().find(|c| c.parent() == Some(bone))?;
+        let mut above = bone.parent();
+        while let Some(a) = above {
+            if map.get(a).is_some() {
+                return Some((bone, a));
+            }
+            above = a.parent();
+        }
+        None
+    };
+    if !joints.iter().any(|op| foldable(op).is_some()) {
+        return joints.to_vec();
+    }
+    let mut out: Vec<NamedOp> = Vec::with_capacity(joints.len());
+    // Folds in hierarchy order within each source, so `chest` composes before `upperChest`.
+    let mut pending: Vec<(usize, HumanBone, HumanBone)> = Vec::new();
+    for (i, op) in joints.iter().enumerate() {
+        match foldable(op) {
+            Some((bone, into)) => pending.push((i, bone, into)),
+            None => out.push(op.clone()),
+        }
+    }
+    pending.sort_by_key(|&(i, bone, _)| {
+        let source = &joints[i].origin.0;
+        let first = joints
+            .iter()
+            .position(|o| &o.origin.0 == source)
+            .unwrap_or(i);
+        let rank = HumanBone::ALL.iter().position(|x| *x == bone).unwrap_or(0);
+        (first, rank)
+    });
+    for (i, _, into) in pending {
+        let op = &joints[i];
+        let q = humanoid(op).unwrap_or(Quat::IDENTITY);
+        let target = format!("@{}", into.name());
+        let existing = out.iter_mut().rev().find(|o| {
+            o.origin.0 == op.origin.0
+                && humanoid(o).is_some()
+                && names.find(&o.joint).ok() == names.find(&target).ok()
+        });
+        match existing {
+            Some(o) => {
+                let base = humanoid(o).unwrap_or(Quat::IDENTITY);
+                o.op = JointOp::Set(base * q, Frame::Humanoid);
+            }
+            None => {
+                // Beside the source's other edits: each source's edits apply as one group.
+                let at = out
+                    .iter()
+                    .rposition(|o| o.origin.0 == op.origin.0)
+                    .map_or(out.len(), |k| k + 1);
+                let edit = NamedOp {
+                    joint: target,
+                    op: JointOp::Set(q, Frame::Humanoid),
+                    origin: op.origin.clone(),
+                };
+                out.insert(at, edit);
+            }
+        }
+    }
+    out
+}
+
 /// Applies one joint edit to `pose`; `world` holds the pose's FK when `world_valid` (refreshed
 /// here when a world-frame edit needs it, and marked stale by every edit).
 fn apply_op(
@@ -426,7 +520,13 @@ fn apply_op(
         // Relative to the T-pose, about the character's axes: rotate and set alike.
         JointOp::Set(q, Frame::Humanoid) | JointOp::Rotate(q, Frame::Humanoid) => {
             match normalized {
-                Some(n) => n.local(rig, node, q),
+                Some(n) => {
+                    if n.needs_world(rig, node) && !*world_valid {
+                        forward_kinematics(s, pose, world);
+                        *world_valid = true;
+                    }
+                    n.local(rig, node, q, world)
+                }
                 None => return,
             }
         }

@@ -69,6 +69,11 @@ pub(crate) struct NormalizedFrame {
     axes: Quat,
     /// World rotation of every node in the T-pose.
     t_world: Vec<Quat>,
+    /// The T-pose: the rest pose with the limbs turned to the T directions.
+    t_pose: Pose,
+    /// For each mapped bone's node, the node of its humanoid parent (the nearest mapped bone
+    /// up the VRM hierarchy: `hips` for a thigh, even when the rig hangs it under the spine).
+    humanoid_parent: Vec<Option<usize>>,
 }
 
 impl NormalizedFrame {
@@ -96,17 +101,58 @@ impl NormalizedFrame {
         }
         forward_kinematics(s, &pose, &mut world);
         let t_world = world.matrices.iter().map(world_rotation).collect();
-        NormalizedFrame { axes, t_world }
+        let mut humanoid_parent = vec![None; s.len()];
+        for &bone in HumanBone::ALL {
+            let Some(node) = map.get(bone) else { continue };
+            let mut above = bone.parent();
+            while let Some(a) = above {
+                if let Some(hp) = map.get(a) {
+                    humanoid_parent[node] = Some(hp);
+                    break;
+                }
+                above = a.parent();
+            }
+        }
+        NormalizedFrame {
+            axes,
+            t_world,
+            t_pose: pose,
+            humanoid_parent,
+        }
+    }
+
+    /// The rig's T-pose, the rest of the humanoid frame.
+    pub fn t_pose(&self) -> &Pose {
+        &self.t_pose
     }
 
     /// The local rotation that gives `node` the rotation `delta` from its T-pose, about the
-    /// character's axes (left, up, front).
-    pub fn local(&self, rig: &Rig, node: usize, delta: Quat) -> Quat {
-        let t_parent = rig
-            .skeleton
-            .parent(node)
-            .map_or(Quat::IDENTITY, |p| self.t_world[p]);
+    /// character's axes (left, up, front), relative to its humanoid parent. `world` is the
+    /// current pose's FK; it is read only when the node's raw parent is not its humanoid parent
+    /// (a thigh under the spine): the rotation then undoes what the joints between them did,
+    /// R_b = W_p⁻¹·W_h·T_h⁻¹·(F·ΔR·F⁻¹)·T_b, so that the bone follows the hips, not the spine.
+    pub fn local(&self, rig: &Rig, node: usize, delta: Quat, world: &WorldTransforms) -> Quat {
+        let parent = rig.skeleton.parent(node);
         let turn = self.axes * delta * self.axes.inverse();
-        (t_parent.inverse() * turn * self.t_world[node]).normalize()
+        match (self.humanoid_parent[node], parent) {
+            (Some(h), Some(p)) if h != p => {
+                let w_h = world_rotation(&world.matrices[h]);
+                let w_p = world_rotation(&world.matrices[p]);
+                let w = w_h * self.t_world[h].inverse() * turn * self.t_world[node];
+                (w_p.inverse() * w).normalize()
+            }
+            _ => {
+                let t_parent = parent.map_or(Quat::IDENTITY, |p| self.t_world[p]);
+                (t_parent.inverse() * turn * self.t_world[node]).normalize()
+            }
+        }
+    }
+
+    /// Whether [`NormalizedFrame::local`] of `node` reads the current pose's FK.
+    pub fn needs_world(&self, rig: &Rig, node: usize) -> bool {
+        matches!(
+            (self.humanoid_parent[node], rig.skeleton.parent(node)),
+            (Some(h), Some(p)) if h != p
+        )
     }
 }
