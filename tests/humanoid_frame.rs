@@ -158,3 +158,102 @@ fn a_pose_file_in_the_humanoid_frame_writes_what_the_command_line_does() {
     assert_eq!(run.code, 2, "{}", run.stderr);
     assert!(run.stderr.contains("--humanoid MAP.toml"), "{}", run.stderr);
 }
+
+/// The limb segments whose directions a humanoid pose sets: (from bone, to bone).
+const LIMBS: [(&str, &str); 8] = [
+    ("leftUpperArm", "leftLowerArm"),
+    ("leftLowerArm", "leftHand"),
+    ("rightUpperArm", "rightLowerArm"),
+    ("rightLowerArm", "rightHand"),
+    ("leftUpperLeg", "leftLowerLeg"),
+    ("leftLowerLeg", "leftFoot"),
+    ("rightUpperLeg", "rightLowerLeg"),
+    ("rightLowerLeg", "rightFoot"),
+];
+
+/// The directions of [`LIMBS`] in the character's axes (left, up, front) after posing `model`
+/// with `pose` (and `map`, when given), read back from the written file.
+fn limb_directions(
+    model: &Path,
+    map: Option<&Path>,
+    pose: &Path,
+    axes: [[f64; 3]; 3],
+    bones: &serde_json::Map<String, Value>,
+) -> Vec<[f64; 3]> {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("posed.glb");
+    let mut args = vec!["pose", model.to_str().unwrap()];
+    if let Some(map) = map {
+        args.extend(["--humanoid", map.to_str().unwrap()]);
+    }
+    args.extend([
+        "--pose",
+        pose.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let run = run_rigpose(&args);
+    assert_eq!(run.code, 0, "{}: {}", model.display(), run.stderr);
+    let run = run_rigpose(&["inspect", out.to_str().unwrap(), "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let report: Value = serde_json::from_str(&run.stdout).unwrap();
+    let position = |bone: &str| -> [f64; 3] {
+        let joint = bones[bone].as_str().unwrap();
+        let j = report["skins"][0]["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|j| j["name"] == joint)
+            .unwrap_or_else(|| panic!("{}: no joint {joint}", model.display()));
+        let p = &j["world_position"];
+        [0, 1, 2].map(|k| p[k].as_f64().unwrap())
+    };
+    LIMBS
+        .iter()
+        .map(|(from, to)| {
+            let (a, b) = (position(from), position(to));
+            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            [dot(d, axes[0]), dot(d, axes[1]), dot(d, axes[2])]
+        })
+        .collect()
+}
+
+#[test]
+fn the_shipped_pose_files_give_the_same_look_on_every_rig() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let sample = root.join("samples/humanoid.glb");
+    // The sample's bones: VRM names to its joints (it faces +Z, its left is +X).
+    let run = run_rigpose(&["inspect", sample.to_str().unwrap(), "--humanoid", "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let sample_map: Value = serde_json::from_str(&run.stdout).unwrap();
+    let sample_bones = sample_map["humanoid"].as_object().unwrap().clone();
+    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let rigs = common::corpus::corpus();
+    let mut report = Vec::new();
+    let mut worst_all = 0.0f64;
+    // walk-mid.json starts from the sample's own Walk clip, which other rigs do not have.
+    for name in ["wave", "crouch", "tpose-to-apose"] {
+        let pose = root.join(format!("samples/poses/{name}.json"));
+        let want = limb_directions(&sample, None, &pose, identity, &sample_bones);
+        for rig in &rigs {
+            let t = &rig.truth;
+            let axes = ["left", "up", "front"].map(|k| axis(t[k].as_str().unwrap()));
+            let bones = t["humanoid"].as_object().unwrap();
+            let got = limb_directions(&rig.model, Some(&rig.map), &pose, axes, bones);
+            let (err, limb) = got
+                .iter()
+                .zip(&want)
+                .zip(LIMBS)
+                .map(|((g, w), (from, _))| (degrees_between(*g, *w), from))
+                .fold((0.0, ""), |a, b| if b.0 > a.0 { b } else { a });
+            worst_all = worst_all.max(err);
+            report.push(format!("{name} on {}: {err:.3}° ({limb})", rig.name));
+        }
+    }
+    println!("{}", report.join("\n"));
+    assert!(
+        worst_all < 2.0,
+        "a shipped pose's limbs differ from the sample's by more than 2°:\n{}",
+        report.join("\n")
+    );
+}
