@@ -129,17 +129,8 @@ pub fn ssaa(text: &str) -> Result<u32, String> {
 
 /// `RRGGBB` (optionally with `#`, or `RRGGBBAA`) or `transparent`.
 pub fn background(text: &str) -> Result<Color, String> {
-    if text.eq_ignore_ascii_case("transparent") {
-        return Ok(Color::TRANSPARENT);
-    }
-    let hex = text.strip_prefix('#').unwrap_or(text);
-    let bad = || "expected RRGGBB, RRGGBBAA or transparent".to_string();
-    if !(hex.len() == 6 || hex.len() == 8) || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
-        return Err(bad());
-    }
-    let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).map_err(|_| bad());
-    let alpha = if hex.len() == 8 { byte(6)? } else { 255 };
-    Ok(Color::from_rgba8(byte(0)?, byte(2)?, byte(4)?, alpha))
+    RenderOptions::parse_background(text)
+        .ok_or_else(|| "expected RRGGBB, RRGGBBAA or transparent".to_string())
 }
 
 /// A whole number of at least 1.

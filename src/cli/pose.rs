@@ -14,7 +14,7 @@ use super::edits::PoseArgs;
 use super::motion::{
     ground, is_bvh, main_skin, model_map, retargeter, MapArgs, RootArg, SourceSpec,
 };
-use super::render::{check_png_path, ik_markers, RenderArgs};
+use super::render::{check_png_path, RenderArgs};
 use super::{warn, CliError};
 use rigpose::{
     ik_report, load_with, render, write_posed, ErrorChain, Geometry, IkReport, LoadOptions,
@@ -208,7 +208,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     if let (Some(path), Some(mut render_options)) = (&args.preview, render_options) {
         if args.render.targets {
-            render_options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
+            render_options.markers = ik.as_ref().map(rigpose::IkOutcome::markers).unwrap_or_default();
         }
         let rendered = render(&file.rig, &pose, &render_options)
             .map_err(|e| format!("{}: {}", args.model.display(), ErrorChain(&e)))?;

@@ -14,8 +14,7 @@ use super::frames::{check_animation_needs_time, frame_poses, FrameArgs};
 use super::{warn, CliError};
 use rigpose::{
     frame_delays_ms, load_with, render, render_sheet, stage_frame_pngs, write_apng, write_gif,
-    CameraSpec, ClipOutputError, ClipRender, ErrorChain, FrameTimes, Framing, IkOutcome, Marker,
-    MarkerKind, OutputSet, Projection, RenderOptions, SheetLayout, View, MAX_FRAMES,
+    CameraSpec, ClipOutputError, ClipRender, ErrorChain, FrameTimes, Framing, IkOutcome, OutputSet, Projection, RenderOptions, SheetLayout, View, MAX_FRAMES,
 };
 
 /// Options of every command that renders previews.
@@ -126,41 +125,6 @@ pub fn check_png_path(path: &Path) -> Result<(), CliError> {
     }
 }
 
-/// Markers for an IK solve: each target as a ring, the position reached as a dot (green when
-/// within tolerance, red when not).
-pub fn ik_markers(outcome: &IkOutcome) -> Vec<Marker> {
-    let tol = outcome.tolerance();
-    let mut markers = Vec::new();
-    for (t, r) in outcome
-        .problem
-        .targets()
-        .iter()
-        .zip(&outcome.report.targets)
-    {
-        // Goals without a position (rotations, aims) have no point to mark.
-        let (Some(goal), Some(error)) = (t.position, r.error) else {
-            continue;
-        };
-        let reached = error <= tol;
-        markers.push(Marker {
-            position: goal,
-            color: Color::from_rgba8(40, 90, 220, 255),
-            kind: MarkerKind::Target,
-        });
-        let color = if reached {
-            Color::from_rgba8(30, 160, 60, 255)
-        } else {
-            Color::from_rgba8(220, 40, 40, 255)
-        };
-        markers.push(Marker {
-            position: r.achieved,
-            color,
-            kind: MarkerKind::Achieved,
-        });
-    }
-    markers
-}
-
 /// How `render --frames` frames the clip.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FramingArg {
@@ -253,7 +217,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let (pose, ik) = args.edits.pose(&file)?;
     let mut options = options;
     if args.render.targets {
-        options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
+        options.markers = ik.as_ref().map(IkOutcome::markers).unwrap_or_default();
     }
     finish(&args, &file.rig, &pose, &options)
 }

@@ -1,7 +1,10 @@
 //! What the IK step of a pose did: the resolved problem, the settings, the solver's report,
 //! and where each goal came from.
 
+use tiny_skia::Color;
+
 use crate::ik::{IkParams, IkProblem, SolveReport};
+use crate::render::{Marker, MarkerKind};
 
 /// The result of the IK step of a pose.
 #[derive(Debug, Clone)]
@@ -31,5 +34,34 @@ impl IkOutcome {
     /// The position tolerance in scene units.
     pub fn tolerance(&self) -> f32 {
         self.params.tolerance * self.problem.size()
+    }
+
+    /// The goals drawn over a render (`render --targets`, `targets = true` in a `check` case):
+    /// each position target as a blue ring, the position reached as a disc, green within
+    /// tolerance and red not. Goals without a position (rotations, aims) are not marked.
+    pub fn markers(&self) -> Vec<Marker> {
+        let tol = self.tolerance();
+        let mut markers = Vec::new();
+        for (t, r) in self.problem.targets().iter().zip(&self.report.targets) {
+            let (Some(goal), Some(error)) = (t.position, r.error) else {
+                continue;
+            };
+            markers.push(Marker {
+                position: goal,
+                color: Color::from_rgba8(40, 90, 220, 255),
+                kind: MarkerKind::Target,
+            });
+            let color = if error <= tol {
+                Color::from_rgba8(30, 160, 60, 255)
+            } else {
+                Color::from_rgba8(220, 40, 40, 255)
+            };
+            markers.push(Marker {
+                position: r.achieved,
+                color,
+                kind: MarkerKind::Achieved,
+            });
+        }
+        markers
     }
 }

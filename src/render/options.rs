@@ -100,6 +100,22 @@ impl RenderOptions {
         Color::from_rgba8(0xd3, 0xd3, 0xd3, 0xff)
     }
 
+    /// A background colour as the command line and `check` manifests write it: `RRGGBB`
+    /// (optionally after `#`), `RRGGBBAA`, or `transparent` (any case); `None` for anything
+    /// else.
+    pub fn parse_background(text: &str) -> Option<Color> {
+        if text.eq_ignore_ascii_case("transparent") {
+            return Some(Color::TRANSPARENT);
+        }
+        let hex = text.strip_prefix('#').unwrap_or(text);
+        if !(hex.len() == 6 || hex.len() == 8) || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return None;
+        }
+        let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).ok();
+        let alpha = if hex.len() == 8 { byte(6)? } else { 255 };
+        Some(Color::from_rgba8(byte(0)?, byte(2)?, byte(4)?, alpha))
+    }
+
     /// Checks an image size: each side 1 to [`RenderOptions::MAX_SIZE`] pixels.
     pub fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
         let side = 1..=MAX_SIZE;
