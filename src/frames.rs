@@ -12,6 +12,7 @@
 
 use rayon::prelude::*;
 
+use crate::humanoid::HumanoidMap;
 use crate::model::fk::forward_kinematics;
 use crate::model::geometry::posed_bounds;
 use crate::model::pose::{Pose, WorldTransforms};
@@ -172,12 +173,24 @@ pub fn clip_poses(
     animation: &NameOrIndex,
     times: &[f32],
 ) -> Result<Vec<Pose>, PosingError> {
+    clip_poses_mapped(rig, edits, animation, times, None)
+}
+
+/// As [`clip_poses`], with `@bone` names (and the IK defaults and mirror) using the humanoid
+/// map `map` ([`crate::humanoid_map`], a map file over it), or the detected map when `None`.
+pub fn clip_poses_mapped(
+    rig: &Rig,
+    edits: &PoseEdits,
+    animation: &NameOrIndex,
+    times: &[f32],
+    map: Option<&HumanoidMap>,
+) -> Result<Vec<Pose>, PosingError> {
     times
         .par_iter()
         .map(|&t| {
             let mut at = edits.clone();
             at.base = Some((animation.clone(), t));
-            at.apply_with_ik(rig).map(|(pose, _)| pose)
+            at.apply_with_ik_mapped(rig, map).map(|(pose, _)| pose)
         })
         .collect()
 }

@@ -130,8 +130,8 @@ pub use clip_output::{
     render_sheet, stage_frame_pngs, write_apng, write_gif, ClipOutputError, OnWarning,
 };
 pub use frames::{
-    check_distinct, clip_bounds, clip_poses, find_clip, frame_label, frame_window, in_order,
-    render_poses, ClipRender, FrameError, FrameTimes, Framing, MAX_FRAMES,
+    check_distinct, clip_bounds, clip_poses, clip_poses_mapped, find_clip, frame_label,
+    frame_window, in_order, render_poses, ClipRender, FrameError, FrameTimes, Framing, MAX_FRAMES,
 };
 pub use render::{
     render, CameraSpec, Marker, MarkerKind, Projection, RenderError, RenderOptions, RenderWarning,

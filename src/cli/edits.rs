@@ -9,7 +9,7 @@ use glam::Vec3;
 use super::args::{self, JacobianArg, LimitsArg, SolverArg};
 use super::warn;
 use super::CliError;
-use rigpose::humanoid::{parse_map_file, HumanoidMap};
+use rigpose::humanoid::{parse_map_file, HumanoidMap, MapFileEntry};
 use rigpose::{
     euler_deg, humanoid_map, parse_pose, quaternion, AimAxes, EulerOrder, Frame, GltfFile,
     IkOutcome, IkSection, IkTarget, JointOp, NameOrIndex, Named, NamedAim, NamedMorph, NamedOp,
@@ -282,7 +282,29 @@ impl PoseArgs {
         if self.is_rest() {
             return Ok((Pose::rest(&file.rig.skeleton), None));
         }
-        let map = self.humanoid(file, map_file)?;
+        let map = map_file.map(read_map_file).transpose()?;
+        let mut warnings = Vec::new();
+        let posed = self.pose_collecting(edits, file, map.as_ref(), &mut warnings);
+        for w in &warnings {
+            warn(w);
+        }
+        posed
+    }
+
+    /// [`PoseArgs::pose_from_with_map`] with the map file already read, and the warnings (the
+    /// file's VRM section, the map's gaps) added to `warnings` instead of printed: for a
+    /// command that poses many models at once and prints their warnings in order.
+    pub fn pose_collecting(
+        &self,
+        edits: PoseEdits,
+        file: &GltfFile,
+        map_file: Option<&MapFile>,
+        warnings: &mut Vec<String>,
+    ) -> Result<(Pose, Option<IkOutcome>), CliError> {
+        if self.is_rest() {
+            return Ok((Pose::rest(&file.rig.skeleton), None));
+        }
+        let map = self.humanoid_collecting(file, map_file, warnings)?;
         let posed = edits
             .apply_with_ik_mapped(&file.rig, map.as_ref())
             .map_err(|source| {
@@ -294,10 +316,30 @@ impl PoseArgs {
             })?;
         // Edits that refused the map's gaps said so; those that used it anyway warn.
         if let (Some(map), true) = (&map, edits.uses_humanoid_map()) {
-            super::warn_map_gaps(map, &file.path, "--humanoid");
+            warnings.extend(map.gaps_line(&file.path, "--humanoid"));
         }
         Ok(posed)
     }
+}
+
+/// A humanoid map file (`--humanoid MAP.toml`) read and parsed: its joint names are resolved
+/// against each model it is applied to.
+#[derive(Debug, Clone)]
+pub struct MapFile {
+    /// The file, as given.
+    pub path: PathBuf,
+    /// Its entries.
+    pub entries: Vec<MapFileEntry>,
+}
+
+/// Reads and parses a humanoid map file.
+pub fn read_map_file(path: &Path) -> Result<MapFile, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    Ok(MapFile {
+        path: path.to_path_buf(),
+        entries: parse_map_file(path, &text)?,
+    })
 }
 
 impl PoseArgs {
@@ -399,6 +441,23 @@ impl PoseArgs {
         file: &GltfFile,
         map_file: Option<&Path>,
     ) -> Result<Option<HumanoidMap>, CliError> {
+        let map = map_file.map(read_map_file).transpose()?;
+        let mut warnings = Vec::new();
+        let found = self.humanoid_collecting(file, map.as_ref(), &mut warnings);
+        for w in &warnings {
+            warn(w);
+        }
+        found
+    }
+
+    /// [`PoseArgs::humanoid`] with the map file already read, and the warnings added to
+    /// `warnings`.
+    pub fn humanoid_collecting(
+        &self,
+        file: &GltfFile,
+        map_file: Option<&MapFile>,
+        warnings: &mut Vec<String>,
+    ) -> Result<Option<HumanoidMap>, CliError> {
         if file.rig.skins.is_empty() {
             return Ok(None);
         }
@@ -407,18 +466,9 @@ impl PoseArgs {
             ..PoseEdits::new("command line")
         }
         .skin_index(&file.rig)?;
-        let entries = match map_file {
-            Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-                Some(parse_map_file(path, &text)?)
-            }
-            None => None,
-        };
-        let (map, warnings) = humanoid_map(file, skin, map_file.zip(entries.as_deref()))?;
-        for w in &warnings {
-            warn(w);
-        }
+        let entries = map_file.map(|m| (m.path.as_path(), m.entries.as_slice()));
+        let (map, found) = humanoid_map(file, skin, entries)?;
+        warnings.extend(found);
         Ok(Some(map))
     }
 }

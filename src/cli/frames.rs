@@ -6,7 +6,7 @@ use clap::Args as ClapArgs;
 
 use super::edits::PoseArgs;
 use super::CliError;
-use rigpose::{clip_poses, find_clip, ErrorChain, FrameTimes, GltfFile, NameOrIndex, Pose};
+use rigpose::{clip_poses_mapped, find_clip, ErrorChain, FrameTimes, GltfFile, NameOrIndex, Pose};
 
 /// Which frames of `--animation` to take.
 #[derive(Debug, Clone, ClapArgs)]
@@ -69,7 +69,12 @@ pub fn frame_poses(
         .resolve(file.rig.animations[clip].duration())
         .map_err(|e| format!("{}: {e}", frames.option()))?;
     let edits = pose.edits()?;
-    let poses = clip_poses(&file.rig, &edits, &animation, &times)
+    // The same map as a single pose takes: `--humanoid MAP.toml` over the file's own.
+    let map = pose.humanoid(file, pose.map_file())?;
+    let poses = clip_poses_mapped(&file.rig, &edits, &animation, &times, map.as_ref())
         .map_err(|e| format!("posing {model}: {}", ErrorChain(&e)))?;
+    if let (Some(map), true) = (&map, edits.uses_humanoid_map()) {
+        super::warn_map_gaps(map, &file.path, "--humanoid");
+    }
     Ok((times, poses))
 }

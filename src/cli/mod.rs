@@ -132,14 +132,11 @@ pub fn warn(message: &str) {
     eprintln!("rigpose: warning: {message}");
 }
 
-/// The one place a humanoid map's gaps (required bones missing or only guessed, see
-/// [`rigpose::humanoid::HumanoidMap::gaps`]) become a line for the user: `FILE: humanoid map:
-/// spine not found; name it with FLAG MAP.toml`. `None` when the map has no gap, or no bone at
-/// all (the rig is no humanoid; commands that need one say so themselves).
+/// A humanoid map's gaps (required bones missing or only guessed) as a line for the user
+/// ([`HumanoidMap::gaps_line`]): `FILE: humanoid map: spine not found; name it with FLAG
+/// MAP.toml`, or `None`.
 fn map_gaps_line(map: &HumanoidMap, file: &Path, flag: &str) -> Option<String> {
-    let gaps = map.gaps();
-    (!map.is_empty() && !gaps.is_empty())
-        .then(|| format!("{}: {}", file.display(), gaps.message(flag)))
+    map.gaps_line(file, flag)
 }
 
 /// Warns about the gaps of `file`'s humanoid map, for a command that uses the map.

@@ -208,7 +208,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     if let (Some(path), Some(mut render_options)) = (&args.preview, render_options) {
         if args.render.targets {
-            render_options.markers = ik.as_ref().map(rigpose::IkOutcome::markers).unwrap_or_default();
+            render_options.markers = ik
+                .as_ref()
+                .map(rigpose::IkOutcome::markers)
+                .unwrap_or_default();
         }
         let rendered = render(&file.rig, &pose, &render_options)
             .map_err(|e| format!("{}: {}", args.model.display(), ErrorChain(&e)))?;

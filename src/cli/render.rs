@@ -14,7 +14,8 @@ use super::frames::{check_animation_needs_time, frame_poses, FrameArgs};
 use super::{warn, CliError};
 use rigpose::{
     frame_delays_ms, load_with, render, render_sheet, stage_frame_pngs, write_apng, write_gif,
-    CameraSpec, ClipOutputError, ClipRender, ErrorChain, FrameTimes, Framing, IkOutcome, OutputSet, Projection, RenderOptions, SheetLayout, View, MAX_FRAMES,
+    CameraSpec, ClipOutputError, ClipRender, ErrorChain, FrameTimes, Framing, IkOutcome, OutputSet,
+    Projection, RenderOptions, SheetLayout, View, MAX_FRAMES,
 };
 
 /// Options of every command that renders previews.

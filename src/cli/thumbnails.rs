@@ -1,4 +1,6 @@
-//! `rigpose thumbnails`: render every model found under some folders, in parallel.
+//! `rigpose thumbnails`: render every model found under some folders, in parallel, at rest or
+//! in the pose the pose options give (applied to each model, `@bone` names through each one's
+//! humanoid map, `--humanoid MAP.toml` over it).
 //!
 //! Files render on a local rayon pool of `--jobs` threads; a file that fails (it does not load,
 //! or cannot be rendered or written) is reported on one line and the batch goes on; the summary
@@ -16,9 +18,10 @@ use clap::Args as ClapArgs;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
+use super::edits::{read_map_file, MapFile, PoseArgs};
 use super::render::{write_png, RenderArgs};
 use super::{warn, CliError};
-use rigpose::Pose;
+use rigpose::PoseEdits;
 use rigpose::{load_with, LoadOptions};
 use rigpose::{render, ErrorChain, RenderOptions};
 
@@ -31,6 +34,8 @@ pub struct Args {
     /// Output folder (created if missing); each model becomes OUTDIR/<file stem>.png.
     #[arg(short, long, value_name = "OUTDIR")]
     pub output: PathBuf,
+    #[command(flatten)]
+    pub edits: PoseArgs,
     #[command(flatten)]
     pub render: RenderArgs,
     #[command(flatten)]
@@ -55,6 +60,13 @@ struct Made {
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let options = args.render.to_options(RenderOptions::THUMBNAIL_SIZE)?;
     let load_options = args.load.options();
+    // The pose and the map file are read once and applied to every model.
+    let posing = Posing {
+        args: &args.edits,
+        edits: args.edits.edits()?,
+        map: args.edits.map_file().map(read_map_file).transpose()?,
+        targets: args.render.targets,
+    };
     let jobs = match args.jobs {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -93,7 +105,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             .par_iter()
             .zip(&outputs)
             .map(|(model, out)| {
-                let made = thumbnail(model, out, &options, &load_options);
+                let made = thumbnail(model, out, &options, &load_options, &posing);
                 bar.inc(1);
                 made
             })
@@ -127,19 +139,45 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     })
 }
 
-/// Renders one model's rest pose to `out`; the messages name the model. A failure writes no
-/// PNG (outputs are written whole, after the render succeeded).
+/// The pose every model takes (the rest pose unless edits are given).
+struct Posing<'a> {
+    args: &'a PoseArgs,
+    edits: PoseEdits,
+    map: Option<MapFile>,
+    /// Mark the IK targets (`--targets`).
+    targets: bool,
+}
+
+/// Renders one model's pose to `out`; the messages name the model. A failure writes no PNG
+/// (outputs are written whole, after the render succeeded).
 fn thumbnail(
     model: &Path,
     out: &Path,
     options: &RenderOptions,
     load_options: &LoadOptions,
+    posing: &Posing,
 ) -> Made {
     let mut warnings = Vec::new();
     let result = (|| -> Result<(), CliError> {
         let file = load_with(model, load_options)?;
         warnings.extend(file.warnings.iter().cloned());
-        let pose = Pose::rest(&file.rig.skeleton);
+        let (pose, ik) = posing.args.pose_collecting(
+            posing.edits.clone(),
+            &file,
+            posing.map.as_ref(),
+            &mut warnings,
+        )?;
+        let marked;
+        let options = match (&ik, posing.targets) {
+            (Some(ik), true) => {
+                marked = RenderOptions {
+                    markers: ik.markers(),
+                    ..options.clone()
+                };
+                &marked
+            }
+            _ => options,
+        };
         let rendered = render(&file.rig, &pose, options)
             .map_err(|e| format!("{}: {}", model.display(), ErrorChain(&e)))?;
         warnings.extend(
@@ -159,12 +197,16 @@ fn thumbnail(
     }
 }
 
-/// `line` without a doubled model name at its start (`m.glb: m.glb: ...` from an error that
-/// already names it).
+/// `line` without a doubled model name at its start (`m.glb: m.glb: ...`, `m.glb: posing
+/// m.glb: ...` from an error that already names it).
 fn dedupe_prefix(line: &str, model: &Path) -> String {
     let prefix = format!("{}: ", model.display());
     match line.strip_prefix(&prefix) {
-        Some(rest) if rest.starts_with(&prefix) => rest.to_string(),
+        Some(rest)
+            if rest.starts_with(&prefix) || rest.starts_with(&format!("posing {prefix}")) =>
+        {
+            rest.to_string()
+        }
         _ => line.to_string(),
     }
 }

@@ -280,6 +280,16 @@ impl HumanoidMap {
         gaps
     }
 
+    /// The warning (or refusal) line about this map's gaps, for the rig in `file`: `FILE:
+    /// humanoid map: spine not found; name it with FLAG MAP.toml`. `None` when the map has no
+    /// gap, or no bone at all (the rig is no humanoid; what needs one says so itself). Every
+    /// command, and `check`, words the gaps with this.
+    pub fn gaps_line(&self, file: &std::path::Path, flag: &str) -> Option<String> {
+        let gaps = self.gaps();
+        (!self.is_empty() && !gaps.is_empty())
+            .then(|| format!("{}: {}", file.display(), gaps.message(flag)))
+    }
+
     /// Every joint on the trunk, mapped or not: the path from the hips up to the head (or the
     /// highest trunk bone mapped: neck, upper chest, chest, spine), hips first. `parent` gives
     /// a joint's parent joint (in the caller's ids). Empty when the hips are not mapped or are

@@ -41,10 +41,12 @@ impl JointMatching {
 }
 
 /// Matches the joints of `a` and `b`; `size` is the character's size (positions closer than
-/// `position_tolerance × size` are the same place).
+/// `position_tolerance × size` are the same place). `maps` are the humanoid maps of `a` and `b`
+/// (ids as the trees' `ids`), each detected from its tree when `None`.
 pub fn match_joints(
     a: &JointTree,
     b: &JointTree,
+    maps: (Option<&HumanoidMap>, Option<&HumanoidMap>),
     size: f32,
     position_tolerance: f32,
 ) -> JointMatching {
@@ -65,7 +67,10 @@ pub fn match_joints(
     }
     // 2. Humanoid bones.
     if b_of_a.iter().any(Option::is_none) {
-        let (ma, mb) = (HumanoidMap::detect(a), HumanoidMap::detect(b));
+        let detected = |map: Option<&HumanoidMap>, t: &JointTree| {
+            map.cloned().unwrap_or_else(|| HumanoidMap::detect(t))
+        };
+        let (ma, mb) = (detected(maps.0, a), detected(maps.1, b));
         let index = |t: &JointTree, id: usize| t.ids.iter().position(|&x| x == id);
         for (bone, ida) in ma.iter() {
             let (Some(i), Some(j)) = (index(a, ida), mb.get(bone).and_then(|id| index(b, id)))

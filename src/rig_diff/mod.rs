@@ -49,7 +49,7 @@ pub fn diff_rigs(
         JointTree::from_skin(b, options.skin_b),
     );
     let size = options::rest_size(a);
-    let matching = match_joints(&ta, &tb, size, options.match_tolerance);
+    let matching = match_joints(&ta, &tb, options.maps(), size, options.match_tolerance);
     let name_a = |i: usize| ta.names[i].clone();
     let name_b = |j: usize| tb.names[j].clone();
     let mut diff = RigDiff {

@@ -1,5 +1,6 @@
 //! What a rig diff compares and how strictly, and why it may not run.
 
+use crate::humanoid::HumanoidMap;
 use crate::model::fk::forward_kinematics;
 use crate::model::geometry::{character_size, posed_bounds};
 use crate::model::pose::{Pose, WorldTransforms};
@@ -24,6 +25,13 @@ pub struct RigDiffOptions {
     pub weight_tolerance: f32,
     /// Unmatched joints closer than this × size are the same joint renamed. Default: 1e-3.
     pub match_tolerance: f32,
+    /// The humanoid map of A's compared skin, which matches joints renamed from one convention
+    /// to another by their bone (joints are skeleton node indices, as
+    /// [`crate::humanoid_map`] gives them). Default: `None`, detected from the skin's joint
+    /// names and shape.
+    pub humanoid_a: Option<HumanoidMap>,
+    /// The humanoid map of B's compared skin. Default: `None`, detected.
+    pub humanoid_b: Option<HumanoidMap>,
 }
 
 impl Default for RigDiffOptions {
@@ -36,7 +44,16 @@ impl Default for RigDiffOptions {
             linear_tolerance: 1e-5,
             weight_tolerance: 0.002,
             match_tolerance: 1e-3,
+            humanoid_a: None,
+            humanoid_b: None,
         }
+    }
+}
+
+impl RigDiffOptions {
+    /// The maps given for A and B.
+    pub(super) fn maps(&self) -> (Option<&HumanoidMap>, Option<&HumanoidMap>) {
+        (self.humanoid_a.as_ref(), self.humanoid_b.as_ref())
     }
 }
 

@@ -49,7 +49,13 @@ fn matched_nodes(
         JointTree::from_skin(a, options.skin_a),
         JointTree::from_skin(b, options.skin_b),
     );
-    let matching = match_joints(&ta, &tb, rest_size(a), options.match_tolerance);
+    let matching = match_joints(
+        &ta,
+        &tb,
+        options.maps(),
+        rest_size(a),
+        options.match_tolerance,
+    );
     Ok(matching
         .pairs
         .iter()
