@@ -29,6 +29,33 @@ pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
+/// The edit distance between `a` and `b` in which swapping two neighbouring characters is one
+/// edit, as a typo is (optimal string alignment): `gird` is 1 from `grid`.
+pub(crate) fn typo_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    // Three rows: two back, one back, this one.
+    let mut rows = [
+        vec![0; b.len() + 1],
+        (0..=b.len()).collect(),
+        vec![0; b.len() + 1],
+    ];
+    for i in 1..=a.len() {
+        rows[2][0] = i;
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut d = (rows[1][j - 1] + cost)
+                .min(rows[1][j] + 1)
+                .min(rows[2][j - 1] + 1);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                d = d.min(rows[0][j - 2] + 1);
+            }
+            rows[2][j] = d;
+        }
+        rows.rotate_left(1);
+    }
+    rows[1][b.len()]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -41,5 +68,9 @@ mod tests {
             vec!["upper_arm.L", "upper_arm.R"]
         );
         assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(typo_distance("kitten", "sitting"), 3);
+        assert_eq!(typo_distance("gird", "grid"), 1);
+        assert_eq!(typo_distance("", "yaw"), 3);
+        assert_eq!(typo_distance("yew", "yaw"), 1);
     }
 }

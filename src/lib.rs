@@ -141,11 +141,11 @@ pub use render::{
 // Golden-image regression testing.
 pub use check::{
     attachment_path, case_goldens, frame_golden, html_report, junit_report, load_manifest,
-    read_snapshot, rebless_command, run_case, select_cases, shell_word, snapshot_json,
-    unused_goldens, write_snapshot, Case, CaseError, CaseKind, CaseProblem, CaseResult,
-    CaseSettings, CaseStatus, CaseTolerance, Manifest, ManifestError, Partition, PartitionError,
-    ReportContext, SettingsError, SnapshotFileError, UnusedError, DEFAULT_RANDOM_POSES,
-    DEFAULT_SEED, INLINE_BUDGET,
+    read_snapshot, rebless_command, remove_stale_evidence, run_case, select_cases, shell_word,
+    snapshot_json, unused_goldens, write_snapshot, Case, CaseError, CaseKind, CaseProblem,
+    CaseResult, CaseSettings, CaseStatus, CaseTolerance, KeyPlace, Manifest, ManifestError,
+    Partition, PartitionError, ReportContext, SettingsError, SnapshotFileError, UnknownKey,
+    UnusedError, DEFAULT_RANDOM_POSES, DEFAULT_SEED, INLINE_BUDGET,
 };
 pub use image::animated::{
     encode_apng, encode_gif, frame_delays_ms, AnimatedError, ApngWriter, GifFrame, GifWriter,

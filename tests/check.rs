@@ -182,7 +182,8 @@ fn a_bad_manifest_is_exit_2_with_line_and_column() {
     let (code, _, stderr) = rigpose(&["check", &s(&m)]);
     assert_eq!(code, 2);
     assert!(
-        stderr.contains("bad.toml") && stderr.contains("line "),
+        stderr
+            .contains("bad.toml:6:1: unknown key \"modle\" in case \"x\"; did you mean \"model\"?"),
         "{stderr}"
     );
     std::fs::write(
@@ -482,11 +483,11 @@ fn a_case_mask_hides_exactly_its_region_and_bad_masks_are_refused_with_their_pla
     for (extra, needle) in [
         (
             "ignore = [[60, 0, 5, 5]]",
-            "line 9, column 1: case \"x\": ignore[0]: [60, 0, 5, 5] must have a positive width and height and lie inside the 64x64 image",
+            "m.toml:9:1: case \"x\": ignore[0]: [60, 0, 5, 5] must have a positive width and height and lie inside the 64x64 image",
         ),
         (
             "ignore = [[0, 0, 5]]",
-            "line 9, column 1: case \"x\": ignore[0] must be [x, y, width, height]",
+            "m.toml:9:1: case \"x\": ignore[0] must be [x, y, width, height]",
         ),
         (
             "ignore = [[0, -1, 5, 5]]",
@@ -494,7 +495,7 @@ fn a_case_mask_hides_exactly_its_region_and_bad_masks_are_refused_with_their_pla
         ),
         (
             "mask = \"../x.png\"",
-            "line 9, column 1: case \"x\": mask ../x.png: must be a relative path inside",
+            "m.toml:9:1: case \"x\": mask ../x.png: must be a relative path inside",
         ),
         (
             "mask = \"masks/small.png\"",
@@ -503,18 +504,18 @@ fn a_case_mask_hides_exactly_its_region_and_bad_masks_are_refused_with_their_pla
         ("mask = \"masks/none.png\"", "masks/none.png: cannot read"),
         (
             "max_channel_delta = 256",
-            "line 9, column 1: case \"x\": max_channel_delta 256 must be a whole number from 0 to 255",
+            "m.toml:9:1: case \"x\": max_channel_delta 256 must be a whole number from 0 to 255",
         ),
         (
             "size = [1, 2, 3]",
-            "line 9, column 1: case \"x\": size must be [width, height]",
+            "m.toml:9:1: case \"x\": size must be [width, height]",
         ),
     ] {
         write(extra);
         let (code, _, stderr) = check(&[]);
         assert_eq!(code, 2, "{extra}: {stderr}");
         assert!(
-            stderr.contains("m.toml: ") && stderr.contains(needle),
+            stderr.contains("m.toml:") && stderr.contains(needle),
             "{needle:?} not in {stderr}"
         );
     }
@@ -756,5 +757,313 @@ fn the_html_report_lists_failures_first_with_their_images_figures_and_bless_comm
     assert_eq!(
         html[pass..].matches("src=\"data:image/png;base64,").count(),
         1
+    );
+}
+
+/// The pixels of a PNG.
+fn pixels(path: &Path) -> Rgba {
+    Rgba::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn samples(rel: &str) -> String {
+    s(&Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("samples")
+        .join(rel))
+}
+
+#[test]
+fn the_view_keys_draw_what_the_render_flags_draw() {
+    let dir = tempfile::tempdir().unwrap();
+    let reach = samples("poses/reach.json");
+    // (case, its keys, the same view as `rigpose render` flags)
+    let cases: [(&str, String, Vec<&str>); 8] = [
+        ("plain", String::new(), vec![]),
+        ("yaw", "yaw = 70".into(), vec!["--yaw", "70"]),
+        ("pitch", "pitch = -20".into(), vec!["--pitch", "-20"]),
+        (
+            "background",
+            "background = \"#203040\"".into(),
+            vec!["--background", "#203040"],
+        ),
+        ("grid", "grid = true".into(), vec!["--grid"]),
+        ("skeleton", "skeleton = true".into(), vec!["--skeleton"]),
+        ("reach", format!("pose = {reach:?}"), vec!["--pose", &reach]),
+        (
+            "targets",
+            format!("pose = {reach:?}\ntargets = true"),
+            vec!["--pose", &reach, "--targets"],
+        ),
+    ];
+    let mut text = String::from("[defaults]\nsize = [48, 40]\nssaa = 1\n");
+    for (name, keys, _) in &cases {
+        text += &format!(
+            "\n[[case]]\nname = \"{name}\"\nmodel = {:?}\ngolden = \"g/{name}.png\"\n{keys}\n",
+            s(&sample())
+        );
+    }
+    let m = dir.path().join("check.toml");
+    std::fs::write(&m, text).unwrap();
+    let out = dir.path().join("out");
+    // No goldens: every case fails and leaves its render.
+    let (code, stdout, stderr) = rigpose(&["check", &s(&m), "--out", &s(&out)]);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    let plain = pixels(&out.join("plain.actual.png"));
+    let model = s(&sample());
+    for (name, _, flags) in &cases {
+        let actual = pixels(&out.join(format!("{name}.actual.png")));
+        let rendered = dir.path().join(format!("{name}.png"));
+        let mut args = vec!["render", &model, "--size", "48x40"];
+        args.extend(["--ssaa", "1", "-q", "-o", rendered.to_str().unwrap()]);
+        args.extend(flags);
+        let (code, _, stderr) = rigpose(&args);
+        assert_eq!(code, 0, "{args:?}: {stderr}");
+        assert!(
+            actual == pixels(&rendered),
+            "case {name} draws otherwise than render {flags:?}"
+        );
+        let base = if *name == "targets" {
+            pixels(&out.join("reach.actual.png"))
+        } else {
+            plain.clone()
+        };
+        if *name != "plain" {
+            assert!(actual != base, "case {name}: the key changed nothing");
+        }
+    }
+}
+
+#[test]
+fn an_unknown_key_is_named_at_its_line_and_column_with_the_closest_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("check.toml");
+    let case = format!(
+        "[[case]]\nname = \"wave\"\nmodel = {:?}\ngolden = \"g/wave.png\"\n",
+        s(&sample())
+    );
+    for (text, want) in [
+        (
+            format!("{case}yew = 30\n"),
+            "5:1: unknown key \"yew\" in case \"wave\"; did you mean \"yaw\"?",
+        ),
+        (
+            format!("[defaults]\nsize = [8, 8]\n  backgruond = \"000000\"\n\n{case}"),
+            "3:3: unknown key \"backgruond\" in [defaults]; did you mean \"background\"?",
+        ),
+        (
+            format!("{case}animation = \"Walk\"\nframes = [0.0]\ntargets = true\n"),
+            "7:1: case \"wave\": targets marks the IK goals of one pose; it does not go with frames or every",
+        ),
+        (
+            format!("{case}kind = \"joints\"\ngrid = true\n"),
+            "6:1: case \"wave\": grid goes with image cases, not joints ones",
+        ),
+        (
+            format!("{case}background = \"grey\"\n"),
+            "5:1: case \"wave\": background \"grey\" must be RRGGBB, RRGGBBAA or transparent",
+        ),
+        (
+            format!("{case}yaw = nan\n"),
+            "5:1: case \"wave\": yaw NaN must be a finite number of degrees",
+        ),
+    ] {
+        std::fs::write(&m, &text).unwrap();
+        let (code, stdout, stderr) = rigpose(&["check", &s(&m)]);
+        assert_eq!((code, stdout.as_str()), (2, ""), "{text}");
+        assert_eq!(
+            stderr,
+            format!("rigpose: error: {}:{want}\n", s(&m)),
+            "{text}"
+        );
+    }
+}
+
+#[test]
+fn quiet_prints_only_failures_and_the_summary_and_a_pass_removes_its_stale_evidence() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = s(&out);
+    let m = manifest(dir.path(), &[("a", "front"), ("b", "left")]);
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", &o];
+        args.extend(extra);
+        rigpose(&args)
+    };
+    let (code, stdout, _) = run(&["--bless"]);
+    assert_eq!(code, 0, "{stdout}");
+    assert_eq!(stdout.matches("blessed ").count(), 2, "{stdout}");
+    // b now differs from its golden: quiet prints its FAIL line and the summary, nothing else.
+    let m2 = manifest(dir.path(), &[("a", "front"), ("b", "right")]);
+    assert_eq!(m2, m);
+    let (code, stdout, stderr) = run(&["-q"]);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    assert!(lines[0].starts_with("FAIL b: "), "{stdout}");
+    assert!(
+        lines[1].contains("2 case(s) in ")
+            && lines[1].ends_with(": 1 passed, 1 failed, 0 error(s)"),
+        "{stdout}"
+    );
+    assert_eq!(stderr, "");
+    let (actual, diff) = (out.join("b.actual.png"), out.join("b.diff.png"));
+    assert!(actual.exists() && diff.exists());
+    // Files beside them that are no case's evidence, or another case's, are left alone.
+    let others = [
+        out.join("b.notes.txt"),
+        out.join("c.actual.png"),
+        out.join("b.actual.png.bak"),
+    ];
+    for f in &others {
+        std::fs::write(f, "kept").unwrap();
+    }
+    // --bless -q: no `blessed` line.
+    let (code, stdout, _) = run(&["--bless", "-q"]);
+    assert_eq!(code, 0, "{stdout}");
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
+    assert!(stdout.ends_with(", 1 blessed\n"), "{stdout}");
+    // b passes now (blessed, then passing): its render and diff image of the failing run are
+    // gone, and nothing else.
+    assert!(!actual.exists() && !diff.exists());
+    for f in &others {
+        assert_eq!(std::fs::read_to_string(f).unwrap(), "kept");
+    }
+    let (code, stdout, _) = run(&[]);
+    assert_eq!(code, 0, "{stdout}");
+    // Failing again leaves the evidence; passing (b back at its golden's view... the same
+    // golden) removes it again.
+    manifest(dir.path(), &[("a", "front"), ("b", "left")]);
+    assert_eq!(run(&[]).0, 1);
+    assert!(actual.exists() && diff.exists());
+    manifest(dir.path(), &[("a", "front"), ("b", "right")]);
+    assert_eq!(run(&["-q"]).0, 0);
+    assert!(!actual.exists() && !diff.exists());
+}
+
+#[test]
+fn a_humanoid_key_names_the_bones_of_a_cases_pose() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = common::guessed_forearm_rig(dir.path());
+    std::fs::create_dir(dir.path().join("maps")).unwrap();
+    std::fs::write(
+        dir.path().join("maps/guess.toml"),
+        "leftLowerArm = \"Bone.007\"\n",
+    )
+    .unwrap();
+    let bend = dir.path().join("bend.json");
+    std::fs::write(
+        &bend,
+        r#"{"version": 1, "joints": {"@leftLowerArm": {"rotate": {"euler_deg": [0, 0, 60]}}}}"#,
+    )
+    .unwrap();
+    let hand = dir.path().join("hand.json");
+    std::fs::write(
+        &hand,
+        r#"{"version": 1, "joints": {"@leftHand": {"rotate": {"euler_deg": [0, 0, 60]}}}}"#,
+    )
+    .unwrap();
+    let case = |name: &str, pose: &Path, extra: &str| {
+        format!(
+            "\n[[case]]\nname = \"{name}\"\nmodel = \"guess.glb\"\npose = {:?}\ngolden = \"g/{name}.png\"\n{extra}\n",
+            s(pose)
+        )
+    };
+    let m = dir.path().join("check.toml");
+    let out = dir.path().join("out");
+    let check = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend(extra);
+        rigpose(&args)
+    };
+    let head = "[defaults]\nsize = [48, 48]\nssaa = 1\n";
+    let text = [
+        head.to_string(),
+        case("bare", &bend, ""),
+        case("mapped", &bend, "humanoid = \"maps/guess.toml\""),
+        case("hand", &hand, ""),
+    ]
+    .concat();
+    std::fs::write(&m, text).unwrap();
+    let (code, stdout, stderr) = check(&[]);
+    // Without the map the guessed bone is refused; with it the pose applies.
+    assert_eq!(code, 2, "{stdout}{stderr}");
+    assert!(
+        stdout.contains("ERROR bare: ") && stdout.contains("leftLowerArm only guessed"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("FAIL mapped: no golden"), "{stdout}");
+    // A pose that uses the map, not the guessed bone, warns about the gap as render does.
+    let warning = format!(
+        "rigpose: warning: {}: humanoid map: leftLowerArm only guessed; name it with humanoid = MAP.toml\n",
+        s(&model)
+    );
+    assert_eq!(stderr, warning);
+    assert_eq!(check(&["-q"]).2, "", "quiet prints no warnings");
+    // The case's image is render's with --humanoid.
+    let rendered = dir.path().join("r.png");
+    let map = dir.path().join("maps/guess.toml");
+    let (code, _, stderr) = rigpose(&[
+        "render",
+        &s(&model),
+        "--pose",
+        &s(&bend),
+        "--humanoid",
+        &s(&map),
+        "--size",
+        "48x48",
+        "--ssaa",
+        "1",
+        "-q",
+        "-o",
+        &s(&rendered),
+    ]);
+    assert_eq!((code, stderr.as_str()), (0, ""));
+    assert!(pixels(&out.join("mapped.actual.png")) == pixels(&rendered));
+    // In [defaults] the map serves every case: nothing is refused and the gap is settled.
+    let text = [
+        format!("{head}humanoid = \"maps/guess.toml\"\n"),
+        case("bare", &bend, ""),
+        case("hand", &hand, ""),
+    ]
+    .concat();
+    std::fs::write(&m, text).unwrap();
+    let (code, stdout, stderr) = check(&[]);
+    assert_eq!((code, stderr.as_str()), (1, ""), "{stdout}");
+    assert!(pixels(&out.join("bare.actual.png")) == pixels(&rendered));
+    // A map file that does not fit is refused where the key is, or names the model.
+    for (map_text, key, want) in [
+        (
+            "leftLowrArm = \"x\"\n",
+            "humanoid = \"maps/bad.toml\"",
+            "10:1: case \"bare\": humanoid: ",
+        ),
+        (
+            "",
+            "humanoid = \"maps/none.toml\"",
+            "10:1: case \"bare\": humanoid ",
+        ),
+    ] {
+        if !map_text.is_empty() {
+            std::fs::write(dir.path().join("maps/bad.toml"), map_text).unwrap();
+        }
+        std::fs::write(&m, [head.to_string(), case("bare", &bend, key)].concat()).unwrap();
+        let (code, _, stderr) = check(&[]);
+        assert_eq!(code, 2, "{stderr}");
+        assert!(
+            stderr.starts_with(&format!("rigpose: error: {}:{want}", s(&m))),
+            "{stderr}"
+        );
+    }
+    std::fs::write(
+        dir.path().join("maps/bad.toml"),
+        "leftLowerArm = \"forearm.L\"\n",
+    )
+    .unwrap();
+    let key = "humanoid = \"maps/bad.toml\"";
+    std::fs::write(&m, [head.to_string(), case("bare", &bend, key)].concat()).unwrap();
+    let (code, stdout, _) = check(&[]);
+    assert_eq!(code, 2);
+    assert!(
+        stdout.contains("ERROR bare: ") && stdout.contains("unknown joint \"forearm.L\" in skin 0"),
+        "{stdout}"
     );
 }

@@ -435,21 +435,51 @@ fn frame_keys_are_checked_where_they_are_written() {
     let dir = tempfile::tempdir().unwrap();
     let m = dir.path().join("m.toml");
     for (extra, needle) in [
-        ("animation = \"Walk\"", "line 5, column 1: case \"x\": animation needs frames = [t, …] or every = seconds"),
-        ("frames = [0.0]", "line 5, column 1: case \"x\": frames and every need animation"),
-        ("animation = \"Walk\"\nframes = [0.0]\nevery = 0.5", "line 7, column 1: case \"x\": frames and every cannot both be given"),
-        ("animation = \"Walk\"\nframes = [0.0, -0.5]", "line 6, column 1: case \"x\": frames: time -0.5 must be a finite number of seconds >= 0"),
-        ("animation = \"Walk\"\nframes = [0.5, 0.5001]", "frames: times 0.5 and 0.5001 are the same frame to the millisecond"),
-        ("animation = \"Walk\"\nframes = []", "frames: 0 frames: must be 1 to 1000"),
-        ("animation = \"Walk\"\nevery = 0.0", "every: every 0: the step must be a finite number of seconds > 0"),
+        (
+            "animation = \"Walk\"",
+            "m.toml:5:1: case \"x\": animation needs frames = [t, …] or every = seconds",
+        ),
+        (
+            "frames = [0.0]",
+            "m.toml:5:1: case \"x\": frames and every need animation",
+        ),
+        (
+            "animation = \"Walk\"\nframes = [0.0]\nevery = 0.5",
+            "m.toml:7:1: case \"x\": frames and every cannot both be given",
+        ),
+        (
+            "animation = \"Walk\"\nframes = [0.0, -0.5]",
+            "m.toml:6:1: case \"x\": frames: time -0.5 must be a finite number of seconds >= 0",
+        ),
+        (
+            "animation = \"Walk\"\nframes = [0.5, 0.5001]",
+            "frames: times 0.5 and 0.5001 are the same frame to the millisecond",
+        ),
+        (
+            "animation = \"Walk\"\nframes = []",
+            "frames: 0 frames: must be 1 to 1000",
+        ),
+        (
+            "animation = \"Walk\"\nevery = 0.0",
+            "every: every 0: the step must be a finite number of seconds > 0",
+        ),
         ("animation = \"Walk\"\nevery = nan", "every: every NaN"),
         ("sheet = true", "sheet needs frames or every"),
-        ("animation = \"Walk\"\nevery = 0.5\ncolumns = 2", "columns needs sheet = true"),
-        ("animation = \"Walk\"\nevery = 0.5\nsheet = true\ncolumns = 0", "columns must be at least 1"),
+        (
+            "animation = \"Walk\"\nevery = 0.5\ncolumns = 2",
+            "columns needs sheet = true",
+        ),
+        (
+            "animation = \"Walk\"\nevery = 0.5\nsheet = true\ncolumns = 0",
+            "columns must be at least 1",
+        ),
     ] {
         std::fs::write(
             &m,
-            format!("[[case]]\nname = \"x\"\nmodel = {:?}\ngolden = \"g/x.png\"\n{extra}\n", sample()),
+            format!(
+                "[[case]]\nname = \"x\"\nmodel = {:?}\ngolden = \"g/x.png\"\n{extra}\n",
+                sample()
+            ),
         )
         .unwrap();
         let (code, _, stderr) = rigpose_out(&["check", m.to_str().unwrap()]);

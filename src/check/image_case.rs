@@ -11,7 +11,7 @@ use super::manifest::{frame_golden, ignore_rects, mask_path, Case, CaseProblem, 
 use super::names::file_stem;
 use super::poses::{case_poses, load_model};
 use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
-use super::settings::settings;
+use super::settings::{marks_targets, settings};
 use crate::error_chain::ErrorChain;
 use crate::frames::{frame_label, frame_window, in_order};
 use crate::gltf_io::GltfFile;
@@ -21,6 +21,7 @@ use crate::image::io::Rgba;
 use crate::image::mask::Mask;
 use crate::image::sheet::{ContactSheet, SheetLayout};
 use crate::model::pose::Pose;
+use crate::posing::IkOutcome;
 use crate::render::{render, RenderOptions};
 
 /// Everything an image case needs before it renders.
@@ -30,22 +31,33 @@ struct Prepared {
     mask: Option<Mask>,
     file: GltfFile,
     poses: Vec<(Option<f32>, Pose)>,
+    /// Warnings about the pose (the humanoid map), for every result of the case.
+    warnings: Vec<String>,
 }
 
 fn prepare(manifest: &Manifest, case: &Case) -> Result<Prepared, CaseError> {
     // Each frame is framed on its own (no `framing`): a frame's image depends on its pose
     // alone, so a changed keyframe fails the frames it changes and no others.
-    let (options, tolerance) =
+    let (mut options, tolerance) =
         settings(&manifest.defaults, &case.settings).map_err(CaseError::Settings)?;
     let mask = case_mask(manifest, case, options.width, options.height)?;
     let file = load_model(manifest, case)?;
-    let poses = case_poses(manifest, case, &file)?;
+    let posed = case_poses(manifest, case, &file)?;
+    // `targets` goes with a single pose (the manifest refuses it with frames), as `render`'s.
+    if marks_targets(&manifest.defaults, &case.settings) {
+        options.markers = posed
+            .ik
+            .as_ref()
+            .map(IkOutcome::markers)
+            .unwrap_or_default();
+    }
     Ok(Prepared {
         options,
         tolerance,
         mask,
         file,
-        poses,
+        poses: posed.poses,
+        warnings: posed.warnings,
     })
 }
 
@@ -72,10 +84,8 @@ pub(super) fn run_image_case(
     if case.is_sheet() {
         let mut r = CaseResult::new(&case.name, case.name.clone(), None, golden.clone());
         r.tolerance = Some(CaseTolerance::image(&p.tolerance));
-        let evidence = Evidence {
-            actual: out.join(format!("{safe}.actual.png")),
-            diff: out.join(format!("{safe}.diff.png")),
-        };
+        r.warnings.clone_from(&p.warnings);
+        let evidence = evidence(out, &safe, &mut r);
         if let Err(e) = compare_sheet(case, &p, &golden, &evidence, bless, &mut r) {
             r.status = CaseStatus::Error;
             r.message = ErrorChain(&e).to_string();
@@ -98,10 +108,8 @@ pub(super) fn run_image_case(
             };
             let mut r = CaseResult::new(&case.name, name, *time, golden.clone());
             r.tolerance = Some(CaseTolerance::image(&p.tolerance));
-            let evidence = Evidence {
-                actual: out.join(format!("{stem}.actual.png")),
-                diff: out.join(format!("{stem}.diff.png")),
-            };
+            r.warnings.clone_from(&p.warnings);
+            let evidence = evidence(out, &stem, &mut r);
             let compared = render_pose(&p, pose, &mut r.warnings).and_then(|actual| {
                 let mask = p.mask.as_ref();
                 compare_golden(
@@ -122,6 +130,17 @@ pub(super) fn run_image_case(
             r
         })
         .collect()
+}
+
+/// Where a failing result named `stem` leaves its render and diff image under `out`, noted in
+/// `r`.
+fn evidence(out: &Path, stem: &str, r: &mut CaseResult) -> Evidence {
+    let evidence = Evidence {
+        actual: out.join(format!("{stem}.actual.png")),
+        diff: out.join(format!("{stem}.diff.png")),
+    };
+    r.evidence_paths = vec![evidence.actual.clone(), evidence.diff.clone()];
+    evidence
 }
 
 /// Renders one pose of a prepared case.

@@ -54,8 +54,9 @@ pub(super) fn compare(
         rotation_deg: tolerance.rotation_deg,
     });
     let file = load_model(manifest, case)?;
-    let poses = case_poses(manifest, case, &file)?;
-    let actual = JointSnapshot::of(&file.rig, &poses);
+    let posed = case_poses(manifest, case, &file)?;
+    r.warnings.extend(posed.warnings);
+    let actual = JointSnapshot::of(&file.rig, &posed.poses);
     let snapshot_error = |source| CaseError::Snapshot(Box::new(source));
     let bless_because = |r: &mut CaseResult, why: &str| -> Result<(), CaseError> {
         write_snapshot(&actual, golden).map_err(snapshot_error)?;
@@ -67,6 +68,7 @@ pub(super) fn compare(
         "{}.actual.joints.json",
         super::names::file_stem(&case.name)
     ));
+    r.evidence_paths = vec![evidence.clone()];
     let leave_evidence = |r: &mut CaseResult| -> Result<(), CaseError> {
         write_snapshot(&actual, &evidence).map_err(snapshot_error)?;
         r.actual = Some(evidence.clone());

@@ -5,7 +5,31 @@
 //! The manifest is deserialised by serde into its types, which keep no positions; this reads
 //! the same text once more with `toml_edit`, which keeps the span of every key and table.
 
-use toml_edit::{ImDocument, Item, Table};
+use toml_edit::{ImDocument, InlineTable, Item, Table};
+
+/// A key as written, and where.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct KeyAt {
+    /// The key.
+    pub key: String,
+    /// Its line and column (1-based), when known.
+    pub at: Option<(usize, usize)>,
+}
+
+/// A case's keys as written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct CaseAt {
+    /// Its `name`, when that is a string.
+    pub name: Option<String>,
+    /// Its keys, in the order written.
+    pub keys: Vec<KeyAt>,
+}
+
+/// A table of the manifest, written as a table or inline.
+enum AnyTable<'t> {
+    Table(&'t Table),
+    Inline(&'t InlineTable),
+}
 
 /// Finds keys of `[defaults]` and of `[[case]]` tables in a manifest's text.
 pub(super) struct Locator<'a> {
@@ -25,6 +49,77 @@ impl<'a> Locator<'a> {
     /// The line and column (1-based) of byte `offset`.
     pub fn line_column(&self, offset: usize) -> (usize, usize) {
         line_column(self.text, offset)
+    }
+
+    /// The top-level keys, in the order written.
+    pub fn top_keys(&self) -> Vec<KeyAt> {
+        self.doc
+            .as_ref()
+            .map_or(Vec::new(), |d| self.keys(AnyTable::Table(d.as_table())))
+    }
+
+    /// The keys of `[defaults]`, in the order written (none when it is not a table).
+    pub fn defaults_keys(&self) -> Vec<KeyAt> {
+        let Some(defaults) = self.doc.as_ref().and_then(|d| d.as_table().get("defaults")) else {
+            return Vec::new();
+        };
+        match defaults {
+            Item::Table(t) => self.keys(AnyTable::Table(t)),
+            Item::Value(v) => v
+                .as_inline_table()
+                .map_or(Vec::new(), |t| self.keys(AnyTable::Inline(t))),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The keys of every case (those written as tables, `[[case]]` or inline), in order.
+    pub fn cases(&self) -> Vec<CaseAt> {
+        let Some(case) = self.doc.as_ref().and_then(|d| d.as_table().get("case")) else {
+            return Vec::new();
+        };
+        let tables: Vec<AnyTable> = match case {
+            Item::ArrayOfTables(cases) => cases.iter().map(AnyTable::Table).collect(),
+            Item::Value(v) => v.as_array().map_or(Vec::new(), |a| {
+                a.iter()
+                    .filter_map(|v| v.as_inline_table().map(AnyTable::Inline))
+                    .collect()
+            }),
+            _ => Vec::new(),
+        };
+        tables
+            .into_iter()
+            .map(|t| {
+                let name = match &t {
+                    AnyTable::Table(t) => t.get("name").and_then(Item::as_str),
+                    AnyTable::Inline(t) => t.get("name").and_then(|v| v.as_str()),
+                };
+                CaseAt {
+                    name: name.map(str::to_string),
+                    keys: self.keys(t),
+                }
+            })
+            .collect()
+    }
+
+    /// The keys of a table, in the order written, with where each is.
+    fn keys(&self, table: AnyTable) -> Vec<KeyAt> {
+        let at = |span: Option<std::ops::Range<usize>>| span.map(|s| self.line_column(s.start));
+        match table {
+            AnyTable::Table(t) => t
+                .iter()
+                .map(|(k, _)| KeyAt {
+                    key: k.to_string(),
+                    at: at(t.key(k).and_then(|k| k.span())),
+                })
+                .collect(),
+            AnyTable::Inline(t) => t
+                .iter()
+                .map(|(k, _)| KeyAt {
+                    key: k.to_string(),
+                    at: at(t.key(k).and_then(|k| k.span())),
+                })
+                .collect(),
+        }
     }
 
     /// Where `key` of case `index` is written, else where the case starts.

@@ -7,9 +7,16 @@ use std::path::{Component, Path, PathBuf};
 
 use serde::Deserialize;
 
+use std::collections::BTreeMap;
+
+use super::keys::{key_of_another_kind, unknown_key, UnknownKey};
 use super::locate::Locator;
-use super::settings::{joint_tolerance, rig_options, settings, CaseSettings, SettingsError};
+use super::settings::{
+    humanoid_file, joint_tolerance, marks_targets, rig_options, settings, CaseSettings,
+    SettingsError,
+};
 use crate::frames::{check_distinct, FrameError, FrameTimes};
+use crate::humanoid::{parse_map_file, MapFileEntry};
 use crate::image::io::{ImageError, Rgba};
 use crate::image::mask::{MaskError, Rect};
 use crate::pose_file::NameOrIndex;
@@ -93,11 +100,18 @@ pub struct Manifest {
     /// The manifest's folder (paths are relative to it).
     #[serde(skip)]
     pub dir: PathBuf,
+    /// The humanoid map files the cases name (`humanoid`), by their path under `dir`, read and
+    /// parsed when the manifest is loaded.
+    #[serde(skip)]
+    pub maps: BTreeMap<PathBuf, Vec<MapFileEntry>>,
 }
 
-/// `line L, column C: ` when the place is known.
-fn place(at: &Option<(usize, usize)>) -> String {
-    at.map_or(String::new(), |(l, c)| format!("line {l}, column {c}: "))
+/// `FILE:LINE:COLUMN` when the place is known, else `FILE`.
+fn here(path: &Path, at: &Option<(usize, usize)>) -> String {
+    match at {
+        Some((l, c)) => format!("{}:{l}:{c}", path.display()),
+        None => path.display().to_string(),
+    }
 }
 
 /// A manifest that cannot be used.
@@ -113,7 +127,7 @@ pub enum ManifestError {
         source: std::io::Error,
     },
     /// Not TOML, or not a manifest's shape.
-    #[error("{}: {}{message}", path.display(), place(at))]
+    #[error("{}: {message}", here(path, at))]
     Syntax {
         /// The manifest.
         path: PathBuf,
@@ -122,6 +136,14 @@ pub enum ManifestError {
         /// What is wrong.
         message: String,
     },
+    /// A key the manifest does not take where it is written.
+    #[error("{}: {key}", here(path, &key.at))]
+    UnknownKey {
+        /// The manifest.
+        path: PathBuf,
+        /// The key, where it is and the closest known keys.
+        key: UnknownKey,
+    },
     /// No `[[case]]`.
     #[error("{}: the manifest has no [[case]]", path.display())]
     NoCases {
@@ -129,7 +151,7 @@ pub enum ManifestError {
         path: PathBuf,
     },
     /// Two cases share a name.
-    #[error("{}: {}case[{index}]: the name {name:?} is used twice", path.display(), place(at))]
+    #[error("{}: case[{index}]: the name {name:?} is used twice", here(path, at))]
     DuplicateName {
         /// The manifest.
         path: PathBuf,
@@ -141,7 +163,7 @@ pub enum ManifestError {
         name: String,
     },
     /// A golden outside the manifest's folder.
-    #[error("{}: {}case {case:?}: golden {}: must be a relative path inside the manifest's folder (no leading / and no ..)", path.display(), place(at), golden.display())]
+    #[error("{}: case {case:?}: golden {}: must be a relative path inside the manifest's folder (no leading / and no ..)", here(path, at), golden.display())]
     GoldenOutside {
         /// The manifest.
         path: PathBuf,
@@ -153,7 +175,7 @@ pub enum ManifestError {
         golden: PathBuf,
     },
     /// Settings that cannot be used, in `[defaults]` (`case` is `None`) or a case.
-    #[error("{}: {}{}", path.display(), place(at), case.as_ref().map_or("defaults".to_string(), |c| format!("case {c:?}")))]
+    #[error("{}: {}", here(path, at), case.as_ref().map_or("defaults".to_string(), |c| format!("case {c:?}")))]
     Settings {
         /// The manifest.
         path: PathBuf,
@@ -166,7 +188,7 @@ pub enum ManifestError {
         problem: SettingsError,
     },
     /// A case's own keys that cannot be used.
-    #[error("{}: {}case {case:?}", path.display(), place(at))]
+    #[error("{}: case {case:?}", here(path, at))]
     Case {
         /// The manifest.
         path: PathBuf,
@@ -219,6 +241,9 @@ pub enum CaseProblem {
         #[source]
         problem: FrameError,
     },
+    /// `targets` on a case that takes frames of a clip.
+    #[error("targets marks the IK goals of one pose; it does not go with frames or every")]
+    TargetsOnFrames,
     /// A key that does not go with the case's kind.
     #[error("{key} goes with {goes_with} cases, not {kind} ones")]
     Kind {
@@ -263,27 +288,38 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
         path: path.to_path_buf(),
         source,
     })?;
+    let locator = Locator::new(&text);
+    // Keys first: serde would report a mistyped key in a case at the case's start, and
+    // without a hint.
+    if let Some(key) = unknown_key(&locator) {
+        return Err(ManifestError::UnknownKey {
+            path: path.to_path_buf(),
+            key,
+        });
+    }
     let mut manifest: Manifest = toml::from_str(&text).map_err(|e| ManifestError::Syntax {
         path: path.to_path_buf(),
         at: e.span().map(|s| super::locate::line_column(&text, s.start)),
         message: e.message().to_string(),
     })?;
     manifest.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let locator = Locator::new(&text);
-    settings(&manifest.defaults, &CaseSettings::default()).map_err(|problem| {
-        ManifestError::Settings {
-            path: path.to_path_buf(),
-            at: locator.defaults_key(problem.key()),
-            case: None,
-            problem,
-        }
-    })?;
+    let bad_defaults = |problem: SettingsError| ManifestError::Settings {
+        path: path.to_path_buf(),
+        at: locator.defaults_key(problem.key()),
+        case: None,
+        problem,
+    };
+    settings(&manifest.defaults, &CaseSettings::default()).map_err(bad_defaults)?;
+    if let Some(file) = &manifest.defaults.humanoid {
+        read_map(&mut manifest.maps, &manifest.dir, file).map_err(bad_defaults)?;
+    }
     if manifest.cases.is_empty() {
         return Err(ManifestError::NoCases {
             path: path.to_path_buf(),
         });
     }
     let mut seen = std::collections::HashSet::new();
+    let mut maps = std::mem::take(&mut manifest.maps);
     for (i, c) in manifest.cases.iter().enumerate() {
         let at = |key: &str| locator.case_key(i, key);
         if !seen.insert(c.name.as_str()) {
@@ -302,6 +338,20 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
                 golden: c.golden.clone(),
             });
         }
+        let bad_case = |(key, problem): (&str, CaseProblem)| ManifestError::Case {
+            path: path.to_path_buf(),
+            at: at(key),
+            case: c.name.clone(),
+            problem: Box::new(problem),
+        };
+        if let Some((key, kinds)) = key_of_another_kind(&locator, i, c.kind) {
+            let problem = CaseProblem::Kind {
+                key,
+                goes_with: kinds.describe(),
+                kind: c.kind,
+            };
+            return Err(bad_case((key, problem)));
+        }
         let bad_settings = |problem: SettingsError| ManifestError::Settings {
             path: path.to_path_buf(),
             at: at(problem.key()),
@@ -311,16 +361,58 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
         let (options, _) = settings(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         joint_tolerance(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         rig_options(&manifest.defaults, &c.settings).map_err(bad_settings)?;
-        check_case(&manifest.dir, c, (options.width, options.height)).map_err(
-            |(key, problem)| ManifestError::Case {
-                path: path.to_path_buf(),
-                at: at(key),
-                case: c.name.clone(),
-                problem: Box::new(problem),
-            },
-        )?;
+        if let Some(file) = &c.settings.humanoid {
+            read_map(&mut maps, &manifest.dir, file).map_err(bad_settings)?;
+        }
+        if c.kind == CaseKind::Image
+            && marks_targets(&manifest.defaults, &c.settings)
+            && c.frame_times().is_some()
+        {
+            return Err(bad_case(("targets", CaseProblem::TargetsOnFrames)));
+        }
+        check_case(&manifest.dir, c, (options.width, options.height)).map_err(bad_case)?;
     }
+    manifest.maps = maps;
     Ok(manifest)
+}
+
+/// Reads and parses the map file `file` (relative to `dir`) into `maps`, once.
+fn read_map(
+    maps: &mut BTreeMap<PathBuf, Vec<MapFileEntry>>,
+    dir: &Path,
+    file: &Path,
+) -> Result<(), SettingsError> {
+    let path = dir.join(file);
+    if maps.contains_key(&path) {
+        return Ok(());
+    }
+    let text = std::fs::read_to_string(&path).map_err(|e| SettingsError::MapRead {
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    let entries = parse_map_file(&path, &text).map_err(SettingsError::MapFile)?;
+    maps.insert(path, entries);
+    Ok(())
+}
+
+impl Manifest {
+    /// The humanoid map file of `case` (its `humanoid`, else the defaults'), resolved under the
+    /// manifest's folder, with its entries: parsed when the manifest was loaded, or now.
+    pub(super) fn map_file(
+        &self,
+        case: &Case,
+    ) -> Result<Option<(PathBuf, Vec<MapFileEntry>)>, SettingsError> {
+        let Some(file) = humanoid_file(&self.defaults, &case.settings) else {
+            return Ok(None);
+        };
+        let path = self.dir.join(file);
+        if let Some(entries) = self.maps.get(&path) {
+            return Ok(Some((path, entries.clone())));
+        }
+        let mut maps = BTreeMap::new();
+        read_map(&mut maps, &self.dir, file)?;
+        Ok(maps.pop_first())
+    }
 }
 
 impl Case {
@@ -357,69 +449,14 @@ pub fn frame_golden(golden: &Path, time: f32) -> PathBuf {
 /// The most random poses a rig case may take.
 const MAX_RANDOM_POSES: u32 = 1000;
 
-/// The keys that go with one kind of case only, and the golden's extension.
+/// The number of random poses, and the golden's extension for the case's kind (the keys that
+/// go with other kinds were refused from the manifest's text).
 fn check_kind(c: &Case) -> Result<(), (&'static str, CaseProblem)> {
-    let t = &c.settings;
-    // Render and image-comparison keys: a joint or rig case renders nothing.
-    let image_only = [
-        ("ignore", !c.ignore.is_empty()),
-        ("mask", c.mask.is_some()),
-        ("sheet", c.sheet.is_some()),
-        ("columns", c.columns.is_some()),
-        ("size", t.size.is_some()),
-        ("view", t.view.is_some()),
-        ("ortho", t.ortho.is_some()),
-        ("fov", t.fov.is_some()),
-        ("ssaa", t.ssaa.is_some()),
-        ("skeleton", t.skeleton.is_some()),
-        ("threshold", t.threshold.is_some()),
-        ("max_diff_pixels", t.max_diff_pixels.is_some()),
-        ("max_diff_percent", t.max_diff_percent.is_some()),
-        ("include_aa", t.include_aa.is_some()),
-        ("max_channel_delta", t.max_channel_delta.is_some()),
-    ];
-    let posed = [
-        ("pose", c.pose.is_some()),
-        ("animation", c.animation.is_some()),
-        ("frames", c.frames.is_some()),
-        ("every", c.every.is_some()),
-    ];
-    let numeric = [
-        ("position_tolerance", t.position_tolerance.is_some()),
-        ("rotation_tolerance_deg", t.rotation_tolerance_deg.is_some()),
-    ];
-    let rig_only = [
-        ("random_poses", c.random_poses.is_some()),
-        ("seed", c.seed.is_some()),
-        ("weight_tolerance", t.weight_tolerance.is_some()),
-    ];
-    let refuse = |keys: &[(&'static str, bool)], goes_with| {
-        keys.iter().find(|(_, set)| *set).map(|(key, _)| {
-            (
-                *key,
-                CaseProblem::Kind {
-                    key,
-                    goes_with,
-                    kind: c.kind,
-                },
-            )
-        })
-    };
     if c.random_poses.is_some_and(|n| n > MAX_RANDOM_POSES) {
         return Err((
             "random_poses",
             CaseProblem::Frames("random_poses must be at most 1000"),
         ));
-    }
-    let problem = match c.kind {
-        CaseKind::Image => refuse(&numeric, "joints and rig").or_else(|| refuse(&rig_only, "rig")),
-        CaseKind::Joints => refuse(&image_only, "image").or_else(|| refuse(&rig_only, "rig")),
-        CaseKind::Rig => {
-            refuse(&image_only, "image").or_else(|| refuse(&posed, "image and joints"))
-        }
-    };
-    if let Some(p) = problem {
-        return Err(p);
     }
     let extension = match c.kind {
         CaseKind::Image => return Ok(()),

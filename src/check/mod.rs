@@ -26,6 +26,7 @@ mod case;
 mod image_case;
 mod joints_case;
 mod junit;
+mod keys;
 mod locate;
 mod manifest;
 mod names;
@@ -40,12 +41,13 @@ mod unused;
 
 pub use case::run_case;
 pub use junit::{attachment_path, junit_report};
+pub use keys::{KeyPlace, UnknownKey};
 pub use manifest::{
     frame_golden, load_manifest, Case, CaseKind, CaseProblem, Manifest, ManifestError,
 };
 pub use partition::{select_cases, Partition, PartitionError};
 pub use report::{html_report, rebless_command, shell_word, ReportContext, INLINE_BUDGET};
-pub use result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
+pub use result::{remove_stale_evidence, CaseError, CaseResult, CaseStatus, CaseTolerance};
 pub use rig_case::{DEFAULT_RANDOM_POSES, DEFAULT_SEED};
 pub use settings::{CaseSettings, SettingsError};
 pub use snapshot_file::{read_snapshot, snapshot_json, write_snapshot, SnapshotFileError};

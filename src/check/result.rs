@@ -9,7 +9,7 @@ use crate::gltf_io::GltfError;
 use crate::image::diff::{DiffStats, Tolerance};
 use crate::image::golden::GoldenError;
 use crate::pose_file::PoseFileError;
-use crate::posing::PosingError;
+use crate::posing::{HumanoidMapError, PosingError};
 use crate::render::RenderError;
 use crate::rig_diff::{RigDiff, RigDiffError};
 use crate::snapshot::SnapshotComparison;
@@ -61,6 +61,10 @@ pub struct CaseResult {
     pub warnings: Vec<String>,
     /// Wall time in milliseconds.
     pub time_ms: f64,
+    /// The evidence files this result writes under `--out` when it fails (written or not): a
+    /// pass leaves those of an earlier failing run stale.
+    #[serde(skip)]
+    pub(super) evidence_paths: Vec<PathBuf>,
 }
 
 impl CaseResult {
@@ -81,6 +85,7 @@ impl CaseResult {
             rig: None,
             warnings: Vec::new(),
             time_ms: 0.0,
+            evidence_paths: Vec::new(),
         }
     }
 
@@ -234,6 +239,15 @@ pub enum CaseError {
         #[source]
         source: Box<PosingError>,
     },
+    /// The humanoid map file does not fit the model.
+    #[error("{}: humanoid map", model.display())]
+    Humanoid {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: HumanoidMapError,
+    },
     /// The case's frames cannot be taken.
     #[error("{}: frames", model.display())]
     Frames {
@@ -297,4 +311,35 @@ pub enum CaseError {
         #[source]
         source: GoldenError,
     },
+}
+
+/// Removes what earlier failing runs left under `--out` for the results that now pass or were
+/// blessed (their golden now matches): each one's render and diff image, joint snapshot or rig
+/// diff, and nothing else. A file that a result of this run that did not pass also names (two
+/// case names can make one file name) is kept. Returns the files removed, and a warning for
+/// each that could not be removed.
+pub fn remove_stale_evidence(results: &[CaseResult]) -> (Vec<PathBuf>, Vec<String>) {
+    let settled = |r: &CaseResult| matches!(r.status, CaseStatus::Pass | CaseStatus::Blessed);
+    let kept: std::collections::HashSet<&PathBuf> = results
+        .iter()
+        .filter(|r| !settled(r))
+        .flat_map(|r| &r.evidence_paths)
+        .collect();
+    let (mut removed, mut warnings) = (Vec::new(), Vec::new());
+    for path in results
+        .iter()
+        .filter(|r| settled(r))
+        .flat_map(|r| &r.evidence_paths)
+        .filter(|p| !kept.contains(p))
+    {
+        match std::fs::remove_file(path) {
+            Ok(()) => removed.push(path.clone()),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => warnings.push(format!(
+                "{}: cannot remove the stale evidence of an earlier run: {e}",
+                path.display()
+            )),
+        }
+    }
+    (removed, warnings)
 }

@@ -6,11 +6,12 @@
 use std::path::Path;
 
 use super::manifest::{Case, Manifest};
-use super::poses::load_model;
+use super::poses::{case_map, load_model, MAP_HINT};
 use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
 use super::settings::rig_options;
 use crate::atomic::write_atomically;
 use crate::gltf_io::{load, posed_bytes, ContainerKind, GltfFile};
+use crate::humanoid::HumanoidMap;
 use crate::model::pose::Pose;
 use crate::rig_diff::{diff_rigs, random_pose_pairs};
 
@@ -55,7 +56,13 @@ pub(super) fn compare(
         rotation_deg: options.angle_tolerance_deg,
         weight: options.weight_tolerance,
     });
+    let mut options = options;
     let model = load_model(manifest, case)?;
+    let evidence = out.join(format!(
+        "{}.rig-diff.txt",
+        super::names::file_stem(&case.name)
+    ));
+    r.evidence_paths = vec![evidence.clone()];
     let bless_because = |r: &mut CaseResult, why: &str| -> Result<(), CaseError> {
         write_golden(&model, golden)?;
         r.status = CaseStatus::Blessed;
@@ -74,6 +81,16 @@ pub(super) fn compare(
         Err(_) if bless => return bless_because(r, "was not a readable model"),
         Err(e) => return Err(CaseError::GoldenModel(e)),
     };
+    // Both rigs' humanoid maps, the case's map file over each, match renamed joints by bone.
+    let mut warnings = Vec::new();
+    let mut map_of = |file: &GltfFile| -> Result<Option<HumanoidMap>, CaseError> {
+        if file.rig.skins.is_empty() {
+            return Ok(None); // the diff says so
+        }
+        case_map(manifest, case, file, 0, &mut warnings).map(Some)
+    };
+    options.humanoid_a = map_of(&expected)?;
+    options.humanoid_b = map_of(&model)?;
     let count = case.random_poses.unwrap_or(DEFAULT_RANDOM_POSES) as usize;
     let seed = case.seed.unwrap_or(DEFAULT_SEED);
     let diff_error = |source| CaseError::RigDiff {
@@ -83,6 +100,16 @@ pub(super) fn compare(
     let poses =
         random_pose_pairs(&expected.rig, &model.rig, &options, count, seed).map_err(diff_error)?;
     let diff = diff_rigs(&expected.rig, &model.rig, &options, &poses).map_err(diff_error)?;
+    // The maps matched joints only when one of the golden's has no namesake in the model.
+    if !diff.renamed.is_empty() || !diff.removed.is_empty() {
+        for (map, file) in [
+            (&options.humanoid_a, golden),
+            (&options.humanoid_b, &model.path),
+        ] {
+            warnings.extend(map.as_ref().and_then(|m| m.gaps_line(file, MAP_HINT)));
+        }
+    }
+    r.warnings.extend(warnings);
     if diff.equal {
         r.status = CaseStatus::Pass;
         r.message = format!(
@@ -93,10 +120,6 @@ pub(super) fn compare(
         return bless_because(r, "differed");
     } else {
         let text = diff.to_text();
-        let evidence = out.join(format!(
-            "{}.rig-diff.txt",
-            super::names::file_stem(&case.name)
-        ));
         let io = |source| CaseError::Write {
             path: evidence.clone(),
             source,

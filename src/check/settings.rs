@@ -1,7 +1,10 @@
 //! A case's render options and tolerance: its own settings over the manifest's defaults.
 
+use std::path::PathBuf;
+
 use serde::Deserialize;
 
+use crate::humanoid::MapFileError;
 use crate::image::diff::{DiffOptions, Tolerance, ToleranceError};
 use crate::render::RenderError;
 use crate::render::{CameraSpec, Projection, RenderOptions, View};
@@ -16,12 +19,30 @@ pub struct CaseSettings {
     pub size: Option<Vec<u32>>,
     /// View name: front, back, left, right, top, three-quarter (default three-quarter).
     pub view: Option<String>,
+    /// Camera yaw in degrees from the front (+Z) toward the right (+X), finite; replaces the
+    /// view's (`render --yaw`).
+    pub yaw: Option<f32>,
+    /// Camera pitch in degrees above the horizon, finite; replaces the view's (`render
+    /// --pitch`).
+    pub pitch: Option<f32>,
     /// Orthographic projection.
     pub ortho: Option<bool>,
     /// Field of view in degrees.
     pub fov: Option<f32>,
     /// Supersampling factor.
     pub ssaa: Option<u32>,
+    /// Background colour: `RRGGBB`, `RRGGBBAA` or `transparent` (`render --background`;
+    /// default d3d3d3).
+    pub background: Option<String>,
+    /// Draw a ground grid (`render --grid`).
+    pub grid: Option<bool>,
+    /// Mark the pose's IK targets and the positions reached (`render --targets`); single
+    /// poses only.
+    pub targets: Option<bool>,
+    /// Humanoid map file, relative to the manifest (`--humanoid MAP.toml`): over the model's
+    /// own map, for the pose file's `@bone` names, IK defaults and mirror, and a rig case's
+    /// joint matching.
+    pub humanoid: Option<PathBuf>,
     /// Colour threshold (default 0.1).
     pub threshold: Option<f64>,
     /// Most differing pixels (default 0).
@@ -53,6 +74,28 @@ pub enum SettingsError {
     /// An unknown view name.
     #[error("unknown view {0:?} ({names})", names = View::ALL.map(View::name).join(", "))]
     View(String),
+    /// A camera angle that is NaN or infinite.
+    #[error("{key} {value} must be a finite number of degrees")]
+    Angle {
+        /// `yaw` or `pitch`.
+        key: &'static str,
+        /// The value given.
+        value: f32,
+    },
+    /// A background that is no colour.
+    #[error("background {0:?} must be RRGGBB, RRGGBBAA or transparent")]
+    Background(String),
+    /// A humanoid map file that cannot be read.
+    #[error("humanoid {}: cannot read: {message}", path.display())]
+    MapRead {
+        /// The map file.
+        path: PathBuf,
+        /// The operating system's error.
+        message: String,
+    },
+    /// A humanoid map file that is not one.
+    #[error("humanoid")]
+    MapFile(#[source] MapFileError),
     /// A render option out of range.
     #[error(transparent)]
     Render(#[from] RenderError),
@@ -78,6 +121,9 @@ impl SettingsError {
         match self {
             SettingsError::Size(_) => "size",
             SettingsError::View(_) => "view",
+            SettingsError::Angle { key, .. } => key,
+            SettingsError::Background(_) => "background",
+            SettingsError::MapRead { .. } | SettingsError::MapFile(_) => "humanoid",
             SettingsError::Render(RenderError::Size { .. }) => "size",
             SettingsError::Render(RenderError::Ssaa(_)) => "ssaa",
             SettingsError::Render(_) => "fov",
@@ -106,6 +152,14 @@ pub(crate) fn settings(
         None => View::ThreeQuarter,
         Some(name) => View::from_name(&name).ok_or(SettingsError::View(name))?,
     };
+    let angle = |key: &'static str, value: Option<f32>, default: f32| match value {
+        None => Ok(default),
+        Some(v) if v.is_finite() => Ok(v),
+        Some(value) => Err(SettingsError::Angle { key, value }),
+    };
+    let (view_yaw, view_pitch) = view.yaw_pitch_deg();
+    let yaw_deg = angle("yaw", case.yaw.or(defaults.yaw), view_yaw)?;
+    let pitch_deg = angle("pitch", case.pitch.or(defaults.pitch), view_pitch)?;
     let projection = if case.ortho.or(defaults.ortho).unwrap_or(false) {
         Projection::Orthographic
     } else {
@@ -116,10 +170,22 @@ pub(crate) fn settings(
                 .unwrap_or(Projection::DEFAULT_FOV_DEG),
         }
     };
+    let background = match pick(&case.background, &defaults.background) {
+        None => RenderOptions::default_background(),
+        Some(text) => {
+            RenderOptions::parse_background(&text).ok_or(SettingsError::Background(text))?
+        }
+    };
     let mut options = RenderOptions {
         width,
         height,
-        camera: CameraSpec::view(view, projection),
+        camera: CameraSpec::Orbit {
+            yaw_deg,
+            pitch_deg,
+            projection,
+        },
+        background,
+        grid: case.grid.or(defaults.grid).unwrap_or(false),
         ..Default::default()
     };
     if let Some(s) = case.ssaa.or(defaults.ssaa) {
@@ -151,6 +217,19 @@ pub(crate) fn settings(
     };
     tolerance.validate()?;
     Ok((options, tolerance))
+}
+
+/// Whether an image case marks its IK targets (`targets`, default false).
+pub(crate) fn marks_targets(defaults: &CaseSettings, case: &CaseSettings) -> bool {
+    case.targets.or(defaults.targets).unwrap_or(false)
+}
+
+/// The case's humanoid map file as written (relative to the manifest), if any.
+pub(crate) fn humanoid_file<'a>(
+    defaults: &'a CaseSettings,
+    case: &'a CaseSettings,
+) -> Option<&'a PathBuf> {
+    case.humanoid.as_ref().or(defaults.humanoid.as_ref())
 }
 
 /// `key` of the case, else of the defaults, else `default`, checked finite and ≥ 0.

@@ -10,8 +10,8 @@ use rayon::prelude::*;
 
 use super::CliError;
 use rigpose::{
-    attachment_path, html_report, junit_report, load_manifest, run_case, select_cases,
-    unused_goldens, CaseResult, CaseStatus, Manifest, Partition, ReportContext,
+    attachment_path, html_report, junit_report, load_manifest, remove_stale_evidence, run_case,
+    select_cases, unused_goldens, CaseResult, CaseStatus, Manifest, Partition, ReportContext,
 };
 
 /// Arguments of `rigpose check`.
@@ -54,6 +54,10 @@ pub struct Args {
     /// exit 1 if there are any.
     #[arg(long, conflicts_with_all = ["bless", "junit"])]
     pub unused: bool,
+    /// Print only the failing cases (FAIL and ERROR lines) and the summary line: no progress
+    /// bar, no `blessed` lines, no warnings. The exit code is the same.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// Runs `rigpose check`.
@@ -87,7 +91,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     let jobs = args.jobs.unwrap_or(0);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
-    let bar = if std::io::stderr().is_terminal() && !args.json {
+    let bar = if std::io::stderr().is_terminal() && !args.json && !args.quiet {
         let bar = indicatif::ProgressBar::new(cases.len() as u64);
         bar.set_style(
             indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
@@ -115,8 +119,16 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    for w in results.iter().flat_map(|r| &r.warnings) {
-        super::warn(w);
+    // A pass makes the evidence an earlier failing run left for it stale.
+    let (_, unremoved) = remove_stale_evidence(&results);
+    if !args.quiet {
+        // Each warning once (the frames of a case share their model's).
+        let mut seen = std::collections::HashSet::new();
+        for w in results.iter().flat_map(|r| &r.warnings).chain(&unremoved) {
+            if seen.insert(w) {
+                super::warn(w);
+            }
+        }
     }
     let seconds = start.elapsed().as_secs_f64();
     let base = args.attachments_relative_to.as_deref();
@@ -165,6 +177,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         for r in &results {
             match r.status {
                 CaseStatus::Pass => {}
+                CaseStatus::Blessed if args.quiet => {}
                 CaseStatus::Blessed => outln!("blessed {}: {}", r.name, r.message),
                 _ => {
                     let files = [r.actual.as_ref(), r.diff.as_ref()]

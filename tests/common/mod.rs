@@ -33,6 +33,18 @@ pub fn fixture_models() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/models")
 }
 
+/// The Rigify fixture (`humanoid_basic.glb`) with its left forearm renamed `Bone.007`, written
+/// as `guess.glb` in `dir`: detection only guesses the left lower arm (a gap of the humanoid map)
+/// and a map file `leftLowerArm = "Bone.007"` settles it.
+pub fn guessed_forearm_rig(dir: &std::path::Path) -> PathBuf {
+    let mut glb = glb::Glb::read(&fixture_models().join("humanoid_basic.glb"));
+    let forearm = glb.node("forearm.L");
+    glb.json["nodes"][forearm]["name"] = json!("Bone.007");
+    let path = dir.join("guess.glb");
+    glb.write(&path);
+    path
+}
+
 /// Every glTF/GLB file of the fixture rigs, sorted.
 pub fn fixture_model_files() -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(fixture_models())
