@@ -594,3 +594,82 @@ fn a_bvh_root_with_30_000_children_renders_its_skeleton() {
     let [r, g, b, _] = image.get_pixel(64, 64).0;
     assert!(r > 200 && (110..190).contains(&g) && b < 90, "{r} {g} {b}");
 }
+
+#[test]
+fn thumbnails_pose_every_model_with_the_pose_options_and_the_humanoid_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = common::guessed_forearm_rig(dir.path());
+    let map = dir.path().join("map.toml");
+    std::fs::write(&map, "leftLowerArm = \"Bone.007\"\n").unwrap();
+    let (m, map) = (model.display().to_string(), map.display().to_string());
+    let thumbs = dir.path().join("thumbs");
+    let t = thumbs.display().to_string();
+    let thumb = thumbs.join("guess.png");
+    let pixels = |p: &Path| rigpose::Rgba::read(p).unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["thumbnails", &m, "-o", &t, "--size", "48x48", "--ssaa", "1"];
+        args.extend(extra);
+        rigpose(&args)
+    };
+    let r = run(&[]);
+    assert_eq!((r.code, r.stderr.lines().count()), (0, 1), "{}", r.stderr);
+    let rest = pixels(&thumb);
+    // The guessed bone is refused, as by render, and leaves no thumbnail.
+    std::fs::remove_file(&thumb).unwrap();
+    let bend = ["--rotate", "@leftLowerArm=0,0,60"];
+    let r = run(&bend);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.starts_with("rigpose: error: ")
+            && r.stderr.contains("humanoid map: leftLowerArm only guessed"),
+        "{}",
+        r.stderr
+    );
+    assert!(!thumb.exists());
+    // A map file that names it: the bone resolves, and the thumbnail is render's image.
+    let r = run(&[&bend[..], &["--humanoid", &map]].concat());
+    assert_eq!((r.code, r.stderr.lines().count()), (0, 1), "{}", r.stderr);
+    let rendered = dir.path().join("r.png");
+    let r = rigpose(
+        &[
+            &["render", &m, "--size", "48x48", "--ssaa", "1", "-q"][..],
+            &bend,
+            &["--map", &map, "-o", rendered.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    assert_eq!((r.code, r.stderr.as_str()), (0, ""));
+    let bent = pixels(&thumb);
+    assert!(bent == pixels(&rendered), "thumbnail and render differ");
+    assert!(bent != rest, "the pose changed nothing");
+    // Edits that use the map, but not its guessed bone, warn about the gap.
+    let r = run(&["--rotate", "@leftHand=0,0,60"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(
+        r.stderr.lines().next(),
+        Some(format!("rigpose: warning: {m}: humanoid map: leftLowerArm only guessed; name it with --humanoid MAP.toml").as_str())
+    );
+}
+
+#[test]
+fn render_frames_take_the_humanoid_map_file_as_a_single_pose_does() {
+    let dir = tempfile::tempdir().unwrap();
+    // A map file that swaps the hands.
+    let map = dir.path().join("map.toml");
+    std::fs::write(&map, "leftHand = \"hand.R\"\nrightHand = \"hand.L\"\n").unwrap();
+    let model = sample();
+    let frame = |name: &str, edits: &[&str]| {
+        let out = dir.path().join(format!("{name}.png"));
+        let mut args = vec!["render", &model, "--animation", "Walk"];
+        args.extend(["--times", "0.5", "--framing", "frame", "--size", "40x40"]);
+        args.extend(["--ssaa", "1", "-q", "-o", out.to_str().unwrap()]);
+        args.extend(edits);
+        let r = rigpose(&args);
+        assert_eq!((r.code, r.stderr.as_str()), (0, ""), "{args:?}");
+        rigpose::Rgba::read(&dir.path().join(format!("{name}-000.png"))).unwrap()
+    };
+    let m = map.to_str().unwrap();
+    let mapped = frame("mapped", &["--rotate", "@leftHand=0,0,80", "--humanoid", m]);
+    assert!(mapped == frame("right", &["--rotate", "hand.R=0,0,80"]));
+    assert!(mapped != frame("left", &["--rotate", "hand.L=0,0,80"]));
+}

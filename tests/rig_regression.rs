@@ -523,3 +523,58 @@ fn a_rig_case_blesses_passes_and_fails_naming_the_change() {
     let (code, stdout, _) = check(&m, &out, &[]);
     assert_eq!(code, 0, "{stdout}");
 }
+
+#[test]
+fn diff_rig_takes_humanoid_map_files_for_matching_and_for_the_poses_bones() {
+    let dir = tempfile::tempdir().unwrap();
+    let guess = common::guessed_forearm_rig(dir.path());
+    let basic = common::fixture_models().join("humanoid_basic.glb");
+    let map = dir.path().join("map.toml");
+    std::fs::write(&map, "leftLowerArm = \"Bone.007\"\n").unwrap();
+    let warning = |flag: &str| {
+        format!(
+            "rigpose: warning: {}: humanoid map: leftLowerArm only guessed; name it with {flag} MAP.toml\n",
+            s(&guess)
+        )
+    };
+    // The renamed forearm is matched by its bone, which B's map only guessed: a warning, until
+    // B's map file names it.
+    for (extra, stderr) in [
+        (&[][..], warning("--humanoid")),
+        (&["--humanoid-b", map.to_str().unwrap()][..], String::new()),
+    ] {
+        let (code, v, err) = diff_rig(&basic, &guess, extra);
+        assert_eq!((code, err), (1, stderr), "{extra:?}");
+        assert_eq!(v["renamed"][0]["to"], "Bone.007");
+        assert_eq!(v["renamed"][0]["matched_by"], "humanoid");
+    }
+    // --humanoid alone is both rigs' map: A has no Bone.007.
+    let (code, _, err) = diff_rig(&basic, &guess, &["--humanoid", map.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(
+        err.starts_with(&format!("rigpose: error: {}: ", s(&basic)))
+            && err.contains("unknown joint \"Bone.007\""),
+        "{err}"
+    );
+    // --poses files name bones through A's map.
+    let poses = dir.path().join("poses");
+    std::fs::create_dir(&poses).unwrap();
+    std::fs::write(
+        poses.join("bend.json"),
+        r#"{"version": 1, "joints": {"@leftLowerArm": {"rotate": {"euler_deg": [0, 0, 60]}}}}"#,
+    )
+    .unwrap();
+    let other = dir.path().join("other.glb");
+    std::fs::copy(&guess, &other).unwrap();
+    let p = poses.to_str().unwrap();
+    let (code, _, err) = diff_rig(&guess, &other, &["--poses", p]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("leftLowerArm only guessed"), "{err}");
+    let (code, v, err) = diff_rig(
+        &guess,
+        &other,
+        &["--poses", p, "--map", map.to_str().unwrap()],
+    );
+    assert_eq!((code, err.as_str()), (0, ""));
+    assert_eq!(v["poses"]["poses"], 1, "{v}");
+}
