@@ -142,7 +142,7 @@ pub enum ManifestError {
         /// The manifest.
         path: PathBuf,
         /// The key, where it is and the closest known keys.
-        key: UnknownKey,
+        key: Box<UnknownKey>,
     },
     /// No `[[case]]`.
     #[error("{}: the manifest has no [[case]]", path.display())]
@@ -294,7 +294,7 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
     if let Some(key) = unknown_key(&locator) {
         return Err(ManifestError::UnknownKey {
             path: path.to_path_buf(),
-            key,
+            key: Box::new(key),
         });
     }
     let mut manifest: Manifest = toml::from_str(&text).map_err(|e| ManifestError::Syntax {
@@ -386,11 +386,15 @@ fn read_map(
     if maps.contains_key(&path) {
         return Ok(());
     }
-    let text = std::fs::read_to_string(&path).map_err(|e| SettingsError::MapRead {
+    // A regular file only (a FIFO would block, a device never end), as much as it holds.
+    let unreadable = |message: String| SettingsError::MapRead {
         path: path.clone(),
-        message: e.to_string(),
-    })?;
-    let entries = parse_map_file(&path, &text).map_err(SettingsError::MapFile)?;
+        message,
+    };
+    let bytes =
+        crate::gltf_io::read_regular(&path, u64::MAX).map_err(|e| unreadable(e.to_string()))?;
+    let text = String::from_utf8(bytes).map_err(|_| unreadable("not UTF-8 text".into()))?;
+    let entries = parse_map_file(&path, &text).map_err(|e| SettingsError::MapFile(Box::new(e)))?;
     maps.insert(path, entries);
     Ok(())
 }

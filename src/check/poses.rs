@@ -44,7 +44,7 @@ pub(super) fn case_map(
     let entries = map_file.as_ref().map(|(p, e)| (p.as_path(), e.as_slice()));
     let (map, found) = humanoid_map(file, skin, entries).map_err(|source| CaseError::Humanoid {
         model: file.path.clone(),
-        source,
+        source: Box::new(source),
     })?;
     warnings.extend(found);
     Ok(map)

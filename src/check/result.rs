@@ -246,7 +246,7 @@ pub enum CaseError {
         model: PathBuf,
         /// Why.
         #[source]
-        source: HumanoidMapError,
+        source: Box<HumanoidMapError>,
     },
     /// The case's frames cannot be taken.
     #[error("{}: frames", model.display())]

@@ -95,7 +95,7 @@ pub enum SettingsError {
     },
     /// A humanoid map file that is not one.
     #[error("humanoid")]
-    MapFile(#[source] MapFileError),
+    MapFile(#[source] Box<MapFileError>),
     /// A render option out of range.
     #[error(transparent)]
     Render(#[from] RenderError),
