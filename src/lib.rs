@@ -134,8 +134,8 @@ pub use frames::{
     render_poses, ClipRender, FrameError, FrameTimes, Framing, MAX_FRAMES,
 };
 pub use render::{
-    render, CameraSpec, Marker, MarkerKind, Projection, RenderError, RenderOptions, RenderWarning,
-    Rendered, TextureError, View,
+    frame_camera, render, CameraSpec, FixedCamera, FixedCameraError, Lens, Marker, MarkerKind,
+    Projection, RenderError, RenderOptions, RenderWarning, Rendered, TextureError, View,
 };
 
 // Golden-image regression testing.

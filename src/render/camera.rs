@@ -11,6 +11,10 @@
 //! the image's aspect ratio wins over the file's `aspectRatio`, so the picture is never
 //! stretched, and the far plane is ignored (depth needs no far plane, see [`super::raster`]).
 //!
+//! A fixed camera ([`FixedCamera`]) is placed as given, whatever is drawn: what a golden
+//! records, so a character that grows or moves shows it. Every camera reports itself as a
+//! fixed camera ([`Camera::fixed`]), the one [`super::Rendered::camera`] returns.
+//!
 //! Clip coordinates are `(x, y, d, w)`: `x/w` and `y/w` in [-1, 1] span the image, `d` is the
 //! distance in front of the camera (what the near plane clips), `w = d` for perspective and 1 for
 //! orthographic projections.
@@ -21,6 +25,7 @@ use crate::model::pose::WorldTransforms;
 use crate::model::rig::{CameraProjection, Rig};
 
 use super::error::RenderError;
+use super::fixed::{FixedCamera, Lens};
 
 /// A preset view direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,6 +112,8 @@ pub enum CameraSpec {
     },
     /// Camera `n` of the file (`cameras[n]`), placed by the first node that uses it.
     File(usize),
+    /// A camera placed in the scene, whatever is drawn.
+    Fixed(FixedCamera),
 }
 
 impl Projection {
@@ -126,6 +133,47 @@ impl CameraSpec {
     }
 }
 
+impl CameraSpec {
+    /// Whether `fixed` could be this camera: for an orbit, the same projection (and field of
+    /// view) looking in the orbit's direction with its up (within 0.05°), wherever it stands;
+    /// for a fixed camera, that camera. A file's camera agrees with none.
+    pub fn agrees_with(&self, fixed: &FixedCamera) -> bool {
+        match *self {
+            CameraSpec::Orbit {
+                yaw_deg,
+                pitch_deg,
+                projection,
+            } => {
+                let lens_agrees = match (projection, fixed.lens) {
+                    (Projection::Perspective { fov_deg }, Lens::Perspective { fov_deg: f }) => {
+                        (fov_deg - f).abs() <= 1e-4 * fov_deg
+                    }
+                    (Projection::Orthographic, Lens::Orthographic { .. }) => true,
+                    _ => false,
+                };
+                let rotation = orbit_rotation(yaw_deg, pitch_deg);
+                let forward = fixed.forward();
+                let up = forward.cross(fixed.up).normalize().cross(forward);
+                let close = |a: Vec3, b: Vec3| a.dot(b) >= 0.05f32.to_radians().cos();
+                lens_agrees
+                    && close(forward, -Vec3::from(rotation.z_axis))
+                    && close(up, Vec3::from(rotation.y_axis))
+            }
+            CameraSpec::File(_) => false,
+            CameraSpec::Fixed(f) => f == *fixed,
+        }
+    }
+}
+
+/// The rotation `world_from_camera` of an orbit camera: on +Z looking at -Z, raised by pitch,
+/// turned by yaw.
+fn orbit_rotation(yaw_deg: f32, pitch_deg: f32) -> Mat3A {
+    Mat3A::from_quat(
+        Quat::from_rotation_y(yaw_deg.to_radians())
+            * Quat::from_rotation_x(-pitch_deg.to_radians()),
+    )
+}
+
 /// The key light's direction toward the light in camera space: above and to the left of the
 /// camera, so forms read without the flatness of a pure headlight.
 const KEY_LIGHT_CAMERA: Vec3 = Vec3::new(-0.35, 0.45, 1.0);
@@ -141,8 +189,12 @@ pub(crate) struct Camera {
     pub perspective: bool,
     /// Distance of the near plane.
     pub near: f32,
+    /// Distance of the far plane (infinite for none).
+    pub far: f32,
     /// Unit direction toward the key light, in world space.
     pub light: Vec3,
+    /// The camera as a fixed camera: what drew the image, to record or draw again.
+    pub fixed: FixedCamera,
 }
 
 impl Camera {
@@ -166,6 +218,10 @@ impl Camera {
                 yaw_deg, pitch_deg, projection, points, aspect, margin,
             )),
             CameraSpec::File(index) => from_file(rig, world, index, aspect),
+            CameraSpec::Fixed(fixed) => {
+                fixed.check().map_err(|e| RenderError::Fixed(Box::new(e)))?;
+                Ok(placed(&fixed, aspect))
+            }
         }
     }
 
@@ -184,6 +240,7 @@ fn with_light(
     scale: [f32; 2],
     perspective: bool,
     near: f32,
+    fixed: FixedCamera,
 ) -> Camera {
     let world_from_camera = camera_from_world.matrix3.transpose();
     Camera {
@@ -191,8 +248,47 @@ fn with_light(
         scale,
         perspective,
         near,
+        far: f32::INFINITY,
         light: (world_from_camera * KEY_LIGHT_CAMERA.normalize()).normalize(),
+        fixed,
     }
+}
+
+/// A rigid `world_from_camera` as the fixed camera at its origin looking down its -Z, the
+/// target `distance` ahead.
+fn as_fixed(world_from_camera: &Affine3A, distance: f32, lens: Lens, near: f32) -> FixedCamera {
+    let eye = Vec3::from(world_from_camera.translation);
+    let forward = -Vec3::from(world_from_camera.matrix3.z_axis);
+    FixedCamera {
+        eye,
+        target: eye + forward * distance,
+        up: Vec3::from(world_from_camera.matrix3.y_axis),
+        lens,
+        near,
+        far: None,
+    }
+}
+
+/// The camera `fixed` places (checked), for an image of `aspect` = width / height.
+fn placed(fixed: &FixedCamera, aspect: f32) -> Camera {
+    let forward = fixed.forward();
+    let right = forward.cross(fixed.up).normalize();
+    let up = right.cross(forward);
+    let world_from_camera =
+        Affine3A::from_mat3_translation(glam::Mat3::from_cols(right, up, -forward), fixed.eye);
+    let (half_h, perspective) = match fixed.lens {
+        Lens::Perspective { fov_deg } => ((fov_deg.to_radians() * 0.5).tan(), true),
+        Lens::Orthographic { height } => (height * 0.5, false),
+    };
+    let mut camera = with_light(
+        world_from_camera.inverse(),
+        [1.0 / (half_h * aspect), 1.0 / half_h],
+        perspective,
+        fixed.near,
+        *fixed,
+    );
+    camera.far = fixed.far.unwrap_or(f32::INFINITY);
+    camera
 }
 
 fn orbit(
@@ -203,10 +299,7 @@ fn orbit(
     aspect: f32,
     margin: f32,
 ) -> Camera {
-    // world_from_camera's rotation: a camera on +Z looking at -Z, raised by pitch, turned by yaw.
-    let rotation = Quat::from_rotation_y(yaw_deg.to_radians())
-        * Quat::from_rotation_x(-pitch_deg.to_radians());
-    let rotation = Mat3A::from_quat(rotation);
+    let rotation = orbit_rotation(yaw_deg, pitch_deg);
     let to_camera_axes = rotation.transpose();
     // The points in the camera's axes (origin not yet chosen).
     let rotated = || points.iter().map(|&p| to_camera_axes * p);
@@ -226,7 +319,7 @@ fn orbit(
         1.0
     };
     let fill = 1.0 - 2.0 * margin;
-    let (eye, scale, perspective, near) = match projection {
+    let (eye, scale, perspective, near, lens) = match projection {
         Projection::Perspective { fov_deg } => {
             let ty = (fov_deg.to_radians() * 0.5).tan();
             let tx = ty * aspect;
@@ -244,23 +337,43 @@ fn orbit(
             let cz = zx.max(zy).max(hi.z + 0.05 * size);
             let nearest = rotated().map(|p| cz - p.z).fold(f32::MAX, f32::min);
             let near = (0.5 * nearest).max(1e-4 * size);
-            (Vec3::new(cx, cy, cz), [1.0 / tx, 1.0 / ty], true, near)
+            let lens = Lens::Perspective { fov_deg };
+            (
+                Vec3::new(cx, cy, cz),
+                [1.0 / tx, 1.0 / ty],
+                true,
+                near,
+                lens,
+            )
         }
         Projection::Orthographic => {
             let half = (hi - lo) * 0.5;
             let half_h = half.y.max(half.x / aspect).max(1e-3 * size) / fill;
             let centre = (lo + hi) * 0.5;
             let eye = Vec3::new(centre.x, centre.y, hi.z + size);
+            let lens = Lens::Orthographic {
+                height: 2.0 * half_h,
+            };
             (
                 eye,
                 [1.0 / (half_h * aspect), 1.0 / half_h],
                 false,
                 0.5 * size,
+                lens,
             )
         }
     };
     let world_from_camera = Affine3A::from_mat3_translation(rotation.into(), rotation * eye);
-    with_light(world_from_camera.inverse(), scale, perspective, near)
+    // The target is the framed points' centre; the far plane, twice the farthest one.
+    let distance = eye.z - (lo.z + hi.z) * 0.5;
+    let distance = if distance > 0.0 && distance.is_finite() {
+        distance
+    } else {
+        size
+    };
+    let mut fixed = as_fixed(&world_from_camera, distance, lens, near);
+    fixed.far = Some(2.0 * (eye.z - lo.z)).filter(|&f| f > near && f.is_finite());
+    with_light(world_from_camera.inverse(), scale, perspective, near, fixed)
 }
 
 fn from_file(
@@ -293,11 +406,15 @@ fn from_file(
                 return Err(bad("perspective.znear must be positive"));
             }
             let ty = (yfov * 0.5).tan();
+            let lens = Lens::Perspective {
+                fov_deg: yfov.to_degrees(),
+            };
             Ok(with_light(
                 camera_from_world,
                 [1.0 / (ty * aspect), 1.0 / ty],
                 true,
                 znear,
+                as_fixed(&world_from_camera, 1.0, lens, znear),
             ))
         }
         CameraProjection::Orthographic { ymag, znear, .. } => {
@@ -308,11 +425,13 @@ fn from_file(
             if !(znear >= 0.0 && znear.is_finite()) {
                 return Err(bad("orthographic.znear must not be negative"));
             }
+            let lens = Lens::Orthographic { height: 2.0 * ymag };
             Ok(with_light(
                 camera_from_world,
                 [1.0 / (ymag * aspect), 1.0 / ymag],
                 false,
                 znear,
+                as_fixed(&world_from_camera, 1.0, lens, znear),
             ))
         }
     }
@@ -364,6 +483,52 @@ mod tests {
                     (widest - 0.9).abs() < 1e-3,
                     "{projection:?} {yaw} {pitch}: widest {widest}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn a_framed_camera_placed_again_as_its_fixed_camera_projects_the_same() {
+        let points = box_corners(Vec3::new(-0.4, 0.0, -0.2), Vec3::new(0.5, 1.8, 0.3));
+        for projection in [
+            Projection::Perspective { fov_deg: 30.0 },
+            Projection::Orthographic,
+        ] {
+            for (yaw, pitch) in [(0.0, 0.0), (30.0, 15.0), (0.0, 90.0), (-135.0, -20.0)] {
+                let framed = orbit(yaw, pitch, projection, &points, 1.5, 0.05);
+                let fixed = framed.fixed;
+                let spec = CameraSpec::Orbit {
+                    yaw_deg: yaw,
+                    pitch_deg: pitch,
+                    projection,
+                };
+                assert!(spec.agrees_with(&fixed), "{spec:?} {fixed:?}");
+                let turned = CameraSpec::Orbit {
+                    yaw_deg: yaw + 1.0,
+                    pitch_deg: pitch,
+                    projection,
+                };
+                assert!(!turned.agrees_with(&fixed), "{turned:?}");
+                let text = FixedCamera::parse(&fixed.to_text()).unwrap();
+                assert_eq!(text, fixed);
+                let placed = placed(&fixed, 1.5);
+                assert_eq!(placed.near, framed.near);
+                assert!(fixed.far.unwrap() > framed.near);
+                for &p in &points {
+                    let (a, b) = (ndc(&framed, p), ndc(&placed, p));
+                    assert!(
+                        (a.0 - b.0).abs() < 1e-5 && (a.1 - b.1).abs() < 1e-5,
+                        "{projection:?} {yaw} {pitch}: {a:?} {b:?}"
+                    );
+                    // FixedCamera::project is the same projection, in pixels.
+                    let px = fixed.project(p, 150, 100).unwrap();
+                    let expected = ((a.0 * 0.5 + 0.5) * 150.0, (0.5 - a.1 * 0.5) * 100.0);
+                    assert!(
+                        (px.x - expected.0).abs() < 1e-3 && (px.y - expected.1).abs() < 1e-3,
+                        "{px} {expected:?}"
+                    );
+                    assert!(placed.clip(p).z < placed.far, "inside the far plane");
+                }
             }
         }
     }

@@ -56,6 +56,9 @@ pub enum RenderError {
         /// Nodes in the rig.
         rig: usize,
     },
+    /// A fixed camera that cannot be used.
+    #[error("camera: {0}")]
+    Fixed(#[source] Box<super::fixed::FixedCameraError>),
     /// A marker is not a finite point.
     #[error("markers[{0}]: the position is not finite")]
     Marker(usize),

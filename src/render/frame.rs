@@ -71,6 +71,7 @@ pub(crate) fn draw_meshes(draws: &[Draw], camera: &Camera, ssaa: u32, pixmap: &m
         height: height * ssaa,
         perspective: camera.perspective,
         near: camera.near,
+        far: camera.far,
     };
     let bands = height.div_ceil(BAND_ROWS) as usize;
     let setup = set_up(draws, camera, &viewport, ssaa, bands);

@@ -2,7 +2,7 @@
 //! with vector overlays (skeleton, markers, ground grid).
 //!
 //! The pipeline (`pipeline`), one module a stage: `scene` poses the geometry and decodes
-//! textures into a draw list (`draw`), `camera` frames it, `frame` sets up triangles and renders
+//! textures into a draw list (`draw`), `camera` frames it (or places a `fixed` camera), `frame` sets up triangles and renders
 //! bands of rows (`raster`: exact fixed-point edge functions and a z-buffer; `shade`:
 //! perspective-correct attributes, material and lighting; `texture`: sampling; `color`: sRGB
 //! tables), `overlay` draws with tiny-skia paths. `options` and `error` hold what callers pass
@@ -19,6 +19,7 @@ mod camera;
 mod color;
 mod draw;
 mod error;
+mod fixed;
 mod frame;
 mod limits;
 mod options;
@@ -31,5 +32,6 @@ mod texture;
 
 pub use camera::{CameraSpec, Projection, View};
 pub use error::{RenderError, RenderWarning, TextureError};
+pub use fixed::{FixedCamera, FixedCameraError, Lens};
 pub use options::{Marker, MarkerKind, RenderOptions};
-pub use pipeline::{render, Rendered};
+pub use pipeline::{frame_camera, render, Rendered};

@@ -53,7 +53,7 @@ pub struct RenderOptions {
     pub markers: Vec<Marker>,
     /// Frame this box instead of the posed geometry, so several renders (the frames of a clip)
     /// share one camera and motion shows as motion; default none (frame what is drawn).
-    /// Ignored with a file camera.
+    /// Ignored with a file or fixed camera.
     pub framing: Option<Bounds>,
 }
 
@@ -156,6 +156,9 @@ impl RenderOptions {
             if let Projection::Perspective { fov_deg } = projection {
                 Self::check_fov(fov_deg)?;
             }
+        }
+        if let CameraSpec::Fixed(fixed) = &self.camera {
+            fixed.check().map_err(|e| RenderError::Fixed(Box::new(e)))?;
         }
         if let Some(i) = self.markers.iter().position(|m| !m.position.is_finite()) {
             return Err(RenderError::Marker(i));

@@ -6,6 +6,7 @@ use tiny_skia::Pixmap;
 
 use super::camera::Camera;
 use super::error::{RenderError, RenderWarning};
+use super::fixed::FixedCamera;
 use super::frame::draw_meshes;
 use super::options::RenderOptions;
 use super::overlay::{grid, markers, skeleton};
@@ -21,12 +22,58 @@ pub struct Rendered {
     pub pixmap: Pixmap,
     /// Problems drawn around, such as a texture that could not be read (one per image).
     pub warnings: Vec<RenderWarning>,
+    /// The camera that drew the image, as a fixed camera: rendering again with
+    /// [`CameraSpec::Fixed`](super::CameraSpec::Fixed) of it draws the same scene from the same place (to float rounding
+    /// for a framed camera; bit for bit for a fixed one).
+    pub camera: FixedCamera,
 }
 
 /// Renders `rig` in `pose`. Errors only on options out of range, a pose of another rig, or a
 /// file camera that cannot be used; a texture that cannot be read or decoded is left out with
 /// a warning in [`Rendered::warnings`].
 pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendered, RenderError> {
+    let (world, scene, warnings) = pose_scene(rig, pose, options, true)?;
+    let draws = scene.draws(rig);
+    let (camera, points) = frame(rig, &world, &scene, options)?;
+    let (width, height) = (options.width, options.height);
+    let mut pixmap = Pixmap::new(width, height).ok_or(RenderError::Size { width, height })?;
+    pixmap.fill(options.background);
+    if options.grid {
+        let geometry = Bounds::of(scene.positions()).or_else(|| Bounds::of(points.iter().copied()));
+        if let Some(bounds) = geometry {
+            grid(&mut pixmap, &camera, &bounds);
+        }
+    }
+    draw_meshes(&draws, &camera, options.ssaa, &mut pixmap);
+    if options.skeleton {
+        skeleton(&mut pixmap, &camera, rig, &world);
+    }
+    markers(&mut pixmap, &camera, &options.markers);
+    Ok(Rendered {
+        pixmap,
+        warnings,
+        camera: camera.fixed,
+    })
+}
+
+/// The camera [`render`] would draw `pose` with, as a fixed camera, without drawing anything
+/// (no texture is decoded): what a golden records for the next renders to use.
+pub fn frame_camera(
+    rig: &Rig,
+    pose: &Pose,
+    options: &RenderOptions,
+) -> Result<FixedCamera, RenderError> {
+    let (world, scene, _) = pose_scene(rig, pose, options, false)?;
+    Ok(frame(rig, &world, &scene, options)?.0.fixed)
+}
+
+/// Checks the options and the pose, runs FK and poses the scene.
+fn pose_scene(
+    rig: &Rig,
+    pose: &Pose,
+    options: &RenderOptions,
+    decode_textures: bool,
+) -> Result<(WorldTransforms, Scene, Vec<RenderWarning>), RenderError> {
     options.validate()?;
     if pose.locals.len() != rig.skeleton.len() {
         return Err(RenderError::PoseMismatch {
@@ -36,9 +83,17 @@ pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendere
     }
     let mut world = WorldTransforms::new(&rig.skeleton);
     forward_kinematics(&rig.skeleton, pose, &mut world);
-    let (scene, warnings) = Scene::build(rig, &world, &pose.morphs);
-    let draws = scene.draws(rig);
+    let (scene, warnings) = Scene::build(rig, &world, &pose.morphs, decode_textures);
+    Ok((world, scene, warnings))
+}
 
+/// The camera of the options for the posed scene, and the points it framed.
+fn frame(
+    rig: &Rig,
+    world: &WorldTransforms,
+    scene: &Scene,
+    options: &RenderOptions,
+) -> Result<(Camera, Vec<Vec3>), RenderError> {
     // Frame the box asked for, else what is drawn: the geometry, or the joints (or nodes)
     // when there is none.
     let mut points: Vec<Vec3> = match options.framing {
@@ -66,31 +121,9 @@ pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendere
     }
     points.extend(options.markers.iter().map(|m| m.position));
     points.retain(|p| p.is_finite());
-
-    let (width, height) = (options.width, options.height);
-    let aspect = width as f32 / height as f32;
-    let camera = Camera::new(
-        &options.camera,
-        rig,
-        &world,
-        &points,
-        aspect,
-        options.margin,
-    )?;
-    let mut pixmap = Pixmap::new(width, height).ok_or(RenderError::Size { width, height })?;
-    pixmap.fill(options.background);
-    if options.grid {
-        let geometry = Bounds::of(scene.positions()).or_else(|| Bounds::of(points.iter().copied()));
-        if let Some(bounds) = geometry {
-            grid(&mut pixmap, &camera, &bounds);
-        }
-    }
-    draw_meshes(&draws, &camera, options.ssaa, &mut pixmap);
-    if options.skeleton {
-        skeleton(&mut pixmap, &camera, rig, &world);
-    }
-    markers(&mut pixmap, &camera, &options.markers);
-    Ok(Rendered { pixmap, warnings })
+    let aspect = options.width as f32 / options.height as f32;
+    let camera = Camera::new(&options.camera, rig, world, &points, aspect, options.margin)?;
+    Ok((camera, points))
 }
 
 #[cfg(test)]
@@ -185,6 +218,43 @@ mod tests {
     fn background() -> [u8; 4] {
         let c = RenderOptions::default_background().to_color_u8();
         [c.red(), c.green(), c.blue(), c.alpha()]
+    }
+
+    #[test]
+    fn a_fixed_camera_draws_nothing_beyond_its_far_plane_and_reports_itself() {
+        let r = rig(vec![square(1.0, 0.0, false, 0)], vec![red()], Trs::IDENTITY);
+        let camera = |far| {
+            let mut c = FixedCamera::look_at(
+                Vec3::new(0.0, 0.0, 4.0),
+                Vec3::ZERO,
+                crate::render::Lens::Perspective { fov_deg: 60.0 },
+            );
+            c.far = far;
+            c
+        };
+        for (far, drawn) in [(None, true), (Some(5.0), true), (Some(3.5), false)] {
+            let options = RenderOptions {
+                width: 16,
+                height: 16,
+                camera: CameraSpec::Fixed(camera(far)),
+                ..RenderOptions::default()
+            };
+            let rendered = render(&r, &Pose::rest(&r.skeleton), &options).unwrap();
+            assert_eq!(rendered.camera, camera(far));
+            assert_eq!(
+                pixel(&rendered.pixmap, 8, 8) != background(),
+                drawn,
+                "far {far:?}"
+            );
+        }
+        let mut bad = camera(None);
+        bad.target = bad.eye;
+        let options = RenderOptions {
+            camera: CameraSpec::Fixed(bad),
+            ..RenderOptions::default()
+        };
+        let e = render(&r, &Pose::rest(&r.skeleton), &options).unwrap_err();
+        assert!(e.to_string().contains("apart from the eye"), "{e}");
     }
 
     #[test]

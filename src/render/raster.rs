@@ -9,7 +9,8 @@
 //! Sample space has its origin at the image's top-left corner, x right and y down, one unit per
 //! sample; sample `(i, j)` is centred at `(i + ½, j + ½)`. The depth key is affine in screen
 //! space and larger when nearer: 1/w for perspective, minus the distance for orthographic
-//! projections; no far plane is needed. Triangles crossing the near plane or a guard band of
+//! projections; no far plane is needed (a fixed camera may set one). Triangles crossing the near
+//! or far plane or a guard band of
 //! [`GUARD_BAND`] times the image (which bounds the fixed-point range) are clipped in clip
 //! space; an intersection on a shared edge is computed from the edge's endpoints in a canonical
 //! order, so neighbours agree on it bit for bit.
@@ -55,10 +56,12 @@ pub(crate) struct Viewport {
     pub perspective: bool,
     /// Distance of the near plane.
     pub near: f32,
+    /// Distance of the far plane (infinite for none).
+    pub far: f32,
 }
 
 /// Planes a clip-space point can lie outside of, as [`Viewport::outcode`] bits.
-const PLANES: usize = 5;
+const PLANES: usize = 6;
 
 impl Viewport {
     /// Projects clip coordinates `(x, y, d, w)` (inside the near plane and guard band).
@@ -73,7 +76,7 @@ impl Viewport {
         }
     }
 
-    /// Bit `k` set when `c` lies outside plane `k` (near, then the guard band's four sides).
+    /// Bit `k` set when `c` lies outside plane `k` (near, the guard band's four sides, far).
     #[inline]
     pub fn outcode(&self, c: Vec4) -> u8 {
         (0..PLANES).fold(0, |code, k| {
@@ -90,13 +93,14 @@ impl Viewport {
             1 => g - c.x,
             2 => g + c.x,
             3 => g - c.y,
-            _ => g + c.y,
+            4 => g + c.y,
+            _ => self.far - c.z,
         }
     }
 
     /// Clips triangle `tri` (clip coordinates and barycentric coordinates in the source
     /// triangle) against the planes in `outside` into the convex polygon `out`; returns its
-    /// vertex count (0, or 3 to 8).
+    /// vertex count (0, or 3 to 9).
     pub fn clip(&self, tri: [ClipVertex; 3], outside: u8, out: &mut [ClipVertex; 9]) -> usize {
         let mut scratch = [tri[0]; 9];
         out[..3].copy_from_slice(&tri);
@@ -521,6 +525,7 @@ mod tests {
             height: 64,
             perspective: true,
             near: 0.5,
+            far: f32::INFINITY,
         };
         let cv = |x: f32, y: f32, d: f32, bary: Vec3| ClipVertex {
             clip: Vec4::new(x, y, d, d),

@@ -42,13 +42,15 @@ pub(crate) struct Scene {
 }
 
 impl Scene {
-    /// Poses every mesh instance of `rig` (with the pose's morph weights `morphs`) and decodes
-    /// the textures its materials use; a texture that cannot be read or decoded is left out
-    /// with one warning.
+    /// Poses every mesh instance of `rig` (with the pose's morph weights `morphs`) and, with
+    /// `decode_textures`, decodes the textures its materials use; a texture that cannot be read
+    /// or decoded is left out with one warning. Without, the scene is geometry alone (what
+    /// framing needs).
     pub fn build(
         rig: &Rig,
         world: &WorldTransforms,
         morphs: &MorphWeights,
+        decode_textures: bool,
     ) -> (Scene, Vec<RenderWarning>) {
         let mut scratch = GeometryScratch::default();
         let mut joints = Vec::new();
@@ -72,7 +74,7 @@ impl Scene {
                     _ => Mirror::Uniform(node_mirrored),
                 };
                 let (mut transformed_uv, mut image) = (None, None);
-                if let Some((t, uv)) = texture_of(rig, prim) {
+                if let Some((t, uv)) = texture_of(rig, prim).filter(|_| decode_textures) {
                     transformed_uv = base_color_transform(rig, prim)
                         .map(|transform| uv.iter().map(|&st| transform.apply(st)).collect());
                     let fallback = base_color_fallback(rig, prim);
