@@ -142,10 +142,10 @@ pub use render::{
 pub use check::{
     attachment_path, case_goldens, frame_golden, html_report, junit_report, load_manifest,
     read_snapshot, rebless_command, run_case, select_cases, shell_word, snapshot_json,
-    unused_goldens, write_snapshot, Case, CaseError, CaseKind, CaseProblem, CaseResult,
-    CaseSettings, CaseStatus, CaseTolerance, Manifest, ManifestError, Partition, PartitionError,
-    ReportContext, SettingsError, SnapshotFileError, UnusedError, DEFAULT_RANDOM_POSES,
-    DEFAULT_SEED, INLINE_BUDGET,
+    unused_goldens, write_snapshot, CameraTable, Case, CaseError, CaseKind, CaseProblem,
+    CaseResult, CaseSettings, CaseStatus, CaseTolerance, Manifest, ManifestError, Partition,
+    PartitionError, ReportContext, SettingsError, SnapshotFileError, UnusedError,
+    DEFAULT_RANDOM_POSES, DEFAULT_SEED, INLINE_BUDGET,
 };
 pub use image::animated::{
     encode_apng, encode_gif, frame_delays_ms, AnimatedError, ApngWriter, GifFrame, GifWriter,

@@ -48,6 +48,7 @@ pub fn assert_golden(image: &tiny_skia::Pixmap, golden: impl AsRef<Path>, tolera
         None,
         bless_requested(),
         &evidence,
+        None,
     ) {
         Ok(outcome) => outcome,
         Err(e) => panic!("{}: {}", golden.display(), ErrorChain(&e)),

@@ -758,3 +758,402 @@ fn the_html_report_lists_failures_first_with_their_images_figures_and_bless_comm
         1
     );
 }
+
+/// A manifest of one image case `c` of `model.glb` (in `dir`), 96×96, with `extra` keys.
+fn one_case(dir: &Path, extra: &str) -> PathBuf {
+    let m = dir.join("check.toml");
+    std::fs::write(
+        &m,
+        format!(
+            "[defaults]\nsize = [96, 96]\nssaa = 2\n\n[[case]]\nname = \"c\"\nmodel = \"model.glb\"\ngolden = \"g/c.png\"\n{extra}\n"
+        ),
+    )
+    .unwrap();
+    m
+}
+
+/// `rigpose check` of a manifest, JSON parsed: exit code and the first result.
+fn check_json(m: &Path, extra: &[&str]) -> (i32, serde_json::Value) {
+    let out = m.parent().unwrap().join("out");
+    let mut args = vec!["check", m.to_str().unwrap(), "--json", "--out"];
+    let out = s(&out);
+    args.push(&out);
+    args.extend_from_slice(extra);
+    let (code, stdout, stderr) = rigpose(&args);
+    let v: serde_json::Value =
+        serde_json::from_str(&stdout).unwrap_or_else(|_| panic!("{stdout}{stderr}"));
+    (code, v["cases"][0].clone())
+}
+
+/// The sample rig with `edit` made to its glTF JSON, written to `path`.
+fn edited_sample(path: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
+    let mut glb = common::glb::Glb::read(&sample());
+    edit(&mut glb.json);
+    glb.write(path);
+}
+
+/// The node called `name` of a glTF JSON.
+fn json_node<'a>(json: &'a mut serde_json::Value, name: &str) -> &'a mut serde_json::Value {
+    json["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .iter_mut()
+        .find(|n| n["name"] == name)
+        .unwrap_or_else(|| panic!("no node {name}"))
+}
+
+/// The camera a golden records, read with the png crate's own decoder: a standard `tEXt`
+/// chunk, which any PNG tool lists.
+fn recorded_camera(golden: &Path) -> rigpose::FixedCamera {
+    let file = std::io::BufReader::new(std::fs::File::open(golden).unwrap());
+    let reader = png::Decoder::new(file).read_info().unwrap();
+    let texts = &reader.info().uncompressed_latin1_text;
+    let chunk = texts
+        .iter()
+        .find(|t| t.keyword == "rigpose:camera")
+        .unwrap_or_else(|| panic!("{}: no rigpose:camera chunk", golden.display()));
+    rigpose::FixedCamera::parse(&chunk.text).unwrap()
+}
+
+/// The box `(x0, y0, x1, y1)` of the pixels where two images of one size differ at all.
+fn changed_box(a: &Rgba, b: &Rgba) -> Option<(u32, u32, u32, u32)> {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let mut bbox: Option<(u32, u32, u32, u32)> = None;
+    for (i, (p, q)) in a.pixels.chunks(4).zip(b.pixels.chunks(4)).enumerate() {
+        if p != q {
+            let (x, y) = (i as u32 % a.width, i as u32 / a.width);
+            bbox = Some(bbox.map_or((x, y, x, y), |(x0, y0, x1, y1)| {
+                (x0.min(x), y0.min(y), x1.max(x), y1.max(y))
+            }));
+        }
+    }
+    bbox
+}
+
+#[test]
+fn a_golden_owns_its_camera_so_scale_offset_and_a_longer_forearm_fail_and_a_re_export_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("model.glb");
+    let golden = dir.path().join("g/c.png");
+    let file = rigpose::load(&sample()).unwrap();
+    let rest = rigpose::Pose::rest(&file.rig.skeleton);
+    let world = common::world(&file.rig, &rest);
+    let bounds = rigpose::posed_bounds(&file.rig, &world).unwrap();
+    let height = bounds.max.y - bounds.min.y;
+    // A threshold fine enough for the forearm's 5 mm (a quarter pixel here).
+    let tight = "threshold = 0.02\ninclude_aa = true";
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let edits: [(&str, Edit); 3] = [
+        (
+            "root scaled by 1.25",
+            Box::new(|j| json_node(j, "Armature")["scale"] = serde_json::json!([1.25, 1.25, 1.25])),
+        ),
+        (
+            "root moved by 1% of the height",
+            Box::new(move |j| {
+                json_node(j, "Armature")["translation"] =
+                    serde_json::json!([0.01 * height, 0.0, 0.0])
+            }),
+        ),
+        (
+            "forearm 2% longer",
+            Box::new(|j| {
+                let hand = json_node(j, "hand.L");
+                let x = hand["translation"][0].as_f64().unwrap();
+                hand["translation"][0] = (x * 1.02).into();
+            }),
+        ),
+    ];
+    for (framing, owned) in [("", true), ("framing = \"auto\"", false)] {
+        let m = one_case(dir.path(), &format!("{tight}\n{framing}"));
+        std::fs::copy(sample(), &model).unwrap();
+        let _ = std::fs::remove_dir_all(dir.path().join("g"));
+        let (code, r) = check_json(&m, &["--bless"]);
+        assert_eq!((code, r["status"].as_str()), (0, Some("blessed")), "{r}");
+        let expected = Rgba::read(&golden).unwrap();
+        if owned {
+            let camera = recorded_camera(&golden);
+            // The camera looks at the character from the three-quarter view's side.
+            assert!(camera.eye.x > 0.0 && camera.eye.z > 0.0, "{camera:?}");
+        } else {
+            let text = Rgba::read_text(&golden, "rigpose:camera").unwrap();
+            assert_eq!(text, None, "framing = \"auto\" records nothing");
+        }
+        for (what, edit) in &edits {
+            edited_sample(&model, edit);
+            let (code, r) = check_json(&m, &[]);
+            let failed = r["status"] == "fail";
+            if !owned {
+                // Framed on every render, a scaled or moved character draws the same picture:
+                // what `check` could not see before goldens owned their cameras; and a longer
+                // forearm re-frames the whole figure, changing pixels from head to feet.
+                if what.starts_with("root") {
+                    assert_eq!((code, failed), (0, false), "auto, {what}: {r}");
+                } else {
+                    assert_eq!((code, failed), (1, true), "auto, {what}: {r}");
+                    let actual = Rgba::read(Path::new(r["actual"].as_str().unwrap())).unwrap();
+                    let (_, y0, _, y1) = changed_box(&expected, &actual).unwrap();
+                    assert!(y1 - y0 > 70, "auto, {what}: rows {y0} to {y1} changed");
+                }
+                continue;
+            }
+            assert_eq!((code, failed), (1, true), "{what}: {r}");
+            if what.starts_with("forearm") {
+                // The changed pixels lie around the forearm and hand only: the joints from
+                // the forearm to the finger tips, projected with the recorded camera, and the
+                // arm's thickness (6 cm) around them.
+                let camera = recorded_camera(&golden);
+                let edited = rigpose::load(&model).unwrap();
+                let w = common::world(&edited.rig, &rigpose::Pose::rest(&edited.rig.skeleton));
+                let (mut x0, mut y0, mut x1, mut y1) = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
+                for name in ["forearm.L", "hand.L", "fingers.L"] {
+                    let p =
+                        glam::Vec3::from(w.matrices[common::node(&edited.rig, name)].translation);
+                    for k in 0..27 {
+                        let d = glam::Vec3::new(
+                            (k % 3) as f32 - 1.0,
+                            (k / 3 % 3) as f32 - 1.0,
+                            (k / 9) as f32 - 1.0,
+                        );
+                        let q = camera.project(p + 0.06 * d, 96, 96).unwrap();
+                        (x0, y0, x1, y1) = (x0.min(q.x), y0.min(q.y), x1.max(q.x), y1.max(q.y));
+                    }
+                }
+                let actual = Rgba::read(Path::new(r["actual"].as_str().unwrap())).unwrap();
+                let (cx0, cy0, cx1, cy1) = changed_box(&expected, &actual).unwrap();
+                let inside = x0.floor() <= cx0 as f32
+                    && y0.floor() <= cy0 as f32
+                    && cx1 as f32 <= x1.ceil()
+                    && cy1 as f32 <= y1.ceil();
+                assert!(
+                    inside,
+                    "changed pixels {:?} outside the forearm's box {:?}",
+                    (cx0, cy0, cx1, cy1),
+                    (x0, y0, x1, y1)
+                );
+                // The box is the arm's, not most of the image.
+                assert!(
+                    (x1 - x0) * (y1 - y0) < 0.15 * 96.0 * 96.0,
+                    "{:?}",
+                    (x0, y0, x1, y1)
+                );
+            }
+        }
+        if owned {
+            // An unchanged re-export (`rigpose pose` with no edit) and a copy both pass.
+            std::fs::copy(sample(), dir.path().join("original.glb")).unwrap();
+            let (code, _, stderr) = rigpose(&[
+                "pose",
+                &s(&dir.path().join("original.glb")),
+                "-o",
+                &s(&model),
+            ]);
+            assert_eq!(code, 0, "{stderr}");
+            let (code, r) = check_json(&m, &[]);
+            assert_eq!(
+                (code, r["status"].as_str()),
+                (0, Some("pass")),
+                "re-export: {r}"
+            );
+            std::fs::copy(sample(), &model).unwrap();
+            let (code, r) = check_json(&m, &[]);
+            assert_eq!((code, r["status"].as_str()), (0, Some("pass")), "copy: {r}");
+            assert_eq!(r["stats"]["diff_pixels"], 0);
+        }
+    }
+}
+
+#[test]
+fn a_golden_without_a_camera_is_framed_as_before_with_a_note_and_bless_records_one() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(sample(), dir.path().join("model.glb")).unwrap();
+    let m = one_case(dir.path(), "");
+    let golden = dir.path().join("g/c.png");
+    assert_eq!(check_json(&m, &["--bless"]).0, 0);
+    // The golden as one made before goldens recorded cameras: the same pixels, no chunk.
+    let pixels = Rgba::read(&golden).unwrap();
+    pixels.write_png(&golden).unwrap();
+    assert_eq!(Rgba::read_text(&golden, "rigpose:camera").unwrap(), None);
+    let (code, stdout, stderr) = rigpose(&["check", &s(&m), "--out", &s(&dir.path().join("out"))]);
+    assert_eq!(code, 0, "framed as before, it passes: {stdout}{stderr}");
+    let notes: Vec<&str> = stdout.lines().filter(|l| l.starts_with("note ")).collect();
+    assert_eq!(notes.len(), 1, "{stdout}");
+    assert!(
+        notes[0].starts_with("note c: the golden records no camera")
+            && notes[0].contains("framed on the render as before")
+            && notes[0].contains(&format!("rigpose check {} --bless --case c", m.display())),
+        "{}",
+        notes[0]
+    );
+    assert!(stderr.is_empty(), "a note is no warning: {stderr}");
+    let (_, r) = check_json(&m, &[]);
+    assert_eq!(r["notes"].as_array().unwrap().len(), 1, "{r}");
+    // Bless records the camera though the pixels pass, and says why; then nothing to note.
+    let (code, r) = check_json(&m, &["--bless"]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        r["message"], "golden written (had no recorded camera)",
+        "{r}"
+    );
+    let camera = recorded_camera(&golden);
+    let (code, r) = check_json(&m, &[]);
+    assert_eq!((code, r["notes"].as_array().unwrap().len()), (0, 0), "{r}");
+    assert_eq!(
+        Rgba::read(&golden).unwrap(),
+        pixels,
+        "the camera drew the same picture"
+    );
+    // PNG output is deterministic: blessing again from scratch writes the same bytes.
+    let bytes = std::fs::read(&golden).unwrap();
+    std::fs::remove_file(&golden).unwrap();
+    assert_eq!(check_json(&m, &["--bless"]).0, 0);
+    assert_eq!(std::fs::read(&golden).unwrap(), bytes);
+    // A golden whose camera looks another way than the case's view is framed as the case
+    // says, with a note, and bless records the view's camera.
+    std::fs::write(
+        &m,
+        std::fs::read_to_string(&m).unwrap() + "view = \"front\"\n",
+    )
+    .unwrap();
+    let (code, r) = check_json(&m, &[]);
+    assert_eq!(code, 1, "{r}");
+    assert!(
+        r["notes"][0]
+            .as_str()
+            .unwrap()
+            .contains("does not look as the case's view"),
+        "{r}"
+    );
+    assert_eq!(check_json(&m, &["--bless"]).0, 0);
+    let front = recorded_camera(&golden);
+    assert!(
+        front.eye.x.abs() < 1e-3 * front.eye.z && camera.eye.x > 0.1,
+        "{front:?}"
+    );
+}
+
+#[test]
+fn render_with_a_goldens_camera_draws_the_goldens_pixels() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(sample(), dir.path().join("model.glb")).unwrap();
+    let m = one_case(dir.path(), "pose = \"wave.json\"\nview = \"front\"");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/poses/wave.json"),
+        dir.path().join("wave.json"),
+    )
+    .unwrap();
+    assert_eq!(check_json(&m, &["--bless"]).0, 0);
+    let golden = dir.path().join("g/c.png");
+    let expected = Rgba::read(&golden).unwrap();
+    let out = dir.path().join("r.png");
+    let model = s(&dir.path().join("model.glb"));
+    let pose = s(&dir.path().join("wave.json"));
+    let base = [
+        "render",
+        &model,
+        "--pose",
+        &pose,
+        "--ssaa",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    // --camera-from takes the golden's camera and size.
+    let mut args = base.to_vec();
+    args.extend(["--camera-from", golden.to_str().unwrap(), "--quiet"]);
+    let (code, _, stderr) = rigpose(&args);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(Rgba::read(&out).unwrap(), expected);
+    // --camera with the recorded text draws the same.
+    let text = Rgba::read_text(&golden, "rigpose:camera").unwrap().unwrap();
+    let mut args = base.to_vec();
+    args.extend(["--camera", &text, "--size", "96x96", "--quiet"]);
+    let (code, _, stderr) = rigpose(&args);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(Rgba::read(&out).unwrap(), expected);
+    // A golden without a camera, and bad camera text, are refused in one line.
+    let plain = dir.path().join("plain.png");
+    expected.write_png(&plain).unwrap();
+    let mut args = base.to_vec();
+    args.extend(["--camera-from", plain.to_str().unwrap()]);
+    let (code, _, stderr) = rigpose(&args);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.starts_with("rigpose: error: --camera-from ")
+            && stderr.contains("plain.png: records no camera")
+            && stderr.lines().count() == 1,
+        "{stderr}"
+    );
+    let mut args = base.to_vec();
+    args.extend(["--camera", "eye=0,1,4;target=0,1,4"]);
+    let (code, _, stderr) = rigpose(&args);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("the target must lie apart from the eye"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_clips_frames_share_one_camera_unless_framed_each_and_a_manifest_camera_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(sample(), dir.path().join("model.glb")).unwrap();
+    let frames = "animation = \"Walk\"\nframes = [0.0, 0.5]\nsize = [32, 32]\nssaa = 1";
+    let texts = |m: &Path| {
+        assert_eq!(check_json(m, &["--bless"]).0, 0);
+        ["g/c@0.000.png", "g/c@0.500.png"].map(|f| {
+            Rgba::read_text(&dir.path().join(f), "rigpose:camera")
+                .unwrap()
+                .unwrap()
+        })
+    };
+    let m = one_case(dir.path(), frames);
+    let [a, b] = texts(&m);
+    assert_eq!(a, b, "one camera for the clip");
+    let _ = std::fs::remove_dir_all(dir.path().join("g"));
+    let m = one_case(dir.path(), &format!("{frames}\nframing = \"frame\""));
+    let [a, b] = texts(&m);
+    assert_ne!(a, b, "each frame its own camera");
+    // Blessing a missing frame of a clip keeps to the camera its other frames record.
+    std::fs::remove_file(dir.path().join("g/c@0.500.png")).unwrap();
+    let m = one_case(dir.path(), frames);
+    let [a2, b2] = texts(&m);
+    assert_eq!((a2.as_str(), b2.as_str()), (a.as_str(), a.as_str()));
+    // A camera table is what the golden records, number for number.
+    let _ = std::fs::remove_dir_all(dir.path().join("g"));
+    let m = one_case(
+        dir.path(),
+        "camera = { eye = [0.5, 1.2, 4], target = [0, 0.9, 0], fov = 35, near = 0.1 }",
+    );
+    assert_eq!(check_json(&m, &["--bless"]).0, 0);
+    assert_eq!(
+        Rgba::read_text(&dir.path().join("g/c.png"), "rigpose:camera")
+            .unwrap()
+            .as_deref(),
+        Some("eye=0.5,1.2,4;target=0,0.9,0;up=0,1,0;fov=35;near=0.1")
+    );
+    // Bad tables are refused at their line.
+    for (extra, needle) in [
+        (
+            "camera = { eye = [0, 1], target = [0, 1, 0] }",
+            "line 9, column 1: case \"c\": camera: eye must be [x, y, z]",
+        ),
+        (
+            "camera = { eye = [0, 1, 4], target = [0, 1, 0] }\nview = \"front\"",
+            "leave out view",
+        ),
+        (
+            "framing = \"tight\"",
+            "line 9, column 1: case \"c\": framing: unknown framing \"tight\" (clip, frame, auto)",
+        ),
+        (
+            "camera = { eye = [0, 1, 4], targte = [0, 1, 0] }",
+            "unknown field `targte`",
+        ),
+    ] {
+        let m = one_case(dir.path(), extra);
+        let (code, _, stderr) = rigpose(&["check", &s(&m)]);
+        assert_eq!(code, 2, "{extra}: {stderr}");
+        assert!(stderr.contains(needle), "{needle:?} not in {stderr}");
+    }
+}

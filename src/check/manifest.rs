@@ -7,6 +7,7 @@ use std::path::{Component, Path, PathBuf};
 
 use serde::Deserialize;
 
+use super::camera_keys::case_camera;
 use super::locate::Locator;
 use super::settings::{joint_tolerance, rig_options, settings, CaseSettings, SettingsError};
 use crate::frames::{check_distinct, FrameError, FrameTimes};
@@ -270,14 +271,15 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
     })?;
     manifest.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let locator = Locator::new(&text);
-    settings(&manifest.defaults, &CaseSettings::default()).map_err(|problem| {
-        ManifestError::Settings {
+    settings(&manifest.defaults, &CaseSettings::default())
+        .map(|_| ())
+        .and_then(|()| case_camera(&manifest.defaults, &CaseSettings::default()).map(|_| ()))
+        .map_err(|problem| ManifestError::Settings {
             path: path.to_path_buf(),
             at: locator.defaults_key(problem.key()),
             case: None,
             problem,
-        }
-    })?;
+        })?;
     if manifest.cases.is_empty() {
         return Err(ManifestError::NoCases {
             path: path.to_path_buf(),
@@ -311,6 +313,7 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
         let (options, _) = settings(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         joint_tolerance(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         rig_options(&manifest.defaults, &c.settings).map_err(bad_settings)?;
+        case_camera(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         check_case(&manifest.dir, c, (options.width, options.height)).map_err(
             |(key, problem)| ManifestError::Case {
                 path: path.to_path_buf(),
@@ -372,6 +375,8 @@ fn check_kind(c: &Case) -> Result<(), (&'static str, CaseProblem)> {
         ("fov", t.fov.is_some()),
         ("ssaa", t.ssaa.is_some()),
         ("skeleton", t.skeleton.is_some()),
+        ("framing", t.framing.is_some()),
+        ("camera", t.camera.is_some()),
         ("threshold", t.threshold.is_some()),
         ("max_diff_pixels", t.max_diff_pixels.is_some()),
         ("max_diff_percent", t.max_diff_percent.is_some()),

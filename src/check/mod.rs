@@ -17,11 +17,14 @@
 //! view = "front"
 //! max_diff_percent = 0.05
 //! ```
-//! Paths are relative to the manifest; a golden must lie inside the manifest's folder (a
+//! An image golden records the camera that drew it, and later runs draw with that camera
+//! (`camera_keys` says how it is framed, and how a case opts out). Paths are relative to the
+//! manifest; a golden must lie inside the manifest's folder (a
 //! relative path without `..`), so blessing never writes elsewhere. Cases run in parallel;
 //! results come back in manifest order and depend only on the inputs. A case that cannot run
 //! (a model that does not load, a bad pose file) is an error case and the others still run.
 
+mod camera_keys;
 mod case;
 mod image_case;
 mod joints_case;
@@ -38,6 +41,7 @@ mod settings;
 mod snapshot_file;
 mod unused;
 
+pub use camera_keys::CameraTable;
 pub use case::run_case;
 pub use junit::{attachment_path, junit_report};
 pub use manifest::{

@@ -330,6 +330,9 @@ fn case_section(
     for w in &r.warnings {
         row("warning", w.clone());
     }
+    for n in &r.notes {
+        row("note", n.clone());
+    }
     if let Some(j) = &r.joints {
         row("joints compared", j.compared.to_string());
         row("worst position", format!("{:.3e} × size", j.worst_position));

@@ -59,6 +59,9 @@ pub struct CaseResult {
     pub rig: Option<RigDiff>,
     /// What the render drew around (a texture it could not read), one sentence each.
     pub warnings: Vec<String>,
+    /// What the run did otherwise than the golden asks, such as framing a golden that records
+    /// no camera, one sentence each (not a failure).
+    pub notes: Vec<String>,
     /// Wall time in milliseconds.
     pub time_ms: f64,
 }
@@ -80,6 +83,7 @@ impl CaseResult {
             joints: None,
             rig: None,
             warnings: Vec::new(),
+            notes: Vec::new(),
             time_ms: 0.0,
         }
     }

@@ -42,6 +42,11 @@ pub struct CaseSettings {
     pub rotation_tolerance_deg: Option<f64>,
     /// Rig cases: per-vertex weights may differ by this (finite, ≥ 0; default 0.002).
     pub weight_tolerance: Option<f64>,
+    /// Image cases: how the camera is framed, `clip` (default), `frame` or `auto` (see
+    /// [`super::camera_keys`]).
+    pub framing: Option<String>,
+    /// Image cases: a camera placed by the manifest instead of framed.
+    pub camera: Option<super::camera_keys::CameraTable>,
 }
 
 /// Render or comparison settings that cannot be used.
@@ -62,6 +67,12 @@ pub enum SettingsError {
     /// A channel delta outside 0 to 255.
     #[error("max_channel_delta {0} must be a whole number from 0 to 255")]
     ChannelDelta(i64),
+    /// A `camera` table that places no camera, or goes with keys it replaces.
+    #[error("camera: {0}")]
+    Camera(String),
+    /// An unknown `framing`, or one given with a `camera`.
+    #[error("framing: {0}")]
+    Framing(String),
     /// A tolerance that is negative, NaN or infinite.
     #[error("{key} {value} must be a finite number >= 0")]
     Number {
@@ -85,6 +96,8 @@ impl SettingsError {
             SettingsError::Tolerance(ToleranceError::Percent(_)) => "max_diff_percent",
             SettingsError::ChannelDelta(_) => "max_channel_delta",
             SettingsError::Number { key, .. } => key,
+            SettingsError::Camera(_) => "camera",
+            SettingsError::Framing(_) => "framing",
         }
     }
 }

@@ -7,7 +7,7 @@ use clap::builder::PossibleValue;
 use clap::ValueEnum;
 use tiny_skia::Color;
 
-use rigpose::{JacobianKind, RenderOptions, SolverKind, View};
+use rigpose::{FixedCamera, JacobianKind, RenderOptions, SolverKind, View};
 
 /// A clap value enumeration over one of the library's named enums.
 macro_rules! named_enum {
@@ -79,6 +79,25 @@ pub fn size(text: &str) -> Result<(u32, u32), String> {
     );
     RenderOptions::check_size(w, h).map_err(|e| e.to_string())?;
     Ok((w, h))
+}
+
+/// What `--camera` names: camera N of the file, or a fixed camera.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CameraArg {
+    /// `cameras[N]` of the file.
+    File(usize),
+    /// A fixed camera in the text form `eye=X,Y,Z;target=X,Y,Z;…`.
+    Fixed(FixedCamera),
+}
+
+/// `N` (a camera of the file) or `eye=X,Y,Z;target=X,Y,Z[;up=X,Y,Z][;fov=DEG|ortho=H][;near=N][;far=F]`.
+pub fn camera(text: &str) -> Result<CameraArg, String> {
+    if let Ok(n) = text.trim().parse::<usize>() {
+        return Ok(CameraArg::File(n));
+    }
+    FixedCamera::parse(text)
+        .map(CameraArg::Fixed)
+        .map_err(|e| format!("{e} (expected N, or eye=X,Y,Z;target=X,Y,Z[;up=X,Y,Z][;fov=DEG|ortho=H][;near=N][;far=F])"))
 }
 
 /// A finite number.

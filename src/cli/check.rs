@@ -10,8 +10,8 @@ use rayon::prelude::*;
 
 use super::CliError;
 use rigpose::{
-    attachment_path, html_report, junit_report, load_manifest, run_case, select_cases,
-    unused_goldens, CaseResult, CaseStatus, Manifest, Partition, ReportContext,
+    attachment_path, html_report, junit_report, load_manifest, rebless_command, run_case,
+    select_cases, unused_goldens, CaseResult, CaseStatus, Manifest, Partition, ReportContext,
 };
 
 /// Arguments of `rigpose check`.
@@ -162,6 +162,20 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         });
         outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
+        // A note is said once a case (the frames of a clip share theirs), with the command
+        // that re-blesses the case.
+        let mut noted = std::collections::BTreeSet::new();
+        for r in &results {
+            for n in &r.notes {
+                if noted.insert((r.case.as_str(), n.as_str())) {
+                    outln!(
+                        "note {}: {n} ({})",
+                        r.case,
+                        rebless_command(&args.manifest, &r.case)
+                    );
+                }
+            }
+        }
         for r in &results {
             match r.status {
                 CaseStatus::Pass => {}

@@ -14,8 +14,9 @@ use super::frames::{check_animation_needs_time, frame_poses, FrameArgs};
 use super::{warn, CliError};
 use rigpose::{
     frame_delays_ms, load_with, render, render_sheet, stage_frame_pngs, write_apng, write_gif,
-    CameraSpec, ClipOutputError, ClipRender, ErrorChain, FrameTimes, Framing, IkOutcome, Marker,
-    MarkerKind, OutputSet, Projection, RenderOptions, SheetLayout, View, MAX_FRAMES,
+    CameraSpec, ClipOutputError, ClipRender, ErrorChain, FixedCamera, FrameTimes, Framing,
+    IkOutcome, Marker, MarkerKind, OutputSet, Projection, RenderOptions, Rgba, SheetLayout, View,
+    MAX_FRAMES,
 };
 
 /// Options of every command that renders previews.
@@ -43,9 +44,15 @@ pub struct RenderArgs {
     /// Orthographic projection (the same as --projection orthographic).
     #[arg(long, conflicts_with_all = ["fov", "projection"])]
     pub ortho: bool,
-    /// Use camera N of the file (`cameras[N]`) instead of framing the character.
-    #[arg(long, value_name = "N", conflicts_with_all = ["view", "yaw", "pitch", "fov", "ortho", "projection"])]
-    pub camera: Option<usize>,
+    /// Use camera N of the file (`cameras[N]`), or a camera placed in the scene
+    /// ('eye=X,Y,Z;target=X,Y,Z[;up=X,Y,Z][;fov=DEG|ortho=H][;near=N][;far=F]', the form a
+    /// golden records), instead of framing the character.
+    #[arg(long, value_name = "N|eye=X,Y,Z;target=…", value_parser = args::camera, conflicts_with_all = ["view", "yaw", "pitch", "fov", "ortho", "projection"])]
+    pub camera: Option<args::CameraArg>,
+    /// Use the camera a golden PNG records (`rigpose check --bless` writes it), at the
+    /// golden's size unless --size is given.
+    #[arg(long, value_name = "GOLDEN.png", conflicts_with_all = ["camera", "view", "yaw", "pitch", "fov", "ortho", "projection"])]
+    pub camera_from: Option<PathBuf>,
     /// Background colour [default: d3d3d3].
     #[arg(long, value_name = "RRGGBB|transparent", value_parser = args::background)]
     pub background: Option<Color>,
@@ -66,10 +73,18 @@ pub struct RenderArgs {
 impl RenderArgs {
     /// The render options; `default_size` is the side of the image when `--size` is not given.
     pub fn to_options(&self, default_size: u32) -> Result<RenderOptions, CliError> {
-        let (width, height) = self.size.unwrap_or((default_size, default_size));
-        let camera = match self.camera {
-            Some(n) => CameraSpec::File(n),
-            None => {
+        let (mut width, mut height) = self.size.unwrap_or((default_size, default_size));
+        let camera = match (self.camera, &self.camera_from) {
+            (Some(args::CameraArg::File(n)), _) => CameraSpec::File(n),
+            (Some(args::CameraArg::Fixed(c)), _) => CameraSpec::Fixed(c),
+            (None, Some(golden)) => {
+                let (camera, size) = recorded_camera(golden)?;
+                if self.size.is_none() {
+                    (width, height) = size;
+                }
+                CameraSpec::Fixed(camera)
+            }
+            (None, None) => {
                 let view = self.view.map_or(View::ThreeQuarter, |v| v.0);
                 let (yaw, pitch) = view.yaw_pitch_deg();
                 let orthographic =
@@ -106,6 +121,23 @@ impl RenderArgs {
         options.validate()?;
         Ok(options)
     }
+}
+
+/// The camera a golden PNG records, and the golden's width and height.
+fn recorded_camera(golden: &Path) -> Result<(FixedCamera, (u32, u32)), CliError> {
+    let at = |e: &dyn std::fmt::Display| format!("--camera-from {}: {e}", golden.display());
+    let size = Rgba::dimensions(golden).map_err(|e| at(&ErrorChain(&e)))?;
+    let text = Rgba::read_text(golden, FixedCamera::PNG_KEYWORD)
+        .map_err(|e| at(&ErrorChain(&e)))?
+        .ok_or_else(|| {
+            at(&format!(
+                "records no camera (no {} text chunk; re-bless the golden to record one)",
+                FixedCamera::PNG_KEYWORD
+            ))
+        })?;
+    let camera =
+        FixedCamera::parse(&text).map_err(|e| at(&format!("{}: {e}", FixedCamera::PNG_KEYWORD)))?;
+    Ok((camera, size))
 }
 
 /// Encodes `pixmap` as PNG and writes it atomically to `path`.

@@ -29,6 +29,10 @@ pub(crate) enum BlessReason {
     Unreadable,
     OtherSize,
     Differed,
+    /// The pixels matched but the golden did not record what it was drawn with.
+    Unrecorded,
+    /// The pixels matched but the golden recorded something else.
+    OtherRecord,
 }
 
 impl BlessReason {
@@ -38,6 +42,8 @@ impl BlessReason {
             BlessReason::Unreadable => "was not a readable image",
             BlessReason::OtherSize => "had another size",
             BlessReason::Differed => "differed",
+            BlessReason::Unrecorded => "had no recorded camera",
+            BlessReason::OtherRecord => "recorded another camera",
         }
     }
 }
@@ -90,19 +96,23 @@ pub enum GoldenError {
     },
 }
 
-fn write(image: &Rgba, path: &Path) -> Result<(), GoldenError> {
+fn write(image: &Rgba, path: &Path, record: Option<(&str, &str)>) -> Result<(), GoldenError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|source| GoldenError::Folder {
             path: dir.to_path_buf(),
             source,
         })?;
     }
-    image.write_png(path).map_err(GoldenError::Write)
+    image
+        .write_png_with_text(path, record)
+        .map_err(GoldenError::Write)
 }
 
 /// Compares `actual` with the PNG at `golden` within `tolerance`, leaving out the pixels `mask`
 /// ignores; with `bless` writes the golden when it does not match, otherwise writes the
-/// evidence of a mismatch.
+/// evidence of a mismatch. `record` is a PNG `tEXt` chunk (keyword, text) saying what drew
+/// `actual`: the golden and ACTUAL are written with it, and bless also rewrites a matching
+/// golden that does not record the same.
 pub(crate) fn compare(
     actual: &Rgba,
     golden: &Path,
@@ -110,6 +120,7 @@ pub(crate) fn compare(
     mask: Option<&Mask>,
     bless: bool,
     evidence: &Evidence,
+    record: Option<(&str, &str)>,
 ) -> Result<Outcome, GoldenError> {
     if let Some(m) = mask.filter(|m| (m.width(), m.height()) != (actual.width, actual.height)) {
         return Err(GoldenError::MaskSize {
@@ -117,12 +128,12 @@ pub(crate) fn compare(
             render: (actual.width, actual.height),
         });
     }
-    let bless_because = |reason| write(actual, golden).map(|()| Outcome::Blessed(reason));
+    let bless_because = |reason| write(actual, golden, record).map(|()| Outcome::Blessed(reason));
     if !golden.exists() {
         if bless {
             return bless_because(BlessReason::Missing);
         }
-        write(actual, &evidence.actual)?;
+        write(actual, &evidence.actual, record)?;
         return Ok(Outcome::Missing);
     }
     let expected = match Rgba::read(golden) {
@@ -134,7 +145,7 @@ pub(crate) fn compare(
         if bless {
             return bless_because(BlessReason::OtherSize);
         }
-        write(actual, &evidence.actual)?;
+        write(actual, &evidence.actual, record)?;
         return Ok(Outcome::OtherSize {
             golden: (expected.width, expected.height),
             actual: (actual.width, actual.height),
@@ -157,18 +168,27 @@ pub(crate) fn compare(
         (!identical).then_some(&mut pixels[..]),
     );
     if tolerance.accepts(&stats) {
+        if let Some((keyword, text)) = record.filter(|_| bless) {
+            // A golden that cannot be read again is unreadable, as above.
+            match Rgba::read_text(golden, keyword) {
+                Ok(Some(t)) if t == text => {}
+                Ok(Some(_)) => return bless_because(BlessReason::OtherRecord),
+                Ok(None) => return bless_because(BlessReason::Unrecorded),
+                Err(_) => return bless_because(BlessReason::Unreadable),
+            }
+        }
         return Ok(Outcome::Pass(stats));
     }
     if bless {
         return bless_because(BlessReason::Differed);
     }
-    write(actual, &evidence.actual)?;
+    write(actual, &evidence.actual, record)?;
     let diff_image = Rgba {
         width: actual.width,
         height: actual.height,
         pixels,
     };
-    write(&diff_image, &evidence.diff)?;
+    write(&diff_image, &evidence.diff, None)?;
     Ok(Outcome::Differs(stats))
 }
 
@@ -195,15 +215,15 @@ mod tests {
         let white = solid([255; 4]);
         let t = Tolerance::default();
         // Missing: evidence into a folder that does not exist yet, then bless creates its own.
-        let o = compare(&white, &golden, &t, None, false, &evidence).unwrap();
+        let o = compare(&white, &golden, &t, None, false, &evidence, None).unwrap();
         assert_eq!(o, Outcome::Missing);
         assert!(evidence.actual.exists(), "{evidence:?}");
         assert!(!golden.exists(), "{}", golden.display());
-        let o = compare(&white, &golden, &t, None, true, &evidence).unwrap();
+        let o = compare(&white, &golden, &t, None, true, &evidence, None).unwrap();
         assert_eq!(o, Outcome::Blessed(BlessReason::Missing));
         let written = std::fs::metadata(&golden).unwrap().modified().unwrap();
         // Passing: bless touches nothing.
-        let o = compare(&white, &golden, &t, None, true, &evidence).unwrap();
+        let o = compare(&white, &golden, &t, None, true, &evidence, None).unwrap();
         assert!(matches!(o, Outcome::Pass(_)), "{o:?}");
         assert_eq!(
             std::fs::metadata(&golden).unwrap().modified().unwrap(),
@@ -212,7 +232,7 @@ mod tests {
         // Differing: ACTUAL and DIFF.
         std::fs::remove_file(&evidence.actual).unwrap();
         let red = solid([255, 0, 0, 255]);
-        let o = compare(&red, &golden, &t, None, false, &evidence).unwrap();
+        let o = compare(&red, &golden, &t, None, false, &evidence, None).unwrap();
         assert!(
             matches!(o, Outcome::Differs(s) if s.diff_pixels == 32),
             "{o:?}"
@@ -227,7 +247,7 @@ mod tests {
             height: 2,
             pixels: vec![255; 16],
         };
-        let o = compare(&small, &golden, &t, None, false, &evidence).unwrap();
+        let o = compare(&small, &golden, &t, None, false, &evidence, None).unwrap();
         assert_eq!(
             o,
             Outcome::OtherSize {
@@ -237,10 +257,52 @@ mod tests {
         );
         // An unreadable golden is an error, and bless replaces it.
         std::fs::write(&golden, b"not a png").unwrap();
-        let e = compare(&white, &golden, &t, None, false, &evidence);
+        let e = compare(&white, &golden, &t, None, false, &evidence, None);
         assert!(matches!(e, Err(GoldenError::Golden(_))), "{e:?}");
-        let o = compare(&white, &golden, &t, None, true, &evidence).unwrap();
+        let o = compare(&white, &golden, &t, None, true, &evidence, None).unwrap();
         assert_eq!(o, Outcome::Blessed(BlessReason::Unreadable));
         assert_eq!(Rgba::read(&golden).unwrap(), white);
+    }
+
+    #[test]
+    fn bless_records_what_drew_the_golden_and_only_bless_minds_a_record() {
+        let dir = tempfile::tempdir().unwrap();
+        let golden = dir.path().join("g.png");
+        let evidence = Evidence {
+            actual: dir.path().join("g.actual.png"),
+            diff: dir.path().join("g.diff.png"),
+        };
+        let (white, t) = (solid([255; 4]), Tolerance::default());
+        let text = |p: &Path| Rgba::read_text(p, "k").unwrap();
+        let compare_with =
+            |record, bless| compare(&white, &golden, &t, None, bless, &evidence, record).unwrap();
+        // Missing: the evidence records it too.
+        assert_eq!(compare_with(Some(("k", "a")), false), Outcome::Missing);
+        assert_eq!(text(&evidence.actual).as_deref(), Some("a"));
+        // A golden without the record: checking passes, blessing writes it in.
+        white.write_png(&golden).unwrap();
+        assert!(matches!(
+            compare_with(Some(("k", "a")), false),
+            Outcome::Pass(_)
+        ));
+        assert_eq!(text(&golden), None);
+        assert_eq!(
+            compare_with(Some(("k", "a")), true),
+            Outcome::Blessed(BlessReason::Unrecorded)
+        );
+        assert_eq!(text(&golden).as_deref(), Some("a"));
+        assert!(matches!(
+            compare_with(Some(("k", "a")), true),
+            Outcome::Pass(_)
+        ));
+        assert_eq!(
+            compare_with(Some(("k", "b")), true),
+            Outcome::Blessed(BlessReason::OtherRecord)
+        );
+        assert_eq!(text(&golden).as_deref(), Some("b"));
+        assert_eq!(Rgba::read(&golden).unwrap(), white);
+        // Nothing to record: the record is left as it is.
+        assert!(matches!(compare_with(None, true), Outcome::Pass(_)));
+        assert_eq!(text(&golden).as_deref(), Some("b"));
     }
 }

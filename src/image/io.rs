@@ -142,11 +142,33 @@ impl Rgba {
 
     /// Encodes as PNG and writes atomically.
     pub fn write_png(&self, path: &Path) -> Result<(), ImageError> {
-        crate::atomic::write_atomically(path, &self.encode_png()).map_err(|source| {
-            ImageError::Write {
-                path: path.to_path_buf(),
-                source,
-            }
+        self.write_png_with_text(path, None)
+    }
+
+    /// Encodes as PNG with a `tEXt` chunk `(keyword, text)` when given (see
+    /// [`super::png_text::insert_text`]; one it refuses is left out), and writes atomically.
+    pub fn write_png_with_text(
+        &self,
+        path: &Path,
+        text: Option<(&str, &str)>,
+    ) -> Result<(), ImageError> {
+        let plain = self.encode_png();
+        let bytes = text
+            .and_then(|(keyword, text)| super::png_text::insert_text(&plain, keyword, text))
+            .unwrap_or(plain);
+        crate::atomic::write_atomically(path, &bytes).map_err(|source| ImageError::Write {
+            path: path.to_path_buf(),
+            source,
         })
+    }
+
+    /// The text of the `tEXt` chunk `keyword` of the PNG at `path`, `None` when it has none
+    /// (or is not a PNG).
+    pub fn read_text(path: &Path, keyword: &str) -> Result<Option<String>, ImageError> {
+        let bytes = std::fs::read(path).map_err(|source| ImageError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Ok(super::png_text::read_text(&bytes, keyword))
     }
 }

@@ -1,4 +1,4 @@
-//! Images for regression testing: PNG in and out (`io`), pixelmatch-compatible perceptual
+//! Images for regression testing: PNG in and out (`io`, with `tEXt` records: `png_text`), pixelmatch-compatible perceptual
 //! comparison (`diff`) with regions left out (`mask`), the one compare-and-bless against a
 //! golden (`golden`) that both `rigpose check` and [`crate::testing::assert_golden`] use, and
 //! the images made of a clip's frames: contact sheets (`sheet`) and animated GIF/APNG
@@ -9,4 +9,5 @@ pub mod diff;
 pub mod golden;
 pub mod io;
 pub mod mask;
+pub mod png_text;
 pub mod sheet;
