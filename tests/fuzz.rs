@@ -502,13 +502,46 @@ fn fuzz_joint_snapshot() {
 fn fuzz_png_decode() {
     let mut paths = files_in(&root().join("tests/golden/render"), &["png"]);
     paths.truncate(4);
+    // A golden that records its camera in a tEXt chunk, which `check` reads too.
+    paths.push(root().join("samples/golden/humanoid-rest.png"));
     let seeds = read_all(&paths);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("case.png");
     fuzz("png", &seeds, cases(150), mutate_bytes, |bytes| {
         std::fs::write(&path, bytes).unwrap();
-        rigpose::Rgba::read(&path).is_ok()
+        let text = rigpose::Rgba::read_text(&path, rigpose::FixedCamera::PNG_KEYWORD).unwrap();
+        let camera = text.map(|t| rigpose::FixedCamera::parse(&t));
+        rigpose::Rgba::read(&path).is_ok() && camera.is_none_or(|c| c.is_ok())
     });
+}
+
+#[test]
+fn fuzz_camera_text() {
+    // The text `render --camera` takes and goldens record (a mutated chunk fails its CRC, so
+    // the text is fuzzed on its own).
+    let golden = root().join("samples/golden/humanoid-rest.png");
+    let recorded = rigpose::Rgba::read_text(&golden, rigpose::FixedCamera::PNG_KEYWORD)
+        .unwrap()
+        .expect("the sample goldens record their cameras");
+    let seeds = vec![
+        recorded.into_bytes(),
+        b"eye=0,1,4;target=0,0.9,0;ortho=2.5;near=0;far=1e30".to_vec(),
+    ];
+    fuzz(
+        "camera text",
+        &seeds,
+        cases(400),
+        |s, o, r| mutate_text(s, o, r, false),
+        |bytes| {
+            let Ok(camera) = rigpose::FixedCamera::parse(&String::from_utf8_lossy(bytes)) else {
+                return false;
+            };
+            // What parses is a usable camera, and reads back as itself.
+            let again = rigpose::FixedCamera::parse(&camera.to_text());
+            assert_eq!(again, Ok(camera));
+            camera.project(camera.target, 16, 16).is_some()
+        },
+    );
 }
 
 /// Every input kept under tests/fuzz_regressions/ loads, or fails with a clean error, without

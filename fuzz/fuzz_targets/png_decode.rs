@@ -1,4 +1,5 @@
-//! Bytes → PNG decode through the image reader `diff` and `check` use.
+//! Bytes → PNG decode through the image reader `diff` and `check` use, and the camera record
+//! a golden keeps in a tEXt chunk.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -9,5 +10,8 @@ fuzz_target!(|data: &[u8]| {
     let path = dir.join("case.png");
     if std::fs::write(&path, data).is_ok() {
         let _ = rigpose::Rgba::read(&path);
+        if let Ok(Some(text)) = rigpose::Rgba::read_text(&path, rigpose::FixedCamera::PNG_KEYWORD) {
+            let _ = rigpose::FixedCamera::parse(&text);
+        }
     }
 });
