@@ -271,15 +271,22 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
     })?;
     manifest.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let locator = Locator::new(&text);
-    settings(&manifest.defaults, &CaseSettings::default())
-        .map(|_| ())
-        .and_then(|()| case_camera(&manifest.defaults, &CaseSettings::default()).map(|_| ()))
-        .map_err(|problem| ManifestError::Settings {
+    settings(&manifest.defaults, &CaseSettings::default()).map_err(|problem| {
+        ManifestError::Settings {
             path: path.to_path_buf(),
             at: locator.defaults_key(problem.key()),
             case: None,
             problem,
-        })?;
+        }
+    })?;
+    case_camera(&manifest.defaults, &CaseSettings::default()).map_err(|problem| {
+        ManifestError::Settings {
+            path: path.to_path_buf(),
+            at: locator.defaults_key(problem.key()),
+            case: None,
+            problem,
+        }
+    })?;
     if manifest.cases.is_empty() {
         return Err(ManifestError::NoCases {
             path: path.to_path_buf(),

@@ -42,8 +42,9 @@ pub struct CaseSettings {
     pub rotation_tolerance_deg: Option<f64>,
     /// Rig cases: per-vertex weights may differ by this (finite, ≥ 0; default 0.002).
     pub weight_tolerance: Option<f64>,
-    /// Image cases: how the camera is framed, `clip` (default), `frame` or `auto` (see
-    /// [`super::camera_keys`]).
+    /// Image cases: how the camera is framed, `clip` (default: once at bless, recorded in
+    /// the golden), `frame` (each frame of a clip on its own, recorded) or `auto` (every
+    /// render, nothing recorded).
     pub framing: Option<String>,
     /// Image cases: a camera placed by the manifest instead of framed.
     pub camera: Option<super::camera_keys::CameraTable>,

@@ -145,8 +145,9 @@ impl Rgba {
         self.write_png_with_text(path, None)
     }
 
-    /// Encodes as PNG with a `tEXt` chunk `(keyword, text)` when given (see
-    /// [`super::png_text::insert_text`]; one it refuses is left out), and writes atomically.
+    /// Encodes as PNG with a `tEXt` chunk `(keyword, text)` when given (after `IHDR`; a
+    /// keyword that is not 1 to 79 printable characters, or text that is not ASCII without
+    /// NUL, is left out), and writes atomically.
     pub fn write_png_with_text(
         &self,
         path: &Path,
