@@ -104,6 +104,8 @@ pub(super) const KEYS: &[Key] = &[
     setting("background", Kinds::IMAGE),
     setting("grid", Kinds::IMAGE),
     setting("skeleton", Kinds::IMAGE),
+    setting("framing", Kinds::IMAGE),
+    setting("camera", Kinds::IMAGE),
     setting("targets", Kinds::IMAGE),
     setting("humanoid", Kinds::ALL),
     // ...and the comparison.

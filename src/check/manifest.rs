@@ -9,6 +9,7 @@ use serde::Deserialize;
 
 use std::collections::BTreeMap;
 
+use super::camera_keys::case_camera;
 use super::keys::{key_of_another_kind, unknown_key, UnknownKey};
 use super::locate::Locator;
 use super::settings::{
@@ -310,6 +311,7 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
         problem,
     };
     settings(&manifest.defaults, &CaseSettings::default()).map_err(bad_defaults)?;
+    case_camera(&manifest.defaults, &CaseSettings::default()).map_err(bad_defaults)?;
     if let Some(file) = &manifest.defaults.humanoid {
         read_map(&mut manifest.maps, &manifest.dir, file).map_err(bad_defaults)?;
     }
@@ -364,6 +366,7 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
         if let Some(file) = &c.settings.humanoid {
             read_map(&mut maps, &manifest.dir, file).map_err(bad_settings)?;
         }
+        case_camera(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         if c.kind == CaseKind::Image
             && marks_targets(&manifest.defaults, &c.settings)
             && c.frame_times().is_some()
