@@ -8,12 +8,14 @@
 //! [`forward_kinematics`](crate::forward_kinematics) gives the same world positions as the BVH's
 //! own FK, in `f32`.
 
-use glam::DVec3;
+use glam::{DVec3, Quat};
 
 use super::document::Bvh;
 use super::error::FrameOutOfRange;
 use crate::model::pose::Pose;
+use crate::model::rig::Rig;
 use crate::model::skeleton::{RawNode, Skeleton};
+use crate::model::skin::Skin;
 use crate::model::transform::Trs;
 
 /// A BVH hierarchy as a rigpose skeleton, with the node of each joint and End Site.
@@ -102,5 +104,55 @@ impl Bvh {
         let mut pose = Pose::from_locals(Vec::new());
         self.pose_into(skeleton, frame, &mut pose)?;
         Ok(pose)
+    }
+
+    /// The pose at `time` seconds into `out` (resized to fit): frame `time / frame_time`,
+    /// clamped to the take, and between two frames their local transforms interpolated
+    /// (translations linearly, rotations by slerp). A take without frames is its rest pose.
+    pub fn pose_at(&self, skeleton: &BvhSkeleton, time: f32, out: &mut Pose) {
+        let n = self.frame_count();
+        if n == 0 {
+            *out = Pose::rest(&skeleton.skeleton);
+            return;
+        }
+        let x = (time as f64 / self.frame_time()).clamp(0.0, (n - 1) as f64);
+        let (f0, frac) = (x.floor() as usize, (x - x.floor()) as f32);
+        // Frames exist: 0 <= f0 <= n-1.
+        let _ = self.pose_into(skeleton, f0, out);
+        if frac > 1e-6 && f0 + 1 < n {
+            if let Ok(next) = self.pose(skeleton, f0 + 1) {
+                blend(out, &next, frac);
+            }
+        }
+    }
+}
+
+/// `a` ← lerp/slerp(a, b, t) per local transform.
+fn blend(a: &mut Pose, b: &Pose, t: f32) {
+    for (x, y) in a.locals.iter_mut().zip(&b.locals) {
+        x.translation = x.translation.lerp(y.translation, t);
+        x.scale = x.scale.lerp(y.scale, t);
+        let q: Quat = if x.rotation.dot(y.rotation) < 0.0 {
+            -y.rotation
+        } else {
+            y.rotation
+        };
+        x.rotation = x.rotation.slerp(q, t).normalize();
+    }
+}
+
+impl BvhSkeleton {
+    /// The take as a rig of bones to draw: this skeleton and one skin over every joint and End
+    /// Site (identity inverse binds), no meshes.
+    pub fn to_rig(&self) -> Rig {
+        let joints: Vec<usize> = (0..self.skeleton.len()).collect();
+        let mut rig = Rig::from_skeleton(self.skeleton.clone());
+        rig.skins.push(Skin {
+            name: "bvh".into(),
+            inverse_bind: vec![glam::Affine3A::IDENTITY; joints.len()],
+            root: rig.skeleton.common_ancestor(&joints),
+            joints,
+        });
+        rig
     }
 }

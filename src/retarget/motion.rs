@@ -5,8 +5,6 @@
 //! (translations linearly, rotations by slerp), so resampling at another rate reads the motion,
 //! not the nearest frame. glTF clips are sampled with their own interpolation.
 
-use glam::Quat;
-
 use crate::bvh::{Bvh, BvhSkeleton};
 use crate::humanoid::HumanoidMap;
 use crate::model::animation::Animation;
@@ -72,22 +70,7 @@ impl Motion<'_> {
     /// The source's pose at `time` seconds into `out` (resized to the skeleton).
     pub fn pose_at(&self, time: f32, out: &mut Pose) {
         match self.frames {
-            MotionFrames::Bvh(bvh, bs) => {
-                let n = bvh.frame_count();
-                if n == 0 {
-                    *out = Pose::rest(self.skeleton);
-                    return;
-                }
-                let x = (time as f64 / bvh.frame_time()).clamp(0.0, (n - 1) as f64);
-                let (f0, frac) = (x.floor() as usize, (x - x.floor()) as f32);
-                // Frames exist: 0 <= f0 <= n-1.
-                let _ = bvh.pose_into(bs, f0, out);
-                if frac > 1e-6 && f0 + 1 < n {
-                    if let Ok(next) = bvh.pose(bs, f0 + 1) {
-                        blend(out, &next, frac);
-                    }
-                }
-            }
+            MotionFrames::Bvh(bvh, bs) => bvh.pose_at(bs, time, out),
             MotionFrames::Clip(clip) => {
                 *out = Pose::rest(self.skeleton);
                 // Times come from native_times or a checked rate: finite.
@@ -95,19 +78,5 @@ impl Motion<'_> {
             }
             MotionFrames::Still(pose) => out.clone_from(pose),
         }
-    }
-}
-
-/// `a` ← lerp/slerp(a, b, t) per local transform.
-fn blend(a: &mut Pose, b: &Pose, t: f32) {
-    for (x, y) in a.locals.iter_mut().zip(&b.locals) {
-        x.translation = x.translation.lerp(y.translation, t);
-        x.scale = x.scale.lerp(y.scale, t);
-        let q: Quat = if x.rotation.dot(y.rotation) < 0.0 {
-            -y.rotation
-        } else {
-            y.rotation
-        };
-        x.rotation = x.rotation.slerp(q, t).normalize();
     }
 }
