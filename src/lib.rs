@@ -166,8 +166,8 @@ pub use retarget::clip::{
 };
 pub use retarget::contacts::{detect_contacts, Contact};
 pub use retarget::ground::{
-    ground_report, Floor, FloorFrom, GroundReport, RootMode, SourceGround, FLOOR_PERCENTILE,
-    TOUCH_FRACTION,
+    ground_report, take_floor, Floor, FloorFrom, GroundReport, RootMode, SourceGround,
+    FLOOR_PERCENTILE, TOUCH_FRACTION,
 };
 pub use retarget::hold::{hold_feet, ContactReport, HeldContact};
 pub use retarget::motion::{Motion, MotionFrames};

@@ -59,6 +59,9 @@ pub enum RenderError {
     /// A marker is not a finite point.
     #[error("markers[{0}]: the position is not finite")]
     Marker(usize),
+    /// The grid's floor height is not finite.
+    #[error("floor {0}: the grid's height must be finite")]
+    Floor(f32),
 }
 
 /// Something a render drew around instead of failing.

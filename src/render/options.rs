@@ -47,8 +47,13 @@ pub struct RenderOptions {
     pub margin: f32,
     /// Draw every skin's bones and joints; default off.
     pub skeleton: bool,
-    /// Draw a ground grid at the lowest point of the posed geometry; default off.
+    /// Draw a ground grid at the lowest point of the posed geometry (at [`RenderOptions::floor`]
+    /// when set); default off.
     pub grid: bool,
+    /// The height (world Y) of the ground grid instead of the lowest point of what is drawn,
+    /// such as a BVH take's floor (framing, unless [`RenderOptions::framing`] is set, takes
+    /// it in); default none.
+    pub floor: Option<f32>,
     /// Points to mark; default none.
     pub markers: Vec<Marker>,
     /// Frame this box instead of the posed geometry, so several renders (the frames of a clip)
@@ -73,6 +78,7 @@ impl Default for RenderOptions {
             margin: Self::DEFAULT_MARGIN,
             skeleton: false,
             grid: false,
+            floor: None,
             markers: Vec::new(),
             framing: None,
         }
@@ -156,6 +162,9 @@ impl RenderOptions {
             if let Projection::Perspective { fov_deg } = projection {
                 Self::check_fov(fov_deg)?;
             }
+        }
+        if let Some(h) = self.floor.filter(|h| !h.is_finite()) {
+            return Err(RenderError::Floor(h));
         }
         if let Some(i) = self.markers.iter().position(|m| !m.position.is_finite()) {
             return Err(RenderError::Marker(i));

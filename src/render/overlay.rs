@@ -181,9 +181,9 @@ fn projector<'a>(pixmap: &Pixmap, camera: &'a Camera) -> Projector<'a> {
     }
 }
 
-/// A square grid on the plane y = `bounds.min.y`, centred under the bounds, about 1.5 times
+/// A square grid on the plane at height `y`, centred under the bounds, about 1.5 times
 /// their largest side across, with a round spacing (1, 2 or 5 times a power of ten).
-pub(crate) fn grid(pixmap: &mut Pixmap, camera: &Camera, bounds: &Bounds) {
+pub(crate) fn grid(pixmap: &mut Pixmap, camera: &Camera, bounds: &Bounds, y: f32) {
     let size = bounds.max_extent();
     let size = if size > 0.0 && size.is_finite() {
         size
@@ -204,7 +204,6 @@ pub(crate) fn grid(pixmap: &mut Pixmap, camera: &Camera, bounds: &Bounds) {
     );
     let n = (0.75 * size / step).ceil() as i32;
     let half = n as f32 * step;
-    let y = bounds.min.y;
     let pr = projector(pixmap, camera);
     let mut segments = Vec::with_capacity(4 * n as usize + 2);
     for i in -n..=n {

@@ -66,6 +66,13 @@ pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendere
     }
     points.extend(options.markers.iter().map(|m| m.position));
     points.retain(|p| p.is_finite());
+    // A grid at a floor of its own is in the picture, under what is drawn.
+    if let (true, Some(h), None) = (options.grid, options.floor, options.framing) {
+        if let Some(b) = Bounds::of(points.iter().copied()) {
+            let centre = (b.min + b.max) * 0.5;
+            points.push(Vec3::new(centre.x, h, centre.z));
+        }
+    }
 
     let (width, height) = (options.width, options.height);
     let aspect = width as f32 / height as f32;
@@ -82,7 +89,8 @@ pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendere
     if options.grid {
         let geometry = Bounds::of(scene.positions()).or_else(|| Bounds::of(points.iter().copied()));
         if let Some(bounds) = geometry {
-            grid(&mut pixmap, &camera, &bounds);
+            let floor = options.floor.unwrap_or(bounds.min.y);
+            grid(&mut pixmap, &camera, &bounds, floor);
         }
     }
     draw_meshes(&draws, &camera, options.ssaa, &mut pixmap);
@@ -419,6 +427,13 @@ mod tests {
                     ..Default::default()
                 },
                 RenderError::Marker(0),
+            ),
+            (
+                RenderOptions {
+                    floor: Some(f32::INFINITY),
+                    ..Default::default()
+                },
+                RenderError::Floor(f32::INFINITY),
             ),
         ];
         for (options, error) in cases {

@@ -37,7 +37,7 @@ use serde::Serialize;
 
 use super::motion::Motion;
 use super::Retargeter;
-use crate::humanoid::HumanBone;
+use crate::humanoid::{HumanBone, Limb, Side};
 use crate::model::fk::forward_kinematics;
 use crate::model::geometry::{instance_geometry, GeometryScratch};
 use crate::model::morph::{apply_morphs, MorphedVertices};
@@ -159,6 +159,54 @@ fn lowest_vertex(rig: &Rig, world: &WorldTransforms, up: Vec3) -> Option<f32> {
     low
 }
 
+/// The [`FLOOR_PERCENTILE`] quantile, over every frame of `motion` (at most [`FLOOR_FRAMES`],
+/// at an even stride), of the lowest of `soles` along `up`; `None` when no frame has one.
+fn sole_percentile(motion: &Motion, soles: &[usize], up: Vec3) -> Option<f32> {
+    let times = motion.native_times();
+    let stride = times.len().div_ceil(FLOOR_FRAMES).max(1);
+    let mut pose = Pose::rest(motion.skeleton);
+    // Every frame of the take counts, whatever range is retargeted, so a clip of part of a
+    // take stands where the whole take does.
+    let mut w = WorldTransforms::new(motion.skeleton);
+    let mut lows: Vec<f32> = times
+        .iter()
+        .step_by(stride)
+        .filter_map(|&t| {
+            motion.pose_at(t, &mut pose);
+            forward_kinematics(motion.skeleton, &pose, &mut w);
+            Some(lowest_node(&w, soles, up)).filter(|h| h.is_finite())
+        })
+        .collect();
+    if lows.is_empty() {
+        return None;
+    }
+    lows.sort_by(f32::total_cmp);
+    let k = ((lows.len() - 1) as f32 * FLOOR_PERCENTILE).round() as usize;
+    Some(lows[k.min(lows.len() - 1)])
+}
+
+/// A take's floor along `up`, estimated as a retarget estimates its source's: the
+/// [`FLOOR_PERCENTILE`] quantile of each frame's lowest foot or toe joint (its lower legs, or
+/// upper legs, on a side whose map has no foot; every node when the map has no legs). `None`
+/// when the motion has no node at all.
+pub fn take_floor(motion: &Motion, up: Vec3) -> Option<f32> {
+    let mut soles = Vec::new();
+    for side in [Side::Left, Side::Right] {
+        let node = |l: Limb| motion.map.get(HumanBone::limb(side, l));
+        if let Some(n) = [Limb::Foot, Limb::LowerLeg, Limb::UpperLeg]
+            .into_iter()
+            .find_map(node)
+        {
+            soles.push(n);
+            soles.extend(node(Limb::Foot).and(node(Limb::Toes)));
+        }
+    }
+    if soles.is_empty() {
+        soles.extend(0..motion.skeleton.len());
+    }
+    sole_percentile(motion, &soles, up)
+}
+
 /// The rest world transforms of a skeleton.
 fn rest_world(skeleton: &Skeleton) -> WorldTransforms {
     let mut w = WorldTransforms::new(skeleton);
@@ -274,28 +322,7 @@ impl Retargeter {
 
     /// The [`FLOOR_PERCENTILE`] quantile of the per-frame lowest sole joint of `motion`.
     fn take_sole_level(&self, motion: &Motion) -> Option<f32> {
-        let times = motion.native_times();
-        let stride = times.len().div_ceil(FLOOR_FRAMES).max(1);
-        let soles = self.source_soles.concat();
-        let mut pose = Pose::rest(motion.skeleton);
-        // Every frame of the take counts, whatever range is retargeted, so a clip of part of a
-        // take stands where the whole take does.
-        let mut w = WorldTransforms::new(motion.skeleton);
-        let mut lows: Vec<f32> = times
-            .iter()
-            .step_by(stride)
-            .filter_map(|&t| {
-                motion.pose_at(t, &mut pose);
-                forward_kinematics(motion.skeleton, &pose, &mut w);
-                Some(lowest_node(&w, &soles, self.up_source)).filter(|h| h.is_finite())
-            })
-            .collect();
-        if lows.is_empty() {
-            return None;
-        }
-        lows.sort_by(f32::total_cmp);
-        let k = ((lows.len() - 1) as f32 * FLOOR_PERCENTILE).round() as usize;
-        Some(lows[k.min(lows.len() - 1)])
+        sole_percentile(motion, &self.source_soles.concat(), self.up_source)
     }
 
     /// Where the target's hips go (target world) when the source's are at `source_hips` and
