@@ -1,18 +1,21 @@
 //! `rigpose retarget`: a source motion (BVH take or glTF clip) written as a new animation on a
 //! model, optionally with planted feet held by IK.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args as ClapArgs, ValueEnum};
 use serde::Serialize;
 
-use super::motion::{chosen_skin, ground, model_map, retargeter, MapArgs, RootArg, SourceSpec};
+use super::motion::{
+    chosen_skin, ground, model_map, retargeter, MapArgs, RootArg, Source, SourceSpec,
+};
 use super::{warn, CliError};
-use rigpose::humanoid::HumanBone;
+use rigpose::humanoid::{HumanBone, HumanoidMap};
 use rigpose::{
     clip_from_poses, ground_report, hold_feet, load_with, retarget_times, sample_times,
-    write_posed_with_clips, ContactReport, GroundReport, IkParams, OutputSet, Pose, WriteOptions,
+    write_posed_with_clips, Animation, ContactReport, GltfFile, GroundReport, IkParams,
+    LoadOptions, Motion, OutputSet, Pose, Retargeter, Skeleton, WriteOptions,
 };
 
 /// What to keep in place while retargeting.
@@ -20,6 +23,132 @@ use rigpose::{
 pub enum ContactsArg {
     /// Hold the feet where the source's feet are planted.
     Feet,
+}
+
+/// The options of a retarget that change the motion it gives: `retarget`'s, and `render
+/// --from`'s, whose preview is what `retarget` writes.
+#[derive(Debug, Clone, ClapArgs)]
+pub struct RetargetArgs {
+    #[command(flatten)]
+    pub maps: MapArgs,
+    /// Sample at this many frames per second instead of at the source's own frames.
+    #[arg(long, value_parser = super::args::fps)]
+    pub fps: Option<f32>,
+    /// Only this part of the source: frames `A..B` (inclusive), or seconds with an `s` suffix
+    /// (`1.5s..3s`).
+    #[arg(long, value_name = "A..B")]
+    pub range: Option<String>,
+    /// Hold contacts with IK: `feet` keeps planted feet from sliding or sinking.
+    #[arg(long, value_enum)]
+    pub contacts: Option<ContactsArg>,
+    /// Where the hips travel: the source's path scaled to the model (`source`), held over the
+    /// start (`in-place`), or the path starting over the world origin (`origin`). The hips'
+    /// height always follows the source's above its floor.
+    #[arg(long, value_enum, default_value_t = RootArg::Source)]
+    pub root: RootArg,
+}
+
+/// A motion retargeted onto a model: the source, the maps, and the model's pose at each time.
+pub struct Retargeted {
+    /// The source read.
+    pub source: Source,
+    /// The model's humanoid map.
+    pub map: HumanoidMap,
+    /// The retargeter, grounded.
+    pub retargeter: Retargeter,
+    /// The times sampled, seconds of the source.
+    pub times: Vec<f32>,
+    /// The model's pose at each time.
+    pub poses: Vec<Pose>,
+    /// The feet held, with `--contacts feet`.
+    pub contacts: Option<ContactReport>,
+}
+
+impl RetargetArgs {
+    /// Retargets `source` onto skin `skin` of `file` (the model at `model`, whose `--map` is
+    /// `map_file`) as these options say: the work of `retarget` before it writes.
+    pub fn retarget(
+        &self,
+        model: &Path,
+        file: &GltfFile,
+        skin: usize,
+        map_file: Option<&Path>,
+        source: SourceSpec,
+        load: &LoadOptions,
+    ) -> Result<Retargeted, CliError> {
+        self.retarget_checked(model, file, skin, map_file, source, load, |_, _| Ok(()))
+    }
+
+    /// [`RetargetArgs::retarget`], calling `check` with the source's motion and the times to
+    /// sample before the (longer) work of retargeting them: its error is the retarget's.
+    #[allow(clippy::too_many_arguments)]
+    pub fn retarget_checked(
+        &self,
+        model: &Path,
+        file: &GltfFile,
+        skin: usize,
+        map_file: Option<&Path>,
+        source: SourceSpec,
+        load: &LoadOptions,
+        check: impl FnOnce(&Motion, &[f32]) -> Result<(), CliError>,
+    ) -> Result<Retargeted, CliError> {
+        let from = source.from;
+        let source = SourceSpec {
+            map: self.maps.source_map.as_deref(),
+            ..source
+        }
+        .load(load)?;
+        let map = model_map(&file.rig, skin, map_file)?;
+        let mut r = retargeter(from, &source, model, &file.rig, &map)?;
+        let motion = source.motion();
+        let range = self
+            .range
+            .as_deref()
+            .map(|t| parse_range(t, motion.frame_time()))
+            .transpose()?;
+        let times = sample_times(&motion, range, self.fps)
+            .map_err(|e| format!("{}: {e}", from.display()))?;
+        if times.is_empty() {
+            return Err("the range holds no frame of the source".into());
+        }
+        check(&motion, &times)?;
+        ground(&mut r, &source, &file.rig, self.root, times[0]);
+        let mut poses: Vec<Pose> = retarget_times(&r, &motion, &file.rig.skeleton, &times)?;
+        let contacts = match self.contacts {
+            Some(ContactsArg::Feet) => Some(hold_feet(
+                &r,
+                &motion,
+                &file.rig,
+                skin,
+                &map,
+                &times,
+                &mut poses,
+                &IkParams::default(),
+            )?),
+            None => None,
+        };
+        Ok(Retargeted {
+            source,
+            map,
+            retargeter: r,
+            times,
+            poses,
+            contacts,
+        })
+    }
+}
+
+impl Retargeted {
+    /// The clip `retarget` writes, named `name`: the poses keyed at the times, from 0.
+    pub fn clip(&self, name: &str, skeleton: &Skeleton) -> Animation {
+        clip_from_poses(
+            name,
+            skeleton,
+            self.map.get(HumanBone::Hips),
+            &self.times,
+            &self.poses,
+        )
+    }
 }
 
 /// Arguments of `rigpose retarget`.
@@ -41,27 +170,12 @@ pub struct Args {
     #[arg(long = "humanoid", visible_alias = "map", value_name = "MAP.toml")]
     pub humanoid: Option<PathBuf>,
     #[command(flatten)]
-    pub maps: MapArgs,
-    #[command(flatten)]
     pub load: super::load::LoadArgs,
-    /// Sample at this many frames per second instead of at the source's own frames.
-    #[arg(long, value_parser = super::args::fps)]
-    pub fps: Option<f32>,
-    /// Only this part of the source: frames `A..B` (inclusive), or seconds with an `s` suffix
-    /// (`1.5s..3s`).
-    #[arg(long, value_name = "A..B")]
-    pub range: Option<String>,
+    #[command(flatten)]
+    pub retarget: RetargetArgs,
     /// Name of the new clip. Default: the source file's stem.
     #[arg(long, value_name = "CLIP")]
     pub name: Option<String>,
-    /// Hold contacts with IK: `feet` keeps planted feet from sliding or sinking.
-    #[arg(long, value_enum)]
-    pub contacts: Option<ContactsArg>,
-    /// Where the hips travel: the source's path scaled to the model (`source`), held over the
-    /// start (`in-place`), or the path starting over the world origin (`origin`). The hips'
-    /// height always follows the source's above its floor.
-    #[arg(long, value_enum, default_value_t = RootArg::Source)]
-    pub root: RootArg,
     /// Skin of the model to drive (name or index). Default: the skin with the most joints.
     #[arg(long, value_name = "SKIN")]
     pub skin: Option<String>,
@@ -133,63 +247,38 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         from: &args.from,
         animation: args.animation.as_deref(),
         pose: args.pose.as_deref(),
-        map: args.maps.source_map.as_deref(),
-    }
-    .load(&options)?;
-    let map = model_map(&file.rig, skin, args.humanoid.as_deref())?;
-    let mut r = retargeter(&args.from, &source, &args.model, &file.rig, &map)?;
-    let motion = source.motion();
-    let range = args
-        .range
-        .as_deref()
-        .map(|t| parse_range(t, motion.frame_time()))
-        .transpose()?;
-    let times = sample_times(&motion, range, args.fps)
-        .map_err(|e| format!("{}: {e}", args.from.display()))?;
-    if times.is_empty() {
-        return Err("the range holds no frame of the source".into());
-    }
-    ground(&mut r, &source, &file.rig, args.root, times[0]);
-    let mut poses: Vec<Pose> = retarget_times(&r, &motion, &file.rig.skeleton, &times)?;
-    let contacts = match args.contacts {
-        Some(ContactsArg::Feet) => Some(hold_feet(
-            &r,
-            &motion,
-            &file.rig,
-            skin,
-            &map,
-            &times,
-            &mut poses,
-            &IkParams::default(),
-        )?),
-        None => None,
+        map: None,
     };
-    let grounded = ground_report(&r, &motion, &file.rig, &times, &poses);
+    let mut done = args.retarget.retarget(
+        &args.model,
+        &file,
+        skin,
+        args.humanoid.as_deref(),
+        source,
+        &options,
+    )?;
+    let (r, times, poses) = (&done.retargeter, &done.times, &done.poses);
+    let grounded = ground_report(r, &done.source.motion(), &file.rig, times, poses);
     let name = args.name.clone().unwrap_or_else(|| {
         args.from
             .file_stem()
             .map_or("retargeted".into(), |s| s.to_string_lossy().into_owned())
     });
-    let clip = clip_from_poses(
-        &name,
-        &file.rig.skeleton,
-        map.get(HumanBone::Hips),
-        &times,
-        &poses,
-    );
+    let clip = done.clip(&name, &file.rig.skeleton);
     let report = Report {
         clip: name.clone(),
         frames: times.len(),
         duration: times.last().unwrap_or(&0.0) - times[0],
-        bones: map
+        bones: done
+            .map
             .iter()
-            .filter(|(b, _)| source.map().get(*b).is_some())
+            .filter(|(b, _)| done.source.map().get(*b).is_some())
             .map(|(b, _)| b.name())
             .collect(),
         hip_scale: r.hip_scale(),
         frame_rotation: r.frame().to_array(),
         ground: grounded,
-        contacts,
+        contacts: done.contacts.take(),
     };
     let text = serde_json::to_string_pretty(&report)?;
     let mut outputs = OutputSet::new();
