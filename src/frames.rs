@@ -218,7 +218,8 @@ pub struct ClipRender<'a> {
 
 impl<'a> ClipRender<'a> {
     /// Checks that every pose is of `rig` and frames the clip as `framing` says (unless
-    /// `options` sets its own framing box: with [`Framing::Clip`], around every pose).
+    /// `options` sets its own framing box: with [`Framing::Clip`], around every pose and the
+    /// grid's [`RenderOptions::floor`] when it has one).
     pub fn new(
         rig: &'a Rig,
         poses: &'a [Pose],
@@ -233,7 +234,17 @@ impl<'a> ClipRender<'a> {
         }
         let mut options = options.clone();
         if options.framing.is_none() && framing == Framing::Clip {
-            options.framing = clip_bounds(rig, poses);
+            options.framing = clip_bounds(rig, poses).map(|b| match options.floor {
+                // A grid at a floor of its own is in the picture, as in a single frame's.
+                Some(h) if options.grid => {
+                    let centre = (b.min + b.max) * 0.5;
+                    b.union(Bounds {
+                        min: glam::Vec3::new(centre.x, h, centre.z),
+                        max: glam::Vec3::new(centre.x, h, centre.z),
+                    })
+                }
+                _ => b,
+            });
         }
         Ok(ClipRender {
             rig,
