@@ -925,3 +925,333 @@ fn the_samples_clips_onto_the_blender_humanoid_keep_bone_directions() {
         }
     }
 }
+
+/// The cells of a one-row contact sheet `cells` wide, each `side` pixels square.
+fn sheet_cells(sheet: &Path, cells: u32, side: u32) -> Vec<image::RgbaImage> {
+    let img = image::open(sheet).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (cells * side, side));
+    (0..cells)
+        .map(|k| image::imageops::crop_imm(&img, k * side, 0, side, side).to_image())
+        .collect()
+}
+
+/// The mean position of the pixels unlike the corner's (what is drawn), and how many.
+fn drawn_centre(img: &image::RgbaImage) -> (glam::Vec2, usize) {
+    let background = *img.get_pixel(0, 0);
+    let (mut sum, mut n) = (glam::Vec2::ZERO, 0);
+    for (x, y, p) in img.enumerate_pixels() {
+        if *p != background {
+            sum += glam::Vec2::new(x as f32, y as f32);
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f32, n)
+}
+
+#[test]
+fn a_bvh_take_renders_as_a_clip_sheet_and_animation_under_one_camera() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = |n: &str| s(&dir.path().join(n));
+    let take = s(&cmu());
+    let clip = [
+        "render", &take, "--frames", "4", "--size", "64x64", "--yaw", "90", "--pitch", "10",
+    ];
+    let sheet = |name: &str, framing: &str| -> Vec<image::RgbaImage> {
+        let path = out(name);
+        let mut args = clip.to_vec();
+        args.extend([
+            "--sheet",
+            "--columns",
+            "4",
+            "--framing",
+            framing,
+            "-o",
+            &path,
+        ]);
+        let r = ok(&args);
+        assert!(
+            r.stderr.contains("4 frames on a 4x1 sheet, 256x64"),
+            "{}",
+            r.stderr
+        );
+        sheet_cells(Path::new(&path), 4, 64)
+    };
+    let cells = sheet("clip.png", "clip");
+    let centres: Vec<glam::Vec2> = cells
+        .iter()
+        .map(|c| {
+            let (centre, n) = drawn_centre(c);
+            assert!(n > 30, "only {n} pixels drawn");
+            centre
+        })
+        .collect();
+    for k in 1..4 {
+        let changed = cells[k]
+            .pixels()
+            .zip(cells[k - 1].pixels())
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(
+            changed > 20,
+            "cells {} and {k} differ in {changed} pixels",
+            k - 1
+        );
+    }
+    // One camera over the whole take: seen from the side, the skeleton moves across the
+    // picture as the take's root jumps forward and back along z (61 units), where framing each
+    // frame on its own keeps it in the middle.
+    let spread = |c: &[glam::Vec2]| {
+        let (lo, hi) = c
+            .iter()
+            .fold((c[0], c[0]), |(l, h), p| (l.min(*p), h.max(*p)));
+        (hi - lo).length()
+    };
+    let own: Vec<glam::Vec2> = sheet("own.png", "frame")
+        .iter()
+        .map(|c| drawn_centre(c).0)
+        .collect();
+    assert!(
+        spread(&centres) > 30.0 && spread(&centres) > 3.0 * spread(&own),
+        "the skeleton's centre moves {:.1} px under one camera, {:.1} px framed frame by frame",
+        spread(&centres),
+        spread(&own)
+    );
+    // The APNG holds the sheet's frames, losslessly; the GIF as many.
+    let apng = out("take.apng");
+    let mut args = clip.to_vec();
+    args.extend(["--apng", "-o", &apng]);
+    ok(&args);
+    let mut reader = png::Decoder::new(std::io::Cursor::new(std::fs::read(&apng).unwrap()))
+        .read_info()
+        .unwrap();
+    assert_eq!(reader.info().animation_control.unwrap().num_frames, 4);
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    for (k, cell) in cells.iter().enumerate() {
+        reader.next_frame(&mut buf).unwrap();
+        assert!(
+            buf == cell.as_raw()[..],
+            "APNG frame {k} is not the sheet's"
+        );
+    }
+    let gif = out("take.gif");
+    let mut args = clip.to_vec();
+    args.extend(["--gif", "-o", &gif]);
+    ok(&args);
+    let decoded =
+        image::codecs::gif::GifDecoder::new(std::io::Cursor::new(std::fs::read(&gif).unwrap()))
+            .unwrap();
+    let frames = image::AnimationDecoder::into_frames(decoded)
+        .collect_frames()
+        .unwrap();
+    assert_eq!(frames.len(), 4);
+    // --frame N is motion line N; --time T seconds (frame 0 at 0 s).
+    let (f0, t0) = (out("f0.png"), out("t0.png"));
+    ok(&[
+        "render", &take, "--frame", "0", "--size", "64x64", "-o", &f0,
+    ]);
+    ok(&["render", &take, "--time", "0", "--size", "64x64", "-o", &t0]);
+    assert_eq!(std::fs::read(&f0).unwrap(), std::fs::read(&t0).unwrap());
+}
+
+#[test]
+fn the_grid_under_a_bvh_take_is_the_takes_floor_not_its_lowest_joint() {
+    let dir = tempfile::tempdir().unwrap();
+    let take = s(&cmu());
+    // Frame 1800 is in mid-jump (the feet 4 units above where they stand), 1750 stands.
+    let lowest_foot = |frame: usize| {
+        bvh_positions(&cmu(), frame)
+            .iter()
+            .filter(|(n, _)| n.contains("Foot") || n.contains("Toe"))
+            .map(|(_, p)| p.y)
+            .fold(f32::INFINITY, f32::min)
+    };
+    assert!(lowest_foot(1800) - lowest_foot(1750) > 3.0);
+    let mut gaps = Vec::new();
+    for frame in ["1750", "1800"] {
+        let path = s(&dir.path().join(format!("{frame}.png")));
+        ok(&[
+            "render", &take, "--frame", frame, "--grid", "--ortho", "--view", "front", "--size",
+            "128x128", "-o", &path,
+        ]);
+        let img = image::open(&path).unwrap().to_rgba8();
+        let background = img.get_pixel(0, 0).0;
+        // The grid is translucent black over the grey background: a neutral grey darker than
+        // it. Seen edge on, it is one line across most of the picture.
+        let is_grid = |p: [u8; 4]| p[0] == p[1] && p[1] == p[2] && p[0] < background[0];
+        let rows: Vec<u32> = (0..128)
+            .filter(|&y| (0..128).filter(|&x| is_grid(img.get_pixel(x, y).0)).count() > 50)
+            .collect();
+        assert!(
+            !rows.is_empty() && rows[rows.len() - 1] - rows[0] <= 2,
+            "frame {frame}: grid rows {rows:?}"
+        );
+        let lowest_bone = img
+            .enumerate_pixels()
+            .filter(|(_, _, p)| p.0 != background && !is_grid(p.0))
+            .map(|(_, y, _)| y)
+            .max()
+            .unwrap();
+        gaps.push(rows[0] as i64 - lowest_bone as i64);
+    }
+    // Standing, the feet are on the grid; in the air, well above it.
+    eprintln!("gaps {gaps:?}");
+    assert!(
+        gaps[0].abs() <= 4,
+        "standing: the grid is {} px below the feet",
+        gaps[0]
+    );
+    assert!(
+        gaps[1] >= 6,
+        "jumping: the grid is {} px below the feet",
+        gaps[1]
+    );
+}
+
+/// The seconds of frame `frame` of a take at `frame_time`, as the clip `retarget --range A..`
+/// keys it: the frame's time less the range start's, each rounded to `f32` first.
+fn clip_time(frame_time: f64, frame: usize, start: usize) -> String {
+    let t = |f: usize| (f as f64 * frame_time) as f32;
+    format!("{}", t(frame) - t(start))
+}
+
+#[test]
+fn render_from_previews_the_clip_retarget_writes_pixel_for_pixel() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = |n: &str| s(&dir.path().join(n));
+    let take = s(&cmu());
+    let frame_time = json(&ok(&["inspect", &take, "--json"]))["frame_time"]
+        .as_f64()
+        .unwrap();
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let biped = common::corpus::corpus()
+        .into_iter()
+        .find(|r| r.name == "biped_max")
+        .unwrap();
+    let biped_map = s(&biped.map);
+    // The sample with the defaults, and a 3ds Max Biped (Z-up, centimetres, matrix nodes)
+    // through its map file, with feet held and the hips in place.
+    let cases: Vec<(PathBuf, Vec<&str>)> = vec![
+        (sample.clone(), vec!["--range", "100..250"]),
+        (
+            biped.model.clone(),
+            vec![
+                "--range",
+                "100..250",
+                "--map",
+                &biped_map,
+                "--contacts",
+                "feet",
+                "--root",
+                "in-place",
+            ],
+        ),
+    ];
+    for (k, (model, options)) in cases.iter().enumerate() {
+        let model = s(model);
+        let glb = out(&format!("r{k}.glb"));
+        let mut args = vec!["retarget", &model, "--from", &take, "--name", "take"];
+        args.extend(options);
+        args.extend(["-o", &glb, "-q"]);
+        ok(&args);
+        let mut previews = Vec::new();
+        for frame in [150usize, 250] {
+            let (preview, written) = (out(&format!("p{k}-{frame}.png")), out("w.png"));
+            let f = frame.to_string();
+            let mut args = vec!["render", &model, "--from", &take, "--frame", &f];
+            args.extend(options);
+            args.extend(["--size", "64x64", "--grid", "-o", &preview, "-q"]);
+            ok(&args);
+            let t = clip_time(frame_time, frame, 100);
+            let mut args = vec!["render", &glb, "--animation", "take", "--time", &t];
+            args.extend(["--size", "64x64", "--grid", "-o", &written, "-q"]);
+            ok(&args);
+            let preview = std::fs::read(&preview).unwrap();
+            assert!(
+                preview == std::fs::read(&written).unwrap(),
+                "{model} frame {frame}: the preview is not the written clip's render"
+            );
+            previews.push(preview);
+        }
+        assert_ne!(
+            previews[0], previews[1],
+            "{model}: frames 150 and 250 look alike"
+        );
+    }
+    // Frames of the clip, under one camera, as a sheet: the same bytes as the written clip's.
+    let model = s(&sample);
+    let (preview, written) = (out("p.png"), out("w.png"));
+    let sheet = ["--frames", "3", "--sheet", "--size", "48x48", "-q"];
+    let mut args = vec!["render", &model, "--from", &take, "--range", "100..250"];
+    args.extend(sheet);
+    args.extend(["-o", &preview]);
+    ok(&args);
+    let glb = out("r0.glb");
+    let mut args = vec!["render", &glb, "--animation", "take"];
+    args.extend(sheet);
+    args.extend(["-o", &written]);
+    ok(&args);
+    assert!(std::fs::read(&preview).unwrap() == std::fs::read(&written).unwrap());
+}
+
+#[test]
+fn render_refuses_what_a_take_or_a_retarget_cannot_do_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.png");
+    let o = s(&out);
+    let take = s(&cmu());
+    let sample = s(&Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb"));
+    let plain = s(&fixture_models().join("simple_skin.gltf"));
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![&take, "--rotate", "Hips=0,10,0"],
+            "01_01.bvh: pose edits apply to glTF models; choose the take's frame with --frame",
+        ),
+        (
+            vec![&take, "--camera", "0"],
+            "01_01.bvh: --camera names a glTF file's camera and a .bvh take has none",
+        ),
+        (
+            vec![&take, "--from", &take],
+            "01_01.bvh: --from retargets a motion onto a glTF model",
+        ),
+        (vec![&take, "--targets"], "01_01.bvh: --targets marks IK goals"),
+        (vec![&take, "--frame", "99999"], "2752 frames"),
+        (vec![&take, "--range", "1..3"], "--from"),
+        (vec![&take, "--frames", "3", "--frame", "1"], "cannot be used with"),
+        (
+            vec![&plain, "--from", &take],
+            "simple_skin.gltf: the target's humanoid map lacks hips, leftUpperLeg, rightUpperLeg; name them with --map MAP.toml",
+        ),
+        (
+            vec![&sample, "--from", &take, "--frame", "99999"],
+            "01_01.bvh has 2752 frames (0 to 2751)",
+        ),
+        (
+            vec![&sample, "--from", &take, "--range", "100..200", "--frame", "50"],
+            "at 0.417 s is outside the 0.833 to 1.667 s retargeted (--range 100..200)",
+        ),
+        (
+            vec![&sample, "--from", &sample, "--frame", "3"],
+            "--frame counts BVH frames",
+        ),
+        (
+            vec![&sample, "--frames", "3"],
+            "--frames takes the frames of a clip: give --animation NAME, or --from SOURCE",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut all = vec!["render"];
+        all.extend(&args);
+        all.extend(["--size", "16x16", "-o", &o]);
+        let r = rigpose(&all);
+        assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
+        let lines: Vec<&str> = r.stderr.lines().collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {}", r.stderr);
+        assert!(
+            lines[0].contains(needle),
+            "{args:?}: {needle:?} not in {}",
+            lines[0]
+        );
+        assert!(!out.exists(), "{args:?} wrote an output");
+    }
+}

@@ -166,6 +166,11 @@ impl PoseArgs {
             && !self.mirror
     }
 
+    /// Whether nothing but `--time` was given: no edit, skin, humanoid map or IK option.
+    pub fn edits_nothing(&self) -> bool {
+        self.is_empty() && self.skin.is_none() && self.humanoid.is_none() && !self.asks_for_ik()
+    }
+
     /// Collects the file's and the command line's edits, file first.
     pub fn edits(&self) -> Result<PoseEdits, CliError> {
         if self.time.is_some() && self.animation.is_none() {

@@ -12,10 +12,12 @@ use rigpose::{clip_poses, find_clip, ErrorChain, FrameTimes, GltfFile, NameOrInd
 #[derive(Debug, Clone, ClapArgs)]
 #[group(id = "frame_choice", multiple = false)]
 pub struct FrameArgs {
-    /// Take N frames of --animation, evenly spaced from its start to its end (1 to 1000).
+    /// Take N frames of --animation (with `render`, also of a .bvh take or a --from
+    /// retarget), evenly spaced from its start to its end (1 to 1000).
     #[arg(long, value_name = "N", requires = "animation", conflicts_with_all = ["times", "time"])]
     pub frames: Option<usize>,
-    /// Take --animation at these times in seconds (comma-separated, each finite and >= 0).
+    /// Take --animation (with `render`, also a .bvh take or a --from retarget) at these times
+    /// in seconds (comma-separated, each finite and >= 0).
     #[arg(long, value_name = "T,T,…", value_delimiter = ',', requires = "animation",
           conflicts_with = "time", value_parser = super::args::finite)]
     pub times: Option<Vec<f32>>,
@@ -32,7 +34,7 @@ impl FrameArgs {
     }
 
     /// The option that asked for the frames, for messages.
-    fn option(&self) -> &'static str {
+    pub fn option(&self) -> &'static str {
         if self.frames.is_some() {
             "--frames"
         } else {

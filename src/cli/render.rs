@@ -11,11 +11,13 @@ use tiny_skia::{Color, Pixmap};
 use super::args::{self, ProjectionArg, ViewArg};
 use super::edits::PoseArgs;
 use super::frames::{check_animation_needs_time, frame_poses, FrameArgs};
+use super::motion::SourceSpec;
+use super::retarget::RetargetArgs;
 use super::{warn, CliError};
 use rigpose::{
-    frame_delays_ms, load_with, render, render_sheet, stage_frame_pngs, write_apng, write_gif,
-    CameraSpec, ClipOutputError, ClipRender, ErrorChain, FrameTimes, Framing, IkOutcome, Marker,
-    MarkerKind, OutputSet, Projection, RenderOptions, SheetLayout, View, MAX_FRAMES,
+    frame_delays_ms, load_with, render, render_sheet, stage_frame_pngs, take_floor, write_apng,
+    write_gif, CameraSpec, ClipOutputError, ClipRender, ErrorChain, FrameTimes, Framing, IkOutcome,
+    Marker, MarkerKind, OutputSet, Projection, RenderOptions, SheetLayout, View, MAX_FRAMES,
 };
 
 /// Options of every command that renders previews.
@@ -172,10 +174,21 @@ pub enum FramingArg {
 
 /// Arguments of `rigpose render`.
 #[derive(Debug, ClapArgs)]
-// The pose options' --animation requires --time; with --frames or --times it does not.
-#[command(mut_arg("animation", |a| a.requires(clap::builder::Resettable::<clap::Id>::Reset)))]
+// The pose options' --animation requires --time; with --frames or --times it does not. And
+// --frames and --times take the frames of --animation, of a .bvh take, or of a --from retarget
+// (checked in `run`).
+#[command(
+    mut_arg("animation", |a| a.requires(clap::builder::Resettable::<clap::Id>::Reset)),
+    mut_arg("frames", |a| a.requires(clap::builder::Resettable::<clap::Id>::Reset)),
+    mut_arg("times", |a| a.requires(clap::builder::Resettable::<clap::Id>::Reset)),
+    mut_arg("source_map", |a| a.requires("from")),
+    mut_arg("fps", |a| a.requires("from")),
+    mut_arg("range", |a| a.requires("from")),
+    mut_arg("contacts", |a| a.requires("from")),
+    mut_arg("root", |a| a.requires("from"))
+)]
 pub struct Args {
-    /// The model (.gltf or .glb).
+    /// The model (.gltf or .glb), or a .bvh take (drawn as its skeleton).
     pub model: PathBuf,
     #[command(flatten)]
     pub edits: PoseArgs,
@@ -214,70 +227,295 @@ pub struct Args {
     /// Print nothing but errors and warnings.
     #[arg(short, long)]
     pub quiet: bool,
-    /// For a .bvh file: the frame to draw (default 0). The take is drawn as bones.
-    #[arg(long, value_name = "N")]
+    /// The frame to draw (from 0) of a .bvh file (default 0), or of the --from take.
+    #[arg(long, value_name = "N", conflicts_with_all = ["frames", "times", "time"])]
     pub frame: Option<usize>,
+    /// Preview a retarget: the model posed like this motion (a .bvh take, or a .gltf/.glb rig
+    /// with --animation or --pose) exactly as `retarget` writes it, without writing it.
+    /// --frame and --time then count in the source; --frames and --times sample the clip.
+    #[arg(long, value_name = "SOURCE")]
+    pub from: Option<PathBuf>,
+    #[command(flatten)]
+    pub retarget: RetargetArgs,
+}
+
+/// What `render` draws: a rig, and one pose (no times) or the poses of the frames at their
+/// times.
+struct Drawn<'a> {
+    rig: std::borrow::Cow<'a, rigpose::Rig>,
+    times: Option<Vec<f32>>,
+    poses: Vec<rigpose::Pose>,
 }
 
 /// Runs `rigpose render`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
-    check_animation_needs_time(&args.edits, &args.frames)?;
-    if let Some(spec) = args.frames.spec() {
-        return run_frames(&args, &spec);
+    let bvh = super::motion::is_bvh(&args.model);
+    let spec = args.frames.spec();
+    if bvh {
+        check_bvh_args(&args)?;
     }
-    check_png_path(&args.output)?;
-    let options = args.render.to_options(RenderOptions::DEFAULT_SIZE)?;
-    if super::motion::is_bvh(&args.model) {
-        if !args.edits.is_empty() {
-            return Err(format!(
-                "{}: pose edits apply to glTF models; choose the take's frame with --frame",
-                args.model.display()
-            )
-            .into());
-        }
-        let (rig, pose) = bvh_rig(&args.model, args.frame.unwrap_or(0))?;
-        let mut options = options;
-        options.skeleton = true;
-        return finish(&args, &rig, &pose, &options);
+    if args.from.is_none() {
+        check_animation_needs_time(&args.edits, &args.frames)?;
     }
-    if args.frame.is_some() {
+    if spec.is_some() && !bvh && args.from.is_none() && args.edits.animation.is_none() {
+        return Err(format!(
+            "{}: {} takes the frames of a clip: give --animation NAME, or --from SOURCE to preview a retarget",
+            args.model.display(),
+            args.frames.option()
+        )
+        .into());
+    }
+    match &spec {
+        Some(_) => check_frames_output(&args)?,
+        None => check_png_path(&args.output)?,
+    }
+    if args.render.targets && spec.is_some() {
         return Err(
-            "--frame is for .bvh files; a glTF clip is sampled with --animation NAME --time T"
+            "--targets marks the IK goals of one pose; it does not go with --frames or --times"
                 .into(),
         );
     }
-    let file = load_with(&args.model, &args.load.options())?;
+    let mut options = args.render.to_options(RenderOptions::DEFAULT_SIZE)?;
+    // A sheet too large is refused before the model is read (a count out of range is the
+    // frame options' own error, below).
+    if let Some(n) = spec
+        .as_ref()
+        .and_then(FrameTimes::count)
+        .filter(|n| (1..=MAX_FRAMES).contains(n))
+    {
+        if args.sheet {
+            sheet_layout(&args, n, &options)?;
+        }
+    }
+    if bvh {
+        let (drawn, floor) = bvh_frames(&args, spec.as_ref(), options.grid)?;
+        options.skeleton = true;
+        options.floor = floor;
+        return output(&args, &drawn, &options);
+    }
+    if args.frame.is_some() && args.from.is_none() {
+        return Err(
+            "--frame is for .bvh files and --from takes; a glTF clip is sampled with --animation NAME --time T"
+                .into(),
+        );
+    }
+    let mut file = load_with(&args.model, &args.load.options())?;
     for w in &file.warnings {
         warn(w);
     }
-    let (pose, ik) = args.edits.pose(&file)?;
-    let mut options = options;
+    let (times, poses, ik) = match (&args.from, &spec) {
+        (Some(from), _) => retarget_frames(&args, from, &mut file, spec.as_ref())?,
+        (None, Some(spec)) => {
+            let (times, poses) = frame_poses(&file, &args.edits, &args.frames, spec)?;
+            (Some(times), poses, None)
+        }
+        (None, None) => {
+            let (pose, ik) = args.edits.pose(&file)?;
+            (None, vec![pose], ik)
+        }
+    };
     if args.render.targets {
         options.markers = ik.as_ref().map(ik_markers).unwrap_or_default();
     }
-    finish(&args, &file.rig, &pose, &options)
+    let drawn = Drawn {
+        rig: std::borrow::Cow::Borrowed(&file.rig),
+        times,
+        poses,
+    };
+    output(&args, &drawn, &options)
 }
 
-/// A BVH take as a rig of bones (one skin over every joint and End Site, no meshes) and the
-/// pose of `frame`.
-fn bvh_rig(path: &Path, frame: usize) -> Result<(rigpose::Rig, rigpose::Pose), CliError> {
+/// Refuses the options a .bvh take cannot honour: it has no mesh, skin map, cameras or clips.
+fn check_bvh_args(args: &Args) -> Result<(), CliError> {
+    let model = args.model.display();
+    if args.from.is_some() {
+        return Err(format!(
+            "{model}: --from retargets a motion onto a glTF model; give a .gltf/.glb model to preview a retarget, or leave --from out to draw the take"
+        )
+        .into());
+    }
+    if args.render.camera.is_some() {
+        return Err(format!(
+            "{model}: --camera names a glTF file's camera and a .bvh take has none; choose a view with --view, --yaw and --pitch"
+        )
+        .into());
+    }
+    if args.render.targets {
+        return Err(format!(
+            "{model}: --targets marks IK goals on a glTF model; a .bvh take is drawn as it is"
+        )
+        .into());
+    }
+    if !args.edits.edits_nothing() {
+        return Err(format!(
+            "{model}: pose edits apply to glTF models; choose the take's frame with --frame, --time, --frames or --times"
+        )
+        .into());
+    }
+    Ok(())
+}
+
+/// A .bvh take as bones: the frame of `--frame` (default 0) or `--time`, or the frames of
+/// `spec`; and, for the grid, the take's floor.
+fn bvh_frames(
+    args: &Args,
+    spec: Option<&FrameTimes>,
+    grid: bool,
+) -> Result<(Drawn<'static>, Option<f32>), CliError> {
+    let path = &args.model;
     let take = super::motion::read_bvh(path)?;
     let bs = take.to_skeleton();
-    let pose = if take.frame_count() == 0 && frame == 0 {
-        rigpose::Pose::rest(&bs.skeleton)
-    } else {
-        take.pose(&bs, frame)
-            .map_err(|e| format!("{}: --frame {frame}: {e}", path.display()))?
+    let pose_at = |t: f32| {
+        let mut pose = rigpose::Pose::rest(&bs.skeleton);
+        take.pose_at(&bs, t, &mut pose);
+        pose
     };
-    let joints: Vec<usize> = (0..bs.skeleton.len()).collect();
-    let mut rig = rigpose::Rig::from_skeleton(bs.skeleton);
-    rig.skins.push(rigpose::Skin {
-        name: "bvh".into(),
-        inverse_bind: vec![glam::Affine3A::IDENTITY; joints.len()],
-        root: rig.skeleton.common_ancestor(&joints),
-        joints,
-    });
-    Ok((rig, pose))
+    let (times, poses) = match (spec, args.frame, args.edits.time) {
+        (Some(spec), _, _) => {
+            let times = spec
+                .resolve(take.duration() as f32)
+                .map_err(|e| format!("{}: {e}", args.frames.option()))?;
+            let poses = times.iter().map(|&t| pose_at(t)).collect();
+            (Some(times), poses)
+        }
+        (None, None, Some(t)) => (None, vec![pose_at(t)]),
+        (None, frame, _) => {
+            let frame = frame.unwrap_or(0);
+            let pose = if take.frame_count() == 0 && frame == 0 {
+                rigpose::Pose::rest(&bs.skeleton)
+            } else {
+                take.pose(&bs, frame)
+                    .map_err(|e| format!("{}: --frame {frame}: {e}", path.display()))?
+            };
+            (None, vec![pose])
+        }
+    };
+    // The grid stands where a retarget grounds the take: its feet's floor over every frame.
+    let floor = grid
+        .then(|| {
+            let map = rigpose::detect_map(&bs.skeleton, &bs.joint_nodes);
+            let motion = rigpose::Motion {
+                skeleton: &bs.skeleton,
+                map: &map,
+                frames: rigpose::MotionFrames::Bvh(&take, &bs),
+            };
+            take_floor(&motion, glam::Vec3::Y)
+        })
+        .flatten();
+    let drawn = Drawn {
+        rig: std::borrow::Cow::Owned(bs.to_rig()),
+        times,
+        poses,
+    };
+    Ok((drawn, floor))
+}
+
+/// `render MODEL --from SOURCE`: the source retargeted onto the model as `retarget` does it,
+/// the clip `retarget` would write added to `file`'s rig, and the pose (or the frames) taken
+/// from that clip as `render` takes them from the written file's.
+#[allow(clippy::type_complexity)]
+fn retarget_frames(
+    args: &Args,
+    from: &Path,
+    file: &mut rigpose::GltfFile,
+    spec: Option<&FrameTimes>,
+) -> Result<(Option<Vec<f32>>, Vec<rigpose::Pose>, Option<IkOutcome>), CliError> {
+    let e = &args.edits;
+    let bvh = super::motion::is_bvh(from);
+    if !bvh && args.frame.is_some() {
+        return Err(
+            "--frame counts BVH frames; a glTF source takes --animation NAME --time T".into(),
+        );
+    }
+    let skin = super::motion::chosen_skin(file, &args.model, e.skin.as_deref(), "to animate")?;
+    let source = SourceSpec {
+        from,
+        animation: e.animation.as_deref(),
+        pose: e.pose.as_deref(),
+        map: None,
+    };
+    let load = args.load.options();
+    // The source's frame of --frame, checked before the take is retargeted.
+    let mut frame_time = None;
+    let check = |motion: &rigpose::Motion, times: &[f32]| -> Result<(), CliError> {
+        let Some(f) = args.frame else {
+            return Ok(());
+        };
+        let native = motion.native_times();
+        let t = *native.get(f).ok_or_else(|| -> CliError {
+            format!(
+                "--frame {f}: {} has {} frames (0 to {})",
+                from.display(),
+                native.len(),
+                native.len().saturating_sub(1)
+            )
+            .into()
+        })?;
+        let (t0, t1) = (times[0], times[times.len() - 1]);
+        if t < t0 - 1e-6 || t > t1 + 1e-6 {
+            let range = args.retarget.range.as_deref();
+            return Err(format!(
+                "--frame {f}: {} at {t:.3} s is outside the {t0:.3} to {t1:.3} s retargeted{}",
+                from.display(),
+                range.map_or(String::new(), |r| format!(" (--range {r})"))
+            )
+            .into());
+        }
+        frame_time = Some(t);
+        Ok(())
+    };
+    let done = args.retarget.retarget_checked(
+        &args.model,
+        file,
+        skin,
+        e.map_file(),
+        source,
+        &load,
+        check,
+    )?;
+    let t0 = done.times[0];
+    let name = from
+        .file_stem()
+        .map_or("retargeted".into(), |s| s.to_string_lossy().into_owned());
+    let clip = done.clip(&name, &file.rig.skeleton);
+    // Seconds of the source to seconds of the clip, which starts at the first time sampled.
+    let clip_time = |t: f32| (t - t0).max(0.0);
+    let single = match spec {
+        Some(_) => None,
+        None => Some(frame_time.or(e.time).unwrap_or(t0)),
+    };
+    drop(done);
+    file.rig.animations.push(clip);
+    // The model's own edits apply on top of the clip, as on the file `retarget` writes.
+    let mut edits = e.clone();
+    edits.pose = None;
+    edits.animation = Some((file.rig.animations.len() - 1).to_string());
+    match (spec, single) {
+        (Some(spec), _) => {
+            let spec = match spec {
+                FrameTimes::List(times) => {
+                    FrameTimes::List(times.iter().map(|&t| clip_time(t)).collect())
+                }
+                other => other.clone(),
+            };
+            edits.time = None;
+            let (times, poses) = frame_poses(file, &edits, &args.frames, &spec)?;
+            Ok((Some(times), poses, None))
+        }
+        (None, t) => {
+            edits.time = Some(clip_time(t.unwrap_or(t0)));
+            let (pose, ik) = edits.pose(file)?;
+            Ok((None, vec![pose], ik))
+        }
+    }
+}
+
+/// Renders what `render` draws and writes it: one PNG, or the frames.
+fn output(args: &Args, drawn: &Drawn, options: &RenderOptions) -> Result<ExitCode, CliError> {
+    match &drawn.times {
+        Some(times) => write_frames(args, &drawn.rig, times, &drawn.poses, options),
+        None => finish(args, &drawn.rig, &drawn.poses[0], options),
+    }
 }
 
 /// Renders `pose` of `rig` and writes the PNG.
@@ -363,34 +601,20 @@ fn sheet_layout(
 /// `render --frames/--times`: the clip's frames rendered in parallel, a bounded window at a
 /// time, and written as they are rendered: one PNG a frame, a contact sheet, a GIF or an APNG;
 /// all files or none (each is staged beside its target and renamed once every frame is done).
-fn run_frames(args: &Args, spec: &FrameTimes) -> Result<ExitCode, CliError> {
-    check_frames_output(args)?;
-    if args.render.targets {
-        return Err(
-            "--targets marks the IK goals of one pose; it does not go with --frames or --times"
-                .into(),
-        );
-    }
-    let options = args.render.to_options(RenderOptions::DEFAULT_SIZE)?;
-    // A sheet too large is refused before the model is read (a count out of range is the
-    // frame options' own error, below).
-    if let Some(n) = spec.count().filter(|n| (1..=MAX_FRAMES).contains(n)) {
-        if args.sheet {
-            sheet_layout(args, n, &options)?;
-        }
-    }
-    let file = load_with(&args.model, &args.load.options())?;
-    for w in &file.warnings {
-        warn(w);
-    }
+fn write_frames(
+    args: &Args,
+    rig: &rigpose::Rig,
+    times: &[f32],
+    poses: &[rigpose::Pose],
+    options: &RenderOptions,
+) -> Result<ExitCode, CliError> {
     let model = args.model.display().to_string();
-    let (times, poses) = frame_poses(&file, &args.edits, &args.frames, spec)?;
     let framing = match args.framing {
         FramingArg::Clip => Framing::Clip,
         FramingArg::Frame => Framing::Frame,
     };
-    let clip = ClipRender::new(&file.rig, &poses, &options, framing)
-        .map_err(|e| format!("{model}: {e}"))?;
+    let clip =
+        ClipRender::new(rig, poses, options, framing).map_err(|e| format!("{model}: {e}"))?;
     let count = clip.len();
     let (width, height) = (options.width, options.height);
     let output = args.output.display();
@@ -418,7 +642,7 @@ fn run_frames(args: &Args, spec: &FrameTimes) -> Result<ExitCode, CliError> {
     let mut set = OutputSet::new();
     set.protect(&args.model);
     let written = if args.sheet {
-        let layout = sheet_layout(args, count, &options)?;
+        let layout = sheet_layout(args, count, options)?;
         let bg = options.background.to_color_u8();
         let background = [bg.red(), bg.green(), bg.blue(), bg.alpha()];
         let sheet = render_sheet(&clip, layout, background, &mut on_warning).map_err(failed)?;
@@ -428,7 +652,7 @@ fn run_frames(args: &Args, spec: &FrameTimes) -> Result<ExitCode, CliError> {
             layout.columns, layout.rows, sheet.width, sheet.height
         )
     } else if args.gif || args.apng {
-        let delays = frame_delays_ms(&times);
+        let delays = frame_delays_ms(times);
         let mut file = set.create(&args.output)?;
         let w = BufWriter::new(&mut file);
         if args.gif {
