@@ -18,6 +18,7 @@ mod bones;
 mod detect;
 mod map_file;
 mod names;
+mod t_pose;
 mod tree;
 mod vrm;
 
@@ -27,6 +28,7 @@ use std::fmt;
 pub use bones::{Evidence, Finger, HumanBone, Limb, Side};
 pub use map_file::{parse_map_file, MapFileEntry, MapFileError};
 pub use names::{mirror_name, words as name_words};
+pub use t_pose::{t_direction, t_pose};
 pub use tree::JointTree;
 pub use vrm::{vrm_humanoid, vrm_humanoid_in, VrmBone, VrmVersion};
 

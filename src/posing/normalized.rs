@@ -16,51 +16,20 @@
 //! with p the raw parent node: the parent's pose cancels, so the edit does not depend on what
 //! the parents did, and ΔR = identity puts the bone in its T-pose relative to its parent.
 //!
-//! The T-pose is the rest pose with the limbs turned, parents first, by the shortest arc from
-//! their rest direction to the T direction: upper and lower arms and hands along ±X, upper and
-//! lower legs along −Y. A rig whose rest is a T-pose is unchanged; an A-pose or arms-down rest
-//! gets its arms raised. Only directions are set; a bone's roll about itself stays the rig's,
+//! The T-pose is [`crate::humanoid::t_pose`]: the rest pose with the limbs turned, parents
+//! first, by the shortest arc from their rest direction to the T direction (upper and lower arms
+//! and hands along ±X, upper and lower legs along −Y). Retargeting goes through the same T-pose
+//! ([`crate::retarget`]). Only directions are set; a bone's roll about itself stays the rig's,
 //! and does not matter, since ΔR turns about the character's axes.
 
-use glam::{Mat3, Quat, Vec3};
+use glam::{Mat3, Quat};
 
 use super::frame::CharacterFrame;
-use crate::humanoid::{HumanBone, HumanoidMap};
+use crate::humanoid::{t_pose, HumanoidMap};
 use crate::model::fk::forward_kinematics;
-use crate::model::pose::{Pose, WorldTransforms};
+use crate::model::pose::WorldTransforms;
 use crate::model::rig::Rig;
-use crate::model::rotation::{rotation_arc, unit_vec3, world_rotation};
-
-/// Each limb bone turned to its T direction, the bone its direction points at, and that
-/// direction in normalised axes (left, up, front).
-const T_DIRECTIONS: [(HumanBone, HumanBone, Vec3); 10] = [
-    (
-        HumanBone::LeftUpperLeg,
-        HumanBone::LeftLowerLeg,
-        Vec3::NEG_Y,
-    ),
-    (HumanBone::LeftLowerLeg, HumanBone::LeftFoot, Vec3::NEG_Y),
-    (
-        HumanBone::RightUpperLeg,
-        HumanBone::RightLowerLeg,
-        Vec3::NEG_Y,
-    ),
-    (HumanBone::RightLowerLeg, HumanBone::RightFoot, Vec3::NEG_Y),
-    (HumanBone::LeftUpperArm, HumanBone::LeftLowerArm, Vec3::X),
-    (HumanBone::LeftLowerArm, HumanBone::LeftHand, Vec3::X),
-    (HumanBone::LeftHand, HumanBone::LeftMiddleProximal, Vec3::X),
-    (
-        HumanBone::RightUpperArm,
-        HumanBone::RightLowerArm,
-        Vec3::NEG_X,
-    ),
-    (HumanBone::RightLowerArm, HumanBone::RightHand, Vec3::NEG_X),
-    (
-        HumanBone::RightHand,
-        HumanBone::RightMiddleProximal,
-        Vec3::NEG_X,
-    ),
-];
+use crate::model::rotation::world_rotation;
 
 /// The humanoid frame of one skin: F and the T-pose world rotation of every node.
 #[derive(Debug, Clone)]
@@ -76,24 +45,8 @@ impl NormalizedFrame {
     pub fn new(rig: &Rig, map: &HumanoidMap, frame: &CharacterFrame) -> NormalizedFrame {
         let s = &rig.skeleton;
         let axes = Quat::from_mat3(&Mat3::from_cols(frame.left, frame.up, frame.forward));
-        let mut pose = Pose::rest(s);
+        let pose = t_pose(s, map, axes);
         let mut world = WorldTransforms::new(s);
-        for (bone, toward, direction) in T_DIRECTIONS {
-            let (Some(b), Some(c)) = (map.get(bone), map.get(toward)) else {
-                continue;
-            };
-            forward_kinematics(s, &pose, &mut world);
-            let at = |n: usize| Vec3::from(world.matrices[n].translation);
-            let Some(now) = unit_vec3(at(c) - at(b)) else {
-                continue;
-            };
-            let turn = rotation_arc(now, axes * direction);
-            let w = world_rotation(&world.matrices[b]);
-            let parent = s
-                .parent(b)
-                .map_or(Quat::IDENTITY, |p| world_rotation(&world.matrices[p]));
-            pose.locals[b].rotation = (parent.inverse() * turn * w).normalize();
-        }
         forward_kinematics(s, &pose, &mut world);
         let t_world = world.matrices.iter().map(world_rotation).collect();
         NormalizedFrame { axes, t_world }

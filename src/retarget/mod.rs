@@ -8,13 +8,28 @@
 //! 1. **Frames.** `C` turns the source's world axes into the target's: it is the rotation that
 //!    takes the source's rest (left, up) directions onto the target's, snapped to the nearest
 //!    axis-aligned rotation (facing and up-axis differences are quarter turns; a slightly
-//!    crooked rest pose must not tilt the whole result).
-//! 2. **Rest alignment.** `A_b` is the shortest-arc rotation that takes the target bone's rest
-//!    direction (joint → its mapped child) onto the source bone's rest direction (in target axes).
-//!    Being a pure swing, it keeps the target's own twist about the bone.
-//! 3. **Motion.** The source bone's world rotation change from its rest, `ΔS_b = S_b·S0_b⁻¹`, is
-//!    carried over in target axes: the target bone's world rotation is
-//!    `T_b = (C·ΔS_b·C⁻¹)·A_b·T0_b`, so the bone points where the source bone points.
+//!    crooked rest pose must not tilt the whole result). The target's humanoid axes `F_t` are
+//!    its rest axes snapped the same way, the source's `F_s = C⁻¹·F_t`.
+//! 2. **References.** Each bone has a direction: from its joint to the first humanoid bone
+//!    below it that both sides map (looking through bones one side lacks: a spine without a
+//!    chest points at the upper chest or the neck; a limb at the bone its T direction points
+//!    at). The limbs the humanoid T-pose turns (upper and lower arms and legs, hands towards
+//!    the middle finger; [`crate::humanoid::t_pose`]) go through the **normalised humanoid
+//!    frame** (VRM 1.0's, the one `@bone` rotations use): their references are the T-pose
+//!    world rotations of both sides, `R_s = ST_b`, `R_t = TT_b`, built in `F_s` and `F_t`. The
+//!    other bones (hips, spine, chest, neck, shoulders, feet, toes, fingers) have no T
+//!    direction; their references are the rests, `R_s = S0_b` and `R_t = A_b·T0_b`, where
+//!    `A_b` is the shortest arc taking the target bone's rest direction onto the source's (in
+//!    target axes): the normalised frame extended to them with the source's rest as their T.
+//! 3. **Motion.** The source bone's world rotation `S_b` is first swung, by the shortest arc,
+//!    so its direction points at its direction joint where that joint is now (an unmapped
+//!    joint between them that moves, as CMU's `Neck1` between neck and head, turns the chord
+//!    away from the bone: the target, which has no such joint, follows the chord). Then
+//!    `T_b = C·(S_b·R_s⁻¹)·C⁻¹·R_t`. For a limb that is `F_t·ΔR·F_t⁻¹·TT_b` with `ΔR =
+//!    F_s⁻¹·S_b·ST_b⁻¹·F_s` the source bone's rotation in the normalised frame: the target gets
+//!    the same humanoid-frame rotation, roll included, whatever the two rest poses (an arm 40°
+//!    from the T on the source is 40° from the T on an A-pose target). Every bone with a
+//!    direction points where the source's does: `T_b·d_t = C·S_b·d_s`.
 //! 4. **Locals.** Walking the target parent-before-child, `R_local = Q_parent⁻¹·T_b` for mapped
 //!    bones (course Q1); unmapped bones keep their rest rotation.
 //! 5. **Root.** The hips stand on the target's floor: the hip joints' height above the
@@ -23,9 +38,16 @@
 //!    ([`ground`]: where the floors are, the correction that keeps the feet on them while the
 //!    source's feet touch its floor, and `--root`).
 //!
+//! Why limbs go through the T-pose rather than by the shortest arc between the two rests: both
+//! point the bone the same way, but they differ by a roll about it equal to the spherical excess
+//! of the triangle (target rest, T, source rest) directions. That is zero when either side
+//! rests in a T or both rests lie in one plane with the T (A-pose and arms-down in the frontal
+//! plane), and a few degrees otherwise (arms 45° down and 20° forward against an A-pose beside
+//! the body: 5.9°, `limbs_get_the_sources_humanoid_frame_rotations_whatever_the_two_rest_poses`).
+//!
 //! Limits: world rotations are composed from local rotations, which is exact for uniform,
 //! positive scales (what rigs use); under non-uniform or negative joint scale the directions
-//! are approximate. Bones that have no mapped child (hands without fingers, the head) get no
+//! are approximate. Bones that have no direction (hands without fingers, the head) get no
 //! rest alignment, only the carried motion. Fingers are retargeted when both sides map them.
 
 pub mod clip;
@@ -34,10 +56,10 @@ pub mod ground;
 pub mod hold;
 pub mod motion;
 
-use crate::model::rotation::rotation_arc;
+use crate::model::rotation::{rotation_arc, unit_vec3};
 use glam::{Mat3, Quat, Vec3};
 
-use crate::humanoid::{HumanBone, HumanoidMap, JointTree, Limb, Side};
+use crate::humanoid::{t_direction, t_pose, HumanBone, HumanoidMap, JointTree, Limb, Side};
 use crate::model::fk::forward_kinematics;
 use crate::model::geometry::points_size;
 use crate::model::pose::{Pose, WorldTransforms};
@@ -90,10 +112,14 @@ pub enum RetargetError {
 #[derive(Debug, Clone, Copy)]
 struct BonePair {
     source: usize,
-    /// Source rest world rotation S0⁻¹ (precomputed inverse).
+    /// The inverse of the source's reference world rotation: its T-pose's for a limb that
+    /// goes through the humanoid frame, its rest's otherwise (step 2).
     source_rest_inv: Quat,
-    /// A_b·T0_b: the target's aligned rest world rotation.
+    /// The target's reference world rotation: its T-pose's (limbs), or A_b·T0_b.
     aligned_rest: Quat,
+    /// The source node the bone's direction points at and that direction in the source bone's
+    /// own axes at rest, when the bone has a direction (step 3).
+    chord: Option<(usize, Vec3)>,
 }
 
 /// A prepared source → target retarget: everything that does not depend on the frame.
@@ -176,29 +202,49 @@ impl Retargeter {
         let (ssize, tsize) = (size(&source, &sw), size(&target, &tw));
         let mut pairs = Vec::new();
         let mut pair_of_target = vec![usize::MAX; target.skeleton.len()];
+        // The humanoid frames: F_t, the target's axes snapped, and F_s = C⁻¹·F_t, so C·F_s = F_t
+        // exactly; the T-poses are built in them.
+        let target_axes = axes_frame(&target, &tw).map_or(Quat::IDENTITY, snap_to_axes);
+        let source_axes = (frame.inverse() * target_axes).normalize();
+        let t_pose_world = |c: &Character, axes: Quat| {
+            let mut w = WorldTransforms::new(c.skeleton);
+            forward_kinematics(c.skeleton, &t_pose(c.skeleton, c.map, axes), &mut w);
+            w
+        };
+        let (st, tt) = (
+            t_pose_world(&source, source_axes),
+            t_pose_world(&target, target_axes),
+        );
         for (bone, t) in target.map.iter() {
             let Some(s) = source.map.get(bone) else {
                 continue;
             };
-            // The bone's direction: towards the first mapped child bone both sides have.
-            let child = HumanBone::ALL.iter().copied().find(|c| {
-                c.parent() == Some(bone)
-                    && source.map.get(*c).is_some()
-                    && target.map.get(*c).is_some()
+            let child = direction_child(bone, source.map, target.map);
+            let chords = child.and_then(|c| {
+                let (sc, tc) = (source.map.get(c)?, target.map.get(c)?);
+                let ds = pos(&sw, sc) - pos(&sw, s);
+                let dt = pos(&tw, tc) - pos(&tw, t);
+                (ds.length() > MIN_BONE_LENGTH * ssize && dt.length() > MIN_BONE_LENGTH * tsize)
+                    .then(|| (sc, ds.normalize(), dt.normalize()))
             });
-            let align = child
-                .and_then(|c| {
-                    let ds = pos(&sw, source.map.get(c)?) - pos(&sw, s);
-                    let dt = pos(&tw, target.map.get(c)?) - pos(&tw, t);
-                    (ds.length() > MIN_BONE_LENGTH * ssize && dt.length() > MIN_BONE_LENGTH * tsize)
-                        .then(|| rotation_arc(dt.normalize(), (frame * ds).normalize()))
-                })
-                .unwrap_or(Quat::IDENTITY);
+            let through_t_pose = matches!(
+                (child, t_direction(bone), chords),
+                (Some(c), Some((toward, _)), Some(_)) if c == toward
+            );
+            let (source_reference, target_reference) = if through_t_pose {
+                (rot(&st, s), rot(&tt, t))
+            } else {
+                let align = chords.map_or(Quat::IDENTITY, |(_, ds, dt)| {
+                    rotation_arc(dt, (frame * ds).normalize())
+                });
+                (rot(&sw, s), (align * rot(&tw, t)).normalize())
+            };
             pair_of_target[t] = pairs.len();
             pairs.push(BonePair {
                 source: s,
-                source_rest_inv: rot(&sw, s).inverse(),
-                aligned_rest: (align * rot(&tw, t)).normalize(),
+                source_rest_inv: source_reference.inverse(),
+                aligned_rest: target_reference,
+                chord: chords.map(|(sc, ds, _)| (sc, (rot(&sw, s).inverse() * ds).normalize())),
             });
         }
         let (sh, th) = (
@@ -362,7 +408,16 @@ impl Retargeter {
                 continue;
             }
             let pair = &self.pairs[k];
-            let s_now = sw.matrices[pair.source].to_scale_rotation_translation().1;
+            let mut s_now = sw.matrices[pair.source].to_scale_rotation_translation().1;
+            // Swung so the bone points at its direction's joint, wherever joints between
+            // them that neither map turned it (CMU's Neck1 between neck and head).
+            if let Some((child, local)) = pair.chord {
+                let now = Vec3::from(sw.matrices[child].translation)
+                    - Vec3::from(sw.matrices[pair.source].translation);
+                if let Some(now) = unit_vec3(now) {
+                    s_now = (rotation_arc(s_now * local, now) * s_now).normalize();
+                }
+            }
             let delta = s_now * pair.source_rest_inv;
             let world = (c * delta * c.inverse() * pair.aligned_rest).normalize();
             let mut local = (parent.inverse() * world).normalize();
@@ -396,6 +451,39 @@ impl Retargeter {
         }
         Ok(())
     }
+}
+
+/// The bone `bone`'s direction points at: the first humanoid bone below it that both maps
+/// have, in VRM order depth first, looking through bones one of them lacks (a target without a
+/// chest points its spine at the upper chest or the neck, an upper chest without a neck at the
+/// head before the shoulders), and for a limb the bone its T direction points at when both
+/// have it (a hand at its middle finger, not its thumb).
+fn direction_child(bone: HumanBone, a: &HumanoidMap, b: &HumanoidMap) -> Option<HumanBone> {
+    let both = |c: HumanBone| a.get(c).is_some() && b.get(c).is_some();
+    if let Some((toward, _)) = t_direction(bone).filter(|&(t, _)| both(t)) {
+        return Some(toward);
+    }
+    first_below(bone, &both)
+}
+
+/// The first bone below `bone` (VRM order, depth first) that `keep` accepts, looking through
+/// those it does not.
+fn first_below(bone: HumanBone, keep: &impl Fn(HumanBone) -> bool) -> Option<HumanBone> {
+    children(bone).find_map(|c| {
+        if keep(c) {
+            Some(c)
+        } else {
+            first_below(c, keep)
+        }
+    })
+}
+
+/// The humanoid bones whose parent is `bone`, in VRM order.
+fn children(bone: HumanBone) -> impl Iterator<Item = HumanBone> {
+    HumanBone::ALL
+        .iter()
+        .copied()
+        .filter(move |c| c.parent() == Some(bone))
 }
 
 /// The mean length of the legs, hip to ankle along the bones (upper leg to lower leg to foot),

@@ -319,3 +319,196 @@ fn a_retargeted_clip_samples_back_to_its_poses_and_holds_planted_feet() {
     }
     assert!(compared > 400);
 }
+
+/// `s` with each named joint's rest (and everything below it) turned by a world rotation about
+/// the joint.
+fn turned(s: &Skeleton, turns: &[(&str, Quat)]) -> Skeleton {
+    let w = world(s, &Pose::rest(s));
+    edited(s, |raw| {
+        for &(name, turn) in turns {
+            let p = s.parent(node(s, name)).map_or(Quat::IDENTITY, |p| {
+                crate::model::rotation::world_rotation(&w.matrices[p])
+            });
+            let k = raw.iter().position(|r| r.name == name).unwrap();
+            raw[k].rest.rotation = (p.inverse() * turn * p * raw[k].rest.rotation).normalize();
+        }
+    })
+}
+
+/// The humanoid map of `edited`, a copy of `rig`'s skeleton.
+fn map_of(edited: &Skeleton, rig: &crate::model::rig::Rig) -> HumanoidMap {
+    let joints: Vec<usize> = rig.skins[0]
+        .joints
+        .iter()
+        .map(|&n| edited.from_source(rig.skeleton.source_index(n)))
+        .collect();
+    detect_map(edited, &joints)
+}
+
+/// World rotations of every node of `s` in `pose`.
+fn world_rotations(s: &Skeleton, pose: &Pose) -> Vec<Quat> {
+    world(s, pose)
+        .matrices
+        .iter()
+        .map(crate::model::rotation::world_rotation)
+        .collect()
+}
+
+/// The pose of `s` whose limb bones have the world rotations `rotations` (by name), the rest
+/// keeping their rest locals.
+fn pose_with_world_rotations(s: &Skeleton, rotations: &[(usize, Quat)]) -> Pose {
+    let mut pose = Pose::rest(s);
+    let mut w = world_rotations(s, &pose);
+    for i in 0..s.len() {
+        let parent = s.parent(i).map_or(Quat::IDENTITY, |p| w[p]);
+        w[i] = match rotations.iter().find(|(n, _)| *n == i) {
+            Some(&(_, q)) => q,
+            None => (parent * pose.locals[i].rotation).normalize(),
+        };
+        pose.locals[i].rotation = (parent.inverse() * w[i]).normalize();
+    }
+    pose
+}
+
+/// The angle between two rotations in degrees, precise near zero (`Quat::angle_between` takes
+/// an `acos` that cannot tell less than about 0.03° from nothing in f32).
+fn degrees_between(a: Quat, b: Quat) -> f32 {
+    let d = (a * b.inverse()).normalize();
+    2.0 * d.xyz().length().min(1.0).asin().to_degrees()
+}
+
+/// The limb bones the T-pose turns (upper and lower arms and legs; the sample's hands have no
+/// fingers to point at).
+const T_LIMBS: [HumanBone; 8] = [
+    HumanBone::LeftUpperArm,
+    HumanBone::LeftLowerArm,
+    HumanBone::RightUpperArm,
+    HumanBone::RightLowerArm,
+    HumanBone::LeftUpperLeg,
+    HumanBone::LeftLowerLeg,
+    HumanBone::RightUpperLeg,
+    HumanBone::RightLowerLeg,
+];
+
+#[test]
+fn a_source_arm_40_degrees_from_the_t_is_40_degrees_from_the_t_on_an_a_pose_target() {
+    let rig = sample();
+    let s = &rig.skeleton;
+    let map = detect_map(s, &rig.skins[0].joints);
+    let deg = f32::to_radians;
+    // The sample rests in a T (its left arm along +X, the character's left); the target is
+    // the sample with its arms 45° down.
+    let at = |w: &WorldTransforms, n: &str| Vec3::from(w.matrices[node(s, n)].translation);
+    let rest = world(s, &Pose::rest(s));
+    let arm = (at(&rest, "forearm.L") - at(&rest, "upper_arm.L")).normalize();
+    assert!(arm.angle_between(Vec3::X) < deg(0.5), "{arm}");
+    let target = turned(
+        s,
+        &[
+            ("upper_arm.L", Quat::from_rotation_z(deg(-45.0))),
+            ("upper_arm.R", Quat::from_rotation_z(deg(45.0))),
+        ],
+    );
+    let tmap = map_of(&target, &rig);
+    let r = retargeter((s, &map), (&target, &tmap));
+    assert_eq!(r.frame(), Quat::IDENTITY);
+    // The source's left arm lowered 40° from the T, about the character's front.
+    let lower = Quat::from_rotation_z(deg(-40.0));
+    let upper_arm = map.get(HumanBone::LeftUpperArm).unwrap();
+    let rest_rotations = world_rotations(s, &Pose::rest(s));
+    let pose = pose_with_world_rotations(s, &[(upper_arm, lower * rest_rotations[upper_arm])]);
+    let out = r.retarget(s, &target, &pose).unwrap();
+    let w = world(&target, &out);
+    let at = |n: &str| Vec3::from(w.matrices[node(&target, n)].translation);
+    let d = (at("forearm.L") - at("upper_arm.L")).normalize();
+    let want = Vec3::new(deg(40.0).cos(), -deg(40.0).sin(), 0.0);
+    assert!(
+        d.angle_between(want) < deg(0.01),
+        "the target's arm points {d}, {:.3}° from the T",
+        d.angle_between(Vec3::X).to_degrees()
+    );
+    // In the humanoid frame (the target's T-pose, X left, Y up, Z front), its rotation is the
+    // source's: 40° about Z.
+    let t = world_rotations(
+        &target,
+        &crate::humanoid::t_pose(&target, &tmap, Quat::IDENTITY),
+    );
+    let b = tmap.get(HumanBone::LeftUpperArm).unwrap();
+    let normalised = world_rotations(&target, &out)[b] * t[b].inverse();
+    assert!(degrees_between(normalised, lower) < 0.01, "{normalised:?}");
+}
+
+#[test]
+fn limbs_get_the_sources_humanoid_frame_rotations_whatever_the_two_rest_poses() {
+    // Source arms rest 45° down and 20° forward, the target's 45° down beside the body: the
+    // shortest arc between the two rests turns an arm about a different axis than going
+    // through the T-pose does, so the bones' rolls would differ by the turns' spherical excess
+    // (a few degrees) had retargeting not gone through the humanoid frame.
+    let rig = sample();
+    let s = &rig.skeleton;
+    let deg = f32::to_radians;
+    let a_pose = |side: f32, forward: f32| {
+        Quat::from_rotation_y(-side * deg(forward)) * Quat::from_rotation_z(-side * deg(45.0))
+    };
+    let source = turned(
+        s,
+        &[
+            ("upper_arm.L", a_pose(1.0, 20.0)),
+            ("upper_arm.R", a_pose(-1.0, 20.0)),
+        ],
+    );
+    let target = turned(
+        s,
+        &[
+            ("upper_arm.L", a_pose(1.0, 0.0)),
+            ("upper_arm.R", a_pose(-1.0, 0.0)),
+        ],
+    );
+    let (smap, tmap) = (map_of(&source, &rig), map_of(&target, &rig));
+    let r = retargeter((&source, &smap), (&target, &tmap));
+    assert_eq!(r.frame(), Quat::IDENTITY);
+    // Each limb turned from its T-pose by a rotation about the character's axes, twist
+    // included.
+    let turn = |x: f32, y: f32, z: f32| {
+        Quat::from_euler(glam::EulerRot::XYZ, deg(x), deg(y), deg(z)).normalize()
+    };
+    let wanted = [
+        turn(20.0, 10.0, -40.0),
+        turn(40.0, -50.0, -30.0),
+        turn(-15.0, 30.0, 60.0),
+        turn(0.0, 70.0, 10.0),
+        turn(-40.0, 5.0, 10.0),
+        turn(-10.0, 20.0, 0.0),
+        turn(25.0, -10.0, -5.0),
+        turn(60.0, 0.0, 0.0),
+    ];
+    let st = world_rotations(
+        &source,
+        &crate::humanoid::t_pose(&source, &smap, Quat::IDENTITY),
+    );
+    let tt = world_rotations(
+        &target,
+        &crate::humanoid::t_pose(&target, &tmap, Quat::IDENTITY),
+    );
+    let rotations: Vec<(usize, Quat)> = T_LIMBS
+        .iter()
+        .zip(wanted)
+        .map(|(&b, q)| {
+            let n = smap.get(b).unwrap();
+            (n, (q * st[n]).normalize())
+        })
+        .collect();
+    let pose = pose_with_world_rotations(&source, &rotations);
+    let out = r.retarget(&source, &target, &pose).unwrap();
+    let w = world_rotations(&target, &out);
+    for (&b, q) in T_LIMBS.iter().zip(wanted) {
+        let n = tmap.get(b).unwrap();
+        let got = (w[n] * tt[n].inverse()).normalize();
+        let off = degrees_between(got, q);
+        assert!(
+            off < 0.01,
+            "{}: {off:.3}° from the source's humanoid-frame rotation",
+            b.name()
+        );
+    }
+}
