@@ -7,12 +7,14 @@
 //!   feet is within 2% of the rig's height of its rest floor (both from the truth);
 //! - shape: upper arms, forearms, thighs, shins, the spine and the neck point the way the take's
 //!   do, within 3°, in each character's humanoid frame (left, up, front: the truth's axes for
-//!   the rig, the take's rest axes for the take), at every sampled frame;
+//!   the rig, `tests/fixtures/bvh/takes.truth.json`'s for the take, which also gives the take's
+//!   humanoid joints), at every sampled frame;
 //! - map: each rig's map is its truth's, and a rig whose map lacks a bone (its left forearm's
 //!   name taken away) is refused with exit 2 and a line naming the bone.
 //!
 //! The figures per rig are printed (`cargo test --test retarget_corpus -- --nocapture`);
-//! `.ci/check-motion` checks the same files with three.js and its own BVH reader.
+//! `.ci/check-motion` checks the same retargets, over longer stretches, with three.js and a BVH
+//! reader of its own.
 
 mod common;
 
@@ -28,7 +30,7 @@ use serde_json::Value;
 use common::corpus::{axis, corpus, CorpusRig};
 use common::run_rigpose;
 
-/// One source take, with what the test knows of it independently of rigpose's detection.
+/// One source take, and how much of it is retargeted and checked.
 struct Take {
     /// File in tests/fixtures/bvh.
     file: &'static str,
@@ -38,88 +40,7 @@ struct Take {
     step: usize,
     /// `--fps` given to retarget (keys at every `step`-th frame, or more often).
     fps: Option<u32>,
-    /// The take's humanoid joints: (VRM bone, joint).
-    bones: &'static [(&'static str, &'static str)],
-    /// The take's rest axes: left, up, front.
-    axes: [DVec3; 3],
 }
-
-const CMU_BONES: &[(&str, &str)] = &[
-    ("hips", "Hips"),
-    ("spine", "LowerBack"),
-    ("chest", "Spine"),
-    ("upperChest", "Spine1"),
-    ("neck", "Neck"),
-    ("head", "Head"),
-    ("leftUpperLeg", "LeftUpLeg"),
-    ("leftLowerLeg", "LeftLeg"),
-    ("leftFoot", "LeftFoot"),
-    ("leftToes", "LeftToeBase"),
-    ("rightUpperLeg", "RightUpLeg"),
-    ("rightLowerLeg", "RightLeg"),
-    ("rightFoot", "RightFoot"),
-    ("rightToes", "RightToeBase"),
-    ("leftShoulder", "LeftShoulder"),
-    ("leftUpperArm", "LeftArm"),
-    ("leftLowerArm", "LeftForeArm"),
-    ("leftHand", "LeftHand"),
-    ("rightShoulder", "RightShoulder"),
-    ("rightUpperArm", "RightArm"),
-    ("rightLowerArm", "RightForeArm"),
-    ("rightHand", "RightHand"),
-    ("leftThumbMetacarpal", "LThumb"),
-    ("rightThumbMetacarpal", "RThumb"),
-];
-
-const BIPED_BONES: &[(&str, &str)] = &[
-    ("hips", "Bip01_Pelvis"),
-    ("spine", "Bip01_Spine"),
-    ("chest", "Bip01_Spine1"),
-    ("upperChest", "Bip01_Spine2"),
-    ("neck", "Bip01_Neck"),
-    ("head", "Bip01_Head"),
-    ("leftUpperLeg", "Bip01_L_Thigh"),
-    ("leftLowerLeg", "Bip01_L_Calf"),
-    ("leftFoot", "Bip01_L_Foot"),
-    ("leftToes", "Bip01_L_Toe0"),
-    ("rightUpperLeg", "Bip01_R_Thigh"),
-    ("rightLowerLeg", "Bip01_R_Calf"),
-    ("rightFoot", "Bip01_R_Foot"),
-    ("rightToes", "Bip01_R_Toe0"),
-    ("leftShoulder", "Bip01_L_Clavicle"),
-    ("leftUpperArm", "Bip01_L_UpperArm"),
-    ("leftLowerArm", "Bip01_L_Forearm"),
-    ("leftHand", "Bip01_L_Hand"),
-    ("rightShoulder", "Bip01_R_Clavicle"),
-    ("rightUpperArm", "Bip01_R_UpperArm"),
-    ("rightLowerArm", "Bip01_R_Forearm"),
-    ("rightHand", "Bip01_R_Hand"),
-];
-
-const UNREAL_BONES: &[(&str, &str)] = &[
-    ("hips", "pelvis"),
-    ("spine", "spine_01"),
-    ("chest", "spine_02"),
-    ("upperChest", "spine_03"),
-    ("neck", "neck_01"),
-    ("head", "head"),
-    ("leftUpperLeg", "thigh_l"),
-    ("leftLowerLeg", "calf_l"),
-    ("leftFoot", "foot_l"),
-    ("leftToes", "ball_l"),
-    ("rightUpperLeg", "thigh_r"),
-    ("rightLowerLeg", "calf_r"),
-    ("rightFoot", "foot_r"),
-    ("rightToes", "ball_r"),
-    ("leftShoulder", "clavicle_l"),
-    ("leftUpperArm", "upperarm_l"),
-    ("leftLowerArm", "lowerarm_l"),
-    ("leftHand", "hand_l"),
-    ("rightShoulder", "clavicle_r"),
-    ("rightUpperArm", "upperarm_r"),
-    ("rightLowerArm", "lowerarm_r"),
-    ("rightHand", "hand_r"),
-];
 
 const TAKES: &[Take] = &[
     Take {
@@ -128,26 +49,42 @@ const TAKES: &[Take] = &[
         range: Some((0, 479)),
         step: 12,
         fps: Some(10),
-        bones: CMU_BONES,
-        axes: [DVec3::X, DVec3::Y, DVec3::Z],
     },
     Take {
         file: "cmu_01_01_biped_cm.bvh",
         range: None,
         step: 4,
         fps: None,
-        bones: BIPED_BONES,
-        axes: [DVec3::X, DVec3::Y, DVec3::Z],
     },
     Take {
         file: "cmu_01_01_unreal_m.bvh",
         range: None,
         step: 4,
         fps: None,
-        bones: UNREAL_BONES,
-        axes: [DVec3::NEG_X, DVec3::Y, DVec3::NEG_Z],
     },
 ];
+
+/// What the test knows of a take independently of rigpose (`takes.truth.json`, written by
+/// `tools/bvh/derive_takes.py`): its humanoid joints and its rest axes.
+struct TakeTruth {
+    bones: BTreeMap<String, String>,
+    /// Left, up, front.
+    axes: [DVec3; 3],
+}
+
+fn take_truth(file: &str) -> TakeTruth {
+    let all: Value =
+        serde_json::from_slice(&std::fs::read(fixture("takes.truth.json")).unwrap()).unwrap();
+    let t = &all[file];
+    let bones = t["humanoid"]
+        .as_object()
+        .unwrap_or_else(|| panic!("takes.truth.json has no {file}"))
+        .iter()
+        .map(|(b, j)| (b.clone(), j.as_str().unwrap().to_string()))
+        .collect();
+    let axes = ["left", "up", "front"].map(|k| axis(t[k].as_str().unwrap()).as_dvec3());
+    TakeTruth { bones, axes }
+}
 
 /// The directions compared: (name, from bone, to bones: the first the rig maps).
 const LIMBS: &[(&str, &str, &[&str])] = &[
@@ -265,7 +202,7 @@ fn lowest_feet_vertex(rig: &Rig, pose: &Pose, mask: &[Vec<Vec<bool>>], up: Vec3)
 }
 
 /// Retargets `take` onto `rig` and measures the written clip.
-fn measure(take: &Take, bvh: &Bvh, rig: &CorpusRig, dir: &Path) -> Figures {
+fn measure(take: &Take, known: &TakeTruth, bvh: &Bvh, rig: &CorpusRig, dir: &Path) -> Figures {
     let stem = take.file.trim_end_matches(".bvh");
     let out = dir.join(format!("{}.{stem}.glb", rig.name));
     let mut args = vec![
@@ -310,7 +247,7 @@ fn measure(take: &Take, bvh: &Bvh, rig: &CorpusRig, dir: &Path) -> Figures {
     let mask = feet_vertices(written, &feet);
     // The take's floor, feet and frame.
     let source = |bone: &str| {
-        take.bones.iter().find(|(b, _)| *b == bone).map(|(_, j)| {
+        known.bones.get(bone).map(|j| {
             bvh.find_joint(j)
                 .unwrap_or_else(|| panic!("{}: {j}", take.file))
         })
@@ -323,7 +260,7 @@ fn measure(take: &Take, bvh: &Bvh, rig: &CorpusRig, dir: &Path) -> Figures {
         let p = bvh.world_positions(f).unwrap();
         take_feet
             .iter()
-            .map(|&j| p[j].dot(take.axes[1]))
+            .map(|&j| p[j].dot(known.axes[1]))
             .fold(f64::INFINITY, f64::min)
     };
     let mut standing: Vec<f64> = (0..standing_frames(bvh)).map(lowest_take_foot).collect();
@@ -334,7 +271,7 @@ fn measure(take: &Take, bvh: &Bvh, rig: &CorpusRig, dir: &Path) -> Figures {
             .world_positions(0)
             .unwrap()
             .iter()
-            .map(|p| p.dot(take.axes[1]))
+            .map(|p| p.dot(known.axes[1]))
             .collect();
         h.iter().copied().fold(f64::NEG_INFINITY, f64::max)
             - h.iter().copied().fold(f64::INFINITY, f64::min)
@@ -374,9 +311,9 @@ fn measure(take: &Take, bvh: &Bvh, rig: &CorpusRig, dir: &Path) -> Figures {
             let (sa, sb) = (source(from).unwrap(), source(to_bone).unwrap());
             let e = p[sb] - p[sa];
             let take_dir = DVec3::new(
-                e.dot(take.axes[0]),
-                e.dot(take.axes[1]),
-                e.dot(take.axes[2]),
+                e.dot(known.axes[0]),
+                e.dot(known.axes[1]),
+                e.dot(known.axes[2]),
             );
             let angle = target
                 .normalize()
@@ -398,32 +335,29 @@ fn measure(take: &Take, bvh: &Bvh, rig: &CorpusRig, dir: &Path) -> Figures {
 fn three_takes_drive_every_corpus_rig_on_its_floor_in_the_takes_shape() {
     let dir = tempfile::tempdir().unwrap();
     let rigs = corpus();
-    let takes: Vec<(&Take, Bvh)> = TAKES
+    let takes: Vec<(&Take, TakeTruth, Bvh)> = TAKES
         .iter()
-        .map(|t| (t, rigpose::bvh::read(&fixture(t.file)).unwrap().bvh))
+        .map(|t| {
+            let bvh = rigpose::bvh::read(&fixture(t.file)).unwrap().bvh;
+            (t, take_truth(t.file), bvh)
+        })
         .collect();
     // The takes' maps as rigpose detects them are the ones this test knows; their axes are
     // their rest's (left from the right thigh to the left, up from the hips to the head).
-    for (take, bvh) in &takes {
+    for (take, known, bvh) in &takes {
         let bs = bvh.to_skeleton();
         let map = rigpose::detect_map(&bs.skeleton, &bs.joint_nodes);
-        let detected: BTreeMap<&str, &str> = map
+        let detected: BTreeMap<String, String> = map
             .iter()
-            .filter(|(b, _)| !b.name().contains("Eye") && !b.name().contains("Jaw"))
-            .map(|(b, n)| (b.name(), bs.skeleton.name(n)))
+            .map(|(b, n)| (b.name().to_string(), bs.skeleton.name(n).to_string()))
             .collect();
-        let known: BTreeMap<&str, &str> = take.bones.iter().copied().collect();
-        assert_eq!(detected, known, "{}", take.file);
+        assert_eq!(detected, known.bones, "{}", take.file);
         let rest = bvh.rest_positions();
-        let j = |name: &str| {
-            rest[bvh
-                .find_joint(take.bones.iter().find(|b| b.0 == name).unwrap().1)
-                .unwrap()]
-        };
+        let j = |bone: &str| rest[bvh.find_joint(&known.bones[bone]).unwrap()];
         let l = (j("leftUpperLeg") - j("rightUpperLeg")).normalize();
         let u = (j("head") - j("hips")).normalize();
         assert!(
-            l.dot(take.axes[0]) > 0.99 && u.dot(take.axes[1]) > 0.99,
+            l.dot(known.axes[0]) > 0.99 && u.dot(known.axes[1]) > 0.99,
             "{}",
             take.file
         );
@@ -445,7 +379,8 @@ fn three_takes_drive_every_corpus_rig_on_its_floor_in_the_takes_shape() {
                 let Some(&(r, t)) = jobs.get(k) else {
                     break;
                 };
-                let fig = measure(takes[t].0, &takes[t].1, &rigs[r], dir.path());
+                let (take, known, bvh) = &takes[t];
+                let fig = measure(take, known, bvh, &rigs[r], dir.path());
                 results.lock().unwrap().insert((r, t), fig);
             });
         }

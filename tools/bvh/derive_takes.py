@@ -23,6 +23,7 @@ would write and exits 1 on any difference.
 """
 
 import argparse
+import json
 import math
 import os
 import sys
@@ -269,6 +270,60 @@ TAKES = [
     },
 ]
 
+# 01_01's humanoid bones (VRM 1.0 names): what a reader of the takes needs to know of them,
+# written with the derived takes' into TRUTH, together with each take's rest axes.
+CMU_HUMANOID = {
+    "hips": "Hips",
+    "spine": "LowerBack",
+    "chest": "Spine",
+    "upperChest": "Spine1",
+    "neck": "Neck",
+    "head": "Head",
+    "leftUpperLeg": "LeftUpLeg",
+    "leftLowerLeg": "LeftLeg",
+    "leftFoot": "LeftFoot",
+    "leftToes": "LeftToeBase",
+    "rightUpperLeg": "RightUpLeg",
+    "rightLowerLeg": "RightLeg",
+    "rightFoot": "RightFoot",
+    "rightToes": "RightToeBase",
+    "leftShoulder": "LeftShoulder",
+    "leftUpperArm": "LeftArm",
+    "leftLowerArm": "LeftForeArm",
+    "leftHand": "LeftHand",
+    "rightShoulder": "RightShoulder",
+    "rightUpperArm": "RightArm",
+    "rightLowerArm": "RightForeArm",
+    "rightHand": "RightHand",
+    "leftThumbMetacarpal": "LThumb",
+    "rightThumbMetacarpal": "RThumb",
+}
+TRUTH = "takes.truth.json"
+
+
+def axis_name(v):
+    k = max(range(3), key=lambda i: abs(v[i]))
+    assert abs(abs(v[k]) - 1.0) < 1e-9, v
+    return ("+" if v[k] > 0 else "-") + "XYZ"[k]
+
+
+def truth(joints):
+    """Each take's humanoid map and rest axes (left, up, front), 01_01's first."""
+    rest = world(joints, [0.0] * sum(len(j.channels) for j in joints))[1]
+    at = {j.name: p for j, p in zip(joints, rest)}
+    left = [a - b for a, b in zip(at["LeftUpLeg"], at["RightUpLeg"])]
+    up = [a - b for a, b in zip(at["Head"], at["Hips"])]
+    # 01_01 rests facing +Z with its left on +X, Y up.
+    assert left[0] > 0.99 * math.hypot(*left) and up[1] > 0.99 * math.hypot(*up)
+    out = {SOURCE: {"humanoid": CMU_HUMANOID, "left": "+X", "up": "+Y", "front": "+Z"}}
+    for take in TAKES:
+        humanoid = {b: take["names"][j] for b, j in CMU_HUMANOID.items() if j in take["names"]}
+        g = take["facing"]
+        axes = {k: axis_name(mat_vec(g, v)) for k, v in (("left", (1, 0, 0)), ("up", (0, 1, 0)), ("front", (0, 0, 1)))}
+        out[take["file"]] = {"humanoid": humanoid, **axes, "from": SOURCE, "frames": [take["frames"][0], take["frames"][-1], take["frames"].step]}
+    return json.dumps(out, indent=1) + "\n"
+
+
 # Joints 01_01 never rotates, that a take may leave out (their children keep moving rigidly).
 STILL = {"LHipJoint", "RHipJoint"}
 
@@ -409,9 +464,11 @@ def main():
     args = ap.parse_args()
     joints, motion, frame_time = read_bvh(os.path.join(FIXTURES, SOURCE))
     stale = []
+    files = [(TRUTH, truth(joints))]
     for take in TAKES:
-        text, _ = derive(take, joints, motion, frame_time)
-        path = os.path.join(FIXTURES, take["file"])
+        files.append((take["file"], derive(take, joints, motion, frame_time)[0]))
+    for name, text in files:
+        path = os.path.join(FIXTURES, name)
         if args.check:
             with open(path) as f:
                 if f.read() != text:
@@ -419,6 +476,10 @@ def main():
             continue
         with open(path, "w", newline="\n") as f:
             f.write(text)
+        take = next((t for t in TAKES if t["file"] == name), None)
+        if take is None:
+            print(f"{name}: the takes' humanoid maps and rest axes")
+            continue
         worst = worst_direction(take, path, joints, motion)
         print(f"{take['file']}: {take['what']}; {len(take['frames'])} frames; worst bone direction "
               f"against 01_01's, read back: {worst:.4f} degrees")
@@ -429,7 +490,7 @@ def main():
         print("derive_takes.py --check: run python3 tools/bvh/derive_takes.py and commit the result", file=sys.stderr)
         sys.exit(1)
     if args.check:
-        print(f"derive_takes.py --check: {len(TAKES)} takes are up to date")
+        print(f"derive_takes.py --check: {len(files)} files are up to date")
 
 
 if __name__ == "__main__":
