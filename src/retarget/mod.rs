@@ -24,7 +24,8 @@
 //! 3. **Motion.** The source bone's world rotation `S_b` is first swung, by the shortest arc,
 //!    so its direction points at its direction joint where that joint is now (an unmapped
 //!    joint between them that moves, as CMU's `Neck1` between neck and head, turns the chord
-//!    away from the bone: the target, which has no such joint, follows the chord). Then
+//!    away from the bone: the target, which has no such joint, follows the chord). The hips
+//!    are not swung: they carry the legs too, and turn as the source's pelvis does. Then
 //!    `T_b = C·(S_b·R_s⁻¹)·C⁻¹·R_t`. For a limb that is `F_t·ΔR·F_t⁻¹·TT_b` with `ΔR =
 //!    F_s⁻¹·S_b·ST_b⁻¹·F_s` the source bone's rotation in the normalised frame: the target gets
 //!    the same humanoid-frame rotation, roll included, whatever the two rest poses (an arm 40°
@@ -244,7 +245,11 @@ impl Retargeter {
                 source: s,
                 source_rest_inv: source_reference.inverse(),
                 aligned_rest: target_reference,
-                chord: chords.map(|(sc, ds, _)| (sc, (rot(&sw, s).inverse() * ds).normalize())),
+                // The hips carry the legs as well as the spine: their turn is the pelvis's,
+                // not their chord's.
+                chord: chords
+                    .filter(|_| bone != HumanBone::Hips)
+                    .map(|(sc, ds, _)| (sc, (rot(&sw, s).inverse() * ds).normalize())),
             });
         }
         let (sh, th) = (
