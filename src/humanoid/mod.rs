@@ -28,7 +28,7 @@ use std::fmt;
 pub use bones::{Evidence, Finger, HumanBone, Limb, Side};
 pub use map_file::{parse_map_file, MapFileEntry, MapFileError};
 pub use names::{mirror_name, words as name_words};
-pub use t_pose::{t_direction, t_pose};
+pub use t_pose::t_direction;
 pub use tree::JointTree;
 pub use vrm::{vrm_humanoid, vrm_humanoid_in, VrmBone, VrmVersion};
 
@@ -330,6 +330,17 @@ impl HumanoidMap {
     /// Where the map came from.
     pub fn source(&self) -> MapSource {
         self.source
+    }
+
+    /// The humanoid T-pose of `skeleton` (this map's ids are its node indices) in the
+    /// normalised axes `axes` (the rotation taking the character's left, up and front to the
+    /// world's): its rest pose with the mapped limbs turned to the T ([`t_direction`]).
+    pub fn t_pose(
+        &self,
+        skeleton: &crate::model::skeleton::Skeleton,
+        axes: glam::Quat,
+    ) -> crate::model::pose::Pose {
+        t_pose::t_pose(skeleton, |b| self.get(b), axes)
     }
 }
 

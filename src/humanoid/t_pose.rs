@@ -1,8 +1,8 @@
 //! The humanoid T-pose of a skeleton: its rest pose with the limbs turned to the T directions of
 //! VRM 1.0's normalised humanoid bones (X = the character's left, Y up, Z front): upper and
 //! lower arms and hands along ±X, upper and lower legs along −Y. It is the rest of the humanoid
-//! frame (`@bone` rotations, [`crate::posing`]) and the common space retargeting goes through
-//! ([`crate::retarget`]), so a rotation means the same on every rig whatever its rest pose.
+//! frame (`@bone` rotations) and the common space retargeting goes through, so a rotation means
+//! the same on every rig whatever its rest pose ([`HumanoidMap::t_pose`](super::HumanoidMap::t_pose)).
 //!
 //! Each limb is turned, parents first, by the shortest arc from its direction (joint → the
 //! bone its T direction points at) to its T direction. A rig whose rest is a T-pose is
@@ -11,7 +11,7 @@
 
 use glam::{Quat, Vec3};
 
-use super::{HumanBone, HumanoidMap};
+use super::bones::HumanBone;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rotation::{rotation_arc, unit_vec3, world_rotation};
@@ -57,14 +57,18 @@ pub fn t_direction(bone: HumanBone) -> Option<(HumanBone, Vec3)> {
         .map(|&(_, toward, d)| (toward, d))
 }
 
-/// The T-pose of `skeleton` under `map` (skeleton indices), whose normalised axes are `axes`
-/// (the rotation taking left, up, front to the world's): the rest pose with each mapped limb
-/// turned to its T direction (module documentation).
-pub fn t_pose(skeleton: &Skeleton, map: &HumanoidMap, axes: Quat) -> Pose {
+/// The T-pose of `skeleton` whose humanoid bones are at the nodes `joint` gives, and whose
+/// normalised axes are `axes` (the rotation taking left, up, front to the world's): the rest
+/// pose with each mapped limb turned to its T direction (module documentation).
+pub(super) fn t_pose(
+    skeleton: &Skeleton,
+    joint: impl Fn(HumanBone) -> Option<usize>,
+    axes: Quat,
+) -> Pose {
     let mut pose = Pose::rest(skeleton);
     let mut world = WorldTransforms::new(skeleton);
     for (bone, toward, direction) in T_DIRECTIONS {
-        let (Some(b), Some(c)) = (map.get(bone), map.get(toward)) else {
+        let (Some(b), Some(c)) = (joint(bone), joint(toward)) else {
             continue;
         };
         forward_kinematics(skeleton, &pose, &mut world);

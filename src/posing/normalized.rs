@@ -16,7 +16,7 @@
 //! with p the raw parent node: the parent's pose cancels, so the edit does not depend on what
 //! the parents did, and ΔR = identity puts the bone in its T-pose relative to its parent.
 //!
-//! The T-pose is [`crate::humanoid::t_pose`]: the rest pose with the limbs turned, parents
+//! The T-pose is [`HumanoidMap::t_pose`](crate::humanoid::HumanoidMap::t_pose): the rest pose with the limbs turned, parents
 //! first, by the shortest arc from their rest direction to the T direction (upper and lower arms
 //! and hands along ±X, upper and lower legs along −Y). Retargeting goes through the same T-pose
 //! ([`crate::retarget`]). Only directions are set; a bone's roll about itself stays the rig's,
@@ -25,7 +25,7 @@
 use glam::{Mat3, Quat};
 
 use super::frame::CharacterFrame;
-use crate::humanoid::{t_pose, HumanoidMap};
+use crate::humanoid::HumanoidMap;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::Rig;
@@ -45,7 +45,7 @@ impl NormalizedFrame {
     pub fn new(rig: &Rig, map: &HumanoidMap, frame: &CharacterFrame) -> NormalizedFrame {
         let s = &rig.skeleton;
         let axes = Quat::from_mat3(&Mat3::from_cols(frame.left, frame.up, frame.forward));
-        let pose = t_pose(s, map, axes);
+        let pose = map.t_pose(s, axes);
         let mut world = WorldTransforms::new(s);
         forward_kinematics(s, &pose, &mut world);
         let t_world = world.matrices.iter().map(world_rotation).collect();

@@ -14,7 +14,7 @@
 //!    below it that both sides map (looking through bones one side lacks: a spine without a
 //!    chest points at the upper chest or the neck; a limb at the bone its T direction points
 //!    at). The limbs the humanoid T-pose turns (upper and lower arms and legs, hands towards
-//!    the middle finger; [`crate::humanoid::t_pose`]) go through the **normalised humanoid
+//!    the middle finger; [`HumanoidMap::t_pose`](crate::humanoid::HumanoidMap::t_pose)) go through the **normalised humanoid
 //!    frame** (VRM 1.0's, the one `@bone` rotations use): their references are the T-pose
 //!    world rotations of both sides, `R_s = ST_b`, `R_t = TT_b`, built in `F_s` and `F_t`. The
 //!    other bones (hips, spine, chest, neck, shoulders, feet, toes, fingers) have no T
@@ -60,7 +60,7 @@ pub mod motion;
 use crate::model::rotation::{rotation_arc, unit_vec3};
 use glam::{Mat3, Quat, Vec3};
 
-use crate::humanoid::{t_direction, t_pose, HumanBone, HumanoidMap, JointTree, Limb, Side};
+use crate::humanoid::{t_direction, HumanBone, HumanoidMap, JointTree, Limb, Side};
 use crate::model::fk::forward_kinematics;
 use crate::model::geometry::points_size;
 use crate::model::pose::{Pose, WorldTransforms};
@@ -209,7 +209,7 @@ impl Retargeter {
         let source_axes = (frame.inverse() * target_axes).normalize();
         let t_pose_world = |c: &Character, axes: Quat| {
             let mut w = WorldTransforms::new(c.skeleton);
-            forward_kinematics(c.skeleton, &t_pose(c.skeleton, c.map, axes), &mut w);
+            forward_kinematics(c.skeleton, &c.map.t_pose(c.skeleton, axes), &mut w);
             w
         };
         let (st, tt) = (

@@ -429,10 +429,7 @@ fn a_source_arm_40_degrees_from_the_t_is_40_degrees_from_the_t_on_an_a_pose_targ
     );
     // In the humanoid frame (the target's T-pose, X left, Y up, Z front), its rotation is the
     // source's: 40° about Z.
-    let t = world_rotations(
-        &target,
-        &crate::humanoid::t_pose(&target, &tmap, Quat::IDENTITY),
-    );
+    let t = world_rotations(&target, &tmap.t_pose(&target, Quat::IDENTITY));
     let b = tmap.get(HumanBone::LeftUpperArm).unwrap();
     let normalised = world_rotations(&target, &out)[b] * t[b].inverse();
     assert!(degrees_between(normalised, lower) < 0.01, "{normalised:?}");
@@ -482,14 +479,8 @@ fn limbs_get_the_sources_humanoid_frame_rotations_whatever_the_two_rest_poses() 
         turn(25.0, -10.0, -5.0),
         turn(60.0, 0.0, 0.0),
     ];
-    let st = world_rotations(
-        &source,
-        &crate::humanoid::t_pose(&source, &smap, Quat::IDENTITY),
-    );
-    let tt = world_rotations(
-        &target,
-        &crate::humanoid::t_pose(&target, &tmap, Quat::IDENTITY),
-    );
+    let st = world_rotations(&source, &smap.t_pose(&source, Quat::IDENTITY));
+    let tt = world_rotations(&target, &tmap.t_pose(&target, Quat::IDENTITY));
     let rotations: Vec<(usize, Quat)> = T_LIMBS
         .iter()
         .zip(wanted)
