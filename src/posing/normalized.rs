@@ -25,9 +25,9 @@
 use glam::{Mat3, Quat};
 
 use super::frame::CharacterFrame;
-use crate::humanoid::HumanoidMap;
+use crate::humanoid::{HumanBone, HumanoidMap};
 use crate::model::fk::forward_kinematics;
-use crate::model::pose::WorldTransforms;
+use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 use crate::model::rotation::world_rotation;
 
