@@ -19,7 +19,9 @@ use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::{Bounds, Rig};
 use crate::pose_file::NameOrIndex;
 use crate::posing::{PoseEdits, PosingError};
-use crate::render::{render, RenderError, RenderOptions, Rendered};
+use crate::render::{
+    frame_camera, render, CameraSpec, FixedCamera, RenderError, RenderOptions, Rendered,
+};
 
 /// The most frames one clip may be cut into (a bound on what a manifest or command line can
 /// ask to render).
@@ -227,6 +229,8 @@ pub struct ClipRender<'a> {
     rig: &'a Rig,
     poses: &'a [Pose],
     options: RenderOptions,
+    /// A turntable's camera for each view (its one pose seen from each); empty for a clip.
+    cameras: Vec<FixedCamera>,
 }
 
 impl<'a> ClipRender<'a> {
@@ -263,17 +267,119 @@ impl<'a> ClipRender<'a> {
             rig,
             poses,
             options,
+            cameras: Vec::new(),
+        })
+    }
+
+    /// A turntable of `pose`: `views` frames seen from yaw `start + k·360/views`, where the
+    /// orbit camera of `options` starts (its pitch and projection kept). One framing serves
+    /// every view: the camera is framed once on the upright cylinder around the posed figure
+    /// (or `options`' framing box) and turned about its axis, so the figure keeps its size.
+    /// Needs an orbit camera.
+    pub fn turntable(
+        rig: &'a Rig,
+        pose: &'a Pose,
+        options: &RenderOptions,
+        views: usize,
+    ) -> Result<ClipRender<'a>, RenderError> {
+        let CameraSpec::Orbit {
+            yaw_deg,
+            pitch_deg,
+            projection,
+        } = options.camera
+        else {
+            return Err(RenderError::Orbit(
+                "a turntable turns an orbit camera (a view, --yaw, --pitch), not a placed one",
+            ));
+        };
+        if views == 0 {
+            return Err(RenderError::Orbit("a turntable needs at least one view"));
+        }
+        let poses = std::slice::from_ref(pose);
+        let cameras = match options
+            .framing
+            .or_else(|| clip_bounds(rig, poses))
+            .filter(|b| b.min.is_finite() && b.max.is_finite())
+        {
+            Some(b) => {
+                let centre = (b.min + b.max) * 0.5;
+                let half = (b.max - b.min) * 0.5;
+                let r = half.x.hypot(half.z);
+                let (mut lo, mut hi) = (b.min.y, b.max.y);
+                if let (true, Some(h)) = (options.grid, options.floor) {
+                    (lo, hi) = (lo.min(h), hi.max(h));
+                }
+                let cylinder = Bounds {
+                    min: glam::Vec3::new(centre.x - r, lo, centre.z - r),
+                    max: glam::Vec3::new(centre.x + r, hi, centre.z + r),
+                };
+                // Framed face-on (yaw 0), the box is as wide as the cylinder.
+                let front = frame_camera(
+                    rig,
+                    pose,
+                    &RenderOptions {
+                        camera: CameraSpec::Orbit {
+                            yaw_deg: 0.0,
+                            pitch_deg,
+                            projection,
+                        },
+                        framing: Some(cylinder),
+                        ..options.clone()
+                    },
+                )?;
+                let axis = glam::Vec3::new(centre.x, 0.0, centre.z);
+                (0..views)
+                    .map(|k| {
+                        let yaw = yaw_deg + k as f32 * 360.0 / views as f32;
+                        let turn = glam::Quat::from_rotation_y(yaw.to_radians());
+                        FixedCamera {
+                            eye: axis + turn * (front.eye - axis),
+                            target: axis + turn * (front.target - axis),
+                            up: turn * front.up,
+                            ..front
+                        }
+                    })
+                    .collect()
+            }
+            // Nothing to frame: each view frames as a single render would.
+            None => (0..views)
+                .map(|k| {
+                    let yaw = yaw_deg + k as f32 * 360.0 / views as f32;
+                    frame_camera(
+                        rig,
+                        pose,
+                        &RenderOptions {
+                            camera: CameraSpec::Orbit {
+                                yaw_deg: yaw,
+                                pitch_deg,
+                                projection,
+                            },
+                            ..options.clone()
+                        },
+                    )
+                })
+                .collect::<Result<_, _>>()?,
+        };
+        Ok(ClipRender {
+            rig,
+            poses,
+            options: options.clone(),
+            cameras,
         })
     }
 
     /// How many frames.
     pub fn len(&self) -> usize {
-        self.poses.len()
+        if self.cameras.is_empty() {
+            self.poses.len()
+        } else {
+            self.cameras.len()
+        }
     }
 
     /// Whether there are no frames.
     pub fn is_empty(&self) -> bool {
-        self.poses.is_empty()
+        self.len() == 0
     }
 
     /// The options every frame is rendered with.
@@ -283,7 +389,18 @@ impl<'a> ClipRender<'a> {
 
     /// Renders frame `k` (which must be less than [`ClipRender::len`]).
     pub fn render(&self, k: usize) -> Result<Rendered, RenderError> {
-        render(self.rig, &self.poses[k], &self.options)
+        match self.cameras.get(k) {
+            Some(&camera) => render(
+                self.rig,
+                &self.poses[0],
+                &RenderOptions {
+                    camera: CameraSpec::Fixed(camera),
+                    framing: None,
+                    ..self.options.clone()
+                },
+            ),
+            None => render(self.rig, &self.poses[k], &self.options),
+        }
     }
 }
 

@@ -63,6 +63,7 @@ mod rig_diff;
 mod rng;
 mod snapshot;
 mod testing;
+mod thumbnails;
 
 // The runtime model (Model/Data): the immutable rig and the per-call state.
 pub use model::animation::{Animation, Channel, Interpolation, MorphChannel, Property};
@@ -186,3 +187,8 @@ pub use snapshot::{
 // Files and errors.
 pub use atomic::{write_atomically, OutputError, OutputSet, StagedFile};
 pub use error_chain::ErrorChain;
+pub use thumbnails::{
+    content_hash, find_inputs, input_kind, options_fingerprint, output_clashes, output_name,
+    BoundsEntry, Coverage, EntryStatus, FoundInputs, IndexEntry, InputKind, LibraryIndex,
+    LibraryInput, ModelFacts, INDEX_FILE, INDEX_VERSION,
+};

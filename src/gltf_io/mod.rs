@@ -29,7 +29,7 @@ pub(crate) use document::without_position;
 pub use error::{GltfError, Location};
 pub use import::{load, load_bytes, load_bytes_with, load_with, GltfFile};
 pub use options::{Geometry, LoadOptions};
-pub(crate) use uri::{read_image_file, read_regular};
+pub(crate) use uri::{read_image_file, read_regular, referenced_files};
 pub use write::{
     kind_for_path, posed_bytes, posed_bytes_with_clips, write_posed, write_posed_with_clips,
     WriteOptions, WriteSummary,
