@@ -176,8 +176,8 @@ fn thumbnails_render_every_model_report_failures_and_exit_2() {
         )),
         "{summary}"
     );
-    // Sorted: broken.glb, hero.glb, more/hero.glb, more/simple.gltf.
-    for name in ["hero.png", "hero-2.png", "simple.png"] {
+    // Sorted: broken.glb, hero.glb, more/hero.glb, more/simple.gltf; the tree mirrored.
+    for name in ["hero.png", "more/hero.png", "more/simple.png"] {
         assert_eq!(png_size(&out.join(name)), (64, 48), "{name}");
     }
     assert!(!out.join("broken.png").exists());
@@ -194,7 +194,7 @@ fn thumbnails_refuse_bad_arguments_with_exit_2() {
         (vec!["thumbnails", &missing, "-o", &out], "missing"),
         (
             vec!["thumbnails", empty.to_str().unwrap(), "-o", &out],
-            "no .gltf or .glb files found",
+            "no .gltf, .glb or .vrm files found",
         ),
         (
             vec!["thumbnails", &sample(), "-o", &out, "--jobs", "0"],

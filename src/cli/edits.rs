@@ -272,7 +272,7 @@ impl PoseArgs {
     }
 
     /// Whether the arguments ask for the rest pose and nothing else.
-    fn is_rest(&self) -> bool {
+    pub fn is_rest(&self) -> bool {
         self.is_empty() && self.skin.is_none() && self.solver.is_none()
     }
 
