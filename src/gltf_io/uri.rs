@@ -266,6 +266,40 @@ pub(crate) fn read_image_file(path: &Path, limit: u64) -> std::io::Result<Vec<u8
     read_regular(path, limit)
 }
 
+/// The files a model's buffers and images name (`buffers[i].uri`, `images[i].uri`), resolved
+/// as the loader resolves them, in document order; `bytes` are the model's (GLB or JSON).
+/// Data URIs, URIs the folder rule refuses and a document that does not parse name none: the
+/// loader reports those itself.
+pub(crate) fn referenced_files(model: &Path, bytes: &[u8], allow_external: bool) -> Vec<PathBuf> {
+    let json = if bytes.starts_with(b"glTF") && bytes.len() >= 20 {
+        let len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
+        &bytes[20..bytes.len().min(20usize.saturating_add(len))]
+    } else {
+        bytes
+    };
+    let Ok(doc) = serde_json::from_slice::<serde_json::Value>(json) else {
+        return Vec::new();
+    };
+    let resolver = Resolver {
+        model,
+        allow_external,
+    };
+    let mut files = Vec::new();
+    for key in ["buffers", "images"] {
+        let Some(items) = doc.get(key).and_then(|v| v.as_array()) else {
+            continue;
+        };
+        for (i, item) in items.iter().enumerate() {
+            if let Some(uri) = item.get("uri").and_then(|u| u.as_str()) {
+                if let Ok(Target::File(path)) = resolver.resolve(&format!("{key}[{i}].uri"), uri) {
+                    files.push(path);
+                }
+            }
+        }
+    }
+    files
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -340,38 +374,4 @@ mod tests {
         let e = read_regular(Path::new("/"), 1 << 20).unwrap_err();
         assert!(e.to_string().contains("folder"), "{e}");
     }
-}
-
-/// The files a model's buffers and images name (`buffers[i].uri`, `images[i].uri`), resolved
-/// as the loader resolves them, in document order; `bytes` are the model's (GLB or JSON).
-/// Data URIs, URIs the folder rule refuses and a document that does not parse name none: the
-/// loader reports those itself.
-pub(crate) fn referenced_files(model: &Path, bytes: &[u8], allow_external: bool) -> Vec<PathBuf> {
-    let json = if bytes.starts_with(b"glTF") && bytes.len() >= 20 {
-        let len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
-        &bytes[20..bytes.len().min(20usize.saturating_add(len))]
-    } else {
-        bytes
-    };
-    let Ok(doc) = serde_json::from_slice::<serde_json::Value>(json) else {
-        return Vec::new();
-    };
-    let resolver = Resolver {
-        model,
-        allow_external,
-    };
-    let mut files = Vec::new();
-    for key in ["buffers", "images"] {
-        let Some(items) = doc.get(key).and_then(|v| v.as_array()) else {
-            continue;
-        };
-        for (i, item) in items.iter().enumerate() {
-            if let Some(uri) = item.get("uri").and_then(|u| u.as_str()) {
-                if let Ok(Target::File(path)) = resolver.resolve(&format!("{key}[{i}].uri"), uri) {
-                    files.push(path);
-                }
-            }
-        }
-    }
-    files
 }
