@@ -398,3 +398,38 @@ fn a_turntable_turns_the_camera_around_a_figure_that_keeps_its_size() {
     let r = thumbnails(&lib, &out, &["--turntable", "4", "--gif", "--camera", "0"]);
     assert_eq!(r.code, 2, "{}", r.stderr);
 }
+
+#[test]
+fn bvh_takes_are_drawn_only_with_include_bvh() {
+    let dir = tempfile::tempdir().unwrap();
+    let lib = dir.path().join("lib");
+    std::fs::create_dir_all(lib.join("takes")).unwrap();
+    std::fs::copy(repo("samples/humanoid.glb"), lib.join("hero.glb")).unwrap();
+    std::fs::copy(
+        repo("tests/fixtures/bvh/animation_export.bvh"),
+        lib.join("takes/wave.bvh"),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let r = thumbnails(&lib, &out, &[]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(entries(&index(&out)).len(), 1);
+    assert!(!out.join("takes").exists());
+    let r = thumbnails(&lib, &out, &["--include-bvh", "--incremental"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("made 1, failed 0, skipped 0, unchanged 1 ("),
+        "{}",
+        r.stderr
+    );
+    let take = &entries(&index(&out))["takes/wave.bvh"];
+    assert_eq!(take["status"], "rendered", "{take}");
+    assert_eq!(take["output"], "takes/wave.png");
+    assert_eq!(take["triangles"], 0);
+    assert!(take["joints"].as_u64().unwrap() > 1, "{take}");
+    // The skeleton is drawn.
+    let img = image::open(out.join("takes/wave.png")).unwrap().to_rgba8();
+    let bg = *img.get_pixel(0, 0);
+    assert!(img.pixels().filter(|p| **p != bg).count() > 20);
+}
