@@ -38,7 +38,8 @@ pub struct Args {
     /// on its own, OUTDIR/<file stem>.png), and OUTDIR/index.json lists every input.
     #[arg(short, long, value_name = "OUTDIR")]
     pub output: PathBuf,
-    /// Also draw the .bvh takes found (as their skeletons, at frame 0 or --time).
+    /// Also draw the .bvh takes found, as their skeletons at frame 0 (at --time T with
+    /// --animation).
     #[arg(long)]
     pub include_bvh: bool,
     /// Render only the inputs whose content, options or output changed since the index in
