@@ -64,8 +64,12 @@ fn library(root: &Path) -> (PathBuf, Vec<&'static str>) {
 }
 
 fn thumbnails(lib: &Path, out: &Path, extra: &[&str]) -> common::Run {
+    thumbnails_sized(lib, out, "48x48", extra)
+}
+
+fn thumbnails_sized(lib: &Path, out: &Path, size: &str, extra: &[&str]) -> common::Run {
     let (lib, out) = (s(lib), s(out));
-    let mut args = vec!["thumbnails", &lib, "-o", &out, "--size", "48x48"];
+    let mut args = vec!["thumbnails", &lib, "-o", &out, "--size", size];
     args.extend_from_slice(extra);
     rigpose(&args)
 }
@@ -360,10 +364,13 @@ fn a_turntable_turns_the_camera_around_a_figure_that_keeps_its_size() {
         "chars/hero.gif"
     );
 
-    // Losslessly, on a transparent background: the views differ, the figure's height not.
-    let r = thumbnails(
+    // Losslessly, on a transparent background, in an image narrower than the figure is wide
+    // (framing each view on its own would scale it to each view's width): the views differ,
+    // the figure's height not.
+    let r = thumbnails_sized(
         &lib,
         &out,
+        "32x64",
         &[
             "--turntable",
             "4",
@@ -386,7 +393,7 @@ fn a_turntable_turns_the_camera_around_a_figure_that_keeps_its_size() {
         reader.next_frame(&mut buf).unwrap();
         views.push(buf.clone());
     }
-    let sizes: Vec<(usize, usize)> = views.iter().map(|v| extent(v, 48)).collect();
+    let sizes: Vec<(usize, usize)> = views.iter().map(|v| extent(v, 32)).collect();
     let heights: Vec<usize> = sizes.iter().map(|s| s.1).collect();
     let (lo, hi) = (heights.iter().min().unwrap(), heights.iter().max().unwrap());
     assert!(hi - lo <= 2, "{sizes:?}");
