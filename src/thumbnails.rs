@@ -428,10 +428,20 @@ impl LibraryIndex {
             .binary_search_by(|e| e.path.as_str().cmp(&input.rel))
             .ok()?;
         let entry = &self.entries[i];
+        let target = out_dir.join(output);
+        // A touched input (newer than its image, as make sees it) is drawn again even when its
+        // bytes are the same: `touch` is how users ask for it. The index keeps no times, so it
+        // stays the same bytes for the same inputs.
+        let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+        if let (Some(i), Some(o)) = (modified(&input.path), modified(&target)) {
+            if i > o {
+                return None;
+            }
+        }
         (entry.status != EntryStatus::Failed
             && entry.hash.as_deref() == Some(hash)
             && entry.output == output
-            && out_dir.join(output).is_file())
+            && target.is_file())
         .then_some(entry)
     }
 }

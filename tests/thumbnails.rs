@@ -298,10 +298,38 @@ fn incremental_runs_render_only_what_changed() {
     for png in &pngs {
         assert_eq!(third[png] == first[png], png != "chars/hero.png", "{png}");
     }
+
     let hero = &entries(&index(&out))["chars/hero.glb"];
     assert_eq!(hero["status"], "rendered");
     assert_ne!(hero["hash"], unchanged_hero["hash"]);
     assert_ne!(hero["joints"], unchanged_hero["joints"]);
+
+    // One input only touched (same bytes, newer than its image): drawn again, as make would.
+    let vrm = lib.join("avatars/vroid.vrm");
+    let image = out.join("avatars/vroid.png");
+    // (The image is made older than the input, as a touch after it was drawn leaves them.)
+    let earlier =
+        std::fs::metadata(&vrm).unwrap().modified().unwrap() - std::time::Duration::from_secs(10);
+    std::fs::File::options()
+        .write(true)
+        .open(&image)
+        .unwrap()
+        .set_modified(earlier)
+        .unwrap();
+    let r = thumbnails(&lib, &out, &["--incremental"]);
+    assert!(
+        r.stderr
+            .contains("thumbnails: made 1, failed 1, skipped 0, unchanged 5 ("),
+        "{}",
+        r.stderr
+    );
+    let r = thumbnails(&lib, &out, &["--incremental"]);
+    assert!(
+        r.stderr
+            .contains("thumbnails: made 0, failed 1, skipped 0, unchanged 6 ("),
+        "{}",
+        r.stderr
+    );
 
     // A buffer beside a .gltf is part of its content.
     let gltf = lib.join("gltf/rigify.gltf");
