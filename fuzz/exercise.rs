@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-/// What the loader target does with bytes: load, then FK, skinning, inspect, sampling, the
-/// writer and a small render of what loads.
+/// What the loader target does with bytes: load, then FK, skinning, inspect, lint, sampling,
+/// the writer and a small render of what loads.
 pub fn load_and_use(bytes: &[u8]) -> bool {
     let path = Path::new("/nonexistent-fuzz-dir/case.glb");
     let Ok(file) = rigpose::load_bytes(path, bytes.to_vec()) else {
@@ -20,6 +20,9 @@ pub fn load_and_use(bytes: &[u8]) -> bool {
     let report = rigpose::inspect(rig, &pose);
     for skin in &report.skins {
         let _ = skin.joints_in_tree_order();
+    }
+    if let Ok(lint) = rigpose::lint(&file, &rigpose::LintOptions::default()) {
+        let _ = (lint.to_text(), rigpose::blessed_list(&lint));
     }
     for anim in &rig.animations {
         let mut p = pose.clone();

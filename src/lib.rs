@@ -30,7 +30,7 @@
 //! manifests), `testing` (the golden assertion for test suites), `atomic` (outputs), `frames` and
 //! `clip_output` (a clip's frames: sampled, rendered, written in bounded memory),
 //! `retarget` (posing one character like another), `rig_diff` (what changed between two rig
-//! versions), `snapshot` (numeric joint goldens). Three modules are public namespaces because
+//! versions), `snapshot` (numeric joint goldens), `lint` (rig problems validators do not name). Three modules are public namespaces because
 //! their names would collide at the root: `bvh` (the motion format), `humanoid` (the VRM bone
 //! vocabulary and its detection) and `codec` (decoders for compressed glTF data: meshopt, Draco,
 //! KTX2, WebP).
@@ -53,6 +53,7 @@ pub mod humanoid;
 mod ik;
 mod image;
 mod inspect;
+mod lint;
 mod model;
 mod morphing;
 mod pose_file;
@@ -125,6 +126,12 @@ pub use inspect::{
     JointReport, MeshReport, MorphTargetReport, SkinReport, BIND_ERROR_FLAG,
 };
 
+// Lint.
+pub use lint::{
+    blessed_list, lint, parse_blessed, CodeInfo, Finding, LintError, LintOptions, LintReport,
+    Place, Severity, CODES as LINT_CODES,
+};
+
 // Previews, and frames of a clip.
 pub use clip_output::{
     render_sheet, stage_frame_pngs, write_apng, write_gif, ClipOutputError, OnWarning,
@@ -143,9 +150,8 @@ pub use check::{
     attachment_path, case_goldens, frame_golden, html_report, junit_report, load_manifest,
     read_snapshot, rebless_command, remove_stale_evidence, run_case, select_cases, shell_word,
     snapshot_json, unused_goldens, write_snapshot, CameraTable, Case, CaseError, CaseKind,
-    CaseProblem, CaseResult, CaseSettings, CaseStatus, CaseTolerance, KeyPlace, Manifest,
-    ManifestError, Partition, PartitionError, ReportContext, SettingsError, SnapshotFileError,
-    UnknownKey, UnusedError, DEFAULT_RANDOM_POSES, DEFAULT_SEED, INLINE_BUDGET,
+    CaseProblem, CaseResult, CaseSettings, CaseStatus, CaseTolerance, KeyPlace, Manifest, ManifestError, Partition, PartitionError, ReportContext, SettingsError,
+    SnapshotFileError, UnknownKey, UnusedError, DEFAULT_RANDOM_POSES, DEFAULT_SEED, INLINE_BUDGET,
 };
 pub use image::animated::{
     encode_apng, encode_gif, frame_delays_ms, AnimatedError, ApngWriter, GifFrame, GifWriter,

@@ -22,6 +22,7 @@ mod export_bvh;
 mod frames;
 mod inspect;
 mod inspect_bvh;
+mod lint;
 mod load;
 mod motion;
 mod pose;
@@ -74,6 +75,8 @@ enum Command {
     /// Show what changed between two versions of a rig; exit 1 when they differ.
     #[command(name = "diff-rig")]
     DiffRig(diff_rig::Args),
+    /// Report rig problems validators do not name; exit 1 when any is an error.
+    Lint(lint::Args),
 }
 
 /// An error to report on stderr as one line (the error and its causes, `a: b: c`), with the
@@ -193,6 +196,7 @@ pub fn run() -> ExitCode {
         Command::ExportBvh(args) => export_bvh::run(args),
         Command::Snapshot(args) => snapshot::run(args),
         Command::DiffRig(args) => diff_rig::run(args),
+        Command::Lint(args) => lint::run(args),
     };
     match result {
         Ok(code) => code,

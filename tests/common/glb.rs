@@ -31,6 +31,11 @@ impl Glb {
 
     /// Writes the GLB (chunks padded to 4 bytes, the JSON with spaces, BIN with zeros).
     pub fn write(&self, path: &std::path::Path) {
+        std::fs::write(path, self.bytes()).unwrap();
+    }
+
+    /// The GLB's bytes, as [`Glb::write`] writes them.
+    pub fn bytes(&self) -> Vec<u8> {
         let mut json = serde_json::to_vec(&self.json).unwrap();
         while !json.len().is_multiple_of(4) {
             json.push(b' ');
@@ -52,7 +57,7 @@ impl Glb {
             out.extend_from_slice(b"BIN\0");
             out.extend_from_slice(&bin);
         }
-        std::fs::write(path, out).unwrap();
+        out
     }
 
     /// The byte offset in BIN of element `index` of accessor `accessor` (tightly packed or

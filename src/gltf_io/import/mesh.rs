@@ -334,6 +334,29 @@ impl Importer<'_> {
         Ok(Some(infl))
     }
 
+    /// The `WEIGHTS_n` sets of `prim` as the file stores them (normalised integers
+    /// dequantised, negative and unnormalised weights kept), each with its accessor, in set
+    /// order; empty without weights. The loader checked their types and counts.
+    pub(crate) fn stored_weights(
+        &self,
+        path: &str,
+        prim: &document::Primitive,
+    ) -> Result<super::StoredWeights, GltfError> {
+        let decoded = self.draco(path, prim)?;
+        let mut sets = Vec::new();
+        for set in 0usize.. {
+            let name = format!("WEIGHTS_{set}");
+            let Some(&index) = prim.attributes.get(&name) else {
+                break;
+            };
+            let weights = self
+                .arrays::<4>(index, decoded.attribute(&name))
+                .map_err(|e| e.used_by(|| format!("{path}.attributes.{name}")))?;
+            sets.push((index, weights));
+        }
+        Ok(sets)
+    }
+
     /// Makes every vertex's weights non-negative and sum to 1; warns once per primitive.
     fn normalise_weights(&mut self, path: &str, infl: &mut Influences, n: usize) {
         let (mut off, mut negative, mut worst) = (0usize, 0usize, 0f32);

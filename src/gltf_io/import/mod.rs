@@ -36,6 +36,10 @@ use crate::model::rig::Rig;
 pub(crate) use draco::{Decoded, DRACO};
 use importer::Importer;
 
+/// The `WEIGHTS_n` sets of a primitive as the file stores them: each set's accessor index and
+/// its weights, in set order.
+pub(crate) type StoredWeights = Vec<(usize, Vec<[f32; 4]>)>;
+
 /// A glTF file loaded for posing: the rig plus what a lossless writer needs.
 #[derive(Debug)]
 pub struct GltfFile {
@@ -143,6 +147,57 @@ impl GltfFile {
         };
         let path = format!("meshes[{mesh}].primitives[{prim}]");
         importer.draco(&path, &self.document.meshes[mesh].primitives[prim])
+    }
+
+    /// The `WEIGHTS_n` sets of primitive `prim` of mesh `mesh` as the file stores them, before
+    /// the loader renormalised them (normalised integers dequantised; negative weights and
+    /// sums other than 1 kept), each with its accessor index; empty when the primitive has no
+    /// weights or does not exist.
+    pub(crate) fn stored_weights(
+        &self,
+        mesh: usize,
+        prim: usize,
+    ) -> Result<StoredWeights, GltfError> {
+        let Some(p) = self
+            .document
+            .meshes
+            .get(mesh)
+            .and_then(|m| m.primitives.get(prim))
+        else {
+            return Ok(Vec::new());
+        };
+        let importer = Importer {
+            data: self.data(),
+            warnings: Vec::new(),
+        };
+        importer.stored_weights(&format!("meshes[{mesh}].primitives[{prim}]"), p)
+    }
+
+    /// The accessor of `WEIGHTS_0` of primitive `prim` of mesh `mesh`, if it has one.
+    pub(crate) fn weights_accessor(&self, mesh: usize, prim: usize) -> Option<usize> {
+        let p = self.document.meshes.get(mesh)?.primitives.get(prim)?;
+        p.attributes.get("WEIGHTS_0").copied()
+    }
+
+    /// The skin's `skeleton` property as the file sets it (a glTF node index), if it does.
+    pub(crate) fn skin_skeleton(&self, skin: usize) -> Option<usize> {
+        self.document.skins.get(skin).and_then(|s| s.skeleton)
+    }
+
+    /// The accessor of skin `skin`'s inverse bind matrices, if the file gives one.
+    pub(crate) fn skin_inverse_binds(&self, skin: usize) -> Option<usize> {
+        self.document
+            .skins
+            .get(skin)
+            .and_then(|s| s.inverse_bind_matrices)
+    }
+
+    /// Whether glTF node `node` gives its transform as a `matrix` (rather than TRS).
+    pub(crate) fn node_has_matrix(&self, node: usize) -> bool {
+        self.document
+            .nodes
+            .get(node)
+            .is_some_and(|n| n.matrix.is_some())
     }
 
     /// The document's root-level `extensions` (extension name to its JSON, unparsed): the
