@@ -150,7 +150,8 @@ pub use check::{
     attachment_path, case_goldens, frame_golden, html_report, junit_report, load_manifest,
     read_snapshot, rebless_command, remove_stale_evidence, run_case, select_cases, shell_word,
     snapshot_json, unused_goldens, write_snapshot, CameraTable, Case, CaseError, CaseKind,
-    CaseProblem, CaseResult, CaseSettings, CaseStatus, CaseTolerance, KeyPlace, Manifest, ManifestError, Partition, PartitionError, ReportContext, SettingsError,
+    CaseProblem, CaseResult, CaseSettings, CaseStatus, CaseTolerance, KeyPlace, LintComparison,
+    Manifest, ManifestError, Partition, PartitionError, ReportContext, SettingsError,
     SnapshotFileError, UnknownKey, UnusedError, DEFAULT_RANDOM_POSES, DEFAULT_SEED, INLINE_BUDGET,
 };
 pub use image::animated::{

@@ -633,11 +633,13 @@ fn check_unused_finds_a_planted_golden_and_nothing_a_case_uses() {
         .unwrap();
     let (code, stdout, _) = run(&["--unused"]);
     assert_eq!((code, stdout.trim()), (0, "0 unused golden(s)"), "{stdout}");
-    // Planted: an old golden, a frame the clip no longer has, a stale joint golden.
+    // Planted: an old golden, a frame the clip no longer has, a stale joint golden and lint
+    // list.
     for planted in [
         "golden/old.png",
         "golden/clips/walk@1.500.png",
         "golden/clips/deep/x.joints.json",
+        "golden/stale.lint.txt",
     ] {
         let p = dir.path().join(planted);
         std::fs::create_dir_all(p.parent().unwrap()).unwrap();
@@ -664,13 +666,14 @@ fn check_unused_finds_a_planted_golden_and_nothing_a_case_uses() {
         [
             "golden/clips/deep/x.joints.json",
             "golden/clips/walk@1.500.png",
-            "golden/old.png"
+            "golden/old.png",
+            "golden/stale.lint.txt"
         ]
     );
     let (code, stdout, _) = run(&["--unused"]);
     assert_eq!(code, 1);
     assert!(
-        stdout.contains("unused ") && stdout.ends_with("3 unused golden(s)\n"),
+        stdout.contains("unused ") && stdout.ends_with("4 unused golden(s)\n"),
         "{stdout}"
     );
 }

@@ -649,3 +649,88 @@ fn the_command_prints_a_line_a_finding_and_exits_1_on_an_error_2_on_bad_input() 
     assert_eq!(run.stderr.lines().count(), 1, "{}", run.stderr);
     assert!(run.stderr.starts_with("rigpose: error: "), "{}", run.stderr);
 }
+
+#[test]
+fn a_lint_case_passes_on_its_blessed_findings_and_fails_on_a_new_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("m.glb");
+    // A known problem: a name used twice.
+    let mut glb = base();
+    let node = glb.node("mixamorig:RightToe_End");
+    glb.json["nodes"][node]["name"] = json!("mixamorig:LeftToe_End");
+    glb.write(&model);
+    let manifest = dir.path().join("check.toml");
+    let case = "[[case]]\nname = \"m\"\nkind = \"lint\"\nmodel = \"m.glb\"\ngolden = \"golden/m.lint.txt\"\n";
+    // Keys of other kinds, and values out of range, are refused at their line.
+    for (extra, error) in [
+        (
+            "view = \"front\"\n",
+            "check.toml:6:1: case \"m\": view goes with image cases, not lint ones",
+        ),
+        (
+            "max_influences = 0\n",
+            "check.toml:6:1: case \"m\": max_influences 0 must be a whole number from 1 to 64",
+        ),
+    ] {
+        std::fs::write(&manifest, format!("{case}{extra}")).unwrap();
+        let run = common::run_rigpose(&["check", manifest.to_str().unwrap()]);
+        assert_eq!(run.code, 2, "{}", run.stderr);
+        assert!(run.stderr.contains(error), "{}", run.stderr);
+    }
+    std::fs::write(&manifest, case).unwrap();
+    let (m, out) = (
+        manifest.to_str().unwrap(),
+        dir.path().join("out").to_str().unwrap().to_string(),
+    );
+    let check = |extra: &[&str]| {
+        let mut args = vec!["check", m, "--out", &out];
+        args.extend_from_slice(extra);
+        common::run_rigpose(&args)
+    };
+    let run = check(&[]);
+    assert_eq!(run.code, 1, "missing golden: {}{}", run.stdout, run.stderr);
+    let run = check(&["--bless"]);
+    assert_eq!(run.code, 0, "{}{}", run.stdout, run.stderr);
+    let list = std::fs::read_to_string(dir.path().join("golden/m.lint.txt")).unwrap();
+    assert_eq!(
+        list.lines()
+            .filter(|l| !l.starts_with('#'))
+            .collect::<Vec<_>>(),
+        [
+            format!(
+                "joint-duplicate-name /nodes/{}/name",
+                glb.node("mixamorig:LeftToe_End")
+            ),
+            format!("joint-duplicate-name /nodes/{node}/name")
+        ]
+    );
+    let run = check(&[]);
+    assert_eq!(run.code, 0, "{}{}", run.stdout, run.stderr);
+    // A new problem: weights that do not sum to 1.
+    let weights = attribute(&glb, "WEIGHTS_0");
+    for v in 0..40 {
+        let w: Vec<f32> = glb.floats(weights, v).iter().map(|w| w * 0.9).collect();
+        glb.set_floats(weights, v, &w);
+    }
+    glb.write(&model);
+    let run = check(&["--json"]);
+    assert_eq!(run.code, 1, "{}{}", run.stdout, run.stderr);
+    let json: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let case = &json["cases"][0];
+    assert_eq!(case["status"], "fail", "{case}");
+    let new = case["lint"]["new"].as_array().unwrap();
+    assert_eq!(new.len(), 1, "{case}");
+    assert_eq!(new[0]["code"], "weights-not-normalized");
+    assert_eq!(case["lint"]["known"], 2);
+    let evidence = std::fs::read_to_string(dir.path().join("out/m.lint.txt")).unwrap();
+    assert!(
+        evidence.starts_with(&format!(
+            "new warning[weights-not-normalized] /accessors/{weights}: "
+        )),
+        "{evidence}"
+    );
+    // Blessed again, it passes; the evidence is gone.
+    assert_eq!(check(&["--bless"]).code, 0);
+    assert_eq!(check(&[]).code, 0);
+    assert!(!dir.path().join("out/m.lint.txt").exists());
+}

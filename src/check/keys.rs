@@ -20,17 +20,19 @@ impl Kinds {
     const IMAGE: Kinds = Kinds(1);
     const JOINTS: Kinds = Kinds(2);
     const RIG: Kinds = Kinds(4);
+    const LINT: Kinds = Kinds(8);
     /// Joint and rig cases.
     const NUMERIC: Kinds = Kinds(2 | 4);
     /// Image and joint cases (what poses).
     const POSED: Kinds = Kinds(1 | 2);
-    const ALL: Kinds = Kinds(1 | 2 | 4);
+    const ALL: Kinds = Kinds(1 | 2 | 4 | 8);
 
     fn has(self, kind: CaseKind) -> bool {
         let bit = match kind {
             CaseKind::Image => Self::IMAGE.0,
             CaseKind::Joints => Self::JOINTS.0,
             CaseKind::Rig => Self::RIG.0,
+            CaseKind::Lint => Self::LINT.0,
         };
         self.0 & bit != 0
     }
@@ -44,6 +46,8 @@ impl Kinds {
             3 => "image and joints",
             5 => "image and rig",
             6 => "joints and rig",
+            7 => "image, joints and rig",
+            8 => "lint",
             _ => "all",
         }
     }
@@ -117,6 +121,7 @@ pub(super) const KEYS: &[Key] = &[
     setting("position_tolerance", Kinds::NUMERIC),
     setting("rotation_tolerance_deg", Kinds::NUMERIC),
     setting("weight_tolerance", Kinds::RIG),
+    setting("max_influences", Kinds::LINT),
 ];
 
 /// The top-level keys.

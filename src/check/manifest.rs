@@ -13,8 +13,8 @@ use super::camera_keys::case_camera;
 use super::keys::{key_of_another_kind, unknown_key, UnknownKey};
 use super::locate::Locator;
 use super::settings::{
-    humanoid_file, joint_tolerance, marks_targets, rig_options, settings, CaseSettings,
-    SettingsError,
+    humanoid_file, joint_tolerance, marks_targets, max_influences, rig_options, settings,
+    CaseSettings, SettingsError,
 };
 use crate::frames::{check_distinct, FrameError, FrameTimes};
 use crate::humanoid::{parse_map_file, MapFileEntry};
@@ -33,6 +33,8 @@ pub enum CaseKind {
     Joints,
     /// The model against a golden `.glb` as a rig (joints, binds, weights, posed surface).
     Rig,
+    /// The model's `rigpose lint` findings against a golden list of the known ones (`.txt`).
+    Lint,
 }
 
 impl std::fmt::Display for CaseKind {
@@ -41,6 +43,7 @@ impl std::fmt::Display for CaseKind {
             CaseKind::Image => "image",
             CaseKind::Joints => "joints",
             CaseKind::Rig => "rig",
+            CaseKind::Lint => "lint",
         })
     }
 }
@@ -363,6 +366,7 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
         let (options, _) = settings(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         joint_tolerance(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         rig_options(&manifest.defaults, &c.settings).map_err(bad_settings)?;
+        max_influences(&manifest.defaults, &c.settings).map_err(bad_settings)?;
         if let Some(file) = &c.settings.humanoid {
             read_map(&mut maps, &manifest.dir, file).map_err(bad_settings)?;
         }
@@ -469,6 +473,7 @@ fn check_kind(c: &Case) -> Result<(), (&'static str, CaseProblem)> {
         CaseKind::Image => return Ok(()),
         CaseKind::Joints => "json",
         CaseKind::Rig => "glb",
+        CaseKind::Lint => "txt",
     };
     let fits = c
         .golden

@@ -30,6 +30,7 @@ mod image_case;
 mod joints_case;
 mod junit;
 mod keys;
+mod lint_case;
 mod locate;
 mod manifest;
 mod names;
@@ -51,7 +52,9 @@ pub use manifest::{
 };
 pub use partition::{select_cases, Partition, PartitionError};
 pub use report::{html_report, rebless_command, shell_word, ReportContext, INLINE_BUDGET};
-pub use result::{remove_stale_evidence, CaseError, CaseResult, CaseStatus, CaseTolerance};
+pub use result::{
+    remove_stale_evidence, CaseError, CaseResult, CaseStatus, CaseTolerance, LintComparison,
+};
 pub use rig_case::{DEFAULT_RANDOM_POSES, DEFAULT_SEED};
 pub use settings::{CaseSettings, SettingsError};
 pub use snapshot_file::{read_snapshot, snapshot_json, write_snapshot, SnapshotFileError};

@@ -358,6 +358,17 @@ fn case_section(
             esc(d.to_text().trim_end())
         );
     }
+    if let Some(l) = r.lint.as_ref() {
+        let mut lines: Vec<String> = l.new.iter().map(|f| format!("new {f}")).collect();
+        lines.extend(l.fixed.iter().map(|k| format!("gone {k}")));
+        if !lines.is_empty() {
+            let _ = writeln!(
+                out,
+                "<pre class=\"rig-diff\">{}</pre>",
+                esc(&lines.join("\n"))
+            );
+        }
+    }
     let command = rebless_command(context.manifest, &r.case);
     let _ = write!(
         out,

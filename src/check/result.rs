@@ -8,6 +8,7 @@ use crate::frames::FrameError;
 use crate::gltf_io::GltfError;
 use crate::image::diff::{DiffStats, Tolerance};
 use crate::image::golden::GoldenError;
+use crate::lint::{Finding, LintError};
 use crate::pose_file::PoseFileError;
 use crate::posing::{HumanoidMapError, PosingError};
 use crate::render::RenderError;
@@ -57,6 +58,8 @@ pub struct CaseResult {
     pub joints: Option<SnapshotComparison>,
     /// Rig cases: the difference from the golden rig.
     pub rig: Option<RigDiff>,
+    /// Lint cases: the findings against the blessed list.
+    pub lint: Option<LintComparison>,
     /// What the render drew around (a texture it could not read), one sentence each.
     pub warnings: Vec<String>,
     /// What the run did otherwise than the golden asks, such as framing a golden that records
@@ -86,6 +89,7 @@ impl CaseResult {
             diff: None,
             joints: None,
             rig: None,
+            lint: None,
             warnings: Vec::new(),
             notes: Vec::new(),
             time_ms: 0.0,
@@ -126,6 +130,17 @@ impl CaseResult {
             .flatten()
             .collect()
     }
+}
+
+/// A lint case's findings against its blessed list.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LintComparison {
+    /// Findings whose key the list does not hold (what fails the case).
+    pub new: Vec<Finding>,
+    /// How many findings the list holds already.
+    pub known: usize,
+    /// Keys of the list that no finding has any more (fixed; `--bless` drops them).
+    pub fixed: Vec<String>,
 }
 
 /// What a comparison allowed.
@@ -302,6 +317,24 @@ pub enum CaseError {
         /// The operating system's error.
         #[source]
         source: std::io::Error,
+    },
+    /// A golden list cannot be read.
+    #[error("{}: cannot read", path.display())]
+    GoldenRead {
+        /// The golden.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The lint cannot run.
+    #[error("{}: cannot lint", model.display())]
+    Lint {
+        /// The model.
+        model: PathBuf,
+        /// Why.
+        #[source]
+        source: Box<LintError>,
     },
     /// A joint snapshot cannot be read or written.
     #[error("joint snapshot")]

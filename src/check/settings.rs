@@ -63,6 +63,9 @@ pub struct CaseSettings {
     pub rotation_tolerance_deg: Option<f64>,
     /// Rig cases: per-vertex weights may differ by this (finite, ≥ 0; default 0.002).
     pub weight_tolerance: Option<f64>,
+    /// Lint cases: the most influences per vertex the target engine takes (1 to 64; `rigpose
+    /// lint --max-influences`).
+    pub max_influences: Option<i64>,
     /// Image cases: how the camera is framed, `clip` (default: once at bless, recorded in
     /// the golden), `frame` (each frame of a clip on its own, recorded) or `auto` (every
     /// render, nothing recorded).
@@ -117,6 +120,9 @@ pub enum SettingsError {
     /// An unknown `framing`, or one given with a `camera`.
     #[error("framing: {0}")]
     Framing(String),
+    /// A `max_influences` outside 1 to 64.
+    #[error("max_influences {0} must be a whole number from 1 to 64")]
+    MaxInfluences(i64),
     /// A tolerance that is negative, NaN or infinite.
     #[error("{key} {value} must be a finite number >= 0")]
     Number {
@@ -143,6 +149,7 @@ impl SettingsError {
             SettingsError::Tolerance(ToleranceError::Percent(_)) => "max_diff_percent",
             SettingsError::ChannelDelta(_) => "max_channel_delta",
             SettingsError::Number { key, .. } => key,
+            SettingsError::MaxInfluences(_) => "max_influences",
             SettingsError::Camera(_) => "camera",
             SettingsError::Framing(_) => "framing",
         }
@@ -310,4 +317,16 @@ pub(crate) fn rig_options(
         )?,
         ..d
     })
+}
+
+/// The most influences a lint case's engine takes (`max_influences`, 1 to 64), if it says.
+pub(crate) fn max_influences(
+    defaults: &CaseSettings,
+    case: &CaseSettings,
+) -> Result<Option<usize>, SettingsError> {
+    match case.max_influences.or(defaults.max_influences) {
+        None => Ok(None),
+        Some(n @ 1..=64) => Ok(Some(n as usize)),
+        Some(n) => Err(SettingsError::MaxInfluences(n)),
+    }
 }

@@ -177,8 +177,17 @@ fn walk(
     Ok(())
 }
 
+/// Lint lists are text files: only those named like one (`NAME.lint.txt`) look like goldens,
+/// not every note.
+const LINT_SUFFIX: &str = ".lint.txt";
+
 fn is_golden_like(path: &Path) -> bool {
-    path.extension()
+    let lint = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .is_some_and(|n| n.to_ascii_lowercase().ends_with(LINT_SUFFIX));
+    lint || path
+        .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| GOLDEN_EXTENSIONS.iter().any(|g| e.eq_ignore_ascii_case(g)))
 }
