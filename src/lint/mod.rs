@@ -142,7 +142,7 @@ pub const CODES: &[CodeInfo] = &[
     CodeInfo {
         code: joints::DUPLICATE_NAME,
         severity: "warning",
-        what: "two joints of a skin with the same name",
+        what: "joints of a skin that share a name (each is named)",
         fix: "rename one of them",
     },
     CodeInfo {
@@ -184,7 +184,7 @@ pub const CODES: &[CodeInfo] = &[
     CodeInfo {
         code: humanoid::SYMMETRY_WEIGHTS,
         severity: "warning",
-        what: "a left and a right humanoid bone whose total weights differ by more than 2%",
+        what: "a left and a right humanoid bone whose weights over the surface as modelled (weight × area) differ by more than 2%",
         fix: "mirror the weights (Blender: Weights > Mirror, or a symmetric weight paint)",
     },
 ];
