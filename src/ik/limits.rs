@@ -6,7 +6,7 @@
 //! use the swing–twist decomposition about their axis; Euler boxes clamp each angle (the
 //! decomposition is unique away from the middle angle's ±90°).
 
-use glam::{Quat, Vec3};
+use glam::{Quat, Vec3, Vec4};
 
 use super::error::LimitProblem;
 use crate::model::rotation::EulerOrder;
@@ -163,8 +163,14 @@ impl JointLimit {
 
     /// Whether `offset` satisfies the limit within `eps` radians.
     pub fn holds(&self, offset: Quat, eps: f32) -> bool {
-        // |q·p| = cos(θ/2) for the angle θ between two rotations.
-        self.project(offset).dot(offset).abs() >= (0.5 * eps).cos()
+        let q = offset.normalize();
+        let p = self.project(q).normalize();
+        let p = if p.dot(q) < 0.0 { -p } else { p };
+        // |q − p| = 2·sin(θ/4) for the angle θ between two unit rotations: unlike
+        // |q·p| = cos(θ/2), it keeps its precision near θ = 0 (in f32 the cosine cannot tell
+        // 1e-3 rad from nothing on a product of rotations that is 1e-7 off unit length).
+        let chord = (Vec4::from(q) - Vec4::from(p)).length();
+        4.0 * (0.5 * chord).min(1.0).asin() <= eps
     }
 }
 
@@ -207,6 +213,22 @@ mod tests {
         assert_approx_eq(swing.angle_between(Quat::IDENTITY), 0.5, 1e-4, "swing");
         assert!(l.holds(p, 1e-4), "{p} is projected, so within the limit");
         assert!(!l.holds(q, 1e-4), "{q} is outside the limit");
+    }
+
+    #[test]
+    fn holds_tells_small_violations_from_rounding() {
+        let l = JointLimit::Hinge {
+            axis: Vec3::X,
+            min: 0.0,
+            max: 1.0,
+        };
+        let inside = Quat::from_rotation_x(0.5) * Quat::from_rotation_y(1e-5);
+        // 1e-7 off unit length, as a product of a few rotations is.
+        let rounded = Quat::from_vec4(Vec4::from(inside) * (1.0 - 1e-7));
+        assert!(l.holds(rounded, 1e-4), "20 µrad of swing is within 1e-4");
+        let outside = Quat::from_rotation_x(0.5) * Quat::from_rotation_y(3e-4);
+        assert!(!l.holds(outside, 1e-4), "0.3 mrad of swing is outside 1e-4");
+        assert!(l.holds(outside, 4e-4));
     }
 
     #[test]
