@@ -10,8 +10,9 @@ use glam::{Quat, Vec3};
 use rigpose::load;
 use rigpose::EulerOrder;
 use rigpose::{
-    solve_ik, IkBenchmark, IkError, IkParams, IkProblem, IkProblemBuilder, IkTarget, IkWorkspace,
-    JointLimit, LimitProblem, NodeRole, PoseProblem, Regularization, SolverKind, StopReason,
+    detect_humanoid, humanoid_benchmark, solve_ik, HumanoidBench, IkBenchmark, IkError, IkParams,
+    IkProblem, IkProblemBuilder, IkTarget, IkWorkspace, JointLimit, LimitProblem, NodeRole,
+    PoseProblem, Regularization, SolverKind, StopReason,
 };
 use rigpose::{Pose, Rig};
 
@@ -179,6 +180,129 @@ fn limits_hold_in_every_output_of_every_solver() {
         }
     }
     assert_eq!(checked, 6 * 8, "every solver, every case");
+}
+
+/// A rig of the corpus (tests/fixtures/corpus), by name.
+fn corpus_rig(name: &str) -> Rig {
+    let rig = common::corpus::corpus()
+        .into_iter()
+        .find(|r| r.name == name)
+        .unwrap_or_else(|| panic!("no corpus rig {name}"));
+    load(&rig.model).unwrap().rig
+}
+
+/// `bench-ik --problems humanoid-limits` on `rig`: hands and feet of its detected humanoid map
+/// under the humanoid limits, from random poses within them (root translation when `root`).
+fn humanoid_limits_problems(rig: &Rig, root: bool, count: usize, seed: u64) -> IkBenchmark {
+    let map = detect_humanoid(rig, 0);
+    humanoid_benchmark(rig, 0, &map, HumanoidBench::Limits, root, count, seed)
+        .unwrap()
+        .expect("the rig's humanoid map has hips, hands and feet")
+}
+
+/// Asserts that every limit of `problem` holds in `pose`; returns how many there are.
+fn assert_within_limits(rig: &Rig, problem: &IkProblem, pose: &Pose, what: &str) -> usize {
+    let mut limits = 0;
+    for (j, limit) in problem.limits() {
+        let offset = problem.rest_rotation(j).inverse() * pose.locals[j].rotation;
+        assert!(
+            limit.holds(offset, 1e-3),
+            "{what}: {} violates {limit:?}",
+            rig.skeleton.name(j)
+        );
+        limits += 1;
+    }
+    limits
+}
+
+#[test]
+fn humanoid_limits_hold_in_every_output_of_every_solver_on_corpus_rigs() {
+    // Rigs of other exporters (other joint axes, rest poses, in-chain twist bones), their
+    // humanoid limits, and random reachable hand and foot targets pushed 2.5 times as far from
+    // rest: some are out of reach within the limits.
+    for name in ["biped_max", "rigify_deform"] {
+        let rig = corpus_rig(name);
+        let rest = Pose::rest(&rig.skeleton);
+        for solver in SolverKind::ALL {
+            let reachable = humanoid_limits_problems(&rig, solver.moves_root(), 2, 21);
+            for case in 0..reachable.len() {
+                let base = reachable.problem(case).unwrap();
+                let wide = base.targets().iter().map(|t| {
+                    let at_rest = position(&rig, &rest, t.node);
+                    IkTarget::new(t.node, at_rest + (t.position.unwrap() - at_rest) * 2.5)
+                });
+                let problem = base.with_targets(wide).unwrap();
+                let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
+                let mut pose = rest.clone();
+                let params = IkParams {
+                    solver,
+                    ..Default::default()
+                };
+                let what = format!("{name} {solver:?} case {case}");
+                let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws)
+                    .unwrap_or_else(|e| panic!("{what}: {e}"));
+                assert!(
+                    report
+                        .targets
+                        .iter()
+                        .all(|t| t.error.is_some_and(f32::is_finite)),
+                    "{what}"
+                );
+                let limits = assert_within_limits(&rig, &problem, &pose, &what);
+                assert!(limits >= 14, "{what}: only {limits} limits");
+            }
+        }
+    }
+}
+
+#[test]
+fn fabrik_reaches_hands_and_feet_under_the_humanoid_limits_on_varied_rigs() {
+    // `bench-ik --problems humanoid-limits` in small: FABRIK whose forward stage puts joints
+    // on straight lines that one-way knees and elbows cannot follow, and whose backward stage
+    // aims short trunk bones past their limits, solved 3% of these on the sample, 0.5% on
+    // biped_max and 1% on maya_humanik (200 problems each).
+    let rigs = [
+        ("sample", sample()),
+        ("biped_max", corpus_rig("biped_max")),
+        ("maya_humanik", corpus_rig("maya_humanik")),
+        ("rigify_deform", corpus_rig("rigify_deform")),
+    ];
+    let params = IkParams {
+        solver: SolverKind::Fabrik,
+        ..Default::default()
+    };
+    for (name, rig) in &rigs {
+        let bench = humanoid_limits_problems(rig, true, 24, 3);
+        let mut solved = 0;
+        for case in 0..bench.len() {
+            let problem = bench.problem(case).unwrap();
+            let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
+            let mut pose = Pose::rest(&rig.skeleton);
+            let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+            solved += report.converged as usize;
+            // What the solver says it reached is where the hands and feet are.
+            for (t, r) in problem.targets().iter().zip(&report.targets) {
+                let at = position(rig, &pose, t.node);
+                let miss = (at - t.position.unwrap()).length() / problem.size();
+                let tol = params.tolerance;
+                assert!(
+                    if r.met {
+                        miss <= tol * 1.001
+                    } else {
+                        miss >= tol * 0.999
+                    },
+                    "{name} case {case}: met {} at {miss:.2e} × size",
+                    r.met
+                );
+            }
+            assert_within_limits(rig, &problem, &pose, &format!("{name} case {case}"));
+        }
+        assert!(
+            solved * 100 >= bench.len() * 90,
+            "{name}: fabrik solved {solved} of {}",
+            bench.len()
+        );
+    }
 }
 
 /// Sum of rotation angles between two poses.

@@ -10,7 +10,7 @@
 //! | `gauss-newton` | pseudoinverse J⁺ in the JJᵀ form with a tiny Tikhonov term, backtracking |
 //! | `jt` | gradient descent along Jᵀr with an Armijo line search |
 //! | `ccd` | cyclic coordinate descent over every target's chain, Anderson-accelerated |
-//! | `fabrik` | FABRIK with sub-bases for several end effectors (Aristidou & Lasenby 2011), Anderson-accelerated |
+//! | `fabrik` | FABRIK with sub-bases for several end effectors (Aristidou & Lasenby 2011), Anderson-accelerated; under limits the hinged limb ends are units and the trunk turns for the limbs' roots |
 //! | `two-bone` | the analytic two-joint solution (law of cosines) with a pole vector |
 //!
 //! Not converging is a report, not an error: unreachable targets end with the best compromise
