@@ -484,6 +484,61 @@ fn geometric_solvers_reach_tolerances_far_below_a_milliradian() {
 }
 
 #[test]
+fn fabrik_reaches_goals_below_two_hinges_on_one_joint() {
+    // The clavicles as hinges under one chest, each with a goal on the upper arm below it: two
+    // hinged ends on one joint, which is the root of neither (it turns for both). Taken for
+    // one limb's root, it left the other's goal 4-5% of the size away in every case.
+    let rig = sample();
+    let (shoulders, arms) = (
+        [node(&rig, "shoulder.L"), node(&rig, "shoulder.R")],
+        [node(&rig, "upper_arm.L"), node(&rig, "upper_arm.R")],
+    );
+    let hinge = JointLimit::Hinge {
+        axis: Vec3::Z,
+        min: -1.2,
+        max: 1.2,
+    };
+    let base = shoulders
+        .iter()
+        .fold(IkProblem::builder(&rig, 0), |b, &s| b.limit(s, hinge))
+        .build()
+        .unwrap();
+    let params = IkParams {
+        solver: SolverKind::Fabrik,
+        max_iterations: 200,
+        ..Default::default()
+    };
+    let (cases, mut reached) = (8, 0);
+    for case in 0..cases {
+        let mut goal_pose = Pose::rest(&rig.skeleton);
+        for (k, &s) in shoulders.iter().enumerate() {
+            let turn = Quat::from_rotation_z(1.1 * golden(2 * case + k + 1) - 0.55);
+            goal_pose.locals[s].rotation *= turn;
+        }
+        goal_pose.locals[node(&rig, "chest")].rotation =
+            Quat::from_axis_angle(direction(case), 0.2);
+        let problem = base
+            .with_targets(arms.map(|a| IkTarget::new(a, position(&rig, &goal_pose, a))))
+            .unwrap();
+        let mut ws = IkWorkspace::new(&rig.skeleton, &problem);
+        let mut pose = Pose::rest(&rig.skeleton);
+        let report = solve_ik(&rig.skeleton, &problem, &params, &mut pose, &mut ws).unwrap();
+        reached += report.converged as usize;
+        for (&a, t) in arms.iter().zip(problem.targets()) {
+            let miss = (position(&rig, &pose, a) - t.position.unwrap()).length() / problem.size();
+            assert!(
+                miss < 1e-3,
+                "case {case}: {} {miss:.2e} × size away",
+                rig.skeleton.name(a)
+            );
+        }
+        assert_within_limits(&rig, &problem, &pose, &format!("case {case}"));
+    }
+    // Where the stages stop short, they stop within 5e-4 × size (two cases of eight).
+    assert!(reached >= 6, "reached {reached} of {cases}");
+}
+
+#[test]
 fn every_solver_reaches_single_chain_targets() {
     let rig = sample();
     let upper = node(&rig, "upper_arm.L");

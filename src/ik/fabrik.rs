@@ -37,12 +37,13 @@
 //!   into the hinge's plane and the angle clamped to its range.
 //! - The other joints (the trunk, a clavicle) turn, in the backward stage, to carry the nearest
 //!   limb roots or effectors below them onto their forward positions (the shortest arc for
-//!   one, the weighted best-fit rotation for several), not their own children. A trunk bone is
-//!   short and its limit tight: pointing it at where the forward stage dragged its child asks
-//!   for turns far beyond the limit, and the chain stalls with a hand short, while the limb
-//!   roots lie far from the trunk joints and are where the limbs need them. The root, with
-//!   root translation, moves by the weighted mean of what they still need. The forward stage
-//!   thus places only the limb roots and the effectors: nothing else reads a virtual position.
+//!   one, the weighted best-fit rotation for several; a hinge with one takes the angle in its
+//!   plane that aims it best), not their own children. A trunk bone is short and its limit
+//!   tight: pointing it at where the forward stage dragged its child asks for turns far beyond
+//!   the limit, and the chain stalls with a hand short, while the limb roots lie far from the
+//!   trunk joints and are where the limbs need them. The root, with root translation, moves by
+//!   the weighted mean of what they still need. The forward stage thus places only the limb
+//!   roots and the effectors: nothing else reads a virtual position.
 
 use std::f32::consts::{PI, TAU};
 use std::ops::Range;
@@ -78,7 +79,8 @@ const PATIENCE: usize = 40;
 const CUT: f32 = 1e-6;
 
 /// A limb end: a free hinge whose only tree child is an effector with no tree children, and
-/// the hinge's tree parent (the limb's root), whose entry this is.
+/// the hinge's tree parent (the limb's root, the hinge its only tree child), whose entry this
+/// is.
 #[derive(Debug, Clone, Copy)]
 struct Limb {
     /// The hinge (elbow, knee).
@@ -209,6 +211,7 @@ impl Tree {
             };
             if i == NONE
                 || self.goal[i].is_some()
+                || self.children[i].len() != 1
                 || !problem.is_free(c)
                 || !self.children[*g].is_empty()
             {
@@ -633,35 +636,40 @@ fn backward_limited(
             let goal = forward[limb.end];
             let span = limb_span(tree, ws, limb, i, (goal - pi).length());
             aim_span(frame[i], frame[i] * span, goal - pi)
-        } else if tree.hinge_of[i] != NONE {
-            let root = tree.hinge_of[i];
-            let limb = tree.limb[root]
-                .as_ref()
-                .expect("a hinge's root has its limb");
-            let base = rot(ws, root) * tree.link[i];
-            let axis = limb.axis;
-            let (t, u) = (
-                base.inverse() * (forward[limb.end] - pi),
-                tree.bone[limb.end],
-            );
-            let (t, u) = (t - axis * t.dot(axis), u - axis * u.dot(axis));
-            if t.length_squared() < 1e-12 || u.length_squared() < 1e-12 {
-                continue;
-            }
-            let theta = clamp_angle(axis.dot(u.cross(t)).atan2(u.dot(t)), limb.min, limb.max);
-            base * Quat::from_axis_angle(axis, theta)
         } else {
-            let anchors = tree.anchors_of(i);
-            let q = if let [k] = anchors[..] {
-                aim_span(Quat::IDENTITY, pos(ws, k) - pi, forward[k] - pi)
-            } else {
-                best_fit(
-                    anchors
-                        .iter()
-                        .map(|&k| ((pos(ws, k) - pi) * tree.weight(k), forward[k] - pi)),
-                )
+            // A limb's hinge aims its effector; every other joint its anchors.
+            let end = tree.hinge_of[i];
+            let end = (end != NONE)
+                .then(|| tree.limb[end].map(|l| l.end))
+                .flatten();
+            let anchors = match &end {
+                Some(g) => std::slice::from_ref(g),
+                None => tree.anchors_of(i),
             };
-            q * wi
+            match (problem.limits[i], anchors) {
+                (Some(JointLimit::Hinge { axis, min, max }), &[k]) => {
+                    // The angle that aims the anchor best: its goal's direction projected into
+                    // the hinge's plane, the angle clamped to the range.
+                    let base = anchor_frame(skeleton, ws, &tree.parent, i) * tree.link[i];
+                    let offset = (base.inverse() * wi).normalize();
+                    let u = offset.inverse() * (base.inverse() * (pos(ws, k) - pi));
+                    let t = base.inverse() * (forward[k] - pi);
+                    let (t, u) = (t - axis * t.dot(axis), u - axis * u.dot(axis));
+                    if t.length_squared() < 1e-12 || u.length_squared() < 1e-12 {
+                        continue;
+                    }
+                    let theta = clamp_angle(axis.dot(u.cross(t)).atan2(u.dot(t)), min, max);
+                    base * Quat::from_axis_angle(axis, theta)
+                }
+                (_, &[k]) => aim_span(wi, pos(ws, k) - pi, forward[k] - pi),
+                _ => {
+                    best_fit(
+                        anchors
+                            .iter()
+                            .map(|&k| ((pos(ws, k) - pi) * tree.weight(k), forward[k] - pi)),
+                    ) * wi
+                }
+            }
         };
         let q = (target * wi.inverse()).normalize();
         rotate_joint_world(skeleton, problem, pose, &mut ws.world, i, q);
