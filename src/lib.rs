@@ -144,19 +144,21 @@ pub use check::{
     read_snapshot, rebless_command, remove_stale_evidence, run_case, select_cases, shell_word,
     snapshot_json, unused_goldens, write_snapshot, CameraTable, Case, CaseError, CaseKind,
     CaseProblem, CaseResult, CaseSettings, CaseStatus, CaseTolerance, KeyPlace, Manifest,
-    ManifestError, Partition, PartitionError, ReportContext, SettingsError, SnapshotFileError,
-    UnknownKey, UnusedError, DEFAULT_RANDOM_POSES, DEFAULT_SEED, INLINE_BUDGET,
+    ManifestError, MovedJoint, MovedJoints, Partition, PartitionError, ReportContext,
+    SettingsError, SnapshotFileError, UnknownKey, UnusedError, DEFAULT_RANDOM_POSES, DEFAULT_SEED,
+    INLINE_BUDGET, MOVED_LISTED,
 };
 pub use image::animated::{
     encode_apng, encode_gif, frame_delays_ms, AnimatedError, ApngWriter, GifFrame, GifWriter,
 };
 pub use image::diff::{
-    diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats, ImageView,
-    Tolerance, ToleranceError,
+    changed_pixels, diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats,
+    ImageView, Tolerance, ToleranceError,
 };
 pub use image::golden::GoldenError;
 pub use image::io::{ImageError, Rgba};
 pub use image::mask::{Mask, MaskError, Rect};
+pub use image::regions::{changed_regions, ChangedRegion, ChangedRegions, MAX_REGIONS, REGION_GAP};
 pub use image::sheet::{contact_sheet, ContactSheet, SheetLayout, SheetTooLarge, MAX_SHEET_SIDE};
 pub use testing::assert_golden;
 
@@ -174,9 +176,9 @@ pub use retarget::motion::{Motion, MotionFrames};
 pub use retarget::{detect_map, Character, RetargetError, RetargetScratch, Retargeter};
 pub use rig_diff::matching::MatchedBy;
 pub use rig_diff::{
-    carried_pose_pairs, diff_rigs, random_pose_pairs, BindChange, JointWeightChange, MeshChange,
-    PoseDisplacement, PosePair, RegionDisplacement, Renamed, Reparented, RestChange, RigDiff,
-    RigDiffError, RigDiffOptions, WeightChanges,
+    carried_pose_pairs, diff_rigs, random_pose_pairs, BindChange, JointMove, JointWeightChange,
+    MeshChange, PoseDisplacement, PosePair, RegionDisplacement, Renamed, Reparented, RestChange,
+    RigDiff, RigDiffError, RigDiffOptions, WeightChanges,
 };
 pub use snapshot::{
     JointError, JointSnapshot, SnapshotComparison, SnapshotFrame, SnapshotJoint, SnapshotTolerance,

@@ -102,6 +102,11 @@ pub struct SnapshotComparison {
     pub worst: Vec<JointError>,
     /// Structural mismatches: frame counts, joints missing or added.
     pub mismatches: Vec<String>,
+    /// Every joint beyond tolerance once, at the frame where it is farthest from its golden
+    /// place (of the frames where it is beyond tolerance), farthest first (then the larger
+    /// rotation, then by name).
+    #[serde(skip)]
+    pub moved: Vec<JointError>,
 }
 
 impl JointSnapshot {
@@ -206,6 +211,25 @@ impl JointSnapshot {
             ky.total_cmp(&kx).then(x.joint.cmp(&y.joint))
         });
         let passed = errors.is_empty() && mismatches.is_empty();
+        let mut farthest: BTreeMap<&str, &JointError> = BTreeMap::new();
+        for e in &errors {
+            let slot = farthest.entry(e.joint.as_str()).or_insert(e);
+            let further = e.position.total_cmp(&slot.position).then(
+                e.rotation_deg
+                    .total_cmp(&slot.rotation_deg)
+                    .then(slot.frame.cmp(&e.frame)),
+            );
+            if further.is_gt() {
+                *slot = e;
+            }
+        }
+        let mut moved: Vec<JointError> = farthest.into_values().cloned().collect();
+        moved.sort_by(|x, y| {
+            y.position
+                .total_cmp(&x.position)
+                .then(y.rotation_deg.total_cmp(&x.rotation_deg))
+                .then(x.joint.cmp(&y.joint))
+        });
         errors.truncate(WORST_LISTED);
         SnapshotComparison {
             passed,
@@ -214,6 +238,7 @@ impl JointSnapshot {
             worst_rotation_deg,
             worst: errors,
             mismatches,
+            moved,
         }
     }
 }
@@ -287,6 +312,33 @@ mod tests {
         );
         assert!(c.worst.iter().any(|e| e.joint == "shin.L"));
         assert!(c.mismatches.is_empty());
+        // Over two frames (1 mm, then 3 mm): each joint once, at its farthest frame.
+        let mut farther = rest.clone();
+        farther.locals[shin].translation += Vec3::new(0.003, 0.0, 0.0);
+        let (m1, m3) = (
+            actual.frames[0].clone(),
+            JointSnapshot::of(&rig, &[(None, farther)]),
+        );
+        let clip = JointSnapshot {
+            frames: vec![m1, m3.frames[0].clone()],
+            ..actual.clone()
+        };
+        let golden2 = JointSnapshot {
+            frames: vec![golden.frames[0].clone(), golden.frames[0].clone()],
+            ..golden.clone()
+        };
+        let c2 = clip.compare(&golden2, SnapshotTolerance::default());
+        let names: Vec<&str> = c.moved.iter().map(|e| e.joint.as_str()).collect();
+        let names2: Vec<&str> = c2.moved.iter().map(|e| e.joint.as_str()).collect();
+        assert!(names.contains(&"shin.L") && names.len() >= 2, "{names:?}");
+        let mut sorted = (names.clone(), names2.clone());
+        sorted.0.sort_unstable();
+        sorted.1.sort_unstable();
+        assert_eq!(sorted.0, sorted.1, "the same joints, once each");
+        for e in &c2.moved {
+            assert_eq!(e.frame, 1, "{e:?}");
+            assert!((e.position - 0.003).abs() < 1e-5, "{e:?}");
+        }
     }
 
     #[test]

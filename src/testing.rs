@@ -69,9 +69,12 @@ pub fn assert_golden(image: &tiny_skia::Pixmap, golden: impl AsRef<Path>, tolera
         } => {
             panic!("{g}: the golden is {gw}x{gh} but the render is {aw}x{ah}; the render is at {a}")
         }
-        Outcome::Differs(s) => panic!(
-            "{g}: {} pixels differ ({:.3}%), {} anti-aliased; actual {a}, diff {d}",
-            s.diff_pixels, s.diff_percent, s.aa_pixels
+        Outcome::Differs(s, regions) => panic!(
+            "{g}: {} pixels differ ({:.3}%), {} anti-aliased{}; actual {a}, diff {d}",
+            s.diff_pixels,
+            s.diff_percent,
+            s.aa_pixels,
+            crate::image::regions::describe(&regions)
         ),
     }
 }

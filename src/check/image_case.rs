@@ -26,6 +26,7 @@ use crate::image::golden::{self, Evidence, Outcome};
 use crate::image::io::Rgba;
 use crate::image::mask::Mask;
 use crate::image::png_text;
+use crate::image::regions::describe as describe_regions;
 use crate::image::sheet::{ContactSheet, SheetLayout};
 use crate::model::pose::Pose;
 use crate::posing::IkOutcome;
@@ -461,14 +462,16 @@ fn compare_golden(
                 format!("size differs: golden {gw}x{gh}, render {aw}x{ah}"),
             )
         }
-        Outcome::Differs(stats) => {
+        Outcome::Differs(stats, regions) => {
             result.stats = Some(stats);
             result.actual = Some(evidence.actual.clone());
             result.diff = Some(evidence.diff.clone());
+            let whereabouts = describe_regions(&regions);
+            result.regions = Some(regions);
             (
                 CaseStatus::Fail,
                 format!(
-                    "{} pixels differ ({:.3}%), {} anti-aliased; allowed {}{}",
+                    "{} pixels differ ({:.3}%), {} anti-aliased{whereabouts}; allowed {}{}",
                     stats.diff_pixels,
                     stats.diff_percent,
                     stats.aa_pixels,

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use super::manifest::{Case, Manifest};
 use super::poses::{case_poses, load_model};
-use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
+use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance, MovedJoint, MovedJoints};
 use super::settings::joint_tolerance;
 use super::snapshot_file::{read_snapshot, write_snapshot};
 use crate::snapshot::{JointSnapshot, SnapshotComparison};
@@ -97,6 +97,26 @@ pub(super) fn compare(
     } else {
         describe_failure(&comparison, expected.size)
     };
+    if !passed {
+        let height = expected
+            .frames
+            .first()
+            .and_then(|f| f.bounds)
+            .map_or(expected.size, |[min, max]| max[1] - min[1]);
+        let clip = expected.frames.len() > 1;
+        let moved = comparison
+            .moved
+            .iter()
+            .map(|e| MovedJoint {
+                joint: e.joint.clone(),
+                frame: clip.then_some(e.frame),
+                distance: e.position,
+                percent_of_height: 0.0,
+                rotation_deg: e.rotation_deg,
+            })
+            .collect();
+        r.moved = Some(MovedJoints::new(height, moved));
+    }
     r.joints = Some(comparison);
     if passed {
         r.status = CaseStatus::Pass;

@@ -51,7 +51,10 @@ pub use manifest::{
 };
 pub use partition::{select_cases, Partition, PartitionError};
 pub use report::{html_report, rebless_command, shell_word, ReportContext, INLINE_BUDGET};
-pub use result::{remove_stale_evidence, CaseError, CaseResult, CaseStatus, CaseTolerance};
+pub use result::{
+    remove_stale_evidence, CaseError, CaseResult, CaseStatus, CaseTolerance, MovedJoint,
+    MovedJoints, MOVED_LISTED,
+};
 pub use rig_case::{DEFAULT_RANDOM_POSES, DEFAULT_SEED};
 pub use settings::{CaseSettings, SettingsError};
 pub use snapshot_file::{read_snapshot, snapshot_json, write_snapshot, SnapshotFileError};

@@ -8,6 +8,7 @@ use crate::frames::FrameError;
 use crate::gltf_io::GltfError;
 use crate::image::diff::{DiffStats, Tolerance};
 use crate::image::golden::GoldenError;
+use crate::image::regions::ChangedRegions;
 use crate::pose_file::PoseFileError;
 use crate::posing::{HumanoidMapError, PosingError};
 use crate::render::RenderError;
@@ -53,10 +54,15 @@ pub struct CaseResult {
     pub actual: Option<PathBuf>,
     /// Where the diff image was written (failures only).
     pub diff: Option<PathBuf>,
+    /// Image cases that differ: the boxes of the changed regions, largest first.
+    pub regions: Option<ChangedRegions>,
     /// Joint cases: the comparison with the golden snapshot.
     pub joints: Option<SnapshotComparison>,
     /// Rig cases: the difference from the golden rig.
     pub rig: Option<RigDiff>,
+    /// Joint and rig cases that differ: the joints that moved beyond tolerance, farthest
+    /// first.
+    pub moved: Option<MovedJoints>,
     /// What the render drew around (a texture it could not read), one sentence each.
     pub warnings: Vec<String>,
     /// What the run did otherwise than the golden asks, such as framing a golden that records
@@ -84,8 +90,10 @@ impl CaseResult {
             golden,
             actual: None,
             diff: None,
+            regions: None,
             joints: None,
             rig: None,
+            moved: None,
             warnings: Vec::new(),
             notes: Vec::new(),
             time_ms: 0.0,
@@ -125,6 +133,68 @@ impl CaseResult {
             .into_iter()
             .flatten()
             .collect()
+    }
+}
+
+/// At most this many moved joints are listed (farthest first); the count says how many moved.
+pub const MOVED_LISTED: usize = 20;
+
+/// The joints of a joint or rig case that moved beyond tolerance.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MovedJoints {
+    /// The golden character's height: the extent of its bounds along Y (glTF's up), of the
+    /// snapshot's first frame or the golden rig's rest pose; the character's size (its
+    /// largest side) when there are no bounds.
+    pub height: f32,
+    /// Joints beyond tolerance in all.
+    pub count: usize,
+    /// The farthest moved, farthest first (then the larger rotation, then by name); at most
+    /// [`MOVED_LISTED`].
+    pub joints: Vec<MovedJoint>,
+}
+
+/// One joint that moved beyond tolerance.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MovedJoint {
+    /// The joint's name (the model's; `#N` for a joint without a name of its own).
+    pub joint: String,
+    /// For the frames of a clip: the frame (from 0) where it is farthest from its golden place.
+    pub frame: Option<usize>,
+    /// How far it moved, in the model's units.
+    pub distance: f32,
+    /// `distance` in percent of [`MovedJoints::height`].
+    pub percent_of_height: f32,
+    /// How far it turned, in degrees.
+    pub rotation_deg: f32,
+}
+
+impl MovedJoints {
+    /// The list of `moved` (every joint beyond tolerance, in any order) against a character
+    /// `height` tall.
+    pub(super) fn new(height: f32, mut moved: Vec<MovedJoint>) -> MovedJoints {
+        let percent = |d: f32| {
+            if height > 0.0 && height.is_finite() {
+                100.0 * d / height
+            } else {
+                f32::NAN
+            }
+        };
+        for m in &mut moved {
+            m.percent_of_height = percent(m.distance);
+        }
+        moved.sort_by(|x, y| {
+            y.distance
+                .total_cmp(&x.distance)
+                .then(y.rotation_deg.total_cmp(&x.rotation_deg))
+                .then(x.joint.cmp(&y.joint))
+        });
+        let count = moved.len();
+        moved.truncate(MOVED_LISTED);
+        MovedJoints {
+            height,
+            count,
+            joints: moved,
+        }
     }
 }
 

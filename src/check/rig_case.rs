@@ -7,12 +7,14 @@ use std::path::Path;
 
 use super::manifest::{Case, Manifest};
 use super::poses::{case_map, load_model, MAP_HINT};
-use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance};
+use super::result::{CaseError, CaseResult, CaseStatus, CaseTolerance, MovedJoint, MovedJoints};
 use super::settings::rig_options;
 use crate::atomic::write_atomically;
 use crate::gltf_io::{load, posed_bytes, ContainerKind, GltfFile};
 use crate::humanoid::HumanoidMap;
-use crate::model::pose::Pose;
+use crate::model::fk::forward_kinematics;
+use crate::model::geometry::posed_bounds;
+use crate::model::pose::{Pose, WorldTransforms};
 use crate::rig_diff::{diff_rigs, random_pose_pairs};
 
 /// Random poses a rig case takes unless it says otherwise.
@@ -130,8 +132,33 @@ pub(super) fn compare(
         r.status = CaseStatus::Fail;
         r.message = format!("the rig differs from its golden: {}", summary(&diff));
     }
+    if !diff.equal {
+        let moved = diff
+            .moved
+            .iter()
+            .map(|m| MovedJoint {
+                joint: m.joint.clone(),
+                frame: None,
+                distance: m.distance,
+                percent_of_height: 0.0,
+                rotation_deg: m.rotation_deg,
+            })
+            .collect();
+        r.moved = Some(MovedJoints::new(
+            rest_height(&expected).unwrap_or(diff.size),
+            moved,
+        ));
+    }
     r.rig = Some(diff);
     Ok(())
+}
+
+/// The height of `file`'s character in its rest pose: the extent of its bounds along Y.
+fn rest_height(file: &GltfFile) -> Option<f32> {
+    let rig = &file.rig;
+    let mut world = WorldTransforms::new(&rig.skeleton);
+    forward_kinematics(&rig.skeleton, &Pose::rest(&rig.skeleton), &mut world);
+    posed_bounds(rig, &world).map(|b| b.max.y - b.min.y)
 }
 
 /// The kinds of change a diff found, in a few words each.

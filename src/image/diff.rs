@@ -217,6 +217,22 @@ fn gray(p: [u8; 4]) -> [u8; 4] {
     [v, v, v, 255]
 }
 
+/// The colour of a differing (counted) pixel in the diff image; no other pixel of a diff image
+/// has it, so the changed pixels can be read back from one ([`changed_pixels`]).
+pub const DIFF_COLOR: [u8; 4] = [255, 0, 0, 255];
+
+/// The colour of an anti-aliased pixel (not counted unless `include_aa`) in the diff image.
+pub const AA_COLOR: [u8; 4] = [255, 255, 0, 255];
+
+/// The changed pixels of a diff image written by [`diff`]: one flag a pixel, row-major.
+pub fn changed_pixels(diff_image: &ImageView) -> Vec<bool> {
+    diff_image
+        .rgba
+        .chunks_exact(4)
+        .map(|p| p == DIFF_COLOR)
+        .collect()
+}
+
 /// The colour ignored pixels are hatched with in the diff image (stripes over the faded copy).
 pub const HATCH: [u8; 4] = [70, 130, 230, 255];
 
@@ -298,10 +314,10 @@ pub fn diff_masked(
                             || antialiased(actual, x, y, expected))
                     {
                         counts.aa += 1;
-                        [255, 255, 0, 255]
+                        AA_COLOR
                     } else {
                         counts.diff += 1;
-                        [255, 0, 0, 255]
+                        DIFF_COLOR
                     }
                 } else {
                     gray(a)

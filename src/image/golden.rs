@@ -9,9 +9,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::diff::{diff_masked, DiffStats, Tolerance};
+use super::diff::{changed_pixels, diff_masked, DiffStats, Tolerance};
 use super::io::{ImageError, Rgba};
 use super::mask::Mask;
+use super::regions::{changed_regions, ChangedRegions};
 
 /// Where a failing comparison writes its images.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -64,8 +65,9 @@ pub(crate) enum Outcome {
         /// The render's width and height.
         actual: (u32, u32),
     },
-    /// Pixels differ beyond the tolerance; ACTUAL and DIFF were written.
-    Differs(DiffStats),
+    /// Pixels differ beyond the tolerance; ACTUAL and DIFF were written. With the regions the
+    /// differing pixels make.
+    Differs(DiffStats, ChangedRegions),
 }
 
 /// A comparison that could not be made.
@@ -189,7 +191,12 @@ pub(crate) fn compare(
         pixels,
     };
     write(&diff_image, &evidence.diff, None)?;
-    Ok(Outcome::Differs(stats))
+    let regions = changed_regions(
+        diff_image.width,
+        diff_image.height,
+        &changed_pixels(&diff_image.view()),
+    );
+    Ok(Outcome::Differs(stats, regions))
 }
 
 #[cfg(test)]
@@ -234,7 +241,8 @@ mod tests {
         let red = solid([255, 0, 0, 255]);
         let o = compare(&red, &golden, &t, None, false, &evidence, None).unwrap();
         assert!(
-            matches!(o, Outcome::Differs(s) if s.diff_pixels == 32),
+            matches!(&o, Outcome::Differs(s, r) if s.diff_pixels == 32
+                && r.count == 1 && r.largest[0].pixels == 32 && r.largest[0].width == 8),
             "{o:?}"
         );
         assert!(

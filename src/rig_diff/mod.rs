@@ -24,8 +24,8 @@ use matching::match_joints;
 pub use options::{RigDiffError, RigDiffOptions};
 pub use poses::{carried_pose_pairs, random_pose_pairs, PosePair};
 pub use report::{
-    BindChange, JointWeightChange, MeshChange, PoseDisplacement, RegionDisplacement, Renamed,
-    Reparented, RestChange, RigDiff, WeightChanges,
+    BindChange, JointMove, JointWeightChange, MeshChange, PoseDisplacement, RegionDisplacement,
+    Renamed, Reparented, RestChange, RigDiff, WeightChanges,
 };
 
 /// Compares two rigs' skins, and, when `poses` are given, their skinned surfaces under each.
@@ -71,6 +71,7 @@ pub fn diff_rigs(
         reparented: Vec::new(),
         rest: Vec::new(),
         bind: Vec::new(),
+        moved: Vec::new(),
         meshes: Vec::new(),
         weights: WeightChanges::default(),
         poses: None,

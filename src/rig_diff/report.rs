@@ -25,6 +25,10 @@ pub struct RigDiff {
     pub rest: Vec<RestChange>,
     /// Matched joints whose inverse bind matrix changed.
     pub bind: Vec<BindChange>,
+    /// Matched joints that stand elsewhere in the rest pose (world position or rotation beyond
+    /// tolerance), farthest first: where a rest change shows, on the joint and below it. It
+    /// says where the rest changes put the joints and decides nothing on its own.
+    pub moved: Vec<JointMove>,
     /// Skinned meshes that could not be paired, or whose bind geometry changed.
     pub meshes: Vec<MeshChange>,
     /// Per-vertex weight changes over the paired meshes.
@@ -66,6 +70,17 @@ pub struct RestChange {
     pub rotation_deg: f32,
     /// The largest change of a scale factor.
     pub scale: f32,
+}
+
+/// A joint that stands elsewhere in the rest pose (in world space).
+#[derive(Debug, Clone, Serialize)]
+pub struct JointMove {
+    /// The joint (B's name).
+    pub joint: String,
+    /// How far its rest world position moved, in scene units.
+    pub distance: f32,
+    /// The angle between its rest world rotations, in degrees.
+    pub rotation_deg: f32,
 }
 
 /// A change of a joint's inverse bind matrix.

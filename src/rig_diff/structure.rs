@@ -1,16 +1,17 @@
-//! Matched joints compared one by one: parent, local rest transform, inverse bind matrix.
+//! Matched joints compared one by one: parent, local rest transform, where the joint stands in
+//! the rest pose, inverse bind matrix.
 
 use glam::{Affine3A, Quat, Vec3};
 
 use super::matching::JointMatching;
 use super::options::RigDiffOptions;
-use super::report::{BindChange, Reparented, RestChange, RigDiff};
+use super::report::{BindChange, JointMove, Reparented, RestChange, RigDiff};
 use crate::humanoid::JointTree;
 use crate::model::fk::forward_kinematics;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::Rig;
 
-/// Parents, rest transforms and inverse bind matrices of matched joints.
+/// Parents, rest transforms, rest world placements and inverse bind matrices of matched joints.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn structure(
     a: &Rig,
@@ -58,6 +59,16 @@ pub(super) fn structure(
                 scale,
             });
         }
+        let (_, qa, pa) = wa.matrices[ta.ids[i]].to_scale_rotation_translation();
+        let (_, qb, pb) = wb.matrices[tb.ids[j]].to_scale_rotation_translation();
+        let (distance, rotation_deg) = ((pa - pb).length(), angle_deg(qa, qb));
+        if distance > o.position_tolerance * size || rotation_deg > o.angle_tolerance_deg {
+            diff.moved.push(JointMove {
+                joint: tb.names[j].clone(),
+                distance,
+                rotation_deg,
+            });
+        }
         let (ia, ib) = (sa.inverse_bind[i], sb.inverse_bind[j]);
         let linear = (ia.matrix3 - ib.matrix3)
             .to_cols_array()
@@ -74,6 +85,12 @@ pub(super) fn structure(
             });
         }
     }
+    diff.moved.sort_by(|x, y| {
+        y.distance
+            .total_cmp(&x.distance)
+            .then(y.rotation_deg.total_cmp(&x.rotation_deg))
+            .then(x.joint.cmp(&y.joint))
+    });
 }
 
 /// The angle between two rotations, in degrees. atan2 of the relative rotation's parts stays

@@ -85,6 +85,7 @@ fn a_rig_equals_itself_and_its_gltf_conversion() {
     let b = crate::gltf_io::load(&out).unwrap().rig;
     let d = diff(&a, &b, 5);
     assert!(d.equal, "{}", d.to_text());
+    assert!(d.moved.is_empty(), "{}", d.to_text());
 }
 
 #[test]
@@ -217,6 +218,23 @@ fn a_moved_joint_is_a_rest_change() {
     assert!((d.rest[0].translation - 0.002).abs() < 1e-5);
     assert!(
         d.to_text().contains("shin.L: moved 0.002"),
+        "{}",
+        d.to_text()
+    );
+    // In the rest pose the shin and everything below it stand 2 mm aside, turned not at all;
+    // the thigh above stays.
+    let moved: Vec<&str> = d.moved.iter().map(|m| m.joint.as_str()).collect();
+    assert!(
+        moved.contains(&"shin.L") && moved.contains(&"foot.L"),
+        "{moved:?}"
+    );
+    assert!(!moved.contains(&"thigh.L"), "{moved:?}");
+    for m in &d.moved {
+        assert!((m.distance - 0.002).abs() < 1e-5, "{m:?}");
+        assert!(m.rotation_deg < 1e-3, "{m:?}");
+    }
+    assert!(
+        d.to_text().contains("joints moved in the rest pose"),
         "{}",
         d.to_text()
     );

@@ -47,6 +47,14 @@ impl RigDiff {
                 r.scale
             )
         });
+        section(&mut s, "joints moved in the rest pose", &self.moved, |m| {
+            format!(
+                "{}: moved {}, turned {:.4}°",
+                m.joint,
+                rel(m.distance),
+                m.rotation_deg
+            )
+        });
         section(&mut s, "inverse bind matrices changed", &self.bind, |b| {
             format!(
                 "{}: translation {}, linear part {:.6}; bind error {:.2e} in A, {:.2e} in B",
