@@ -760,6 +760,65 @@ fn the_html_report_lists_failures_first_with_their_images_figures_and_bless_comm
     );
 }
 
+#[test]
+fn a_one_pixel_change_is_one_boxed_region_in_json_and_the_report_which_fetches_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), &[("speck", "front")]);
+    let out = dir.path().join("out");
+    let report = dir.path().join("report.html");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["check", m.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        rigpose(&args)
+    };
+    assert_eq!(run(&["--bless"]).0, 0);
+    // One background pixel of the golden turns black; its camera record is kept.
+    let golden = dir.path().join("golden/speck.png");
+    let camera = Rgba::read_text(&golden, "rigpose:camera").unwrap().unwrap();
+    let mut image = pixels(&golden);
+    let (x, y) = (5u32, 4u32);
+    let at = ((y * image.width + x) * 4) as usize;
+    assert_ne!(&image.pixels[at..at + 4], &[0, 0, 0, 255]);
+    image.pixels[at..at + 4].copy_from_slice(&[0, 0, 0, 255]);
+    image
+        .write_png_with_text(&golden, Some(("rigpose:camera", &camera)))
+        .unwrap();
+    let (code, stdout, stderr) = run(&["--json", "--report", report.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let r = &v["cases"][0];
+    assert_eq!(
+        r["regions"],
+        serde_json::json!({"count": 1, "largest": [{"x": 5, "y": 4, "width": 1, "height": 1, "pixels": 1}]}),
+        "{r}"
+    );
+    assert!(
+        r["message"]
+            .as_str()
+            .unwrap()
+            .contains("in 1 region at 5,4 1x1"),
+        "{r}"
+    );
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(
+        html.contains(r#"<tr class="region" tabindex="0" data-region="1" data-x="5" data-y="4" data-width="1" data-height="1" data-pixels="1">"#),
+        "the region's row"
+    );
+    assert_eq!(html.matches("<tr class=\"region\"").count(), 1);
+    assert!(
+        html.contains(r#"<div class="box" data-region="1" title="region 1: 1 pixel(s) in 1x1 at 5,4" style="left: calc(100% * 5 / 64); top: calc(100% * 4 / 64); width: calc(100% * 1 / 64); height: calc(100% * 1 / 64)">"#),
+        "the region's box over the diff"
+    );
+    // Every image is inlined, and nothing is linked or fetched: no src= but data: URIs, no
+    // href=, no <link>, no URL.
+    for src in html.split(" src=\"").skip(1) {
+        assert!(src.starts_with("data:image/png;base64,"), "{}", &src[..40]);
+    }
+    for needle in ["href=", "<link", "http://", "https://", "<script src"] {
+        assert!(!html.contains(needle), "{needle} in the page");
+    }
+}
+
 /// The pixels of a PNG.
 fn pixels(path: &Path) -> Rgba {
     Rgba::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))

@@ -94,7 +94,8 @@ fn a_joint_golden_fails_on_a_one_millimetre_move_that_the_256_thumbnail_passes()
         std::fs::read(&walk).unwrap(),
         std::fs::read(dir.path().join("golden/walk.joints.json")).unwrap()
     );
-    let v: Value = serde_json::from_slice(&golden).unwrap();
+    let v_golden: Value = serde_json::from_slice(&golden).unwrap();
+    let v = &v_golden;
     assert_eq!(v["frames"][0]["joints"].as_object().unwrap().len(), 25);
     assert!(v["frames"][0]["joints"]["shin.L"]["position"].is_array());
     assert!(v["frames"][0]["bounds"].is_array());
@@ -133,8 +134,38 @@ fn a_joint_golden_fails_on_a_one_millimetre_move_that_the_256_thumbnail_passes()
     let attachments = joints["attachments"].as_array().unwrap();
     assert_eq!(attachments.len(), 1);
     assert!(Path::new(attachments[0].as_str().unwrap()).is_file());
+    // The moved joints, farthest first (equal distances by name), in percent of the golden's
+    // height (its bounds along Y).
+    let bounds = &v_golden["frames"][0]["bounds"];
+    let height = bounds[1][1].as_f64().unwrap() - bounds[0][1].as_f64().unwrap();
+    let moved = &joints["moved"];
+    assert_eq!(moved["count"], 3, "{moved}");
+    assert!(
+        (moved["height"].as_f64().unwrap() - height).abs() < 1e-6,
+        "{moved}"
+    );
+    let rows = moved["joints"].as_array().unwrap();
+    let names: Vec<&str> = rows.iter().map(|e| e["joint"].as_str().unwrap()).collect();
+    assert_eq!(names, ["foot.L", "shin.L", "toe.L"], "{moved}");
+    for e in rows {
+        let d = e["distance"].as_f64().unwrap();
+        let percent = e["percent_of_height"].as_f64().unwrap();
+        assert!((percent - 100.0 * d / height).abs() < 1e-4, "{e}");
+        assert_eq!(e["frame"], Value::Null, "one pose: no frame");
+    }
+    assert_eq!(
+        case(&v, "walk-joints")["moved"]["joints"][0]["frame"].is_u64(),
+        true
+    );
     let page = std::fs::read_to_string(&report).unwrap();
-    assert!(page.contains("shin.L (frame 0): moved 0.001"), "report");
+    assert!(
+        page.contains(&format!(
+            "<tr class=\"joint\" data-joint=\"shin.L\" data-distance=\"{:e}\"><td>shin.L</td><td>0.001000</td><td>{:.4}%</td>",
+            rows[1]["distance"].as_f64().unwrap() as f32,
+            rows[1]["percent_of_height"].as_f64().unwrap() as f32
+        )),
+        "report"
+    );
 
     // A tolerance of 1e-3 × size (1.8 mm) lets it pass; bless makes it the new golden.
     let relaxed = std::fs::read_to_string(&m).unwrap().replace(
@@ -338,6 +369,11 @@ fn diff_rig_names_each_planted_change_and_nothing_in_an_equivalent_re_export() {
         let (code, v, stderr) = diff_rig(&a, b, &["--random", "6", "--seed", "3"]);
         assert_eq!(code, 0, "{}: {v} {stderr}", b.display());
         assert_eq!(v["equal"], true);
+        assert_eq!(
+            v["moved"],
+            serde_json::json!([]),
+            "no joint stands elsewhere"
+        );
         let (code, stdout, _) = rigpose(&["diff-rig", &s(&a), &s(b)]);
         assert_eq!(code, 0);
         assert!(stdout.contains("equal within tolerance"), "{stdout}");
@@ -360,7 +396,15 @@ fn diff_rig_names_each_planted_change_and_nothing_in_an_equivalent_re_export() {
         names(&v["weights"]["joints"], "joint"),
         ["forearm.L", "upper_arm.L"]
     );
-    for key in ["renamed", "reparented", "bind", "rest", "added", "removed"] {
+    for key in [
+        "renamed",
+        "reparented",
+        "bind",
+        "rest",
+        "moved",
+        "added",
+        "removed",
+    ] {
         assert!(v[key].as_array().unwrap().is_empty(), "{key}: {v}");
     }
     let region = &v["poses"]["regions"][0];
@@ -522,6 +566,23 @@ fn a_rig_case_blesses_passes_and_fails_naming_the_change() {
     assert_eq!(code, 0, "{stdout}");
     let (code, stdout, _) = check(&m, &out, &[]);
     assert_eq!(code, 0, "{stdout}");
+    // A joint moved 2 mm: it and the joints below it stand 2 mm aside in the rest pose.
+    move_node(&model, "shin.L", [0.002, 0.0, 0.0]);
+    let (code, stdout, _) = check(&m, &out, &["--json"]);
+    assert_eq!(code, 1, "{stdout}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    let moved = &case(&v, "rig")["moved"];
+    assert_eq!(moved["count"], 3, "{moved}");
+    let rows = moved["joints"].as_array().unwrap();
+    let names: Vec<&str> = rows.iter().map(|e| e["joint"].as_str().unwrap()).collect();
+    assert_eq!(names, ["foot.L", "shin.L", "toe.L"], "{moved}");
+    for e in rows {
+        assert!(
+            (e["distance"].as_f64().unwrap() - 0.002).abs() < 1e-5,
+            "{e}"
+        );
+        assert!(e["rotation_deg"].as_f64().unwrap() < 1e-3, "{e}");
+    }
 }
 
 #[test]

@@ -110,6 +110,7 @@ pub(super) fn compare(
             .map(|e| MovedJoint {
                 joint: e.joint.clone(),
                 frame: clip.then_some(e.frame),
+                time: expected.frames.get(e.frame).and_then(|f| f.time),
                 distance: e.position,
                 percent_of_height: 0.0,
                 rotation_deg: e.rotation_deg,

@@ -160,6 +160,8 @@ pub struct MovedJoint {
     pub joint: String,
     /// For the frames of a clip: the frame (from 0) where it is farthest from its golden place.
     pub frame: Option<usize>,
+    /// That frame's animation time in seconds, when the snapshot records one.
+    pub time: Option<f32>,
     /// How far it moved, in the model's units.
     pub distance: f32,
     /// `distance` in percent of [`MovedJoints::height`].

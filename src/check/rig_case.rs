@@ -139,6 +139,7 @@ pub(super) fn compare(
             .map(|m| MovedJoint {
                 joint: m.joint.clone(),
                 frame: None,
+                time: None,
                 distance: m.distance,
                 percent_of_height: 0.0,
                 rotation_deg: m.rotation_deg,

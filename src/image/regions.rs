@@ -131,11 +131,17 @@ impl Sets {
     }
 }
 
-/// `changed` (one flag a pixel, row-major) dilated by `r` pixels in x and y (a square).
-fn dilate(changed: &[bool], width: usize, height: usize, r: usize) -> Vec<bool> {
+/// `changed` (one flag a pixel, row-major) dilated by `r` pixels in x and y (a square), and
+/// whether each row of it has a lit pixel. Rows far from any change cost one scan.
+fn dilate(changed: &[bool], width: usize, height: usize, r: usize) -> (Vec<bool>, Vec<bool>) {
     let mut rows = vec![false; changed.len()];
+    let mut row_lit = vec![false; height];
     for y in 0..height {
         let row = &changed[y * width..(y + 1) * width];
+        if !row.contains(&true) {
+            continue;
+        }
+        row_lit[y] = true;
         let out = &mut rows[y * width..(y + 1) * width];
         // The last changed pixel seen so far lights the next r pixels; the next one ahead the r
         // pixels before it.
@@ -158,29 +164,35 @@ fn dilate(changed: &[bool], width: usize, height: usize, r: usize) -> Vec<bool> 
             }
         }
     }
-    // Columns: a running count of lit pixels in the window of rows y − r ..= y + r.
+    // Columns: a running count of lit pixels in the window of rows y − r ..= y + r (and of the
+    // lit rows in it, so that a window of unlit rows is skipped).
     let mut out = vec![false; changed.len()];
+    let mut out_lit = vec![false; height];
     let mut count = vec![0u32; width];
+    let mut lit_rows = 0usize;
     for y in 0..height + r {
-        if y < height {
+        if y < height && row_lit[y] {
+            lit_rows += 1;
             for x in 0..width {
                 count[x] += rows[y * width + x] as u32;
             }
         }
-        if y >= 2 * r + 1 {
+        if y >= 2 * r + 1 && row_lit[y - (2 * r + 1)] {
             let gone = y - (2 * r + 1);
+            lit_rows -= 1;
             for x in 0..width {
                 count[x] -= rows[gone * width + x] as u32;
             }
         }
-        if y >= r {
+        if y >= r && lit_rows > 0 {
             let at = y - r;
+            out_lit[at] = true;
             for x in 0..width {
                 out[at * width + x] = count[x] > 0;
             }
         }
     }
-    out
+    (out, out_lit)
 }
 
 /// The changed regions of a `width` × `height` image whose changed pixels are `changed` (one
@@ -195,12 +207,15 @@ pub fn changed_regions(width: u32, height: u32, changed: &[bool]) -> ChangedRegi
     }
     // Pixels with at most 2r unchanged pixels between them touch once dilated by r.
     let r = (REGION_GAP / 2) as usize;
-    let lit = dilate(changed, w, h, r);
+    let (lit, row_lit) = dilate(changed, w, h, r);
     // Runs of lit pixels, row by row, joined with the runs of the row above they touch.
     let mut runs: Vec<(u32, u32, u32)> = Vec::new(); // (y, x0, x1 inclusive)
     let mut row_start = vec![0usize; h + 1];
     for y in 0..h {
         row_start[y] = runs.len();
+        if !row_lit[y] {
+            continue;
+        }
         let row = &lit[y * w..(y + 1) * w];
         let mut x = 0;
         while x < w {
@@ -399,6 +414,60 @@ mod tests {
         let r = changed_regions(16, 16, &mask(16, 16, &l));
         assert_eq!(r.count, 1, "{r:?}");
         assert_eq!(r.largest[0].pixels, 24);
+    }
+
+    /// The rule itself, slowly: every changed pixel its own box, any two boxes within
+    /// REGION_GAP merged until none are.
+    fn by_the_rule(w: u32, h: u32, m: &[bool]) -> Vec<ChangedRegion> {
+        let mut boxes: Vec<Box2> = (0..w * h)
+            .filter(|&i| m[i as usize])
+            .map(|i| Box2 {
+                x0: i % w,
+                y0: i / w,
+                x1: i % w,
+                y1: i / w,
+                pixels: 1,
+            })
+            .collect();
+        'again: loop {
+            for i in 0..boxes.len() {
+                for j in i + 1..boxes.len() {
+                    if boxes[i].near(&boxes[j]) {
+                        let b = boxes.swap_remove(j);
+                        boxes[i].join(&b);
+                        continue 'again;
+                    }
+                }
+            }
+            break;
+        }
+        let mut out: Vec<ChangedRegion> = boxes
+            .iter()
+            .map(|b| ChangedRegion {
+                x: b.x0,
+                y: b.y0,
+                width: b.x1 - b.x0 + 1,
+                height: b.y1 - b.y0 + 1,
+                pixels: b.pixels,
+            })
+            .collect();
+        out.sort_by_key(|r| (std::cmp::Reverse(r.pixels), r.y, r.x));
+        out
+    }
+
+    #[test]
+    fn random_masks_give_the_regions_of_the_rule() {
+        let mut rng = crate::rng::SplitMix64::new(11);
+        let (w, h) = (48, 32);
+        for round in 0..60 {
+            let density = [0.002, 0.01, 0.03, 0.1][round % 4];
+            let m: Vec<bool> = (0..w * h).map(|_| rng.unit() < density).collect();
+            let fast = changed_regions(w, h, &m);
+            let slow = by_the_rule(w, h, &m);
+            assert_eq!(fast.count, slow.len(), "round {round}");
+            let listed: Vec<ChangedRegion> = slow.into_iter().take(MAX_REGIONS).collect();
+            assert_eq!(fast.largest, listed, "round {round}");
+        }
     }
 
     #[test]
