@@ -153,10 +153,7 @@ fn a_joint_golden_fails_on_a_one_millimetre_move_that_the_256_thumbnail_passes()
         assert!((percent - 100.0 * d / height).abs() < 1e-4, "{e}");
         assert_eq!(e["frame"], Value::Null, "one pose: no frame");
     }
-    assert_eq!(
-        case(&v, "walk-joints")["moved"]["joints"][0]["frame"].is_u64(),
-        true
-    );
+    assert!(case(&v, "walk-joints")["moved"]["joints"][0]["frame"].is_u64());
     let page = std::fs::read_to_string(&report).unwrap();
     assert!(
         page.contains(&format!(

@@ -177,7 +177,7 @@ fn dilate(changed: &[bool], width: usize, height: usize, r: usize) -> (Vec<bool>
                 count[x] += rows[y * width + x] as u32;
             }
         }
-        if y >= 2 * r + 1 && row_lit[y - (2 * r + 1)] {
+        if y > 2 * r && row_lit[y - (2 * r + 1)] {
             let gone = y - (2 * r + 1);
             lit_rows -= 1;
             for x in 0..width {
@@ -319,11 +319,11 @@ fn merge_near(boxes: &mut Vec<Box2>) {
             return;
         }
         let mut joined: Vec<Option<Box2>> = vec![None; boxes.len()];
-        for i in 0..boxes.len() {
+        for (i, b) in boxes.iter().enumerate() {
             let root = sets.find(i as u32) as usize;
             match &mut joined[root] {
-                Some(a) => a.join(&boxes[i]),
-                slot => *slot = Some(boxes[i]),
+                Some(a) => a.join(b),
+                slot => *slot = Some(*b),
             }
         }
         *boxes = joined.into_iter().flatten().collect();
