@@ -532,7 +532,7 @@ figcaption { text-align: center; color: #555; }
 .stack.show-actual img.over { clip-path: inset(0 0 0 0); }
 pre.rig-diff { overflow-x: auto; background: #fff; padding: 8px; }
 table.regions, table.moved { border-collapse: collapse; margin: 8px 10px; font-family: ui-monospace, monospace; }
-table.regions caption, table.moved caption { text-align: left; font-family: system-ui, sans-serif; color: #555; }
+table.regions caption, table.moved caption { text-align: left; white-space: nowrap; font-family: system-ui, sans-serif; color: #555; }
 table.regions th, table.regions td, table.moved th, table.moved td { padding: 1px 8px; border-bottom: 1px solid #eee; text-align: right; }
 table.moved td:first-child, table.moved th:first-child { text-align: left; }
 tr.region { cursor: pointer; }
