@@ -54,6 +54,7 @@ pub use partition::{select_cases, Partition, PartitionError};
 pub use report::{html_report, rebless_command, shell_word, ReportContext, INLINE_BUDGET};
 pub use result::{
     remove_stale_evidence, CaseError, CaseResult, CaseStatus, CaseTolerance, LintComparison,
+    MovedJoint, MovedJoints, MOVED_LISTED,
 };
 pub use rig_case::{DEFAULT_RANDOM_POSES, DEFAULT_SEED};
 pub use settings::{CaseSettings, SettingsError};
