@@ -291,7 +291,9 @@ pub fn rigpose(args: &[&str]) -> (i32, String, String) {
 }
 
 /// Asserts that `work` takes time linear in the size of its input: ten times the input (from
-/// `input(10 * small)`) in at most 15 times the time of `input(small)`. The inputs are built
+/// `input(10 * small)`) in at most 20 times the time of `input(small)`: a quadratic step takes
+/// 100 times, while n·log n work with the allocator and caches was measured at up to 15.3 times
+/// in a debug build on a loaded 2-core machine. The inputs are built
 /// outside the timing. Each size is timed as the shortest of three runs, on one thread (with
 /// any rayon work it spawns) whose CPU time is what is measured where the system reports it, so
 /// a busy machine delaying a run fails nothing.
@@ -313,7 +315,7 @@ pub fn assert_linear<T: Sync>(
     let (a, b) = (best(small), best(10 * small));
     let ratio = b.as_secs_f64() / a.as_secs_f64().max(1e-9);
     assert!(
-        ratio <= 15.0,
+        ratio <= 20.0,
         "{what}: {small} in {a:?}, {} in {b:?}: {ratio:.1} times the time for 10 times the input",
         10 * small
     );
