@@ -29,6 +29,26 @@ fn degrees_between(a: [f64; 3], b: [f64; 3]) -> f64 {
     dot(unit(a), unit(b)).clamp(-1.0, 1.0).acos().to_degrees()
 }
 
+/// The world positions `inspect --json` reads from the written file `out`: a lookup of a
+/// humanoid bone's joint (named by `bones`, the truth's map).
+fn written_positions(out: &Path) -> impl Fn(&serde_json::Map<String, Value>, &str) -> [f64; 3] {
+    let run = run_rigpose(&["inspect", out.to_str().unwrap(), "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let report: Value = serde_json::from_str(&run.stdout).unwrap();
+    let name = out.display().to_string();
+    move |bones, bone| {
+        let joint = bones[bone].as_str().unwrap();
+        let j = report["skins"][0]["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|j| j["name"] == joint)
+            .unwrap_or_else(|| panic!("{name}: no joint {joint}"));
+        let p = &j["world_position"];
+        [0, 1, 2].map(|k| p[k].as_f64().unwrap())
+    }
+}
+
 #[test]
 fn the_same_humanoid_rotations_give_the_same_limb_directions_on_every_rig() {
     let (s, c) = (0.5f64, (3.0f64).sqrt() / 2.0);
@@ -65,20 +85,8 @@ fn the_same_humanoid_rotations_give_the_same_limb_directions_on_every_rig() {
         ]);
         assert_eq!(run.code, 0, "{}: {}", model.display(), run.stderr);
         // Where the written file puts the joints.
-        let run = run_rigpose(&["inspect", out.to_str().unwrap(), "--json"]);
-        assert_eq!(run.code, 0, "{}", run.stderr);
-        let report: Value = serde_json::from_str(&run.stdout).unwrap();
-        let position = |bone: &str| -> [f64; 3] {
-            let joint = bones[bone].as_str().unwrap();
-            let j = report["skins"][0]["joints"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .find(|j| j["name"] == joint)
-                .unwrap_or_else(|| panic!("{}: no joint {joint}", model.display()));
-            let p = &j["world_position"];
-            [0, 1, 2].map(|k| p[k].as_f64().unwrap())
-        };
+        let at = written_positions(&out);
+        let position = |bone: &str| at(bones, bone);
         let (left, up, front) = (
             axis(truth["left"].as_str().unwrap()),
             axis(truth["up"].as_str().unwrap()),
@@ -194,20 +202,8 @@ fn limb_directions(
     ]);
     let run = run_rigpose(&args);
     assert_eq!(run.code, 0, "{}: {}", model.display(), run.stderr);
-    let run = run_rigpose(&["inspect", out.to_str().unwrap(), "--json"]);
-    assert_eq!(run.code, 0, "{}", run.stderr);
-    let report: Value = serde_json::from_str(&run.stdout).unwrap();
-    let position = |bone: &str| -> [f64; 3] {
-        let joint = bones[bone].as_str().unwrap();
-        let j = report["skins"][0]["joints"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|j| j["name"] == joint)
-            .unwrap_or_else(|| panic!("{}: no joint {joint}", model.display()));
-        let p = &j["world_position"];
-        [0, 1, 2].map(|k| p[k].as_f64().unwrap())
-    };
+    let at = written_positions(&out);
+    let position = |bone: &str| at(bones, bone);
     LIMBS
         .iter()
         .map(|(from, to)| {
