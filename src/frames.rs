@@ -19,7 +19,9 @@ use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::{Bounds, Rig};
 use crate::pose_file::NameOrIndex;
 use crate::posing::{PoseEdits, PosingError};
-use crate::render::{render, RenderError, RenderOptions, Rendered};
+use crate::render::{
+    floor_height, render, rest_floor, PreviewFloor, RenderError, RenderOptions, Rendered,
+};
 
 /// The most frames one clip may be cut into (a bound on what a manifest or command line can
 /// ask to render).
@@ -246,9 +248,14 @@ impl<'a> ClipRender<'a> {
             });
         }
         let mut options = options.clone();
+        // The rest floor is found once for the clip, not once a frame.
+        if options.grid && options.floor == PreviewFloor::Rest {
+            options.floor = rest_floor(rig).map_or(PreviewFloor::Pose, PreviewFloor::At);
+        }
         if options.framing.is_none() && framing == Framing::Clip {
-            options.framing = clip_bounds(rig, poses).map(|b| match options.floor {
-                // A grid at a floor of its own is in the picture, as in a single frame's.
+            let floor = floor_height(rig, options.floor);
+            options.framing = clip_bounds(rig, poses).map(|b| match floor {
+                // The grid's floor is in the picture, as in a single frame's.
                 Some(h) if options.grid => {
                     let centre = (b.min + b.max) * 0.5;
                     b.union(Bounds {

@@ -134,8 +134,9 @@ pub use frames::{
     frame_window, in_order, render_poses, ClipRender, FrameError, FrameTimes, Framing, MAX_FRAMES,
 };
 pub use render::{
-    frame_camera, render, CameraSpec, FixedCamera, FixedCameraError, Lens, Marker, MarkerKind,
-    Projection, RenderError, RenderOptions, RenderWarning, Rendered, TextureError, View,
+    frame_camera, render, rest_floor, CameraSpec, FixedCamera, FixedCameraError, Lens, Marker,
+    MarkerKind, PreviewFloor, Projection, RenderError, RenderOptions, RenderWarning, Rendered,
+    TextureError, View,
 };
 
 // Golden-image regression testing.
@@ -154,9 +155,6 @@ pub use image::diff::{
     diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats, ImageView,
     Tolerance, ToleranceError,
 };
-pub use image::golden::GoldenError;
-pub use image::io::{ImageError, Rgba};
-pub use image::mask::{Mask, MaskError, Rect};
 pub use image::sheet::{contact_sheet, ContactSheet, SheetLayout, SheetTooLarge, MAX_SHEET_SIDE};
 pub use testing::assert_golden;
 

@@ -201,3 +201,90 @@ fn a_wide_skeleton_draws_in_time_linear_in_its_bones() {
         }
     });
 }
+
+/// The pixel at `(x, y)` of a pixmap, premultiplied RGBA.
+fn rgba_at(p: &tiny_skia::Pixmap, x: u32, y: u32) -> [u8; 4] {
+    let c = p.pixel(x, y).unwrap();
+    [c.red(), c.green(), c.blue(), c.alpha()]
+}
+
+/// The lowest image row holding a pixel other than the top-left corner's (the background).
+fn lowest_drawn_row(p: &tiny_skia::Pixmap) -> u32 {
+    let bg = rgba_at(p, 0, 0);
+    (0..p.height())
+        .rev()
+        .find(|&y| (0..p.width()).any(|x| rgba_at(p, x, y) != bg))
+        .expect("something is drawn")
+}
+
+#[test]
+fn the_grid_lies_on_the_rest_floor_and_a_lifted_character_floats_above_it() {
+    let rig = load(&manifest().join("samples/humanoid.glb")).unwrap().rig;
+    let rest = Pose::rest(&rig.skeleton);
+    let mut world = rigpose::WorldTransforms::new(&rig.skeleton);
+    rigpose::forward_kinematics(&rig.skeleton, &rest, &mut world);
+    let bounds = rigpose::posed_bounds(&rig, &world).unwrap();
+    let height = bounds.max.y - bounds.min.y;
+    assert_eq!(rigpose::rest_floor(&rig), Some(bounds.min.y));
+    // Every root node up by a fifth of the height.
+    let mut lifted = rest.clone();
+    for i in 0..rig.skeleton.len() {
+        if rig.skeleton.parent(i).is_none() {
+            lifted.locals[i].translation.y += 0.2 * height;
+        }
+    }
+    let framed = RenderOptions {
+        width: 128,
+        height: 128,
+        ssaa: 1,
+        grid: true,
+        ..options(View::ThreeQuarter, perspective())
+    };
+    // Framed on its own, the lifted character's render takes in the floor under it: the grid
+    // shows well below its feet.
+    let auto = render(&rig, &lifted, &framed).unwrap();
+    let with = |grid: bool, floor: rigpose::PreviewFloor| RenderOptions {
+        grid,
+        floor,
+        camera: CameraSpec::Fixed(auto.camera.clone()),
+        ..framed.clone()
+    };
+    let on = |floor, pose: &Pose| render_pixmap(&rig, pose, &with(true, floor));
+    let bare = |pose: &Pose| render_pixmap(&rig, pose, &with(false, Default::default()));
+    let (bare_rest, bare_lifted) = (bare(&rest), bare(&lifted));
+    let bg = rgba_at(&bare_rest, 0, 0);
+    // Where neither pose covers the image, the grid on the rest floor is drawn the same: it did
+    // not follow the character up. On the pose's floor, it does.
+    let grid_moves = |floor| {
+        let (a, b) = (on(floor, &rest), on(floor, &lifted));
+        let (mut grid_pixels, mut moved) = (0, 0);
+        for y in 0..128 {
+            for x in 0..128 {
+                if rgba_at(&bare_rest, x, y) != bg || rgba_at(&bare_lifted, x, y) != bg {
+                    continue;
+                }
+                grid_pixels += usize::from(rgba_at(&a, x, y) != bg);
+                moved += usize::from(rgba_at(&a, x, y) != rgba_at(&b, x, y));
+            }
+        }
+        assert!(grid_pixels > 200, "{floor:?}: {grid_pixels} grid pixels");
+        (moved, b)
+    };
+    let (moved, grid_lifted) = grid_moves(rigpose::PreviewFloor::Rest);
+    assert_eq!(moved, 0, "pixels of the grid that moved with the character");
+    let (moved, _) = grid_moves(rigpose::PreviewFloor::Pose);
+    assert!(
+        moved > 100,
+        "the pose's floor follows the character: {moved} pixels"
+    );
+    // The feet stand above where they stood at rest, on the floor: a gap of background rows.
+    let (feet_rest, feet_lifted) = (lowest_drawn_row(&bare_rest), lowest_drawn_row(&bare_lifted));
+    assert!(
+        feet_rest >= feet_lifted + 8,
+        "feet at row {feet_lifted}, on the floor at row {feet_rest}"
+    );
+    assert!(
+        lowest_drawn_row(&grid_lifted) > feet_rest,
+        "the grid reaches below the floor contact"
+    );
+}

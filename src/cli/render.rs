@@ -15,9 +15,10 @@ use super::motion::SourceSpec;
 use super::retarget::RetargetArgs;
 use super::{warn, CliError};
 use rigpose::{
-    frame_delays_ms, load_with, render, render_sheet, stage_frame_pngs, take_floor, write_apng,
-    write_gif, CameraSpec, ClipOutputError, ClipRender, ErrorChain, FixedCamera, FrameTimes,
-    Framing, IkOutcome, OutputSet, Projection, RenderOptions, Rgba, SheetLayout, View, MAX_FRAMES,
+    frame_delays_ms, load_with, render, render_sheet, stage_frame_pngs, take_floor,
+    write_apng, write_gif, CameraSpec, ClipOutputError, ClipRender, ErrorChain, FixedCamera,
+    FrameTimes, Framing, IkOutcome, OutputSet, PreviewFloor, Projection, RenderOptions, Rgba,
+    SheetLayout, View, MAX_FRAMES,
 };
 
 /// Options of every command that renders previews.
@@ -66,9 +67,25 @@ pub struct RenderArgs {
     /// Draw a ground grid under the character.
     #[arg(long)]
     pub grid: bool,
+    /// Where the grid lies: the lowest point of the rest pose (rest; a .bvh take's floor
+    /// estimated from its feet), y = 0 (origin), or the lowest point of the pose drawn (pose)
+    /// [default: rest].
+    #[arg(long, value_enum, value_name = "FLOOR", requires = "grid")]
+    pub floor: Option<FloorArg>,
     /// Mark IK targets (rings) and the positions reached (dots).
     #[arg(long)]
     pub targets: bool,
+}
+
+/// Where `--grid` lies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FloorArg {
+    /// The lowest point of the rest pose.
+    Rest,
+    /// y = 0.
+    Origin,
+    /// The lowest point of the pose drawn.
+    Pose,
 }
 
 impl RenderArgs {
@@ -116,6 +133,12 @@ impl RenderArgs {
             ssaa: self.ssaa,
             skeleton: self.skeleton,
             grid: self.grid,
+            floor: match self.floor {
+                None => RenderOptions::default().floor,
+                Some(FloorArg::Rest) => PreviewFloor::Rest,
+                Some(FloorArg::Origin) => PreviewFloor::Origin,
+                Some(FloorArg::Pose) => PreviewFloor::Pose,
+            },
             ..RenderOptions::default()
         };
         // Every field was checked while parsing; this is the library's own last word.
@@ -284,9 +307,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
     }
     if bvh {
-        let (drawn, floor) = bvh_frames(&args, spec.as_ref(), options.grid)?;
+        let take_floor = options.grid && options.floor == PreviewFloor::Rest;
+        let (drawn, floor) = bvh_frames(&args, spec.as_ref(), take_floor)?;
         options.skeleton = true;
-        options.floor = floor;
+        if let Some(h) = floor {
+            options.floor = PreviewFloor::At(h);
+        }
         return output(&args, &drawn, &options);
     }
     if args.frame.is_some() && args.from.is_none() {

@@ -33,5 +33,6 @@ mod texture;
 pub use camera::{CameraSpec, Projection, View};
 pub use error::{RenderError, RenderWarning, TextureError};
 pub use fixed::{FixedCamera, FixedCameraError, Lens};
-pub use options::{Marker, MarkerKind, RenderOptions};
-pub use pipeline::{frame_camera, render, Rendered};
+pub use options::{Marker, MarkerKind, PreviewFloor, RenderOptions};
+pub(crate) use pipeline::floor_height;
+pub use pipeline::{frame_camera, render, rest_floor, Rendered};

@@ -29,6 +29,22 @@ pub struct Marker {
     pub kind: MarkerKind,
 }
 
+/// Where the ground grid lies: a floor of the rig, not of the pose, so a character floating
+/// above its floor or sinking through it shows as such.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum PreviewFloor {
+    /// The lowest point of the rig's rest pose: its rest geometry's, or its nodes' when it has
+    /// none (the default).
+    #[default]
+    Rest,
+    /// The world origin's height, y = 0.
+    Origin,
+    /// The lowest point of what is drawn: follows the pose, so the character always stands on it.
+    Pose,
+    /// This height (world Y), such as a BVH take's floor.
+    At(f32),
+}
+
 /// How to render a preview. Every field has a default (see [`RenderOptions::default`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderOptions {
@@ -47,13 +63,11 @@ pub struct RenderOptions {
     pub margin: f32,
     /// Draw every skin's bones and joints; default off.
     pub skeleton: bool,
-    /// Draw a ground grid at the lowest point of the posed geometry (at [`RenderOptions::floor`]
-    /// when set); default off.
+    /// Draw a ground grid at [`RenderOptions::floor`]; default off.
     pub grid: bool,
-    /// The height (world Y) of the ground grid instead of the lowest point of what is drawn,
-    /// such as a BVH take's floor (framing, unless [`RenderOptions::framing`] is set, takes
-    /// it in); default none.
-    pub floor: Option<f32>,
+    /// Where the ground grid lies; automatic framing (unless [`RenderOptions::framing`] is
+    /// set) takes in the floor under the character. Default [`PreviewFloor::Rest`].
+    pub floor: PreviewFloor,
     /// Points to mark; default none.
     pub markers: Vec<Marker>,
     /// Frame this box instead of the posed geometry, so several renders (the frames of a clip)
@@ -78,7 +92,7 @@ impl Default for RenderOptions {
             margin: Self::DEFAULT_MARGIN,
             skeleton: false,
             grid: false,
-            floor: None,
+            floor: PreviewFloor::Rest,
             markers: Vec::new(),
             framing: None,
         }
@@ -182,8 +196,10 @@ impl RenderOptions {
         if let CameraSpec::Fixed(fixed) = &self.camera {
             fixed.check().map_err(|e| RenderError::Fixed(Box::new(e)))?;
         }
-        if let Some(h) = self.floor.filter(|h| !h.is_finite()) {
-            return Err(RenderError::Floor(h));
+        if let PreviewFloor::At(h) = self.floor {
+            if !h.is_finite() {
+                return Err(RenderError::Floor(h));
+            }
         }
         if let Some(i) = self.markers.iter().position(|m| !m.position.is_finite()) {
             return Err(RenderError::Marker(i));

@@ -8,10 +8,11 @@ use super::camera::Camera;
 use super::error::{RenderError, RenderWarning};
 use super::fixed::FixedCamera;
 use super::frame::draw_meshes;
-use super::options::RenderOptions;
+use super::options::{PreviewFloor, RenderOptions};
 use super::overlay::{grid, markers, skeleton};
 use super::scene::Scene;
 use crate::model::fk::forward_kinematics;
+use crate::model::geometry::posed_bounds;
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::{Bounds, Rig};
 
@@ -34,15 +35,15 @@ pub struct Rendered {
 pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendered, RenderError> {
     let (world, scene, warnings) = pose_scene(rig, pose, options, true)?;
     let draws = scene.draws(rig);
-    let (camera, points) = frame(rig, &world, &scene, options)?;
+    let floor = grid_floor(rig, options);
+    let (camera, points) = frame(rig, &world, &scene, options, floor)?;
     let (width, height) = (options.width, options.height);
     let mut pixmap = Pixmap::new(width, height).ok_or(RenderError::Size { width, height })?;
     pixmap.fill(options.background);
     if options.grid {
         let geometry = Bounds::of(scene.positions()).or_else(|| Bounds::of(points.iter().copied()));
         if let Some(bounds) = geometry {
-            let floor = options.floor.unwrap_or(bounds.min.y);
-            grid(&mut pixmap, &camera, &bounds, floor);
+            grid(&mut pixmap, &camera, &bounds, floor.unwrap_or(bounds.min.y));
         }
     }
     draw_meshes(&draws, &camera, options.ssaa, &mut pixmap);
@@ -65,7 +66,38 @@ pub fn frame_camera(
     options: &RenderOptions,
 ) -> Result<FixedCamera, RenderError> {
     let (world, scene, _) = pose_scene(rig, pose, options, false)?;
-    Ok(frame(rig, &world, &scene, options)?.0.fixed)
+    let floor = grid_floor(rig, options);
+    Ok(frame(rig, &world, &scene, options, floor)?.0.fixed)
+}
+
+/// The height of `floor` for `rig`; `None` for [`PreviewFloor::Pose`] (the lowest point of what is
+/// drawn, known once it is posed) and for a rig with nothing to stand on.
+pub(crate) fn floor_height(rig: &Rig, floor: PreviewFloor) -> Option<f32> {
+    match floor {
+        PreviewFloor::Rest => rest_floor(rig),
+        PreviewFloor::Origin => Some(0.0),
+        PreviewFloor::Pose => None,
+        PreviewFloor::At(h) => Some(h),
+    }
+}
+
+/// The height of the grid's floor when the options draw the grid.
+fn grid_floor(rig: &Rig, options: &RenderOptions) -> Option<f32> {
+    options
+        .grid
+        .then(|| floor_height(rig, options.floor))
+        .flatten()
+}
+
+/// The lowest point (world Y) of `rig` in its rest pose: of its skinned, morphed rest
+/// geometry, or of its nodes when it has none.
+pub fn rest_floor(rig: &Rig) -> Option<f32> {
+    let pose = Pose::rest(&rig.skeleton);
+    let mut world = WorldTransforms::new(&rig.skeleton);
+    forward_kinematics(&rig.skeleton, &pose, &mut world);
+    posed_bounds(rig, &world)
+        .map(|b| b.min.y)
+        .filter(|h| h.is_finite())
 }
 
 /// Checks the options and the pose, runs FK and poses the scene.
@@ -94,6 +126,7 @@ fn frame(
     world: &WorldTransforms,
     scene: &Scene,
     options: &RenderOptions,
+    floor: Option<f32>,
 ) -> Result<(Camera, Vec<Vec3>), RenderError> {
     // Frame the box asked for, else what is drawn: the geometry, or the joints (or nodes)
     // when there is none.
@@ -122,8 +155,8 @@ fn frame(
     }
     points.extend(options.markers.iter().map(|m| m.position));
     points.retain(|p| p.is_finite());
-    // A grid at a floor of its own is in the picture, under what is drawn.
-    if let (true, Some(h), None) = (options.grid, options.floor, options.framing) {
+    // The grid's floor is in the picture, under what is drawn.
+    if let (Some(h), None) = (floor, options.framing) {
         if let Some(b) = Bounds::of(points.iter().copied()) {
             let centre = (b.min + b.max) * 0.5;
             points.push(Vec3::new(centre.x, h, centre.z));
@@ -500,7 +533,7 @@ mod tests {
             ),
             (
                 RenderOptions {
-                    floor: Some(f32::INFINITY),
+                    floor: PreviewFloor::At(f32::INFINITY),
                     ..Default::default()
                 },
                 RenderError::Floor(f32::INFINITY),
