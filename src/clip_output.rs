@@ -108,13 +108,15 @@ pub fn stage_frame_pngs(
     )
 }
 
-/// The frames of `clip` in a contact sheet of `layout`, empty cells `background`; refused
-/// before any frame is rendered when the sheet would be too large. Only the sheet and a window
-/// of frames are in memory at once.
+/// The frames of `clip` in a contact sheet of `layout`, empty cells `background`, cell `k`
+/// labelled `labels[k]` when there is one ([`ContactSheet::label`]); refused before any frame
+/// is rendered when the sheet would be too large. Only the sheet and a window of frames are in
+/// memory at once.
 pub fn render_sheet(
     clip: &ClipRender,
     layout: SheetLayout,
     background: [u8; 4],
+    labels: &[String],
     on_warning: &mut OnWarning,
 ) -> Result<Rgba, ClipOutputError> {
     let (width, height) = (clip.options().width, clip.options().height);
@@ -126,7 +128,11 @@ pub fn render_sheet(
         |k, frame| {
             // Every frame is of the options' size; a frame past a grid too small for the clip
             // is left out, as `contact_sheet` leaves it.
-            let _ = sheet.place(k, &frame);
+            if sheet.place(k, &frame) {
+                if let Some(text) = labels.get(k) {
+                    sheet.label(k, text);
+                }
+            }
             Ok(())
         },
     )?;

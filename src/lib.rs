@@ -155,7 +155,14 @@ pub use image::diff::{
     diff as diff_images, diff_masked as diff_images_masked, DiffOptions, DiffStats, ImageView,
     Tolerance, ToleranceError,
 };
-pub use image::sheet::{contact_sheet, ContactSheet, SheetLayout, SheetTooLarge, MAX_SHEET_SIDE};
+pub use image::font::{draw_text, glyph, read_text, text_width, GLYPHS};
+pub use image::golden::GoldenError;
+pub use image::io::{ImageError, Rgba};
+pub use image::mask::{Mask, MaskError, Rect};
+pub use image::sheet::{
+    contact_sheet, label_place, ContactSheet, SheetLayout, SheetTooLarge, LABEL_STRIP, LABEL_TEXT,
+    MAX_SHEET_SIDE, MIN_LABELLED_SIDE,
+};
 pub use testing::assert_golden;
 
 // Motion between characters, and rig versions compared.

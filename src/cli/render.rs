@@ -15,7 +15,7 @@ use super::motion::SourceSpec;
 use super::retarget::RetargetArgs;
 use super::{warn, CliError};
 use rigpose::{
-    frame_delays_ms, load_with, render, render_sheet, stage_frame_pngs, take_floor,
+    frame_delays_ms, frame_label, load_with, render, render_sheet, stage_frame_pngs, take_floor,
     write_apng, write_gif, CameraSpec, ClipOutputError, ClipRender, ErrorChain, FixedCamera,
     FrameTimes, Framing, IkOutcome, OutputSet, PreviewFloor, Projection, RenderOptions, Rgba,
     SheetLayout, View, MAX_FRAMES,
@@ -223,6 +223,10 @@ pub struct Args {
     /// pixels).
     #[arg(long, requires = "frame_choice", conflicts_with_all = ["gif", "apng"])]
     pub sheet: bool,
+    /// Leave the contact sheet's cells unlabelled (by default each cell of 96 pixels or more
+    /// shows its frame's time in its bottom-left corner).
+    #[arg(long, requires = "sheet")]
+    pub no_labels: bool,
     /// Cells per row of the contact sheet [default: the smallest square grid].
     #[arg(long, value_name = "C", requires = "sheet", value_parser = super::args::at_least_one)]
     pub columns: Option<usize>,
@@ -667,7 +671,17 @@ fn write_frames(
         let layout = sheet_layout(args, count, options)?;
         let bg = options.background.to_color_u8();
         let background = [bg.red(), bg.green(), bg.blue(), bg.alpha()];
-        let sheet = render_sheet(&clip, layout, background, &mut on_warning).map_err(failed)?;
+        // Each cell is labelled with its frame's time (seconds into the clip).
+        let labels: Vec<String> = if args.no_labels {
+            Vec::new()
+        } else {
+            times
+                .iter()
+                .map(|&t| format!("{}s", frame_label(t)))
+                .collect()
+        };
+        let sheet =
+            render_sheet(&clip, layout, background, &labels, &mut on_warning).map_err(failed)?;
         set.stage(&args.output, &sheet.encode_png())?;
         format!(
             "{output} ({count} frames on a {}x{} sheet, {}x{})",

@@ -6,6 +6,7 @@
 
 pub mod animated;
 pub mod diff;
+pub mod font;
 pub mod golden;
 pub mod io;
 pub mod mask;

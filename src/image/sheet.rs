@@ -2,7 +2,34 @@
 //! then top to bottom), so a whole clip can be reviewed, or compared with one golden, as one
 //! image.
 
+use super::font::{draw_text, fill_rect, text_width, GLYPH_HEIGHT};
 use super::io::Rgba;
+
+/// The colour of a label's text.
+pub const LABEL_TEXT: [u8; 4] = [245, 245, 245, 255];
+/// The colour of the strip behind a label: opaque, so a label reads on any frame.
+pub const LABEL_STRIP: [u8; 4] = [28, 30, 36, 255];
+/// Cells smaller than this (either side, pixels) are not labelled: the label would hide too
+/// much of the frame.
+pub const MIN_LABELLED_SIDE: u32 = 96;
+
+/// Where a label of `chars` characters goes in a cell of `frame_width`×`frame_height`: its
+/// text's top-left corner from the cell's, in pixels, and its scale (image pixels a font
+/// pixel: 1 up to 191-pixel cells, 2 up to 383, …). The strip behind it, the text and
+/// `scale + 1` pixels around, sits in the cell's bottom-left corner. `None` when the cell is
+/// smaller than [`MIN_LABELLED_SIDE`] or too narrow for the text.
+pub fn label_place(frame_width: u32, frame_height: u32, chars: usize) -> Option<(u32, u32, u32)> {
+    if frame_width.min(frame_height) < MIN_LABELLED_SIDE {
+        return None;
+    }
+    let scale = (frame_width.min(frame_height) / 192).max(1);
+    let pad = scale + 1;
+    let strip = (
+        text_width(chars, scale) + 2 * pad,
+        GLYPH_HEIGHT * scale + 2 * pad,
+    );
+    (strip.0 <= frame_width).then(|| (pad, frame_height - strip.1 + pad, scale))
+}
 
 /// The largest side of a contact sheet, in pixels.
 pub const MAX_SHEET_SIDE: u32 = 16384;
@@ -110,6 +137,38 @@ impl ContactSheet {
         true
     }
 
+    /// Labels cell `k` with `text` (the font of [`super::font`]: digits, `.`, `-`, `+`, `:`,
+    /// `s`, `f`, `m`, space), light on a dark strip in the cell's bottom-left corner, at
+    /// [`label_place`]. `false`, and nothing drawn, when the cell is too small for it or `k`
+    /// is past the grid.
+    pub fn label(&mut self, k: usize, text: &str) -> bool {
+        let (fw, fh) = self.frame;
+        let columns = self.layout.columns as usize;
+        let chars = text.chars().count();
+        let Some((x, y, scale)) = label_place(fw, fh, chars) else {
+            return false;
+        };
+        if columns == 0 || k / columns >= self.layout.rows as usize {
+            return false;
+        }
+        let (cx, cy) = ((k % columns) as u32 * fw, (k / columns) as u32 * fh);
+        let pad = scale + 1;
+        let strip = (
+            text_width(chars, scale) + 2 * pad,
+            GLYPH_HEIGHT * scale + 2 * pad,
+        );
+        fill_rect(
+            &mut self.image,
+            cx + x - pad,
+            cy + y - pad,
+            strip.0,
+            strip.1,
+            LABEL_STRIP,
+        );
+        draw_text(&mut self.image, cx + x, cy + y, text, scale, LABEL_TEXT);
+        true
+    }
+
     /// The sheet.
     pub fn into_image(self) -> Rgba {
         self.image
@@ -179,6 +238,39 @@ mod tests {
         assert!(contact_sheet(&[], layout, [0; 4]).is_none());
         let mixed = [Rgba::solid(4, 3, [0; 4]), Rgba::solid(3, 3, [0; 4])];
         assert!(contact_sheet(&mixed, layout, [0; 4]).is_none());
+    }
+
+    #[test]
+    fn labels_read_the_text_they_were_given_in_each_cell() {
+        use crate::image::font::read_text;
+        let layout = SheetLayout::for_frames(3, None);
+        let frame = Rgba::solid(128, 128, [200, 60, 60, 255]);
+        let mut sheet = ContactSheet::new(layout, 128, 128, [9, 9, 9, 255]).unwrap();
+        let labels = ["0.000s", "0.500s", "12.25s"];
+        for (k, text) in labels.iter().enumerate() {
+            assert!(sheet.place(k, &frame));
+            assert!(sheet.label(k, text));
+        }
+        assert!(!sheet.label(4, "1"), "past the grid");
+        let image = sheet.into_image();
+        let (x, y, scale) = label_place(128, 128, 6).unwrap();
+        assert_eq!(scale, 1);
+        for (k, text) in labels.iter().enumerate() {
+            let (cx, cy) = ((k as u32 % 2) * 128, (k as u32 / 2) * 128);
+            let read = read_text(&image, cx + x, cy + y, scale, 6, LABEL_TEXT);
+            assert_eq!(read.as_deref(), Some(*text), "cell {k}");
+            // The label sits in the bottom-left corner: the frame shows above and right of it.
+            let at = |px: u32, py: u32| &image.pixels[((py * 256 + px) * 4) as usize..][..4];
+            assert_eq!(at(cx + 2, cy + 100), &[200, 60, 60, 255]);
+            assert_eq!(at(cx + 100, cy + 126), &[200, 60, 60, 255]);
+            assert_eq!(at(cx, cy + 127), &LABEL_STRIP);
+        }
+        // 512-pixel cells get labels twice the size; cells under 96 pixels get none.
+        assert_eq!(label_place(512, 512, 6).map(|p| p.2), Some(2));
+        assert_eq!(label_place(95, 128, 6), None);
+        assert_eq!(label_place(128, 128, 30), None, "too long for the cell");
+        let mut small = ContactSheet::new(layout, 48, 48, [9; 4]).unwrap();
+        assert!(!small.label(0, "0.000s"));
     }
 
     #[test]
