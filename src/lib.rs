@@ -136,7 +136,7 @@ pub use frames::{
 pub use render::{
     frame_camera, render, rest_floor, CameraSpec, FixedCamera, FixedCameraError, Lens, Marker,
     MarkerKind, PreviewFloor, Projection, RenderError, RenderOptions, RenderWarning, Rendered,
-    TextureError, View,
+    TextureError, View, CENTRE_BONE, LEFT_BONE, RIGHT_BONE,
 };
 
 // Golden-image regression testing.

@@ -183,15 +183,26 @@ fn a_wide_skeleton_draws_in_time_linear_in_its_bones() {
     common::assert_linear("bones of one root", 1_000, wide_take, |(rig, pose)| {
         let image = render_pixmap(rig, pose, &options);
         // The bones radiate from the root over the whole picture: every quadrant is mostly
-        // bone orange.
-        let orange = |p: &tiny_skia::PremultipliedColorU8| {
-            p.red() > 200 && (110..190).contains(&p.green()) && p.blue() < 90
+        // bone colour (left, right or centre).
+        let bone = |p: &tiny_skia::PremultipliedColorU8| {
+            [
+                rigpose::LEFT_BONE,
+                rigpose::RIGHT_BONE,
+                rigpose::CENTRE_BONE,
+            ]
+            .iter()
+            .any(|c| {
+                [p.red(), p.green(), p.blue()]
+                    .iter()
+                    .zip(c)
+                    .all(|(a, b)| a.abs_diff(*b) <= 60)
+            })
         };
         for (qx, qy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
             let count = (0..24 * 24)
                 .filter(|k| {
                     let (x, y) = (qx * 24 + k % 24, qy * 24 + k / 24);
-                    orange(&image.pixels()[y * 48 + x])
+                    bone(&image.pixels()[y * 48 + x])
                 })
                 .count();
             assert!(
@@ -287,4 +298,58 @@ fn the_grid_lies_on_the_rest_floor_and_a_lifted_character_floats_above_it() {
         lowest_drawn_row(&grid_lifted) > feet_rest,
         "the grid reaches below the floor contact"
     );
+}
+
+#[test]
+fn the_skeleton_shows_the_characters_left_in_blue_and_its_right_in_red() {
+    let rig = load(&manifest().join("samples/humanoid.glb")).unwrap().rig;
+    let near = |p: [u8; 4], c: [u8; 4]| (0..3).all(|i| p[i].abs_diff(c[i]) <= 40);
+    // From the front the character's left is on the image's right; from the back, on its left.
+    for (view, left_on_right) in [(View::Front, true), (View::Back, false)] {
+        let options = RenderOptions {
+            skeleton: true,
+            ssaa: 1,
+            ..options(view, Projection::Orthographic)
+        };
+        let image = render_pixmap(&rig, &Pose::rest(&rig.skeleton), &options);
+        // [colour][image half]: pixels of each bone colour in the left and right halves.
+        let mut count = [[0usize; 2]; 3];
+        for y in 0..image.height() {
+            for x in 0..image.width() {
+                let p = rgba_at(&image, x, y);
+                let half = usize::from(x >= image.width() / 2);
+                count[0][half] += usize::from(near(p, rigpose::LEFT_BONE));
+                count[1][half] += usize::from(near(p, rigpose::RIGHT_BONE));
+                // The spine is a thin vertical line, blended with what is under it: amber.
+                count[2][half] += usize::from(p[0] > 180 && p[1] > 140 && p[2] < 120);
+            }
+        }
+        let (own, other) = if left_on_right { (1, 0) } else { (0, 1) };
+        let [left, right, centre] = count;
+        assert!(left[own] > 100, "{view:?}: {count:?}");
+        assert!(right[other] > 100, "{view:?}: {count:?}");
+        assert!(left[other] * 20 <= left[own], "{view:?}: {count:?}");
+        assert!(right[own] * 20 <= right[other], "{view:?}: {count:?}");
+        assert!(centre[0] + centre[1] > 50, "{view:?}: the spine, {count:?}");
+    }
+}
+
+#[test]
+fn the_default_soft_pins_are_not_marked_as_goals() {
+    let rig = load(&manifest().join("samples/humanoid.glb")).unwrap().rig;
+    let text =
+        r#"{"version": 1, "ik": {"targets": [{"joint": "hand.L", "position": [0.3, 1.4, 0.3]}]}}"#;
+    let edits = PoseEdits::from(parse_pose("one-hand.json", text).unwrap());
+    let (_, ik) = edits.apply_with_ik(&rig).unwrap();
+    let ik = ik.unwrap();
+    let kinds: Vec<&str> = ik.goals.iter().map(|g| g.kind).collect();
+    // The other hand and the feet are held.
+    assert!(
+        kinds.iter().filter(|k| **k == "soft pin").count() >= 3,
+        "{kinds:?}"
+    );
+    // The one target: its ring and the position reached; nothing on the held ends.
+    let markers = ik.markers();
+    assert_eq!(markers.len(), 2, "{markers:?}");
+    assert_eq!(markers[0].position, glam::Vec3::new(0.3, 1.4, 0.3));
 }

@@ -589,10 +589,12 @@ fn a_bvh_root_with_30_000_children_renders_its_skeleton() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{stderr}");
     assert!(stderr.starts_with("wrote "), "{stderr}");
-    // The bones fill a disc around the root: bone orange at the middle of the picture.
+    // The bones fill a disc around the root: a bone colour (saturated, unlike the grey
+    // background and the white joints) at the middle of the picture.
     let image = image::open(&out).unwrap().to_rgba8();
     let [r, g, b, _] = image.get_pixel(64, 64).0;
-    assert!(r > 200 && (110..190).contains(&g) && b < 90, "{r} {g} {b}");
+    let (hi, lo) = (r.max(g).max(b), r.min(g).min(b));
+    assert!(hi - lo > 100, "{r} {g} {b}");
 }
 
 #[test]

@@ -27,7 +27,7 @@ use std::fmt;
 
 pub use bones::{Evidence, Finger, HumanBone, Limb, Side};
 pub use map_file::{parse_map_file, MapFileEntry, MapFileError};
-pub use names::{mirror_name, words as name_words};
+pub use names::{mirror_name, name_side, words as name_words};
 pub use t_pose::t_direction;
 pub use tree::JointTree;
 pub use vrm::{vrm_humanoid, vrm_humanoid_in, VrmBone, VrmVersion};

@@ -199,6 +199,21 @@ pub fn mirror_name(name: &str) -> Option<String> {
     swapped.then_some(out)
 }
 
+/// The side a joint name says (`LeftHand`, `upper_arm.L`, `hand_r`), if it says one and only
+/// one.
+pub fn name_side(name: &str) -> Option<Side> {
+    let mut side = None;
+    for w in words(name) {
+        if let Some(s) = side_word(&w) {
+            if side.is_some_and(|x| x != s) {
+                return None;
+            }
+            side = Some(s);
+        }
+    }
+    side
+}
+
 /// The side a word names, if any.
 fn side_word(w: &str) -> Option<Side> {
     match w.to_ascii_lowercase().as_str() {

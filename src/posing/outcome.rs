@@ -38,11 +38,17 @@ impl IkOutcome {
 
     /// The goals drawn over a render (`render --targets`, `targets = true` in a `check` case):
     /// each position target as a blue ring, the position reached as a disc, green within
-    /// tolerance and red not. Goals without a position (rotations, aims) are not marked.
+    /// tolerance and red not. Goals without a position (rotations, aims) are not marked, nor
+    /// are the humanoid defaults' soft pins (which hold a free hand or foot where it was, so a
+    /// ring on them would read as a goal the pose was asked to reach); explicit pins are.
     pub fn markers(&self) -> Vec<Marker> {
         let tol = self.tolerance();
         let mut markers = Vec::new();
-        for (t, r) in self.problem.targets().iter().zip(&self.report.targets) {
+        let targets = self.problem.targets().iter().zip(&self.report.targets);
+        for (i, (t, r)) in targets.enumerate() {
+            if self.goals.get(i).is_some_and(|g| g.kind == "soft pin") {
+                continue;
+            }
             let (Some(goal), Some(error)) = (t.position, r.error) else {
                 continue;
             };

@@ -12,13 +12,22 @@ use tiny_skia::{Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, Tr
 
 use super::camera::Camera;
 use super::options::{Marker, MarkerKind};
-use crate::model::pose::WorldTransforms;
+use crate::humanoid::{name_side, HumanoidMap, JointTree, Side};
+use crate::model::fk::forward_kinematics;
+use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::rig::{Bounds, Rig};
 
 /// Outline colour of bones, joints and markers (sRGB, alpha).
 const OUTLINE: [u8; 4] = [28, 30, 36, 220];
-/// Bone colour.
-const BONE: [u8; 4] = [255, 150, 40, 255];
+/// Colour of a bone on the character's left (+X for a glTF character facing +Z).
+pub const LEFT_BONE: [u8; 4] = [50, 120, 255, 255];
+/// Colour of a bone on the character's right.
+pub const RIGHT_BONE: [u8; 4] = [235, 50, 45, 255];
+/// Colour of a bone on the centre line (hips, spine, neck, head) or of no side.
+pub const CENTRE_BONE: [u8; 4] = [250, 190, 40, 255];
+/// The largest skin whose humanoid map the overlay detects to colour its sides; a larger one is
+/// coloured from its names and rest positions alone, so drawing stays linear in its bones.
+const MAX_MAPPED_JOINTS: usize = 1024;
 /// Joint colour.
 const JOINT: [u8; 4] = [250, 250, 250, 255];
 /// Grid line colour.
@@ -221,36 +230,118 @@ pub(crate) fn grid(pixmap: &mut Pixmap, camera: &Camera, bounds: &Bounds, y: f32
     stroke_all(pixmap, &lines(&segments), rgba(GRID), width);
 }
 
-/// Every skin's bones (parent joint to child joint, skipping non-joint nodes between them) and
-/// joints.
+/// The side of the character each joint of `joints` is on (by node; `None` for the centre
+/// line or no side): the humanoid map's bone when the joint is mapped (detected from names and
+/// shape); else the side its name says; else its parent joint's side; else, off the centre
+/// line (more than 5% of the skin's rest width from its root joint), the side of the rest pose
+/// it stands on (+X is the left of a glTF character facing +Z).
+pub(crate) fn joint_sides(rig: &Rig, joints: &[usize]) -> Vec<Option<Side>> {
+    let n = rig.skeleton.len();
+    let map = (joints.len() <= MAX_MAPPED_JOINTS)
+        .then(|| HumanoidMap::detect(&JointTree::from_nodes(&rig.skeleton, joints)));
+    let mut mapped: Vec<Option<Option<Side>>> = vec![None; n];
+    if let Some(map) = &map {
+        for (bone, j) in map.iter() {
+            if j < n {
+                mapped[j] = Some(bone.side());
+            }
+        }
+    }
+    let mut rest = WorldTransforms::new(&rig.skeleton);
+    forward_kinematics(&rig.skeleton, &Pose::rest(&rig.skeleton), &mut rest);
+    let x = |j: usize| rest.matrices[j].translation.x;
+    let is_joint = {
+        let mut v = vec![false; n];
+        joints.iter().for_each(|&j| v[j] = true);
+        v
+    };
+    let root_x = joints
+        .iter()
+        .find(|&&j| {
+            let mut p = rig.skeleton.parent(j);
+            while let Some(q) = p.filter(|&q| !is_joint[q]) {
+                p = rig.skeleton.parent(q);
+            }
+            p.is_none()
+        })
+        .map_or(0.0, |&j| x(j));
+    let (lo, hi) = joints
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &j| {
+            (lo.min(x(j)), hi.max(x(j)))
+        });
+    let centre_band = 0.05 * (hi - lo).max(0.0);
+    // Nodes are ordered parents first, so a parent's side is known before its children's.
+    let mut side: Vec<Option<Side>> = vec![None; n];
+    let mut known = vec![false; n];
+    let mut order: Vec<usize> = joints.to_vec();
+    order.sort_unstable();
+    for j in order {
+        let mut parent = rig.skeleton.parent(j);
+        while let Some(p) = parent.filter(|&p| !is_joint[p]) {
+            parent = rig.skeleton.parent(p);
+        }
+        let from_parent = parent.filter(|&p| known[p]).and_then(|p| side[p]);
+        let dx = x(j) - root_x;
+        side[j] = match mapped[j] {
+            Some(s) => s,
+            None => name_side(rig.skeleton.name(j))
+                .or(from_parent)
+                .or(if dx > centre_band {
+                    Some(Side::Left)
+                } else if dx < -centre_band {
+                    Some(Side::Right)
+                } else {
+                    None
+                }),
+        };
+        known[j] = true;
+    }
+    side
+}
+
+/// Every skin's bones (parent joint to child joint, skipping non-joint nodes between them),
+/// coloured by the side of the child joint ([`joint_sides`]: [`LEFT_BONE`], [`RIGHT_BONE`],
+/// [`CENTRE_BONE`]), and joints.
 pub(crate) fn skeleton(pixmap: &mut Pixmap, camera: &Camera, rig: &Rig, world: &WorldTransforms) {
     let s = scale(pixmap);
     let pr = projector(pixmap, camera);
     let position = |node: usize| Vec3::from(world.matrices[node].translation);
     let mut is_joint = vec![false; rig.skeleton.len()];
-    let mut bones = Vec::new();
+    // Bones by side: centre, left, right.
+    let mut bones: [Vec<(Vec2, Vec2)>; 3] = Default::default();
     let mut joints = Vec::new();
     for skin in &rig.skins {
         is_joint.iter_mut().for_each(|j| *j = false);
         for &j in &skin.joints {
             is_joint[j] = true;
         }
+        let sides = joint_sides(rig, &skin.joints);
         for &j in &skin.joints {
             let mut parent = rig.skeleton.parent(j);
             while let Some(p) = parent.filter(|&p| !is_joint[p]) {
                 parent = rig.skeleton.parent(p);
             }
             if let Some(p) = parent {
-                bones.extend(pr.segment(position(p), position(j)));
+                let k = match sides[j] {
+                    None => 0,
+                    Some(Side::Left) => 1,
+                    Some(Side::Right) => 2,
+                };
+                bones[k].extend(pr.segment(position(p), position(j)));
             }
             joints.extend(pr.point(position(j)));
         }
     }
     // Every outline before any bone, so no outline is drawn over a bone whatever the batching.
-    let paths = lines(&bones);
+    let paths = bones.each_ref().map(|b| lines(b));
     let width = 2.6 * s;
-    stroke_all(pixmap, &paths, rgba(OUTLINE), width + 2.0 * s);
-    stroke_all(pixmap, &paths, rgba(BONE), width);
+    for p in &paths {
+        stroke_all(pixmap, p, rgba(OUTLINE), width + 2.0 * s);
+    }
+    for (p, colour) in paths.iter().zip([CENTRE_BONE, LEFT_BONE, RIGHT_BONE]) {
+        stroke_all(pixmap, p, rgba(colour), width);
+    }
     for j in joints {
         disc(pixmap, j, 3.2 * s, rgba(JOINT), 1.2 * s);
     }
