@@ -220,6 +220,68 @@ pub enum Framing {
     /// Each frame framed on its own: a frame's image depends on its pose alone, so a change
     /// shows on the frames it changes and no others (`rigpose check`).
     Frame,
+    /// One camera size for all frames, each frame's camera moved across (X and Z, not up) to
+    /// follow the character: the character keeps its size and stays in the middle while it
+    /// travels, and a jump still shows (the box framed is the clip's poses around the centre
+    /// of their joints, [`follow_centre`]).
+    Follow,
+}
+
+/// The point [`Framing::Follow`] keeps in the middle of a frame: the mean of the skins' joints
+/// (of every node without skins), which limbs swinging move less than the box around the mesh.
+pub fn follow_centre(rig: &Rig, world: &WorldTransforms) -> glam::Vec3 {
+    let at = |n: usize| glam::Vec3::from(world.matrices[n].translation);
+    let joints: Vec<glam::Vec3> = rig
+        .skins
+        .iter()
+        .flat_map(|s| s.joints.iter().map(|&j| at(j)))
+        .filter(|p| p.is_finite())
+        .collect();
+    let points = if joints.is_empty() {
+        (0..rig.skeleton.len())
+            .map(at)
+            .filter(|p| p.is_finite())
+            .collect()
+    } else {
+        joints
+    };
+    if points.is_empty() {
+        return glam::Vec3::ZERO;
+    }
+    points.iter().sum::<glam::Vec3>() / points.len() as f32
+}
+
+/// The box of a clip around its followed centres, and each frame's offset (the centre's X and
+/// Z; Y 0): frame `k` is framed on `box + offsets[k]`.
+fn follow_boxes(
+    rig: &Rig,
+    poses: &[Pose],
+    floor: Option<f32>,
+) -> Option<(Bounds, Vec<glam::Vec3>)> {
+    let per_pose: Vec<(Option<Bounds>, glam::Vec3)> = poses
+        .par_iter()
+        .map(|p| {
+            let mut world = WorldTransforms::new(&rig.skeleton);
+            forward_kinematics(&rig.skeleton, p, &mut world);
+            let c = follow_centre(rig, &world);
+            let offset = glam::Vec3::new(c.x, 0.0, c.z);
+            let b = posed_bounds(rig, &world).map(|b| Bounds {
+                min: b.min - offset,
+                max: b.max - offset,
+            });
+            (b, offset)
+        })
+        .collect();
+    let mut relative = per_pose
+        .iter()
+        .filter_map(|(b, _)| *b)
+        .reduce(Bounds::union)?;
+    if let Some(h) = floor {
+        let centre = (relative.min + relative.max) * 0.5;
+        let at = glam::Vec3::new(centre.x, h, centre.z);
+        relative = relative.union(Bounds { min: at, max: at });
+    }
+    Some((relative, per_pose.into_iter().map(|(_, o)| o).collect()))
 }
 
 /// The frames of a clip, ready to render one at a time: the poses, and the options with the
@@ -229,12 +291,15 @@ pub struct ClipRender<'a> {
     rig: &'a Rig,
     poses: &'a [Pose],
     options: RenderOptions,
+    /// With [`Framing::Follow`]: the box around the followed centre, and each frame's centre.
+    follow: Option<(Bounds, Vec<glam::Vec3>)>,
 }
 
 impl<'a> ClipRender<'a> {
     /// Checks that every pose is of `rig` and frames the clip as `framing` says (unless
     /// `options` sets its own framing box: with [`Framing::Clip`], around every pose and the
-    /// grid's [`RenderOptions::floor`] when it has one).
+    /// grid's floor when the grid is drawn; with [`Framing::Follow`], the same around each
+    /// frame's [`follow_centre`]).
     pub fn new(
         rig: &'a Rig,
         poses: &'a [Pose],
@@ -266,10 +331,21 @@ impl<'a> ClipRender<'a> {
                 _ => b,
             });
         }
+        let follow = match (options.framing, framing) {
+            (None, Framing::Follow) => {
+                let floor = options
+                    .grid
+                    .then(|| floor_height(rig, options.floor))
+                    .flatten();
+                follow_boxes(rig, poses, floor)
+            }
+            _ => None,
+        };
         Ok(ClipRender {
             rig,
             poses,
             options,
+            follow,
         })
     }
 
@@ -290,7 +366,20 @@ impl<'a> ClipRender<'a> {
 
     /// Renders frame `k` (which must be less than [`ClipRender::len`]).
     pub fn render(&self, k: usize) -> Result<Rendered, RenderError> {
-        render(self.rig, &self.poses[k], &self.options)
+        match &self.follow {
+            Some((b, offsets)) => {
+                let o = offsets[k];
+                let options = RenderOptions {
+                    framing: Some(Bounds {
+                        min: b.min + o,
+                        max: b.max + o,
+                    }),
+                    ..self.options.clone()
+                };
+                render(self.rig, &self.poses[k], &options)
+            }
+            None => render(self.rig, &self.poses[k], &self.options),
+        }
     }
 }
 

@@ -130,8 +130,9 @@ pub use clip_output::{
     render_sheet, stage_frame_pngs, write_apng, write_gif, ClipOutputError, OnWarning,
 };
 pub use frames::{
-    check_distinct, clip_bounds, clip_poses, clip_poses_mapped, find_clip, frame_label,
-    frame_window, in_order, render_poses, ClipRender, FrameError, FrameTimes, Framing, MAX_FRAMES,
+    check_distinct, clip_bounds, clip_poses, clip_poses_mapped, find_clip, follow_centre,
+    frame_label, frame_window, in_order, render_poses, ClipRender, FrameError, FrameTimes, Framing,
+    MAX_FRAMES,
 };
 pub use render::{
     frame_camera, render, rest_floor, CameraSpec, FixedCamera, FixedCameraError, Lens, Marker,

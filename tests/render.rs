@@ -353,3 +353,71 @@ fn the_default_soft_pins_are_not_marked_as_goals() {
     assert_eq!(markers.len(), 2, "{markers:?}");
     assert_eq!(markers[0].position, glam::Vec3::new(0.3, 1.4, 0.3));
 }
+
+/// The mean position of the pixels unlike the top-left corner's, and how many there are.
+fn drawn_centre(p: &tiny_skia::Pixmap) -> (f32, f32, usize) {
+    let bg = rgba_at(p, 0, 0);
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0);
+    for y in 0..p.height() {
+        for x in 0..p.width() {
+            if rgba_at(p, x, y) != bg {
+                (sx, sy, n) = (sx + x as f32, sy + y as f32, n + 1);
+            }
+        }
+    }
+    (sx / n.max(1) as f32, sy / n.max(1) as f32, n)
+}
+
+#[test]
+fn follow_framing_keeps_a_travelling_character_centred_at_one_size() {
+    let rig = load(&manifest().join("samples/humanoid.glb")).unwrap().rig;
+    // The character walks 1.5 m sideways in three steps, and raises its arms on the way
+    // (a wider pose in the middle frame).
+    let wave = posed(&rig, "wave");
+    let poses: Vec<Pose> = [(0.0, false), (0.75, true), (1.5, false)]
+        .iter()
+        .map(|&(x, waving)| {
+            let mut p = if waving {
+                wave.clone()
+            } else {
+                Pose::rest(&rig.skeleton)
+            };
+            for i in 0..rig.skeleton.len() {
+                if rig.skeleton.parent(i).is_none() {
+                    p.locals[i].translation.x += x;
+                }
+            }
+            p
+        })
+        .collect();
+    let options = RenderOptions {
+        width: 64,
+        height: 64,
+        ssaa: 1,
+        ..options(View::Front, Projection::Orthographic)
+    };
+    let frames = |framing| rigpose::render_poses(&rig, &poses, &options, framing).unwrap();
+    let follow = frames(rigpose::Framing::Follow);
+    let centres: Vec<_> = follow.iter().map(|r| drawn_centre(&r.pixmap)).collect();
+    // The rest poses, first and last, draw the same pixels: one size, the character in the
+    // same place.
+    assert_eq!(
+        follow[0].pixmap.data(),
+        follow[2].pixmap.data(),
+        "{centres:?}"
+    );
+    assert!((centres[1].0 - centres[0].0).abs() < 2.0, "{centres:?}");
+    // Framed as a clip, the character crosses the picture; framed frame by frame, the wider
+    // pose is drawn smaller.
+    let clip: Vec<_> = frames(rigpose::Framing::Clip)
+        .iter()
+        .map(|r| drawn_centre(&r.pixmap))
+        .collect();
+    assert!(clip[2].0 - clip[0].0 > 20.0, "{clip:?}");
+    let each: Vec<_> = frames(rigpose::Framing::Frame)
+        .iter()
+        .map(|r| drawn_centre(&r.pixmap))
+        .collect();
+    assert!(each[1].2 < each[0].2, "{each:?}");
+    assert!(centres[1].2 > each[1].2, "{centres:?} {each:?}");
+}

@@ -189,6 +189,8 @@ pub enum FramingArg {
     Clip,
     /// Each frame framed on its own.
     Frame,
+    /// One camera size for the clip, moved across to keep the character in the middle.
+    Follow,
 }
 
 /// Arguments of `rigpose render`.
@@ -236,7 +238,8 @@ pub struct Args {
     /// Write the frames as a looping animated PNG (lossless).
     #[arg(long, requires = "frame_choice")]
     pub apng: bool,
-    /// Frame the clip with one camera (clip), or each frame on its own as `check` does (frame).
+    /// Frame the clip with one camera (clip), each frame on its own as `check` does (frame), or
+    /// with one camera size that follows the character across (follow).
     #[arg(
         long,
         value_enum,
@@ -638,6 +641,7 @@ fn write_frames(
     let framing = match args.framing {
         FramingArg::Clip => Framing::Clip,
         FramingArg::Frame => Framing::Frame,
+        FramingArg::Follow => Framing::Follow,
     };
     let clip =
         ClipRender::new(rig, poses, options, framing).map_err(|e| format!("{model}: {e}"))?;
