@@ -249,6 +249,8 @@ fn the_grid_lies_on_the_rest_floor_and_a_lifted_character_floats_above_it() {
         height: 128,
         ssaa: 1,
         grid: true,
+        // The shadow fades as the feet rise (tested below); here the grid alone.
+        shadow: false,
         ..options(View::ThreeQuarter, perspective())
     };
     // Framed on its own, the lifted character's render takes in the floor under it: the grid
@@ -257,7 +259,7 @@ fn the_grid_lies_on_the_rest_floor_and_a_lifted_character_floats_above_it() {
     let with = |grid: bool, floor: rigpose::PreviewFloor| RenderOptions {
         grid,
         floor,
-        camera: CameraSpec::Fixed(auto.camera.clone()),
+        camera: CameraSpec::Fixed(auto.camera),
         ..framed.clone()
     };
     let on = |floor, pose: &Pose| render_pixmap(&rig, pose, &with(true, floor));
@@ -288,6 +290,29 @@ fn the_grid_lies_on_the_rest_floor_and_a_lifted_character_floats_above_it() {
         moved > 100,
         "the pose's floor follows the character: {moved} pixels"
     );
+    // The contact shadow darkens the floor under the feet at rest, and fades as they rise.
+    let shadow = |pose: &Pose| {
+        let shaded = RenderOptions {
+            shadow: true,
+            ..with(true, Default::default())
+        };
+        let (on, off) = (
+            render_pixmap(&rig, pose, &shaded),
+            on(Default::default(), pose),
+        );
+        let mut darker = 0u64;
+        for y in 0..128 {
+            for x in 0..128 {
+                if rgba_at(&bare_rest, x, y) == bg && rgba_at(&bare_lifted, x, y) == bg {
+                    darker += u64::from(rgba_at(&off, x, y)[0] - rgba_at(&on, x, y)[0]);
+                }
+            }
+        }
+        darker
+    };
+    let (at_rest, up) = (shadow(&rest), shadow(&lifted));
+    assert!(at_rest > 200, "the shadow at rest: {at_rest}");
+    assert!(2 * up < at_rest, "lifted {up} against {at_rest} at rest");
     // The feet stand above where they stood at rest, on the floor: a gap of background rows.
     let (feet_rest, feet_lifted) = (lowest_drawn_row(&bare_rest), lowest_drawn_row(&bare_lifted));
     assert!(

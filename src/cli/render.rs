@@ -67,6 +67,9 @@ pub struct RenderArgs {
     /// Draw a ground grid under the character.
     #[arg(long)]
     pub grid: bool,
+    /// Leave out the soft contact shadow the grid has under the feet.
+    #[arg(long, requires = "grid")]
+    pub no_shadow: bool,
     /// Where the grid lies: the lowest point of the rest pose (rest; a .bvh take's floor
     /// estimated from its feet), y = 0 (origin), or the lowest point of the pose drawn (pose)
     /// [default: rest].
@@ -133,6 +136,7 @@ impl RenderArgs {
             ssaa: self.ssaa,
             skeleton: self.skeleton,
             grid: self.grid,
+            shadow: !self.no_shadow,
             floor: match self.floor {
                 None => RenderOptions::default().floor,
                 Some(FloorArg::Rest) => PreviewFloor::Rest,

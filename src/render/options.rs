@@ -65,6 +65,9 @@ pub struct RenderOptions {
     pub skeleton: bool,
     /// Draw a ground grid at [`RenderOptions::floor`]; default off.
     pub grid: bool,
+    /// With the grid, a soft contact shadow on the floor under the character's feet, fainter
+    /// the higher they are above it; default on.
+    pub shadow: bool,
     /// Where the ground grid lies; automatic framing (unless [`RenderOptions::framing`] is
     /// set) takes in the floor under the character. Default [`PreviewFloor::Rest`].
     pub floor: PreviewFloor,
@@ -92,6 +95,7 @@ impl Default for RenderOptions {
             margin: Self::DEFAULT_MARGIN,
             skeleton: false,
             grid: false,
+            shadow: true,
             floor: PreviewFloor::Rest,
             markers: Vec::new(),
             framing: None,

@@ -300,6 +300,69 @@ pub(crate) fn joint_sides(rig: &Rig, joints: &[usize]) -> Vec<Option<Side>> {
     side
 }
 
+/// The darkest a contact shadow gets (alpha at its centre).
+const SHADOW_ALPHA: f32 = 0.4;
+/// Rings of a contact shadow, filled one over the other so it darkens towards its centre.
+const SHADOW_RINGS: usize = 6;
+
+/// A soft contact shadow on the floor plane at height `y`: concentric ellipses around the
+/// footprint of `points` (those within 5% of the character's height of its lowest point),
+/// darkest in the middle. It fades out as the lowest point rises above the floor (gone at a
+/// quarter of the height), so a character floating above its floor casts a fainter one.
+pub(crate) fn contact_shadow<I: Iterator<Item = Vec3>>(
+    pixmap: &mut Pixmap,
+    camera: &Camera,
+    points: impl Fn() -> I,
+    y: f32,
+) {
+    let Some(all) = Bounds::of(points().filter(|p| p.is_finite())) else {
+        return;
+    };
+    let height = (all.max.y - all.min.y).max(1e-6);
+    let fade = 1.0 - ((all.min.y - y).max(0.0) / (0.25 * height)).min(1.0);
+    let low = all.min.y + 0.05 * height;
+    let Some(feet) = Bounds::of(points().filter(|p| p.is_finite() && p.y <= low)) else {
+        return;
+    };
+    if !(fade > 0.0 && fade.is_finite()) {
+        return;
+    }
+    let centre = (feet.min + feet.max) * 0.5;
+    let margin = 0.08 * height;
+    let (rx, rz) = (
+        0.5 * (feet.max.x - feet.min.x) + margin,
+        0.5 * (feet.max.z - feet.min.z) + margin,
+    );
+    let pr = projector(pixmap, camera);
+    let alpha = fade * SHADOW_ALPHA / SHADOW_RINGS as f32;
+    let paint = paint(Color::from_rgba(0.0, 0.0, 0.0, alpha).unwrap_or(Color::TRANSPARENT));
+    const SIDES: usize = 48;
+    for ring in 0..SHADOW_RINGS {
+        let k = 1.0 - ring as f32 / SHADOW_RINGS as f32;
+        let mut pb = PathBuilder::new();
+        let mut ok = true;
+        for i in 0..SIDES {
+            let a = i as f32 / SIDES as f32 * std::f32::consts::TAU;
+            let p = Vec3::new(centre.x + k * rx * a.cos(), y, centre.z + k * rz * a.sin());
+            match pr.point(p) {
+                Some(q) if i == 0 => pb.move_to(q.x, q.y),
+                Some(q) => pb.line_to(q.x, q.y),
+                None => ok = false,
+            }
+        }
+        pb.close();
+        if let (true, Some(path)) = (ok, pb.finish()) {
+            pixmap.fill_path(
+                &path,
+                &paint,
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
+        }
+    }
+}
+
 /// Every skin's bones (parent joint to child joint, skipping non-joint nodes between them),
 /// coloured by the side of the child joint ([`joint_sides`]: [`LEFT_BONE`], [`RIGHT_BONE`],
 /// [`CENTRE_BONE`]), and joints.

@@ -9,7 +9,7 @@ use super::error::{RenderError, RenderWarning};
 use super::fixed::FixedCamera;
 use super::frame::draw_meshes;
 use super::options::{PreviewFloor, RenderOptions};
-use super::overlay::{grid, markers, skeleton};
+use super::overlay::{contact_shadow, grid, markers, skeleton};
 use super::scene::Scene;
 use crate::model::fk::forward_kinematics;
 use crate::model::geometry::posed_bounds;
@@ -43,7 +43,15 @@ pub fn render(rig: &Rig, pose: &Pose, options: &RenderOptions) -> Result<Rendere
     if options.grid {
         let geometry = Bounds::of(scene.positions()).or_else(|| Bounds::of(points.iter().copied()));
         if let Some(bounds) = geometry {
-            grid(&mut pixmap, &camera, &bounds, floor.unwrap_or(bounds.min.y));
+            let y = floor.unwrap_or(bounds.min.y);
+            grid(&mut pixmap, &camera, &bounds, y);
+            if options.shadow {
+                if scene.positions().next().is_some() {
+                    contact_shadow(&mut pixmap, &camera, || scene.positions(), y);
+                } else {
+                    contact_shadow(&mut pixmap, &camera, || points.iter().copied(), y);
+                }
+            }
         }
     }
     draw_meshes(&draws, &camera, options.ssaa, &mut pixmap);
