@@ -520,3 +520,46 @@ fn frame_keys_are_checked_where_they_are_written() {
         "a contact sheet of 3 frames in 3 columns would be more than 16384 pixels a side"
     );
 }
+
+#[test]
+fn sheet_cells_are_labelled_with_their_frames_times() {
+    let dir = tempfile::tempdir().unwrap();
+    let (labelled, bare) = (dir.path().join("l.png"), dir.path().join("b.png"));
+    for (out, extra) in [(&labelled, None), (&bare, Some("--no-labels"))] {
+        let mut args = vec![
+            "render".to_string(),
+            sample(),
+            "--animation".into(),
+            "Walk".into(),
+            "--times".into(),
+            "0,0.25,0.5,1".into(),
+            "--sheet".into(),
+            "--columns".into(),
+            "4".into(),
+            "--size".into(),
+            "128x128".into(),
+            "--ssaa".into(),
+            "1".into(),
+            "-q".into(),
+            "-o".into(),
+            s(out),
+        ];
+        args.extend(extra.map(String::from));
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, stderr) = rigpose_with(None, &args);
+        assert_eq!(code, 0, "{stderr}");
+    }
+    let (sheet, plain) = (Rgba::read(&labelled).unwrap(), Rgba::read(&bare).unwrap());
+    let (x, y, scale) = rigpose::label_place(128, 128, 6).unwrap();
+    for (k, want) in ["0.000s", "0.250s", "0.500s", "1.000s"].iter().enumerate() {
+        let cx = k as u32 * 128;
+        let read = rigpose::read_text(&sheet, cx + x, y, scale, 6, rigpose::LABEL_TEXT);
+        assert_eq!(read.as_deref(), Some(*want), "cell {k}");
+        // Without labels, nothing of the label's colour: six blanks.
+        assert_eq!(
+            rigpose::read_text(&plain, cx + x, y, scale, 6, rigpose::LABEL_TEXT).as_deref(),
+            Some("      "),
+            "--no-labels, cell {k}"
+        );
+    }
+}
