@@ -612,3 +612,92 @@ fn planted_feet_stay_where_they_are_held_on_rigs_whose_legs_fall_short() {
         );
     }
 }
+
+/// The hips come down only as far as the held feet need, eased in and out over the contacts'
+/// blend (smoothstep over 0.1 s: at most 1.5/13 of the lowering a frame at 120 fps). Measured as
+/// the hips joint's world position in the held clip against the same retarget without contacts,
+/// at every frame of a stretch with straight-legged plants: an ease cut short (the hips snapping
+/// back by up to 77% of their lowering in one frame, as the frames outside every contact's blend
+/// once were left unlowered) fails.
+#[test]
+fn the_hips_come_down_and_up_without_a_pop_on_rigs_of_other_units_and_proportions() {
+    let dir = tempfile::tempdir().unwrap();
+    let rigs = corpus();
+    for name in ["biped_max", "lowpoly_chibi", "vroid_avatar"] {
+        let rig = rigs.iter().find(|r| r.name == name).unwrap();
+        let hips = truth_joint(rig, "hips").unwrap();
+        let take = fixture("01_01.bvh");
+        let mut tracks = Vec::new();
+        for held in [false, true] {
+            let out = dir.path().join(format!("{name}.{held}.glb"));
+            let mut args = vec![
+                "retarget",
+                s(&rig.model),
+                "--from",
+                s(&take),
+                "--range",
+                "1700..2200",
+                "--name",
+                "Take",
+                "-o",
+                s(&out),
+                "-q",
+            ];
+            if held {
+                args.extend(["--contacts", "feet"]);
+            }
+            let run = run_rigpose(&args);
+            assert_eq!(run.code, 0, "{name}: {}", run.stderr);
+            let snap = dir.path().join(format!("{name}.{held}.json"));
+            let run = run_rigpose(&[
+                "snapshot",
+                s(&out),
+                "--animation",
+                "Take",
+                "--frames",
+                "501",
+                "-o",
+                s(&snap),
+                "-q",
+            ]);
+            assert_eq!(run.code, 0, "{name}: {}", run.stderr);
+            let snap: Value = serde_json::from_slice(&std::fs::read(&snap).unwrap()).unwrap();
+            let track: Vec<DVec3> = snap["frames"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|f| {
+                    let p = &f["joints"][hips]["position"];
+                    DVec3::new(
+                        p[0].as_f64().unwrap(),
+                        p[1].as_f64().unwrap(),
+                        p[2].as_f64().unwrap(),
+                    )
+                })
+                .collect();
+            tracks.push(track);
+        }
+        let lowering: Vec<f64> = tracks[0]
+            .iter()
+            .zip(&tracks[1])
+            .map(|(free, held)| (*free - *held).length())
+            .collect();
+        let most = lowering.iter().cloned().fold(0.0, f64::max);
+        let (step, at) = lowering
+            .windows(2)
+            .enumerate()
+            .map(|(f, w)| ((w[1] - w[0]).abs(), f + 1))
+            .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+        let height = rig.truth["height"].as_f64().unwrap();
+        println!(
+            "{name}: hips let down by up to {:.2e} × height, at most {:.0}% of that in one frame (frame {at})",
+            most / height,
+            100.0 * step / most
+        );
+        assert!(most > 1e-3 * height, "{name}: the hips were not let down");
+        assert!(
+            step < 0.2 * most,
+            "{name}: the hips moved by {step} (of a lowering of {most}) in one frame, at frame {at} of 1700..2200"
+        );
+    }
+}

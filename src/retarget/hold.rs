@@ -324,11 +324,15 @@ pub fn hold_feet(
     let hips = target_map.get(HumanBone::Hips);
     let lowering = ramp(&lacking, blend_frames);
     for (f, pose) in poses.iter_mut().enumerate().take(n) {
-        if goals[f].is_empty() {
+        // The hips' easing in and out reaches frames beyond every contact's blend: those frames
+        // are solved too, with both feet held where retargeting put them, or the ease is cut
+        // short and the hips pop.
+        let lowered = hips.is_some() && lowering[f] > 0.0;
+        if goals[f].is_empty() && !lowered {
             continue;
         }
         forward_kinematics(skeleton, pose, &mut world);
-        if let (Some(_), true) = (hips, lowering[f] > 0.0) {
+        if lowered {
             // Lowering the hips moves no foot but the held ones: the others are held where
             // retargeting put them.
             for (i, plan) in plans.iter().enumerate() {
