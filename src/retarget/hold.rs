@@ -10,7 +10,8 @@
 //! held height is grounded: it is moved up or down so the foot's lowest point (mesh vertices
 //! moving with the foot) stands, on average over the contact, as high above its rest height as
 //! the source's lowest foot joint stands above the source's floor, scaled (never below it), but
-//! no lower than the leg reaches ([`REACH`]). The IK
+//! no lower than the leg reaches ([`REACH`]) from the hips let down by [`MAX_LOWERING`] (below).
+//! The IK
 //! weight is blended in over [`BLEND_SECONDS`] before the contact and out after it (smoothstep),
 //! so the clip has no pop at the contact's start and end.
 //!
@@ -43,8 +44,11 @@ pub const BLEND_SECONDS: f32 = 0.1;
 pub const MAX_LOWERING: f32 = 0.1;
 
 /// A held foot is lowered towards the floor no further than this fraction of the leg's length
-/// (upper plus lower leg) from the hip joint, in every frame of its contact: the hips are not
-/// moved by the IK, so a straight leg cannot reach lower.
+/// (upper plus lower leg) from the hip joint let down by [`MAX_LOWERING`], in every frame of its
+/// contact: the IK does not move the hips, so a straight leg cannot reach lower. (Counting on the
+/// lowering here keeps a straight-legged plant's foot on the floor: held from the hips where
+/// retargeting put them, the feet of CMU 01_01's long stand floated 2.0-2.2% of the height above
+/// it on nine of the twelve corpus rigs.)
 pub const REACH: f32 = 0.995;
 
 /// One held contact, as the report gives it.
@@ -217,15 +221,18 @@ pub fn hold_feet(
             let len = c.len() as f32;
             let mean = sum / len;
             let mut at = mean + up_target * (lift / len);
-            // Lowered no further than the leg reaches from every frame's hip joint.
+            // Lowered no further than the leg reaches from every frame's hip joint, once the
+            // hips are let down by as much as they may be.
             if lift < 0.0 {
+                let let_down = MAX_LOWERING * reach / REACH;
                 let floor = hips_track
                     .iter()
                     .filter_map(|&hip| {
                         let d = at - hip;
                         let across = (d - up_target * d.dot(up_target)).length();
-                        (across < reach)
-                            .then(|| hip.dot(up_target) - (reach * reach - across * across).sqrt())
+                        (across < reach).then(|| {
+                            hip.dot(up_target) - let_down - (reach * reach - across * across).sqrt()
+                        })
                     })
                     .fold(f32::NEG_INFINITY, f32::max)
                     .min(mean.dot(up_target));
