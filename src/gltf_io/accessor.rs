@@ -511,6 +511,18 @@ pub(crate) fn read_f32(data: &Data, index: usize) -> Result<Vec<f32>, GltfError>
 
 /// Refuses the first non-finite value of `values` (`n` an element) of accessor `index`.
 fn check_finite(data: &Data, index: usize, values: &[f32], n: usize) -> Result<(), GltfError> {
+    // A value is not finite when its exponent bits are all set. Tested first a block at a time
+    // with no early exit (a loop the compiler vectorises: this check was a sixth of loading a
+    // 46 MB character), then, only when some value fails, again for the first of them.
+    const EXPONENT: u32 = 0x7f80_0000;
+    let all_finite = values.chunks(256).all(|block| {
+        block.iter().fold(0u32, |bad, v| {
+            bad | (v.to_bits() & EXPONENT == EXPONENT) as u32
+        }) == 0
+    });
+    if all_finite {
+        return Ok(());
+    }
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(bad) => Err(GltfError::at(

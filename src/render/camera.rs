@@ -20,6 +20,7 @@
 //! orthographic projections.
 
 use glam::{Affine3A, Mat3A, Quat, Vec3, Vec4};
+use rayon::prelude::*;
 
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::{CameraProjection, Rig};
@@ -206,13 +207,13 @@ pub(crate) struct Camera {
 
 impl Camera {
     /// Builds the camera of `spec` for an image of `aspect` = width / height; `points` are the
-    /// world positions to frame (orbit cameras), `margin` the fraction of the image left free on
-    /// each side.
+    /// world positions to frame (orbit cameras; the finite ones of the lists, in order),
+    /// `margin` the fraction of the image left free on each side.
     pub fn new(
         spec: &CameraSpec,
         rig: &Rig,
         world: &WorldTransforms,
-        points: &[Vec3],
+        points: &[&[Vec3]],
         aspect: f32,
         margin: f32,
     ) -> Result<Camera, RenderError> {
@@ -221,7 +222,7 @@ impl Camera {
                 yaw_deg,
                 pitch_deg,
                 projection,
-            } => Ok(orbit(
+            } => Ok(orbit_framing(
                 yaw_deg, pitch_deg, projection, points, aspect, margin,
             )),
             CameraSpec::File(index) => from_file(rig, world, index, aspect),
@@ -299,6 +300,37 @@ fn placed(fixed: &FixedCamera, aspect: f32) -> Camera {
     camera
 }
 
+/// Points per task of the framing's passes.
+const FRAMING_CHUNK: usize = 16 * 1024;
+
+/// The finite points of `points` (in order) folded with `fold` from `init`, in parallel: each
+/// chunk of [`FRAMING_CHUNK`] points is folded from `init`, and the chunks' results are
+/// combined into the running one in their order. For the minima, maxima and counts the framing
+/// takes, that is the sequential fold's value on any number of threads (the chunks do not
+/// depend on the thread count, and the combination never reorders).
+fn fold_finite<A: Copy + Send + Sync>(
+    points: &[&[Vec3]],
+    init: A,
+    fold: impl Fn(A, Vec3) -> A + Sync,
+    combine: impl Fn(A, A) -> A,
+) -> A {
+    let mut acc = init;
+    for list in points {
+        let chunks: Vec<A> = list
+            .par_chunks(FRAMING_CHUNK)
+            .map(|c| {
+                c.iter()
+                    .filter(|p| p.is_finite())
+                    .fold(init, |a, &p| fold(a, p))
+            })
+            .collect();
+        acc = chunks.into_iter().fold(acc, &combine);
+    }
+    acc
+}
+
+/// The orbit camera framing the finite points of `points`.
+#[cfg(test)]
 fn orbit(
     yaw_deg: f32,
     pitch_deg: f32,
@@ -307,18 +339,85 @@ fn orbit(
     aspect: f32,
     margin: f32,
 ) -> Camera {
+    orbit_framing(yaw_deg, pitch_deg, projection, &[points], aspect, margin)
+}
+
+fn orbit_framing(
+    yaw_deg: f32,
+    pitch_deg: f32,
+    projection: Projection,
+    points: &[&[Vec3]],
+    aspect: f32,
+    margin: f32,
+) -> Camera {
     let rotation = orbit_rotation(yaw_deg, pitch_deg);
     let to_camera_axes = rotation.transpose();
-    // The points in the camera's axes (origin not yet chosen).
-    let rotated = || points.iter().map(|&p| to_camera_axes * p);
-    let (lo, hi) = rotated().fold(
-        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
-        |(lo, hi), p| (lo.min(p), hi.max(p)),
+    let fill = 1.0 - 2.0 * margin;
+    // The perspective fit's slopes (per image axis, the frustum's shrunk by the margin).
+    let slopes = match projection {
+        Projection::Perspective { fov_deg } => {
+            let ty = (fov_deg.to_radians() * 0.5).tan();
+            Some((ty * aspect, ty))
+        }
+        Projection::Orthographic => None,
+    };
+    let (ftx, fty) = slopes.map_or((1.0, 1.0), |(tx, ty)| (tx * fill, ty * fill));
+    // One pass over the points in the camera's axes (origin not yet chosen): their extents,
+    // their count and, for perspective, both axes' apex fits (below).
+    #[derive(Clone, Copy)]
+    struct Extents {
+        lo: Vec3,
+        hi: Vec3,
+        n: usize,
+        fit_x: (f32, f32),
+        fit_y: (f32, f32),
+    }
+    let perspective = slopes.is_some();
+    let extents = fold_finite(
+        points,
+        Extents {
+            lo: Vec3::splat(f32::MAX),
+            hi: Vec3::splat(f32::MIN),
+            n: 0,
+            fit_x: (f32::MIN, f32::MIN),
+            fit_y: (f32::MIN, f32::MIN),
+        },
+        |e, p| {
+            let p = to_camera_axes * p;
+            let (fit_x, fit_y) = if perspective {
+                (
+                    (
+                        e.fit_x.0.max(p.z + p.x / ftx),
+                        e.fit_x.1.max(p.z - p.x / ftx),
+                    ),
+                    (
+                        e.fit_y.0.max(p.z + p.y / fty),
+                        e.fit_y.1.max(p.z - p.y / fty),
+                    ),
+                )
+            } else {
+                (e.fit_x, e.fit_y)
+            };
+            Extents {
+                lo: e.lo.min(p),
+                hi: e.hi.max(p),
+                n: e.n + 1,
+                fit_x,
+                fit_y,
+            }
+        },
+        |a, b| Extents {
+            lo: a.lo.min(b.lo),
+            hi: a.hi.max(b.hi),
+            n: a.n + b.n,
+            fit_x: (a.fit_x.0.max(b.fit_x.0), a.fit_x.1.max(b.fit_x.1)),
+            fit_y: (a.fit_y.0.max(b.fit_y.0), a.fit_y.1.max(b.fit_y.1)),
+        },
     );
-    let (lo, hi) = if points.is_empty() {
+    let (lo, hi) = if extents.n == 0 {
         (Vec3::splat(-0.5), Vec3::splat(0.5))
     } else {
-        (lo, hi)
+        (extents.lo, extents.hi)
     };
     let size = (hi - lo).max_element();
     let size = if size > 0.0 && size.is_finite() {
@@ -326,24 +425,21 @@ fn orbit(
     } else {
         1.0
     };
-    let fill = 1.0 - 2.0 * margin;
     let (eye, scale, perspective, near, lens) = match projection {
         Projection::Perspective { fov_deg } => {
-            let ty = (fov_deg.to_radians() * 0.5).tan();
-            let tx = ty * aspect;
+            let (tx, ty) = slopes.expect("a perspective projection's slopes");
             // Per axis: the apex c with |p - c| <= t·(c_z - p_z) for every point, lowest c_z.
-            let fit = |t: f32, axis: fn(Vec3) -> f32| {
-                let t = t * fill;
-                let (a, b) = rotated().fold((f32::MIN, f32::MIN), |(a, b), p| {
-                    (a.max(p.z + axis(p) / t), b.max(p.z - axis(p) / t))
-                });
-                ((a + b) * 0.5, t * (a - b) * 0.5)
-            };
-            let (zx, cx) = fit(tx, |p| p.x);
-            let (zy, cy) = fit(ty, |p| p.y);
+            let fit = |t: f32, (a, b): (f32, f32)| ((a + b) * 0.5, t * (a - b) * 0.5);
+            let (zx, cx) = fit(ftx, extents.fit_x);
+            let (zy, cy) = fit(fty, extents.fit_y);
             // Never closer than a little in front of the nearest point (a degenerate point set).
             let cz = zx.max(zy).max(hi.z + 0.05 * size);
-            let nearest = rotated().map(|p| cz - p.z).fold(f32::MAX, f32::min);
+            let nearest = fold_finite(
+                points,
+                f32::MAX,
+                |m, p| m.min(cz - (to_camera_axes * p).z),
+                f32::min,
+            );
             let near = (0.5 * nearest).max(1e-4 * size);
             let lens = Lens::Perspective { fov_deg };
             (

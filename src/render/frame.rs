@@ -25,7 +25,7 @@ use tiny_skia::Pixmap;
 use super::camera::Camera;
 use super::color::{ENCODE_STEPS, LINEAR_TO_SRGB, SRGB_TO_LINEAR};
 use super::draw::Draw;
-use super::raster::{ClipVertex, ScreenVertex, Tri, Viewport, NOT_CLIPPED};
+use super::raster::{snap, ClipVertex, Snapped, Tri, Viewport, NOT_CLIPPED};
 use super::shade::{Footprint, Shader};
 use crate::model::mesh::{AlphaMode, TexelFilter};
 
@@ -62,12 +62,29 @@ struct Triangles {
     corners: Vec<[Vec3; 3]>,
 }
 
-/// Per-vertex scratch of the setup, reused across draws.
+/// Per-vertex scratch of the setup, reused across draws: each vertex's outcode and, inside
+/// every plane, its snapped sample-space position. The clip coordinates are not kept: the few
+/// triangles that need clipping compute them again from the positions (the same function of
+/// the same inputs, so the same bits).
 #[derive(Debug, Default)]
 struct VertexScratch {
-    clip: Vec<Vec4>,
     outcode: Vec<u8>,
-    screen: Vec<ScreenVertex>,
+    screen: Vec<SnappedVertex>,
+}
+
+/// [`VertexScratch::outcode`] bit of a vertex inside every plane whose snapped position does
+/// not fit [`SnappedVertex`] (only non-finite positions can do that): its triangles snap it
+/// again from its position, at full width.
+const WIDE: u8 = 1 << 7;
+
+/// A vertex inside every plane, snapped to the fixed-point sample grid once for all the
+/// triangles that share it (by [`snap`], as [`Tri::new`] would).
+#[derive(Debug, Clone, Copy, Default)]
+struct SnappedVertex {
+    x: i32,
+    y: i32,
+    z: f32,
+    inv_w: f32,
 }
 
 /// Per-band sample buffers.
@@ -128,37 +145,36 @@ fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands
         // Vertices, then triangles, in parallel: each is a pure function of its inputs, and
         // the chunks' triangles are joined in their order, so the list is the same on any
         // number of threads.
+        // One pass a vertex: clip coordinates, outcode, projection and snapping.
         draw.positions
             .par_iter()
             .with_min_len(VERTEX_CHUNK)
-            .map(|&p| camera.clip(p))
-            .collect_into_vec(&mut v.clip);
-        v.clip
-            .par_iter()
-            .with_min_len(VERTEX_CHUNK)
-            .map(|&c| viewport.outcode(c))
-            .collect_into_vec(&mut v.outcode);
-        v.clip
-            .par_iter()
-            .zip(&v.outcode)
-            .with_min_len(VERTEX_CHUNK)
-            .map(|(&c, &o)| {
-                if o == 0 {
-                    viewport.project(c)
-                } else {
-                    ScreenVertex {
-                        x: 0.0,
-                        y: 0.0,
-                        z: 0.0,
-                        inv_w: 0.0,
-                    }
+            .map(|&p| {
+                let c = camera.clip(p);
+                let o = viewport.outcode(c);
+                if o != 0 {
+                    return (SnappedVertex::default(), o);
+                }
+                let s = viewport.project(c);
+                match (i32::try_from(snap(s.x)), i32::try_from(snap(s.y))) {
+                    (Ok(x), Ok(y)) => (
+                        SnappedVertex {
+                            x,
+                            y,
+                            z: s.z,
+                            inv_w: s.inv_w,
+                        },
+                        0,
+                    ),
+                    _ => (SnappedVertex::default(), WIDE),
                 }
             })
-            .collect_into_vec(&mut v.screen);
+            .unzip_into_vecs(&mut v.screen, &mut v.outcode);
         let first = s.tris.len();
         let target = Target {
             draw,
             index: d as u32,
+            camera,
             viewport,
             ssaa,
         };
@@ -219,6 +235,7 @@ struct Target<'a> {
     draw: &'a Draw<'a>,
     /// The draw's index.
     index: u32,
+    camera: &'a Camera,
     viewport: &'a Viewport,
     ssaa: u32,
 }
@@ -230,35 +247,54 @@ impl Target<'_> {
         let viewport = self.viewport;
         let [a, b, c] = verts.map(|i| i as usize);
         let codes = [v.outcode[a], v.outcode[b], v.outcode[c]];
-        if codes[0] & codes[1] & codes[2] != 0 {
+        if codes[0] & codes[1] & codes[2] & !WIDE != 0 {
             return;
         }
         let mirrored = self.draw.mirror.triangle(verts);
-        if codes[0] | codes[1] | codes[2] == 0 {
-            let screen = [v.screen[a], v.screen[b], v.screen[c]];
-            self.push(out, screen, verts, mirrored, None);
+        let any = codes[0] | codes[1] | codes[2];
+        if any == 0 {
+            let s = [v.screen[a], v.screen[b], v.screen[c]];
+            let snapped = Snapped {
+                x: s.map(|p| p.x as i64),
+                y: s.map(|p| p.y as i64),
+                z: s.map(|p| p.z),
+                inv_w: s.map(|p| p.inv_w),
+            };
+            self.push(out, snapped, verts, mirrored, None);
+            return;
+        }
+        let clip = |i: usize| self.camera.clip(self.draw.positions[i]);
+        if any == WIDE {
+            let screen = [a, b, c].map(|i| viewport.project(clip(i)));
+            self.push(out, Snapped::of(screen), verts, mirrored, None);
             return;
         }
         let source = [
             ClipVertex {
-                clip: v.clip[a],
+                clip: clip(a),
                 bary: Vec3::X,
             },
             ClipVertex {
-                clip: v.clip[b],
+                clip: clip(b),
                 bary: Vec3::Y,
             },
             ClipVertex {
-                clip: v.clip[c],
+                clip: clip(c),
                 bary: Vec3::Z,
             },
         ];
         let mut poly = [source[0]; 9];
-        let n = viewport.clip(source, codes[0] | codes[1] | codes[2], &mut poly);
+        let n = viewport.clip(source, any & !WIDE, &mut poly);
         for k in 1..n.saturating_sub(1) {
             let corners = [poly[0], poly[k], poly[k + 1]];
             let screen = corners.map(|p| viewport.project(p.clip));
-            self.push(out, screen, verts, mirrored, Some(corners.map(|p| p.bary)));
+            self.push(
+                out,
+                Snapped::of(screen),
+                verts,
+                mirrored,
+                Some(corners.map(|p| p.bary)),
+            );
         }
     }
 
@@ -267,7 +303,7 @@ impl Target<'_> {
     fn push(
         &self,
         s: &mut Triangles,
-        screen: [ScreenVertex; 3],
+        screen: Snapped,
         source: [u32; 3],
         mirrored: bool,
         corners: Option<[Vec3; 3]>,
@@ -276,7 +312,7 @@ impl Target<'_> {
         // glTF: counter-clockwise is front, unless the transform mirrors.
         let keep = |counter_clockwise: bool| draw.double_sided || counter_clockwise != mirrored;
         let Some((mut tri, counter_clockwise)) =
-            Tri::new(screen, source, viewport.width, viewport.height, keep)
+            Tri::snapped(screen, source, viewport.width, viewport.height, keep)
         else {
             return;
         };

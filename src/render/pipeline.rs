@@ -226,7 +226,8 @@ fn pose_scene(
     Ok((world, scene, warnings))
 }
 
-/// The camera of the options for the posed scene, and the points it framed.
+/// The camera of the options for the posed scene, and the points it framed besides the
+/// scene's positions (all of them when it frames no geometry).
 fn frame(
     rig: &Rig,
     world: &WorldTransforms,
@@ -235,7 +236,11 @@ fn frame(
     floor: Option<f32>,
 ) -> Result<(Camera, Vec<Vec3>), RenderError> {
     // Frame the box asked for, else what is drawn: the geometry, or the joints (or nodes)
-    // when there is none.
+    // when there is none. The geometry's positions are framed where they are, not copied.
+    let geometry: Vec<&[Vec3]> = match options.framing {
+        Some(_) => Vec::new(),
+        None => scene.position_lists().filter(|p| !p.is_empty()).collect(),
+    };
     let mut points: Vec<Vec3> = match options.framing {
         Some(b) => (0..8)
             .map(|k| {
@@ -246,30 +251,36 @@ fn frame(
                 )
             })
             .collect(),
-        None => scene.positions().collect(),
+        None => Vec::new(),
     };
     let node = |i: usize| Vec3::from(world.matrices[i].translation);
-    if points.is_empty() || (options.skeleton && options.framing.is_none()) {
+    if (points.is_empty() && geometry.is_empty()) || (options.skeleton && options.framing.is_none())
+    {
         points.extend(
             rig.skins
                 .iter()
                 .flat_map(|s| s.joints.iter().map(|&j| node(j))),
         );
     }
-    if points.is_empty() {
+    if points.is_empty() && geometry.is_empty() {
         points.extend((0..rig.skeleton.len()).map(node));
     }
     points.extend(options.markers.iter().map(|m| m.position));
     points.retain(|p| p.is_finite());
     // The grid's floor is in the picture, under what is drawn.
     if let (Some(h), None) = (floor, options.framing) {
-        if let Some(b) = Bounds::of(points.iter().copied()) {
+        let finite = geometry
+            .iter()
+            .flat_map(|g| g.iter().copied().filter(|p| p.is_finite()));
+        if let Some(b) = Bounds::of(finite.chain(points.iter().copied())) {
             let centre = (b.min + b.max) * 0.5;
             points.push(Vec3::new(centre.x, h, centre.z));
         }
     }
     let aspect = options.width as f32 / options.height as f32;
-    let camera = Camera::new(&options.camera, rig, world, &points, aspect, options.margin)?;
+    let mut lists = geometry;
+    lists.push(&points);
+    let camera = Camera::new(&options.camera, rig, world, &lists, aspect, options.margin)?;
     Ok((camera, points))
 }
 

@@ -132,10 +132,33 @@ impl Viewport {
 /// A sample-space coordinate in fixed point, rounded to the nearest step (halves up). Exact
 /// in f64, and free of the library call `f32::round` makes without SSE4.1.
 #[inline]
-fn snap(c: f32) -> i64 {
+pub(crate) fn snap(c: f32) -> i64 {
     let v = c as f64 * ONE as f64 + 0.5;
     let t = v as i64;
     t - ((t as f64) > v) as i64
+}
+
+/// A triangle's vertices in sample space, snapped to the fixed-point grid (by [`snap`]), with
+/// their depth keys and 1/w.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Snapped {
+    pub x: [i64; 3],
+    pub y: [i64; 3],
+    pub z: [f32; 3],
+    pub inv_w: [f32; 3],
+}
+
+impl Snapped {
+    /// Vertices `v` snapped.
+    #[inline]
+    pub fn of(v: [ScreenVertex; 3]) -> Snapped {
+        Snapped {
+            x: v.map(|p| snap(p.x)),
+            y: v.map(|p| snap(p.y)),
+            z: v.map(|p| p.z),
+            inv_w: v.map(|p| p.inv_w),
+        }
+    }
 }
 
 /// A vertex during clipping.
@@ -209,22 +232,41 @@ impl Tri {
     /// any mirroring). Returns `None` when the triangle has no area, is not kept or covers no
     /// sample, otherwise the triangle (its vertices swapped into clockwise order
     /// if need be) and that winding.
+    #[cfg(test)]
     pub fn new(
-        mut v: [ScreenVertex; 3],
+        v: [ScreenVertex; 3],
+        verts: [u32; 3],
+        width: u32,
+        height: u32,
+        keep: impl FnOnce(bool) -> bool,
+    ) -> Option<(Tri, bool)> {
+        Tri::snapped(Snapped::of(v), verts, width, height, keep)
+    }
+
+    /// [`Tri::new`] of vertices already snapped (what the setup's vertex pass gives once a
+    /// vertex, rather than once for each of the six or so triangles that share it).
+    #[inline]
+    pub fn snapped(
+        v: Snapped,
         mut verts: [u32; 3],
         width: u32,
         height: u32,
         keep: impl FnOnce(bool) -> bool,
     ) -> Option<(Tri, bool)> {
-        let mut x = v.map(|p| snap(p.x));
-        let mut y = v.map(|p| snap(p.y));
+        let Snapped {
+            mut x,
+            mut y,
+            mut z,
+            mut inv_w,
+        } = v;
         let area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
         let counter_clockwise = area < 0;
         if area == 0 || !keep(counter_clockwise) {
             return None;
         }
         if counter_clockwise {
-            v.swap(1, 2);
+            z.swap(1, 2);
+            inv_w.swap(1, 2);
             verts.swap(1, 2);
             x.swap(1, 2);
             y.swap(1, 2);
@@ -234,12 +276,12 @@ impl Tri {
         let end = |hi: i64| (hi - HALF).div_euclid(ONE) + 1;
         let clamp = |s: i64, size: u32| s.clamp(0, size as i64) as u32;
         let columns = (
-            clamp(first(*x.iter().min().expect("3")), width),
-            clamp(end(*x.iter().max().expect("3")), width),
+            clamp(first(x[0].min(x[1]).min(x[2])), width),
+            clamp(end(x[0].max(x[1]).max(x[2])), width),
         );
         let rows = (
-            clamp(first(*y.iter().min().expect("3")), height),
-            clamp(end(*y.iter().max().expect("3")), height),
+            clamp(first(y[0].min(y[1]).min(y[2])), height),
+            clamp(end(y[0].max(y[1]).max(y[2])), height),
         );
         if columns.0 >= columns.1 || rows.0 >= rows.1 {
             return None;
@@ -248,16 +290,16 @@ impl Tri {
         // sample's centre: it would never be drawn, so it is not set up (a million-triangle
         // character at 512² drops most of its triangles here). The same test as `spans`, made
         // where the extent holds at most 2×2 samples: a larger triangle nearly always covers
-        // one, and testing it would only repeat the rasteriser's first row.
+        // one, and testing it would only repeat the rasteriser's first row. The extent's (at
+        // most four) samples are tested against the edge functions one by one: `row_span`'s
+        // answer without its divisions (a quarter of the setup's time, at 512² of a
+        // million-triangle character, went to them).
         let small = rows.1 - rows.0 <= 2 && columns.1 - columns.0 <= 2;
-        let (xs, ys) = (x.map(|c| c as i32 as i64), y.map(|c| c as i32 as i64));
-        if small
-            && !(rows.0..rows.1).any(|sy| {
-                let (lo, hi) = row_span(&xs, &ys, columns, sy);
-                lo < hi
-            })
-        {
-            return None;
+        if small {
+            let (xs, ys) = (x.map(|c| c as i32 as i64), y.map(|c| c as i32 as i64));
+            if !covers_a_sample(&xs, &ys, columns, rows) {
+                return None;
+            }
         }
         // Planes from the snapped positions, in f64 and relative to vertex 0.
         let unit = 1.0 / ONE as f64;
@@ -274,8 +316,8 @@ impl Tri {
                 l1[1] * (b - a) + l2[1] * (c - a),
             ]
         };
-        let z = plane(v[0].z as f64, v[1].z as f64, v[2].z as f64);
-        let iw = v.map(|p| p.inv_w as f64);
+        let zk = plane(z[0] as f64, z[1] as f64, z[2] as f64);
+        let iw = inv_w.map(|w| w as f64);
         let q = plane(iw[0], iw[1], iw[2]);
         let u1 = plane(0.0, iw[1], 0.0);
         let u2 = plane(0.0, 0.0, iw[2]);
@@ -290,11 +332,8 @@ impl Tri {
                 persp: column(0),
                 persp_dx: column(1),
                 persp_dy: column(2),
-                z: z.map(|c| c as f32),
-                z_range: [
-                    v[0].z.min(v[1].z).min(v[2].z),
-                    v[0].z.max(v[1].z).max(v[2].z),
-                ],
+                z: zk.map(|c| c as f32),
+                z_range: [z[0].min(z[1]).min(z[2]), z[0].max(z[1]).max(z[2])],
                 verts,
                 draw: 0,
                 corners: NOT_CLIPPED,
@@ -375,8 +414,9 @@ impl Tri {
 
 /// The sample columns `lo..hi` of row `sy` inside the triangle with snapped vertices `x`, `y`
 /// (clockwise in sample space), within `columns`; empty when `lo >= hi`. The same test as
-/// [`Tri::spans`] (which keeps its own copy of the loop for speed).
-#[inline]
+/// [`Tri::spans`] (which keeps its own copy of the loop for speed), and the reference
+/// `covers_a_sample` is tested against.
+#[cfg(test)]
 fn row_span(x: &[i64; 3], y: &[i64; 3], columns: (u32, u32), sy: u32) -> (i64, i64) {
     let py = sy as i64 * ONE + HALF;
     let (mut lo, mut hi) = (columns.0 as i64, columns.1 as i64);
@@ -397,6 +437,33 @@ fn row_span(x: &[i64; 3], y: &[i64; 3], columns: (u32, u32), sy: u32) -> (i64, i
         }
     }
     (lo, hi)
+}
+
+/// Whether the triangle with snapped vertices `x`, `y` (clockwise in sample space) covers a
+/// sample of `columns` × `rows`: for some sample, every edge function (`row_span`'s, with its
+/// top-left bias) is non-negative. The same answer as `row_span`'s `lo < hi` on some row, as
+/// `row_span` solves each edge's inequality `base + step·s >= 0` for the integer columns `s`
+/// exactly; tested here sample by sample, for extents of a few samples.
+#[inline]
+fn covers_a_sample(x: &[i64; 3], y: &[i64; 3], columns: (u32, u32), rows: (u32, u32)) -> bool {
+    // Per edge: the edge function's value at column 0 of the sample row through y = 0, and its
+    // steps per column and per row.
+    let edges: [(i64, i64, i64); 3] = std::array::from_fn(|e| {
+        let (ax, ay, bx, by) = (x[e], y[e], x[(e + 1) % 3], y[(e + 1) % 3]);
+        let (dx, dy) = (bx - ax, by - ay);
+        // Top-left rule: a sample exactly on a top or left edge is inside.
+        let bias = if dy < 0 || (dy == 0 && dx > 0) { 0 } else { -1 };
+        (dy, dx, ax, ay, bias)
+    })
+    .map(|(dy, dx, ax, ay, bias)| (-dy * (HALF - ax) - dx * ay + bias, -dy * ONE, dx));
+    (rows.0..rows.1).any(|sy| {
+        let py = sy as i64 * ONE + HALF;
+        (columns.0..columns.1).any(|sx| {
+            edges
+                .iter()
+                .all(|&(c, step, dx)| c + dx * py + step * sx as i64 >= 0)
+        })
+    })
 }
 
 /// The depth key along one row of a triangle.
@@ -624,5 +691,46 @@ mod tests {
             cv(0.0, 1.0, -2.0, Vec3::Z),
         ];
         assert_eq!(vp.clip(behind, 1, &mut out), 0);
+    }
+
+    #[test]
+    fn the_small_triangle_test_agrees_with_the_row_spans() {
+        // Triangles within a few samples of each other, snapped to the grid: whether they
+        // cover a sample of their (clamped) extent, sample by sample and by row spans.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |range: i64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % range as u64) as i64
+        };
+        let (mut covered, mut empty) = (0, 0);
+        for _ in 0..200_000 {
+            let x: [i64; 3] = std::array::from_fn(|_| next(3 * ONE) + 8 * ONE);
+            let y: [i64; 3] = std::array::from_fn(|_| next(3 * ONE) + 8 * ONE);
+            let columns = (next(12) as u32, 9 + next(4) as u32);
+            let rows = (next(12) as u32, 9 + next(4) as u32);
+            let area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+            let (x, y) = if area < 0 {
+                ([x[0], x[2], x[1]], [y[0], y[2], y[1]])
+            } else {
+                (x, y)
+            };
+            let by_rows = (rows.0..rows.1).any(|sy| {
+                let (lo, hi) = row_span(&x, &y, columns, sy);
+                lo < hi
+            });
+            assert_eq!(
+                covers_a_sample(&x, &y, columns, rows),
+                by_rows,
+                "{x:?} {y:?} {columns:?} {rows:?}"
+            );
+            if by_rows {
+                covered += 1;
+            } else {
+                empty += 1;
+            }
+        }
+        assert!(covered > 10_000 && empty > 10_000, "{covered} {empty}");
     }
 }

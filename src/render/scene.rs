@@ -142,6 +142,11 @@ impl Scene {
             .flat_map(|p| p.geometry.positions.iter().copied())
     }
 
+    /// Every part's posed vertex positions, one list a part.
+    pub fn position_lists(&self) -> impl Iterator<Item = &[Vec3]> + '_ {
+        self.parts.iter().map(|p| p.geometry.positions.as_slice())
+    }
+
     /// The draws, in instance and primitive order.
     pub fn draws<'a>(&'a self, rig: &'a Rig) -> Vec<Draw<'a>> {
         self.parts

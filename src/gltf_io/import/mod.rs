@@ -78,6 +78,20 @@ pub fn load_with(path: &Path, options: &LoadOptions) -> Result<GltfFile, GltfErr
     }
 }
 
+/// [`load_with`], with a GLB's BIN chunk left in the file whatever `options.geometry` asks
+/// for (as [`Geometry::Shape`] leaves it): the file is mapped, or each buffer view read, when
+/// an accessor or an image needs it, rather than read whole into memory first. The rig is the
+/// same; the file's [`GltfFile::container`] holds only the header and the JSON chunk, and the
+/// mapping lives as long as the file. For callers that keep the rig and let the file go
+/// (`rigpose render`): loading a 46 MB character this way skips copying its 46 MB into fresh
+/// memory.
+pub fn load_with_bin_on_disk(path: &Path, options: &LoadOptions) -> Result<GltfFile, GltfError> {
+    match uri::open_model(path, true)? {
+        uri::Model::Bytes(bytes) => load_bytes_with(path, bytes, options),
+        uri::Model::Glb(container) => load_container(path, container, options),
+    }
+}
+
 /// Loads a file whose bytes are already in memory, with the default [`LoadOptions`]; `path`
 /// names it in messages and resolves relative URIs.
 pub fn load_bytes(path: &Path, bytes: Vec<u8>) -> Result<GltfFile, GltfError> {
