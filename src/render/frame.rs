@@ -140,6 +140,7 @@ fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands
     let triangles: usize = draws.iter().map(|d| d.triangles.len()).sum();
     s.tris.reserve(triangles.min(TRIANGLE_WAVE));
     let mut v = VertexScratch::default();
+    let mut lists: Vec<Triangles> = Vec::new();
     let mut blended: Vec<(f32, u32)> = Vec::new();
     for (d, draw) in draws.iter().enumerate() {
         // Vertices, then triangles, in parallel: each is a pure function of its inputs, and
@@ -180,29 +181,35 @@ fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands
         };
         let v = &v;
         // In waves, so that the chunks' lists alive at once stay small beside the frame's.
+        // The chunks' lists are reused from wave to wave (and draw to draw): allocated
+        // afresh, they were freed and trimmed each wave and their pages faulted in again
+        // (a third of a million-triangle render's page faults).
         for wave in draw.triangles.chunks(TRIANGLE_WAVE) {
-            let chunks: Vec<Triangles> = wave
-                .par_chunks(TRIANGLE_CHUNK)
-                .map(|triangles| {
-                    let mut out = Triangles {
-                        tris: Vec::with_capacity(triangles.len()),
-                        corners: Vec::new(),
-                    };
+            let n = wave.len().div_ceil(TRIANGLE_CHUNK);
+            if lists.len() < n {
+                lists.resize_with(n, Triangles::default);
+            }
+            lists[..n]
+                .par_iter_mut()
+                .zip(wave.par_chunks(TRIANGLE_CHUNK))
+                .for_each(|(out, triangles)| {
+                    out.tris.clear();
+                    out.corners.clear();
+                    out.tris.reserve(triangles.len());
                     for &verts in triangles {
-                        target.triangle(&mut out, v, verts);
+                        target.triangle(out, v, verts);
                     }
-                    out
-                })
-                .collect();
-            for chunk in chunks {
+                });
+            for chunk in &lists[..n] {
                 let base = s.corners.len() as u32;
-                s.tris.extend(chunk.tris.into_iter().map(|mut tri| {
+                s.tris.extend(chunk.tris.iter().map(|&tri| {
+                    let mut tri = tri;
                     if tri.corners != NOT_CLIPPED {
                         tri.corners += base;
                     }
                     tri
                 }));
-                s.corners.extend(chunk.corners);
+                s.corners.extend_from_slice(&chunk.corners);
             }
         }
         if draw.alpha == AlphaMode::Blend {

@@ -30,6 +30,10 @@ pub(crate) struct SkinUser {
     pub joints: usize,
 }
 
+/// Vertices from which a primitive's influences and triangles are decoded on a second thread,
+/// beside its other attributes (below, a thread costs more than it saves).
+const PARALLEL_DECODE_VERTICES: usize = 1 << 16;
+
 impl SkinUser {
     /// The node with the smallest skin among those that draw mesh `mesh`.
     pub(crate) fn smallest(root: &document::Root, skins: &[Skin], mesh: usize) -> Option<SkinUser> {
@@ -231,51 +235,78 @@ impl Importer<'_> {
                 ..Primitive::triangles(positions, Vec::new())
             });
         }
-        let normals = self
-            .attribute::<3>(path, a, "NORMAL", &[Dimensions::Vec3], n)?
-            .map(|v| {
-                v.into_iter()
-                    .map(|c| {
-                        crate::model::rotation::unit_vec3(Vec3::from_array(c)).unwrap_or(Vec3::ZERO)
-                    })
-                    .collect()
-            });
-        let tangents = self
-            .attribute::<4>(path, a, "TANGENT", &[Dimensions::Vec4], n)?
-            .map(|v| v.into_iter().map(Vec4::from_array).collect());
-        let uv0 = self
-            .attribute::<2>(path, a, "TEXCOORD_0", &[Dimensions::Vec2], n)?
-            .map(|v| v.into_iter().map(Vec2::from_array).collect());
-        let uv1 = self
-            .attribute::<2>(path, a, "TEXCOORD_1", &[Dimensions::Vec2], n)?
-            .map(|v| v.into_iter().map(Vec2::from_array).collect());
-        let cpath = || format!("{path}.attributes.COLOR_0");
-        let packed = decoded.attribute("COLOR_0");
-        let colors = match self.checked_attribute(
-            path,
-            a.0,
-            "COLOR_0",
-            &[Dimensions::Vec3, Dimensions::Vec4],
-            n,
-        )? {
-            None => None,
-            Some((index, Dimensions::Vec4)) => Some(
-                self.arrays::<4>(index, packed)
-                    .map_err(|e| e.used_by(cpath))?
-                    .into_iter()
-                    .map(Vec4::from_array)
-                    .collect(),
-            ),
-            Some((index, _)) => Some(
-                self.arrays::<3>(index, packed)
-                    .map_err(|e| e.used_by(cpath))?
-                    .into_iter()
-                    .map(|c| Vec4::new(c[0], c[1], c[2], 1.0))
-                    .collect(),
-            ),
+        let surface = || -> Result<_, GltfError> {
+            let normals = self
+                .attribute::<3>(path, a, "NORMAL", &[Dimensions::Vec3], n)?
+                .map(|v| {
+                    v.into_iter()
+                        .map(|c| {
+                            crate::model::rotation::unit_vec3(Vec3::from_array(c))
+                                .unwrap_or(Vec3::ZERO)
+                        })
+                        .collect()
+                });
+            let tangents = self
+                .attribute::<4>(path, a, "TANGENT", &[Dimensions::Vec4], n)?
+                .map(|v| v.into_iter().map(Vec4::from_array).collect());
+            let uv0 = self
+                .attribute::<2>(path, a, "TEXCOORD_0", &[Dimensions::Vec2], n)?
+                .map(|v| v.into_iter().map(Vec2::from_array).collect());
+            let uv1 = self
+                .attribute::<2>(path, a, "TEXCOORD_1", &[Dimensions::Vec2], n)?
+                .map(|v| v.into_iter().map(Vec2::from_array).collect());
+            let cpath = || format!("{path}.attributes.COLOR_0");
+            let packed = decoded.attribute("COLOR_0");
+            let colors = match self.checked_attribute(
+                path,
+                a.0,
+                "COLOR_0",
+                &[Dimensions::Vec3, Dimensions::Vec4],
+                n,
+            )? {
+                None => None,
+                Some((index, Dimensions::Vec4)) => Some(
+                    self.arrays::<4>(index, packed)
+                        .map_err(|e| e.used_by(cpath))?
+                        .into_iter()
+                        .map(Vec4::from_array)
+                        .collect(),
+                ),
+                Some((index, _)) => Some(
+                    self.arrays::<3>(index, packed)
+                        .map_err(|e| e.used_by(cpath))?
+                        .into_iter()
+                        .map(|c| Vec4::new(c[0], c[1], c[2], 1.0))
+                        .collect(),
+                ),
+            };
+            Ok((normals, tangents, uv0, uv1, colors))
         };
-        let influences = self.influences(path, a, positions.len())?;
-        let (triangles, topology) = self.triangles(path, prim, &decoded, positions.len())?;
+        let vertices = positions.len();
+        let skin_and_triangles = || {
+            (
+                self.influence_sets(path, a, vertices),
+                self.triangles(path, prim, &decoded, vertices),
+            )
+        };
+        // A large primitive's influences and triangles are decoded on a second thread while
+        // this one decodes its other attributes: pure reads of the file's bytes, whose
+        // results (and first error, in the order below) are those of decoding them in turn.
+        let (surface, (sets, triangles)) = if vertices >= PARALLEL_DECODE_VERTICES {
+            std::thread::scope(|scope| {
+                let other = scope.spawn(skin_and_triangles);
+                let surface = surface();
+                let rest = other
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+                (surface, rest)
+            })
+        } else {
+            (surface(), skin_and_triangles())
+        };
+        let (normals, tangents, uv0, uv1, colors) = surface?;
+        let influences = self.influences_of(path, sets?, vertices);
+        let (triangles, topology) = triangles?;
         let targets = self.targets(path, prim, targets, positions.len())?;
         Ok(Primitive {
             positions,
@@ -322,9 +353,21 @@ impl Importer<'_> {
     fn influences(
         &mut self,
         path: &str,
-        (a, decoded): (&BTreeMap<String, usize>, &Decoded),
+        a: (&BTreeMap<String, usize>, &Decoded),
         n: usize,
     ) -> Result<Option<Influences>, GltfError> {
+        let sets = self.influence_sets(path, a, n)?;
+        Ok(self.influences_of(path, sets, n))
+    }
+
+    /// The `JOINTS_n`/`WEIGHTS_n` sets of a primitive of `n` vertices, checked, as the file
+    /// stores them (see [`Importer::influences`]).
+    fn influence_sets(
+        &self,
+        path: &str,
+        (a, decoded): (&BTreeMap<String, usize>, &Decoded),
+        n: usize,
+    ) -> Result<Vec<InfluenceSet>, GltfError> {
         let mut sets = Vec::new();
         for set in 0usize.. {
             let (jname, wname) = (format!("JOINTS_{set}"), format!("WEIGHTS_{set}"));
@@ -364,15 +407,25 @@ impl Importer<'_> {
                 }
             }
         }
+        Ok(sets)
+    }
+
+    /// The influences of `sets` (none when empty), their weights normalised.
+    fn influences_of(
+        &mut self,
+        path: &str,
+        sets: Vec<InfluenceSet>,
+        n: usize,
+    ) -> Option<Influences> {
         if sets.is_empty() {
-            return Ok(None);
+            return None;
         }
         let mut infl = Influences {
             sets,
             unweighted: Vec::new(),
         };
         self.normalise_weights(path, &mut infl, n);
-        Ok(Some(infl))
+        Some(infl)
     }
 
     /// The `WEIGHTS_n` sets of `prim` as the file stores them (normalised integers
