@@ -17,7 +17,7 @@
 
 use std::ops::Range;
 
-use glam::{Vec3, Vec3A, Vec4};
+use glam::{Vec3, Vec4};
 
 /// Fractional bits of fixed-point sample coordinates.
 const SUB_BITS: u32 = 8;
@@ -200,11 +200,11 @@ pub(crate) struct Tri {
     /// Value at the origin of (q, u1, u2), where q = Σ bᵢ/wᵢ over the screen-space barycentric
     /// coordinates bᵢ and uₖ = bₖ/wₖ: all affine in screen space, and the perspective-correct
     /// weight of vertex k is uₖ/q.
-    pub persp: Vec3A,
+    pub persp: Vec3,
     /// d/dx of (q, u1, u2).
-    pub persp_dx: Vec3A,
+    pub persp_dx: Vec3,
     /// d/dy of (q, u1, u2).
-    pub persp_dy: Vec3A,
+    pub persp_dy: Vec3,
     /// Depth key at the origin and its gradient.
     z: [f32; 3],
     /// Range of the depth key over the triangle (interpolation never leaves it).
@@ -321,7 +321,7 @@ impl Tri {
         let q = plane(iw[0], iw[1], iw[2]);
         let u1 = plane(0.0, iw[1], 0.0);
         let u2 = plane(0.0, 0.0, iw[2]);
-        let column = |k: usize| Vec3A::new(q[k] as f32, u1[k] as f32, u2[k] as f32);
+        let column = |k: usize| Vec3::new(q[k] as f32, u1[k] as f32, u2[k] as f32);
         Some((
             Tri {
                 x: x.map(|c| c as i32),

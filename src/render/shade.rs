@@ -58,7 +58,10 @@ impl Shader<'_> {
     fn scaled_weights(&self, tri: &Tri, x: f32, y: f32) -> (Vec3A, f32) {
         let dx = x - tri.origin[0];
         let dy = y - tri.origin[1];
-        let p = tri.persp + tri.persp_dx * dx + tri.persp_dy * dy;
+        // Stored unpadded (the record is 12 bytes shorter), computed in SIMD lanes as before.
+        let p = Vec3A::from(tri.persp)
+            + Vec3A::from(tri.persp_dx) * dx
+            + Vec3A::from(tri.persp_dy) * dy;
         let w = Vec3A::new(p.x - p.y - p.z, p.y, p.z);
         let w = match self.corners.get(tri.corners as usize) {
             Some([c0, c1, c2]) => {
