@@ -6,7 +6,7 @@
 //! translation exactly p_i. Because the skeleton is sorted parent-before-child the recursion is
 //! one forward loop.
 
-use glam::{Affine3A, Mat3A, Vec3A};
+use glam::{Affine3A, Mat3A, Vec3A, Vec4, Vec4Swizzles};
 
 use crate::model::pose::{Pose, WorldTransforms};
 use crate::model::skeleton::{Skeleton, NO_PARENT};
@@ -82,23 +82,40 @@ fn update_range(
 /// `parent · local.to_affine()`, bit for bit, without building the local matrix: the rotation
 /// matrix's nine entries (glam's `Mat3A::from_quat`), each times its column's scale, are
 /// broadcast straight onto the parent's columns, in the order of glam's `Mat3A` product.
+///
+/// The nine entries are made four lanes at a time: the products x·2x … w·2z in three vector
+/// multiplies, then the diagonal 1 − (yy + zz) …, the sums xy + wz … and the differences
+/// xz − wy … each in one vector operation, and the scales in three more (entry i of each
+/// vector belongs to column i). Every lane does the scalar code's operations in its order (a
+/// sum's operands swapped at most), so the result is the same to the bit; the scalar form is
+/// kept in the tests as the reference.
 #[inline(always)]
 fn compose(parent: &Affine3A, local: &Trs) -> Affine3A {
-    let q = local.rotation;
-    let s = local.scale;
-    let (x2, y2, z2) = (q.x + q.x, q.y + q.y, q.z + q.z);
-    let (xx, xy, xz) = (q.x * x2, q.x * y2, q.x * z2);
-    let (yy, yz, zz) = (q.y * y2, q.y * z2, q.z * z2);
-    let (wx, wy, wz) = (q.w * x2, q.w * y2, q.w * z2);
+    let q = Vec4::from(local.rotation);
+    let two = q + q;
+    // (xx, xy, xz), (yy, yz, zz), (wx, wy, wz) in lanes 0..3.
+    let a = q.xxxx() * two;
+    let b = q.yyzz() * two.yzzz();
+    let w = q.wwww() * two;
+    let s = Vec4::from((local.scale, 1.0));
+    // 1 − (yy + zz), 1 − (xx + zz), 1 − (xx + yy).
+    let diagonal =
+        (Vec4::ONE - (Vec4::new(b.x, a.x, a.x, 0.0) + Vec4::new(b.z, b.z, b.x, 0.0))) * s;
+    // (xy, yz, xz) + (wz, wx, wy) and (xz, xy, yz) − (wy, wz, wx).
+    let p = Vec4::new(a.y, b.y, a.z, 0.0);
+    let sums = (p + w.zxyw()) * s;
+    let differences = (p.zxyw() - w.yzxw()) * s;
     let m = &parent.matrix3;
-    let column = |a: f32, b: f32, c: f32| -> Vec3A {
-        m.x_axis * Vec3A::splat(a) + m.y_axis * Vec3A::splat(b) + m.z_axis * Vec3A::splat(c)
+    let column = |a: Vec4, b: Vec4, c: Vec4| -> Vec3A {
+        m.x_axis * Vec3A::from_vec4(a)
+            + m.y_axis * Vec3A::from_vec4(b)
+            + m.z_axis * Vec3A::from_vec4(c)
     };
     Affine3A {
         matrix3: Mat3A::from_cols(
-            column((1.0 - (yy + zz)) * s.x, (xy + wz) * s.x, (xz - wy) * s.x),
-            column((xy - wz) * s.y, (1.0 - (xx + zz)) * s.y, (yz + wx) * s.y),
-            column((xz + wy) * s.z, (yz - wx) * s.z, (1.0 - (xx + yy)) * s.z),
+            column(diagonal.xxxx(), sums.xxxx(), differences.xxxx()),
+            column(differences.yyyy(), diagonal.yyyy(), sums.yyyy()),
+            column(sums.zzzz(), differences.zzzz(), diagonal.zzzz()),
         ),
         translation: *m * Vec3A::from(local.translation) + parent.translation,
     }
@@ -109,7 +126,7 @@ mod tests {
     use super::*;
     use crate::approx::assert_approx_eq;
     use crate::model::skeleton::RawNode;
-    use glam::{Quat, Vec3};
+    use glam::{Quat, Vec3, Vec3Swizzles};
     use std::f32::consts::FRAC_PI_2;
 
     /// The course's 5-joint planar chain: unit links along x, each joint rotating about z.
@@ -181,6 +198,72 @@ mod tests {
         let mut full = WorldTransforms::new(&s);
         forward_kinematics(&s, &p, &mut full);
         assert_eq!(w.matrices, full.matrices);
+    }
+
+    /// The scalar composition `compose` had before its entries were made four lanes at a time.
+    fn scalar_compose(parent: &Affine3A, local: &Trs) -> Affine3A {
+        let q = local.rotation;
+        let s = local.scale;
+        let (x2, y2, z2) = (q.x + q.x, q.y + q.y, q.z + q.z);
+        let (xx, xy, xz) = (q.x * x2, q.x * y2, q.x * z2);
+        let (yy, yz, zz) = (q.y * y2, q.y * z2, q.z * z2);
+        let (wx, wy, wz) = (q.w * x2, q.w * y2, q.w * z2);
+        let m = &parent.matrix3;
+        let column = |a: f32, b: f32, c: f32| -> Vec3A {
+            m.x_axis * Vec3A::splat(a) + m.y_axis * Vec3A::splat(b) + m.z_axis * Vec3A::splat(c)
+        };
+        Affine3A {
+            matrix3: Mat3A::from_cols(
+                column((1.0 - (yy + zz)) * s.x, (xy + wz) * s.x, (xz - wy) * s.x),
+                column((xy - wz) * s.y, (1.0 - (xx + zz)) * s.y, (yz + wx) * s.y),
+                column((xz + wy) * s.z, (yz - wx) * s.z, (1.0 - (xx + yy)) * s.z),
+            ),
+            translation: *m * Vec3A::from(local.translation) + parent.translation,
+        }
+    }
+
+    fn bits(m: &Affine3A) -> [u32; 12] {
+        let mut out = [0; 12];
+        for (o, v) in out.iter_mut().zip(m.to_cols_array()) {
+            *o = v.to_bits();
+        }
+        out
+    }
+
+    #[test]
+    fn lane_wise_compose_equals_the_scalar_one_to_the_bit() {
+        let mut rng = crate::rng::SplitMix64::new(5);
+        let mut r = || rng.unit() * 2.0 - 1.0;
+        for case in 0..20_000 {
+            let axis = Vec3::new(r(), r(), r()).normalize_or(Vec3::Z);
+            let rotation = Quat::from_axis_angle(axis, 4.0 * r());
+            let scale = match case % 4 {
+                0 => Vec3::ONE,
+                1 => Vec3::splat(1.0 + r()),
+                2 => Vec3::new(r(), 3.0 * r(), -0.8),
+                _ => Vec3::new(1e-3 * r(), 100.0 * r(), 1.0),
+            };
+            let local = Trs {
+                translation: Vec3::new(r(), r(), r()) * 10.0,
+                rotation: if case % 7 == 0 {
+                    rotation
+                } else {
+                    rotation.normalize()
+                },
+                scale,
+            };
+            let parent_trs = Trs {
+                translation: Vec3::new(r(), r(), r()),
+                rotation: Quat::from_axis_angle(axis.yzx(), 3.0 * r()),
+                scale: Vec3::new(1.0 + r(), 1.0, 0.5 + r()),
+            };
+            let parent = parent_trs.to_affine();
+            assert_eq!(
+                bits(&compose(&parent, &local)),
+                bits(&scalar_compose(&parent, &local)),
+                "case {case}: {local:?} under {parent:?}"
+            );
+        }
     }
 
     /// The composition FK had before the fused one: build each local matrix, then multiply.
