@@ -9,8 +9,8 @@
 //! row becomes (non-zeros)². In the rows form every product with J (J·Jᵀ, J·z, Jᵀ·y) runs over
 //! each target's block only, the [`Block`]s [`prepare`] lists once per solve, and J·Jᵀ is built
 //! one 3 × 3 tile (a pair of three-row goals) at a time. Its Cholesky factor is the crate's own,
-//! in place in the workspace matrix: one factorisation per damping tried, the projector's once
-//! per Jacobian. Nothing here allocates inside a solve: the Jacobian blocks live in buffers
+//! in place in the workspace matrix: one factorisation per damping tried, which the damped
+//! null-space motion shares ([`damped_step_toward`]). Nothing here allocates inside a solve: the Jacobian blocks live in buffers
 //! sized by [`Workspace::new`], and the n × n form's nalgebra Cholesky borrows the workspace
 //! matrix (`Cholesky::new` takes it, `unpack` gives it back).
 
@@ -166,10 +166,9 @@ fn add_diagonal(a: &mut DMatrix<f64>, v: f64) {
     }
 }
 
-/// Marks the Gram matrix (and the projector factored from it) stale: the Jacobian changed.
+/// Marks the Gram matrix stale: the Jacobian changed.
 pub(crate) fn jacobian_changed(ws: &mut Workspace) {
     ws.gram_eps = None;
-    ws.projector_state = None;
 }
 
 /// Fills `ws.gram` with the undamped Gram matrix of the current Jacobian of `problem` in the
@@ -398,70 +397,32 @@ pub(crate) fn regularized_step(ws: &mut Workspace, c: f64) -> bool {
     }
 }
 
-/// Solves (Gram + εI)·x = b in place with the factor of the Gram matrix in `ws.gram`, factoring
-/// it on first use after the Jacobian changed (kept across rejected steps); false if the
-/// matrix is not positive definite.
-fn projector_solve(ws: &mut Workspace, eps: f64, b: &mut DVector<f64>) -> bool {
-    if ws.form == Form::Rows {
-        if ws.projector_state.is_none() {
-            ws.projector.copy_from(&ws.gram);
-            add_diagonal(&mut ws.projector, eps);
-            ws.projector_state = Some(cholesky_factor(&mut ws.projector));
-        }
-        if ws.projector_state != Some(true) {
-            return false;
-        }
-        cholesky_solve_factored(&ws.projector, b.as_mut_slice());
-        return true;
-    }
-    if ws.projector_state.is_none() {
-        ws.projector.copy_from(&ws.gram);
-        add_diagonal(&mut ws.projector, eps);
-        let (rows, cols) = ws.projector.shape();
-        ws.projector_state = Some(
-            match Cholesky::<f64, Dyn>::new(std::mem::take(&mut ws.projector)) {
-                Some(chol) => {
-                    ws.projector = chol.unpack_dirty();
-                    true
-                }
-                None => {
-                    ws.projector = DMatrix::zeros(rows, cols);
-                    false
-                }
-            },
-        );
-    }
-    if ws.projector_state != Some(true) {
-        return false;
-    }
-    let chol = Cholesky::<f64, Dyn>::pack_dirty(std::mem::take(&mut ws.projector));
-    chol.solve_mut(b);
-    ws.projector = chol.unpack_dirty();
-    true
-}
-
-/// δ += (I − Jᵀ(J·Jᵀ + εI)⁻¹J)·`ws.z`, the part of the secondary motion z that leaves the
-/// targets alone (to first order), from the Gram matrix in `ws.gram`.
-pub(crate) fn add_null_space_motion(ws: &mut Workspace, eps: f64) {
+/// δ = z + Jᵀ(J·Jᵀ + μI)⁻¹(r − J·z) into `ws.delta`, z in `ws.z`: the damped step that also
+/// moves toward z, from the Gram matrix in `ws.gram` (left intact); false if the damped matrix
+/// is not positive definite. It minimises ‖r − J·δ‖² + μ‖δ − z‖², so in the n × n form it is
+/// (Jᵀ·J + μI)·δ = Jᵀr + μz. The part of z that J sees is traded against the goals at the
+/// damping μ: (I − Jᵀ(J·Jᵀ + μI)⁻¹J)·z, the null-space projection damped like the step, so one
+/// factorisation serves both.
+pub(crate) fn damped_step_toward(ws: &mut Workspace, mu: f64) -> bool {
+    ws.system.copy_from(&ws.gram);
+    add_diagonal(&mut ws.system, mu);
     match ws.form {
         Form::Rows => {
-            let mut y2 = std::mem::take(&mut ws.y2);
-            j_times(&ws.blocks, &ws.pattern, &ws.jt, &ws.z, &mut y2);
-            if projector_solve(ws, eps, &mut y2) {
-                jt_times(&ws.blocks, &ws.pattern, &ws.jt, &y2, &mut ws.z2);
-                ws.z -= &ws.z2;
-                ws.delta += &ws.z;
+            j_times(&ws.blocks, &ws.pattern, &ws.jt, &ws.z, &mut ws.y);
+            for (y, r) in ws.y.iter_mut().zip(ws.r.iter()) {
+                *y = r - *y;
             }
-            ws.y2 = y2;
+            if !cholesky_solve(ws.form, &mut ws.system, &mut ws.y) {
+                return false;
+            }
+            jt_times(&ws.blocks, &ws.pattern, &ws.jt, &ws.y, &mut ws.delta);
+            ws.delta += &ws.z;
+            true
         }
         Form::Unknowns => {
-            // (I − (JᵀJ + εI)⁻¹JᵀJ)·z = ε·(JᵀJ + εI)⁻¹·z.
-            let mut z2 = std::mem::take(&mut ws.z2);
-            z2.copy_from(&ws.z);
-            if projector_solve(ws, eps, &mut z2) {
-                ws.delta.axpy(eps, &z2, 1.0);
-            }
-            ws.z2 = z2;
+            ws.delta.gemv(1.0, &ws.jt, &ws.r, 0.0);
+            ws.delta.axpy(mu, &ws.z, 1.0);
+            cholesky_solve(ws.form, &mut ws.system, &mut ws.delta)
         }
     }
 }
@@ -522,7 +483,7 @@ mod tests {
             }
             let mu = 1e-3;
             let a = &dense + DMatrix::identity(dense.nrows(), dense.nrows()) * mu;
-            let y = a.lu().solve(&ws.r).unwrap();
+            let y = a.clone().lu().solve(&ws.r).unwrap();
             let expected = &ws.jt * y;
             assert!(damped_step(&mut ws, mu));
             let scale = 1.0 + expected.amax();
@@ -533,6 +494,22 @@ mod tests {
                 expected
             );
             assert!(expected.amax() > 1e-3);
+            // The step toward z: z + Jᵀ(JJᵀ + μI)⁻¹(r − Jz), which is also
+            // (JᵀJ + μI)⁻¹(Jᵀr + μz), against the dense algebra.
+            for (k, z) in ws.z.iter_mut().enumerate() {
+                *z = 0.05 * (k as f64 * 0.71).cos();
+            }
+            let z = ws.z.clone();
+            let y = a.lu().solve(&(&ws.r - &j * &z)).unwrap();
+            let expected = &z + &ws.jt * y;
+            let n = ws.jt.nrows();
+            let normal = &ws.jt * &j + DMatrix::identity(n, n) * mu;
+            let unknowns = normal.lu().solve(&(&ws.jt * &ws.r + &z * mu)).unwrap();
+            assert!(damped_step_toward(&mut ws, mu));
+            let scale = 1.0 + expected.amax();
+            assert!((&ws.delta - &expected).amax() < 1e-9 * scale);
+            assert!((&unknowns - &expected).amax() < 1e-6 * scale);
+            assert_eq!(ws.z, z, "z is left as it was");
         }
     }
 }

@@ -88,11 +88,6 @@ pub struct Workspace {
     pub(crate) gram: DMatrix<f64>,
     /// The Tikhonov term of `gram` while it matches the current Jacobian, else `None`.
     pub(crate) gram_eps: Option<f64>,
-    /// k × k Cholesky factor of `gram` + εI, for the null-space projection.
-    pub(crate) projector: DMatrix<f64>,
-    /// Whether `projector` is factored (`Some(false)`: the matrix was not positive definite),
-    /// `None` while stale.
-    pub(crate) projector_state: Option<bool>,
     /// Residuals of the current pose (m).
     pub(crate) r: DVector<f64>,
     /// Residuals of the trial pose (m).
@@ -149,8 +144,6 @@ impl Workspace {
             system: DMatrix::zeros(k, k),
             gram: DMatrix::zeros(k, k),
             gram_eps: None,
-            projector: DMatrix::zeros(k, k),
-            projector_state: None,
             r: DVector::zeros(m),
             r_trial: DVector::zeros(m),
             y: DVector::zeros(m),
