@@ -57,8 +57,44 @@ pub(crate) fn forward_kinematics_nodes(
     }
 }
 
+/// Recomputes `range` of `world` from `pose`. On x86-64 processors with AVX the same code is
+/// compiled a second time for AVX and chosen at run time: its three-operand instructions drop
+/// most of the register copies the two-operand SSE code needs, and it does the same
+/// arithmetic (no fused multiply-adds), so the matrices are the same to the bit.
 #[inline]
 fn update_range(
+    skeleton: &Skeleton,
+    pose: &Pose,
+    world: &mut [Affine3A],
+    range: std::ops::Range<usize>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the processor has AVX, checked on the line above.
+        unsafe { update_range_avx(skeleton, pose, world, range) };
+        return;
+    }
+    update_range_portable(skeleton, pose, world, range);
+}
+
+/// [`update_range_portable`] compiled with AVX.
+///
+/// # Safety
+///
+/// The processor must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn update_range_avx(
+    skeleton: &Skeleton,
+    pose: &Pose,
+    world: &mut [Affine3A],
+    range: std::ops::Range<usize>,
+) {
+    update_range_portable(skeleton, pose, world, range);
+}
+
+#[inline(always)]
+fn update_range_portable(
     skeleton: &Skeleton,
     pose: &Pose,
     world: &mut [Affine3A],
@@ -263,6 +299,34 @@ mod tests {
                 bits(&scalar_compose(&parent, &local)),
                 "case {case}: {local:?} under {parent:?}"
             );
+        }
+    }
+
+    #[test]
+    fn the_dispatched_fk_equals_the_portable_loop_to_the_bit() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fixtures/corpus/vroid_avatar.glb");
+        let rig = crate::gltf_io::load(&path).unwrap().rig;
+        let s = &rig.skeleton;
+        let mut rng = crate::rng::SplitMix64::new(9);
+        for case in 0..50 {
+            let mut pose = Pose::rest(s);
+            for t in &mut pose.locals {
+                let axis = Vec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5);
+                t.rotation = (Quat::from_axis_angle(axis.normalize_or(Vec3::Y), 3.0 * rng.unit())
+                    * t.rotation)
+                    .normalize();
+                if case % 2 == 1 {
+                    t.scale = Vec3::new(0.5 + rng.unit(), 0.5 + rng.unit(), 1.0 - 2.0 * rng.unit());
+                }
+            }
+            let mut dispatched = WorldTransforms::new(s);
+            forward_kinematics(s, &pose, &mut dispatched);
+            let mut portable = WorldTransforms::new(s);
+            update_range_portable(s, &pose, &mut portable.matrices, 0..s.len());
+            for (a, b) in dispatched.matrices.iter().zip(&portable.matrices) {
+                assert_eq!(bits(a), bits(b), "case {case}");
+            }
         }
     }
 
