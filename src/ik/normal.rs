@@ -34,6 +34,9 @@ pub(crate) struct Block {
     pub rows: usize,
     /// The range of `Workspace::pattern` holding the block's columns.
     pub cols: (usize, usize),
+    /// How many of them lead the list as the root's translation (3 or 0); the chain's joints
+    /// follow.
+    pub root: usize,
 }
 
 /// Readies `ws` for a solve of `problem`: a zero Jacobian (the analytic one then writes its
@@ -79,6 +82,7 @@ pub(crate) fn prepare(skeleton: &Skeleton, problem: &IkProblem, ws: &mut Workspa
             row,
             rows: t.rows(),
             cols: (first, ws.pattern.len()),
+            root: if problem.root.is_some() { 3 } else { 0 },
         });
         row += t.rows();
     }
@@ -193,9 +197,41 @@ pub(crate) fn gram(problem: &IkProblem, ws: &mut Workspace) -> f64 {
     eps
 }
 
+/// The columns two targets' blocks share, in the order of `a`'s list: the root's translation
+/// and the joints the two chains have in common, their ancestors, which end both lists (chains
+/// run leaf to root). Every other column of either list is zero in the other's rows.
+fn shared_columns<'p>(pattern: &'p [usize], a: &Block, b: &Block) -> (&'p [usize], &'p [usize]) {
+    let (pa, pb) = (&pattern[a.cols.0..a.cols.1], &pattern[b.cols.0..b.cols.1]);
+    let (ca, cb) = (&pa[a.root..], &pb[b.root..]);
+    let common = ca
+        .iter()
+        .rev()
+        .zip(cb.iter().rev())
+        .take_while(|(x, y)| x == y)
+        .count();
+    (&pa[..a.root.min(b.root)], &ca[ca.len() - common..])
+}
+
+/// Adds to tile `t` the products of rows `ra` and `rb` (three rows of length `n` each) over
+/// columns `cols`, in their order.
+#[inline(always)]
+fn tile(t: &mut [f64; 9], ra: &[f64], rb: &[f64], n: usize, cols: &[usize]) {
+    for &c in cols {
+        let x = [ra[c], ra[n + c], ra[2 * n + c]];
+        let y = [rb[c], rb[n + c], rb[2 * n + c]];
+        for i in 0..3 {
+            for j in 0..3 {
+                t[3 * i + j] += x[i] * y[j];
+            }
+        }
+    }
+}
+
 /// J·Jᵀ (m × m) from the targets' blocks of Jᵀ, by 3 × 3 tiles: the tile of three-row groups
-/// a and b sums over the columns of a's block only (b's rows are zero elsewhere), nine
-/// independent sums per column. The lower tiles are computed, the upper mirrored.
+/// a and b sums over the columns the two blocks share (the rest of a's row is zero in b's),
+/// nine independent sums per column. The lower tiles are computed, the upper mirrored.
+/// Leaving out exact zero products changes no sum (they start at +0), so this is the sum
+/// over a's whole block to the bit.
 fn block_gram(ws: &mut Workspace) {
     let n = ws.jt.nrows();
     let m = ws.jt.ncols();
@@ -204,27 +240,19 @@ fn block_gram(ws: &mut Workspace) {
     for (ia, a) in ws.blocks.iter().enumerate() {
         for ga in (a.row..a.row + a.rows).step_by(3) {
             for b in &ws.blocks[ia..] {
+                let (root, chain) = if std::ptr::eq(a, b) {
+                    (&ws.pattern[a.cols.0..a.cols.1], &[][..])
+                } else {
+                    shared_columns(&ws.pattern, a, b)
+                };
                 for gb in (b.row..b.row + b.rows).step_by(3) {
                     if gb < ga {
                         continue;
                     }
-                    // The shorter of the two column lists bounds the shared columns.
-                    let cols = if b.cols.1 - b.cols.0 < a.cols.1 - a.cols.0 {
-                        &ws.pattern[b.cols.0..b.cols.1]
-                    } else {
-                        &ws.pattern[a.cols.0..a.cols.1]
-                    };
                     let (ra, rb) = (&jt[ga * n..(ga + 3) * n], &jt[gb * n..(gb + 3) * n]);
                     let mut t = [0.0f64; 9];
-                    for &c in cols {
-                        let x = [ra[c], ra[n + c], ra[2 * n + c]];
-                        let y = [rb[c], rb[n + c], rb[2 * n + c]];
-                        for i in 0..3 {
-                            for j in 0..3 {
-                                t[3 * i + j] += x[i] * y[j];
-                            }
-                        }
-                    }
+                    tile(&mut t, ra, rb, n, root);
+                    tile(&mut t, ra, rb, n, chain);
                     for i in 0..3 {
                         for j in 0..3 {
                             // Row ga + i, column gb + j, and its mirror.
