@@ -104,14 +104,24 @@ fn update_range_portable(
     let n = parents.len();
     assert!(pose.locals.len() == n && world.len() == n && range.end <= n);
     let locals = &pose.locals[..n];
+    // The node just computed, kept in registers: in skeleton order a node's parent is most often
+    // the node before it, and reading it back from `world` would put a store-to-load round trip
+    // on the chain of dependent products from the root down.
+    let mut previous: Option<(usize, Affine3A)> = None;
     for i in range {
         let p = parents[i];
-        world[i] = if p == NO_PARENT {
+        let m = if p == NO_PARENT {
             locals[i].to_affine()
         } else {
             // Parents precede children, so world[p] is final.
-            compose(&world[p as usize], &locals[i])
+            let parent = match previous {
+                Some((k, m)) if k == p as usize => m,
+                _ => world[p as usize],
+            };
+            compose(&parent, &locals[i])
         };
+        world[i] = m;
+        previous = Some((i, m));
     }
 }
 
