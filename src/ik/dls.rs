@@ -36,12 +36,13 @@ const MU_MIN: f64 = 1e-9;
 /// Largest μ: beyond it the step is negligible and the solve has stalled.
 const MU_MAX: f64 = 1e8;
 /// μ grows by this factor after a rejected step, and shrinks by [`MU_SHRINK`] after an
-/// accepted one. A doubling and a tenth (they were four times and a half): the damping falls fast once steps succeed, so a solve turns into
-/// Gauss–Newton within two or three steps, and a rejection backs off gently rather than
-/// jumping past the damping that would have worked. On `bench-ik` of the 63-joint VRoid rig
-/// (500 problems) the median fell from 6 to 5 iterations, and the solve rate of the rigs with
-/// long spines went up: cc_base 57% → 99.6%, unreal_mannequin 65% → 99.4%, biped_max 80% →
-/// 99.8% (1000 problems each).
+/// accepted one. A doubling and a tenth (they were four times and a half): the damping falls
+/// fast once steps succeed, so a solve turns into Gauss–Newton within two or three steps, and
+/// a rejection backs off gently rather than jumping past the damping that would have worked.
+/// On `bench-ik` of the 63-joint VRoid rig (500 problems) the median fell from 6 to 5
+/// iterations, and the solve rate of the rigs with long spines went up: cc_base 56.8% →
+/// 99.9%, unreal_mannequin 62.1% → 99.7%, biped_max 81.4% → 99.8% (1000 problems each,
+/// seed 1).
 const MU_GROW: f64 = 2.0;
 /// μ shrinks by this factor after an accepted step (see [`MU_GROW`]).
 const MU_SHRINK: f64 = 0.1;

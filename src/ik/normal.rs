@@ -10,9 +10,10 @@
 //! each target's block only, the [`Block`]s [`prepare`] lists once per solve, and J·Jᵀ is built
 //! one 3 × 3 tile (a pair of three-row goals) at a time. Its Cholesky factor is the crate's own,
 //! in place in the workspace matrix: one factorisation per damping tried, which the damped
-//! null-space motion shares ([`damped_step_toward`]). Nothing here allocates inside a solve: the Jacobian blocks live in buffers
-//! sized by [`Workspace::new`], and the n × n form's nalgebra Cholesky borrows the workspace
-//! matrix (`Cholesky::new` takes it, `unpack` gives it back).
+//! null-space motion shares ([`damped_step_toward`]). Nothing here allocates inside a solve:
+//! the Jacobian blocks live in buffers sized by [`Workspace::new`], and the n × n form's
+//! nalgebra Cholesky borrows the workspace matrix (`Cholesky::new` takes it, `unpack` gives it
+//! back).
 
 use nalgebra::{linalg::Cholesky, DMatrix, DVector, Dyn};
 
