@@ -9,10 +9,11 @@
 //! row becomes (non-zeros)². In the rows form every product with J (J·Jᵀ, J·z, Jᵀ·y) runs over
 //! each target's block only, the [`Block`]s [`prepare`] lists once per solve, and J·Jᵀ is built
 //! one 3 × 3 tile (a pair of three-row goals) at a time. Its Cholesky factor is the crate's own,
-//! in place in the workspace matrix: one factorisation per damping tried, the projector's once
-//! per Jacobian. Nothing here allocates inside a solve: the Jacobian blocks live in buffers
-//! sized by [`Workspace::new`], and the n × n form's nalgebra Cholesky borrows the workspace
-//! matrix (`Cholesky::new` takes it, `unpack` gives it back).
+//! in place in the workspace matrix: one factorisation per damping tried, which the damped
+//! null-space motion shares ([`damped_step_toward`]). Nothing here allocates inside a solve:
+//! the Jacobian blocks live in buffers sized by [`Workspace::new`], and the n × n form's
+//! nalgebra Cholesky borrows the workspace matrix (`Cholesky::new` takes it, `unpack` gives it
+//! back).
 
 use nalgebra::{linalg::Cholesky, DMatrix, DVector, Dyn};
 
@@ -34,6 +35,9 @@ pub(crate) struct Block {
     pub rows: usize,
     /// The range of `Workspace::pattern` holding the block's columns.
     pub cols: (usize, usize),
+    /// How many of them lead the list as the root's translation (3 or 0); the chain's joints
+    /// follow.
+    pub root: usize,
 }
 
 /// Readies `ws` for a solve of `problem`: a zero Jacobian (the analytic one then writes its
@@ -79,6 +83,7 @@ pub(crate) fn prepare(skeleton: &Skeleton, problem: &IkProblem, ws: &mut Workspa
             row,
             rows: t.rows(),
             cols: (first, ws.pattern.len()),
+            root: if problem.root.is_some() { 3 } else { 0 },
         });
         row += t.rows();
     }
@@ -166,10 +171,9 @@ fn add_diagonal(a: &mut DMatrix<f64>, v: f64) {
     }
 }
 
-/// Marks the Gram matrix (and the projector factored from it) stale: the Jacobian changed.
+/// Marks the Gram matrix stale: the Jacobian changed.
 pub(crate) fn jacobian_changed(ws: &mut Workspace) {
     ws.gram_eps = None;
-    ws.projector_state = None;
 }
 
 /// Fills `ws.gram` with the undamped Gram matrix of the current Jacobian of `problem` in the
@@ -194,9 +198,41 @@ pub(crate) fn gram(problem: &IkProblem, ws: &mut Workspace) -> f64 {
     eps
 }
 
+/// The columns two targets' blocks share, in the order of `a`'s list: the root's translation
+/// and the joints the two chains have in common, their ancestors, which end both lists (chains
+/// run leaf to root). Every other column of either list is zero in the other's rows.
+fn shared_columns<'p>(pattern: &'p [usize], a: &Block, b: &Block) -> (&'p [usize], &'p [usize]) {
+    let (pa, pb) = (&pattern[a.cols.0..a.cols.1], &pattern[b.cols.0..b.cols.1]);
+    let (ca, cb) = (&pa[a.root..], &pb[b.root..]);
+    let common = ca
+        .iter()
+        .rev()
+        .zip(cb.iter().rev())
+        .take_while(|(x, y)| x == y)
+        .count();
+    (&pa[..a.root.min(b.root)], &ca[ca.len() - common..])
+}
+
+/// Adds to tile `t` the products of rows `ra` and `rb` (three rows of length `n` each) over
+/// columns `cols`, in their order.
+#[inline(always)]
+fn tile(t: &mut [f64; 9], ra: &[f64], rb: &[f64], n: usize, cols: &[usize]) {
+    for &c in cols {
+        let x = [ra[c], ra[n + c], ra[2 * n + c]];
+        let y = [rb[c], rb[n + c], rb[2 * n + c]];
+        for i in 0..3 {
+            for j in 0..3 {
+                t[3 * i + j] += x[i] * y[j];
+            }
+        }
+    }
+}
+
 /// J·Jᵀ (m × m) from the targets' blocks of Jᵀ, by 3 × 3 tiles: the tile of three-row groups
-/// a and b sums over the columns of a's block only (b's rows are zero elsewhere), nine
-/// independent sums per column. The lower tiles are computed, the upper mirrored.
+/// a and b sums over the columns the two blocks share (the rest of a's row is zero in b's),
+/// nine independent sums per column. The lower tiles are computed, the upper mirrored.
+/// Leaving out exact zero products changes no sum (they start at +0), so this is the sum
+/// over a's whole block to the bit.
 fn block_gram(ws: &mut Workspace) {
     let n = ws.jt.nrows();
     let m = ws.jt.ncols();
@@ -205,27 +241,19 @@ fn block_gram(ws: &mut Workspace) {
     for (ia, a) in ws.blocks.iter().enumerate() {
         for ga in (a.row..a.row + a.rows).step_by(3) {
             for b in &ws.blocks[ia..] {
+                let (root, chain) = if std::ptr::eq(a, b) {
+                    (&ws.pattern[a.cols.0..a.cols.1], &[][..])
+                } else {
+                    shared_columns(&ws.pattern, a, b)
+                };
                 for gb in (b.row..b.row + b.rows).step_by(3) {
                     if gb < ga {
                         continue;
                     }
-                    // The shorter of the two column lists bounds the shared columns.
-                    let cols = if b.cols.1 - b.cols.0 < a.cols.1 - a.cols.0 {
-                        &ws.pattern[b.cols.0..b.cols.1]
-                    } else {
-                        &ws.pattern[a.cols.0..a.cols.1]
-                    };
                     let (ra, rb) = (&jt[ga * n..(ga + 3) * n], &jt[gb * n..(gb + 3) * n]);
                     let mut t = [0.0f64; 9];
-                    for &c in cols {
-                        let x = [ra[c], ra[n + c], ra[2 * n + c]];
-                        let y = [rb[c], rb[n + c], rb[2 * n + c]];
-                        for i in 0..3 {
-                            for j in 0..3 {
-                                t[3 * i + j] += x[i] * y[j];
-                            }
-                        }
-                    }
+                    tile(&mut t, ra, rb, n, root);
+                    tile(&mut t, ra, rb, n, chain);
                     for i in 0..3 {
                         for j in 0..3 {
                             // Row ga + i, column gb + j, and its mirror.
@@ -398,70 +426,32 @@ pub(crate) fn regularized_step(ws: &mut Workspace, c: f64) -> bool {
     }
 }
 
-/// Solves (Gram + εI)·x = b in place with the factor of the Gram matrix in `ws.gram`, factoring
-/// it on first use after the Jacobian changed (kept across rejected steps); false if the
-/// matrix is not positive definite.
-fn projector_solve(ws: &mut Workspace, eps: f64, b: &mut DVector<f64>) -> bool {
-    if ws.form == Form::Rows {
-        if ws.projector_state.is_none() {
-            ws.projector.copy_from(&ws.gram);
-            add_diagonal(&mut ws.projector, eps);
-            ws.projector_state = Some(cholesky_factor(&mut ws.projector));
-        }
-        if ws.projector_state != Some(true) {
-            return false;
-        }
-        cholesky_solve_factored(&ws.projector, b.as_mut_slice());
-        return true;
-    }
-    if ws.projector_state.is_none() {
-        ws.projector.copy_from(&ws.gram);
-        add_diagonal(&mut ws.projector, eps);
-        let (rows, cols) = ws.projector.shape();
-        ws.projector_state = Some(
-            match Cholesky::<f64, Dyn>::new(std::mem::take(&mut ws.projector)) {
-                Some(chol) => {
-                    ws.projector = chol.unpack_dirty();
-                    true
-                }
-                None => {
-                    ws.projector = DMatrix::zeros(rows, cols);
-                    false
-                }
-            },
-        );
-    }
-    if ws.projector_state != Some(true) {
-        return false;
-    }
-    let chol = Cholesky::<f64, Dyn>::pack_dirty(std::mem::take(&mut ws.projector));
-    chol.solve_mut(b);
-    ws.projector = chol.unpack_dirty();
-    true
-}
-
-/// δ += (I − Jᵀ(J·Jᵀ + εI)⁻¹J)·`ws.z`, the part of the secondary motion z that leaves the
-/// targets alone (to first order), from the Gram matrix in `ws.gram`.
-pub(crate) fn add_null_space_motion(ws: &mut Workspace, eps: f64) {
+/// δ = z + Jᵀ(J·Jᵀ + μI)⁻¹(r − J·z) into `ws.delta`, z in `ws.z`: the damped step that also
+/// moves toward z, from the Gram matrix in `ws.gram` (left intact); false if the damped matrix
+/// is not positive definite. It minimises ‖r − J·δ‖² + μ‖δ − z‖², so in the n × n form it is
+/// (Jᵀ·J + μI)·δ = Jᵀr + μz. The part of z that J sees is traded against the goals at the
+/// damping μ: (I − Jᵀ(J·Jᵀ + μI)⁻¹J)·z, the null-space projection damped like the step, so one
+/// factorisation serves both.
+pub(crate) fn damped_step_toward(ws: &mut Workspace, mu: f64) -> bool {
+    ws.system.copy_from(&ws.gram);
+    add_diagonal(&mut ws.system, mu);
     match ws.form {
         Form::Rows => {
-            let mut y2 = std::mem::take(&mut ws.y2);
-            j_times(&ws.blocks, &ws.pattern, &ws.jt, &ws.z, &mut y2);
-            if projector_solve(ws, eps, &mut y2) {
-                jt_times(&ws.blocks, &ws.pattern, &ws.jt, &y2, &mut ws.z2);
-                ws.z -= &ws.z2;
-                ws.delta += &ws.z;
+            j_times(&ws.blocks, &ws.pattern, &ws.jt, &ws.z, &mut ws.y);
+            for (y, r) in ws.y.iter_mut().zip(ws.r.iter()) {
+                *y = r - *y;
             }
-            ws.y2 = y2;
+            if !cholesky_solve(ws.form, &mut ws.system, &mut ws.y) {
+                return false;
+            }
+            jt_times(&ws.blocks, &ws.pattern, &ws.jt, &ws.y, &mut ws.delta);
+            ws.delta += &ws.z;
+            true
         }
         Form::Unknowns => {
-            // (I − (JᵀJ + εI)⁻¹JᵀJ)·z = ε·(JᵀJ + εI)⁻¹·z.
-            let mut z2 = std::mem::take(&mut ws.z2);
-            z2.copy_from(&ws.z);
-            if projector_solve(ws, eps, &mut z2) {
-                ws.delta.axpy(eps, &z2, 1.0);
-            }
-            ws.z2 = z2;
+            ws.delta.gemv(1.0, &ws.jt, &ws.r, 0.0);
+            ws.delta.axpy(mu, &ws.z, 1.0);
+            cholesky_solve(ws.form, &mut ws.system, &mut ws.delta)
         }
     }
 }
@@ -522,7 +512,7 @@ mod tests {
             }
             let mu = 1e-3;
             let a = &dense + DMatrix::identity(dense.nrows(), dense.nrows()) * mu;
-            let y = a.lu().solve(&ws.r).unwrap();
+            let y = a.clone().lu().solve(&ws.r).unwrap();
             let expected = &ws.jt * y;
             assert!(damped_step(&mut ws, mu));
             let scale = 1.0 + expected.amax();
@@ -533,6 +523,22 @@ mod tests {
                 expected
             );
             assert!(expected.amax() > 1e-3);
+            // The step toward z: z + Jᵀ(JJᵀ + μI)⁻¹(r − Jz), which is also
+            // (JᵀJ + μI)⁻¹(Jᵀr + μz), against the dense algebra.
+            for (k, z) in ws.z.iter_mut().enumerate() {
+                *z = 0.05 * (k as f64 * 0.71).cos();
+            }
+            let z = ws.z.clone();
+            let y = a.lu().solve(&(&ws.r - &j * &z)).unwrap();
+            let expected = &z + &ws.jt * y;
+            let n = ws.jt.nrows();
+            let normal = &ws.jt * &j + DMatrix::identity(n, n) * mu;
+            let unknowns = normal.lu().solve(&(&ws.jt * &ws.r + &z * mu)).unwrap();
+            assert!(damped_step_toward(&mut ws, mu));
+            let scale = 1.0 + expected.amax();
+            assert!((&ws.delta - &expected).amax() < 1e-9 * scale);
+            assert!((&unknowns - &expected).amax() < 1e-6 * scale);
+            assert_eq!(ws.z, z, "z is left as it was");
         }
     }
 }
