@@ -11,10 +11,10 @@
 //! δ = z + Jᵀ(JJᵀ + μI)⁻¹(r − Jz): the damped step plus z projected by (I − Jᵀ(JJᵀ + μI)⁻¹J),
 //! one Cholesky factorisation for both. The projection is damped like the step, so z moves
 //! the redundant joints and, along directions J barely sees (σ² ≲ μ), a little of the goals;
-//! μ halves with every accepted step, so near a solution it is the exact null-space projection
-//! and never keeps a reachable target from being reached. Started from
-//! θ_ref, the damped steps Jᵀy already lie in J's row space, so the solution is close to the
-//! least-change one and the pull mostly undoes drift from clamped steps and limits; stiffness
+//! μ falls tenfold with every accepted step, so near a solution it is the exact null-space
+//! projection and never keeps a reachable target from being reached. Started from θ_ref, the
+//! damped steps Jᵀy already lie in J's row space, so the solution is close to the least-change
+//! one and the pull mostly undoes drift from clamped steps and limits; stiffness
 //! (the column scaling) is what shapes which joints move. In [`Regularization::Penalty`] mode
 //! the course's trade-off is solved instead: (JᵀJ + λI + μI)·δ = Jᵀr − λ(θ − θ_ref), in
 //! coordinates scaled by 1/√stiffness so W = I. Limits are projected after every step, and a
