@@ -27,5 +27,5 @@ for k in $(seq "$runs"); do
 	perf script -i "$work/$k.data" 2>/dev/null | inferno-collapse-perf >"$work/$k.folded"
 done
 cat "$work"/*.folded | sort | awk '{n = $NF; $NF = ""; sub(/ $/, ""); s[$0] += n} END {for (k in s) print k, s[k]}' | sort >"$work/all.folded"
-inferno-flamegraph --title "$(basename "$1") ${*:2}" --countname events --minwidth 0.2 <"$work/all.folded" >"$out"
+inferno-flamegraph --title "$(basename "$1") ${*:2}" --countname events --minwidth 1 <"$work/all.folded" >"$out"
 echo "$out: $(awk '{s += $NF} END {print s}' "$work/all.folded") events (cycles) over $runs run(s)"
