@@ -147,8 +147,8 @@ pub use model::transform::Trs;
 
 // glTF in and out.
 pub use gltf_io::{
-    kind_for_path, load, load_bytes, load_bytes_with, load_with, load_with_bin_on_disk,
-    posed_bytes, posed_bytes_with_clips, write_glb, write_posed, write_posed_with_clips, Container,
+    kind_for_path, load, load_bytes, load_bytes_with, load_with, posed_bytes,
+    posed_bytes_with_clips, write_glb, write_posed, write_posed_with_clips, Container,
     ContainerKind, Geometry, GltfError, GltfFile, LoadOptions, Location, WriteOptions,
     WriteSummary,
 };

@@ -744,3 +744,30 @@ fn an_image_outside_the_folder_is_a_warning_and_a_buffer_there_an_error() {
         "{e}"
     );
 }
+
+#[test]
+fn a_glb_decoded_with_its_bin_chunk_left_on_disk_loads_and_writes_the_same() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("samples/humanoid.glb");
+    let read = load(&path).unwrap();
+    let options = LoadOptions {
+        bin_on_disk: true,
+        ..Default::default()
+    };
+    let mapped = load_with(&path, &options).unwrap();
+    assert!(!read.container.bin_on_disk());
+    assert!(mapped.container.bin_on_disk());
+    assert!(!mapped.rig.meshes[0].primitives.is_empty());
+    assert_eq!(format!("{:?}", read.rig), format!("{:?}", mapped.rig));
+    let rest = Pose::rest(&read.rig.skeleton);
+    for bake in [false, true] {
+        assert_eq!(
+            posed_bytes(&read, &rest, read.container.kind, bake)
+                .unwrap()
+                .0,
+            posed_bytes(&mapped, &rest, mapped.container.kind, bake)
+                .unwrap()
+                .0,
+            "bake {bake}"
+        );
+    }
+}

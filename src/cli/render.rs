@@ -15,9 +15,9 @@ use super::retarget::RetargetArgs;
 use super::{warn, CliError};
 use rigpose::retarget::SourceSpec;
 use rigpose::{
-    frame_delays_ms, frame_label, load_with_bin_on_disk, render, render_sheet, stage_frame_pngs,
-    take_floor, write_apng, write_gif, Background, CameraSpec, ClipOutputError, ClipRender,
-    ErrorChain, FixedCamera, FrameTimes, Framing, IkOutcome, OutputSet, PreviewFloor, Projection,
+    frame_delays_ms, frame_label, load_with, render, render_sheet, stage_frame_pngs, take_floor,
+    write_apng, write_gif, Background, CameraSpec, ClipOutputError, ClipRender, ErrorChain,
+    FixedCamera, FrameTimes, Framing, IkOutcome, LoadOptions, OutputSet, PreviewFloor, Projection,
     RenderOptions, Rgba, SheetLayout, View, MAX_FRAMES,
 };
 
@@ -333,7 +333,11 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         );
     }
     // The BIN chunk stays in the file (mapped): it is decoded from there, not copied first.
-    let mut file = load_with_bin_on_disk(&args.model, &args.load.options())?;
+    let load = LoadOptions {
+        bin_on_disk: true,
+        ..args.load.options()
+    };
+    let mut file = load_with(&args.model, &load)?;
     for w in &file.warnings {
         warn(w);
     }

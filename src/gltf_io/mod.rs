@@ -27,7 +27,7 @@ mod write;
 pub use container::{write_glb, Container, ContainerKind};
 pub(crate) use document::without_position;
 pub use error::{GltfError, Location};
-pub use import::{load, load_bytes, load_bytes_with, load_with, load_with_bin_on_disk, GltfFile};
+pub use import::{load, load_bytes, load_bytes_with, load_with, GltfFile};
 pub use options::{Geometry, LoadOptions};
 pub(crate) use uri::{read_image_file, read_regular, referenced_files};
 pub use write::{

@@ -12,6 +12,15 @@ pub struct LoadOptions {
     pub allow_external: bool,
     /// Which mesh geometry to decode while loading. Default: [`Geometry::Decode`].
     pub geometry: Geometry,
+    /// Leave a GLB's BIN chunk in the file even when [`Geometry::Decode`] decodes every mesh:
+    /// the file is mapped, or each buffer view read, when an accessor or an image needs it,
+    /// rather than read whole into memory first. The rig is the same; the file's
+    /// [`GltfFile::container`](crate::GltfFile::container) holds only the header and the JSON
+    /// chunk, and the mapping lives as long as the file. For callers that keep the rig and let
+    /// the file go (`rigpose render`): loading a 46 MB character this way skips copying its
+    /// 46 MB into fresh memory. [`Geometry::Skip`] and [`Geometry::Shape`] leave the chunk on
+    /// disk whatever this says. Default: `false`.
+    pub bin_on_disk: bool,
 }
 
 /// Whether mesh geometry is decoded while loading.

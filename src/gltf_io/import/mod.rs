@@ -67,26 +67,13 @@ pub fn load(path: &Path) -> Result<GltfFile, GltfError> {
 /// Reads and validates `path`.
 ///
 /// Only a regular file is read, and a GLB only up to the length its header declares. With
-/// [`Geometry::Skip`] or [`Geometry::Shape`], a GLB's BIN chunk is left in the file: the loader
-/// reads the buffer views the accessors it decodes need, and the writer copies the chunk from
-/// the input file
+/// [`Geometry::Skip`] or [`Geometry::Shape`], or with [`LoadOptions::bin_on_disk`], a GLB's BIN
+/// chunk is left in the file: the loader reads (or maps) the buffer views the accessors it
+/// decodes need, and the writer copies the chunk from the input file
 /// ([`Container::bin_on_disk`]).
 pub fn load_with(path: &Path, options: &LoadOptions) -> Result<GltfFile, GltfError> {
-    match uri::open_model(path, options.geometry != Geometry::Decode)? {
-        uri::Model::Bytes(bytes) => load_bytes_with(path, bytes, options),
-        uri::Model::Glb(container) => load_container(path, container, options),
-    }
-}
-
-/// [`load_with`], with a GLB's BIN chunk left in the file whatever `options.geometry` asks
-/// for (as [`Geometry::Shape`] leaves it): the file is mapped, or each buffer view read, when
-/// an accessor or an image needs it, rather than read whole into memory first. The rig is the
-/// same; the file's [`GltfFile::container`] holds only the header and the JSON chunk, and the
-/// mapping lives as long as the file. For callers that keep the rig and let the file go
-/// (`rigpose render`): loading a 46 MB character this way skips copying its 46 MB into fresh
-/// memory.
-pub fn load_with_bin_on_disk(path: &Path, options: &LoadOptions) -> Result<GltfFile, GltfError> {
-    match uri::open_model(path, true)? {
+    let bin_on_disk = options.bin_on_disk || options.geometry != Geometry::Decode;
+    match uri::open_model(path, bin_on_disk)? {
         uri::Model::Bytes(bytes) => load_bytes_with(path, bytes, options),
         uri::Model::Glb(container) => load_container(path, container, options),
     }
