@@ -224,7 +224,7 @@ pub fn hold_feet(
             // Lowered no further than the leg reaches from every frame's hip joint, once the
             // hips are let down by as much as they may be.
             if lift < 0.0 {
-                let let_down = MAX_LOWERING * reach / REACH;
+                let let_down = max_lowering(reach);
                 let floor = hips_track
                     .iter()
                     .filter_map(|&hip| {
@@ -411,12 +411,20 @@ pub fn hold_feet(
     Ok(report)
 }
 
+/// The most the hips may be let down, for a leg whose held positions are within `reach`
+/// ([`REACH`] of the whole leg): [`MAX_LOWERING`] of the whole leg. The held positions' floor
+/// and each frame's lowering both use it, so a position is never placed lower than the hips
+/// may follow.
+fn max_lowering(reach: f32) -> f32 {
+    MAX_LOWERING * (reach / REACH)
+}
+
 /// How far the hip joint must come down (along `up`) for a foot at `hip - from_foot` to be within
 /// `reach` of it: none when the whole leg (`reach / REACH`) reaches it already, at most
 /// [`MAX_LOWERING`] of the leg otherwise.
 fn lowering_needed(from_foot: Vec3, up: Vec3, reach: f32) -> f32 {
     let leg = reach / REACH;
-    let cap = MAX_LOWERING * leg;
+    let cap = max_lowering(reach);
     if from_foot.length_squared() <= leg * leg {
         return 0.0;
     }
