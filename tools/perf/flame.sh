@@ -26,6 +26,8 @@ for k in $(seq "$runs"); do
 	perf record -q -F 4999 -g --call-graph dwarf,32768 -o "$work/$k.data" -- "$@" >/dev/null 2>&1
 	perf script -i "$work/$k.data" 2>/dev/null | inferno-collapse-perf >"$work/$k.folded"
 done
-cat "$work"/*.folded | sort | awk '{n = $NF; $NF = ""; sub(/ $/, ""); s[$0] += n} END {for (k in s) print k, s[k]}' | sort >"$work/all.folded"
+# inferno-flamegraph sorts its input and sums the counts of identical stacks, so the runs'
+# folded stacks are simply concatenated.
+cat "$work"/*.folded >"$work/all.folded"
 inferno-flamegraph --title "$(basename "$1") ${*:2}" --countname events --minwidth 1 <"$work/all.folded" >"$out"
 echo "$out: $(awk '{s += $NF} END {print s}' "$work/all.folded") events (cycles) over $runs run(s)"
