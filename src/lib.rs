@@ -223,10 +223,10 @@ pub use frames::{
     MAX_FRAMES,
 };
 pub use render::{
-    contrast_ratio, frame_camera, median_luminance, relative_luminance, render, rest_floor,
-    Background, CameraSpec, FixedCamera, FixedCameraError, Lens, Marker, MarkerKind, PreviewFloor,
-    Projection, RenderError, RenderOptions, RenderWarning, Rendered, TextureError, View,
-    CENTRE_BONE, LEFT_BONE, RIGHT_BONE,
+    contrast_ratio, frame_camera, median_luminance, relative_luminance, render, render_owned,
+    rest_floor, Background, CameraSpec, FixedCamera, FixedCameraError, Lens, Marker, MarkerKind,
+    PreviewFloor, Projection, RenderError, RenderOptions, RenderWarning, Rendered, TextureError,
+    View, CENTRE_BONE, LEFT_BONE, RIGHT_BONE,
 };
 
 // Golden-image regression testing.

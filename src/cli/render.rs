@@ -15,10 +15,10 @@ use super::retarget::RetargetArgs;
 use super::{warn, CliError};
 use rigpose::retarget::SourceSpec;
 use rigpose::{
-    frame_delays_ms, frame_label, load_with_bin_on_disk, render, render_sheet, stage_frame_pngs,
-    take_floor, write_apng, write_gif, Background, CameraSpec, ClipOutputError, ClipRender,
-    ErrorChain, FixedCamera, FrameTimes, Framing, IkOutcome, OutputSet, PreviewFloor, Projection,
-    RenderOptions, Rgba, SheetLayout, View, MAX_FRAMES,
+    frame_delays_ms, frame_label, load_with_bin_on_disk, render_owned, render_sheet,
+    stage_frame_pngs, take_floor, write_apng, write_gif, Background, CameraSpec, ClipOutputError,
+    ClipRender, ErrorChain, FixedCamera, FrameTimes, Framing, IkOutcome, OutputSet, PreviewFloor,
+    Projection, RenderOptions, Rgba, SheetLayout, View, MAX_FRAMES,
 };
 
 /// Options of every command that renders previews.
@@ -324,7 +324,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         if let Some(h) = floor {
             options.floor = PreviewFloor::At(h);
         }
-        return output(&args, &drawn, &options);
+        return output(&args, drawn, &options);
     }
     if args.frame.is_some() && args.from.is_none() {
         return Err(
@@ -362,7 +362,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         times,
         poses,
     };
-    output(&args, &drawn, &options)
+    output(&args, drawn, &options)
 }
 
 /// Refuses the options a .bvh take cannot honour: it has no mesh, skin map, cameras or clips.
@@ -549,11 +549,13 @@ fn retarget_frames(
 }
 
 /// Renders what `render` draws and writes it: one PNG, or the frames.
-fn output(args: &Args, drawn: &Drawn, options: &RenderOptions) -> Result<ExitCode, CliError> {
+fn output(args: &Args, drawn: Drawn, options: &RenderOptions) -> Result<ExitCode, CliError> {
     main_thread_in_pool();
     match &drawn.times {
         Some(times) => write_frames(args, &drawn.rig, times, &drawn.poses, options),
-        None => finish(args, &drawn.rig, &drawn.poses[0], options),
+        // One image: the rig is handed over, so that its bind-pose vertices are let go once
+        // posed, before the frame's triangles are set up.
+        None => finish(args, drawn.rig.into_owned(), &drawn.poses[0], options),
     }
 }
 
@@ -575,12 +577,12 @@ fn main_thread_in_pool() {
 /// Renders `pose` of `rig` and writes the PNG.
 fn finish(
     args: &Args,
-    rig: &rigpose::Rig,
+    rig: rigpose::Rig,
     pose: &rigpose::Pose,
     options: &RenderOptions,
 ) -> Result<ExitCode, CliError> {
     let rendered =
-        render(rig, pose, options).map_err(|e| format!("{}: {e}", args.model.display()))?;
+        render_owned(rig, pose, options).map_err(|e| format!("{}: {e}", args.model.display()))?;
     for w in &rendered.warnings {
         warn(&format!("{}: {w}", args.model.display()));
     }

@@ -47,19 +47,53 @@ const EMPTY: u32 = u32::MAX;
 /// Triangles of a frame, set up and binned.
 #[derive(Debug, Default)]
 struct Setup {
-    tris: Vec<Tri>,
-    corners: Vec<[Vec3; 3]>,
+    /// The triangles, in draw and triangle order: a chunk's list as its task set it up, kept
+    /// where it was written rather than copied into one list (see [`Triangles::get`]).
+    segments: Vec<Triangles>,
     /// Per band: opaque and masked triangles in draw order.
     opaque: Vec<Vec<u32>>,
     /// Per band: blended triangles, farthest first.
     blended: Vec<Vec<u32>>,
 }
 
-/// Triangles of some draws set up, and the corners of the clipped ones.
+/// Triangles of some draws set up, and the corners of the clipped ones (their
+/// [`Tri::corners`] index this list).
 #[derive(Debug, Default)]
-struct Triangles {
+pub(crate) struct Triangles {
     tris: Vec<Tri>,
     corners: Vec<[Vec3; 3]>,
+}
+
+/// Bits of a triangle's id that number it within its segment: a segment holds the triangles of
+/// at most [`TRIANGLE_CHUNK`] source triangles, each clipped into at most 7, so fewer than
+/// 2^15.
+const SEGMENT_BITS: u32 = 15;
+
+/// Segments a frame can have: ids stay below [`EMPTY`].
+const MAX_SEGMENTS: usize = (EMPTY >> SEGMENT_BITS) as usize;
+
+/// A chunk's list shorter than this joins the segment before it (when it fits) instead of
+/// starting its own, so that many small draws do not use up the ids.
+const SEGMENT_MIN: usize = 64;
+
+impl Triangles {
+    /// Triangle `t` of a frame's `segments` and its segment's corner table. An id is the
+    /// segment's index above [`SEGMENT_BITS`] bits of place in it, so ids grow in draw and
+    /// triangle order as the indices of one joined list would.
+    #[inline(always)]
+    pub(crate) fn get(segments: &[Triangles], t: u32) -> (&Tri, &[[Vec3; 3]]) {
+        let s = &segments[(t >> SEGMENT_BITS) as usize];
+        (
+            &s.tris[(t & ((1 << SEGMENT_BITS) - 1)) as usize],
+            &s.corners,
+        )
+    }
+}
+
+/// The id of triangle `local` of segment `segment` (see [`Triangles::get`]).
+#[inline]
+fn triangle_id(segment: usize, local: usize) -> u32 {
+    ((segment as u32) << SEGMENT_BITS) | local as u32
 }
 
 /// Per-vertex scratch of the setup, reused across draws: each vertex's outcode and, inside
@@ -112,8 +146,7 @@ pub(crate) fn draw_meshes(draws: &[Draw], camera: &Camera, ssaa: u32, pixmap: &m
     let setup = set_up(draws, camera, &viewport, ssaa, bands);
     let shader = Shader {
         draws,
-        tris: &setup.tris,
-        corners: &setup.corners,
+        segments: &setup.segments,
         light: camera.light.into(),
         rim: camera.rim.into(),
     };
@@ -133,12 +166,6 @@ fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands
         blended: vec![Vec::new(); bands],
         ..Setup::default()
     };
-    // One triangle each is the most an unclipped draw sets up: reserved once (up to a wave's
-    // worth, so that a million-triangle model does not reserve for triangles it culls), the
-    // list is not copied as it grows (on a thumbnail, those copies into fresh pages were most
-    // of the setup's page faults).
-    let triangles: usize = draws.iter().map(|d| d.triangles.len()).sum();
-    s.tris.reserve(triangles.min(TRIANGLE_WAVE));
     let mut v = VertexScratch::default();
     let mut lists: Vec<Triangles> = Vec::new();
     let mut blended: Vec<(f32, u32)> = Vec::new();
@@ -171,7 +198,12 @@ fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands
                 }
             })
             .unzip_into_vecs(&mut v.screen, &mut v.outcode);
-        let first = s.tris.len();
+        // Where this draw's triangles start: the end of the last segment.
+        let first = s
+            .segments
+            .len()
+            .checked_sub(1)
+            .map_or((0, 0), |last| (last, s.segments[last].tris.len()));
         let target = Target {
             draw,
             index: d as u32,
@@ -181,39 +213,33 @@ fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands
         };
         let v = &v;
         // In waves, so that the chunks' lists alive at once stay small beside the frame's.
-        // The chunks' lists are reused from wave to wave (and draw to draw): allocated
-        // afresh, they were freed and trimmed each wave and their pages faulted in again
-        // (a third of a million-triangle render's page faults).
+        // Each chunk's list becomes a segment of the frame's triangles where it was written
+        // (copied into one list, every kept triangle was written twice, the second time into
+        // fresh pages: a third of a million-triangle render's page faults and a copy of its
+        // largest buffer); only short ones join the segment before them.
         for wave in draw.triangles.chunks(TRIANGLE_WAVE) {
             let n = wave.len().div_ceil(TRIANGLE_CHUNK);
-            if lists.len() < n {
-                lists.resize_with(n, Triangles::default);
-            }
-            lists[..n]
+            lists.resize_with(n, Triangles::default);
+            lists
                 .par_iter_mut()
                 .zip(wave.par_chunks(TRIANGLE_CHUNK))
                 .for_each(|(out, triangles)| {
-                    out.tris.clear();
-                    out.corners.clear();
-                    out.tris.reserve(triangles.len());
+                    out.tris.reserve_exact(triangles.len());
                     for &verts in triangles {
                         target.triangle(out, v, verts);
                     }
                 });
-            for chunk in &lists[..n] {
-                let base = s.corners.len() as u32;
-                s.tris.extend(chunk.tris.iter().map(|&tri| {
-                    let mut tri = tri;
-                    if tri.corners != NOT_CLIPPED {
-                        tri.corners += base;
-                    }
-                    tri
-                }));
-                s.corners.extend_from_slice(&chunk.corners);
+            for chunk in lists.drain(..) {
+                s.join(chunk);
             }
         }
         if draw.alpha == AlphaMode::Blend {
-            blended.extend((first..s.tris.len()).map(|t| (s.tris[t].depth_key(), t as u32)));
+            for (k, seg) in s.segments.iter().enumerate().skip(first.0) {
+                let from = if k == first.0 { first.1 } else { 0 };
+                blended.extend(
+                    (from..seg.tris.len()).map(|i| (seg.tris[i].depth_key(), triangle_id(k, i))),
+                );
+            }
         }
     }
     // Bin: opaque triangles in draw order, blended ones farthest (smallest key) first.
@@ -221,20 +247,58 @@ fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands
     let bands_of = |tri: &Tri| {
         (tri.rows.0 / band_samples) as usize..=((tri.rows.1 - 1) / band_samples) as usize
     };
-    for (t, tri) in s.tris.iter().enumerate() {
-        if draws[tri.draw as usize].alpha != AlphaMode::Blend {
-            for b in bands_of(tri) {
-                s.opaque[b].push(t as u32);
+    for (k, seg) in s.segments.iter().enumerate() {
+        for (i, tri) in seg.tris.iter().enumerate() {
+            if draws[tri.draw as usize].alpha != AlphaMode::Blend {
+                for b in bands_of(tri) {
+                    s.opaque[b].push(triangle_id(k, i));
+                }
             }
         }
     }
     blended.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     for &(_, t) in &blended {
-        for b in bands_of(&s.tris[t as usize]) {
+        for b in bands_of(Triangles::get(&s.segments, t).0) {
             s.blended[b].push(t);
         }
     }
     s
+}
+
+impl Setup {
+    /// Appends a chunk's triangles: as a segment of its own, or, when it is short (or the ids
+    /// are running out) and fits, at the end of the last segment.
+    fn join(&mut self, chunk: Triangles) {
+        if chunk.tris.is_empty() {
+            return;
+        }
+        let room = 1usize << SEGMENT_BITS;
+        let short = chunk.tris.len() < SEGMENT_MIN || self.segments_full();
+        if let Some(last) = self.segments.last_mut() {
+            if short && last.tris.len() + chunk.tris.len() <= room {
+                let base = last.corners.len() as u32;
+                last.tris.extend(chunk.tris.iter().map(|&tri| {
+                    let mut tri = tri;
+                    if tri.corners != NOT_CLIPPED {
+                        tri.corners += base;
+                    }
+                    tri
+                }));
+                last.corners.extend_from_slice(&chunk.corners);
+                return;
+            }
+        }
+        assert!(
+            self.segments.len() < MAX_SEGMENTS,
+            "a frame's triangles are numbered by u32"
+        );
+        self.segments.push(chunk);
+    }
+
+    /// Whether one more segment would leave none for the chunks to come.
+    fn segments_full(&self) -> bool {
+        self.segments.len() + 1 >= MAX_SEGMENTS
+    }
 }
 
 /// Where the triangles of one draw go.
@@ -386,7 +450,7 @@ fn render_band(
     s.extent.resize((pixel_rows * ssaa) as usize, (u32::MAX, 0));
     let (depth, ids, extent) = (&mut s.depth, &mut s.ids, &mut s.extent);
     for &t in &setup.opaque[band] {
-        let tri = &setup.tris[t as usize];
+        let tri = Triangles::get(&setup.segments, t).0;
         let cutoff = match shader.draws[tri.draw as usize].alpha {
             AlphaMode::Mask(cutoff) => Some(cutoff),
             _ => None,
@@ -463,13 +527,15 @@ fn render_band(
         }
     }
     for &t in &setup.blended[band] {
-        setup.tris[t as usize].raster(rows.clone(), |x, y, z| {
-            let i = (y - y0) as usize * row_samples + x as usize;
-            if z > depth[i] {
-                let c = shader.shade(t, x as f32 + 0.5, y as f32 + 0.5, Footprint::Sample);
-                color[i] = c + color[i] * (1.0 - c.w);
-            }
-        });
+        Triangles::get(&setup.segments, t)
+            .0
+            .raster(rows.clone(), |x, y, z| {
+                let i = (y - y0) as usize * row_samples + x as usize;
+                if z > depth[i] {
+                    let c = shader.shade(t, x as f32 + 0.5, y as f32 + 0.5, Footprint::Sample);
+                    color[i] = c + color[i] * (1.0 - c.w);
+                }
+            });
     }
     for (py, row) in out.chunks_exact_mut(width as usize * 4).enumerate() {
         for (px, pixel) in row.chunks_exact_mut(4).enumerate() {

@@ -38,4 +38,4 @@ pub use options::{
 };
 pub use overlay::{CENTRE_BONE, LEFT_BONE, RIGHT_BONE};
 pub(crate) use pipeline::floor_height;
-pub use pipeline::{frame_camera, median_luminance, render, rest_floor, Rendered};
+pub use pipeline::{frame_camera, median_luminance, render, render_owned, rest_floor, Rendered};

@@ -16,6 +16,7 @@
 use glam::{Vec3, Vec3A, Vec4};
 
 use super::draw::Draw;
+use super::frame::Triangles;
 use super::raster::Tri;
 use crate::model::mesh::AlphaMode;
 
@@ -41,10 +42,8 @@ pub(crate) enum Footprint {
 pub(crate) struct Shader<'a> {
     /// The frame's draws.
     pub draws: &'a [Draw<'a>],
-    /// The frame's triangles.
-    pub tris: &'a [Tri],
-    /// Barycentric coordinates, in the source triangle, of the corners of clipped triangles.
-    pub corners: &'a [[Vec3; 3]],
+    /// The frame's triangles, in segments (see [`Triangles::get`] for their ids).
+    pub segments: &'a [Triangles],
     /// Unit direction toward the key light, world space.
     pub light: Vec3A,
     /// Unit direction toward the rim light, world space.
@@ -55,7 +54,7 @@ impl Shader<'_> {
     /// Perspective-correct weights of the triangle's source vertices at sample-space `(x, y)`,
     /// scaled by a positive factor q (they sum to q), and q: a direction needs no division.
     #[inline(always)]
-    fn scaled_weights(&self, tri: &Tri, x: f32, y: f32) -> (Vec3A, f32) {
+    fn scaled_weights(&self, tri: &Tri, corners: &[[Vec3; 3]], x: f32, y: f32) -> (Vec3A, f32) {
         let dx = x - tri.origin[0];
         let dy = y - tri.origin[1];
         // Stored unpadded (the record is 12 bytes shorter), computed in SIMD lanes as before.
@@ -63,7 +62,7 @@ impl Shader<'_> {
             + Vec3A::from(tri.persp_dx) * dx
             + Vec3A::from(tri.persp_dy) * dy;
         let w = Vec3A::new(p.x - p.y - p.z, p.y, p.z);
-        let w = match self.corners.get(tri.corners as usize) {
+        let w = match corners.get(tri.corners as usize) {
             Some([c0, c1, c2]) => {
                 Vec3A::from(*c0) * w.x + Vec3A::from(*c1) * w.y + Vec3A::from(*c2) * w.z
             }
@@ -99,19 +98,24 @@ impl Shader<'_> {
     /// The material's alpha at sample-space `(x, y)` (for alpha masks).
     #[inline]
     pub fn alpha(&self, t: u32, x: f32, y: f32) -> f32 {
-        let tri = &self.tris[t as usize];
+        let (tri, corners) = Triangles::get(self.segments, t);
         let d = &self.draws[tri.draw as usize];
-        self.base_color(d, tri, self.scaled_weights(tri, x, y), Footprint::Sample)
-            .w
+        self.base_color(
+            d,
+            tri,
+            self.scaled_weights(tri, corners, x, y),
+            Footprint::Sample,
+        )
+        .w
     }
 
     /// The lit colour of triangle `t` at sample-space `(x, y)`, texture filtered for
     /// `footprint`: linear RGB premultiplied by alpha (alpha is 1 except for blended materials).
     #[inline(always)]
     pub fn shade(&self, t: u32, x: f32, y: f32, footprint: Footprint) -> Vec4 {
-        let tri = &self.tris[t as usize];
+        let (tri, corners) = Triangles::get(self.segments, t);
         let d = &self.draws[tri.draw as usize];
-        let weights = self.scaled_weights(tri, x, y);
+        let weights = self.scaled_weights(tri, corners, x, y);
         let w = weights.0;
         let [a, b, c] = tri.verts.map(|v| v as usize);
         let normal = match d.normals {
