@@ -862,6 +862,39 @@ pub(crate) fn read_u32_rows<const N: usize>(
     read_uint_rows::<u32, N>(data, index)
 }
 
+/// Lets go of the mapped pages of accessor `index`'s own bytes, when they lie in a BIN chunk
+/// mapped from disk (see [`Container::release`](crate::gltf_io::container::Container::release)):
+/// for an accessor decoded once and read no more, such as a mesh's indices, so that its pages
+/// and the decoded copy are not both resident while the rest of the file loads. Anything read
+/// from them again is read from the page cache, the same bytes.
+pub(crate) fn release(data: &Data, index: usize) {
+    let Ok(l) = layout(data, index) else {
+        return;
+    };
+    let Some(view) = l.accessor.buffer_view else {
+        return;
+    };
+    if l.count == 0 {
+        return;
+    }
+    let Ok(w) = window(
+        data,
+        (index, ""),
+        view,
+        l.accessor.byte_offset,
+        l.count,
+        l.elem,
+        true,
+    ) else {
+        return;
+    };
+    let len = (w.count - 1)
+        .saturating_mul(w.stride)
+        .saturating_add(l.elem)
+        .min(w.bytes.len());
+    data.container.release(&w.bytes[..len]);
+}
+
 /// The accessor's components are unsigned integers, not normalized: what an index or joint
 /// list must be ([`read_uint_rows`] and [`scan_uints`] both refuse anything else).
 fn unsigned_indices(data: &Data, index: usize, l: &Layout<'_>) -> Result<(), GltfError> {

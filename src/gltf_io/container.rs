@@ -158,6 +158,37 @@ impl Container {
         Ok(Cow::Owned(out))
     }
 
+    /// Lets the kernel drop the pages of the mapped file that lie wholly inside `bytes` (a
+    /// slice of what [`Container::range`] lent from the map; anything else is left alone):
+    /// they leave the process's resident memory, and a later read maps them again from the
+    /// page cache, the same bytes.
+    pub(crate) fn release(&self, bytes: &[u8]) {
+        #[cfg(unix)]
+        {
+            let Some(map) = self.disk.as_ref().and_then(|d| d.map.get()?.as_ref()) else {
+                return;
+            };
+            let base = map.as_ptr() as usize;
+            let start = bytes.as_ptr() as usize;
+            if start < base || start + bytes.len() > base + map.len() {
+                return;
+            }
+            const PAGE: usize = 4096;
+            let from = (start - base).next_multiple_of(PAGE);
+            let to = (start - base + bytes.len()) / PAGE * PAGE;
+            if from < to {
+                // SAFETY: the map is read-only and file-backed: dropping its pages only makes
+                // the next read of them fault them in again from the file. Nothing holds them
+                // beyond plain byte reads (see the module's notes).
+                let _ = unsafe {
+                    map.unchecked_advise_range(memmap2::UncheckedAdvice::DontNeed, from, to - from)
+                };
+            }
+        }
+        #[cfg(not(unix))]
+        let _ = bytes;
+    }
+
     /// Copies bytes `range` of the file to `out` (the kernel copies file to file where it
     /// can), failing if the input no longer holds them.
     pub(crate) fn copy_range(&self, range: Range<usize>, out: &mut File) -> std::io::Result<()> {

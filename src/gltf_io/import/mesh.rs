@@ -284,10 +284,10 @@ impl Importer<'_> {
         };
         let vertices = positions.len();
         let skin_and_triangles = || {
-            (
-                self.influence_sets(path, a, vertices),
-                self.triangles(path, prim, &decoded, vertices),
-            )
+            // The triangles first: their indices' mapped pages are let go once decoded, so
+            // they are not resident while the influences and the surface decode.
+            let triangles = self.triangles(path, prim, &decoded, vertices);
+            (self.influence_sets(path, a, vertices), triangles)
         };
         // A large primitive's influences and triangles are decoded on a second thread while
         // this one decodes its other attributes: pure reads of the file's bytes, whose
@@ -554,6 +554,10 @@ impl Importer<'_> {
             }
             let tris = accessor::read_u32_rows::<3>(&self.data, index)
                 .map_err(|e| e.used_by(|| format!("{path}.indices")))?;
+            // Decoded, the indices are not read again: their mapped pages (14 MB of a
+            // 1.19M-triangle character) need not stay resident beside the triangles while
+            // the rest of the file loads.
+            accessor::release(&self.data, index);
             if let Some(tris) = tris {
                 if let Some(e) = out_of_range(index, tris.as_flattened()) {
                     return Err(e);
