@@ -195,12 +195,11 @@ pub(crate) struct Tri {
     columns: (u32, u32),
     /// Sample rows that can be covered, clamped to the image.
     pub rows: (u32, u32),
-    /// Vertex 0 in sample space: the origin of the planes below.
-    pub origin: [f32; 2],
-    /// Value at the origin of (q, u1, u2), where q = Σ bᵢ/wᵢ over the screen-space barycentric
-    /// coordinates bᵢ and uₖ = bₖ/wₖ: all affine in screen space, and the perspective-correct
-    /// weight of vertex k is uₖ/q.
-    pub persp: Vec3,
+    /// q at the origin, where q = Σ bᵢ/wᵢ over the screen-space barycentric coordinates bᵢ
+    /// and uₖ = bₖ/wₖ: all affine in screen space, and the perspective-correct weight of
+    /// vertex k is uₖ/q. At the origin (vertex 0) u1 and u2 are 0, so (q, u1, u2) there is
+    /// `(persp_q, 0, 0)`: only q is stored (8 bytes less a record).
+    pub persp_q: f32,
     /// d/dx of (q, u1, u2).
     pub persp_dx: Vec3,
     /// d/dy of (q, u1, u2).
@@ -328,8 +327,7 @@ impl Tri {
                 y: y.map(|c| c as i32),
                 columns,
                 rows,
-                origin: [x[0] as f32 / ONE as f32, y[0] as f32 / ONE as f32],
-                persp: column(0),
+                persp_q: q[0] as f32,
                 persp_dx: column(1),
                 persp_dy: column(2),
                 z: zk.map(|c| c as f32),
@@ -343,6 +341,14 @@ impl Tri {
             },
             counter_clockwise,
         ))
+    }
+
+    /// Vertex 0 in sample space: the origin of the planes (computed from the snapped vertex
+    /// rather than stored, 8 bytes less a record; an `i32` converts to the same `f32` as the
+    /// `i64` it was snapped as).
+    #[inline(always)]
+    pub fn origin(&self) -> [f32; 2] {
+        [self.x[0] as f32 / ONE as f32, self.y[0] as f32 / ONE as f32]
     }
 
     /// The triangle's area in samples².
@@ -391,11 +397,12 @@ impl Tri {
     /// The depth key along row `sy`: `row.at(x)` for sample column x.
     #[inline]
     pub fn row_depth(&self, sy: u32) -> RowDepth {
-        let dy = sy as f32 + 0.5 - self.origin[1];
+        let origin = self.origin();
+        let dy = sy as f32 + 0.5 - origin[1];
         RowDepth {
             base: self.z[0] + self.z[2] * dy,
             slope: self.z[1],
-            origin: self.origin[0],
+            origin: origin[0],
             range: self.z_range,
         }
     }

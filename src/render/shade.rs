@@ -55,10 +55,11 @@ impl Shader<'_> {
     /// scaled by a positive factor q (they sum to q), and q: a direction needs no division.
     #[inline(always)]
     fn scaled_weights(&self, tri: &Tri, corners: &[[Vec3; 3]], x: f32, y: f32) -> (Vec3A, f32) {
-        let dx = x - tri.origin[0];
-        let dy = y - tri.origin[1];
+        let origin = tri.origin();
+        let dx = x - origin[0];
+        let dy = y - origin[1];
         // Stored unpadded (the record is 12 bytes shorter), computed in SIMD lanes as before.
-        let p = Vec3A::from(tri.persp)
+        let p = Vec3A::new(tri.persp_q, 0.0, 0.0)
             + Vec3A::from(tri.persp_dx) * dx
             + Vec3A::from(tri.persp_dy) * dy;
         let w = Vec3A::new(p.x - p.y - p.z, p.y, p.z);
