@@ -143,6 +143,34 @@ fn renders_are_byte_identical_across_runs_and_thread_counts() {
     assert_eq!(one, on(3), "one thread and three");
 }
 
+#[test]
+fn a_render_that_takes_the_rig_draws_the_same_bytes() {
+    // `render_owned` lets go of the bind-pose vertices before the triangles are set up; the
+    // image must not notice, with the grid on the rest floor (which reads them) and without.
+    let mut models = fixture_model_files();
+    models.push(manifest().join("samples/humanoid.glb"));
+    for path in models {
+        let rig = load(&path).unwrap().rig;
+        let pose = Pose::rest(&rig.skeleton);
+        for grid in [false, true] {
+            let options = RenderOptions {
+                width: 96,
+                height: 80,
+                grid,
+                skeleton: grid,
+                ..options(View::ThreeQuarter, perspective())
+            };
+            let borrowed = render_png(&rig, &pose, &options);
+            let owned = rigpose::render_owned(rig.clone(), &pose, &options)
+                .unwrap()
+                .pixmap
+                .encode_png()
+                .unwrap();
+            assert!(borrowed == owned, "{} (grid {grid})", path.display());
+        }
+    }
+}
+
 /// [`common::wide_bvh`]'s take (a root with `n` children around it) drawn as the CLI draws a
 /// take: one skin over every joint, the first frame.
 fn wide_take(n: usize) -> (Rig, Pose) {

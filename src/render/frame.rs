@@ -720,3 +720,72 @@ fn linear(src: &[u8], lin: &[f32; 256]) -> Vec4 {
         alpha,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::raster::ScreenVertex;
+
+    /// A chunk's list of `n` small triangles from column `first` on (each names its place in the
+    /// frame as its first vertex), triangle k
+    /// clipped (with a corner table entry marking it) when `clipped(k)`.
+    fn chunk(first: u32, n: u32, clipped: impl Fn(u32) -> bool) -> Triangles {
+        let mut out = Triangles::default();
+        for k in 0..n {
+            let x = (first + k) as f32;
+            let v = |dx: f32, dy: f32| ScreenVertex {
+                x: x + dx,
+                y: dy,
+                z: 0.5,
+                inv_w: 1.0,
+            };
+            let (mut tri, _) = Tri::new(
+                [v(0.0, 0.0), v(4.0, 0.0), v(0.0, 4.0)],
+                [first + k, 0, 0],
+                1 << 20,
+                8,
+                |_| true,
+            )
+            .unwrap();
+            if clipped(k) {
+                tri.corners = out.corners.len() as u32;
+                out.corners.push([Vec3::splat((first + k) as f32); 3]);
+            }
+            out.tris.push(tri);
+        }
+        out
+    }
+
+    #[test]
+    fn triangle_ids_follow_the_joined_order_and_find_their_own_corners() {
+        let mut s = Setup::default();
+        // A long chunk becomes a segment; short ones join the one before them; an empty one
+        // adds nothing; a long one after starts the next.
+        let sizes = [
+            (0, 300),
+            (300, 10),
+            (310, 0),
+            (310, 5),
+            (315, 200),
+            (515, 3),
+        ];
+        for &(first, n) in &sizes {
+            s.join(chunk(first, n, |k| k % 3 == 1));
+        }
+        assert_eq!(s.segments.len(), 2);
+        let mut ids = Vec::new();
+        for (k, seg) in s.segments.iter().enumerate() {
+            ids.extend((0..seg.tris.len()).map(|i| triangle_id(k, i)));
+        }
+        assert!(ids.windows(2).all(|w| w[0] < w[1]), "ids grow in order");
+        for (source, &t) in ids.iter().enumerate() {
+            let (tri, corners) = Triangles::get(&s.segments, t);
+            assert_eq!(tri.verts[0], source as u32);
+            match corners.get(tri.corners as usize) {
+                Some(c) => assert_eq!(c[0], Vec3::splat(source as f32), "triangle {source}"),
+                None => assert_eq!(tri.corners, NOT_CLIPPED),
+            }
+        }
+        assert_eq!(ids.len(), 518);
+    }
+}
