@@ -134,7 +134,9 @@ pub mod morph {
     pub use crate::morphing::{MorphLookupError, NamedMorph};
 }
 pub use model::pose::{Pose, WorldTransforms, SINGULAR_DETERMINANT};
-pub use model::rig::{Bounds, CameraInfo, CameraProjection, MeshInstance, Rig};
+pub use model::rig::{
+    Bounds, CameraInfo, CameraProjection, DrawnGeometry, MeshInstance, Rig, MAX_DRAWN_GEOMETRY,
+};
 pub use model::rotation::{
     from_rotation_vector, rotation_vector, unit_quat, unit_vec3, world_rotation, EulerOrder,
     EulerOrderError,

@@ -675,3 +675,89 @@ fn render_frames_take_the_humanoid_map_file_as_a_single_pose_does() {
     assert!(mapped == frame("right", &["--rotate", "hand.R=0,0,80"]));
     assert!(mapped != frame("left", &["--rotate", "hand.L=0,0,80"]));
 }
+
+/// The sample with `copies` more nodes that each instance its mesh: a file of a few hundred KB
+/// that asks to draw `copies` × 14,656 triangles.
+fn sample_instanced(dir: &Path, copies: usize) -> std::path::PathBuf {
+    let bytes = std::fs::read(sample()).unwrap();
+    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let mut doc: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    let bin = &bytes[20 + json_len..];
+    let nodes = doc["nodes"].as_array().unwrap().clone();
+    let mesh_node = nodes
+        .iter()
+        .find(|n| n.get("mesh").is_some())
+        .unwrap()
+        .clone();
+    let scene = doc.get("scene").and_then(|s| s.as_u64()).unwrap_or(0) as usize;
+    for k in 0..copies {
+        let mut n = mesh_node.clone();
+        n["name"] = json!(format!("copy {k}"));
+        doc["nodes"].as_array_mut().unwrap().push(n);
+        let index = nodes.len() + k;
+        doc["scenes"][scene]["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!(index));
+    }
+    let mut json = serde_json::to_vec(&doc).unwrap();
+    json.resize(json.len().next_multiple_of(4), b' ');
+    let mut out = b"glTF".to_vec();
+    out.extend(2u32.to_le_bytes());
+    out.extend(((12 + 8 + json.len() + bin.len()) as u32).to_le_bytes());
+    out.extend((json.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(&json);
+    out.extend(bin);
+    let path = dir.join(format!("instanced{copies}.glb"));
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+/// Found by instancing: a mesh is decoded once however many nodes draw it, so 40,000 nodes of
+/// the sample's mesh (a 2.4 MB file) asked `render` and `pose --bake` for 586M triangles and
+/// the allocation aborted the process. Past `MAX_DRAWN_GEOMETRY` both now refuse, on one line.
+#[test]
+fn a_file_whose_instances_draw_too_much_is_refused_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    // 1,201 instances (the sample's own and 1,200 more) of 14,656 triangles: 17.6M, just past
+    // the limit of 2^24.
+    let big = sample_instanced(dir.path(), 1_200);
+    let png = dir.path().join("big.png");
+    let baked = dir.path().join("baked.glb");
+    for args in [
+        vec![
+            "render",
+            big.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+            "--size",
+            "32",
+        ],
+        vec![
+            "pose",
+            big.to_str().unwrap(),
+            "--bake",
+            "-o",
+            baked.to_str().unwrap(),
+        ],
+    ] {
+        let run = rigpose(&args);
+        assert_eq!(run.code, 2, "{args:?}: {}", run.stderr);
+        assert_eq!(run.stderr.lines().count(), 1, "{}", run.stderr);
+        assert!(run.stderr.contains("instanced1200.glb"), "{}", run.stderr);
+        assert!(run.stderr.contains("17601856 triangles"), "{}", run.stderr);
+    }
+    assert!(!png.exists() && !baked.exists());
+    // Within the limit, the same kind of file draws.
+    let fine = sample_instanced(dir.path(), 3);
+    let run = rigpose(&[
+        "render",
+        fine.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "32",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+}

@@ -121,7 +121,59 @@ pub enum CameraProjection {
     },
 }
 
+/// The most vertices, and the most triangles, that drawing or baking every mesh instance of a
+/// rig may take: 2²⁴ each (16.7 million; the 1.19M-triangle test character draws a fourteenth
+/// of it, in 90 MB). A mesh is decoded once however many nodes instance it, so without a limit
+/// a 2.4 MB file whose 40,000 nodes each instance one 14,656-triangle mesh asked for 586 million
+/// triangles' worth of posed vertices and triangle records, and the allocation aborted the
+/// process.
+pub const MAX_DRAWN_GEOMETRY: usize = 1 << 24;
+
+/// Vertices and triangles summed over a rig's mesh instances (each instance counted once per
+/// node that draws it), for [`Rig::drawn_geometry`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct DrawnGeometry {
+    /// Mesh instances.
+    pub instances: usize,
+    /// Vertices over every instance's primitives.
+    pub vertices: usize,
+    /// Triangles over every instance's primitives.
+    pub triangles: usize,
+}
+
+impl DrawnGeometry {
+    /// The line that says why a rig of this geometry is not drawn or baked, when it is more
+    /// than [`MAX_DRAWN_GEOMETRY`] vertices or triangles; `None` when it is within.
+    pub fn over_limit(&self) -> Option<String> {
+        (self.vertices > MAX_DRAWN_GEOMETRY || self.triangles > MAX_DRAWN_GEOMETRY).then(|| {
+            format!(
+                "its {} mesh instance(s) draw {} vertices and {} triangles, past rigpose's limit of {} of each; instance fewer nodes or split the file",
+                self.instances, self.vertices, self.triangles, MAX_DRAWN_GEOMETRY
+            )
+        })
+    }
+}
+
 impl Rig {
+    /// What drawing every mesh instance takes (see [`MAX_DRAWN_GEOMETRY`]). Saturates rather
+    /// than overflows.
+    pub fn drawn_geometry(&self) -> DrawnGeometry {
+        let mut g = DrawnGeometry {
+            instances: self.instances.len(),
+            ..DrawnGeometry::default()
+        };
+        for inst in &self.instances {
+            let Some(mesh) = self.meshes.get(inst.mesh) else {
+                continue;
+            };
+            for prim in &mesh.primitives {
+                g.vertices = g.vertices.saturating_add(prim.positions.len());
+                g.triangles = g.triangles.saturating_add(prim.triangle_count());
+            }
+        }
+        g
+    }
+
     /// The skin with the most joints (the character's body, in files with several skins; the
     /// first of equals), or 0 when there is none.
     pub fn main_skin(&self) -> usize {

@@ -65,6 +65,11 @@ pub enum RenderError {
     /// The grid's floor height is not finite.
     #[error("floor {0}: the grid's height must be finite")]
     Floor(f32),
+    /// The rig's mesh instances draw more than
+    /// [`MAX_DRAWN_GEOMETRY`](crate::MAX_DRAWN_GEOMETRY) vertices or triangles; the line says
+    /// how many.
+    #[error("{0}")]
+    TooMuchGeometry(String),
 }
 
 /// Something a render drew around instead of failing.

@@ -254,6 +254,9 @@ fn pose_scene(
     decode_textures: bool,
 ) -> Result<(WorldTransforms, Scene, Vec<RenderWarning>), RenderError> {
     options.validate()?;
+    if let Some(line) = rig.drawn_geometry().over_limit() {
+        return Err(RenderError::TooMuchGeometry(line));
+    }
     if pose.locals.len() != rig.skeleton.len() {
         return Err(RenderError::PoseMismatch {
             pose: pose.locals.len(),

@@ -30,6 +30,13 @@ pub(super) fn bake_into(
     out: &mut Appender,
 ) -> Result<usize, GltfError> {
     let rig = &file.rig;
+    if let Some(line) = rig.drawn_geometry().over_limit() {
+        return Err(GltfError::at(
+            &file.path,
+            "nodes",
+            format!("cannot bake: {line}"),
+        ));
+    }
     let mut world = WorldTransforms::new(&rig.skeleton);
     forward_kinematics(&rig.skeleton, pose, &mut world);
     let nodes = root.member("nodes").map(|m| &m.value);
