@@ -13,7 +13,17 @@ use crate::model::skeleton::{Skeleton, NO_PARENT};
 use crate::model::transform::Trs;
 
 /// Computes every node's world transform from `pose`.
+///
+/// On x86-64 processors with AVX the nodes are computed two at a time in the skeleton's
+/// [`FkSchedule`](crate::model::skeleton::FkSchedule) (see [`update_all_avx`]); elsewhere one at
+/// a time in skeleton order. Both give the same matrices to the bit.
 pub fn forward_kinematics(skeleton: &Skeleton, pose: &Pose, world: &mut WorldTransforms) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the processor has AVX, checked on the line above.
+        unsafe { update_all_avx(skeleton, pose, &mut world.matrices) };
+        return;
+    }
     update_range(skeleton, pose, &mut world.matrices, 0..skeleton.len());
 }
 
@@ -122,6 +132,155 @@ fn update_range_portable(
         };
         world[i] = m;
         previous = Some((i, m));
+    }
+}
+
+/// Every node's world matrix, two nodes at a time in 256-bit registers: each 128-bit lane holds
+/// one node's column and does [`compose`]'s operations in its order (the broadcasts are in-lane
+/// permutes), so the matrices are the same to the bit as the one-at-a-time loop's.
+///
+/// A group's two parents are loaded as two 256-bit halves each ([x y] columns and [z t]) and
+/// rearranged to "column k of both parents" with four 128-bit-lane shuffles; the results go back
+/// the same way. A group of one node (along a chain) uses [`compose`] instead.
+///
+/// # Safety
+///
+/// The processor must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn update_all_avx(skeleton: &Skeleton, pose: &Pose, world: &mut [Affine3A]) {
+    use std::arch::x86_64::*;
+
+    let schedule = skeleton.fk_schedule();
+    let n = skeleton.len();
+    assert!(pose.locals.len() == n && world.len() == n);
+    let out = world.as_mut_ptr() as *mut f32;
+    let locals = pose.locals.as_ptr();
+    // Results are stored in 256-bit halves, as a group loads its parents: a load that spans
+    // several smaller stores still in flight cannot be forwarded from them and waits for them
+    // to reach the cache.
+    let store = |i: usize, m: Affine3A| {
+        let at = out.add(16 * i);
+        _mm256_storeu_ps(
+            at,
+            _mm256_set_m128(m.matrix3.y_axis.into(), m.matrix3.x_axis.into()),
+        );
+        _mm256_storeu_ps(
+            at.add(8),
+            _mm256_set_m128(m.translation.into(), m.matrix3.z_axis.into()),
+        );
+    };
+    // SAFETY (for every `add` below): the schedule's indices are nodes of `skeleton` (see
+    // `FkSchedule`), and `pose.locals` and `world` hold one entry per node (asserted above).
+    for &r in schedule.roots() {
+        let r = r as usize;
+        store(r, (*locals.add(r)).to_affine());
+    }
+
+    /// `_MM_SHUFFLE`-style immediate: lane i of the result is lane `i` of the source.
+    const fn sel(a: i32, b: i32, c: i32, d: i32) -> i32 {
+        a | (b << 2) | (c << 4) | (d << 6)
+    }
+    const XXXX: i32 = sel(0, 0, 0, 0);
+    const YYYY: i32 = sel(1, 1, 1, 1);
+    const ZZZZ: i32 = sel(2, 2, 2, 2);
+    const WWWW: i32 = sel(3, 3, 3, 3);
+    const YYZZ: i32 = sel(1, 1, 2, 2);
+    const YZZZ: i32 = sel(1, 2, 2, 2);
+    const ZXYW: i32 = sel(2, 0, 1, 3);
+    const YZXW: i32 = sel(1, 2, 0, 3);
+    const ZZXW: i32 = sel(2, 2, 0, 3);
+    const YXZW: i32 = sel(1, 0, 2, 3);
+    // Blend masks, one bit per float: lanes 1 and 2, and lanes 0 and 2, of each 128-bit lane.
+    const L12: i32 = 0x66;
+    const L02: i32 = 0x55;
+    // Three floats of a `Vec3`; the fourth lane is not read (and never used: only x, y and z
+    // are broadcast).
+    let xyz = _mm_set_epi32(0, -1, -1, -1);
+    let one = _mm256_set1_ps(1.0);
+
+    for g in schedule.groups() {
+        if g.len == 1 {
+            let (i, p) = (g.nodes[0] as usize, g.parents[0] as usize);
+            // p is computed (an earlier group or a root) and is not i.
+            store(
+                i,
+                compose(&*(out.add(16 * p) as *const Affine3A), &*locals.add(i)),
+            );
+            continue;
+        }
+        let (n0, n1) = (g.nodes[0] as usize, g.nodes[1] as usize);
+        let (p0, p1) = (
+            out.add(16 * g.parents[0] as usize),
+            out.add(16 * g.parents[1] as usize),
+        );
+        // Column k of both parents in register k.
+        let (a0, a1) = (_mm256_loadu_ps(p0), _mm256_loadu_ps(p1));
+        let (b0, b1) = (_mm256_loadu_ps(p0.add(8)), _mm256_loadu_ps(p1.add(8)));
+        let mx = _mm256_permute2f128_ps::<0x20>(a0, a1);
+        let my = _mm256_permute2f128_ps::<0x31>(a0, a1);
+        let mz = _mm256_permute2f128_ps::<0x20>(b0, b1);
+        let mt = _mm256_permute2f128_ps::<0x31>(b0, b1);
+        let (l0, l1) = (&*locals.add(n0), &*locals.add(n1));
+        // A `Quat` is 16-byte aligned.
+        let quat = |l: &Trs| _mm_load_ps(&l.rotation as *const _ as *const f32);
+        let vec3 = |v: &glam::Vec3| _mm_maskload_ps(v as *const _ as *const f32, xyz);
+        let q = _mm256_set_m128(quat(l1), quat(l0));
+        let s = _mm256_set_m128(vec3(&l1.scale), vec3(&l0.scale));
+        let t = _mm256_set_m128(vec3(&l1.translation), vec3(&l0.translation));
+
+        // `compose`, lane for lane.
+        let two = _mm256_add_ps(q, q);
+        let a = _mm256_mul_ps(_mm256_permute_ps::<XXXX>(q), two);
+        let b = _mm256_mul_ps(_mm256_permute_ps::<YYZZ>(q), _mm256_permute_ps::<YZZZ>(two));
+        let w = _mm256_mul_ps(_mm256_permute_ps::<WWWW>(q), two);
+        // (b.x, a.x, a.x) + (b.z, b.z, b.x): b with lanes 1 and 2 replaced by a.x.
+        let d1 = _mm256_blend_ps::<L12>(b, _mm256_permute_ps::<XXXX>(a));
+        let d2 = _mm256_permute_ps::<ZZXW>(b);
+        let diagonal = _mm256_mul_ps(_mm256_sub_ps(one, _mm256_add_ps(d1, d2)), s);
+        // p = (a.y, b.y, a.z): b with lanes 0 and 2 replaced by a.y and a.z.
+        let p = _mm256_blend_ps::<L02>(b, _mm256_permute_ps::<YXZW>(a));
+        let sums = _mm256_mul_ps(_mm256_add_ps(p, _mm256_permute_ps::<ZXYW>(w)), s);
+        let differences = _mm256_mul_ps(
+            _mm256_sub_ps(_mm256_permute_ps::<ZXYW>(p), _mm256_permute_ps::<YZXW>(w)),
+            s,
+        );
+        let column = |a: __m256, b: __m256, c: __m256| {
+            _mm256_add_ps(
+                _mm256_add_ps(_mm256_mul_ps(mx, a), _mm256_mul_ps(my, b)),
+                _mm256_mul_ps(mz, c),
+            )
+        };
+        let c0 = column(
+            _mm256_permute_ps::<XXXX>(diagonal),
+            _mm256_permute_ps::<XXXX>(sums),
+            _mm256_permute_ps::<XXXX>(differences),
+        );
+        let c1 = column(
+            _mm256_permute_ps::<YYYY>(differences),
+            _mm256_permute_ps::<YYYY>(diagonal),
+            _mm256_permute_ps::<YYYY>(sums),
+        );
+        let c2 = column(
+            _mm256_permute_ps::<ZZZZ>(sums),
+            _mm256_permute_ps::<ZZZZ>(differences),
+            _mm256_permute_ps::<ZZZZ>(diagonal),
+        );
+        let ct = _mm256_add_ps(
+            column(
+                _mm256_permute_ps::<XXXX>(t),
+                _mm256_permute_ps::<YYYY>(t),
+                _mm256_permute_ps::<ZZZZ>(t),
+            ),
+            mt,
+        );
+        // Neither node is a parent in this group, so the loads above are not affected; a
+        // repeated node gets the same value twice.
+        let (o0, o1) = (out.add(16 * n0), out.add(16 * n1));
+        _mm256_storeu_ps(o0, _mm256_permute2f128_ps::<0x20>(c0, c1));
+        _mm256_storeu_ps(o1, _mm256_permute2f128_ps::<0x31>(c0, c1));
+        _mm256_storeu_ps(o0.add(8), _mm256_permute2f128_ps::<0x20>(c2, ct));
+        _mm256_storeu_ps(o1.add(8), _mm256_permute2f128_ps::<0x31>(c2, ct));
     }
 }
 
@@ -312,30 +471,109 @@ mod tests {
         }
     }
 
+    /// A random pose of `s`: every rotation turned, translations moved, and per `case` unit,
+    /// uniform, or non-uniform scales with a mirrored axis; case 3 also puts exact zeros,
+    /// negative zeros and huge values in.
+    fn random_pose(s: &Skeleton, rng: &mut crate::rng::SplitMix64, case: usize) -> Pose {
+        let mut pose = Pose::rest(s);
+        for (i, t) in pose.locals.iter_mut().enumerate() {
+            let axis = Vec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5);
+            let turn = Quat::from_axis_angle(axis.normalize_or(Vec3::Y), 3.0 * rng.unit());
+            t.rotation = (turn * t.rotation).normalize();
+            t.translation += Vec3::new(rng.unit(), rng.unit(), rng.unit()) - 0.5;
+            t.scale *= match case % 4 {
+                0 => Vec3::ONE,
+                1 => Vec3::splat(0.5 + rng.unit()),
+                2 => Vec3::new(0.3 + rng.unit(), 0.5 + 2.0 * rng.unit(), -0.8),
+                _ => Vec3::new(1e20 * rng.unit(), -0.0, 1.0 - 2.0 * rng.unit()),
+            };
+            if case % 4 == 3 && i % 3 == 0 {
+                t.rotation = Quat::from_xyzw(0.0, -0.0, 0.0, 1.0);
+                t.translation = Vec3::new(-0.0, 0.0, 1e30);
+            }
+        }
+        pose
+    }
+
     #[test]
     fn the_dispatched_fk_equals_the_portable_loop_to_the_bit() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/fixtures/corpus/vroid_avatar.glb");
-        let rig = crate::gltf_io::load(&path).unwrap().rig;
-        let s = &rig.skeleton;
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+        let mut files: Vec<_> = ["corpus", "models"]
+            .iter()
+            .flat_map(|d| std::fs::read_dir(dir.join(d)).unwrap())
+            .map(|e| e.unwrap().path())
+            .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("glb" | "gltf")))
+            .collect();
+        files.sort();
+        assert!(files.len() >= 18, "{files:?}");
         let mut rng = crate::rng::SplitMix64::new(9);
-        for case in 0..50 {
-            let mut pose = Pose::rest(s);
-            for t in &mut pose.locals {
-                let axis = Vec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5);
-                t.rotation = (Quat::from_axis_angle(axis.normalize_or(Vec3::Y), 3.0 * rng.unit())
-                    * t.rotation)
-                    .normalize();
-                if case % 2 == 1 {
-                    t.scale = Vec3::new(0.5 + rng.unit(), 0.5 + rng.unit(), 1.0 - 2.0 * rng.unit());
+        for file in &files {
+            let rig = crate::gltf_io::load(file).unwrap().rig;
+            let s = &rig.skeleton;
+            for case in 0..24 {
+                let pose = random_pose(s, &mut rng, case);
+                let mut dispatched = WorldTransforms::new(s);
+                forward_kinematics(s, &pose, &mut dispatched);
+                let mut portable = WorldTransforms::new(s);
+                update_range_portable(s, &pose, &mut portable.matrices, 0..s.len());
+                let mut sequential = WorldTransforms::new(s);
+                update_range(s, &pose, &mut sequential.matrices, 0..s.len());
+                for (i, (a, b)) in dispatched
+                    .matrices
+                    .iter()
+                    .zip(&portable.matrices)
+                    .enumerate()
+                {
+                    let at = format!("{} case {case} node {i}", file.display());
+                    assert_eq!(bits(a), bits(b), "{at}");
+                    assert_eq!(bits(a), bits(&sequential.matrices[i]), "{at}");
                 }
             }
-            let mut dispatched = WorldTransforms::new(s);
-            forward_kinematics(s, &pose, &mut dispatched);
-            let mut portable = WorldTransforms::new(s);
-            update_range_portable(s, &pose, &mut portable.matrices, 0..s.len());
-            for (a, b) in dispatched.matrices.iter().zip(&portable.matrices) {
-                assert_eq!(bits(a), bits(b), "case {case}");
+        }
+    }
+
+    #[test]
+    fn the_grouped_fk_equals_the_portable_loop_on_wide_and_deep_trees() {
+        // Fans (full groups), chains (groups of one), and forests, at several sizes.
+        let mut rng = crate::rng::SplitMix64::new(31);
+        for n in [1usize, 2, 3, 5, 8, 17, 64, 200] {
+            for shape in 0..3 {
+                let raw: Vec<RawNode> = (0..n)
+                    .map(|i| RawNode {
+                        name: format!("n{i}"),
+                        children: (0..n)
+                            .filter(|&c| {
+                                c > i
+                                    && match shape {
+                                        0 => c == i + 1,
+                                        1 => (c - 1) / 3 == i,
+                                        _ => c % 7 != 0 && (c - 1) / 2 == i,
+                                    }
+                            })
+                            .collect(),
+                        rest: Trs::IDENTITY,
+                    })
+                    .collect();
+                let s = Skeleton::build(&raw).unwrap();
+                for case in 0..4 {
+                    let pose = random_pose(&s, &mut rng, case);
+                    let mut dispatched = WorldTransforms::new(&s);
+                    forward_kinematics(&s, &pose, &mut dispatched);
+                    let mut portable = WorldTransforms::new(&s);
+                    update_range_portable(&s, &pose, &mut portable.matrices, 0..n);
+                    let mut sequential = WorldTransforms::new(&s);
+                    update_range(&s, &pose, &mut sequential.matrices, 0..n);
+                    for (i, (a, b)) in dispatched
+                        .matrices
+                        .iter()
+                        .zip(&portable.matrices)
+                        .enumerate()
+                    {
+                        let at = format!("n {n} shape {shape} case {case} node {i}");
+                        assert_eq!(bits(a), bits(b), "{at}");
+                        assert_eq!(bits(a), bits(&sequential.matrices[i]), "{at}");
+                    }
+                }
             }
         }
     }

@@ -85,6 +85,98 @@ pub struct Skeleton {
     names: Vec<String>,
     source: Vec<u32>,
     by_source: Vec<u32>,
+    fk_schedule: FkSchedule,
+}
+
+/// An order in which forward kinematics can compute several independent nodes at once: part of
+/// the immutable model (Pinocchio's Model/Data split), built once with the skeleton.
+///
+/// The roots come first; then groups of up to [`FK_GROUP`] nodes, none of which is another's
+/// parent, each group's parents lying in earlier groups or among the roots. A group of fewer
+/// nodes repeats its last node (and parent) to fill the lanes: computing a node twice writes the
+/// same matrix twice. Every non-root node is in exactly one group, and every index is a node of
+/// the skeleton it was built with (the fields are private to this module, so forward kinematics
+/// can rely on that without checking each index).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct FkSchedule {
+    roots: Vec<u32>,
+    groups: Vec<FkGroup>,
+}
+
+/// How many nodes an [`FkGroup`] holds: two 4-lane columns fill one 256-bit (AVX) register.
+pub(crate) const FK_GROUP: usize = 2;
+
+/// Up to [`FK_GROUP`] nodes computed together, and their parents.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct FkGroup {
+    /// The nodes; a group of `len` nodes repeats `nodes[len - 1]` in the lanes after it.
+    pub(crate) nodes: [u32; FK_GROUP],
+    /// `parents[k]` is the parent of `nodes[k]`.
+    pub(crate) parents: [u32; FK_GROUP],
+    /// How many distinct nodes the group holds (1 to [`FK_GROUP`]).
+    pub(crate) len: u32,
+}
+
+impl FkSchedule {
+    /// The nodes without a parent, in skeleton order.
+    pub(crate) fn roots(&self) -> &[u32] {
+        &self.roots
+    }
+
+    /// The groups, in the order they must be computed.
+    pub(crate) fn groups(&self) -> &[FkGroup] {
+        &self.groups
+    }
+
+    /// Groups the non-root nodes greedily: a queue of the nodes whose parent is computed, in the
+    /// order they became ready, cut into groups of [`FK_GROUP`] (fewer when the queue runs
+    /// short: along a chain only one node is ready at a time).
+    fn build(parents: &[u32]) -> FkSchedule {
+        let n = parents.len();
+        // Children lists, in skeleton order (CSR).
+        let mut first = vec![0u32; n + 1];
+        for &p in parents {
+            if p != NO_PARENT {
+                first[p as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            first[i + 1] += first[i];
+        }
+        let mut fill = first.clone();
+        let mut children = vec![0u32; first[n] as usize];
+        for (i, &p) in parents.iter().enumerate() {
+            if p != NO_PARENT {
+                children[fill[p as usize] as usize] = i as u32;
+                fill[p as usize] += 1;
+            }
+        }
+        let kids = |i: u32| &children[first[i as usize] as usize..first[i as usize + 1] as usize];
+        let roots: Vec<u32> = (0..n as u32)
+            .filter(|&i| parents[i as usize] == NO_PARENT)
+            .collect();
+        let mut ready: std::collections::VecDeque<u32> = std::collections::VecDeque::new();
+        for &r in &roots {
+            ready.extend(kids(r));
+        }
+        let mut groups = Vec::new();
+        while !ready.is_empty() {
+            let len = ready.len().min(FK_GROUP);
+            let taken: Vec<u32> = ready.drain(..len).collect();
+            let mut group = FkGroup {
+                nodes: [taken[len - 1]; FK_GROUP],
+                parents: [parents[taken[len - 1] as usize]; FK_GROUP],
+                len: len as u32,
+            };
+            for (k, &i) in taken.iter().enumerate() {
+                group.nodes[k] = i;
+                group.parents[k] = parents[i as usize];
+                ready.extend(kids(i));
+            }
+            groups.push(group);
+        }
+        FkSchedule { roots, groups }
+    }
 }
 
 impl Skeleton {
@@ -179,6 +271,7 @@ impl Skeleton {
             open.push(i);
         }
         Ok(Skeleton {
+            fk_schedule: FkSchedule::build(&parents),
             subtree_end,
             depths,
             rest: order.iter().map(|&i| raw[i].rest).collect(),
@@ -210,6 +303,11 @@ impl Skeleton {
             NO_PARENT => None,
             p => Some(p as usize),
         }
+    }
+
+    /// The order in which forward kinematics computes several nodes at once.
+    pub(crate) fn fk_schedule(&self) -> &FkSchedule {
+        &self.fk_schedule
     }
 
     /// Node `i` and its descendants are the index range `i..subtree_end(i)`.
@@ -296,6 +394,50 @@ mod tests {
             s.common_ancestor(&[n1, s.from_source(0)]),
             Some(s.from_source(0))
         );
+    }
+
+    #[test]
+    fn the_fk_schedule_computes_every_node_once_after_its_parent() {
+        // Two trees: a chain 0-1-2 with a fan of five under 2, and a lone root.
+        let s = Skeleton::build(&raw(&[
+            &[1],
+            &[2],
+            &[3, 4, 5, 6, 7],
+            &[],
+            &[],
+            &[],
+            &[],
+            &[],
+            &[],
+        ]))
+        .unwrap();
+        let schedule = s.fk_schedule();
+        let mut done = vec![false; s.len()];
+        for &r in schedule.roots() {
+            assert_eq!(s.parent(r as usize), None);
+            done[r as usize] = true;
+        }
+        for g in schedule.groups() {
+            let len = g.len as usize;
+            assert!((1..=FK_GROUP).contains(&len), "{g:?}");
+            for k in 0..FK_GROUP {
+                let i = g.nodes[k] as usize;
+                assert_eq!(g.parents[k], s.parents()[i]);
+                assert!(done[g.parents[k] as usize], "{g:?}: parent not computed");
+                if k >= len {
+                    assert_eq!(g.nodes[k], g.nodes[len - 1]);
+                }
+            }
+            for &i in &g.nodes[..len] {
+                assert!(!done[i as usize], "{g:?}: node {i} computed twice");
+            }
+            for &i in &g.nodes[..len] {
+                done[i as usize] = true;
+            }
+        }
+        assert!(done.iter().all(|&d| d));
+        let lens: Vec<u32> = schedule.groups().iter().map(|g| g.len).collect();
+        assert_eq!(lens, vec![1, 1, 2, 2, 1]);
     }
 
     #[test]
