@@ -314,6 +314,24 @@ fn layout<'a>(data: &Data<'a>, index: usize) -> Result<Layout<'a>, GltfError> {
     })
 }
 
+/// The window of accessor `index`'s own elements in buffer view `view`.
+fn view_window<'b>(
+    data: &Data<'b>,
+    index: usize,
+    l: &Layout,
+    view: usize,
+) -> Result<Window<'b>, GltfError> {
+    window(
+        data,
+        (index, ""),
+        view,
+        l.accessor.byte_offset,
+        l.count,
+        l.elem,
+        true,
+    )
+}
+
 /// The checked window of an accessor's own elements, or `None` without a `bufferView` (after
 /// reserving the zeros it reads as). Called before the output is allocated.
 fn main_window<'b>(
@@ -323,16 +341,7 @@ fn main_window<'b>(
     out_bytes: usize,
 ) -> Result<Option<Window<'b>>, GltfError> {
     match l.accessor.buffer_view {
-        Some(view) => window(
-            data,
-            (index, ""),
-            view,
-            l.accessor.byte_offset,
-            l.count,
-            l.elem,
-            true,
-        )
-        .map(Some),
+        Some(view) => view_window(data, index, l, view).map(Some),
         None => {
             data.reserve_unbacked(index, out_bytes)?;
             Ok(None)
@@ -877,15 +886,7 @@ pub(crate) fn release(data: &Data, index: usize) {
     if l.count == 0 {
         return;
     }
-    let Ok(w) = window(
-        data,
-        (index, ""),
-        view,
-        l.accessor.byte_offset,
-        l.count,
-        l.elem,
-        true,
-    ) else {
+    let Ok(w) = view_window(data, index, &l, view) else {
         return;
     };
     let len = (w.count - 1)
