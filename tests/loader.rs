@@ -771,3 +771,126 @@ fn a_glb_decoded_with_its_bin_chunk_left_on_disk_loads_and_writes_the_same() {
         );
     }
 }
+
+/// A GLB of `n` vertices on a wavy sheet: one interleaved vertex buffer of 52-byte vertices
+/// (POSITION, TEXCOORD_0, NORMAL, JOINTS_0 of bytes, WEIGHTS_0, as Blender's exporter lays
+/// out a skinned mesh), TEXCOORD_1 tightly packed in a view of its own, and u32 indices.
+fn interleaved_sheet(n: usize) -> Vec<u8> {
+    let side = (n as f64).sqrt().ceil() as usize;
+    let mut bin = Vec::new();
+    let f = |bin: &mut Vec<u8>, v: f32| bin.extend_from_slice(&v.to_le_bytes());
+    for i in 0..n {
+        let (x, y) = ((i % side) as f32 * 0.01, (i / side) as f32 * 0.01);
+        let z = (x * 7.0).sin() * 0.05;
+        for v in [x, y, z, x, 1.0 - y] {
+            f(&mut bin, v);
+        }
+        let (nx, nz) = ((x * 7.0).cos() * -0.35, 1.0f32);
+        let len = (nx * nx + nz * nz).sqrt();
+        for v in [nx / len, 0.0, nz / len] {
+            f(&mut bin, v);
+        }
+        bin.extend_from_slice(&[0, 1, 0, 0]);
+        let w = (i % 7) as f32 / 8.0;
+        for v in [1.0 - w, w, 0.0, 0.0] {
+            f(&mut bin, v);
+        }
+    }
+    let vertex_bytes = bin.len();
+    for i in 0..n {
+        f(&mut bin, (i % 13) as f32 / 13.0);
+        f(&mut bin, (i % 5) as f32 / 5.0);
+    }
+    let indices_at = bin.len();
+    let mut triangles = 0;
+    for row in 0..(n / side).saturating_sub(1) {
+        for col in 0..side - 1 {
+            let a = (row * side + col) as u32;
+            for t in [
+                [a, a + 1, a + side as u32],
+                [a + 1, a + side as u32 + 1, a + side as u32],
+            ] {
+                for v in t {
+                    bin.extend_from_slice(&v.to_le_bytes());
+                }
+                triangles += 1;
+            }
+        }
+    }
+    let x = side as f32 * 0.01;
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": vertex_bytes, "byteStride": 52, "target": 34962},
+            {"buffer": 0, "byteOffset": vertex_bytes, "byteLength": n * 8, "target": 34962},
+            {"buffer": 0, "byteOffset": indices_at, "byteLength": triangles * 12, "target": 34963}
+        ],
+        "accessors": [
+            {"bufferView": 0, "byteOffset": 0, "componentType": 5126, "count": n, "type": "VEC3",
+             "min": [0.0, 0.0, -0.05], "max": [x, x, 0.05]},
+            {"bufferView": 0, "byteOffset": 12, "componentType": 5126, "count": n, "type": "VEC2"},
+            {"bufferView": 0, "byteOffset": 20, "componentType": 5126, "count": n, "type": "VEC3"},
+            {"bufferView": 0, "byteOffset": 32, "componentType": 5121, "count": n, "type": "VEC4"},
+            {"bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": n, "type": "VEC4"},
+            {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC2"},
+            {"bufferView": 2, "componentType": 5125, "count": triangles * 3, "type": "SCALAR"}
+        ],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1, "NORMAL": 2,
+            "JOINTS_0": 3, "WEIGHTS_0": 4, "TEXCOORD_1": 5}, "indices": 6}]}],
+        "nodes": [{"name": "sheet", "mesh": 0, "skin": 0, "children": [1, 2]}, {"name": "a"}, {"name": "b"}],
+        "skins": [{"joints": [1, 2]}],
+        "scenes": [{"nodes": [0]}]
+    });
+    common::glb::Glb { json: doc, bin }.bytes()
+}
+
+#[test]
+fn big_interleaved_and_packed_accessors_decode_the_same_from_the_mapped_file() {
+    // 60,000 vertices: a 3.1 MB interleaved buffer, a 480 kB packed one and 1.4 MB of
+    // indices, each decoded in several pieces whose mapped pages are let go as they go.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sheet.glb");
+    std::fs::write(&path, interleaved_sheet(60_000)).unwrap();
+    let read = load(&path).unwrap();
+    let options = LoadOptions {
+        bin_on_disk: true,
+        ..Default::default()
+    };
+    let mapped = load_with(&path, &options).unwrap();
+    assert!(mapped.container.bin_on_disk());
+    let (a, b) = (
+        &read.rig.meshes[0].primitives[0],
+        &mapped.rig.meshes[0].primitives[0],
+    );
+    assert_eq!(a.positions.len(), 60_000);
+    assert!(a.triangles.len() > 118_000, "{}", a.triangles.len());
+    assert!(a.influences.is_some() && a.uv1.is_some() && a.normals.is_some());
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    // Every value against the ones written, so that a piece decoded into the wrong place
+    // (which the two loads would share) is seen.
+    let side = 245;
+    let (uv1, joints) = (
+        a.uv1.as_ref().unwrap(),
+        &a.influences.as_ref().unwrap().sets[0],
+    );
+    for (i, p) in a.positions.iter().enumerate() {
+        let (x, y) = ((i % side) as f32 * 0.01, (i / side) as f32 * 0.01);
+        assert_eq!((p.x, p.y), (x, y), "vertex {i}");
+        assert_eq!(a.uv0.as_ref().unwrap()[i].y, 1.0 - y, "vertex {i}");
+        assert_eq!(uv1[i].x, (i % 13) as f32 / 13.0, "vertex {i}");
+        assert_eq!(joints.joints[i], [0, 1, 0, 0], "vertex {i}");
+        assert_eq!(joints.weights[i][1], (i % 7) as f32 / 8.0, "vertex {i}");
+    }
+    for (t, tri) in a.triangles.iter().enumerate() {
+        let (row, col) = (t / 2 / (side - 1), t / 2 % (side - 1));
+        let c = (row * side + col) as u32;
+        let s = side as u32;
+        let want = if t % 2 == 0 {
+            [c, c + 1, c + s]
+        } else {
+            [c + 1, c + s + 1, c + s]
+        };
+        assert_eq!(*tri, want, "triangle {t}");
+    }
+}

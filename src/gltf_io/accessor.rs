@@ -177,6 +177,35 @@ impl<'b> Window<'b> {
     }
 }
 
+/// About how many bytes of a window [`in_pieces`] decodes between two releases of its pages.
+const PIECE_BYTES: usize = 1 << 18;
+
+/// Calls `f(first, piece)` on consecutive windows of `w`'s elements, `first` the index of the
+/// piece's first element, each piece about [`PIECE_BYTES`] long; once a piece is decoded, its
+/// pages are let go when they lie in a BIN chunk mapped from disk (see
+/// [`Container::release`](crate::gltf_io::container::Container::release)), so that a big
+/// accessor's mapped pages and its decoded copy are not both resident. A 1.19M-triangle
+/// character's vertex buffer is 32 MB of mapped pages beside 34 MB of decoded attributes.
+/// Pages read again (the next attribute of an interleaved buffer) are mapped again from the
+/// page cache, the same bytes, sixteen pages a fault.
+fn in_pieces<'b>(data: &Data, w: &Window<'b>, mut f: impl FnMut(usize, &Window<'b>)) {
+    let per = (PIECE_BYTES / w.stride.max(1)).max(1);
+    let mut first = 0;
+    while first < w.count {
+        let n = per.min(w.count - first);
+        let from = first * w.stride;
+        let piece = Window {
+            bytes: &w.bytes[from..],
+            stride: w.stride,
+            count: n,
+        };
+        f(first, &piece);
+        data.container
+            .release(&w.bytes[from..((first + n) * w.stride).min(w.bytes.len())]);
+        first += n;
+    }
+}
+
 /// Checks, against the sizes the document declares (nothing is read), that `count` elements of
 /// `elem` bytes at `offset` in view `view_index` fit inside the view, and the view inside its
 /// buffer; returns the stride.
@@ -620,7 +649,13 @@ fn read_elements<const N: usize>(
     // Every byte these allocations stand for has been checked to exist (or was budgeted).
     let normalized = l.accessor.normalized;
     let mut out = match main {
-        Some(w) => decode_elements::<N>(&w, l.t, normalized),
+        Some(w) => {
+            let mut out = Vec::with_capacity(w.count);
+            in_pieces(data, &w, |_, piece| {
+                decode_elements_into::<N>(piece, l.t, normalized, &mut out)
+            });
+            out
+        }
         None => vec![[0.0; N]; l.count],
     };
     if let Some((iw, index_type, vw)) = sparse {
@@ -633,21 +668,34 @@ fn read_elements<const N: usize>(
     Ok(out)
 }
 
-/// Decodes the `w.count` elements of `w`, each `N` components of type `t` back to back, with
-/// one loop specialised for the type and normalisation.
+/// [`decode_elements_into`] a new list.
+#[cfg(test)]
 fn decode_elements<const N: usize>(w: &Window, t: DataType, normalized: bool) -> Vec<[f32; N]> {
+    let mut out = Vec::with_capacity(w.count);
+    decode_elements_into::<N>(w, t, normalized, &mut out);
+    out
+}
+
+/// Decodes the `w.count` elements of `w`, each `N` components of type `t` back to back, onto
+/// the end of `out`, with one loop specialised for the type and normalisation.
+fn decode_elements_into<const N: usize>(
+    w: &Window,
+    t: DataType,
+    normalized: bool,
+    out: &mut Vec<[f32; N]>,
+) {
     use DataType::*;
     match (t, normalized) {
-        (F32, _) => decode_packed::<N, 4>(w, |b| decode_f32(&b, F32, false)),
-        (U8, true) => decode_packed::<N, 1>(w, |b| decode_f32(&b, U8, true)),
-        (U8, false) => decode_packed::<N, 1>(w, |b| decode_f32(&b, U8, false)),
-        (I8, true) => decode_packed::<N, 1>(w, |b| decode_f32(&b, I8, true)),
-        (I8, false) => decode_packed::<N, 1>(w, |b| decode_f32(&b, I8, false)),
-        (U16, true) => decode_packed::<N, 2>(w, |b| decode_f32(&b, U16, true)),
-        (U16, false) => decode_packed::<N, 2>(w, |b| decode_f32(&b, U16, false)),
-        (I16, true) => decode_packed::<N, 2>(w, |b| decode_f32(&b, I16, true)),
-        (I16, false) => decode_packed::<N, 2>(w, |b| decode_f32(&b, I16, false)),
-        (U32, _) => decode_packed::<N, 4>(w, |b| decode_f32(&b, U32, false)),
+        (F32, _) => decode_packed::<N, 4>(w, |b| decode_f32(&b, F32, false), out),
+        (U8, true) => decode_packed::<N, 1>(w, |b| decode_f32(&b, U8, true), out),
+        (U8, false) => decode_packed::<N, 1>(w, |b| decode_f32(&b, U8, false), out),
+        (I8, true) => decode_packed::<N, 1>(w, |b| decode_f32(&b, I8, true), out),
+        (I8, false) => decode_packed::<N, 1>(w, |b| decode_f32(&b, I8, false), out),
+        (U16, true) => decode_packed::<N, 2>(w, |b| decode_f32(&b, U16, true), out),
+        (U16, false) => decode_packed::<N, 2>(w, |b| decode_f32(&b, U16, false), out),
+        (I16, true) => decode_packed::<N, 2>(w, |b| decode_f32(&b, I16, true), out),
+        (I16, false) => decode_packed::<N, 2>(w, |b| decode_f32(&b, I16, false), out),
+        (U32, _) => decode_packed::<N, 4>(w, |b| decode_f32(&b, U32, false), out),
     }
 }
 
@@ -660,12 +708,13 @@ fn decode_elements<const N: usize>(w: &Window, t: DataType, normalized: bool) ->
 fn decode_packed<const N: usize, const S: usize>(
     w: &Window,
     decode: impl Fn([u8; S]) -> f32,
-) -> Vec<[f32; N]> {
+    out: &mut Vec<[f32; N]>,
+) {
     let elem = N * S;
     if w.stride == elem {
         let (components, _) = w.bytes[..w.count * elem].as_chunks::<S>();
         let (elements, _) = components.as_chunks::<N>();
-        elements.iter().map(|e| e.map(&decode)).collect()
+        out.extend(elements.iter().map(|e| e.map(&decode)));
     } else if N == 3 && w.stride >= 4 * S && w.count > 0 {
         // Three components padded to four (quantized positions and normals: u16 in 8 bytes,
         // i8 in 4): every element but the last is decoded as four lanes at once, the fourth
@@ -674,23 +723,17 @@ fn decode_packed<const N: usize, const S: usize>(
             let (components, _) = e[..elem].as_chunks::<S>();
             std::array::from_fn(|c| decode(components[c]))
         };
-        let mut out = Vec::with_capacity(w.count);
         out.extend(w.bytes.chunks(w.stride).take(w.count - 1).map(|e| {
             let (components, _) = e[..4 * S].as_chunks::<S>();
             let lanes: [f32; 4] = std::array::from_fn(|c| decode(components[c]));
             std::array::from_fn(|c| lanes[c])
         }));
         out.push(decode3(&w.bytes[(w.count - 1) * w.stride..]));
-        out
     } else {
-        w.bytes
-            .chunks(w.stride)
-            .take(w.count)
-            .map(|e| {
-                let (components, _) = e[..elem].as_chunks::<S>();
-                std::array::from_fn(|c| decode(components[c]))
-            })
-            .collect()
+        out.extend(w.bytes.chunks(w.stride).take(w.count).map(|e| {
+            let (components, _) = e[..elem].as_chunks::<S>();
+            std::array::from_fn(|c| decode(components[c]))
+        }));
     }
 }
 
@@ -871,31 +914,6 @@ pub(crate) fn read_u32_rows<const N: usize>(
     read_uint_rows::<u32, N>(data, index)
 }
 
-/// Lets go of the mapped pages of accessor `index`'s own bytes, when they lie in a BIN chunk
-/// mapped from disk (see [`Container::release`](crate::gltf_io::container::Container::release)):
-/// for an accessor decoded once and read no more, such as a mesh's indices, so that its pages
-/// and the decoded copy are not both resident while the rest of the file loads. Anything read
-/// from them again is read from the page cache, the same bytes.
-pub(crate) fn release(data: &Data, index: usize) {
-    let Ok(l) = layout(data, index) else {
-        return;
-    };
-    let Some(view) = l.accessor.buffer_view else {
-        return;
-    };
-    if l.count == 0 {
-        return;
-    }
-    let Ok(w) = view_window(data, index, &l, view) else {
-        return;
-    };
-    let len = (w.count - 1)
-        .saturating_mul(w.stride)
-        .saturating_add(l.elem)
-        .min(w.bytes.len());
-    data.container.release(&w.bytes[..len]);
-}
-
 /// The accessor's components are unsigned integers, not normalized: what an index or joint
 /// list must be ([`read_uint_rows`] and [`scan_uints`] both refuse anything else).
 fn unsigned_indices(data: &Data, index: usize, l: &Layout<'_>) -> Result<(), GltfError> {
@@ -941,25 +959,30 @@ pub(crate) fn read_uint_rows<T: Unsigned, const N: usize>(
     match main {
         // Tightly packed (indices, most joint indices): decoded straight from the bytes.
         Some(w) if w.stride == elem && l.offsets.len() * size == elem => {
-            packed_uints(&w.bytes[..count * elem], t, out)
+            in_pieces(data, &w, |first, piece| {
+                let out = &mut out[first * n..(first + piece.count) * n];
+                packed_uints(&piece.bytes[..piece.count * elem], t, out)
+            })
         }
         main => {
             if let Some(w) = main {
                 // Strided (interleaved vertex buffers): one loop per type, not a match per
                 // component.
-                let rows = &mut out[..w.count * n];
                 let offsets = &l.offsets;
-                match t {
-                    DataType::U8 => {
-                        decode_rows(&w, offsets, rows, |b| T::from_u32(u32::from(b[0])))
+                in_pieces(data, &w, |first, w| {
+                    let rows = &mut out[first * n..(first + w.count) * n];
+                    match t {
+                        DataType::U8 => {
+                            decode_rows(w, offsets, rows, |b| T::from_u32(u32::from(b[0])))
+                        }
+                        DataType::U16 => decode_rows(w, offsets, rows, |b| {
+                            T::from_u32(u32::from(u16::from_le_bytes([b[0], b[1]])))
+                        }),
+                        _ => decode_rows(w, offsets, rows, |b| {
+                            T::from_u32(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                        }),
                     }
-                    DataType::U16 => decode_rows(&w, offsets, rows, |b| {
-                        T::from_u32(u32::from(u16::from_le_bytes([b[0], b[1]])))
-                    }),
-                    _ => decode_rows(&w, offsets, rows, |b| {
-                        T::from_u32(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                    }),
-                }
+                })
             }
         }
     }

@@ -284,8 +284,8 @@ impl Importer<'_> {
         };
         let vertices = positions.len();
         let skin_and_triangles = || {
-            // The triangles first: their indices' mapped pages are let go once decoded, so
-            // they are not resident while the influences and the surface decode.
+            // The triangles first: their indices' mapped pages are let go as they are decoded
+            // (see `accessor::in_pieces`), before the influences and the surface decode.
             let triangles = self.triangles(path, prim, &decoded, vertices);
             (self.influence_sets(path, a, vertices), triangles)
         };
@@ -554,10 +554,6 @@ impl Importer<'_> {
             }
             let tris = accessor::read_u32_rows::<3>(&self.data, index)
                 .map_err(|e| e.used_by(|| format!("{path}.indices")))?;
-            // Decoded, the indices are not read again: their mapped pages (14 MB of a
-            // 1.19M-triangle character) need not stay resident beside the triangles while
-            // the rest of the file loads.
-            accessor::release(&self.data, index);
             if let Some(tris) = tris {
                 if let Some(e) = out_of_range(index, tris.as_flattened()) {
                     return Err(e);
