@@ -1,7 +1,8 @@
 //! One frame: triangle setup for every draw, then bands of image rows rendered independently.
 //!
 //! Triangles are set up once (projected, clipped, culled, snapped) and listed in every band of
-//! [`BAND_ROWS`] pixel rows they touch. Each band then runs its own small pipeline on buffers
+//! [`BAND_ROWS`] pixel rows they touch; a frame of many triangles is set up and drawn a slab of
+//! bands at a time (see [`Plan`]), so that its triangle records are never all in memory. Each band then runs its own small pipeline on buffers
 //! that fit in cache: a visibility pass (depth and triangle id per sample, opaque and alpha-mask
 //! triangles in draw order, the first of equal depths winning), shading of the visible samples,
 //! blended triangles back to front over them (tested against, but not writing, depth), and the
@@ -25,7 +26,7 @@ use tiny_skia::Pixmap;
 use super::camera::Camera;
 use super::color::{ENCODE_STEPS, LINEAR_TO_SRGB, SRGB_TO_LINEAR};
 use super::draw::Draw;
-use super::raster::{snap, ClipVertex, Snapped, Tri, Viewport, NOT_CLIPPED};
+use super::raster::{snap, ClipVertex, Culled, Snapped, Tri, Viewport, NOT_CLIPPED};
 use super::shade::{Footprint, Shader};
 use crate::model::mesh::{AlphaMode, TexelFilter};
 
@@ -50,10 +51,14 @@ struct Setup {
     /// The triangles, in draw and triangle order: a chunk's list as its task set it up, kept
     /// where it was written rather than copied into one list (see [`Triangles::get`]).
     segments: Vec<Triangles>,
-    /// Per band: opaque and masked triangles in draw order.
+    /// Per band of the slab being drawn: opaque and masked triangles in draw order.
     opaque: Vec<Vec<u32>>,
-    /// Per band: blended triangles, farthest first.
+    /// Per band of the slab: blended triangles, farthest first.
     blended: Vec<Vec<u32>>,
+    /// The slab's first band: `opaque[0]` and `blended[0]` are its lists.
+    first_band: usize,
+    /// Emptied record buffers of the slab before, for the next chunks.
+    pool: Vec<Triangles>,
 }
 
 /// Triangles of some draws set up, and the corners of the clipped ones (their
@@ -131,6 +136,135 @@ struct BandScratch {
     extent: Vec<(u32, u32)>,
 }
 
+/// Above this many source triangles, a frame is planned in slabs (see [`Plan`]); the largest
+/// number of kept triangles a slab of more than one band sets up at once. 65,536 records are
+/// 7.6 MB.
+const SLAB_TRIANGLES: usize = 1 << 16;
+
+#[cfg(test)]
+thread_local! {
+    /// For tests: a slab size in place of [`SLAB_TRIANGLES`] on this thread (0 plans every
+    /// frame, one slab for each band that holds triangles), and how many slabs the last frame
+    /// drawn on it had.
+    pub(crate) static SLABS_FOR_TEST: std::cell::Cell<(Option<usize>, usize)> =
+        const { std::cell::Cell::new((None, 0)) };
+}
+
+/// [`SLAB_TRIANGLES`], or a test's own.
+fn slab_triangles() -> usize {
+    #[cfg(test)]
+    if let (Some(n), _) = SLABS_FOR_TEST.get() {
+        return n;
+    }
+    SLAB_TRIANGLES
+}
+
+/// A source triangle that the setup keeps, found by a first, cheap look at every triangle (see
+/// [`Plan`]): its index in its draw, and the first and last bands that its pieces touch.
+#[derive(Debug, Clone, Copy)]
+struct Kept {
+    index: u32,
+    bands: [u16; 2],
+}
+
+/// How a frame's bands are grouped into slabs, each set up and drawn before the next.
+///
+/// A million-triangle character at 512² keeps about 425,000 triangles of 116 bytes: set up all
+/// at once, they were half of the render's peak memory, and a fifth of the setup's time went
+/// to faulting in their fresh pages. A frame of more than [`SLAB_TRIANGLES`] source triangles
+/// is therefore looked at first: each triangle's cull (winding, area, coverage) and the bands
+/// it touches, with the same code as the setup. The bands are then grouped top to bottom into
+/// slabs of at most [`SLAB_TRIANGLES`] kept triangles (a band holding more is a slab of its
+/// own), and each slab sets up only the kept triangles that touch it, in their order, into the
+/// record buffers the slab before it used. A band's lists are the same triangles in the same
+/// order as one setup of the whole frame gives, so every pixel is the same.
+#[derive(Debug)]
+struct Plan {
+    /// Per draw, its kept triangles in order; `None` when the frame is one slab of every
+    /// triangle.
+    kept: Option<Vec<Vec<Kept>>>,
+    slabs: Vec<std::ops::Range<usize>>,
+}
+
+impl Plan {
+    fn new(draws: &[Draw], vertices: &[VertexScratch], at: &View, bands: usize) -> Plan {
+        let total: usize = draws.iter().map(|d| d.triangles.len()).sum();
+        let limit = slab_triangles();
+        if total <= limit || bands > u16::MAX as usize {
+            return Plan {
+                kept: None,
+                slabs: std::iter::once(0..bands).collect(),
+            };
+        }
+        let band_samples = BAND_ROWS * at.ssaa;
+        let kept: Vec<Vec<Kept>> = draws
+            .iter()
+            .zip(vertices)
+            .enumerate()
+            .map(|(d, (draw, v))| {
+                let target = at.target(draw, d, None);
+                draw.triangles
+                    .par_chunks(TRIANGLE_CHUNK)
+                    .enumerate()
+                    .flat_map_iter(|(c, triangles)| {
+                        let target = &target;
+                        triangles.iter().enumerate().filter_map(move |(k, &verts)| {
+                            let rows = target.rows(v, verts)?;
+                            let band = |row: u32| (row / band_samples) as u16;
+                            Some(Kept {
+                                index: (c * TRIANGLE_CHUNK + k) as u32,
+                                bands: [band(rows.0), band(rows.1 - 1)],
+                            })
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut counts = vec![0usize; bands];
+        for t in kept.iter().flatten() {
+            for c in &mut counts[t.bands[0] as usize..=t.bands[1] as usize] {
+                *c += 1;
+            }
+        }
+        let mut slabs = Vec::new();
+        let (mut start, mut held) = (0, 0);
+        for (b, &n) in counts.iter().enumerate() {
+            if held > 0 && held + n > limit {
+                slabs.push(start..b);
+                (start, held) = (b, 0);
+            }
+            held += n;
+        }
+        slabs.push(start..bands);
+        Plan {
+            kept: Some(kept),
+            slabs,
+        }
+    }
+}
+
+/// What every draw of a frame is set up for.
+struct View<'a> {
+    camera: &'a Camera,
+    viewport: &'a Viewport,
+    ssaa: u32,
+}
+
+impl<'a> View<'a> {
+    /// Where draw `index`'s triangles go; with `rows`, only pieces that can cover one of
+    /// those sample rows are kept.
+    fn target(&self, draw: &'a Draw<'a>, index: usize, rows: Option<(u32, u32)>) -> Target<'a> {
+        Target {
+            draw,
+            index: index as u32,
+            camera: self.camera,
+            viewport: self.viewport,
+            ssaa: self.ssaa,
+            rows,
+        }
+    }
+}
+
 /// Draws `draws` seen by `camera` into `pixmap` with `ssaa`×`ssaa` samples per pixel,
 /// composited over what the pixmap holds.
 pub(crate) fn draw_meshes(draws: &[Draw], camera: &Camera, ssaa: u32, pixmap: &mut Pixmap) {
@@ -142,38 +276,46 @@ pub(crate) fn draw_meshes(draws: &[Draw], camera: &Camera, ssaa: u32, pixmap: &m
         near: camera.near,
         far: camera.far,
     };
-    let bands = height.div_ceil(BAND_ROWS) as usize;
-    let setup = set_up(draws, camera, &viewport, ssaa, bands);
-    let shader = Shader {
-        draws,
-        segments: &setup.segments,
-        light: camera.light.into(),
-        rim: camera.rim.into(),
+    let at = View {
+        camera,
+        viewport: &viewport,
+        ssaa,
     };
+    let bands = height.div_ceil(BAND_ROWS) as usize;
+    let vertices: Vec<VertexScratch> = draws
+        .iter()
+        .map(|d| VertexScratch::of(d, camera, &viewport))
+        .collect();
+    let plan = Plan::new(draws, &vertices, &at, bands);
+    #[cfg(test)]
+    SLABS_FOR_TEST.set((SLABS_FOR_TEST.get().0, plan.slabs.len()));
     let band_bytes = (BAND_ROWS * width * 4) as usize;
-    pixmap
-        .data_mut()
-        .par_chunks_mut(band_bytes)
-        .enumerate()
-        .for_each_init(BandScratch::default, |scratch, (band, rows)| {
-            render_band(&shader, &setup, band, rows, width, ssaa, scratch);
-        });
+    let data = pixmap.data_mut();
+    let mut setup = Setup::default();
+    for slab in &plan.slabs {
+        setup.set_up(draws, &vertices, plan.kept.as_deref(), &at, slab.clone());
+        let shader = Shader {
+            draws,
+            segments: &setup.segments,
+            light: camera.light.into(),
+            rim: camera.rim.into(),
+        };
+        let rows = slab.start * band_bytes..(slab.end * band_bytes).min(data.len());
+        data[rows]
+            .par_chunks_mut(band_bytes)
+            .enumerate()
+            .for_each_init(BandScratch::default, |scratch, (k, rows)| {
+                render_band(&shader, &setup, slab.start + k, rows, width, ssaa, scratch);
+            });
+        setup.recycle();
+    }
 }
 
-fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands: usize) -> Setup {
-    let mut s = Setup {
-        opaque: vec![Vec::new(); bands],
-        blended: vec![Vec::new(); bands],
-        ..Setup::default()
-    };
-    let mut v = VertexScratch::default();
-    let mut lists: Vec<Triangles> = Vec::new();
-    let mut blended: Vec<(f32, u32)> = Vec::new();
-    for (d, draw) in draws.iter().enumerate() {
-        // Vertices, then triangles, in parallel: each is a pure function of its inputs, and
-        // the chunks' triangles are joined in their order, so the list is the same on any
-        // number of threads.
-        // One pass a vertex: clip coordinates, outcode, projection and snapping.
+impl VertexScratch {
+    /// One pass a vertex of `draw`: clip coordinates, outcode, projection and snapping, in
+    /// parallel (each vertex a pure function of its inputs).
+    fn of(draw: &Draw, camera: &Camera, viewport: &Viewport) -> VertexScratch {
+        let mut v = VertexScratch::default();
         draw.positions
             .par_iter()
             .with_min_len(VERTEX_CHUNK)
@@ -198,78 +340,130 @@ fn set_up(draws: &[Draw], camera: &Camera, viewport: &Viewport, ssaa: u32, bands
                 }
             })
             .unzip_into_vecs(&mut v.screen, &mut v.outcode);
-        // Where this draw's triangles start: the end of the last segment.
-        let first = s
-            .segments
-            .len()
-            .checked_sub(1)
-            .map_or((0, 0), |last| (last, s.segments[last].tris.len()));
-        let target = Target {
-            draw,
-            index: d as u32,
-            camera,
-            viewport,
-            ssaa,
-        };
-        let v = &v;
-        // In waves, so that the chunks' lists alive at once stay small beside the frame's.
-        // Each chunk's list becomes a segment of the frame's triangles where it was written
-        // (copied into one list, every kept triangle was written twice, the second time into
-        // fresh pages: a third of a million-triangle render's page faults and a copy of its
-        // largest buffer); only short ones join the segment before them.
-        for wave in draw.triangles.chunks(TRIANGLE_WAVE) {
-            let n = wave.len().div_ceil(TRIANGLE_CHUNK);
-            lists.resize_with(n, Triangles::default);
-            lists
-                .par_iter_mut()
-                .zip(wave.par_chunks(TRIANGLE_CHUNK))
-                .for_each(|(out, triangles)| {
-                    out.tris.reserve_exact(triangles.len());
-                    for &verts in triangles {
-                        target.triangle(out, v, verts);
-                    }
-                });
-            for chunk in lists.drain(..) {
-                s.join(chunk);
-            }
-        }
-        if draw.alpha == AlphaMode::Blend {
-            for (k, seg) in s.segments.iter().enumerate().skip(first.0) {
-                let from = if k == first.0 { first.1 } else { 0 };
-                blended.extend(
-                    (from..seg.tris.len()).map(|i| (seg.tris[i].depth_key(), triangle_id(k, i))),
-                );
-            }
-        }
+        v
     }
-    // Bin: opaque triangles in draw order, blended ones farthest (smallest key) first.
-    let band_samples = BAND_ROWS * ssaa;
-    let bands_of = |tri: &Tri| {
-        (tri.rows.0 / band_samples) as usize..=((tri.rows.1 - 1) / band_samples) as usize
-    };
-    for (k, seg) in s.segments.iter().enumerate() {
-        for (i, tri) in seg.tris.iter().enumerate() {
-            if draws[tri.draw as usize].alpha != AlphaMode::Blend {
-                for b in bands_of(tri) {
-                    s.opaque[b].push(triangle_id(k, i));
-                }
-            }
-        }
-    }
-    blended.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    for &(_, t) in &blended {
-        for b in bands_of(Triangles::get(&s.segments, t).0) {
-            s.blended[b].push(t);
-        }
-    }
-    s
 }
 
 impl Setup {
+    /// Sets up the triangles of `draws` that touch bands `slab` (of `kept`, the plan's kept
+    /// triangles of each draw, or every triangle) and bins them into the slab's bands.
+    fn set_up(
+        &mut self,
+        draws: &[Draw],
+        vertices: &[VertexScratch],
+        kept: Option<&[Vec<Kept>]>,
+        at: &View,
+        slab: std::ops::Range<usize>,
+    ) {
+        let band_samples = BAND_ROWS * at.ssaa;
+        self.first_band = slab.start;
+        self.opaque.resize_with(slab.len(), Vec::new);
+        self.blended.resize_with(slab.len(), Vec::new);
+        // Sample rows of the slab: a piece of a clipped triangle outside them is left out.
+        let rows = kept.map(|_| {
+            (
+                slab.start as u32 * band_samples,
+                slab.end as u32 * band_samples,
+            )
+        });
+        let mut lists: Vec<Triangles> = Vec::new();
+        let mut blended: Vec<(f32, u32)> = Vec::new();
+        let mut picked: Vec<u32> = Vec::new();
+        for (d, (draw, v)) in draws.iter().zip(vertices).enumerate() {
+            // Where this draw's triangles start: the end of the last segment.
+            let first = self
+                .segments
+                .len()
+                .checked_sub(1)
+                .map_or((0, 0), |last| (last, self.segments[last].tris.len()));
+            let target = at.target(draw, d, rows);
+            let picked: Option<&[u32]> = kept.map(|k| {
+                picked.clear();
+                let touches = |t: &&Kept| {
+                    (t.bands[0] as usize) < slab.end && t.bands[1] as usize >= slab.start
+                };
+                picked.extend(k[d].iter().filter(touches).map(|t| t.index));
+                &picked[..]
+            });
+            let count = picked.map_or(draw.triangles.len(), |p| p.len());
+            let source = |i: usize| match picked {
+                None => draw.triangles[i],
+                Some(p) => draw.triangles[p[i] as usize],
+            };
+            // Triangles in parallel: each is a pure function of its inputs, and the chunks'
+            // triangles are joined in their order, so the list is the same on any number of
+            // threads. In waves, so that the chunks' lists alive at once stay small beside the
+            // frame's. Each chunk's list becomes a segment of the frame's triangles where it
+            // was written (copied into one list, every kept triangle was written twice, the
+            // second time into fresh pages: a third of a million-triangle render's page faults
+            // and a copy of its largest buffer); only short ones join the segment before them.
+            for wave in (0..count).step_by(TRIANGLE_WAVE) {
+                let end = (wave + TRIANGLE_WAVE).min(count);
+                let n = (end - wave).div_ceil(TRIANGLE_CHUNK);
+                let pool = &mut self.pool;
+                lists.resize_with(n, || pool.pop().unwrap_or_default());
+                lists.par_iter_mut().enumerate().for_each(|(c, out)| {
+                    let from = wave + c * TRIANGLE_CHUNK;
+                    let to = (from + TRIANGLE_CHUNK).min(end);
+                    out.tris.reserve_exact(to - from);
+                    for i in from..to {
+                        target.triangle(out, v, source(i));
+                    }
+                });
+                for chunk in lists.drain(..) {
+                    self.join(chunk);
+                }
+            }
+            if draw.alpha == AlphaMode::Blend {
+                for (k, seg) in self.segments.iter().enumerate().skip(first.0) {
+                    let from = if k == first.0 { first.1 } else { 0 };
+                    blended.extend(
+                        (from..seg.tris.len())
+                            .map(|i| (seg.tris[i].depth_key(), triangle_id(k, i))),
+                    );
+                }
+            }
+        }
+        // Bin: opaque triangles in draw order, blended ones farthest (smallest key) first.
+        let bands_of = |tri: &Tri| {
+            let first = ((tri.rows.0 / band_samples) as usize).max(slab.start);
+            let last = (((tri.rows.1 - 1) / band_samples) as usize).min(slab.end - 1);
+            first - slab.start..=last - slab.start
+        };
+        for (k, seg) in self.segments.iter().enumerate() {
+            for (i, tri) in seg.tris.iter().enumerate() {
+                if draws[tri.draw as usize].alpha != AlphaMode::Blend {
+                    for b in bands_of(tri) {
+                        self.opaque[b].push(triangle_id(k, i));
+                    }
+                }
+            }
+        }
+        blended.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(_, t) in &blended {
+            for b in bands_of(Triangles::get(&self.segments, t).0) {
+                self.blended[b].push(t);
+            }
+        }
+    }
+
+    /// Empties the setup for the next slab, keeping its record buffers (their pages are
+    /// already the process's) for the slab's chunks to write into.
+    fn recycle(&mut self) {
+        for mut seg in self.segments.drain(..) {
+            seg.tris.clear();
+            seg.corners.clear();
+            self.pool.push(seg);
+        }
+        self.opaque.iter_mut().for_each(Vec::clear);
+        self.blended.iter_mut().for_each(Vec::clear);
+    }
+
     /// Appends a chunk's triangles: as a segment of its own, or, when it is short (or the ids
     /// are running out) and fits, at the end of the last segment.
     fn join(&mut self, chunk: Triangles) {
         if chunk.tris.is_empty() {
+            self.pool.push(chunk);
             return;
         }
         let room = 1usize << SEGMENT_BITS;
@@ -285,6 +479,10 @@ impl Setup {
                     tri
                 }));
                 last.corners.extend_from_slice(&chunk.corners);
+                let mut chunk = chunk;
+                chunk.tris.clear();
+                chunk.corners.clear();
+                self.pool.push(chunk);
                 return;
             }
         }
@@ -309,19 +507,62 @@ struct Target<'a> {
     camera: &'a Camera,
     viewport: &'a Viewport,
     ssaa: u32,
+    /// Sample rows `start..end`: a piece that cannot cover one of them is left out.
+    rows: Option<(u32, u32)>,
 }
 
 impl Target<'_> {
     /// Sets up triangle `verts` of the draw (clipped into pieces if it crosses a plane) into
     /// `out`, unless it lies outside one plane or is culled.
     fn triangle(&self, out: &mut Triangles, v: &VertexScratch, verts: [u32; 3]) {
+        let mirrored = self.draw.mirror.triangle(verts);
+        self.pieces(v, verts, |screen, corners| {
+            self.push(out, screen, verts, mirrored, corners)
+        });
+    }
+
+    /// The sample rows that the pieces of triangle `verts` which [`Target::triangle`] keeps
+    /// can cover (`first..end`, the union of theirs), or `None` when it keeps none: the cull
+    /// without the costly half of the setup.
+    fn rows(&self, v: &VertexScratch, verts: [u32; 3]) -> Option<(u32, u32)> {
+        let mirrored = self.draw.mirror.triangle(verts);
+        let keep = self.keep(mirrored);
+        let mut rows: Option<(u32, u32)> = None;
+        self.pieces(v, verts, |screen, _| {
+            let viewport = self.viewport;
+            if let Some(c) = Culled::of(screen, verts, viewport.width, viewport.height, keep) {
+                rows = Some(match rows {
+                    None => c.rows,
+                    Some(r) => (r.0.min(c.rows.0), r.1.max(c.rows.1)),
+                });
+            }
+        });
+        rows
+    }
+
+    /// Whether a triangle whose vertices are counter-clockwise (or not) is kept: glTF's front
+    /// is counter-clockwise, unless the transform mirrors.
+    fn keep(&self, mirrored: bool) -> impl Fn(bool) -> bool + Copy {
+        let double_sided = self.draw.double_sided;
+        move |counter_clockwise: bool| double_sided || counter_clockwise != mirrored
+    }
+
+    /// Calls `f(snapped, corners)` for triangle `verts` snapped, or for each piece of it
+    /// clipped (with its corners' barycentric coordinates in it), unless it lies outside one
+    /// plane.
+    #[inline]
+    fn pieces(
+        &self,
+        v: &VertexScratch,
+        verts: [u32; 3],
+        mut f: impl FnMut(Snapped, Option<[Vec3; 3]>),
+    ) {
         let viewport = self.viewport;
         let [a, b, c] = verts.map(|i| i as usize);
         let codes = [v.outcode[a], v.outcode[b], v.outcode[c]];
         if codes[0] & codes[1] & codes[2] & !WIDE != 0 {
             return;
         }
-        let mirrored = self.draw.mirror.triangle(verts);
         let any = codes[0] | codes[1] | codes[2];
         if any == 0 {
             let s = [v.screen[a], v.screen[b], v.screen[c]];
@@ -331,13 +572,13 @@ impl Target<'_> {
                 z: s.map(|p| p.z),
                 inv_w: s.map(|p| p.inv_w),
             };
-            self.push(out, snapped, verts, mirrored, None);
+            f(snapped, None);
             return;
         }
         let clip = |i: usize| self.camera.clip(self.draw.positions[i]);
         if any == WIDE {
             let screen = [a, b, c].map(|i| viewport.project(clip(i)));
-            self.push(out, Snapped::of(screen), verts, mirrored, None);
+            f(Snapped::of(screen), None);
             return;
         }
         let source = [
@@ -359,13 +600,7 @@ impl Target<'_> {
         for k in 1..n.saturating_sub(1) {
             let corners = [poly[0], poly[k], poly[k + 1]];
             let screen = corners.map(|p| viewport.project(p.clip));
-            self.push(
-                out,
-                Snapped::of(screen),
-                verts,
-                mirrored,
-                Some(corners.map(|p| p.bary)),
-            );
+            f(Snapped::of(screen), Some(corners.map(|p| p.bary)));
         }
     }
 
@@ -380,13 +615,16 @@ impl Target<'_> {
         corners: Option<[Vec3; 3]>,
     ) {
         let (draw, viewport, ssaa) = (self.draw, self.viewport, self.ssaa);
-        // glTF: counter-clockwise is front, unless the transform mirrors.
-        let keep = |counter_clockwise: bool| draw.double_sided || counter_clockwise != mirrored;
-        let Some((mut tri, counter_clockwise)) =
-            Tri::snapped(screen, source, viewport.width, viewport.height, keep)
-        else {
+        let keep = self.keep(mirrored);
+        let Some(culled) = Culled::of(screen, source, viewport.width, viewport.height, keep) else {
             return;
         };
+        if let Some(rows) = self.rows {
+            if culled.rows.1 <= rows.0 || culled.rows.0 >= rows.1 {
+                return;
+            }
+        }
+        let (mut tri, counter_clockwise) = culled.set_up();
         let front = counter_clockwise != mirrored;
         tri.draw = self.index;
         // The vertices the weights refer to: swapped with the corners, or the source's own.
@@ -449,7 +687,8 @@ fn render_band(
     s.extent.clear();
     s.extent.resize((pixel_rows * ssaa) as usize, (u32::MAX, 0));
     let (depth, ids, extent) = (&mut s.depth, &mut s.ids, &mut s.extent);
-    for &t in &setup.opaque[band] {
+    let slab_band = band - setup.first_band;
+    for &t in &setup.opaque[slab_band] {
         let tri = Triangles::get(&setup.segments, t).0;
         let cutoff = match shader.draws[tri.draw as usize].alpha {
             AlphaMode::Mask(cutoff) => Some(cutoff),
@@ -477,7 +716,7 @@ fn render_band(
     let covered = |py: usize| pixel_extent(&s.extent, py, ssaa, width);
     let encode: &[u8] = &LINEAR_TO_SRGB;
     let scale = 1.0 / (ssaa * ssaa) as f32;
-    if setup.blended[band].is_empty() {
+    if setup.blended[slab_band].is_empty() {
         for (py, row) in out.chunks_exact_mut(width as usize * 4).enumerate() {
             // Pixels beyond every span of their rows see no triangle: left as they are.
             let columns = covered(py);
@@ -526,7 +765,7 @@ fn render_band(
             });
         }
     }
-    for &t in &setup.blended[band] {
+    for &t in &setup.blended[slab_band] {
         Triangles::get(&setup.segments, t)
             .0
             .raster(rows.clone(), |x, y, z| {

@@ -782,6 +782,81 @@ mod tests {
         );
     }
 
+    /// Draws every case at once and in slabs of bands (one a band that holds triangles), and
+    /// checks the pixels are the same: textured, supersampled, grid and skeleton, blended,
+    /// masked, clipped by a camera among the triangles, mirrored and Z-up rigs.
+    #[test]
+    fn a_frame_drawn_in_slabs_of_bands_is_the_frame_drawn_at_once() {
+        use crate::render::frame::SLABS_FOR_TEST;
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let load = |p: &str| crate::load(&root.join(p)).unwrap().rig;
+        let size = |width, height| RenderOptions {
+            width,
+            height,
+            ..RenderOptions::default()
+        };
+        let textured = load("tests/fixtures/models/humanoid_basic.glb");
+        let sample = load("samples/humanoid.glb");
+        let with_alpha = |rig: &Rig, alpha_mode: AlphaMode| {
+            let mut rig = rig.clone();
+            for m in &mut rig.materials {
+                m.alpha_mode = alpha_mode;
+                m.base_color.w = 0.55;
+            }
+            rig
+        };
+        let inside = RenderOptions {
+            camera: CameraSpec::Fixed(FixedCamera::look_at(
+                Vec3::new(0.05, 1.2, 0.3),
+                Vec3::new(0.0, 1.0, -1.0),
+                crate::render::Lens::Perspective { fov_deg: 100.0 },
+            )),
+            ..size(160, 144)
+        };
+        let cases = [
+            (textured.clone(), size(256, 256)),
+            (
+                sample.clone(),
+                RenderOptions {
+                    ssaa: 3,
+                    grid: true,
+                    skeleton: true,
+                    camera: CameraSpec::view(View::Left, Projection::Perspective { fov_deg: 30.0 }),
+                    ..size(200, 300)
+                },
+            ),
+            (with_alpha(&textured, AlphaMode::Blend), size(128, 200)),
+            (with_alpha(&sample, AlphaMode::Mask(0.5)), size(128, 200)),
+            (sample.clone(), inside.clone()),
+            (with_alpha(&sample, AlphaMode::Blend), inside),
+            (load("tests/fixtures/corpus/biped_max.glb"), size(96, 128)),
+            (
+                load("tests/fixtures/corpus/lowpoly_chibi.glb"),
+                size(96, 128),
+            ),
+        ];
+        for (k, (rig, options)) in cases.iter().enumerate() {
+            let pose = Pose::rest(&rig.skeleton);
+            SLABS_FOR_TEST.set((None, 0));
+            let whole = render(rig, &pose, options).unwrap();
+            assert_eq!(SLABS_FOR_TEST.get().1, 1, "case {k}: one slab");
+            SLABS_FOR_TEST.set((Some(0), 0));
+            let slabs = render(rig, &pose, options).unwrap();
+            let count = SLABS_FOR_TEST.get().1;
+            SLABS_FOR_TEST.set((None, 0));
+            assert!(count > 3, "case {k}: {count} slabs");
+            assert!(
+                whole.pixmap.data() == slabs.pixmap.data(),
+                "case {k}: the {count} slabs drew other pixels"
+            );
+            let pixels = whole.pixmap.pixels();
+            assert!(
+                pixels.iter().any(|p| *p != pixels[0]),
+                "case {k} draws something"
+            );
+        }
+    }
+
     #[test]
     fn geometry_behind_the_camera_and_far_off_screen_is_clipped_not_drawn_wild() {
         // A camera at the origin looking down -Z; a floor-like square reaching from behind the

@@ -239,19 +239,38 @@ impl Tri {
         height: u32,
         keep: impl FnOnce(bool) -> bool,
     ) -> Option<(Tri, bool)> {
-        Tri::snapped(Snapped::of(v), verts, width, height, keep)
+        Culled::of(Snapped::of(v), verts, width, height, keep).map(Culled::set_up)
     }
+}
 
-    /// [`Tri::new`] of vertices already snapped (what the setup's vertex pass gives once a
-    /// vertex, rather than once for each of the six or so triangles that share it).
+/// A triangle that the setup keeps, before its planes are made: the cheap half of the setup,
+/// which decides whether a triangle is drawn and which sample rows it can cover. The setup's
+/// vertex pass snaps each vertex once (rather than once for each of the six or so triangles
+/// that share it), and [`Culled::of`] takes the snapped vertices.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Culled {
+    x: [i64; 3],
+    y: [i64; 3],
+    z: [f32; 3],
+    inv_w: [f32; 3],
+    verts: [u32; 3],
+    columns: (u32, u32),
+    /// Sample rows that can be covered, clamped to the image.
+    pub rows: (u32, u32),
+    counter_clockwise: bool,
+}
+
+impl Culled {
+    /// The triangle of snapped vertices `v`, unless it has no area, is not kept (see
+    /// [`Tri::new`]) or covers no sample; its vertices swapped into clockwise order if need be.
     #[inline]
-    pub fn snapped(
+    pub fn of(
         v: Snapped,
         mut verts: [u32; 3],
         width: u32,
         height: u32,
         keep: impl FnOnce(bool) -> bool,
-    ) -> Option<(Tri, bool)> {
+    ) -> Option<Culled> {
         let Snapped {
             mut x,
             mut y,
@@ -300,6 +319,32 @@ impl Tri {
                 return None;
             }
         }
+        Some(Culled {
+            x,
+            y,
+            z,
+            inv_w,
+            verts,
+            columns,
+            rows,
+            counter_clockwise,
+        })
+    }
+
+    /// The triangle set up (its planes made), and whether its vertices were counter-clockwise
+    /// in y-up terms.
+    #[inline]
+    pub fn set_up(self) -> (Tri, bool) {
+        let Culled {
+            x,
+            y,
+            z,
+            inv_w,
+            verts,
+            columns,
+            rows,
+            counter_clockwise,
+        } = self;
         // Planes from the snapped positions, in f64 and relative to vertex 0.
         let unit = 1.0 / ONE as f64;
         let (e1x, e1y) = ((x[1] - x[0]) as f64 * unit, (y[1] - y[0]) as f64 * unit);
@@ -321,7 +366,7 @@ impl Tri {
         let u1 = plane(0.0, iw[1], 0.0);
         let u2 = plane(0.0, 0.0, iw[2]);
         let column = |k: usize| Vec3::new(q[k] as f32, u1[k] as f32, u2[k] as f32);
-        Some((
+        (
             Tri {
                 x: x.map(|c| c as i32),
                 y: y.map(|c| c as i32),
@@ -340,9 +385,11 @@ impl Tri {
                 nearest: [false, false],
             },
             counter_clockwise,
-        ))
+        )
     }
+}
 
+impl Tri {
     /// Vertex 0 in sample space: the origin of the planes (computed from the snapped vertex
     /// rather than stored, 8 bytes less a record; an `i32` converts to the same `f32` as the
     /// `i64` it was snapped as).
