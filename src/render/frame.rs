@@ -172,17 +172,19 @@ struct Kept {
 /// A million-triangle character at 512² keeps about 425,000 triangles of 116 bytes: set up all
 /// at once, they were half of the render's peak memory, and a fifth of the setup's time went
 /// to faulting in their fresh pages. A frame of more than [`SLAB_TRIANGLES`] source triangles
-/// is therefore looked at first: each triangle's cull (winding, area, coverage) and the bands
-/// it touches, with the same code as the setup. The bands are then grouped top to bottom into
-/// slabs of at most [`SLAB_TRIANGLES`] kept triangles (a band holding more is a slab of its
-/// own), and each slab sets up only the kept triangles that touch it, in their order, into the
-/// record buffers the slab before it used. A band's lists are the same triangles in the same
-/// order as one setup of the whole frame gives, so every pixel is the same.
+/// is therefore looked at first: each triangle's cull (clipping, winding, area, coverage) and
+/// the bands it touches, with the setup's code but not its planes. The bands are then grouped
+/// top to bottom into slabs of at most [`SLAB_TRIANGLES`] kept triangles (a band holding more
+/// is a slab of its own), and each slab sets up only the kept triangles that touch it, in
+/// their order, into the record buffers the slab before it used (a whole triangle without
+/// testing its coverage again; a clipped one's pieces that miss the slab's rows are dropped).
+/// A band's lists are the same triangles in the same order as one setup of the whole frame
+/// gives, so every pixel is the same.
 #[derive(Debug)]
 struct Plan {
-    /// Per draw, its kept triangles in order; `None` when the frame is one slab of every
-    /// triangle.
-    kept: Option<Vec<Vec<Kept>>>,
+    /// Per slab, per draw: the kept triangles that touch the slab, in order; `None` when the
+    /// frame is one slab of every triangle.
+    picks: Option<Vec<Vec<Vec<u32>>>>,
     slabs: Vec<std::ops::Range<usize>>,
 }
 
@@ -192,7 +194,7 @@ impl Plan {
         let limit = slab_triangles();
         if total <= limit || bands > u16::MAX as usize {
             return Plan {
-                kept: None,
+                picks: None,
                 slabs: std::iter::once(0..bands).collect(),
             };
         }
@@ -236,8 +238,23 @@ impl Plan {
             held += n;
         }
         slabs.push(start..bands);
+        // Each kept triangle in the list of every slab it touches (nearly always one).
+        let mut slab_of = vec![0u32; bands];
+        for (k, slab) in slabs.iter().enumerate() {
+            slab_of[slab.clone()].fill(k as u32);
+        }
+        let mut picks = vec![vec![Vec::new(); draws.len()]; slabs.len()];
+        for (d, kept) in kept.iter().enumerate() {
+            for t in kept {
+                let first = slab_of[t.bands[0] as usize] as usize;
+                let last = slab_of[t.bands[1] as usize] as usize;
+                for slab in &mut picks[first..=last] {
+                    slab[d].push(t.index);
+                }
+            }
+        }
         Plan {
-            kept: Some(kept),
+            picks: Some(picks),
             slabs,
         }
     }
@@ -292,8 +309,9 @@ pub(crate) fn draw_meshes(draws: &[Draw], camera: &Camera, ssaa: u32, pixmap: &m
     let band_bytes = (BAND_ROWS * width * 4) as usize;
     let data = pixmap.data_mut();
     let mut setup = Setup::default();
-    for slab in &plan.slabs {
-        setup.set_up(draws, &vertices, plan.kept.as_deref(), &at, slab.clone());
+    for (k, slab) in plan.slabs.iter().enumerate() {
+        let picks = plan.picks.as_ref().map(|p| &p[k][..]);
+        setup.set_up(draws, &vertices, picks, &at, slab.clone());
         let shader = Shader {
             draws,
             segments: &setup.segments,
@@ -345,13 +363,14 @@ impl VertexScratch {
 }
 
 impl Setup {
-    /// Sets up the triangles of `draws` that touch bands `slab` (of `kept`, the plan's kept
-    /// triangles of each draw, or every triangle) and bins them into the slab's bands.
+    /// Sets up the triangles of `draws` that touch bands `slab` (`picks`, the plan's kept
+    /// triangles of each draw that touch it, or every triangle) and bins them into the slab's
+    /// bands.
     fn set_up(
         &mut self,
         draws: &[Draw],
         vertices: &[VertexScratch],
-        kept: Option<&[Vec<Kept>]>,
+        picks: Option<&[Vec<u32>]>,
         at: &View,
         slab: std::ops::Range<usize>,
     ) {
@@ -360,7 +379,7 @@ impl Setup {
         self.opaque.resize_with(slab.len(), Vec::new);
         self.blended.resize_with(slab.len(), Vec::new);
         // Sample rows of the slab: a piece of a clipped triangle outside them is left out.
-        let rows = kept.map(|_| {
+        let rows = picks.map(|_| {
             (
                 slab.start as u32 * band_samples,
                 slab.end as u32 * band_samples,
@@ -368,7 +387,6 @@ impl Setup {
         });
         let mut lists: Vec<Triangles> = Vec::new();
         let mut blended: Vec<(f32, u32)> = Vec::new();
-        let mut picked: Vec<u32> = Vec::new();
         for (d, (draw, v)) in draws.iter().zip(vertices).enumerate() {
             // Where this draw's triangles start: the end of the last segment.
             let first = self
@@ -377,14 +395,7 @@ impl Setup {
                 .checked_sub(1)
                 .map_or((0, 0), |last| (last, self.segments[last].tris.len()));
             let target = at.target(draw, d, rows);
-            let picked: Option<&[u32]> = kept.map(|k| {
-                picked.clear();
-                let touches = |t: &&Kept| {
-                    (t.bands[0] as usize) < slab.end && t.bands[1] as usize >= slab.start
-                };
-                picked.extend(k[d].iter().filter(touches).map(|t| t.index));
-                &picked[..]
-            });
+            let picked: Option<&[u32]> = picks.map(|p| &p[d][..]);
             let count = picked.map_or(draw.triangles.len(), |p| p.len());
             let source = |i: usize| match picked {
                 None => draw.triangles[i],
@@ -523,7 +534,8 @@ impl Target<'_> {
 
     /// The sample rows that the pieces of triangle `verts` which [`Target::triangle`] keeps
     /// can cover (`first..end`, the union of theirs), or `None` when it keeps none: the cull
-    /// without the costly half of the setup.
+    /// without the costly half of the setup, the planes.
+    #[inline]
     fn rows(&self, v: &VertexScratch, verts: [u32; 3]) -> Option<(u32, u32)> {
         let mirrored = self.draw.mirror.triangle(verts);
         let keep = self.keep(mirrored);
@@ -616,7 +628,12 @@ impl Target<'_> {
     ) {
         let (draw, viewport, ssaa) = (self.draw, self.viewport, self.ssaa);
         let keep = self.keep(mirrored);
-        let Some(culled) = Culled::of(screen, source, viewport.width, viewport.height, keep) else {
+        // A whole triangle of a slab's picks was kept by the plan's look at the same vertices:
+        // its coverage need not be tested again.
+        let test_coverage = self.rows.is_none() || corners.is_some();
+        let (width, height) = (viewport.width, viewport.height);
+        let Some(culled) = Culled::tested(screen, source, width, height, keep, test_coverage)
+        else {
             return;
         };
         if let Some(rows) = self.rows {

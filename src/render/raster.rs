@@ -263,13 +263,27 @@ pub(crate) struct Culled {
 impl Culled {
     /// The triangle of snapped vertices `v`, unless it has no area, is not kept (see
     /// [`Tri::new`]) or covers no sample; its vertices swapped into clockwise order if need be.
-    #[inline]
+    #[inline(always)]
     pub fn of(
+        v: Snapped,
+        verts: [u32; 3],
+        width: u32,
+        height: u32,
+        keep: impl FnOnce(bool) -> bool,
+    ) -> Option<Culled> {
+        Culled::tested(v, verts, width, height, keep, true)
+    }
+
+    /// [`Culled::of`]; without `test_coverage`, a triangle small enough to miss every sample
+    /// is taken to cover one (for vertices that [`Culled::of`] has already kept).
+    #[inline(always)]
+    pub fn tested(
         v: Snapped,
         mut verts: [u32; 3],
         width: u32,
         height: u32,
         keep: impl FnOnce(bool) -> bool,
+        test_coverage: bool,
     ) -> Option<Culled> {
         let Snapped {
             mut x,
@@ -312,7 +326,7 @@ impl Culled {
         // most four) samples are tested against the edge functions one by one: `row_span`'s
         // answer without its divisions (a quarter of the setup's time, at 512² of a
         // million-triangle character, went to them).
-        let small = rows.1 - rows.0 <= 2 && columns.1 - columns.0 <= 2;
+        let small = test_coverage && rows.1 - rows.0 <= 2 && columns.1 - columns.0 <= 2;
         if small {
             let (xs, ys) = (x.map(|c| c as i32 as i64), y.map(|c| c as i32 as i64));
             if !covers_a_sample(&xs, &ys, columns, rows) {
@@ -333,7 +347,7 @@ impl Culled {
 
     /// The triangle set up (its planes made), and whether its vertices were counter-clockwise
     /// in y-up terms.
-    #[inline]
+    #[inline(always)]
     pub fn set_up(self) -> (Tri, bool) {
         let Culled {
             x,
