@@ -7,7 +7,8 @@ use crate::model::morph::{active_targets, apply_morphs, MorphWeights, MorphedVer
 use crate::model::pose::WorldTransforms;
 use crate::model::rig::{Bounds, MeshInstance, Rig};
 use crate::model::skin::{
-    skin_vertices_morphed, skinned_bounds, transform_normal, SkinnedVertices,
+    skin_vertices_in_place, skin_vertices_morphed, skinned_bounds, transform_normal,
+    SkinnedVertices,
 };
 
 /// Reusable buffers for [`instance_geometry`].
@@ -84,6 +85,45 @@ pub fn instance_geometry_morphed(
             );
         }
     }
+}
+
+/// [`instance_geometry_morphed`] of an instance with no active morph target, in place: `out`
+/// holds, one entry per primitive, the bind-pose positions and normals (moved out of the rig
+/// by a caller that needs them no more), and on return the world-space ones, to the bit.
+pub fn instance_geometry_in_place(
+    rig: &Rig,
+    world: &WorldTransforms,
+    instance: &MeshInstance,
+    scratch: &mut GeometryScratch,
+    out: &mut [SkinnedVertices],
+) {
+    let mesh = &rig.meshes[instance.mesh];
+    if let Some(skin) = instance.skin {
+        rig.skins[skin].joint_matrices(world, &mut scratch.joint_matrices);
+    }
+    let node_world = world.matrices[instance.node];
+    for (prim, dst) in mesh.primitives.iter().zip(out.iter_mut()) {
+        if let (Some(infl), Some(_)) = (&prim.influences, instance.skin) {
+            skin_vertices_in_place(infl, &scratch.joint_matrices, dst);
+            continue;
+        }
+        for p in &mut dst.positions {
+            *p = node_world.transform_point3(*p);
+        }
+        for n in &mut dst.normals {
+            *n = transform_normal(&node_world.matrix3, *n);
+        }
+    }
+}
+
+/// Whether any primitive of `instance`'s mesh has a morph target of non-zero weight under
+/// `morphs` (see [`instance_geometry_morphed`]).
+pub fn instance_is_morphed(rig: &Rig, morphs: &MorphWeights, instance: &MeshInstance) -> bool {
+    let weights = rig.morph_weights(morphs, instance);
+    rig.meshes[instance.mesh]
+        .primitives
+        .iter()
+        .any(|p| active_targets(&p.targets, weights).next().is_some())
 }
 
 /// The bounds of every mesh instance in the pose, or of the nodes when there is no geometry,

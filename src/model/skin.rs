@@ -171,6 +171,77 @@ pub fn skin_vertices(
     }
 }
 
+/// [`skin_vertices`] of `vertices` in place: on entry they hold the bind-pose positions and
+/// normals (normals empty for none), on return what [`skin_vertices`] would write, to the bit
+/// (each vertex reads only itself). For a caller that owns the bind pose and needs it no
+/// more, so that it and a posed copy are not both in memory (15 MB of a 600k-vertex
+/// character).
+pub fn skin_vertices_in_place(
+    influences: &Influences,
+    joint_matrices: &[Affine3A],
+    vertices: &mut SkinnedVertices,
+) {
+    let has_normals = !vertices.normals.is_empty();
+    debug_assert!(!has_normals || vertices.normals.len() == vertices.positions.len());
+    // Unweighted vertices keep their bind position: kept aside, and put back over what the
+    // pass writes for them.
+    let kept: Vec<(usize, Vec3, Option<Vec3>)> = influences
+        .unweighted
+        .iter()
+        .map(|&v| {
+            let v = v as usize;
+            let normal = has_normals.then(|| vertices.normals[v]);
+            (v, vertices.positions[v], normal)
+        })
+        .collect();
+    for_each_chunk(vertices, has_normals, &mut (), |start, p, n, _| {
+        skin_range_in_place(influences, joint_matrices, start, (p, n));
+    });
+    for (v, position, normal) in kept {
+        vertices.positions[v] = position;
+        if let Some(normal) = normal {
+            vertices.normals[v] = normal;
+        }
+    }
+}
+
+/// [`skin_range`] reading each vertex's position and normal from the slices it writes.
+fn skin_range_in_place(
+    influences: &Influences,
+    joint_matrices: &[Affine3A],
+    start: usize,
+    (positions, normals): (&mut [Vec3], &mut [Vec3]),
+) {
+    let end = start + positions.len();
+    match influences.sets.as_slice() {
+        [set] => {
+            let (joints, weights) = (&set.joints[start..end], &set.weights[start..end]);
+            let sources = joints.iter().zip(weights);
+            if normals.is_empty() {
+                for (p, (j, w)) in positions.iter_mut().zip(sources) {
+                    *p = blend4(joint_matrices, j, w).transform_point3(*p);
+                }
+            } else {
+                let targets = positions.iter_mut().zip(normals.iter_mut());
+                for ((p, n), (j, w)) in targets.zip(sources) {
+                    let m = blend4(joint_matrices, j, w);
+                    *p = m.transform_point3(*p);
+                    *n = transform_normal(&m.matrix3, *n);
+                }
+            }
+        }
+        _ => {
+            for (k, v) in (start..end).enumerate() {
+                let m = blend(influences, joint_matrices, v);
+                positions[k] = m.transform_point3(positions[k]);
+                if !normals.is_empty() {
+                    normals[k] = transform_normal(&m.matrix3, normals[k]);
+                }
+            }
+        }
+    }
+}
+
 /// The bounds of the positions [`skin_vertices`] would write (no normals), computed chunk by
 /// chunk into a small buffer that is folded and reused, so the skinned positions never exist
 /// all at once (7 MB for a 600k-vertex character, each page fresh memory the kernel zeroes).
@@ -501,6 +572,75 @@ mod tests {
             let bits =
                 |b: Bounds| [b.min.to_array(), b.max.to_array()].map(|v| v.map(f32::to_bits));
             assert_eq!(bits(got), bits(want), "{n} vertices, {sets} sets");
+        }
+    }
+
+    #[test]
+    fn skinning_in_place_equals_skinning_into_new_lists_bit_for_bit() {
+        // One pass and parallel chunks, one and two sets, with and without normals, and
+        // unweighted vertices (whose all-zero blend must not be written over them) first,
+        // last and inside chunks.
+        let joints = [
+            Affine3A::from_translation(Vec3::new(1.0, 0.0, 0.0)),
+            Affine3A::from_quat(Quat::from_rotation_z(0.7)),
+            Affine3A::from_scale_rotation_translation(
+                Vec3::new(-1.0, 2.0, 0.5),
+                Quat::from_rotation_x(0.3),
+                Vec3::new(0.0, 0.2, -1.0),
+            ),
+        ];
+        for (n, sets) in [
+            (37, 1),
+            (PARALLEL_VERTICES + 3 * PARALLEL_CHUNK + 5, 1),
+            (20_000, 2),
+        ] {
+            let set = |k: usize| InfluenceSet {
+                joints: (0..n).map(|v| [((v + k) % 3) as u16, 1, 2, 0]).collect(),
+                weights: (0..n)
+                    .map(|v| {
+                        [
+                            0.5,
+                            0.125 * (v % 3) as f32,
+                            0.5 - 0.125 * (v % 3) as f32,
+                            0.0,
+                        ]
+                    })
+                    .map(|w| w.map(|x| x / sets as f32))
+                    .collect(),
+            };
+            let mut infl = Influences {
+                sets: (0..sets).map(set).collect(),
+                unweighted: vec![0, 5, (n / 2) as u32, (n - 1) as u32],
+            };
+            for &v in &infl.unweighted.clone() {
+                for s in &mut infl.sets {
+                    s.weights[v as usize] = [0.0; 4];
+                }
+            }
+            let f = |v: usize| v as f32;
+            let pos: Vec<Vec3> = (0..n)
+                .map(|v| Vec3::new((f(v) * 1e-3).sin(), f(v).cos(), 1e-3 * f(v)))
+                .collect();
+            let nrm: Vec<Vec3> = (0..n)
+                .map(|v| Vec3::new(f(v).sin(), 1.0, f(v).cos()).normalize())
+                .collect();
+            for normals in [false, true] {
+                let mut want = SkinnedVertices::default();
+                skin_vertices(&infl, &joints, &pos, normals.then_some(&nrm[..]), &mut want);
+                let mut got = SkinnedVertices {
+                    positions: pos.clone(),
+                    normals: if normals { nrm.clone() } else { Vec::new() },
+                };
+                skin_vertices_in_place(&infl, &joints, &mut got);
+                let bits = |v: &[Vec3]| -> Vec<[u32; 3]> {
+                    v.iter().map(|p| p.to_array().map(f32::to_bits)).collect()
+                };
+                let case = format!("{n} vertices, {sets} sets, normals {normals}");
+                assert!(bits(&got.positions) == bits(&want.positions), "{case}");
+                assert!(bits(&got.normals) == bits(&want.normals), "{case}");
+                assert_eq!(got.positions[5], pos[5], "{case}: unweighted kept");
+                assert_ne!(got.positions[1], pos[1], "{case}: weighted moved");
+            }
         }
     }
 

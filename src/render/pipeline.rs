@@ -60,8 +60,15 @@ fn render_rig(
     pose: &Pose,
     options: &RenderOptions,
 ) -> Result<Rendered, RenderError> {
-    let (world, scene, warnings) = pose_scene(&rig, pose, options, true)?;
+    let world = posed_world(&rig, pose, options)?;
+    // The floor first: the rest pose's floor reads the bind pose, which an owned rig gives up
+    // to the scene, posed in place.
     let floor = grid_floor(&rig, options);
+    let taken = match &mut rig {
+        Cow::Owned(rig) => Scene::take_bind_pose(rig, &pose.morphs),
+        Cow::Borrowed(_) => Vec::new(),
+    };
+    let (scene, warnings) = Scene::build_from(&rig, &world, &pose.morphs, true, taken);
     let (camera, points) = frame(&rig, &world, &scene, options, floor)?;
     if let Cow::Owned(rig) = &mut rig {
         let_go_of_bind_pose(rig);
@@ -253,6 +260,17 @@ fn pose_scene(
     options: &RenderOptions,
     decode_textures: bool,
 ) -> Result<(WorldTransforms, Scene, Vec<RenderWarning>), RenderError> {
+    let world = posed_world(rig, pose, options)?;
+    let (scene, warnings) = Scene::build(rig, &world, &pose.morphs, decode_textures);
+    Ok((world, scene, warnings))
+}
+
+/// Checks the options and the pose, and runs FK.
+fn posed_world(
+    rig: &Rig,
+    pose: &Pose,
+    options: &RenderOptions,
+) -> Result<WorldTransforms, RenderError> {
     options.validate()?;
     if let Some(line) = rig.drawn_geometry().over_limit() {
         return Err(RenderError::TooMuchGeometry(line));
@@ -265,8 +283,7 @@ fn pose_scene(
     }
     let mut world = WorldTransforms::new(&rig.skeleton);
     forward_kinematics(&rig.skeleton, pose, &mut world);
-    let (scene, warnings) = Scene::build(rig, &world, &pose.morphs, decode_textures);
-    Ok((world, scene, warnings))
+    Ok(world)
 }
 
 /// The camera of the options for the posed scene, and the points it framed besides the

@@ -12,7 +12,9 @@ use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec4};
 use super::draw::{Draw, Mirror, TextureUse};
 use super::error::RenderWarning;
 use super::texture::Texture;
-use crate::model::geometry::{instance_geometry_morphed, GeometryScratch};
+use crate::model::geometry::{
+    instance_geometry_in_place, instance_geometry_morphed, instance_is_morphed, GeometryScratch,
+};
 use crate::model::mesh::{AlphaMode, ImageSource, Influences, Primitive, Topology, UvTransform};
 use crate::model::morph::MorphWeights;
 use crate::model::pose::WorldTransforms;
@@ -52,14 +54,81 @@ impl Scene {
         morphs: &MorphWeights,
         decode_textures: bool,
     ) -> (Scene, Vec<RenderWarning>) {
+        Scene::build_from(rig, world, morphs, decode_textures, Vec::new())
+    }
+
+    /// Moves the bind-pose positions and normals out of every primitive of `rig` that
+    /// [`Scene::build_from`] can pose in place: those of a mesh that one instance draws, with
+    /// no morph target active under `morphs`. One entry per instance (`None` for the others).
+    /// The rig is left without them: for a render that owns it and reads its bind pose no more.
+    pub fn take_bind_pose(
+        rig: &mut Rig,
+        morphs: &MorphWeights,
+    ) -> Vec<Option<Vec<SkinnedVertices>>> {
+        let mut uses = vec![0usize; rig.meshes.len()];
+        for inst in &rig.instances {
+            if let Some(u) = uses.get_mut(inst.mesh) {
+                *u += 1;
+            }
+        }
+        let takes: Vec<bool> = rig
+            .instances
+            .iter()
+            .map(|inst| uses[inst.mesh] == 1 && !instance_is_morphed(rig, morphs, inst))
+            .collect();
+        let mut taken = vec![None; rig.instances.len()];
+        for (i, take) in takes.into_iter().enumerate() {
+            if !take {
+                continue;
+            }
+            let mesh = rig.instances[i].mesh;
+            taken[i] = Some(
+                rig.meshes[mesh]
+                    .primitives
+                    .iter_mut()
+                    .map(|p| SkinnedVertices {
+                        positions: std::mem::take(&mut p.positions),
+                        normals: p.normals.take().unwrap_or_default(),
+                    })
+                    .collect(),
+            );
+        }
+        taken
+    }
+
+    /// [`Scene::build`], posing in place the bind poses `taken` by [`Scene::take_bind_pose`]
+    /// from this rig (empty for none): the same scene, without a second copy of them.
+    pub fn build_from(
+        rig: &Rig,
+        world: &WorldTransforms,
+        morphs: &MorphWeights,
+        decode_textures: bool,
+        mut taken: Vec<Option<Vec<SkinnedVertices>>>,
+    ) -> (Scene, Vec<RenderWarning>) {
         let mut scratch = GeometryScratch::default();
         let mut joints = Vec::new();
         let mut parts = Vec::new();
         let mut textures: Vec<Option<Option<Texture>>> = vec![None; rig.images.len()];
         let mut warnings = Vec::new();
         for (i, inst) in rig.instances.iter().enumerate() {
-            let mut geometry = Vec::new();
-            instance_geometry_morphed(rig, world, morphs, inst, &mut scratch, &mut geometry);
+            let geometry = match taken.get_mut(i).and_then(Option::take) {
+                Some(mut geometry) => {
+                    instance_geometry_in_place(rig, world, inst, &mut scratch, &mut geometry);
+                    geometry
+                }
+                None => {
+                    let mut geometry = Vec::new();
+                    instance_geometry_morphed(
+                        rig,
+                        world,
+                        morphs,
+                        inst,
+                        &mut scratch,
+                        &mut geometry,
+                    );
+                    geometry
+                }
+            };
             if let Some(s) = inst.skin {
                 rig.skins[s].joint_matrices(world, &mut joints);
             }
@@ -70,7 +139,9 @@ impl Scene {
                     continue;
                 }
                 let mirror = match (inst.skin, &prim.influences) {
-                    (Some(_), Some(infl)) => skinned_mirror(infl, &joints, prim.positions.len()),
+                    (Some(_), Some(infl)) => {
+                        skinned_mirror(infl, &joints, geometry.positions.len())
+                    }
                     _ => Mirror::Uniform(node_mirrored),
                 };
                 let (mut transformed_uv, mut image) = (None, None);
