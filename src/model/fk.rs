@@ -151,6 +151,11 @@ fn update_range_portable(
 unsafe fn update_all_avx(skeleton: &Skeleton, pose: &Pose, world: &mut [Affine3A]) {
     use std::arch::x86_64::*;
 
+    // The 16 bytes from a translation end inside the scale that follows it.
+    const _: () =
+        assert!(std::mem::offset_of!(Trs, translation) + 12 == std::mem::offset_of!(Trs, scale));
+    const _: () = assert!(std::mem::size_of::<Affine3A>() == 64);
+
     let schedule = skeleton.fk_schedule();
     let n = skeleton.len();
     assert!(pose.locals.len() == n && world.len() == n);
@@ -209,10 +214,11 @@ unsafe fn update_all_avx(skeleton: &Skeleton, pose: &Pose, world: &mut [Affine3A
             );
             continue;
         }
-        let (n0, n1) = (g.nodes[0] as usize, g.nodes[1] as usize);
+        // The schedule's byte offsets: 64 · node (parent) in `world`, size_of::<Trs>() · node in
+        // `pose.locals`.
         let (p0, p1) = (
-            out.add(16 * g.parents[0] as usize),
-            out.add(16 * g.parents[1] as usize),
+            out.byte_add(g.at.parent_world[0]),
+            out.byte_add(g.at.parent_world[1]),
         );
         // Column k of both parents in register k.
         let (a0, a1) = (_mm256_loadu_ps(p0), _mm256_loadu_ps(p1));
@@ -221,13 +227,22 @@ unsafe fn update_all_avx(skeleton: &Skeleton, pose: &Pose, world: &mut [Affine3A
         let my = _mm256_permute2f128_ps::<0x31>(a0, a1);
         let mz = _mm256_permute2f128_ps::<0x20>(b0, b1);
         let mt = _mm256_permute2f128_ps::<0x31>(b0, b1);
-        let (l0, l1) = (&*locals.add(n0), &*locals.add(n1));
+        let (l0, l1) = (
+            &*locals.byte_add(g.at.local[0]),
+            &*locals.byte_add(g.at.local[1]),
+        );
         // A `Quat` is 16-byte aligned.
         let quat = |l: &Trs| _mm_load_ps(&l.rotation as *const _ as *const f32);
         let vec3 = |v: &glam::Vec3| _mm_maskload_ps(v as *const _ as *const f32, xyz);
         let q = _mm256_set_m128(quat(l1), quat(l0));
         let s = _mm256_set_m128(vec3(&l1.scale), vec3(&l0.scale));
-        let t = _mm256_set_m128(vec3(&l1.translation), vec3(&l0.translation));
+        // The translation and the scale's x: all of it data (asserted above), and only x, y and
+        // z are broadcast.
+        let vec3_and_next = |v: &glam::Vec3| _mm_loadu_ps(v as *const _ as *const f32);
+        let t = _mm256_set_m128(
+            vec3_and_next(&l1.translation),
+            vec3_and_next(&l0.translation),
+        );
 
         // `compose`, lane for lane.
         let two = _mm256_add_ps(q, q);
@@ -276,7 +291,7 @@ unsafe fn update_all_avx(skeleton: &Skeleton, pose: &Pose, world: &mut [Affine3A
         );
         // Neither node is a parent in this group, so the loads above are not affected; a
         // repeated node gets the same value twice.
-        let (o0, o1) = (out.add(16 * n0), out.add(16 * n1));
+        let (o0, o1) = (out.byte_add(g.at.world[0]), out.byte_add(g.at.world[1]));
         _mm256_storeu_ps(o0, _mm256_permute2f128_ps::<0x20>(c0, c1));
         _mm256_storeu_ps(o1, _mm256_permute2f128_ps::<0x31>(c0, c1));
         _mm256_storeu_ps(o0.add(8), _mm256_permute2f128_ps::<0x20>(c2, ct));

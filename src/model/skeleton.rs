@@ -115,6 +115,21 @@ pub(crate) struct FkGroup {
     pub(crate) parents: [u32; FK_GROUP],
     /// How many distinct nodes the group holds (1 to [`FK_GROUP`]).
     pub(crate) len: u32,
+    /// The byte offsets of `nodes`, of `parents` in an array of world matrices, and of `nodes`
+    /// in an array of local transforms: made once here, so forward kinematics reads them
+    /// instead of scaling indices in every pass.
+    pub(crate) at: FkOffsets,
+}
+
+/// Byte offsets of an [`FkGroup`]'s nodes and parents.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct FkOffsets {
+    /// `nodes[k] · size_of::<Affine3A>()`.
+    pub(crate) world: [usize; FK_GROUP],
+    /// `parents[k] · size_of::<Affine3A>()`.
+    pub(crate) parent_world: [usize; FK_GROUP],
+    /// `nodes[k] · size_of::<Trs>()`.
+    pub(crate) local: [usize; FK_GROUP],
 }
 
 impl FkSchedule {
@@ -167,11 +182,25 @@ impl FkSchedule {
                 nodes: [taken[len - 1]; FK_GROUP],
                 parents: [parents[taken[len - 1] as usize]; FK_GROUP],
                 len: len as u32,
+                at: FkOffsets {
+                    world: [0; FK_GROUP],
+                    parent_world: [0; FK_GROUP],
+                    local: [0; FK_GROUP],
+                },
             };
             for (k, &i) in taken.iter().enumerate() {
                 group.nodes[k] = i;
                 group.parents[k] = parents[i as usize];
                 ready.extend(kids(i));
+            }
+            let (world, local) = (
+                std::mem::size_of::<glam::Affine3A>(),
+                std::mem::size_of::<Trs>(),
+            );
+            for k in 0..FK_GROUP {
+                group.at.world[k] = world * group.nodes[k] as usize;
+                group.at.parent_world[k] = world * group.parents[k] as usize;
+                group.at.local[k] = local * group.nodes[k] as usize;
             }
             groups.push(group);
         }
@@ -427,6 +456,9 @@ mod tests {
                 if k >= len {
                     assert_eq!(g.nodes[k], g.nodes[len - 1]);
                 }
+                assert_eq!(g.at.world[k], 64 * i);
+                assert_eq!(g.at.parent_world[k], 64 * g.parents[k] as usize);
+                assert_eq!(g.at.local[k], std::mem::size_of::<Trs>() * i);
             }
             for &i in &g.nodes[..len] {
                 assert!(!done[i as usize], "{g:?}: node {i} computed twice");
