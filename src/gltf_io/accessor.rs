@@ -182,8 +182,8 @@ const PIECE_BYTES: usize = 1 << 18;
 
 /// Calls `f(first, piece)` on consecutive windows of `w`'s elements, `first` the index of the
 /// piece's first element, each piece about [`PIECE_BYTES`] long; once a piece is decoded, its
-/// pages are let go when they lie in a BIN chunk mapped from disk (see
-/// [`Container::release`](crate::gltf_io::container::Container::release)), so that a big
+/// pages are let go when they lie in a BIN chunk mapped from disk and the load asked for it
+/// (see [`Container::release`](crate::gltf_io::container::Container::release)), so that a big
 /// accessor's mapped pages and its decoded copy are not both resident. A 1.19M-triangle
 /// character's vertex buffer is 32 MB of mapped pages beside 34 MB of decoded attributes.
 /// Pages read again (the next attribute of an interleaved buffer) are mapped again from the

@@ -82,6 +82,8 @@ pub(crate) struct OnDisk {
     /// when the file cannot be mapped (or is no longer `len` bytes long, or mapping is turned
     /// off), and ranges are then read. See the module's notes on safety.
     map: Arc<OnceLock<Option<Mmap>>>,
+    /// Whether [`Container::release`] lets go of pages (see [`Container::let_go_of_decoded`]).
+    release: bool,
 }
 
 impl OnDisk {
@@ -158,14 +160,29 @@ impl Container {
         Ok(Cow::Owned(out))
     }
 
-    /// Lets the kernel drop the pages of the mapped file that lie wholly inside `bytes` (a
-    /// slice of what [`Container::range`] lent from the map; anything else is left alone):
+    /// Has [`Container::release`] let go of pages, for a load that decodes every accessor once
+    /// and keeps only what it decoded (a render): then a big file's mapped pages and their
+    /// decoded copy are not both resident. Other loads keep them, since they may read an
+    /// interleaved buffer's pages again for its next attribute, which costs a page fault for
+    /// every sixteen pages (`inspect` of a 1.19M-triangle character: 34 → 41 ms).
+    pub(crate) fn let_go_of_decoded(&mut self, yes: bool) {
+        if let Some(d) = &mut self.disk {
+            d.release = yes;
+        }
+    }
+
+    /// When [`Container::let_go_of_decoded`] asked for it, lets the kernel drop the pages of
+    /// the mapped file that lie wholly inside `bytes` (a slice of what [`Container::range`]
+    /// lent from the map; anything else is left alone):
     /// they leave the process's resident memory, and a later read maps them again from the
     /// page cache, the same bytes.
     pub(crate) fn release(&self, bytes: &[u8]) {
         #[cfg(unix)]
         {
-            let Some(map) = self.disk.as_ref().and_then(|d| d.map.get()?.as_ref()) else {
+            let Some(disk) = self.disk.as_ref().filter(|d| d.release) else {
+                return;
+            };
+            let Some(map) = disk.map.get().and_then(Option::as_ref) else {
                 return;
             };
             let base = map.as_ptr() as usize;
@@ -294,6 +311,7 @@ impl Container {
                 file: Arc::new(Mutex::new(handle)),
                 len: end,
                 map: Arc::new(OnceLock::new()),
+                release: false,
             }),
         })
     }

@@ -75,7 +75,13 @@ pub fn load_with(path: &Path, options: &LoadOptions) -> Result<GltfFile, GltfErr
     let bin_on_disk = options.bin_on_disk || options.geometry != Geometry::Decode;
     match uri::open_model(path, bin_on_disk)? {
         uri::Model::Bytes(bytes) => load_bytes_with(path, bytes, options),
-        uri::Model::Glb(container) => load_container(path, container, options),
+        uri::Model::Glb(mut container) => {
+            // A caller that asked for the chunk on disk and decodes it all keeps the rig and
+            // lets the file go: the pages are let go as the accessors are decoded.
+            container
+                .let_go_of_decoded(options.bin_on_disk && options.geometry == Geometry::Decode);
+            load_container(path, container, options)
+        }
     }
 }
 
