@@ -2,13 +2,14 @@
 //!
 //! Triangles are set up once (projected, clipped, culled, snapped) and listed in every band of
 //! [`BAND_ROWS`] pixel rows they touch; a frame of many triangles is set up and drawn a slab of
-//! bands at a time (see [`Plan`]), so that its triangle records are never all in memory. Each band then runs its own small pipeline on buffers
-//! that fit in cache: a visibility pass (depth and triangle id per sample, opaque and alpha-mask
-//! triangles in draw order, the first of equal depths winning), shading of the visible samples,
-//! blended triangles back to front over them (tested against, but not writing, depth), and the
-//! box downsample composited over the image. A band depends on nothing but its own rows and
-//! every sample is a pure function of its coordinates, so bands run in parallel (rayon) and the
-//! bytes never depend on the thread count or the schedule.
+//! bands at a time (see [`Plan`]), so that its triangle records are never all in memory. Each
+//! band then runs its own small pipeline on buffers that fit in cache: a visibility pass (depth
+//! and triangle id per sample, opaque and alpha-mask triangles in draw order, the first of
+//! equal depths winning), shading of the visible samples, blended triangles back to front over
+//! them (tested against, but not writing, depth), and the box downsample composited over the
+//! image. A band depends on nothing but its own rows and every sample is a pure function of its
+//! coordinates, so bands run in parallel (rayon) and the bytes never depend on the thread count
+//! or the schedule.
 //!
 //! Coverage and depth are always resolved per sample, which is what removes jagged edges. The
 //! shading rate adapts: a pixel whose samples all see the same triangle is shaded once, at its
