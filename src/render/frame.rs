@@ -200,7 +200,8 @@ impl Plan {
             };
         }
         let band_samples = BAND_ROWS * at.ssaa;
-        let kept: Vec<Vec<Kept>> = draws
+        // Per draw, per chunk of its triangles (a task each): the kept ones.
+        let kept: Vec<Vec<Vec<Kept>>> = draws
             .iter()
             .zip(vertices)
             .enumerate()
@@ -209,22 +210,24 @@ impl Plan {
                 draw.triangles
                     .par_chunks(TRIANGLE_CHUNK)
                     .enumerate()
-                    .flat_map_iter(|(c, triangles)| {
-                        let target = &target;
-                        triangles.iter().enumerate().filter_map(move |(k, &verts)| {
-                            let rows = target.rows(v, verts)?;
-                            let band = |row: u32| (row / band_samples) as u16;
-                            Some(Kept {
-                                index: (c * TRIANGLE_CHUNK + k) as u32,
-                                bands: [band(rows.0), band(rows.1 - 1)],
-                            })
-                        })
+                    .map(|(c, triangles)| {
+                        let mut out = Vec::new();
+                        for (k, &verts) in triangles.iter().enumerate() {
+                            if let Some(rows) = target.rows(v, verts) {
+                                let band = |row: u32| (row / band_samples) as u16;
+                                out.push(Kept {
+                                    index: (c * TRIANGLE_CHUNK + k) as u32,
+                                    bands: [band(rows.0), band(rows.1 - 1)],
+                                });
+                            }
+                        }
+                        out
                     })
                     .collect()
             })
             .collect();
         let mut counts = vec![0usize; bands];
-        for t in kept.iter().flatten() {
+        for t in kept.iter().flatten().flatten() {
             for c in &mut counts[t.bands[0] as usize..=t.bands[1] as usize] {
                 *c += 1;
             }
@@ -246,7 +249,7 @@ impl Plan {
         }
         let mut picks = vec![vec![Vec::new(); draws.len()]; slabs.len()];
         for (d, kept) in kept.iter().enumerate() {
-            for t in kept {
+            for t in kept.iter().flatten() {
                 let first = slab_of[t.bands[0] as usize] as usize;
                 let last = slab_of[t.bands[1] as usize] as usize;
                 for slab in &mut picks[first..=last] {
