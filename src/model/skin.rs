@@ -528,6 +528,32 @@ mod tests {
         assert_eq!(out.normals[1], Vec3::Y);
     }
 
+    /// `sets` influence sets over `n` vertices of joints 0–2 (weights 0.5, `step`·(v mod
+    /// `period`) and the rest, split over the sets), with vertices 0, 5, n/2 and n − 1
+    /// unweighted.
+    fn influences_with_unweighted(n: usize, sets: usize, period: usize, step: f32) -> Influences {
+        let set = |k: usize| InfluenceSet {
+            joints: (0..n).map(|v| [((v + k) % 3) as u16, 1, 2, 0]).collect(),
+            weights: (0..n)
+                .map(|v| {
+                    let w = step * (v % period) as f32;
+                    [0.5, w, 0.5 - w, 0.0]
+                })
+                .map(|w| w.map(|x| x / sets as f32))
+                .collect(),
+        };
+        let mut infl = Influences {
+            sets: (0..sets).map(set).collect(),
+            unweighted: vec![0, 5, (n / 2) as u32, (n - 1) as u32],
+        };
+        for &v in &infl.unweighted.clone() {
+            for s in &mut infl.sets {
+                s.weights[v as usize] = [0.0; 4];
+            }
+        }
+        infl
+    }
+
     #[test]
     fn skinned_bounds_are_the_bounds_of_the_skinned_vertices_bit_for_bit() {
         // Few vertices (one pass), many (parallel chunks, unweighted ones in several), two
@@ -542,22 +568,7 @@ mod tests {
                 Affine3A::from_quat(Quat::from_rotation_z(0.7)),
                 Affine3A::from_scale(Vec3::new(-1.0, 1.0, 0.0)),
             ];
-            let set = |k: usize| InfluenceSet {
-                joints: (0..n).map(|v| [((v + k) % 3) as u16, 1, 2, 0]).collect(),
-                weights: (0..n)
-                    .map(|v| [0.5, 0.25 * (v % 2) as f32, 0.5 - 0.25 * (v % 2) as f32, 0.0])
-                    .map(|w| w.map(|x| x / sets as f32))
-                    .collect(),
-            };
-            let mut infl = Influences {
-                sets: (0..sets).map(set).collect(),
-                unweighted: vec![0, 5, (n / 2) as u32, (n - 1) as u32],
-            };
-            for &v in &infl.unweighted.clone() {
-                for s in &mut infl.sets {
-                    s.weights[v as usize] = [0.0; 4];
-                }
-            }
+            let infl = influences_with_unweighted(n, sets, 2, 0.25);
             let pos: Vec<Vec3> = (0..n)
                 .map(|v| match v % 4 {
                     0 => Vec3::new(0.0, -0.0, 0.0),
@@ -594,29 +605,7 @@ mod tests {
             (PARALLEL_VERTICES + 3 * PARALLEL_CHUNK + 5, 1),
             (20_000, 2),
         ] {
-            let set = |k: usize| InfluenceSet {
-                joints: (0..n).map(|v| [((v + k) % 3) as u16, 1, 2, 0]).collect(),
-                weights: (0..n)
-                    .map(|v| {
-                        [
-                            0.5,
-                            0.125 * (v % 3) as f32,
-                            0.5 - 0.125 * (v % 3) as f32,
-                            0.0,
-                        ]
-                    })
-                    .map(|w| w.map(|x| x / sets as f32))
-                    .collect(),
-            };
-            let mut infl = Influences {
-                sets: (0..sets).map(set).collect(),
-                unweighted: vec![0, 5, (n / 2) as u32, (n - 1) as u32],
-            };
-            for &v in &infl.unweighted.clone() {
-                for s in &mut infl.sets {
-                    s.weights[v as usize] = [0.0; 4];
-                }
-            }
+            let infl = influences_with_unweighted(n, sets, 3, 0.125);
             let f = |v: usize| v as f32;
             let pos: Vec<Vec3> = (0..n)
                 .map(|v| Vec3::new((f(v) * 1e-3).sin(), f(v).cos(), 1e-3 * f(v)))
