@@ -848,7 +848,7 @@ fn interleaved_sheet(n: usize) -> Vec<u8> {
 #[test]
 fn big_interleaved_and_packed_accessors_decode_the_same_from_the_mapped_file() {
     // 60,000 vertices: a 3.1 MB interleaved buffer, a 480 kB packed one and 1.4 MB of
-    // indices, each decoded in several pieces whose mapped pages are let go as they go.
+    // indices, each decoded in several pieces read from the file (a render's load).
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sheet.glb");
     std::fs::write(&path, interleaved_sheet(60_000)).unwrap();

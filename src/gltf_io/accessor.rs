@@ -177,33 +177,43 @@ impl<'b> Window<'b> {
     }
 }
 
-/// About how many bytes of a window [`in_pieces`] decodes between two releases of its pages.
+/// About how many bytes of a window [`in_pieces`] decodes at a time.
 const PIECE_BYTES: usize = 1 << 18;
 
+thread_local! {
+    /// The bytes of the piece [`in_pieces`] is decoding, when it reads them from the file: one
+    /// buffer a thread, reused for every piece of every accessor.
+    static PIECE: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Calls `f(first, piece)` on consecutive windows of `w`'s elements, `first` the index of the
-/// piece's first element, each piece about [`PIECE_BYTES`] long; once a piece is decoded, its
-/// pages are let go when they lie in a BIN chunk mapped from disk and the load asked for it
-/// (see [`Container::release`](crate::gltf_io::container::Container::release)), so that a big
-/// accessor's mapped pages and its decoded copy are not both resident. A 1.19M-triangle
-/// character's vertex buffer is 32 MB of mapped pages beside 34 MB of decoded attributes.
-/// Pages read again (the next attribute of an interleaved buffer) are mapped again from the
-/// page cache, the same bytes, sixteen pages a fault.
-fn in_pieces<'b>(data: &Data, w: &Window<'b>, mut f: impl FnMut(usize, &Window<'b>)) {
+/// piece's first element, each piece about [`PIECE_BYTES`] long. When the load reads pieces
+/// from the file (see [`Container::read_pieces`](crate::gltf_io::container::Container::read_pieces),
+/// a render's load), each piece's bytes are read into a small buffer and decoded from there,
+/// and `w`'s own bytes (the map's) are never touched: a 1.19M-triangle character's 46 MB of
+/// views never enter the process's memory beside the 49 MB decoded from them.
+fn in_pieces(data: &Data, w: &Window<'_>, mut f: impl FnMut(usize, &Window<'_>)) {
     let per = (PIECE_BYTES / w.stride.max(1)).max(1);
-    let mut first = 0;
-    while first < w.count {
-        let n = per.min(w.count - first);
-        let from = first * w.stride;
-        let piece = Window {
-            bytes: &w.bytes[from..],
-            stride: w.stride,
-            count: n,
-        };
-        f(first, &piece);
-        data.container
-            .release(&w.bytes[from..((first + n) * w.stride).min(w.bytes.len())]);
-        first += n;
-    }
+    PIECE.with_borrow_mut(|buf| {
+        let mut first = 0;
+        while first < w.count {
+            let n = per.min(w.count - first);
+            let from = first * w.stride;
+            // The piece's elements: the last one may end before its stride does, where the
+            // window ends.
+            let span = &w.bytes[from..((first + n) * w.stride).min(w.bytes.len())];
+            let bytes = data.container.read_piece(span, buf).unwrap_or(span);
+            f(
+                first,
+                &Window {
+                    bytes,
+                    stride: w.stride,
+                    count: n,
+                },
+            );
+            first += n;
+        }
+    });
 }
 
 /// Checks, against the sizes the document declares (nothing is read), that `count` elements of

@@ -27,6 +27,15 @@
 //!   regular files (the loader refuses anything else, which could not be mapped anyway) read
 //!   within milliseconds of being opened; a caller that must survive a file shrinking under it
 //!   sets `RIGPOSE_NO_MMAP=1`, and ranges are read as before.
+//!
+//! A load that decodes every accessor once and keeps only what it decoded (a render, see
+//! [`Container::read_pieces`]) reads the streamed accessors' bytes with `pread(2)` instead, a
+//! piece at a time into one small buffer a thread ([`Container::read_piece`]): their pages of
+//! the map are then never touched, so the file never sits in the process's memory beside its
+//! decoded copy, and no page has to be faulted in or dropped again. Dropping them with
+//! `madvise(MADV_DONTNEED)` after each piece, as this did before, cost a page fault for every
+//! sixteen pages read and a TLB shoot-down on the other core for every 256 kB dropped (666 of
+//! each in a 1.19M-triangle render); a `pread` copies the piece from the page cache instead.
 
 use std::borrow::Cow;
 use std::fs::File;
@@ -82,8 +91,9 @@ pub(crate) struct OnDisk {
     /// when the file cannot be mapped (or is no longer `len` bytes long, or mapping is turned
     /// off), and ranges are then read. See the module's notes on safety.
     map: Arc<OnceLock<Option<Mmap>>>,
-    /// Whether [`Container::release`] lets go of pages (see [`Container::let_go_of_decoded`]).
-    release: bool,
+    /// The file again (its own descriptor, so positioned reads need no lock), when the load
+    /// reads its streamed accessors in pieces (see [`Container::read_pieces`]).
+    pieces: Option<Arc<File>>,
 }
 
 impl OnDisk {
@@ -160,50 +170,50 @@ impl Container {
         Ok(Cow::Owned(out))
     }
 
-    /// Has [`Container::release`] let go of pages, for a load that decodes every accessor once
-    /// and keeps only what it decoded (a render): then a big file's mapped pages and their
-    /// decoded copy are not both resident. Other loads keep them, since they may read an
-    /// interleaved buffer's pages again for its next attribute, which costs a page fault for
-    /// every sixteen pages (`inspect` of a 1.19M-triangle character: 34 → 41 ms).
-    pub(crate) fn let_go_of_decoded(&mut self, yes: bool) {
+    /// Has the accessors that are decoded in a stream (see `accessor::in_pieces`) read piece by
+    /// piece with `pread(2)` ([`Container::read_piece`]) rather than through the map, for a load
+    /// that decodes every accessor once and keeps only what it decoded (a render): then a big
+    /// file's pages and their decoded copy are never both resident. Other loads keep reading
+    /// the map, since they may read an interleaved buffer's bytes again for its next attribute
+    /// (`inspect`), and a second pass over mapped pages costs nothing.
+    pub(crate) fn read_pieces(&mut self, yes: bool) {
         if let Some(d) = &mut self.disk {
-            d.release = yes;
+            d.pieces = None;
+            if yes {
+                let file = d.file.lock().unwrap_or_else(|e| e.into_inner());
+                d.pieces = file.try_clone().ok().map(Arc::new);
+            }
         }
     }
 
-    /// When [`Container::let_go_of_decoded`] asked for it, lets the kernel drop the pages of
-    /// the mapped file that lie wholly inside `bytes` (a slice of what [`Container::range`]
-    /// lent from the map; anything else is left alone):
-    /// they leave the process's resident memory, and a later read maps them again from the
-    /// page cache, the same bytes.
-    pub(crate) fn release(&self, bytes: &[u8]) {
+    /// When [`Container::read_pieces`] asked for it, reads `bytes` (a slice of what
+    /// [`Container::range`] lent from the map) from the file into `buf`, which grows to hold
+    /// it, and returns the copy; `None` for bytes that are not the map's, when pieces are not
+    /// read, or when the read fails (the file shrank meanwhile: the caller then reads the map,
+    /// as any other load does).
+    pub(crate) fn read_piece<'a>(&self, bytes: &[u8], buf: &'a mut Vec<u8>) -> Option<&'a [u8]> {
         #[cfg(unix)]
         {
-            let Some(disk) = self.disk.as_ref().filter(|d| d.release) else {
-                return;
-            };
-            let Some(map) = disk.map.get().and_then(Option::as_ref) else {
-                return;
-            };
-            let base = map.as_ptr() as usize;
-            let start = bytes.as_ptr() as usize;
+            use std::os::unix::fs::FileExt;
+            let disk = self.disk.as_ref()?;
+            let file = disk.pieces.as_ref()?;
+            let map = disk.map.get()?.as_ref()?;
+            let (base, start) = (map.as_ptr() as usize, bytes.as_ptr() as usize);
             if start < base || start + bytes.len() > base + map.len() {
-                return;
+                return None;
             }
-            const PAGE: usize = 4096;
-            let from = (start - base).next_multiple_of(PAGE);
-            let to = (start - base + bytes.len()) / PAGE * PAGE;
-            if from < to {
-                // SAFETY: the map is read-only and file-backed: dropping its pages only makes
-                // the next read of them fault them in again from the file. Nothing holds them
-                // beyond plain byte reads (see the module's notes).
-                let _ = unsafe {
-                    map.unchecked_advise_range(memmap2::UncheckedAdvice::DontNeed, from, to - from)
-                };
+            if buf.len() < bytes.len() {
+                buf.resize(bytes.len(), 0);
             }
+            let out = &mut buf[..bytes.len()];
+            file.read_exact_at(out, (start - base) as u64).ok()?;
+            Some(out)
         }
         #[cfg(not(unix))]
-        let _ = bytes;
+        {
+            let _ = (bytes, buf);
+            None
+        }
     }
 
     /// Copies bytes `range` of the file to `out` (the kernel copies file to file where it
@@ -311,7 +321,7 @@ impl Container {
                 file: Arc::new(Mutex::new(handle)),
                 len: end,
                 map: Arc::new(OnceLock::new()),
-                release: false,
+                pieces: None,
             }),
         })
     }
@@ -530,5 +540,48 @@ mod tests {
         let err = parse(b"\x89PNG\r\n".to_vec()).unwrap_err();
         assert!(err.contains("not a glTF file"), "{err}");
         assert!(parse(Vec::new()).unwrap_err().contains("empty"));
+    }
+
+    #[test]
+    fn pieces_read_from_the_file_are_the_mapped_bytes_and_only_when_asked_for() {
+        let bin: Vec<u8> = (0..600_000u32).map(|i| (i * 7 % 251) as u8).collect();
+        let bytes = write_glb(br#"{"asset":{"version":"2.0"}}"#, Some(&bin));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.glb");
+        std::fs::write(&path, &bytes).unwrap();
+        let open = || {
+            // As the loader hands it over: the 12 header bytes already read.
+            let mut file = File::open(&path).unwrap();
+            file.seek(SeekFrom::Start(12)).unwrap();
+            Container::open_glb(&path, file, bytes.len() as u64, &bytes[..12]).unwrap()
+        };
+        let mut c = open();
+        let bin_range = c.bin.clone().unwrap();
+        let mut buf = Vec::new();
+        // Not asked for: the caller reads the map.
+        match c.range(bin_range.clone()).unwrap() {
+            Cow::Borrowed(mapped) => assert!(c.read_piece(&mapped[10..20], &mut buf).is_none()),
+            Cow::Owned(_) => panic!("a GLB on disk is mapped"),
+        }
+        c.read_pieces(true);
+        let mapped = match c.range(bin_range.clone()).unwrap() {
+            Cow::Borrowed(b) => b,
+            Cow::Owned(_) => panic!("a GLB on disk is mapped"),
+        };
+        for (from, to) in [(0, 1), (5, 262_149), (262_149, 600_000), (599_999, 600_000)] {
+            let got = c.read_piece(&mapped[from..to], &mut buf).unwrap().to_vec();
+            assert_eq!(got, bin[from..to], "bytes {from}..{to}");
+        }
+        // The buffer only grows, and a shorter piece reads only its own bytes.
+        assert!(buf.len() >= 337_851);
+        assert_eq!(c.read_piece(&mapped[3..6], &mut buf).unwrap(), &bin[3..6]);
+        // Bytes that are not the map's are refused (the caller then reads them where they are).
+        let elsewhere = bin.clone();
+        assert!(c.read_piece(&elsewhere[..10], &mut buf).is_none());
+        c.read_pieces(false);
+        match c.range(bin_range).unwrap() {
+            Cow::Borrowed(mapped) => assert!(c.read_piece(&mapped[..10], &mut buf).is_none()),
+            Cow::Owned(_) => panic!("a GLB on disk is mapped"),
+        }
     }
 }

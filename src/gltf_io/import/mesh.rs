@@ -284,8 +284,6 @@ impl Importer<'_> {
         };
         let vertices = positions.len();
         let skin_and_triangles = || {
-            // The triangles first: their indices' mapped pages are let go as they are decoded
-            // (see `accessor::in_pieces`), before the influences and the surface decode.
             let triangles = self.triangles(path, prim, &decoded, vertices);
             (self.influence_sets(path, a, vertices), triangles)
         };

@@ -77,9 +77,8 @@ pub fn load_with(path: &Path, options: &LoadOptions) -> Result<GltfFile, GltfErr
         uri::Model::Bytes(bytes) => load_bytes_with(path, bytes, options),
         uri::Model::Glb(mut container) => {
             // A caller that asked for the chunk on disk and decodes it all keeps the rig and
-            // lets the file go: the pages are let go as the accessors are decoded.
-            container
-                .let_go_of_decoded(options.bin_on_disk && options.geometry == Geometry::Decode);
+            // lets the file go: the accessors are read in pieces, never mapped in whole.
+            container.read_pieces(options.bin_on_disk && options.geometry == Geometry::Decode);
             load_container(path, container, options)
         }
     }
