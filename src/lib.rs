@@ -59,6 +59,7 @@ pub mod codec;
 mod error_chain;
 mod frames;
 mod gltf_io;
+mod huge_pages;
 pub mod humanoid;
 pub mod ik;
 mod image;

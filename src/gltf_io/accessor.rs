@@ -660,7 +660,7 @@ fn read_elements<const N: usize>(
     let normalized = l.accessor.normalized;
     let mut out = match main {
         Some(w) => {
-            let mut out = Vec::with_capacity(w.count);
+            let mut out = crate::huge_pages::vec_with_capacity(w.count);
             in_pieces(data, &w, |_, piece| {
                 decode_elements_into::<N>(piece, l.t, normalized, &mut out)
             });
@@ -965,6 +965,8 @@ pub(crate) fn read_uint_rows<T: Unsigned, const N: usize>(
     // Integer values decode exactly through f32 only up to 2^24; decode them directly instead.
     let size = component_size(t);
     let mut rows = vec![[T::default(); N]; len / N];
+    // Zeroed by the kernel, not yet written: the rows' writes fault it in, 2 MiB at a time.
+    crate::huge_pages::advise(&mut rows);
     let out = rows.as_flattened_mut();
     match main {
         // Tightly packed (indices, most joint indices): decoded straight from the bytes.

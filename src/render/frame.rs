@@ -337,7 +337,10 @@ impl VertexScratch {
     /// One pass a vertex of `draw`: clip coordinates, outcode, projection and snapping, in
     /// parallel (each vertex a pure function of its inputs).
     fn of(draw: &Draw, camera: &Camera, viewport: &Viewport) -> VertexScratch {
-        let mut v = VertexScratch::default();
+        let mut v = VertexScratch {
+            screen: crate::huge_pages::vec_with_capacity(draw.positions.len()),
+            ..Default::default()
+        };
         draw.positions
             .par_iter()
             .with_min_len(VERTEX_CHUNK)
