@@ -280,7 +280,7 @@ impl<'a> View<'a> {
             index: index as u32,
             camera: self.camera,
             viewport: self.viewport,
-            ssaa: self.ssaa,
+            ssaa_lod: (self.ssaa as f32).log2(),
             rows,
         }
     }
@@ -524,7 +524,8 @@ struct Target<'a> {
     index: u32,
     camera: &'a Camera,
     viewport: &'a Viewport,
-    ssaa: u32,
+    /// The level of detail that `ssaa`×`ssaa` samples a pixel add: log2 of `ssaa`.
+    ssaa_lod: f32,
     /// Sample rows `start..end`: a piece that cannot cover one of them is left out.
     rows: Option<(u32, u32)>,
 }
@@ -633,7 +634,7 @@ impl Target<'_> {
         mirrored: bool,
         corners: Option<[Vec3; 3]>,
     ) {
-        let (draw, viewport, ssaa) = (self.draw, self.viewport, self.ssaa);
+        let (draw, viewport) = (self.draw, self.viewport);
         let keep = self.keep(mirrored);
         // A whole triangle of a slab's picks was kept by the plan's look at the same vertices:
         // its coverage need not be tested again.
@@ -681,7 +682,7 @@ impl Target<'_> {
             let (w, h) = t.texture.size();
             let texels = (at(1) - at(0)).perp_dot(at(2) - at(0)).abs() * w as f32 * h as f32;
             let lod = 0.5 * (texels / tri.area()).max(f32::MIN_POSITIVE).log2();
-            let pixel_lod = lod + (ssaa as f32).log2();
+            let pixel_lod = lod + self.ssaa_lod;
             tri.levels = [t.texture.level_for(lod), t.texture.level_for(pixel_lod)];
             let filter = |lod: f32| if lod > 0.0 { t.minify } else { t.magnify };
             tri.nearest = [lod, pixel_lod].map(|l| filter(l) == TexelFilter::Nearest);
