@@ -19,9 +19,10 @@ pub struct LoadOptions {
     /// chunk, and the mapping lives as long as the file. For callers that keep the rig and let
     /// the file go (`rigpose render`): loading a 46 MB character this way skips copying its
     /// 46 MB into fresh memory. [`Geometry::Skip`] and [`Geometry::Shape`] leave the chunk on
-    /// disk whatever this says. With [`Geometry::Decode`], the mapped pages of each accessor
-    /// are let go as it is decoded, so that they and the decoded copy are not both resident
-    /// (the 46 MB character's load peaks at 55 MB instead of 86 MB). Default: `false`.
+    /// disk whatever this says. With [`Geometry::Decode`], the accessors are read from the
+    /// file a 256 kB piece at a time (`pread`) as they are decoded, so that the file's bytes
+    /// and the decoded copy are not both resident (the 46 MB character's load peaks at 55 MB
+    /// instead of 86 MB). Default: `false`.
     pub bin_on_disk: bool,
 }
 
