@@ -191,8 +191,13 @@ thread_local! {
 /// from the file (see [`Container::read_pieces`](crate::gltf_io::container::Container::read_pieces),
 /// a render's load), each piece's bytes are read into a small buffer and decoded from there,
 /// and `w`'s own bytes (the map's) are never touched: a 1.19M-triangle character's 46 MB of
-/// views never enter the process's memory beside the 49 MB decoded from them.
-fn in_pieces(data: &Data, w: &Window<'_>, mut f: impl FnMut(usize, &Window<'_>)) {
+/// views never enter the process's memory beside the 49 MB decoded from them. A piece that
+/// cannot be read (the file shrank after it was opened) is the load's error.
+fn in_pieces(
+    data: &Data,
+    w: &Window<'_>,
+    mut f: impl FnMut(usize, &Window<'_>),
+) -> Result<(), GltfError> {
     let per = (PIECE_BYTES / w.stride.max(1)).max(1);
     PIECE.with_borrow_mut(|buf| {
         let mut first = 0;
@@ -202,7 +207,10 @@ fn in_pieces(data: &Data, w: &Window<'_>, mut f: impl FnMut(usize, &Window<'_>))
             // The piece's elements: the last one may end before its stride does, where the
             // window ends.
             let span = &w.bytes[from..((first + n) * w.stride).min(w.bytes.len())];
-            let bytes = data.container.read_piece(span, buf).unwrap_or(span);
+            let bytes = match data.container.read_piece(span, buf) {
+                None => span,
+                Some(read) => read.map_err(|e| GltfError::io(data.file, "cannot read", e))?,
+            };
             f(
                 first,
                 &Window {
@@ -213,7 +221,8 @@ fn in_pieces(data: &Data, w: &Window<'_>, mut f: impl FnMut(usize, &Window<'_>))
             );
             first += n;
         }
-    });
+        Ok(())
+    })
 }
 
 /// Checks, against the sizes the document declares (nothing is read), that `count` elements of
@@ -663,7 +672,7 @@ fn read_elements<const N: usize>(
             let mut out = crate::huge_pages::vec_with_capacity(w.count);
             in_pieces(data, &w, |_, piece| {
                 decode_elements_into::<N>(piece, l.t, normalized, &mut out)
-            });
+            })?;
             out
         }
         None => vec![[0.0; N]; l.count],
@@ -974,7 +983,7 @@ pub(crate) fn read_uint_rows<T: Unsigned, const N: usize>(
             in_pieces(data, &w, |first, piece| {
                 let out = &mut out[first * n..(first + piece.count) * n];
                 packed_uints(&piece.bytes[..piece.count * elem], t, out)
-            })
+            })?
         }
         main => {
             if let Some(w) = main {
@@ -994,7 +1003,7 @@ pub(crate) fn read_uint_rows<T: Unsigned, const N: usize>(
                             T::from_u32(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
                         }),
                     }
-                })
+                })?
             }
         }
     }

@@ -36,6 +36,7 @@
 //! `madvise(MADV_DONTNEED)` after each piece, as this did before, cost a page fault for every
 //! sixteen pages read and a TLB shoot-down on the other core for every 256 kB dropped (666 of
 //! each in a 1.19M-triangle render); a `pread` copies the piece from the page cache instead.
+//! A file cut short meanwhile is then an error for those accessors, not a `SIGBUS`.
 
 use std::borrow::Cow;
 use std::fs::File;
@@ -188,10 +189,15 @@ impl Container {
 
     /// When [`Container::read_pieces`] asked for it, reads `bytes` (a slice of what
     /// [`Container::range`] lent from the map) from the file into `buf`, which grows to hold
-    /// it, and returns the copy; `None` for bytes that are not the map's, when pieces are not
-    /// read, or when the read fails (the file shrank meanwhile: the caller then reads the map,
-    /// as any other load does).
-    pub(crate) fn read_piece<'a>(&self, bytes: &[u8], buf: &'a mut Vec<u8>) -> Option<&'a [u8]> {
+    /// it, and returns the copy; `None` for bytes that are not the map's, or when pieces are
+    /// not read (the caller reads `bytes` where they are). An error when the read fails: a
+    /// file that shrank after it was opened is an error, where reading its map would have
+    /// ended the process with `SIGBUS`.
+    pub(crate) fn read_piece<'a>(
+        &self,
+        bytes: &[u8],
+        buf: &'a mut Vec<u8>,
+    ) -> Option<std::io::Result<&'a [u8]>> {
         #[cfg(unix)]
         {
             use std::os::unix::fs::FileExt;
@@ -205,9 +211,20 @@ impl Container {
             if buf.len() < bytes.len() {
                 buf.resize(bytes.len(), 0);
             }
-            let out = &mut buf[..bytes.len()];
-            file.read_exact_at(out, (start - base) as u64).ok()?;
-            Some(out)
+            let (at, out) = ((start - base) as u64, &mut buf[..bytes.len()]);
+            Some(match file.read_exact_at(out, at) {
+                Ok(()) => Ok(out),
+                Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
+                    Err(std::io::Error::new(
+                        e.kind(),
+                        format!(
+                            "the file ended before byte {} (did it change while it was read?)",
+                            at + out.len() as u64
+                        ),
+                    ))
+                }
+                Err(e) => Err(e),
+            })
         }
         #[cfg(not(unix))]
         {
@@ -569,15 +586,35 @@ mod tests {
             Cow::Owned(_) => panic!("a GLB on disk is mapped"),
         };
         for (from, to) in [(0, 1), (5, 262_149), (262_149, 600_000), (599_999, 600_000)] {
-            let got = c.read_piece(&mapped[from..to], &mut buf).unwrap().to_vec();
+            let got = c
+                .read_piece(&mapped[from..to], &mut buf)
+                .unwrap()
+                .unwrap()
+                .to_vec();
             assert_eq!(got, bin[from..to], "bytes {from}..{to}");
         }
         // The buffer only grows, and a shorter piece reads only its own bytes.
         assert!(buf.len() >= 337_851);
-        assert_eq!(c.read_piece(&mapped[3..6], &mut buf).unwrap(), &bin[3..6]);
+        assert_eq!(
+            c.read_piece(&mapped[3..6], &mut buf).unwrap().unwrap(),
+            &bin[3..6]
+        );
         // Bytes that are not the map's are refused (the caller then reads them where they are).
         let elsewhere = bin.clone();
         assert!(c.read_piece(&elsewhere[..10], &mut buf).is_none());
+        // A file cut short after it was opened: the piece past its new end is an error that
+        // says so (its map would end the process with SIGBUS when read there).
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .unwrap()
+            .set_len(100_000)
+            .unwrap();
+        let err = c
+            .read_piece(&mapped[200_000..200_100], &mut buf)
+            .unwrap()
+            .unwrap_err();
+        assert!(err.to_string().contains("ended before byte"), "{err}");
         c.read_pieces(false);
         match c.range(bin_range).unwrap() {
             Cow::Borrowed(mapped) => assert!(c.read_piece(&mapped[..10], &mut buf).is_none()),
